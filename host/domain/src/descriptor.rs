@@ -1,0 +1,230 @@
+//! Skill descriptors as the host receives them, and their validation.
+
+use crate::ast::{Condition, Effect, NumExpr};
+use crate::check::{Checker, Scope};
+use crate::error::DescriptorError;
+use crate::parse::{is_kebab, parse_condition, parse_effect, parse_num_expr};
+use crate::vocabulary::Vocabulary;
+use serde::{Deserialize, Serialize};
+use skillhost_world::Kinds;
+
+/// The parameter type of numeric parameters.
+pub const NUMBER_TYPE: &str = "number";
+
+/// One parameter of a skill.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Parameter {
+    /// Kebab-case name.
+    pub name: String,
+    /// A kind, or `number`.
+    pub type_name: String,
+    /// For people.
+    pub description: String,
+}
+
+impl Parameter {
+    /// A parameter.
+    pub fn new(name: &str, type_name: &str, description: &str) -> Parameter {
+        Parameter {
+            name: name.into(),
+            type_name: type_name.into(),
+            description: description.into(),
+        }
+    }
+}
+
+/// A skill's descriptor, fields as the WIT `descriptor` record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Descriptor {
+    /// Kebab-case skill name.
+    pub name: String,
+    /// Semantic version.
+    pub version: String,
+    /// One line.
+    pub summary: String,
+    /// Parameters in task order.
+    pub parameters: Vec<Parameter>,
+    /// Condition source.
+    pub preconditions: String,
+    /// Effect source.
+    pub effects: String,
+    /// Numeric expression source.
+    pub cost: String,
+    /// Required capabilities (kebab-case names).
+    pub capabilities: Vec<String>,
+}
+
+/// A descriptor whose every field passed validation, with its expressions parsed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckedDescriptor {
+    /// The descriptor as given.
+    pub descriptor: Descriptor,
+    /// The parsed version.
+    pub version: semver::Version,
+    /// Parsed preconditions.
+    pub preconditions: Condition,
+    /// Parsed effects.
+    pub effects: Effect,
+    /// Parsed cost.
+    pub cost: NumExpr,
+}
+
+/// Longest summary accepted [characters].
+const MAX_SUMMARY: usize = 200;
+/// Longest expression source accepted [bytes].
+const MAX_EXPRESSION: usize = 16 * 1024;
+
+fn field(field: impl Into<String>, message: impl Into<String>) -> DescriptorError {
+    DescriptorError::Field {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+impl Descriptor {
+    /// Checks every field: kebab-case names, semver version, a one-line summary,
+    /// unique parameters of known kinds, and expressions that parse and type-check
+    /// against `vocab` and `kinds`.
+    pub fn validate(&self, vocab: &Vocabulary, kinds: &Kinds) -> Result<CheckedDescriptor, DescriptorError> {
+        if !is_kebab(&self.name) || self.name.len() > 64 {
+            return Err(field("name", format!("{:?} must be kebab-case (a-z, 0-9, -), at most 64 characters", self.name)));
+        }
+        let version = semver::Version::parse(&self.version)
+            .map_err(|e| field("version", format!("{:?} is not a semantic version: {e}", self.version)))?;
+        let summary = self.summary.trim();
+        if summary.is_empty() || summary.chars().count() > MAX_SUMMARY || summary.contains('\n') {
+            return Err(field("summary", format!("must be one non-empty line of at most {MAX_SUMMARY} characters")));
+        }
+        let mut scope: Scope = Vec::new();
+        for (i, p) in self.parameters.iter().enumerate() {
+            let at = |part: &str| format!("parameters[{i}].{part}");
+            if !is_kebab(&p.name) {
+                return Err(field(at("name"), format!("{:?} must be kebab-case", p.name)));
+            }
+            if scope.iter().any(|(n, _)| *n == p.name) {
+                return Err(field(at("name"), format!("`{}` is declared twice", p.name)));
+            }
+            if p.type_name != NUMBER_TYPE && !kinds.contains(&p.type_name) {
+                return Err(field(
+                    at("type-name"),
+                    format!("unknown type `{}`: use `number` or a kind ({})", p.type_name, kinds.all().collect::<Vec<_>>().join(", ")),
+                ));
+            }
+            if p.description.trim().is_empty() {
+                return Err(field(at("description"), format!("parameter `{}` needs a description", p.name)));
+            }
+            scope.push((p.name.clone(), p.type_name.clone()));
+        }
+        for (i, c) in self.capabilities.iter().enumerate() {
+            if !is_kebab(c) {
+                return Err(field(format!("capabilities[{i}]"), format!("{c:?} is not a capability name")));
+            }
+        }
+        for (name, src) in [("preconditions", &self.preconditions), ("effects", &self.effects), ("cost", &self.cost)] {
+            if src.len() > MAX_EXPRESSION {
+                return Err(field(name, format!("{} bytes is longer than the {MAX_EXPRESSION} allowed", src.len())));
+            }
+        }
+        let expr = |f: &'static str| move |error| DescriptorError::Expression { field: f, error };
+        let pre = parse_condition(&self.preconditions).map_err(expr("preconditions"))?;
+        Checker { vocab, kinds, src: &self.preconditions }
+            .condition(&pre, &mut scope)
+            .map_err(expr("preconditions"))?;
+        let eff = parse_effect(&self.effects).map_err(expr("effects"))?;
+        Checker { vocab, kinds, src: &self.effects }
+            .effect(&eff, &mut scope)
+            .map_err(expr("effects"))?;
+        let cost = parse_num_expr(&self.cost).map_err(expr("cost"))?;
+        Checker { vocab, kinds, src: &self.cost }
+            .num(&cost, &mut scope, true)
+            .map_err(expr("cost"))?;
+        if let NumExpr::Number(n) = cost
+            && n < 0.0
+        {
+            return Err(field("cost", format!("{n} is negative")));
+        }
+        Ok(CheckedDescriptor {
+            descriptor: self.clone(),
+            version,
+            preconditions: pre,
+            effects: eff,
+            cost,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pick() -> Descriptor {
+        Descriptor {
+            name: "pick-up".into(),
+            version: "0.1.0".into(),
+            summary: "Pick up an item".into(),
+            parameters: vec![
+                Parameter::new("object", "item", "what"),
+                Parameter::new("from", "location", "where"),
+            ],
+            preconditions: "(and (robot-at ?from) (at ?object ?from) (hand-empty))".into(),
+            effects: "(and (holding ?object) (not (at ?object ?from)) (decrease (load ?from) 1))".into(),
+            cost: "(if (on-robot ?from) 1 2)".into(),
+            capabilities: vec!["arm".into()],
+        }
+    }
+
+    fn err(d: Descriptor) -> String {
+        d.validate(&Vocabulary::default(), &Kinds::default()).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn accepts_the_logistics_pick() {
+        assert!(pick().validate(&Vocabulary::default(), &Kinds::default()).is_ok());
+    }
+
+    #[test]
+    fn each_mistake_gets_its_own_message() {
+        let mut d = pick();
+        d.version = "1.0".into();
+        assert!(err(d).contains("`version`"));
+        let mut d = pick();
+        d.parameters[1].type_name = "shelve".into();
+        assert!(err(d).contains("parameters[1].type-name"));
+        let mut d = pick();
+        d.preconditions = "(and (robot-at ?from) (at ?from ?object))".into();
+        let m = err(d);
+        assert!(m.contains("`at` expects a item, but `?from` is a location"), "{m}");
+        let mut d = pick();
+        d.effects = "(and (holding ?thing))".into();
+        assert!(err(d).contains("`?thing` is not a parameter"));
+        let mut d = pick();
+        d.effects = "(holding ?object ?from)".into();
+        assert!(err(d).contains("takes 1 argument"));
+        let mut d = pick();
+        d.effects = "(flying ?object)".into();
+        assert!(err(d).contains("unknown predicate `flying`"));
+        let mut d = pick();
+        d.effects = "(increase (total-cost) 2)".into();
+        assert!(err(d).contains("set by the descriptor's `cost` field"));
+        let mut d = pick();
+        d.preconditions = "(at BOX-1 ?from)".into();
+        assert!(err(d).contains("skills are parametric"));
+        let mut d = pick();
+        d.cost = "-1".into();
+        assert!(err(d).contains("negative"));
+        let mut d = pick();
+        d.parameters.push(Parameter::new("object", "box", "again"));
+        assert!(err(d).contains("declared twice"));
+    }
+
+    #[test]
+    fn quantified_variables_are_scoped_and_typed() {
+        let mut d = pick();
+        d.preconditions = "(forall (?b - box) (imply (holding ?b) (empty ?b)))".into();
+        assert!(d.validate(&Vocabulary::default(), &Kinds::default()).is_ok());
+        d.preconditions = "(and (forall (?b - box) (empty ?b)) (empty ?b))".into();
+        assert!(err(d.clone()).contains("`?b` is not a parameter"));
+        d.preconditions = "(forall (?b - boxx) (empty ?b))".into();
+        assert!(err(d).contains("unknown kind `boxx`"));
+    }
+}

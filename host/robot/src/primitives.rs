@@ -1,0 +1,264 @@
+//! The primitive traits and the values they exchange.
+
+use crate::math::{Isometry, Real, Vector};
+use serde::{Deserialize, Serialize};
+
+/// Why a primitive did not do what was asked. Mirrors the WIT `primitive-error`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum PrimitiveError {
+    /// The robot lacks the capability; the text names it.
+    #[error("unsupported: {0}")]
+    Unsupported(String),
+    /// An argument was out of range or malformed.
+    #[error("invalid argument: {0}")]
+    InvalidArgument(String),
+    /// The target cannot be reached.
+    #[error("unreachable: {0}")]
+    Unreachable(String),
+    /// A motion stopped on contact with `with`.
+    #[error("collision with {with}")]
+    Collision {
+        /// What was hit.
+        with: String,
+        /// Tool pose at the stop.
+        at: Isometry,
+    },
+    /// Anything else.
+    #[error("failed: {0}")]
+    Failed(String),
+}
+
+/// Result alias for primitives.
+pub type Result<T, E = PrimitiveError> = std::result::Result<T, E>;
+
+/// What a robot can do. Mirrors the WIT `capability` enum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Capability {
+    /// A manipulator arm.
+    Arm,
+    /// A gripper.
+    Gripper,
+    /// A mobile base.
+    MobileBase,
+    /// Collision-free planned arm motion.
+    PlannedMotion,
+    /// Guarded straight-line motion.
+    GuardedMotion,
+    /// Holonomic base.
+    HolonomicBase,
+    /// A rack on the robot.
+    Rack,
+    /// Object recognition.
+    ObjectDetection,
+    /// Code (QR) reading.
+    CodeDetection,
+}
+
+impl Capability {
+    /// Every capability, in declaration order.
+    pub const ALL: [Capability; 9] = [
+        Capability::Arm,
+        Capability::Gripper,
+        Capability::MobileBase,
+        Capability::PlannedMotion,
+        Capability::GuardedMotion,
+        Capability::HolonomicBase,
+        Capability::Rack,
+        Capability::ObjectDetection,
+        Capability::CodeDetection,
+    ];
+
+    /// The kebab-case name used in WIT and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Capability::Arm => "arm",
+            Capability::Gripper => "gripper",
+            Capability::MobileBase => "mobile-base",
+            Capability::PlannedMotion => "planned-motion",
+            Capability::GuardedMotion => "guarded-motion",
+            Capability::HolonomicBase => "holonomic-base",
+            Capability::Rack => "rack",
+            Capability::ObjectDetection => "object-detection",
+            Capability::CodeDetection => "code-detection",
+        }
+    }
+}
+
+impl std::fmt::Display for Capability {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Facts about a robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotInfo {
+    /// Profile name, e.g. `pr2`.
+    pub profile: String,
+    /// The robot's entity id in the world model.
+    pub id: String,
+    /// What it can do.
+    pub capabilities: Vec<Capability>,
+    /// Widest gripper opening [m].
+    pub gripper_max_width: Real,
+    /// The rack location's entity id, if any.
+    pub rack: Option<String>,
+}
+
+/// How a `move_to` was carried out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MotionStrategy {
+    /// Planned around fixtures.
+    Planned,
+    /// Joint interpolation without collision checks.
+    Blind,
+}
+
+/// Outcome of a completed arm motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotionReport {
+    /// How it moved.
+    pub strategy: MotionStrategy,
+    /// Simulated duration [s].
+    pub duration: Real,
+}
+
+/// Stop criteria of a guarded motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Guard {
+    /// Maximum travel [m], > 0.
+    pub max_distance: Real,
+    /// Stop on first contact.
+    pub stop_on_contact: bool,
+    /// Stop when the contact force exceeds this [N].
+    pub max_force: Option<Real>,
+}
+
+/// Why a guarded motion stopped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum StopReason {
+    /// Touched the named thing.
+    Contact(String),
+    /// Force limit reached [N].
+    Force(Real),
+    /// Full distance travelled.
+    Distance,
+}
+
+/// Outcome of a guarded motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GuardedReport {
+    /// Why it stopped.
+    pub stopped_by: StopReason,
+    /// Distance travelled [m].
+    pub travelled: Real,
+    /// Tool pose at the stop.
+    pub pose: Isometry,
+    /// Simulated duration [s].
+    pub duration: Real,
+}
+
+/// Gripper state (after the WSG cycle).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum GripState {
+    /// Open, nothing held.
+    Open,
+    /// Holding a part.
+    Holding,
+    /// Closed on nothing.
+    NoPart,
+}
+
+/// Gripper status.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GripperStatus {
+    /// Finger distance [m].
+    pub width: Real,
+    /// State.
+    pub state: GripState,
+}
+
+/// Outcome of a navigation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NavigationReport {
+    /// Localised pose at arrival.
+    pub pose: Isometry,
+    /// Path length [m].
+    pub distance: Real,
+    /// Simulated duration [s].
+    pub duration: Real,
+}
+
+/// An oriented box in the world frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Region {
+    /// Centre and orientation.
+    pub center: Isometry,
+    /// Full extents [m].
+    pub size: Vector,
+}
+
+impl Region {
+    /// Whether a world point lies inside the box.
+    pub fn contains(&self, point: &crate::Point) -> bool {
+        let local = self.center.inverse_transform_point(point);
+        (0..3).all(|i| local[i].abs() <= self.size[i] / 2.0)
+    }
+}
+
+/// One thing perceived.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Detection {
+    /// Recognised kind.
+    pub kind: String,
+    /// Code payload or label.
+    pub label: Option<String>,
+    /// Measured pose.
+    pub pose: Isometry,
+    /// Measured size [m].
+    pub size: Vector,
+}
+
+/// The manipulator arm.
+pub trait Arm {
+    /// Moves the tool frame to `target` (world frame).
+    fn move_to(&mut self, target: &Isometry) -> Result<MotionReport>;
+    /// Straight-line motion along the unit `direction` until `guard` stops it.
+    fn move_guarded(&mut self, direction: &Vector, guard: &Guard) -> Result<GuardedReport>;
+    /// Current tool pose.
+    fn tool_pose(&self) -> Isometry;
+    /// Whether `target` is reachable from the base's current pose.
+    fn can_reach(&self, target: &Isometry) -> bool;
+}
+
+/// The gripper.
+pub trait Gripper {
+    /// Moves the fingers to `width` [m], releasing anything held.
+    fn open(&mut self, width: Real) -> Result<GripperStatus>;
+    /// Closes with `force` [N] until the fingers stop on a part or meet.
+    fn close(&mut self, force: Real) -> Result<GripperStatus>;
+    /// Current status.
+    fn gripper_status(&self) -> GripperStatus;
+}
+
+/// The mobile base.
+pub trait Base {
+    /// Drives to the planar `goal`.
+    fn navigate_to(&mut self, goal: &Isometry) -> Result<NavigationReport>;
+    /// Localised pose.
+    fn base_pose(&self) -> Isometry;
+}
+
+/// The sensors.
+pub trait Perception {
+    /// Detects things in `region` (or the whole field of view).
+    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>>;
+}
+
+/// A whole robot: every primitive family plus facts about itself.
+pub trait Robot: Arm + Gripper + Base + Perception + Send {
+    /// Profile facts.
+    fn info(&self) -> RobotInfo;
+}

@@ -1,0 +1,145 @@
+//! Generated bindings for the `skillhost:skill@0.1.0` WIT package, and conversions
+//! between its types and the host's own. Generated types stop at this module.
+
+wasmtime::component::bindgen!({
+    path: "../../wit",
+    world: "skill-plugin",
+});
+
+use skillhost::skill::types as wit;
+use skillhost_robot as robot;
+use skillhost_world as world;
+
+/// The WIT package version every name below carries.
+pub const PACKAGE: &str = "skillhost:skill";
+/// The version of the WIT package this host implements.
+pub const PACKAGE_VERSION: &str = "0.1.0";
+
+/// Largest deviation of a quaternion's norm from 1 that the host renormalises.
+const QUAT_TOLERANCE: f64 = 1e-3;
+
+/// Checks and converts a guest pose. Every guest-controlled number passes here before
+/// a robot or the world model sees it.
+pub(crate) fn pose_in(p: &wit::Pose) -> Result<robot::Isometry, String> {
+    let t = robot::Vector::new(p.position.x, p.position.y, p.position.z);
+    let q = &p.orientation;
+    let raw = nalgebra::Quaternion::new(q.w, q.x, q.y, q.z);
+    if !t.iter().all(|v| v.is_finite()) {
+        return Err(format!("pose position ({}, {}, {}) is not finite", t.x, t.y, t.z));
+    }
+    if ![q.x, q.y, q.z, q.w].iter().all(|v| v.is_finite()) {
+        return Err(format!("pose orientation ({}, {}, {}, {}) is not finite", q.x, q.y, q.z, q.w));
+    }
+    let norm = raw.norm();
+    if (norm - 1.0).abs() > QUAT_TOLERANCE {
+        return Err(format!("pose orientation is not a unit quaternion (norm {norm:.6})"));
+    }
+    Ok(robot::Isometry::from_parts(
+        t.into(),
+        nalgebra::UnitQuaternion::new_normalize(raw),
+    ))
+}
+
+pub(crate) fn pose_out(p: &robot::Isometry) -> wit::Pose {
+    let t = p.translation.vector;
+    let q = p.rotation.coords;
+    wit::Pose {
+        position: wit::Vec3 { x: t.x, y: t.y, z: t.z },
+        orientation: wit::Quat { x: q.x, y: q.y, z: q.z, w: q.w },
+    }
+}
+
+pub(crate) fn vec_in(v: &wit::Vec3, what: &str) -> Result<robot::Vector, String> {
+    let out = robot::Vector::new(v.x, v.y, v.z);
+    if out.iter().all(|c| c.is_finite()) {
+        Ok(out)
+    } else {
+        Err(format!("{what} ({}, {}, {}) is not finite", v.x, v.y, v.z))
+    }
+}
+
+pub(crate) fn vec_out(v: &robot::Vector) -> wit::Vec3 {
+    wit::Vec3 { x: v.x, y: v.y, z: v.z }
+}
+
+pub(crate) fn value_in(v: wit::Value) -> world::Value {
+    match v {
+        wit::Value::Boolean(b) => world::Value::Bool(b),
+        wit::Value::Integer(i) => world::Value::Int(i),
+        wit::Value::Number(n) => world::Value::Number(n),
+        wit::Value::Text(t) => world::Value::Text(t),
+    }
+}
+
+pub(crate) fn value_out(v: &world::Value) -> wit::Value {
+    match v {
+        world::Value::Bool(b) => wit::Value::Boolean(*b),
+        world::Value::Int(i) => wit::Value::Integer(*i),
+        world::Value::Number(n) => wit::Value::Number(*n),
+        world::Value::Text(t) => wit::Value::Text(t.clone()),
+    }
+}
+
+pub(crate) fn capability_in(c: wit::Capability) -> robot::Capability {
+    use robot::Capability as C;
+    match c {
+        wit::Capability::Arm => C::Arm,
+        wit::Capability::Gripper => C::Gripper,
+        wit::Capability::MobileBase => C::MobileBase,
+        wit::Capability::PlannedMotion => C::PlannedMotion,
+        wit::Capability::GuardedMotion => C::GuardedMotion,
+        wit::Capability::HolonomicBase => C::HolonomicBase,
+        wit::Capability::Rack => C::Rack,
+        wit::Capability::ObjectDetection => C::ObjectDetection,
+        wit::Capability::CodeDetection => C::CodeDetection,
+    }
+}
+
+pub(crate) fn capability_out(c: robot::Capability) -> wit::Capability {
+    use robot::Capability as C;
+    match c {
+        C::Arm => wit::Capability::Arm,
+        C::Gripper => wit::Capability::Gripper,
+        C::MobileBase => wit::Capability::MobileBase,
+        C::PlannedMotion => wit::Capability::PlannedMotion,
+        C::GuardedMotion => wit::Capability::GuardedMotion,
+        C::HolonomicBase => wit::Capability::HolonomicBase,
+        C::Rack => wit::Capability::Rack,
+        C::ObjectDetection => wit::Capability::ObjectDetection,
+        C::CodeDetection => wit::Capability::CodeDetection,
+    }
+}
+
+pub(crate) fn primitive_error_out(e: robot::PrimitiveError) -> wit::PrimitiveError {
+    use robot::PrimitiveError as E;
+    match e {
+        E::Unsupported(m) => wit::PrimitiveError::Unsupported(m),
+        E::InvalidArgument(m) => wit::PrimitiveError::InvalidArgument(m),
+        E::Unreachable(m) => wit::PrimitiveError::Unreachable(m),
+        E::Collision { with, at } => wit::PrimitiveError::Collision(wit::Collision { with, at: pose_out(&at) }),
+        E::Failed(m) => wit::PrimitiveError::Failed(m),
+        other => wit::PrimitiveError::Failed(other.to_string()),
+    }
+}
+
+pub(crate) fn primitive_error_in(e: &wit::PrimitiveError) -> robot::PrimitiveError {
+    use robot::PrimitiveError as E;
+    match e {
+        wit::PrimitiveError::Unsupported(m) => E::Unsupported(m.clone()),
+        wit::PrimitiveError::InvalidArgument(m) => E::InvalidArgument(m.clone()),
+        wit::PrimitiveError::Unreachable(m) => E::Unreachable(m.clone()),
+        wit::PrimitiveError::Collision(c) => E::Collision {
+            with: c.with.clone(),
+            at: pose_in(&c.at).unwrap_or_else(|_| robot::Isometry::identity()),
+        },
+        wit::PrimitiveError::Failed(m) => E::Failed(m.clone()),
+    }
+}
+
+pub(crate) fn world_error_out(e: world::WorldError) -> wit::WorldError {
+    match e {
+        world::WorldError::NotFound(id) => wit::WorldError::NotFound(id),
+        world::WorldError::AlreadyExists(id) => wit::WorldError::AlreadyExists(id),
+        other => wit::WorldError::InvalidArgument(other.to_string()),
+    }
+}

@@ -1,0 +1,202 @@
+//! The per-execution sandbox: time and memory budgets, captured and capped output, and
+//! a WASI context with nothing in it (no files, network, environment or arguments;
+//! fixed clocks and seeded randomness so runs are reproducible).
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+use wasmtime_wasi::p2::{OutputStream, Pollable, StreamResult};
+use wasmtime_wasi::{WasiCtx, WasiCtxBuilder};
+
+/// Budgets every execution runs under.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limits {
+    /// Wall-clock budget of one exported call (including time spent in primitives).
+    pub call_time: Duration,
+    /// Largest linear memory a skill instance may grow to [bytes].
+    pub memory: usize,
+    /// Bytes of stdout + stderr kept per execution; the rest is counted and dropped.
+    pub output: usize,
+    /// Bytes of `log` messages kept per execution.
+    pub log: usize,
+    /// Longest single log line kept [bytes]; longer ones are cut.
+    pub log_line: usize,
+    /// Most bytes a guest may pass to the host in one import call.
+    pub hostcall_data: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            call_time: Duration::from_secs(5),
+            memory: 64 << 20,
+            output: 64 << 10,
+            log: 64 << 10,
+            log_line: 4 << 10,
+            hostcall_data: 4 << 20,
+        }
+    }
+}
+
+/// Enforces the memory budget and remembers whether it had to.
+#[derive(Debug)]
+pub(crate) struct Limiter {
+    pub memory: usize,
+    /// The size a refused growth asked for, if one was refused.
+    pub refused: Option<usize>,
+}
+
+/// The error a refused memory growth traps with.
+#[derive(Debug, thiserror::Error)]
+#[error("memory limit exceeded: growth to {desired} bytes refused (limit {limit} bytes)")]
+pub(crate) struct MemoryRefused {
+    pub desired: usize,
+    pub limit: usize,
+}
+
+impl wasmtime::ResourceLimiter for Limiter {
+    fn memory_growing(&mut self, _current: usize, desired: usize, _max: Option<usize>) -> wasmtime::Result<bool> {
+        if desired > self.memory {
+            self.refused = Some(desired);
+            // Trap rather than fail the grow: a Rust guest would abort anyway, and a
+            // trap carries our reason.
+            return Err(wasmtime::Error::new(MemoryRefused { desired, limit: self.memory }));
+        }
+        Ok(true)
+    }
+
+    fn table_growing(&mut self, _current: usize, desired: usize, _max: Option<usize>) -> wasmtime::Result<bool> {
+        Ok(desired <= 100_000)
+    }
+
+    fn instances(&self) -> usize {
+        16
+    }
+    fn tables(&self) -> usize {
+        32
+    }
+    fn memories(&self) -> usize {
+        16
+    }
+}
+
+/// Output captured from a guest's stdout and stderr (shared by both streams).
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct Captured {
+    /// The bytes kept, in order.
+    pub bytes: Vec<u8>,
+    /// Bytes written beyond the cap and dropped.
+    pub dropped: u64,
+}
+
+impl Captured {
+    /// The kept output as text (lossy).
+    pub fn text(&self) -> String {
+        String::from_utf8_lossy(&self.bytes).into_owned()
+    }
+}
+
+/// A stdout/stderr stream that keeps up to `cap` bytes and never blocks or traps the
+/// guest (wasmtime's `MemoryOutputPipe` traps when full).
+#[derive(Clone)]
+pub(crate) struct CappedPipe {
+    pub inner: Arc<Mutex<Captured>>,
+    pub cap: usize,
+}
+
+impl CappedPipe {
+    fn push(&self, bytes: &[u8]) {
+        let mut c = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+        let room = self.cap.saturating_sub(c.bytes.len());
+        let keep = room.min(bytes.len());
+        c.bytes.extend_from_slice(&bytes[..keep]);
+        c.dropped += (bytes.len() - keep) as u64;
+    }
+}
+
+#[wasmtime_wasi::async_trait]
+impl Pollable for CappedPipe {
+    async fn ready(&mut self) {}
+}
+
+impl OutputStream for CappedPipe {
+    fn write(&mut self, bytes: bytes::Bytes) -> StreamResult<()> {
+        self.push(&bytes);
+        Ok(())
+    }
+    fn flush(&mut self) -> StreamResult<()> {
+        Ok(())
+    }
+    fn check_write(&mut self) -> StreamResult<usize> {
+        Ok(64 << 10)
+    }
+}
+
+impl wasmtime_wasi::cli::IsTerminal for CappedPipe {
+    fn is_terminal(&self) -> bool {
+        false
+    }
+}
+
+impl wasmtime_wasi::cli::StdoutStream for CappedPipe {
+    fn p2_stream(&self) -> Box<dyn OutputStream> {
+        Box::new(self.clone())
+    }
+    fn async_stream(&self) -> Box<dyn tokio::io::AsyncWrite + Send + Sync> {
+        Box::new(self.clone())
+    }
+}
+
+impl tokio::io::AsyncWrite for CappedPipe {
+    fn poll_write(
+        self: std::pin::Pin<&mut Self>,
+        _cx: &mut std::task::Context<'_>,
+        buf: &[u8],
+    ) -> std::task::Poll<std::io::Result<usize>> {
+        self.push(buf);
+        std::task::Poll::Ready(Ok(buf.len()))
+    }
+    fn poll_flush(self: std::pin::Pin<&mut Self>, _cx: &mut std::task::Context<'_>) -> std::task::Poll<std::io::Result<()>> {
+        std::task::Poll::Ready(Ok(()))
+    }
+    fn poll_shutdown(self: std::pin::Pin<&mut Self>, _cx: &mut std::task::Context<'_>) -> std::task::Poll<std::io::Result<()>> {
+        std::task::Poll::Ready(Ok(()))
+    }
+}
+
+/// A clock that always reads the same instant: guests get no timing side channel and
+/// runs stay reproducible.
+struct FixedClock;
+
+impl wasmtime_wasi::HostWallClock for FixedClock {
+    fn resolution(&self) -> Duration {
+        Duration::from_secs(1)
+    }
+    fn now(&self) -> Duration {
+        Duration::ZERO
+    }
+}
+
+impl wasmtime_wasi::HostMonotonicClock for FixedClock {
+    fn resolution(&self) -> u64 {
+        1_000_000_000
+    }
+    fn now(&self) -> u64 {
+        0
+    }
+}
+
+/// The WASI context of one execution: nothing but the captured output.
+pub(crate) fn wasi_ctx(pipe: &CappedPipe) -> WasiCtx {
+    WasiCtxBuilder::new()
+        .stdout(pipe.clone())
+        .stderr(pipe.clone())
+        .wall_clock(FixedClock)
+        .monotonic_clock(FixedClock)
+        .secure_random(wasmtime_wasi::Deterministic::new(vec![0x5a, 0x17, 0xc3, 0x88]))
+        .insecure_random(wasmtime_wasi::Deterministic::new(vec![0x11, 0x2f, 0x9e, 0x41]))
+        .insecure_random_seed(0x5eed)
+        .allow_tcp(false)
+        .allow_udp(false)
+        .allow_ip_name_lookup(false)
+        .build()
+}

@@ -1,0 +1,354 @@
+//! Transactions: a change log with a read-through overlay.
+
+use crate::entity::{Entity, Relation, Value, validate_id, validate_name, validate_pose};
+use crate::error::{Result, WorldError};
+use crate::kinds::Kinds;
+use crate::math::Isometry;
+use crate::model::{View, WorldModel};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// One recorded change.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "op", rename_all = "kebab-case")]
+pub enum Change {
+    /// A new entity.
+    AddEntity {
+        /// The entity.
+        entity: Entity,
+    },
+    /// An entity and its relations removed.
+    RemoveEntity {
+        /// Its id.
+        id: String,
+    },
+    /// A new pose.
+    SetPose {
+        /// Entity id.
+        id: String,
+        /// The pose.
+        pose: Isometry,
+    },
+    /// An attribute set.
+    SetAttribute {
+        /// Entity id.
+        id: String,
+        /// Attribute name.
+        name: String,
+        /// New value.
+        value: Value,
+    },
+    /// An attribute removed.
+    RemoveAttribute {
+        /// Entity id.
+        id: String,
+        /// Attribute name.
+        name: String,
+    },
+    /// A relation added.
+    AddRelation {
+        /// The relation.
+        relation: Relation,
+    },
+    /// A relation removed.
+    RemoveRelation {
+        /// The relation.
+        relation: Relation,
+    },
+}
+
+impl std::fmt::Display for Change {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Change::AddEntity { entity } => write!(f, "add {} ({})", entity.id, entity.kind),
+            Change::RemoveEntity { id } => write!(f, "remove {id}"),
+            Change::SetPose { id, pose } => {
+                let t = pose.translation.vector;
+                write!(f, "{id}.pose = ({:.3}, {:.3}, {:.3})", t.x, t.y, t.z)
+            }
+            Change::SetAttribute { id, name, value } => write!(f, "{id}.{name} = {value}"),
+            Change::RemoveAttribute { id, name } => write!(f, "{id}.{name} removed"),
+            Change::AddRelation { relation } => write!(f, "+{relation}"),
+            Change::RemoveRelation { relation } => write!(f, "-{relation}"),
+        }
+    }
+}
+
+/// The uncommitted changes of one transaction.
+///
+/// Every [`ChangeSet::record`] is checked against the model as seen through the
+/// transaction, so a change set only ever holds changes that applied cleanly.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ChangeSet {
+    log: Vec<Change>,
+    /// Final state of every entity the transaction touched; `None` = removed.
+    entities: BTreeMap<String, Option<Entity>>,
+    added: BTreeSet<Relation>,
+    removed: BTreeSet<Relation>,
+}
+
+type Parts = (
+    Vec<Change>,
+    BTreeMap<String, Option<Entity>>,
+    BTreeSet<Relation>,
+    BTreeSet<Relation>,
+);
+
+impl ChangeSet {
+    /// An empty transaction.
+    pub fn new() -> ChangeSet {
+        ChangeSet::default()
+    }
+
+    /// The changes recorded so far, in order.
+    pub fn changes(&self) -> &[Change] {
+        &self.log
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.log.is_empty()
+    }
+
+    /// The model as this transaction sees it.
+    pub fn view<'a>(&'a self, base: &'a WorldModel) -> Overlay<'a> {
+        Overlay { base, tx: self }
+    }
+
+    pub(crate) fn into_parts(self) -> Parts {
+        (self.log, self.entities, self.added, self.removed)
+    }
+
+    /// Checks `change` against `base` seen through this transaction and records it.
+    /// Returns whether it changed anything (`false` for removing an attribute or a
+    /// relation that was not there). On error nothing is recorded.
+    pub fn record(&mut self, base: &WorldModel, change: Change) -> Result<bool> {
+        let changed = self.apply(base, &change)?;
+        if changed {
+            self.log.push(change);
+        }
+        Ok(changed)
+    }
+
+    fn current(&self, base: &WorldModel, id: &str) -> Result<Entity> {
+        self.view(base).entity(id).cloned()
+    }
+
+    fn apply(&mut self, base: &WorldModel, change: &Change) -> Result<bool> {
+        match change {
+            Change::AddEntity { entity } => {
+                entity.validate()?;
+                base.kinds.check(&entity.kind)?;
+                if self.view(base).get(&entity.id).is_some() {
+                    return Err(WorldError::AlreadyExists(entity.id.clone()));
+                }
+                self.entities.insert(entity.id.clone(), Some(entity.clone()));
+            }
+            Change::RemoveEntity { id } => {
+                self.current(base, id)?;
+                for r in self.view(base).all_relations() {
+                    if &r.subject == id || &r.object == id {
+                        self.drop_relation(r);
+                    }
+                }
+                self.entities.insert(id.clone(), None);
+            }
+            Change::SetPose { id, pose } => {
+                validate_pose(pose)?;
+                let mut e = self.current(base, id)?;
+                e.pose = *pose;
+                self.entities.insert(id.clone(), Some(e));
+            }
+            Change::SetAttribute { id, name, value } => {
+                validate_name("attribute", name)?;
+                if let Value::Number(v) = value
+                    && !v.is_finite()
+                {
+                    return Err(WorldError::InvalidArgument(format!(
+                        "attribute `{name}` of `{id}`: number {v} is not finite"
+                    )));
+                }
+                let mut e = self.current(base, id)?;
+                e.attributes.insert(name.clone(), value.clone());
+                self.entities.insert(id.clone(), Some(e));
+            }
+            Change::RemoveAttribute { id, name } => {
+                let mut e = self.current(base, id)?;
+                if e.attributes.remove(name).is_none() {
+                    return Ok(false);
+                }
+                self.entities.insert(id.clone(), Some(e));
+            }
+            Change::AddRelation { relation } => {
+                check_relation(&self.view(base), relation)?;
+                self.removed.remove(relation);
+                if !base.holds(relation) {
+                    self.added.insert(relation.clone());
+                }
+            }
+            Change::RemoveRelation { relation } => {
+                if !self.view(base).holds(relation) {
+                    return Ok(false);
+                }
+                self.drop_relation(relation.clone());
+            }
+        }
+        Ok(true)
+    }
+
+    fn drop_relation(&mut self, r: Relation) {
+        self.added.remove(&r);
+        self.removed.insert(r);
+    }
+}
+
+fn check_relation(view: &Overlay<'_>, r: &Relation) -> Result<()> {
+    validate_name("relation", &r.name)?;
+    validate_id(&r.subject)?;
+    validate_id(&r.object)?;
+    if r.subject == r.object {
+        return Err(WorldError::InvalidArgument(format!(
+            "relation {r} relates `{}` to itself",
+            r.subject
+        )));
+    }
+    view.entity(&r.subject)?;
+    view.entity(&r.object)?;
+    Ok(())
+}
+
+/// A world model seen through an uncommitted transaction.
+#[derive(Debug, Clone, Copy)]
+pub struct Overlay<'a> {
+    base: &'a WorldModel,
+    tx: &'a ChangeSet,
+}
+
+impl View for Overlay<'_> {
+    fn kinds(&self) -> &Kinds {
+        &self.base.kinds
+    }
+
+    fn get(&self, id: &str) -> Option<&Entity> {
+        match self.tx.entities.get(id) {
+            Some(touched) => touched.as_ref(),
+            None => self.base.entities.get(id),
+        }
+    }
+
+    fn entities(&self) -> Vec<&Entity> {
+        let ids: BTreeSet<&String> = self
+            .base
+            .entities
+            .keys()
+            .chain(self.tx.entities.keys())
+            .collect();
+        ids.into_iter().filter_map(|id| self.get(id)).collect()
+    }
+
+    fn holds(&self, r: &Relation) -> bool {
+        self.tx.added.contains(r) || (self.base.holds(r) && !self.tx.removed.contains(r))
+    }
+
+    fn all_relations(&self) -> Vec<Relation> {
+        let all: BTreeSet<&Relation> = self
+            .base
+            .relations
+            .iter()
+            .filter(|r| !self.tx.removed.contains(*r))
+            .chain(self.tx.added.iter())
+            .collect();
+        all.into_iter().cloned().collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Query, math::Isometry};
+
+    fn world() -> WorldModel {
+        let mut w = WorldModel::new();
+        w.insert(
+            Entity::new("TABLE", "table")
+                .at(Isometry::translation(1.0, 0.0, 0.8))
+                .sized(1.0, 0.6, 0.5),
+        )
+        .unwrap();
+        w.insert(
+            Entity::new("BOX-1", "box")
+                .at(Isometry::translation(1.2, 0.1, 0.875))
+                .sized(0.3, 0.2, 0.15),
+        )
+        .unwrap();
+        w.insert(Entity::new("robot", "robot")).unwrap();
+        w
+    }
+
+    #[test]
+    fn reads_see_own_changes_and_commit_applies_them() {
+        let mut w = world();
+        let mut tx = ChangeSet::new();
+        let moved = Isometry::translation(5.0, 5.0, 0.0);
+        tx.record(&w, Change::SetPose { id: "BOX-1".into(), pose: moved }).unwrap();
+        let held = Relation::new("holding", "robot", "BOX-1");
+        tx.record(&w, Change::AddRelation { relation: held.clone() }).unwrap();
+        let v = tx.view(&w);
+        assert_eq!(v.get("BOX-1").unwrap().pose, moved);
+        assert!(v.holds(&held));
+        assert!(v.find(&Query::kind("item").at("TABLE")).unwrap().is_empty());
+        assert_eq!(w.find(&Query::kind("item").at("TABLE")).unwrap().len(), 1);
+        w.commit(&tx).unwrap();
+        assert!(w.holds(&held));
+        assert_eq!(w.revision(), 4);
+    }
+
+    #[test]
+    fn a_failing_change_is_not_recorded() {
+        let w = world();
+        let mut tx = ChangeSet::new();
+        let nan = Isometry::translation(f64::NAN, 0.0, 0.0);
+        assert!(matches!(
+            tx.record(&w, Change::SetPose { id: "BOX-1".into(), pose: nan }),
+            Err(WorldError::InvalidArgument(_))
+        ));
+        assert!(matches!(
+            tx.record(&w, Change::RemoveEntity { id: "NOPE".into() }),
+            Err(WorldError::NotFound(_))
+        ));
+        assert!(tx.is_empty());
+    }
+
+    #[test]
+    fn removing_an_entity_removes_its_relations() {
+        let mut w = world();
+        let held = Relation::new("holding", "robot", "BOX-1");
+        w.relate(held.clone()).unwrap();
+        let mut tx = ChangeSet::new();
+        tx.record(&w, Change::RemoveEntity { id: "BOX-1".into() }).unwrap();
+        assert!(tx.view(&w).all_relations().is_empty());
+        w.commit(&tx).unwrap();
+        assert!(!w.holds(&held));
+        assert!(w.get("BOX-1").is_none());
+    }
+
+    #[test]
+    fn commit_rechecks_against_the_current_model() {
+        let mut w = world();
+        let mut tx = ChangeSet::new();
+        tx.record(&w, Change::SetAttribute { id: "BOX-1".into(), name: "full".into(), value: true.into() }).unwrap();
+        let mut other = ChangeSet::new();
+        other.record(&w, Change::RemoveEntity { id: "BOX-1".into() }).unwrap();
+        w.commit(&other).unwrap();
+        let before = w.clone();
+        assert!(matches!(w.commit(&tx), Err(WorldError::NotFound(_))));
+        assert_eq!(w, before);
+    }
+
+    #[test]
+    fn changes_serialise() {
+        let c = Change::SetAttribute { id: "B".into(), name: "full".into(), value: true.into() };
+        let s = serde_json::to_string(&c).unwrap();
+        assert_eq!(s, r#"{"op":"set-attribute","id":"B","name":"full","value":true}"#);
+    }
+}

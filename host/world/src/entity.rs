@@ -1,0 +1,211 @@
+//! Entities, attribute values and relations, with the checks every write passes.
+
+use crate::error::{Result, WorldError};
+use crate::math::{Isometry, Vector};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// A typed attribute value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Value {
+    /// A truth value.
+    Bool(bool),
+    /// A whole number.
+    Int(i64),
+    /// A real number.
+    Number(f64),
+    /// Text.
+    Text(String),
+}
+
+impl From<bool> for Value {
+    fn from(v: bool) -> Self {
+        Value::Bool(v)
+    }
+}
+impl From<i64> for Value {
+    fn from(v: i64) -> Self {
+        Value::Int(v)
+    }
+}
+impl From<f64> for Value {
+    fn from(v: f64) -> Self {
+        Value::Number(v)
+    }
+}
+impl From<&str> for Value {
+    fn from(v: &str) -> Self {
+        Value::Text(v.into())
+    }
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Bool(v) => write!(f, "{v}"),
+            Value::Int(v) => write!(f, "{v}"),
+            Value::Number(v) => write!(f, "{v}"),
+            Value::Text(v) => write!(f, "{v:?}"),
+        }
+    }
+}
+
+/// A thing the robot knows about.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Entity {
+    /// Unique id.
+    pub id: String,
+    /// Kind (see [`crate::Kinds`]).
+    pub kind: String,
+    /// Pose in the world frame. For a location: centre of its footprint at the height
+    /// of its surface.
+    pub pose: Isometry,
+    /// Extents along the entity's own axes [m].
+    pub size: Vector,
+    /// Attributes by name.
+    #[serde(default)]
+    pub attributes: BTreeMap<String, Value>,
+}
+
+impl Entity {
+    /// An entity at the origin with zero size and no attributes.
+    pub fn new(id: &str, kind: &str) -> Entity {
+        Entity {
+            id: id.into(),
+            kind: kind.into(),
+            pose: Isometry::identity(),
+            size: Vector::zeros(),
+            attributes: BTreeMap::new(),
+        }
+    }
+
+    /// Sets the pose (builder style).
+    pub fn at(mut self, pose: Isometry) -> Entity {
+        self.pose = pose;
+        self
+    }
+
+    /// Sets the size (builder style).
+    pub fn sized(mut self, x: f64, y: f64, z: f64) -> Entity {
+        self.size = Vector::new(x, y, z);
+        self
+    }
+
+    /// Sets an attribute (builder style).
+    pub fn with(mut self, name: &str, value: impl Into<Value>) -> Entity {
+        self.attributes.insert(name.into(), value.into());
+        self
+    }
+
+    /// The attribute's value, if set.
+    pub fn attribute(&self, name: &str) -> Option<&Value> {
+        self.attributes.get(name)
+    }
+
+    /// Checks id, pose, size and attribute names (not the kind: see
+    /// [`crate::Kinds::check`]).
+    pub fn validate(&self) -> Result<()> {
+        validate_id(&self.id)?;
+        validate_pose(&self.pose).map_err(|e| context(e, &self.id))?;
+        if !self.size.iter().all(|v| v.is_finite() && *v >= 0.0) {
+            return Err(WorldError::InvalidArgument(format!(
+                "entity `{}`: size {:?} must be finite and non-negative",
+                self.id,
+                self.size.as_slice()
+            )));
+        }
+        for name in self.attributes.keys() {
+            validate_name("attribute", name)?;
+        }
+        Ok(())
+    }
+}
+
+fn context(e: WorldError, id: &str) -> WorldError {
+    match e {
+        WorldError::InvalidArgument(m) => WorldError::InvalidArgument(format!("entity `{id}`: {m}")),
+        other => other,
+    }
+}
+
+/// A directed relation `name(subject, object)`.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct Relation {
+    /// Relation name.
+    pub name: String,
+    /// Subject entity id.
+    pub subject: String,
+    /// Object entity id.
+    pub object: String,
+}
+
+impl Relation {
+    /// `name(subject, object)`.
+    pub fn new(name: &str, subject: &str, object: &str) -> Relation {
+        Relation {
+            name: name.into(),
+            subject: subject.into(),
+            object: object.into(),
+        }
+    }
+}
+
+impl std::fmt::Display for Relation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}({}, {})", self.name, self.subject, self.object)
+    }
+}
+
+/// Checks an entity id: 1–64 characters from `A-Z a-z 0-9 - _ .`.
+pub fn validate_id(id: &str) -> Result<()> {
+    let ok = !id.is_empty()
+        && id.len() <= 64
+        && id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    if ok {
+        Ok(())
+    } else {
+        Err(WorldError::InvalidArgument(format!(
+            "entity id {id:?} must be 1-64 characters from A-Z a-z 0-9 - _ ."
+        )))
+    }
+}
+
+/// Checks a kebab-case name (attribute, relation, kind): 1–64 characters from
+/// `a-z 0-9 -`, starting with a letter.
+pub fn validate_name(what: &str, name: &str) -> Result<()> {
+    let ok = name.len() <= 64
+        && name.starts_with(|c: char| c.is_ascii_lowercase())
+        && name
+            .chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-');
+    if ok {
+        Ok(())
+    } else {
+        Err(WorldError::InvalidArgument(format!(
+            "{what} name {name:?} must be kebab-case (a-z, 0-9, -), starting with a letter"
+        )))
+    }
+}
+
+/// Checks that a pose is finite with a unit rotation.
+pub fn validate_pose(pose: &Isometry) -> Result<()> {
+    let t = pose.translation.vector;
+    let q = pose.rotation.coords;
+    if !t.iter().chain(q.iter()).all(|v| v.is_finite()) {
+        return Err(WorldError::InvalidArgument(format!(
+            "pose has a non-finite component (position {:?}, rotation {:?})",
+            t.as_slice(),
+            q.as_slice()
+        )));
+    }
+    if (q.norm() - 1.0).abs() > 1e-6 {
+        return Err(WorldError::InvalidArgument(format!(
+            "pose rotation is not a unit quaternion (norm {})",
+            q.norm()
+        )));
+    }
+    Ok(())
+}

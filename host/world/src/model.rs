@@ -1,0 +1,150 @@
+//! The committed world model and the read interface it shares with overlays.
+
+use crate::change::{Change, ChangeSet};
+use crate::entity::{Entity, Relation};
+use crate::error::{Result, WorldError};
+use crate::kinds::Kinds;
+use crate::query::Query;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// Read access to a world model, committed or seen through a transaction.
+pub trait View {
+    /// The kind hierarchy.
+    fn kinds(&self) -> &Kinds;
+    /// The entity with this id.
+    fn get(&self, id: &str) -> Option<&Entity>;
+    /// Every entity, sorted by id.
+    fn entities(&self) -> Vec<&Entity>;
+    /// Whether the relation holds.
+    fn holds(&self, relation: &Relation) -> bool;
+    /// Every relation, sorted.
+    fn all_relations(&self) -> Vec<Relation>;
+
+    /// The entity with this id, or `NotFound`.
+    fn entity(&self, id: &str) -> Result<&Entity> {
+        self.get(id).ok_or_else(|| WorldError::NotFound(id.into()))
+    }
+
+    /// Entities matching the query, sorted by id.
+    fn find(&self, query: &Query) -> Result<Vec<&Entity>> {
+        query.check(self.kinds())?;
+        let location = match &query.at {
+            Some(id) => Some(self.entity(id)?),
+            None => None,
+        };
+        Ok(self
+            .entities()
+            .into_iter()
+            .filter(|e| query.matches(self.kinds(), e, location))
+            .collect())
+    }
+
+    /// Relations matching each given part, sorted.
+    fn relations(
+        &self,
+        name: Option<&str>,
+        subject: Option<&str>,
+        object: Option<&str>,
+    ) -> Vec<Relation> {
+        self.all_relations()
+            .into_iter()
+            .filter(|r| {
+                name.is_none_or(|n| r.name == n)
+                    && subject.is_none_or(|s| r.subject == s)
+                    && object.is_none_or(|o| r.object == o)
+            })
+            .collect()
+    }
+}
+
+/// The committed world model.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WorldModel {
+    pub(crate) kinds: Kinds,
+    pub(crate) entities: BTreeMap<String, Entity>,
+    pub(crate) relations: BTreeSet<Relation>,
+    revision: u64,
+}
+
+impl WorldModel {
+    /// An empty model with the default kinds.
+    pub fn new() -> WorldModel {
+        WorldModel::default()
+    }
+
+    /// An empty model with these kinds.
+    pub fn with_kinds(kinds: Kinds) -> WorldModel {
+        WorldModel {
+            kinds,
+            ..WorldModel::default()
+        }
+    }
+
+    /// Mutable access to the kinds, to define scenario-specific ones.
+    pub fn kinds_mut(&mut self) -> &mut Kinds {
+        &mut self.kinds
+    }
+
+    /// How many transactions have been committed.
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// Adds an entity outside any skill (scenario set-up).
+    pub fn insert(&mut self, entity: Entity) -> Result<()> {
+        let mut tx = ChangeSet::new();
+        tx.record(self, Change::AddEntity { entity })?;
+        self.commit(&tx).map(|_| ())
+    }
+
+    /// Adds a relation outside any skill (scenario set-up).
+    pub fn relate(&mut self, relation: Relation) -> Result<()> {
+        let mut tx = ChangeSet::new();
+        tx.record(self, Change::AddRelation { relation })?;
+        self.commit(&tx).map(|_| ())
+    }
+
+    /// Applies a transaction atomically: its changes are replayed and checked against
+    /// the model as it is now (another transaction may have committed meanwhile); if
+    /// any fails, nothing changes. Returns the applied changes.
+    pub fn commit(&mut self, tx: &ChangeSet) -> Result<Vec<Change>> {
+        let mut fresh = ChangeSet::new();
+        for change in tx.changes() {
+            fresh.record(self, change.clone())?;
+        }
+        let (log, entities, added, removed) = fresh.into_parts();
+        if log.is_empty() {
+            return Ok(log);
+        }
+        for (id, e) in entities {
+            match e {
+                Some(e) => self.entities.insert(id, e),
+                None => self.entities.remove(&id),
+            };
+        }
+        for r in &removed {
+            self.relations.remove(r);
+        }
+        self.relations.extend(added);
+        self.revision += 1;
+        Ok(log)
+    }
+}
+
+impl View for WorldModel {
+    fn kinds(&self) -> &Kinds {
+        &self.kinds
+    }
+    fn get(&self, id: &str) -> Option<&Entity> {
+        self.entities.get(id)
+    }
+    fn entities(&self) -> Vec<&Entity> {
+        self.entities.values().collect()
+    }
+    fn holds(&self, relation: &Relation) -> bool {
+        self.relations.contains(relation)
+    }
+    fn all_relations(&self) -> Vec<Relation> {
+        self.relations.iter().cloned().collect()
+    }
+}
