@@ -1,1 +1,103 @@
-//! placeholder
+//! Helpers for the integration tests: where the built plugins are, one shared runtime,
+//! and the test world.
+//!
+//! The plugins are built for wasm32-wasip2 by `cargo xtask build-plugins` (which
+//! `cargo xtask test` runs first) into `target/wasm32-wasip2/guest/`; set
+//! `SKILLHOST_PLUGIN_DIR` to look elsewhere.
+
+#![deny(missing_docs)]
+
+use skillhost_robot::testbot::{Body, TestBot};
+use skillhost_robot::{Point, Vector};
+use skillhost_runtime::{Context, ImportPolicy, Runtime, RuntimeConfig, Skill};
+use skillhost_world::{Entity, WorldModel, math::Isometry};
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, OnceLock, RwLock};
+
+/// Directory holding the built `.wasm` components.
+pub fn plugin_dir() -> PathBuf {
+    match std::env::var_os("SKILLHOST_PLUGIN_DIR") {
+        Some(d) => PathBuf::from(d),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/wasm32-wasip2/guest"),
+    }
+}
+
+/// The built component `name` (file stem, e.g. `pick_up`), or a panic that says how to
+/// build it.
+pub fn plugin(name: &str) -> PathBuf {
+    let path = plugin_dir().join(format!("{name}.wasm"));
+    assert!(
+        path.exists(),
+        "{} is not built: run `cargo xtask test` (or `cargo xtask build-plugins` before `cargo test`)",
+        path.display()
+    );
+    path
+}
+
+/// The component's bytes.
+pub fn plugin_bytes(name: &str) -> Vec<u8> {
+    std::fs::read(plugin(name)).expect("readable plugin")
+}
+
+/// One runtime per test binary with the default limits.
+pub fn runtime() -> &'static Runtime {
+    static RT: OnceLock<Runtime> = OnceLock::new();
+    RT.get_or_init(|| Runtime::new(RuntimeConfig::default()).expect("runtime"))
+}
+
+/// `name` loaded with the default policy, compiled once per test binary.
+pub fn skill(name: &str) -> Arc<Skill> {
+    static CACHE: OnceLock<Mutex<HashMap<String, Arc<Skill>>>> = OnceLock::new();
+    let cache = CACHE.get_or_init(Default::default);
+    let mut cache = cache.lock().unwrap();
+    cache
+        .entry(name.into())
+        .or_insert_with(|| {
+            let s = runtime().load_file(&plugin(name), &ImportPolicy::default());
+            Arc::new(s.unwrap_or_else(|e| panic!("loading {name}: {e}")))
+        })
+        .clone()
+}
+
+/// Top of the test table [m].
+pub const TABLE_TOP: f64 = 0.8;
+
+/// The world model and the robot's ground truth of the test cell: a table in front of
+/// the robot with `BOX-1` (0.3 × 0.2 × 0.15 m) on it.
+pub fn test_cell() -> (WorldModel, TestBot) {
+    let mut world = WorldModel::new();
+    world
+        .insert(
+            Entity::new("TABLE", "table")
+                .at(Isometry::translation(0.6, 0.0, TABLE_TOP))
+                .sized(0.6, 0.8, 0.5),
+        )
+        .unwrap();
+    world
+        .insert(
+            Entity::new("BOX-1", "box")
+                .at(Isometry::translation(0.6, 0.0, TABLE_TOP + 0.075))
+                .sized(0.3, 0.2, 0.15)
+                .with("full", true),
+        )
+        .unwrap();
+    world.insert(Entity::new("robot", "robot")).unwrap();
+    let bot = TestBot::new()
+        .with_body(Body::table("TABLE", Point::new(0.6, 0.0, TABLE_TOP), Vector::new(0.6, 0.8, 0.8)))
+        .with_body(Body::item("BOX-1", "box", Point::new(0.6, 0.0, TABLE_TOP), Vector::new(0.3, 0.2, 0.15)));
+    (world, bot)
+}
+
+/// A context over the test cell, plus a handle on the concrete robot to inspect it.
+pub fn test_context() -> (Context, Arc<Mutex<TestBot>>) {
+    let (world, bot) = test_cell();
+    context_with(world, bot)
+}
+
+/// A context over a given world and robot.
+pub fn context_with(world: WorldModel, bot: TestBot) -> (Context, Arc<Mutex<TestBot>>) {
+    let bot = Arc::new(Mutex::new(bot));
+    let ctx = Context { world: Arc::new(RwLock::new(world)), robot: bot.clone() };
+    (ctx, bot)
+}

@@ -116,7 +116,7 @@ pub(crate) fn primitive_error_out(e: robot::PrimitiveError) -> wit::PrimitiveErr
         E::Unsupported(m) => wit::PrimitiveError::Unsupported(m),
         E::InvalidArgument(m) => wit::PrimitiveError::InvalidArgument(m),
         E::Unreachable(m) => wit::PrimitiveError::Unreachable(m),
-        E::Collision { with, at } => wit::PrimitiveError::Collision(wit::Collision { with, at: pose_out(&at) }),
+        E::Collision { with, at } => wit::PrimitiveError::Collision(wit::Collision { obstacle: with, at: pose_out(&at) }),
         E::Failed(m) => wit::PrimitiveError::Failed(m),
         other => wit::PrimitiveError::Failed(other.to_string()),
     }
@@ -129,7 +129,7 @@ pub(crate) fn primitive_error_in(e: &wit::PrimitiveError) -> robot::PrimitiveErr
         wit::PrimitiveError::InvalidArgument(m) => E::InvalidArgument(m.clone()),
         wit::PrimitiveError::Unreachable(m) => E::Unreachable(m.clone()),
         wit::PrimitiveError::Collision(c) => E::Collision {
-            with: c.with.clone(),
+            with: c.obstacle.clone(),
             at: pose_in(&c.at).unwrap_or_else(|_| robot::Isometry::identity()),
         },
         wit::PrimitiveError::Failed(m) => E::Failed(m.clone()),

@@ -1,0 +1,490 @@
+//! Running one skill execution: preconditions, execution and postconditions on one
+//! fresh instance, each call a world-model transaction.
+
+use crate::bindings::exports::skillhost::skill::skill as guest;
+use crate::bindings::{SkillPlugin, primitive_error_in};
+use crate::host::HostState;
+use crate::sandbox::MemoryRefused;
+use crate::{Runtime, SharedRobot, SharedWorld, Skill};
+use serde::Serialize;
+use skillhost_domain::NUMBER_TYPE;
+use skillhost_robot::{Capability, PrimitiveError};
+use skillhost_world::{Change, ChangeSet, View, WorldError};
+use std::time::Duration;
+use wasmtime::Store;
+
+/// What an execution acts on: the world model it reads and records into, and the robot
+/// whose primitives it calls.
+#[derive(Clone)]
+pub struct Context {
+    /// The world model.
+    pub world: SharedWorld,
+    /// The robot.
+    pub robot: SharedRobot,
+}
+
+/// The value of one argument.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum ArgValue {
+    /// An entity id.
+    Entity(String),
+    /// A number.
+    Number(f64),
+}
+
+/// One named argument.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Argument {
+    /// Parameter name.
+    pub name: String,
+    /// Value.
+    pub value: ArgValue,
+}
+
+impl Argument {
+    /// `name = entity`.
+    pub fn entity(name: &str, id: &str) -> Argument {
+        Argument { name: name.into(), value: ArgValue::Entity(id.into()) }
+    }
+    /// `name = number`.
+    pub fn number(name: &str, value: f64) -> Argument {
+        Argument { name: name.into(), value: ArgValue::Number(value) }
+    }
+}
+
+/// The exported call an execution was in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    /// Creating the instance.
+    Instantiate,
+    /// `describe`.
+    Describe,
+    /// `check-preconditions`.
+    Preconditions,
+    /// `execute`.
+    Execute,
+    /// `check-postconditions`.
+    Postconditions,
+}
+
+impl std::fmt::Display for Phase {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Phase::Instantiate => "instantiate",
+            Phase::Describe => "describe",
+            Phase::Preconditions => "check-preconditions",
+            Phase::Execute => "execute",
+            Phase::Postconditions => "check-postconditions",
+        })
+    }
+}
+
+/// Why the host stopped a guest call. Its world-model changes were discarded.
+#[derive(Debug, Clone, PartialEq, Serialize, thiserror::Error)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Abort {
+    /// The call ran past its wall-clock budget.
+    #[error("time budget of {budget_ms} ms exceeded")]
+    TimeBudget {
+        /// The budget [ms].
+        budget_ms: u64,
+    },
+    /// The instance tried to grow its memory past the limit.
+    #[error("memory limit exceeded: growth to {desired} bytes refused (limit {limit} bytes)")]
+    MemoryLimit {
+        /// Requested size [bytes].
+        desired: usize,
+        /// The limit [bytes].
+        limit: usize,
+    },
+    /// The guest's call stack overflowed.
+    #[error("stack overflow")]
+    StackOverflow,
+    /// The guest trapped, e.g. panicked.
+    #[error("trap: {message}{}", panic.as_ref().map(|p| format!(" ({p})")).unwrap_or_default())]
+    Trap {
+        /// wasmtime's description.
+        message: String,
+        /// The guest's panic message, if it printed one.
+        panic: Option<String>,
+    },
+    /// The call returned but its changes no longer applied to the world model.
+    #[error("world-model changes rejected at commit: {0}")]
+    CommitRejected(String),
+}
+
+/// A condition that did not hold.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConditionFailure {
+    /// The condition.
+    pub condition: String,
+    /// What was found instead.
+    pub reason: String,
+}
+
+/// The execution step that failed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepFailure {
+    /// The step.
+    pub step: String,
+    /// Why.
+    pub reason: String,
+    /// The primitive error behind it.
+    pub cause: Option<PrimitiveError>,
+}
+
+impl std::fmt::Display for StepFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.step, self.reason)?;
+        if let Some(c) = &self.cause {
+            write!(f, " ({c})")?;
+        }
+        Ok(())
+    }
+}
+
+/// How an execution ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "result", rename_all = "kebab-case")]
+pub enum Outcome {
+    /// Preconditions held, execution succeeded, postconditions held.
+    Succeeded {
+        /// The skill's summary line.
+        summary: String,
+        /// Measured values.
+        values: Vec<(String, skillhost_world::Value)>,
+    },
+    /// The robot lacks capabilities the descriptor requires; nothing ran.
+    MissingCapabilities {
+        /// What is missing.
+        missing: Vec<Capability>,
+    },
+    /// Some preconditions did not hold; nothing was executed.
+    PreconditionsFailed {
+        /// Each failed condition.
+        failures: Vec<ConditionFailure>,
+    },
+    /// A step of execution failed.
+    StepFailed {
+        /// The step and the reason.
+        failure: StepFailure,
+    },
+    /// Some predicted effects did not hold after execution.
+    PostconditionsFailed {
+        /// Each failed prediction.
+        failures: Vec<ConditionFailure>,
+    },
+    /// The host stopped the guest.
+    Aborted {
+        /// Where.
+        phase: Phase,
+        /// Why.
+        reason: Abort,
+    },
+}
+
+impl Outcome {
+    /// Whether the skill did what it was asked.
+    pub fn succeeded(&self) -> bool {
+        matches!(self, Outcome::Succeeded { .. })
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let list = |fs: &[ConditionFailure]| {
+            fs.iter().map(|c| format!("{}: {}", c.condition, c.reason)).collect::<Vec<_>>().join("; ")
+        };
+        match self {
+            Outcome::Succeeded { summary, .. } => write!(f, "succeeded: {summary}"),
+            Outcome::MissingCapabilities { missing } => write!(
+                f,
+                "robot lacks required capabilities: {}",
+                missing.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
+            ),
+            Outcome::PreconditionsFailed { failures } => write!(f, "preconditions failed: {}", list(failures)),
+            Outcome::StepFailed { failure } => write!(f, "execution failed at {failure}"),
+            Outcome::PostconditionsFailed { failures } => write!(f, "postconditions failed: {}", list(failures)),
+            Outcome::Aborted { phase, reason } => write!(f, "aborted in {phase}: {reason}"),
+        }
+    }
+}
+
+/// A primitive the skill called.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PrimitiveCall {
+    /// `interface.function`.
+    pub call: String,
+    /// Simulated duration [s].
+    pub duration: f64,
+    /// The error it returned, if any.
+    pub error: Option<String>,
+}
+
+/// Severity of a skill's log line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LogLevel {
+    /// Trace.
+    Trace,
+    /// Debug.
+    Debug,
+    /// Info.
+    Info,
+    /// Warning.
+    Warn,
+    /// Error.
+    Error,
+}
+
+/// One log line from a skill.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LogLine {
+    /// Severity.
+    pub level: LogLevel,
+    /// Text (cut at the line limit).
+    pub message: String,
+}
+
+/// The record of one execution.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Execution {
+    /// Skill name.
+    pub skill: String,
+    /// Skill version.
+    pub version: String,
+    /// The arguments.
+    pub arguments: Vec<Argument>,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// World-model changes committed, in order.
+    pub committed: Vec<Change>,
+    /// Primitives called, in order.
+    pub calls: Vec<PrimitiveCall>,
+    /// Simulated time spent in primitives [s].
+    pub sim_time: f64,
+    /// Log lines kept.
+    pub logs: Vec<LogLine>,
+    /// Log lines dropped at the cap.
+    pub logs_dropped: u64,
+    /// Captured stdout + stderr (up to the cap).
+    pub output: String,
+    /// Output bytes dropped at the cap.
+    pub output_dropped: u64,
+}
+
+/// Tick of the epoch clock that enforces time budgets.
+pub(crate) const TICK: Duration = Duration::from_millis(2);
+
+/// Runs one guest call under the time budget; commits its writes if it returns.
+fn call<R>(
+    rt: &Runtime,
+    store: &mut Store<HostState>,
+    world: &SharedWorld,
+    committed: &mut Vec<Change>,
+    f: impl FnOnce(&mut Store<HostState>) -> wasmtime::Result<R>,
+) -> Result<R, Abort> {
+    store.set_epoch_deadline(rt.budget_ticks());
+    match f(store) {
+        Ok(r) => {
+            let tx = std::mem::take(&mut store.data_mut().tx);
+            if !tx.is_empty() {
+                let mut world = world.write().unwrap_or_else(|p| p.into_inner());
+                let applied = world.commit(&tx).map_err(|e: WorldError| Abort::CommitRejected(e.to_string()))?;
+                committed.extend(applied);
+            }
+            Ok(r)
+        }
+        Err(e) => {
+            store.data_mut().tx = ChangeSet::new();
+            Err(classify(rt, store, e))
+        }
+    }
+}
+
+fn classify(rt: &Runtime, store: &Store<HostState>, e: wasmtime::Error) -> Abort {
+    if let Some(desired) = store.data().limiter.refused {
+        return Abort::MemoryLimit { desired, limit: rt.limits.memory };
+    }
+    if let Some(m) = e.downcast_ref::<MemoryRefused>() {
+        return Abort::MemoryLimit { desired: m.desired, limit: m.limit };
+    }
+    match e.downcast_ref::<wasmtime::Trap>() {
+        Some(wasmtime::Trap::Interrupt) => Abort::TimeBudget { budget_ms: rt.limits.call_time.as_millis() as u64 },
+        Some(wasmtime::Trap::StackOverflow) => Abort::StackOverflow,
+        _ => {
+            let output = store.data().output.lock().unwrap_or_else(|p| p.into_inner()).text();
+            Abort::Trap { message: format!("{e}"), panic: panic_message(&output) }
+        }
+    }
+}
+
+/// The last Rust panic message in the guest's output: the `panicked at` line and the
+/// message line after it.
+fn panic_message(output: &str) -> Option<String> {
+    let lines: Vec<&str> = output.lines().collect();
+    let i = lines.iter().rposition(|l| l.contains("panicked at"))?;
+    let mut msg = lines[i].trim().to_string();
+    if let Some(next) = lines.get(i + 1) {
+        msg.push(' ');
+        msg.push_str(next.trim());
+    }
+    Some(msg)
+}
+
+fn failures(fs: Vec<guest::ConditionFailure>) -> Vec<ConditionFailure> {
+    fs.into_iter().map(|c| ConditionFailure { condition: c.condition, reason: c.reason }).collect()
+}
+
+/// Checks arguments against the parameters and the world model.
+fn check_arguments(skill: &Skill, world: &SharedWorld, args: &[Argument]) -> Result<Vec<guest::Argument>, ExecErrorMsg> {
+    let params = &skill.descriptor().descriptor.parameters;
+    for a in args {
+        if !params.iter().any(|p| p.name == a.name) {
+            let names: Vec<_> = params.iter().map(|p| p.name.as_str()).collect();
+            return Err(format!("unknown parameter `{}` (parameters: {})", a.name, names.join(", ")));
+        }
+        if args.iter().filter(|b| b.name == a.name).count() > 1 {
+            return Err(format!("parameter `{}` given twice", a.name));
+        }
+    }
+    let world = world.read().unwrap_or_else(|p| p.into_inner());
+    let mut out = Vec::with_capacity(params.len());
+    for p in params {
+        let Some(a) = args.iter().find(|a| a.name == p.name) else {
+            return Err(format!("missing argument `{}` ({}: {})", p.name, p.type_name, p.description));
+        };
+        let value = match (&a.value, p.type_name == NUMBER_TYPE) {
+            (ArgValue::Number(n), true) if n.is_finite() => guest::ArgumentValue::Number(*n),
+            (ArgValue::Number(n), true) => return Err(format!("argument `{}` = {n} is not a finite number", p.name)),
+            (ArgValue::Entity(id), false) => {
+                let e = world.get(id).ok_or_else(|| format!("argument `{}`: no entity `{id}` in the world model", p.name))?;
+                if !world.kinds().is_a(&e.kind, &p.type_name) {
+                    return Err(format!("argument `{}`: `{id}` is a {}, not a {}", p.name, e.kind, p.type_name));
+                }
+                guest::ArgumentValue::Entity(id.clone())
+            }
+            (ArgValue::Number(_), false) => return Err(format!("argument `{}` must be a {}, not a number", p.name, p.type_name)),
+            (ArgValue::Entity(id), true) => return Err(format!("argument `{}` must be a number, not `{id}`", p.name)),
+        };
+        out.push(guest::Argument { name: p.name.clone(), value });
+    }
+    Ok(out)
+}
+
+type ExecErrorMsg = String;
+
+impl Runtime {
+    /// Executes `skill` with `args`: checks capabilities and arguments, then on one
+    /// fresh instance calls `check-preconditions`, `execute` and
+    /// `check-postconditions`, committing each call's world-model writes when it
+    /// returns and discarding them when it traps.
+    pub fn execute(&self, skill: &Skill, ctx: &Context, args: &[Argument]) -> Result<Execution, crate::ExecError> {
+        let guest_args = check_arguments(skill, &ctx.world, args)
+            .map_err(|message| crate::ExecError::Arguments { skill: skill.name().into(), message })?;
+        let mut record = Execution {
+            skill: skill.name().into(),
+            version: skill.version().to_string(),
+            arguments: args.to_vec(),
+            outcome: Outcome::Succeeded { summary: String::new(), values: Vec::new() },
+            committed: Vec::new(),
+            calls: Vec::new(),
+            sim_time: 0.0,
+            logs: Vec::new(),
+            logs_dropped: 0,
+            output: String::new(),
+            output_dropped: 0,
+        };
+        let have = ctx.robot.lock().unwrap_or_else(|p| p.into_inner()).info().capabilities;
+        let missing: Vec<Capability> = skill.capabilities().iter().copied().filter(|c| !have.contains(c)).collect();
+        if !missing.is_empty() {
+            record.outcome = Outcome::MissingCapabilities { missing };
+            return Ok(record);
+        }
+        let mut store = self.store(HostState::new(ctx.world.clone(), Some(ctx.robot.clone()), &self.limits));
+        let plugin = match skill.pre.instantiate(&mut store) {
+            Ok(p) => p,
+            Err(e) => {
+                let reason = classify(self, &store, e);
+                if let Abort::Trap { message, .. } = &reason
+                    && store.data().limiter.refused.is_none()
+                {
+                    return Err(crate::ExecError::Instantiate { skill: skill.name().into(), message: message.clone() });
+                }
+                record.outcome = Outcome::Aborted { phase: Phase::Instantiate, reason };
+                return Ok(record);
+            }
+        };
+        record.outcome = self.run_phases(&plugin, &mut store, &ctx.world, &guest_args, &mut record.committed);
+        let state = store.into_data();
+        record.sim_time = state.calls.iter().map(|c| c.duration).sum();
+        record.calls = state.calls;
+        record.logs = state.logs;
+        record.logs_dropped = state.log_dropped;
+        let out = state.output.lock().unwrap_or_else(|p| p.into_inner());
+        record.output = out.text();
+        record.output_dropped = out.dropped;
+        Ok(record)
+    }
+
+    fn run_phases(
+        &self,
+        plugin: &SkillPlugin,
+        store: &mut Store<HostState>,
+        world: &SharedWorld,
+        args: &[guest::Argument],
+        committed: &mut Vec<Change>,
+    ) -> Outcome {
+        let skill = plugin.skillhost_skill_skill();
+        let aborted = |phase| move |reason| Outcome::Aborted { phase, reason };
+        match call(self, store, world, committed, |s| skill.call_check_preconditions(s, args)) {
+            Err(r) => return aborted(Phase::Preconditions)(r),
+            Ok(Err(fs)) => return Outcome::PreconditionsFailed { failures: failures(fs) },
+            Ok(Ok(())) => {}
+        }
+        let report = match call(self, store, world, committed, |s| skill.call_execute(s, args)) {
+            Err(r) => return aborted(Phase::Execute)(r),
+            Ok(Err(f)) => {
+                return Outcome::StepFailed {
+                    failure: StepFailure { step: f.step, reason: f.reason, cause: f.cause.as_ref().map(primitive_error_in) },
+                };
+            }
+            Ok(Ok(report)) => report,
+        };
+        match call(self, store, world, committed, |s| skill.call_check_postconditions(s, args)) {
+            Err(r) => aborted(Phase::Postconditions)(r),
+            Ok(Err(fs)) => Outcome::PostconditionsFailed { failures: failures(fs) },
+            Ok(Ok(())) => Outcome::Succeeded {
+                summary: report.summary,
+                values: report.values.into_iter().map(|a| (a.name, crate::bindings::value_in(a.value))).collect(),
+            },
+        }
+    }
+
+    /// A store with this runtime's sandbox settings.
+    pub(crate) fn store(&self, state: HostState) -> Store<HostState> {
+        let mut store = Store::new(&self.engine, state);
+        store.limiter(|s| &mut s.limiter);
+        store.set_hostcall_fuel(self.limits.hostcall_data);
+        store.epoch_deadline_trap();
+        // Instantiation runs guest code too: it gets a budget of its own.
+        store.set_epoch_deadline(self.budget_ticks());
+        store
+    }
+
+    /// The per-call time budget in epoch ticks.
+    fn budget_ticks(&self) -> u64 {
+        (self.limits.call_time.as_nanos() / TICK.as_nanos()) as u64 + 1
+    }
+
+    /// Calls `describe` on an instance of its own with an empty world and no robot.
+    pub(crate) fn describe(&self, pre: &crate::bindings::SkillPluginPre<HostState>) -> Result<guest::Descriptor, Abort> {
+        let world: SharedWorld = Default::default();
+        let mut store = self.store(HostState::new(world.clone(), None, &self.limits));
+        let plugin = pre.instantiate(&mut store).map_err(|e| classify(self, &store, e))?;
+        let mut discard = Vec::new();
+        call(self, &mut store, &world, &mut discard, |s| plugin.skillhost_skill_skill().call_describe(s))
+    }
+}

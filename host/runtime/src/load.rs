@@ -1,0 +1,129 @@
+//! Loading a component: every check runs before anything is registered.
+
+use crate::bindings::{PACKAGE, PACKAGE_VERSION, SkillPluginPre, capability_in};
+use crate::error::LoadError;
+use crate::host::HostState;
+use crate::imports::{Import, ImportPolicy, classify};
+use crate::Runtime;
+use skillhost_domain::{CheckedDescriptor, Descriptor, Parameter, Vocabulary};
+use skillhost_robot::Capability;
+use skillhost_world::Kinds;
+use std::path::Path;
+use wasmtime::component::Component;
+
+/// A loaded, validated skill, pre-instantiated and ready to execute any number of
+/// times (each execution on a fresh instance).
+pub struct Skill {
+    pub(crate) pre: SkillPluginPre<HostState>,
+    descriptor: CheckedDescriptor,
+    capabilities: Vec<Capability>,
+    imports: Vec<Import>,
+    size: usize,
+}
+
+impl std::fmt::Debug for Skill {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Skill")
+            .field("name", &self.name())
+            .field("version", &self.version().to_string())
+            .field("imports", &self.imports)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Skill {
+    /// The skill's name.
+    pub fn name(&self) -> &str {
+        &self.descriptor.descriptor.name
+    }
+    /// The skill's version.
+    pub fn version(&self) -> &semver::Version {
+        &self.descriptor.version
+    }
+    /// The validated descriptor with parsed expressions.
+    pub fn descriptor(&self) -> &CheckedDescriptor {
+        &self.descriptor
+    }
+    /// Capabilities the robot must have.
+    pub fn capabilities(&self) -> &[Capability] {
+        &self.capabilities
+    }
+    /// The component's imports, classified.
+    pub fn imports(&self) -> &[Import] {
+        &self.imports
+    }
+    /// Size of the component [bytes].
+    pub fn size(&self) -> usize {
+        self.size
+    }
+}
+
+/// Component binary version and layer (`0d 00 01 00`) after the magic.
+const COMPONENT_HEADER: [u8; 4] = [0x0d, 0x00, 0x01, 0x00];
+
+impl Runtime {
+    /// Loads a component from a file.
+    pub fn load_file(&self, path: &Path, policy: &ImportPolicy) -> Result<Skill, LoadError> {
+        let bytes = std::fs::read(path).map_err(|source| LoadError::Io { path: path.display().to_string(), source })?;
+        self.load(&bytes, policy)
+    }
+
+    /// Validates and pre-instantiates a component: it must be a component, export the
+    /// skill interface, import only host interfaces `policy` allows, type-check
+    /// against the host, and describe itself with a valid descriptor.
+    pub fn load(&self, bytes: &[u8], policy: &ImportPolicy) -> Result<Skill, LoadError> {
+        if bytes.len() < 8 || &bytes[..4] != b"\0asm" {
+            return Err(LoadError::NotWasm);
+        }
+        if bytes[4..8] != COMPONENT_HEADER {
+            return Err(LoadError::NotAComponent);
+        }
+        let component = Component::new(&self.engine, bytes).map_err(|e| LoadError::Compile(format!("{e:#}")))?;
+        let ty = component.component_type();
+        let wanted = format!("{PACKAGE}/skill@{PACKAGE_VERSION}");
+        let exports: Vec<String> = ty.exports(&self.engine).map(|(n, _)| n.to_string()).collect();
+        if !exports.contains(&wanted) {
+            return Err(LoadError::WrongWorld {
+                expected: wanted,
+                found: if exports.is_empty() { "nothing".into() } else { exports.join(", ") },
+            });
+        }
+        let mut imports = Vec::new();
+        for (name, _) in ty.imports(&self.engine) {
+            let import = classify(name);
+            match &import {
+                Import::Other { name, reason } => {
+                    return Err(LoadError::UnknownImport { name: name.clone(), reason: reason.clone() });
+                }
+                Import::Host { interface } if !policy.allows(*interface) => {
+                    let allowed: Vec<_> = policy.allowed().map(|i| i.name()).collect();
+                    return Err(LoadError::ForbiddenImport {
+                        interface: *interface,
+                        allowed: if allowed.is_empty() { "none".into() } else { allowed.join(", ") },
+                    });
+                }
+                _ => imports.push(import),
+            }
+        }
+        let instance_pre = self.linker.instantiate_pre(&component).map_err(|e| LoadError::Incompatible(format!("{e:#}")))?;
+        let pre = SkillPluginPre::new(instance_pre).map_err(|e| LoadError::Incompatible(format!("{e:#}")))?;
+        let raw = self.describe(&pre).map_err(LoadError::Describe)?;
+        let capabilities: Vec<Capability> = raw.capabilities.iter().map(|c| capability_in(*c)).collect();
+        let descriptor = Descriptor {
+            name: raw.name,
+            version: raw.version,
+            summary: raw.summary,
+            parameters: raw
+                .parameters
+                .into_iter()
+                .map(|p| Parameter { name: p.name, type_name: p.type_name, description: p.description })
+                .collect(),
+            preconditions: raw.preconditions,
+            effects: raw.effects,
+            cost: raw.cost,
+            capabilities: capabilities.iter().map(|c| c.name().to_string()).collect(),
+        };
+        let descriptor = descriptor.validate(&Vocabulary::default(), &Kinds::default())?;
+        Ok(Skill { pre, descriptor, capabilities, imports, size: bytes.len() })
+    }
+}
