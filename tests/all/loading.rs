@@ -86,3 +86,18 @@ fn after_every_rejection_the_host_still_serves_other_skills() {
     let run = rt.execute(&fresh, &ctx, &[Argument::entity("object", "BOX-1")]).unwrap();
     assert!(run.outcome.succeeded(), "{}", run.outcome);
 }
+
+#[test]
+fn one_instance_runs_many_calls_and_sees_the_robot_change() {
+    use skillhost_robot::Gripper;
+    let (ctx, bot) = test_context();
+    let s = skill("probe");
+    let mut instance = runtime().instantiate(&s, &ctx, &[]).unwrap();
+    let (summary, _) = instance.execute().unwrap().unwrap();
+    assert_eq!(summary, "gripper width 0.000 m");
+    bot.lock().unwrap().open(0.125).unwrap();
+    let (summary, values) = instance.execute().unwrap().unwrap();
+    assert_eq!(summary, "gripper width 0.125 m");
+    assert_eq!(values, vec![("width".to_string(), 0.125.into())]);
+    assert!(instance.committed().is_empty());
+}

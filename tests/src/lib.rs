@@ -1,5 +1,5 @@
 //! Helpers for the integration tests: where the built plugins are, one shared runtime,
-//! and the test world.
+//! and the test cell.
 //!
 //! The plugins are built for wasm32-wasip2 by `cargo xtask build-plugins` (which
 //! `cargo xtask test` runs first) into `target/wasm32-wasip2/guest/`; set
@@ -7,13 +7,14 @@
 
 #![deny(missing_docs)]
 
-use skillhost_robot::testbot::{Body, TestBot};
-use skillhost_robot::{Point, Vector};
+use skillhost_robot::testbot::TestBot;
 use skillhost_runtime::{Context, ImportPolicy, Runtime, RuntimeConfig, Skill};
-use skillhost_world::{Entity, WorldModel, math::Isometry};
+use skillhost_world::WorldModel;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock, RwLock};
+
+pub use skillhost_runtime::testcell::{TABLE_TOP, test_cell};
 
 /// Directory holding the built `.wasm` components.
 pub fn plugin_dir() -> PathBuf {
@@ -49,8 +50,7 @@ pub fn runtime() -> &'static Runtime {
 /// `name` loaded with the default policy, compiled once per test binary.
 pub fn skill(name: &str) -> Arc<Skill> {
     static CACHE: OnceLock<Mutex<HashMap<String, Arc<Skill>>>> = OnceLock::new();
-    let cache = CACHE.get_or_init(Default::default);
-    let mut cache = cache.lock().unwrap();
+    let mut cache = CACHE.get_or_init(Default::default).lock().unwrap();
     cache
         .entry(name.into())
         .or_insert_with(|| {
@@ -58,35 +58,6 @@ pub fn skill(name: &str) -> Arc<Skill> {
             Arc::new(s.unwrap_or_else(|e| panic!("loading {name}: {e}")))
         })
         .clone()
-}
-
-/// Top of the test table [m].
-pub const TABLE_TOP: f64 = 0.8;
-
-/// The world model and the robot's ground truth of the test cell: a table in front of
-/// the robot with `BOX-1` (0.3 × 0.2 × 0.15 m) on it.
-pub fn test_cell() -> (WorldModel, TestBot) {
-    let mut world = WorldModel::new();
-    world
-        .insert(
-            Entity::new("TABLE", "table")
-                .at(Isometry::translation(0.6, 0.0, TABLE_TOP))
-                .sized(0.6, 0.8, 0.5),
-        )
-        .unwrap();
-    world
-        .insert(
-            Entity::new("BOX-1", "box")
-                .at(Isometry::translation(0.6, 0.0, TABLE_TOP + 0.075))
-                .sized(0.3, 0.2, 0.15)
-                .with("full", true),
-        )
-        .unwrap();
-    world.insert(Entity::new("robot", "robot")).unwrap();
-    let bot = TestBot::new()
-        .with_body(Body::table("TABLE", Point::new(0.6, 0.0, TABLE_TOP), Vector::new(0.6, 0.8, 0.8)))
-        .with_body(Body::item("BOX-1", "box", Point::new(0.6, 0.0, TABLE_TOP), Vector::new(0.3, 0.2, 0.15)));
-    (world, bot)
 }
 
 /// A context over the test cell, plus a handle on the concrete robot to inspect it.

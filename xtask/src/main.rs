@@ -1,1 +1,140 @@
-fn main(){}
+//! Project automation. Every command does its own set-up, so a fresh machine needs
+//! nothing but rustup's cargo:
+//!
+//! - `cargo xtask demo`          — build everything, inspect the pick-up skill and run it
+//! - `cargo xtask test`          — build the plugins, then run the whole test suite
+//! - `cargo xtask build-plugins` — install the wasm32-wasip2 target if missing and build
+//!   every guest crate (plugins/*, tests/plugins/*) into target/wasm32-wasip2/guest/
+//! - `cargo xtask bench`         — build the plugins and run the benchmarks (release)
+//! - `cargo xtask lint`          — rustfmt check and clippy with warnings denied
+
+use anyhow::{Context, Result, bail};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const TARGET: &str = "wasm32-wasip2";
+const GUEST_PROFILE: &str = "guest";
+const GUEST_DIRS: [&str; 2] = ["plugins", "tests/plugins"];
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let rest = &args.get(1..).unwrap_or_default();
+    match args.first().map(String::as_str) {
+        Some("build-plugins") => build_plugins(),
+        Some("test") => {
+            build_plugins()?;
+            step("running the test suite");
+            cargo(&["test", "--locked"], rest)
+        }
+        Some("demo") => demo(),
+        Some("bench") => {
+            build_plugins()?;
+            step("running benchmarks (release build)");
+            cargo(&["bench", "--locked", "-p", "skillhost-runtime", "--bench", "runtime"], rest)
+        }
+        Some("lint") => {
+            cargo(&["fmt", "--all", "--", "--check"], &[])?;
+            cargo(&["clippy", "--locked", "--all-targets", "--", "-D", "warnings"], &[])?;
+            cargo(&["clippy", "--locked", "--target", TARGET, "--profile", GUEST_PROFILE], &guest_package_args()?)
+                .and_then(|_| Ok(()))
+        }
+        Some("-h" | "--help" | "help") | None => {
+            println!("{}", HELP);
+            Ok(())
+        }
+        Some(other) => bail!("unknown command `{other}`\n\n{HELP}"),
+    }
+}
+
+const HELP: &str = "usage: cargo xtask <command> [args for cargo]
+
+commands:
+  demo           build everything, inspect the pick-up skill and execute it in the test cell
+  test           build the plugins, then run the whole test suite (`cargo test`)
+  build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
+  bench          build the plugins and run the runtime benchmarks (release)
+  lint           cargo fmt --check and clippy -D warnings on host and guest crates";
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask is in the workspace").to_path_buf()
+}
+
+fn step(what: &str) {
+    eprintln!("==> {what}");
+}
+
+fn cargo(args: &[&str], extra: &[String]) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(&cargo)
+        .args(args)
+        .args(extra)
+        .current_dir(root())
+        .status()
+        .with_context(|| format!("cannot run {cargo}"))?;
+    if !status.success() {
+        bail!("`cargo {}` failed ({status})", args.join(" "));
+    }
+    Ok(())
+}
+
+/// Installs the wasm32-wasip2 standard library through rustup when it is missing.
+fn ensure_target() -> Result<()> {
+    let out = Command::new("rustc").args(["--print", "sysroot"]).output().context("cannot run rustc")?;
+    let sysroot = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    if Path::new(&sysroot).join("lib/rustlib").join(TARGET).exists() {
+        return Ok(());
+    }
+    step(&format!("installing the {TARGET} target (rustup target add {TARGET})"));
+    let status = Command::new("rustup").args(["target", "add", TARGET]).status().context(
+        "cannot run rustup: install the wasm32-wasip2 target for your toolchain by hand",
+    )?;
+    if !status.success() {
+        bail!("`rustup target add {TARGET}` failed");
+    }
+    Ok(())
+}
+
+/// `-p NAME` for every guest crate (the `name = ` line of each Cargo.toml under the
+/// guest directories).
+fn guest_package_args() -> Result<Vec<String>> {
+    let mut args = Vec::new();
+    for dir in GUEST_DIRS {
+        let mut entries: Vec<_> = std::fs::read_dir(root().join(dir))
+            .with_context(|| format!("cannot list {dir}"))?
+            .filter_map(|e| e.ok().map(|e| e.path().join("Cargo.toml")))
+            .filter(|p| p.exists())
+            .collect();
+        entries.sort();
+        for manifest in entries {
+            let text = std::fs::read_to_string(&manifest)?;
+            let name = text
+                .lines()
+                .find_map(|l| l.trim().strip_prefix("name = ").map(|v| v.trim_matches('"').to_string()))
+                .with_context(|| format!("no package name in {}", manifest.display()))?;
+            args.push("-p".into());
+            args.push(name);
+        }
+    }
+    Ok(args)
+}
+
+fn build_plugins() -> Result<()> {
+    ensure_target()?;
+    let packages = guest_package_args()?;
+    step(&format!("building {} guest components for {TARGET}", packages.len() / 2));
+    cargo(&["build", "--locked", "--target", TARGET, "--profile", GUEST_PROFILE], &packages)?;
+    eprintln!("    components in target/{TARGET}/{GUEST_PROFILE}/");
+    Ok(())
+}
+
+fn demo() -> Result<()> {
+    build_plugins()?;
+    let wasm = format!("target/{TARGET}/{GUEST_PROFILE}/pick_up.wasm");
+    step("building the host and inspecting the pick-up skill");
+    cargo(&["run", "--locked", "--quiet", "-p", "skillhost-cli", "--", "inspect"], &[wasm.clone()])?;
+    step("executing pick-up BOX-1 in the test cell");
+    cargo(
+        &["run", "--locked", "--quiet", "-p", "skillhost-cli", "--", "exec"],
+        &[wasm, "--arg".into(), "object=BOX-1".into()],
+    )
+}

@@ -1,1 +1,70 @@
-fn main() {}
+//! `skillhost`: inspect skill components and run them.
+
+mod exec;
+mod inspect;
+
+use clap::{Parser, Subcommand};
+use skillhost_runtime::{ImportPolicy, Interface};
+use std::process::ExitCode;
+
+/// skillhost — a runtime for robot skills as sandboxed WebAssembly components.
+#[derive(Parser)]
+#[command(name = "skillhost", version, about, long_about = None, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Show a skill component's descriptor, imports, required capabilities and size.
+    ///
+    /// The component is fully validated as the host would load it (a component of the
+    /// skill world, allowed imports, a valid descriptor); a rejected component prints
+    /// the reason and exits with status 2.
+    Inspect(inspect::Args),
+    /// Execute a skill once in the built-in test cell (a table with BOX-1 in front of
+    /// the in-memory test robot) and report every phase, primitive call and
+    /// world-model change. Exits 1 if the skill did not succeed.
+    Exec(exec::Args),
+}
+
+/// `--allow` value: host interfaces a skill may import.
+#[derive(clap::Args, Clone, Debug)]
+pub struct PolicyArgs {
+    /// Host interfaces the skill may import, comma-separated (default: all of
+    /// world-model, arm, gripper, base, perception, robot, log).
+    #[arg(long, value_delimiter = ',', value_parser = parse_interface)]
+    allow: Option<Vec<Interface>>,
+}
+
+impl PolicyArgs {
+    fn policy(&self) -> ImportPolicy {
+        match &self.allow {
+            Some(list) => ImportPolicy::allow(list.iter().copied()),
+            None => ImportPolicy::default(),
+        }
+    }
+}
+
+fn parse_interface(s: &str) -> Result<Interface, String> {
+    Interface::from_name(s).ok_or_else(|| {
+        let all: Vec<_> = Interface::ALL.iter().map(|i| i.name()).collect();
+        format!("unknown interface `{s}` (known: {})", all.join(", "))
+    })
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Inspect(a) => inspect::run(a),
+        Command::Exec(a) => exec::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -261,4 +261,7 @@ pub trait Perception {
 pub trait Robot: Arm + Gripper + Base + Perception + Send {
     /// Profile facts.
     fn info(&self) -> RobotInfo;
+    /// Simulated time the robot has spent in primitives since it started [s]. The
+    /// host charges each primitive call the difference across it.
+    fn clock(&self) -> Real;
 }

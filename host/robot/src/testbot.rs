@@ -165,11 +165,6 @@ impl TestBot {
         self.held.map(|(i, _)| self.bodies[i].id.as_str())
     }
 
-    /// Simulated time spent in primitives so far [s].
-    pub fn clock(&self) -> Real {
-        self.clock
-    }
-
     /// Moves a body elsewhere behind the robot's back (a disturbance).
     pub fn teleport(&mut self, id: &str, pose: Isometry) -> bool {
         match self.bodies.iter_mut().find(|b| b.id == id) {
@@ -391,6 +386,10 @@ impl Robot for TestBot {
             gripper_max_width: self.max_width,
             rack: None,
         }
+    }
+
+    fn clock(&self) -> Real {
+        self.clock
     }
 }
 

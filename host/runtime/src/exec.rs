@@ -338,6 +338,26 @@ fn failures(fs: Vec<guest::ConditionFailure>) -> Vec<ConditionFailure> {
     fs.into_iter().map(|c| ConditionFailure { condition: c.condition, reason: c.reason }).collect()
 }
 
+/// Preconditions, then execution, then postconditions, stopping at the first failure.
+fn run_phases(i: &mut Instance<'_>) -> Outcome {
+    let aborted = |phase| move |reason| Outcome::Aborted { phase, reason };
+    match i.check_preconditions() {
+        Err(r) => return aborted(Phase::Preconditions)(r),
+        Ok(Err(failures)) => return Outcome::PreconditionsFailed { failures },
+        Ok(Ok(())) => {}
+    }
+    let (summary, values) = match i.execute() {
+        Err(r) => return aborted(Phase::Execute)(r),
+        Ok(Err(failure)) => return Outcome::StepFailed { failure },
+        Ok(Ok(report)) => report,
+    };
+    match i.check_postconditions() {
+        Err(r) => aborted(Phase::Postconditions)(r),
+        Ok(Err(failures)) => Outcome::PostconditionsFailed { failures },
+        Ok(Ok(())) => Outcome::Succeeded { summary, values },
+    }
+}
+
 /// Checks arguments against the parameters and the world model.
 fn check_arguments(skill: &Skill, world: &SharedWorld, args: &[Argument]) -> Result<Vec<guest::Argument>, ExecErrorMsg> {
     let params = &skill.descriptor().descriptor.parameters;
@@ -376,14 +396,123 @@ fn check_arguments(skill: &Skill, world: &SharedWorld, args: &[Argument]) -> Res
 
 type ExecErrorMsg = String;
 
+/// One execution's instance: a fresh store and instance of a skill, with its
+/// arguments checked, on which the three phases are called in order. Each call's
+/// world-model writes commit when it returns and are discarded when it traps; after a
+/// trap the instance is unusable (every later call returns the same abort).
+pub struct Instance<'r> {
+    rt: &'r Runtime,
+    store: Store<HostState>,
+    plugin: SkillPlugin,
+    world: SharedWorld,
+    args: Vec<guest::Argument>,
+    committed: Vec<Change>,
+    poisoned: Option<Abort>,
+}
+
+impl Instance<'_> {
+    fn call<R>(&mut self, f: impl FnOnce(&guest::Guest, &mut Store<HostState>, &[guest::Argument]) -> wasmtime::Result<R>) -> Result<R, Abort> {
+        if let Some(a) = &self.poisoned {
+            return Err(a.clone());
+        }
+        let (plugin, args) = (&self.plugin, &self.args);
+        let r = call(self.rt, &mut self.store, &self.world, &mut self.committed, |s| f(plugin.skillhost_skill_skill(), s, args));
+        if let Err(a) = &r {
+            self.poisoned = Some(a.clone());
+        }
+        r
+    }
+
+    /// Calls `check-preconditions`.
+    pub fn check_preconditions(&mut self) -> Result<Result<(), Vec<ConditionFailure>>, Abort> {
+        Ok(self.call(|g, s, a| g.call_check_preconditions(s, a))?.map_err(failures))
+    }
+
+    /// Calls `execute`; on success returns the summary line and measured values.
+    pub fn execute(&mut self) -> Result<Result<(String, Vec<(String, skillhost_world::Value)>), StepFailure>, Abort> {
+        Ok(self.call(|g, s, a| g.call_execute(s, a))?.map(report).map_err(step_failure))
+    }
+
+    /// Calls `check-postconditions`.
+    pub fn check_postconditions(&mut self) -> Result<Result<(), Vec<ConditionFailure>>, Abort> {
+        Ok(self.call(|g, s, a| g.call_check_postconditions(s, a))?.map_err(failures))
+    }
+
+    /// World-model changes committed by this instance so far.
+    pub fn committed(&self) -> &[Change] {
+        &self.committed
+    }
+
+    fn finish(self, record: &mut Execution) {
+        record.committed = self.committed;
+        let state = self.store.into_data();
+        record.sim_time = state.calls.iter().map(|c| c.duration).sum();
+        record.calls = state.calls;
+        record.logs = state.logs;
+        record.logs_dropped = state.log_dropped;
+        let out = state.output.lock().unwrap_or_else(|p| p.into_inner());
+        record.output = out.text();
+        record.output_dropped = out.dropped;
+    }
+}
+
+fn report(r: guest::ExecutionReport) -> (String, Vec<(String, skillhost_world::Value)>) {
+    (r.summary, r.values.into_iter().map(|a| (a.name, crate::bindings::value_in(a.value))).collect())
+}
+
+fn step_failure(f: guest::StepFailure) -> StepFailure {
+    StepFailure { step: f.step, reason: f.reason, cause: f.cause.as_ref().map(primitive_error_in) }
+}
+
+/// Why an instance could not be created.
+enum InstantiateError {
+    /// The host refused to start (bad arguments, no resources).
+    Exec(crate::ExecError),
+    /// The guest was stopped while instantiating (e.g. memory limit).
+    Aborted(Abort),
+}
+
 impl Runtime {
+    /// Checks `args` against the skill's parameters and the world model, and creates a
+    /// fresh instance for one execution.
+    pub fn instantiate<'r>(&'r self, skill: &Skill, ctx: &Context, args: &[Argument]) -> Result<Instance<'r>, crate::ExecError> {
+        match self.try_instantiate(skill, ctx, args) {
+            Ok(i) => Ok(i),
+            Err(InstantiateError::Exec(e)) => Err(e),
+            Err(InstantiateError::Aborted(a)) => {
+                Err(crate::ExecError::Instantiate { skill: skill.name().into(), message: a.to_string() })
+            }
+        }
+    }
+
+    fn try_instantiate<'r>(&'r self, skill: &Skill, ctx: &Context, args: &[Argument]) -> Result<Instance<'r>, InstantiateError> {
+        let guest_args = check_arguments(skill, &ctx.world, args)
+            .map_err(|message| InstantiateError::Exec(crate::ExecError::Arguments { skill: skill.name().into(), message }))?;
+        let mut store = self.store(HostState::new(ctx.world.clone(), Some(ctx.robot.clone()), &self.limits));
+        match skill.pre.instantiate(&mut store) {
+            Ok(plugin) => Ok(Instance {
+                rt: self,
+                store,
+                plugin,
+                world: ctx.world.clone(),
+                args: guest_args,
+                committed: Vec::new(),
+                poisoned: None,
+            }),
+            Err(e) => match classify(self, &store, e) {
+                Abort::Trap { message, .. } => {
+                    Err(InstantiateError::Exec(crate::ExecError::Instantiate { skill: skill.name().into(), message }))
+                }
+                other => Err(InstantiateError::Aborted(other)),
+            },
+        }
+    }
+
     /// Executes `skill` with `args`: checks capabilities and arguments, then on one
     /// fresh instance calls `check-preconditions`, `execute` and
     /// `check-postconditions`, committing each call's world-model writes when it
     /// returns and discarding them when it traps.
     pub fn execute(&self, skill: &Skill, ctx: &Context, args: &[Argument]) -> Result<Execution, crate::ExecError> {
-        let guest_args = check_arguments(skill, &ctx.world, args)
-            .map_err(|message| crate::ExecError::Arguments { skill: skill.name().into(), message })?;
         let mut record = Execution {
             skill: skill.name().into(),
             version: skill.version().to_string(),
@@ -400,67 +529,22 @@ impl Runtime {
         let have = ctx.robot.lock().unwrap_or_else(|p| p.into_inner()).info().capabilities;
         let missing: Vec<Capability> = skill.capabilities().iter().copied().filter(|c| !have.contains(c)).collect();
         if !missing.is_empty() {
+            check_arguments(skill, &ctx.world, args)
+                .map_err(|message| crate::ExecError::Arguments { skill: skill.name().into(), message })?;
             record.outcome = Outcome::MissingCapabilities { missing };
             return Ok(record);
         }
-        let mut store = self.store(HostState::new(ctx.world.clone(), Some(ctx.robot.clone()), &self.limits));
-        let plugin = match skill.pre.instantiate(&mut store) {
-            Ok(p) => p,
-            Err(e) => {
-                let reason = classify(self, &store, e);
-                if let Abort::Trap { message, .. } = &reason
-                    && store.data().limiter.refused.is_none()
-                {
-                    return Err(crate::ExecError::Instantiate { skill: skill.name().into(), message: message.clone() });
-                }
+        let mut instance = match self.try_instantiate(skill, ctx, args) {
+            Ok(i) => i,
+            Err(InstantiateError::Exec(e)) => return Err(e),
+            Err(InstantiateError::Aborted(reason)) => {
                 record.outcome = Outcome::Aborted { phase: Phase::Instantiate, reason };
                 return Ok(record);
             }
         };
-        record.outcome = self.run_phases(&plugin, &mut store, &ctx.world, &guest_args, &mut record.committed);
-        let state = store.into_data();
-        record.sim_time = state.calls.iter().map(|c| c.duration).sum();
-        record.calls = state.calls;
-        record.logs = state.logs;
-        record.logs_dropped = state.log_dropped;
-        let out = state.output.lock().unwrap_or_else(|p| p.into_inner());
-        record.output = out.text();
-        record.output_dropped = out.dropped;
+        record.outcome = run_phases(&mut instance);
+        instance.finish(&mut record);
         Ok(record)
-    }
-
-    fn run_phases(
-        &self,
-        plugin: &SkillPlugin,
-        store: &mut Store<HostState>,
-        world: &SharedWorld,
-        args: &[guest::Argument],
-        committed: &mut Vec<Change>,
-    ) -> Outcome {
-        let skill = plugin.skillhost_skill_skill();
-        let aborted = |phase| move |reason| Outcome::Aborted { phase, reason };
-        match call(self, store, world, committed, |s| skill.call_check_preconditions(s, args)) {
-            Err(r) => return aborted(Phase::Preconditions)(r),
-            Ok(Err(fs)) => return Outcome::PreconditionsFailed { failures: failures(fs) },
-            Ok(Ok(())) => {}
-        }
-        let report = match call(self, store, world, committed, |s| skill.call_execute(s, args)) {
-            Err(r) => return aborted(Phase::Execute)(r),
-            Ok(Err(f)) => {
-                return Outcome::StepFailed {
-                    failure: StepFailure { step: f.step, reason: f.reason, cause: f.cause.as_ref().map(primitive_error_in) },
-                };
-            }
-            Ok(Ok(report)) => report,
-        };
-        match call(self, store, world, committed, |s| skill.call_check_postconditions(s, args)) {
-            Err(r) => aborted(Phase::Postconditions)(r),
-            Ok(Err(fs)) => Outcome::PostconditionsFailed { failures: failures(fs) },
-            Ok(Ok(())) => Outcome::Succeeded {
-                summary: report.summary,
-                values: report.values.into_iter().map(|a| (a.name, crate::bindings::value_in(a.value))).collect(),
-            },
-        }
     }
 
     /// A store with this runtime's sandbox settings.

@@ -69,18 +69,22 @@ impl HostState {
         &mut self,
         call: &'static str,
         f: impl FnOnce(&mut dyn rb::Robot) -> rb::Result<R>,
-        duration: impl Fn(&R) -> f64,
     ) -> Result<R, types::PrimitiveError> {
-        let result = match &self.robot {
+        let (result, duration) = match &self.robot {
             Some(robot) => {
                 let mut robot = robot.lock().unwrap_or_else(|p| p.into_inner());
-                f(&mut *robot)
+                let start = robot.clock();
+                let r = f(&mut *robot);
+                (r, robot.clock() - start)
             }
-            None => Err(PrimitiveError::Failed(format!("{call} is not available while the host asks for the descriptor"))),
+            None => {
+                let e = PrimitiveError::Failed(format!("{call} is not available while the host asks for the descriptor"));
+                (Err(e), 0.0)
+            }
         };
         self.calls.push(PrimitiveCall {
             call: call.into(),
-            duration: result.as_ref().map(&duration).unwrap_or(0.0),
+            duration,
             error: result.as_ref().err().map(|e| e.to_string()),
         });
         result.map_err(primitive_error_out)
@@ -203,7 +207,7 @@ impl world_model::Host for HostState {
 impl arm::Host for HostState {
     fn move_to(&mut self, target: types::Pose) -> Result<arm::MotionReport, types::PrimitiveError> {
         let target = pose_in(&target).map_err(invalid)?;
-        let r = self.primitive("arm.move-to", |r| r.move_to(&target), |m| m.duration)?;
+        let r = self.primitive("arm.move-to", |r| r.move_to(&target))?;
         Ok(arm::MotionReport {
             strategy: match r.strategy {
                 rb::MotionStrategy::Planned => arm::MotionStrategy::Planned,
@@ -232,7 +236,7 @@ impl arm::Host for HostState {
             max_force: guard.max_force,
         };
         let dir = dir.normalize();
-        let r = self.primitive("arm.move-guarded", |r| r.move_guarded(&dir, &guard), |g| g.duration)?;
+        let r = self.primitive("arm.move-guarded", |r| r.move_guarded(&dir, &guard))?;
         Ok(arm::GuardedReport {
             stopped_by: match r.stopped_by {
                 rb::StopReason::Contact(with) => arm::StopReason::Contact(with),
@@ -271,14 +275,14 @@ impl gripper::Host for HostState {
         if !width.is_finite() {
             return Err(invalid(format!("gripper width {width} is not finite")));
         }
-        self.primitive("gripper.open", |r| r.open(width), |_| 0.0).map(status_out)
+        self.primitive("gripper.open", |r| r.open(width)).map(status_out)
     }
 
     fn close(&mut self, force: f64) -> Result<gripper::GripperStatus, types::PrimitiveError> {
         if !(force.is_finite() && force >= 0.0) {
             return Err(invalid(format!("grip force {force} must be finite and non-negative")));
         }
-        self.primitive("gripper.close", |r| r.close(force), |_| 0.0).map(status_out)
+        self.primitive("gripper.close", |r| r.close(force)).map(status_out)
     }
 
     fn status(&mut self) -> gripper::GripperStatus {
@@ -290,7 +294,7 @@ impl gripper::Host for HostState {
 impl base::Host for HostState {
     fn navigate_to(&mut self, goal: types::Pose) -> Result<base::NavigationReport, types::PrimitiveError> {
         let goal = pose_in(&goal).map_err(invalid)?;
-        let r = self.primitive("base.navigate-to", |r| r.navigate_to(&goal), |n| n.duration)?;
+        let r = self.primitive("base.navigate-to", |r| r.navigate_to(&goal))?;
         Ok(base::NavigationReport { pose: pose_out(&r.pose), distance: r.distance, duration: r.duration })
     }
 
@@ -311,7 +315,7 @@ impl perception::Host for HostState {
             }
             None => None,
         };
-        let seen = self.primitive("perception.detect", |r| r.detect(region.as_ref()), |_| 0.0)?;
+        let seen = self.primitive("perception.detect", |r| r.detect(region.as_ref()))?;
         Ok(seen
             .into_iter()
             .map(|d| perception::Detection {

@@ -35,11 +35,12 @@ mod host;
 mod imports;
 mod load;
 mod sandbox;
+pub mod testcell;
 
 pub use bindings::{PACKAGE, PACKAGE_VERSION};
 pub use error::{ExecError, LoadError, RuntimeError};
 pub use exec::{
-    Abort, ArgValue, Argument, ConditionFailure, Context, Execution, LogLevel, LogLine, Outcome, Phase,
+    Abort, ArgValue, Argument, ConditionFailure, Context, Execution, Instance, LogLevel, LogLine, Outcome, Phase,
     PrimitiveCall, StepFailure,
 };
 pub use imports::{Import, ImportPolicy, Interface, classify};

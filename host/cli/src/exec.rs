@@ -1,0 +1,77 @@
+//! `skillhost exec`: one execution in the built-in test cell.
+
+use anyhow::{Context as _, bail};
+use skillhost_runtime::{Argument, Context, Outcome, Runtime, testcell};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::{Arc, Mutex, RwLock};
+
+/// Arguments of `skillhost exec`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The skill component (.wasm).
+    skill: PathBuf,
+    /// An argument `name=value`: an entity id, or a number for `number` parameters.
+    /// Repeat for several (e.g. `--arg object=BOX-1`).
+    #[arg(long = "arg", value_name = "NAME=VALUE")]
+    args: Vec<String>,
+    /// Print the execution record as JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    policy: crate::PolicyArgs,
+}
+
+fn parse_arg(s: &str) -> anyhow::Result<Argument> {
+    let Some((name, value)) = s.split_once('=') else {
+        bail!("`--arg {s}`: expected NAME=VALUE, e.g. object=BOX-1");
+    };
+    Ok(match value.parse::<f64>() {
+        Ok(n) => Argument::number(name, n),
+        Err(_) => Argument::entity(name, value),
+    })
+}
+
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let rt = Runtime::new(Default::default())?;
+    let skill = rt
+        .load_file(&args.skill, &args.policy.policy())
+        .with_context(|| format!("{} was rejected", args.skill.display()))?;
+    let arguments = args.args.iter().map(|a| parse_arg(a)).collect::<anyhow::Result<Vec<_>>>()?;
+    let (world, bot) = testcell::test_cell();
+    let ctx = Context { world: Arc::new(RwLock::new(world)), robot: Arc::new(Mutex::new(bot)) };
+    let run = rt.execute(&skill, &ctx, &arguments)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&run)?);
+    } else {
+        println!("{} {} in the test cell", run.skill, run.version);
+        for c in &run.calls {
+            match &c.error {
+                None => println!("  {:<20} {:>6.2} s", c.call, c.duration),
+                Some(e) => println!("  {:<20} error: {e}", c.call),
+            }
+        }
+        for l in &run.logs {
+            println!("  log {:?}: {}", l.level, l.message);
+        }
+        if run.logs_dropped > 0 {
+            println!("  ({} log lines dropped at the cap)", run.logs_dropped);
+        }
+        if !run.output.is_empty() {
+            println!("  guest output ({} bytes kept, {} dropped):", run.output.len(), run.output_dropped);
+            for line in run.output.lines().take(20) {
+                println!("    | {line}");
+            }
+        }
+        println!("world-model changes committed:");
+        for c in &run.committed {
+            println!("  {c}");
+        }
+        if run.committed.is_empty() {
+            println!("  none");
+        }
+        println!("simulated time: {:.2} s", run.sim_time);
+        println!("result: {}", run.outcome);
+    }
+    Ok(if matches!(run.outcome, Outcome::Succeeded { .. }) { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
