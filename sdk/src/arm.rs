@@ -21,7 +21,11 @@ pub struct Guard {
 impl Guard {
     /// Stop on contact, or after `max_distance` [m].
     pub fn contact_within(max_distance: f64) -> Guard {
-        Guard { max_distance, stop_on_contact: true, max_force: None }
+        Guard {
+            max_distance,
+            stop_on_contact: true,
+            max_force: None,
+        }
     }
 }
 
@@ -46,9 +50,18 @@ pub fn move_to(target: &Pose) -> Result<MotionReport, PrimitiveError> {
 /// Straight-line motion along `direction` until `guard` stops it. `unsupported` on
 /// robots without the guarded-motion capability.
 pub fn move_guarded(direction: &Vector, guard: &Guard) -> Result<GuardedReport, PrimitiveError> {
-    let g = wit::Guard { max_distance: guard.max_distance, stop_on_contact: guard.stop_on_contact, max_force: guard.max_force };
+    let g = wit::Guard {
+        max_distance: guard.max_distance,
+        stop_on_contact: guard.stop_on_contact,
+        max_force: guard.max_force,
+    };
     let r = wit::move_guarded(vec_out(direction), g)?;
-    Ok(GuardedReport { stopped_by: r.stopped_by, travelled: r.travelled, pose: pose_in(&r.pose), duration: r.duration })
+    Ok(GuardedReport {
+        stopped_by: r.stopped_by,
+        travelled: r.travelled,
+        pose: pose_in(&r.pose),
+        duration: r.duration,
+    })
 }
 
 /// The tool's current pose.

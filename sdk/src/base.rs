@@ -18,7 +18,11 @@ pub struct NavigationReport {
 /// Drives to `goal` around fixtures.
 pub fn navigate_to(goal: &Pose) -> Result<NavigationReport, PrimitiveError> {
     let r = wit::navigate_to(pose_out(goal))?;
-    Ok(NavigationReport { pose: pose_in(&r.pose), distance: r.distance, duration: r.duration })
+    Ok(NavigationReport {
+        pose: pose_in(&r.pose),
+        distance: r.distance,
+        duration: r.duration,
+    })
 }
 
 /// The base's localised pose.

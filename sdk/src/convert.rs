@@ -16,7 +16,12 @@ pub(crate) fn pose_out(p: &Pose) -> wit::Pose {
     let q = p.rotation.coords;
     wit::Pose {
         position: vec_out(&t),
-        orientation: wit::Quat { x: q.x, y: q.y, z: q.z, w: q.w },
+        orientation: wit::Quat {
+            x: q.x,
+            y: q.y,
+            z: q.z,
+            w: q.w,
+        },
     }
 }
 
@@ -25,7 +30,11 @@ pub(crate) fn vec_in(v: &wit::Vec3) -> Vector {
 }
 
 pub(crate) fn vec_out(v: &Vector) -> wit::Vec3 {
-    wit::Vec3 { x: v.x, y: v.y, z: v.z }
+    wit::Vec3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
 }
 
 /// Why a primitive did not do what was asked.
@@ -66,7 +75,10 @@ impl From<wit::PrimitiveError> for PrimitiveError {
             wit::PrimitiveError::Unsupported(m) => PrimitiveError::Unsupported(m),
             wit::PrimitiveError::InvalidArgument(m) => PrimitiveError::InvalidArgument(m),
             wit::PrimitiveError::Unreachable(m) => PrimitiveError::Unreachable(m),
-            wit::PrimitiveError::Collision(c) => PrimitiveError::Collision { obstacle: c.obstacle, at: pose_in(&c.at) },
+            wit::PrimitiveError::Collision(c) => PrimitiveError::Collision {
+                obstacle: c.obstacle,
+                at: pose_in(&c.at),
+            },
             wit::PrimitiveError::Failed(m) => PrimitiveError::Failed(m),
         }
     }
@@ -79,7 +91,10 @@ impl From<&PrimitiveError> for wit::PrimitiveError {
             PrimitiveError::InvalidArgument(m) => wit::PrimitiveError::InvalidArgument(m.clone()),
             PrimitiveError::Unreachable(m) => wit::PrimitiveError::Unreachable(m.clone()),
             PrimitiveError::Collision { obstacle, at } => {
-                wit::PrimitiveError::Collision(wit::Collision { obstacle: obstacle.clone(), at: pose_out(at) })
+                wit::PrimitiveError::Collision(wit::Collision {
+                    obstacle: obstacle.clone(),
+                    at: pose_out(at),
+                })
             }
             PrimitiveError::Failed(m) => wit::PrimitiveError::Failed(m.clone()),
         }

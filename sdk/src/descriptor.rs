@@ -45,7 +45,11 @@ impl Descriptor {
 
     /// Adds a parameter.
     pub fn param(mut self, name: &str, type_name: &str, description: &str) -> Descriptor {
-        self.params.push(Param { name: name.into(), type_name: type_name.into(), description: description.into() });
+        self.params.push(Param {
+            name: name.into(),
+            type_name: type_name.into(),
+            description: description.into(),
+        });
         self
     }
 
@@ -81,7 +85,11 @@ impl Descriptor {
             parameters: self
                 .params
                 .into_iter()
-                .map(|p| wit::Parameter { name: p.name, type_name: p.type_name, description: p.description })
+                .map(|p| wit::Parameter {
+                    name: p.name,
+                    type_name: p.type_name,
+                    description: p.description,
+                })
                 .collect(),
             preconditions: self.preconditions,
             effects: self.effects,

@@ -65,16 +65,16 @@ pub use world::Value;
 
 /// Value types shared by the primitive modules.
 pub mod types {
-    pub use crate::convert::PrimitiveError;
     pub use crate::bindings::skillhost::skill::types::Capability;
+    pub use crate::convert::PrimitiveError;
 }
 
 /// Everything a skill usually needs.
 pub mod prelude {
     pub use crate::math::{Isometry, Point, Pose, Rotation, Vector};
     pub use crate::{
-        Args, Capability, ConditionFailure, Descriptor, Param, PrimitiveError, Report, Skill, StepFailure,
-        Value, arm, base, export_skill, gripper, log, perception, robot, world,
+        Args, Capability, ConditionFailure, Descriptor, Param, PrimitiveError, Report, Skill,
+        StepFailure, Value, arm, base, export_skill, gripper, log, perception, robot, world,
     };
 }
 

@@ -28,10 +28,18 @@ pub struct Detection {
 
 /// Detects what is in `region` (or the whole field of view), nearest first.
 pub fn detect(region: Option<&Region>) -> Result<Vec<Detection>, PrimitiveError> {
-    let region = region.map(|r| wit::Region { center: pose_out(&r.center), size: vec_out(&r.size) });
+    let region = region.map(|r| wit::Region {
+        center: pose_out(&r.center),
+        size: vec_out(&r.size),
+    });
     let seen = wit::detect(region)?;
     Ok(seen
         .into_iter()
-        .map(|d| Detection { kind: d.kind, label: d.label, pose: pose_in(&d.pose), size: vec_in(&d.size) })
+        .map(|d| Detection {
+            kind: d.kind,
+            label: d.label,
+            pose: pose_in(&d.pose),
+            size: vec_in(&d.size),
+        })
         .collect())
 }

@@ -48,7 +48,10 @@ pub struct ConditionFailure {
 impl ConditionFailure {
     /// `condition` failed because `reason`.
     pub fn new(condition: &str, reason: impl Into<String>) -> ConditionFailure {
-        ConditionFailure { condition: condition.into(), reason: reason.into() }
+        ConditionFailure {
+            condition: condition.into(),
+            reason: reason.into(),
+        }
     }
 }
 
@@ -66,7 +69,11 @@ pub struct StepFailure {
 impl StepFailure {
     /// `step` failed because `reason`.
     pub fn new(step: &str, reason: impl Into<String>) -> StepFailure {
-        StepFailure { step: step.into(), reason: reason.into(), cause: None }
+        StepFailure {
+            step: step.into(),
+            reason: reason.into(),
+            cause: None,
+        }
     }
 
     /// Attaches the primitive error behind the failure.
@@ -91,7 +98,10 @@ pub struct Report {
 impl Report {
     /// A report with a summary line.
     pub fn new(summary: impl Into<String>) -> Report {
-        Report { summary: summary.into(), values: Vec::new() }
+        Report {
+            summary: summary.into(),
+            values: Vec::new(),
+        }
     }
 
     /// Adds a measured value.
@@ -131,15 +141,26 @@ thread_local! {
 }
 
 fn with_state<S: Skill, R>(f: impl FnOnce(&mut S) -> R) -> R {
-    let mut state = STATE.with(|s| s.borrow_mut().take()).unwrap_or_else(|| Box::new(S::default()));
-    let skill = state.downcast_mut::<S>().expect("one skill type per component");
+    let mut state = STATE
+        .with(|s| s.borrow_mut().take())
+        .unwrap_or_else(|| Box::new(S::default()));
+    let skill = state
+        .downcast_mut::<S>()
+        .expect("one skill type per component");
     let r = f(skill);
     STATE.with(|s| *s.borrow_mut() = Some(state));
     r
 }
 
 fn conditions(r: Result<(), Vec<ConditionFailure>>) -> Result<(), Vec<wit::ConditionFailure>> {
-    r.map_err(|fs| fs.into_iter().map(|c| wit::ConditionFailure { condition: c.condition, reason: c.reason }).collect())
+    r.map_err(|fs| {
+        fs.into_iter()
+            .map(|c| wit::ConditionFailure {
+                condition: c.condition,
+                reason: c.reason,
+            })
+            .collect()
+    })
 }
 
 #[doc(hidden)]
@@ -148,13 +169,17 @@ pub fn describe<S: Skill>() -> wit::Descriptor {
 }
 
 #[doc(hidden)]
-pub fn check_preconditions<S: Skill>(args: Vec<wit::Argument>) -> Result<(), Vec<wit::ConditionFailure>> {
+pub fn check_preconditions<S: Skill>(
+    args: Vec<wit::Argument>,
+) -> Result<(), Vec<wit::ConditionFailure>> {
     let args = Args { args };
     conditions(with_state(|s: &mut S| s.check_preconditions(&args)))
 }
 
 #[doc(hidden)]
-pub fn execute<S: Skill>(args: Vec<wit::Argument>) -> Result<wit::ExecutionReport, wit::StepFailure> {
+pub fn execute<S: Skill>(
+    args: Vec<wit::Argument>,
+) -> Result<wit::ExecutionReport, wit::StepFailure> {
     let args = Args { args };
     with_state(|s: &mut S| s.execute(&args))
         .map(|r| wit::ExecutionReport {
@@ -162,14 +187,25 @@ pub fn execute<S: Skill>(args: Vec<wit::Argument>) -> Result<wit::ExecutionRepor
             values: r
                 .values
                 .into_iter()
-                .map(|(name, v)| crate::bindings::skillhost::skill::types::Attribute { name, value: crate::world::value_out(&v) })
+                .map(
+                    |(name, v)| crate::bindings::skillhost::skill::types::Attribute {
+                        name,
+                        value: crate::world::value_out(&v),
+                    },
+                )
                 .collect(),
         })
-        .map_err(|f| wit::StepFailure { step: f.step, reason: f.reason, cause: f.cause.as_ref().map(Into::into) })
+        .map_err(|f| wit::StepFailure {
+            step: f.step,
+            reason: f.reason,
+            cause: f.cause.as_ref().map(Into::into),
+        })
 }
 
 #[doc(hidden)]
-pub fn check_postconditions<S: Skill>(args: Vec<wit::Argument>) -> Result<(), Vec<wit::ConditionFailure>> {
+pub fn check_postconditions<S: Skill>(
+    args: Vec<wit::Argument>,
+) -> Result<(), Vec<wit::ConditionFailure>> {
     let args = Args { args };
     conditions(with_state(|s: &mut S| s.check_postconditions(&args)))
 }

@@ -99,7 +99,11 @@ fn entity_in(e: wm::Entity) -> Entity {
         kind: e.kind,
         pose: pose_in(&e.pose),
         size: vec_in(&e.size),
-        attributes: e.attributes.into_iter().map(|a| (a.name, value_in(a.value))).collect(),
+        attributes: e
+            .attributes
+            .into_iter()
+            .map(|a| (a.name, value_in(a.value)))
+            .collect(),
     }
 }
 
@@ -115,7 +119,10 @@ pub struct Query {
 impl Query {
     /// Entities of `kind` or a sub-kind.
     pub fn kind(kind: &str) -> Query {
-        Query { kind: Some(kind.into()), ..Query::default() }
+        Query {
+            kind: Some(kind.into()),
+            ..Query::default()
+        }
     }
     /// Any entity.
     pub fn any() -> Query {
@@ -147,8 +154,14 @@ pub fn get(id: &str) -> Result<Entity, WorldError> {
 pub fn find(query: &Query) -> Result<Vec<Entity>, WorldError> {
     let q = wm::Query {
         kind: query.kind.clone(),
-        attribute: query.attribute.as_ref().map(|(n, v)| wit::Attribute { name: n.clone(), value: value_out(v) }),
-        near: query.near.map(|(c, r)| wm::Sphere { center: vec_out(&c.coords), radius: r }),
+        attribute: query.attribute.as_ref().map(|(n, v)| wit::Attribute {
+            name: n.clone(),
+            value: value_out(v),
+        }),
+        near: query.near.map(|(c, r)| wm::Sphere {
+            center: vec_out(&c.coords),
+            radius: r,
+        }),
         at: query.at.clone(),
     };
     wm::find(&q).map(|es| es.into_iter().map(entity_in).collect())
@@ -171,7 +184,13 @@ pub fn set_pose(id: &str, pose: &Pose) -> Result<(), WorldError> {
 
 /// Records an attribute value.
 pub fn set_attribute(id: &str, name: &str, value: impl Into<Value>) -> Result<(), WorldError> {
-    wm::set_attribute(id, &wit::Attribute { name: name.into(), value: value_out(&value.into()) })
+    wm::set_attribute(
+        id,
+        &wit::Attribute {
+            name: name.into(),
+            value: value_out(&value.into()),
+        },
+    )
 }
 
 /// Removes an attribute; returns whether it was set.
@@ -181,12 +200,20 @@ pub fn remove_attribute(id: &str, name: &str) -> Result<bool, WorldError> {
 
 /// Records `name(subject, object)`.
 pub fn relate(name: &str, subject: &str, object: &str) -> Result<(), WorldError> {
-    wm::add_relation(&Relation { name: name.into(), subject: subject.into(), object: object.into() })
+    wm::add_relation(&Relation {
+        name: name.into(),
+        subject: subject.into(),
+        object: object.into(),
+    })
 }
 
 /// Removes `name(subject, object)`; returns whether it held.
 pub fn unrelate(name: &str, subject: &str, object: &str) -> Result<bool, WorldError> {
-    wm::remove_relation(&Relation { name: name.into(), subject: subject.into(), object: object.into() })
+    wm::remove_relation(&Relation {
+        name: name.into(),
+        subject: subject.into(),
+        object: object.into(),
+    })
 }
 
 /// Records a newly discovered entity.
@@ -199,7 +226,10 @@ pub fn add(entity: &Entity) -> Result<(), WorldError> {
         attributes: entity
             .attributes
             .iter()
-            .map(|(n, v)| wit::Attribute { name: n.clone(), value: value_out(v) })
+            .map(|(n, v)| wit::Attribute {
+                name: n.clone(),
+                value: value_out(v),
+            })
             .collect(),
     })
 }

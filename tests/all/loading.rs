@@ -22,21 +22,31 @@ fn loads_pick_up_with_its_descriptor_and_imports() {
         .collect();
     // pick-up never drives the base, so its component does not import it.
     assert!(!host.contains(&Interface::Base), "{host:?}");
-    for needed in [Interface::WorldModel, Interface::Arm, Interface::Gripper, Interface::Perception, Interface::Robot] {
+    for needed in [
+        Interface::WorldModel,
+        Interface::Arm,
+        Interface::Gripper,
+        Interface::Perception,
+        Interface::Robot,
+    ] {
         assert!(host.contains(&needed), "missing {needed}: {host:?}");
     }
 }
 
 #[test]
 fn garbage_is_not_wasm() {
-    let err = runtime().load(b"this is not wasm", &ImportPolicy::default()).unwrap_err();
+    let err = runtime()
+        .load(b"this is not wasm", &ImportPolicy::default())
+        .unwrap_err();
     assert!(matches!(err, LoadError::NotWasm), "{err}");
 }
 
 #[test]
 fn a_core_module_is_not_a_component() {
     // The smallest valid core module: magic + version 1.
-    let err = runtime().load(b"\0asm\x01\0\0\0", &ImportPolicy::default()).unwrap_err();
+    let err = runtime()
+        .load(b"\0asm\x01\0\0\0", &ImportPolicy::default())
+        .unwrap_err();
     assert!(matches!(err, LoadError::NotAComponent), "{err}");
     assert!(err.to_string().contains("wasm32-wasip2"));
 }
@@ -45,13 +55,17 @@ fn a_core_module_is_not_a_component() {
 fn a_truncated_component_does_not_compile() {
     let mut bytes = plugin_bytes("pick_up");
     bytes.truncate(bytes.len() / 2);
-    let err = runtime().load(&bytes, &ImportPolicy::default()).unwrap_err();
+    let err = runtime()
+        .load(&bytes, &ImportPolicy::default())
+        .unwrap_err();
     assert!(matches!(err, LoadError::Compile(_)), "{err}");
 }
 
 #[test]
 fn a_component_of_another_world_is_rejected() {
-    let err = runtime().load(&plugin_bytes("not-a-skill"), &ImportPolicy::default()).unwrap_err();
+    let err = runtime()
+        .load(&plugin_bytes("not-a-skill"), &ImportPolicy::default())
+        .unwrap_err();
     match &err {
         LoadError::WrongWorld { expected, found } => {
             assert_eq!(expected, "skillhost:skill/skill@0.1.0");
@@ -63,27 +77,50 @@ fn a_component_of_another_world_is_rejected() {
 
 #[test]
 fn an_import_the_operator_did_not_allow_is_rejected_before_instantiation() {
-    let policy = ImportPolicy::allow([Interface::WorldModel, Interface::Arm, Interface::Gripper, Interface::Robot, Interface::Log]);
-    let err = runtime().load(&plugin_bytes("pick_up"), &policy).unwrap_err();
+    let policy = ImportPolicy::allow([
+        Interface::WorldModel,
+        Interface::Arm,
+        Interface::Gripper,
+        Interface::Robot,
+        Interface::Log,
+    ]);
+    let err = runtime()
+        .load(&plugin_bytes("pick_up"), &policy)
+        .unwrap_err();
     match &err {
         LoadError::ForbiddenImport { interface, allowed } => {
             assert_eq!(*interface, Interface::Perception);
-            assert!(allowed.contains("world-model") && !allowed.contains("perception"), "{allowed}");
+            assert!(
+                allowed.contains("world-model") && !allowed.contains("perception"),
+                "{allowed}"
+            );
         }
         other => panic!("expected ForbiddenImport, got {other}"),
     }
-    assert!(err.to_string().contains("`perception`, which this skill is not allowed to use"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("`perception`, which this skill is not allowed to use"),
+        "{err}"
+    );
 }
 
 #[test]
 fn after_every_rejection_the_host_still_serves_other_skills() {
     let rt = runtime();
-    for bad in [b"junk".to_vec(), b"\0asm\x01\0\0\0".to_vec(), plugin_bytes("not-a-skill")] {
+    for bad in [
+        b"junk".to_vec(),
+        b"\0asm\x01\0\0\0".to_vec(),
+        plugin_bytes("not-a-skill"),
+    ] {
         assert!(rt.load(&bad, &ImportPolicy::default()).is_err());
     }
-    let fresh = rt.load(&plugin_bytes("pick_up"), &ImportPolicy::default()).expect("still loads");
+    let fresh = rt
+        .load(&plugin_bytes("pick_up"), &ImportPolicy::default())
+        .expect("still loads");
     let (ctx, _) = test_context();
-    let run = rt.execute(&fresh, &ctx, &[Argument::entity("object", "BOX-1")]).unwrap();
+    let run = rt
+        .execute(&fresh, &ctx, &[Argument::entity("object", "BOX-1")])
+        .unwrap();
     assert!(run.outcome.succeeded(), "{}", run.outcome);
 }
 
@@ -93,11 +130,11 @@ fn one_instance_runs_many_calls_and_sees_the_robot_change() {
     let (ctx, bot) = test_context();
     let s = skill("probe");
     let mut instance = runtime().instantiate(&s, &ctx, &[]).unwrap();
-    let (summary, _) = instance.execute().unwrap().unwrap();
-    assert_eq!(summary, "gripper width 0.000 m");
+    let report = instance.execute().unwrap().unwrap();
+    assert_eq!(report.summary, "gripper width 0.000 m");
     bot.lock().unwrap().open(0.125).unwrap();
-    let (summary, values) = instance.execute().unwrap().unwrap();
-    assert_eq!(summary, "gripper width 0.125 m");
-    assert_eq!(values, vec![("width".to_string(), 0.125.into())]);
+    let report = instance.execute().unwrap().unwrap();
+    assert_eq!(report.summary, "gripper width 0.125 m");
+    assert_eq!(report.values, vec![("width".to_string(), 0.125.into())]);
     assert!(instance.committed().is_empty());
 }

@@ -3,8 +3,8 @@
 
 use skillhost_robot::testbot::{Body, TestBot};
 use skillhost_robot::{Capability, GripState, Gripper, Point, Vector};
-use skillhost_runtime::{ExecError, Outcome};
 use skillhost_runtime::Argument;
+use skillhost_runtime::{ExecError, Outcome};
 use skillhost_tests::{TABLE_TOP, context_with, runtime, skill, test_cell, test_context};
 use skillhost_world::{Relation, View};
 
@@ -15,7 +15,9 @@ fn pick(object: &str) -> Vec<Argument> {
 #[test]
 fn picks_the_box_and_the_world_model_shows_it() {
     let (ctx, bot) = test_context();
-    let run = runtime().execute(&skill("pick_up"), &ctx, &pick("BOX-1")).unwrap();
+    let run = runtime()
+        .execute(&skill("pick_up"), &ctx, &pick("BOX-1"))
+        .unwrap();
     assert!(run.outcome.succeeded(), "{}\n{:#?}", run.outcome, run.calls);
     // The robot really holds it, lifted off the table.
     let bot = bot.lock().unwrap();
@@ -27,7 +29,10 @@ fn picks_the_box_and_the_world_model_shows_it() {
     let world = ctx.world.read().unwrap();
     assert!(world.holds(&Relation::new("holding", "robot", "BOX-1")));
     let modelled = world.get("BOX-1").unwrap().pose.translation.z;
-    assert!((modelled - truth).abs() < 1e-6, "model {modelled} vs truth {truth}");
+    assert!(
+        (modelled - truth).abs() < 1e-6,
+        "model {modelled} vs truth {truth}"
+    );
     // Guarded approach on a robot that has it; simulated time was spent.
     assert!(run.calls.iter().any(|c| c.call == "arm.move-guarded"));
     assert!(run.sim_time > 0.5, "{}", run.sim_time);
@@ -42,7 +47,9 @@ fn picks_the_box_and_the_world_model_shows_it() {
 fn without_guarded_motion_it_approaches_with_a_plain_move() {
     let (world, bot) = test_cell();
     let (ctx, bot) = context_with(world, bot.without(Capability::GuardedMotion));
-    let run = runtime().execute(&skill("pick_up"), &ctx, &pick("BOX-1")).unwrap();
+    let run = runtime()
+        .execute(&skill("pick_up"), &ctx, &pick("BOX-1"))
+        .unwrap();
     assert!(run.outcome.succeeded(), "{}", run.outcome);
     assert!(!run.calls.iter().any(|c| c.call == "arm.move-guarded"));
     assert_eq!(bot.lock().unwrap().held(), Some("BOX-1"));
@@ -53,26 +60,45 @@ fn every_failed_precondition_is_listed_and_nothing_moves() {
     let (world, mut bot) = test_cell();
     // Hold something else already, and put a second box out of reach.
     bot.open(0.1).unwrap();
-    let bot = bot.with_body(Body::item("FAR", "box", Point::new(2.5, 0.0, 0.0), Vector::new(0.3, 0.2, 0.15)));
+    let bot = bot.with_body(Body::item(
+        "FAR",
+        "box",
+        Point::new(2.5, 0.0, 0.0),
+        Vector::new(0.3, 0.2, 0.15),
+    ));
     let mut world = world;
     world
         .insert(
             skillhost_world::Entity::new("FAR", "box")
-                .at(skillhost_world::math::Isometry::translation(2.5, 0.0, 0.075))
+                .at(skillhost_world::math::Isometry::translation(
+                    2.5, 0.0, 0.075,
+                ))
                 .sized(0.3, 0.2, 0.15),
         )
         .unwrap();
-    world.relate(Relation::new("holding", "robot", "BOX-1")).unwrap();
+    world
+        .relate(Relation::new("holding", "robot", "BOX-1"))
+        .unwrap();
     let (ctx, bot) = context_with(world, bot);
     let before = ctx.world.read().unwrap().clone();
-    let run = runtime().execute(&skill("pick_up"), &ctx, &pick("FAR")).unwrap();
+    let run = runtime()
+        .execute(&skill("pick_up"), &ctx, &pick("FAR"))
+        .unwrap();
     let Outcome::PreconditionsFailed { failures } = &run.outcome else {
         panic!("expected preconditions to fail, got {}", run.outcome);
     };
     let conditions: Vec<&str> = failures.iter().map(|f| f.condition.as_str()).collect();
-    assert_eq!(conditions, ["gripper empty", "object within reach"], "{failures:?}");
+    assert_eq!(
+        conditions,
+        ["gripper empty", "object within reach"],
+        "{failures:?}"
+    );
     assert!(failures[0].reason.contains("BOX-1"));
-    assert!(run.calls.is_empty(), "no primitive may run: {:?}", run.calls);
+    assert!(
+        run.calls.is_empty(),
+        "no primitive may run: {:?}",
+        run.calls
+    );
     assert_eq!(*ctx.world.read().unwrap(), before);
     assert_eq!(bot.lock().unwrap().held(), None);
 }
@@ -80,9 +106,14 @@ fn every_failed_precondition_is_listed_and_nothing_moves() {
 #[test]
 fn an_object_that_is_not_there_fails_the_redetect_step() {
     let (ctx, bot) = test_context();
-    bot.lock().unwrap().teleport("BOX-1", skillhost_robot::Isometry::translation(0.6, 0.35, TABLE_TOP + 0.075));
+    bot.lock().unwrap().teleport(
+        "BOX-1",
+        skillhost_robot::Isometry::translation(0.6, 0.35, TABLE_TOP + 0.075),
+    );
     let before = ctx.world.read().unwrap().clone();
-    let run = runtime().execute(&skill("pick_up"), &ctx, &pick("BOX-1")).unwrap();
+    let run = runtime()
+        .execute(&skill("pick_up"), &ctx, &pick("BOX-1"))
+        .unwrap();
     match &run.outcome {
         Outcome::StepFailed { failure } => {
             assert_eq!(failure.step, "re-detect object");
@@ -100,15 +131,27 @@ fn bad_arguments_are_refused_before_anything_runs() {
     let s = skill("pick_up");
     let cases: [(&[Argument], &str); 4] = [
         (&[Argument::entity("object", "NOPE")], "no entity `NOPE`"),
-        (&[Argument::entity("object", "TABLE")], "`TABLE` is a table, not a item"),
+        (
+            &[Argument::entity("object", "TABLE")],
+            "`TABLE` is of kind `table`, not `item` or below",
+        ),
         (&[], "missing argument `object`"),
-        (&[Argument::entity("object", "BOX-1"), Argument::entity("target", "TABLE")], "unknown parameter `target`"),
+        (
+            &[
+                Argument::entity("object", "BOX-1"),
+                Argument::entity("target", "TABLE"),
+            ],
+            "unknown parameter `target`",
+        ),
     ];
     for (args, expected) in cases {
         match rt.execute(&s, &ctx, args) {
             Err(ExecError::Arguments { skill, message }) => {
                 assert_eq!(skill, "pick-up");
-                assert!(message.contains(expected), "{message} should contain {expected}");
+                assert!(
+                    message.contains(expected),
+                    "{message} should contain {expected}"
+                );
             }
             other => panic!("expected an argument error for {args:?}, got {other:?}"),
         }
@@ -119,6 +162,13 @@ fn bad_arguments_are_refused_before_anything_runs() {
 fn a_robot_without_a_gripper_is_reported_missing_the_capability() {
     let (world, bot) = test_cell();
     let (ctx, _) = context_with(world, TestBot::without(bot, Capability::Gripper));
-    let run = runtime().execute(&skill("pick_up"), &ctx, &pick("BOX-1")).unwrap();
-    assert_eq!(run.outcome, Outcome::MissingCapabilities { missing: vec![Capability::Gripper] });
+    let run = runtime()
+        .execute(&skill("pick_up"), &ctx, &pick("BOX-1"))
+        .unwrap();
+    assert_eq!(
+        run.outcome,
+        Outcome::MissingCapabilities {
+            missing: vec![Capability::Gripper]
+        }
+    );
 }

@@ -8,8 +8,18 @@ use skillhost_world::{Change, View};
 fn a_change_made_before_a_trap_is_not_committed() {
     let (ctx, _) = test_context();
     let before = ctx.world.read().unwrap().get("BOX-1").unwrap().clone();
-    let run = runtime().execute(&skill("hostile_panic"), &ctx, &[Argument::entity("target", "BOX-1")]).unwrap();
-    assert!(matches!(run.outcome, Outcome::Aborted { .. }), "{}", run.outcome);
+    let run = runtime()
+        .execute(
+            &skill("hostile_panic"),
+            &ctx,
+            &[Argument::entity("target", "BOX-1")],
+        )
+        .unwrap();
+    assert!(
+        matches!(run.outcome, Outcome::Aborted { .. }),
+        "{}",
+        run.outcome
+    );
     let world = ctx.world.read().unwrap();
     let after = world.get("BOX-1").unwrap();
     // check-preconditions returned, so its write committed ...
@@ -19,6 +29,10 @@ fn a_change_made_before_a_trap_is_not_committed() {
     assert_eq!(after.pose, before.pose);
     assert_eq!(
         run.committed,
-        vec![Change::SetAttribute { id: "BOX-1".into(), name: "checked".into(), value: true.into() }]
+        vec![Change::SetAttribute {
+            id: "BOX-1".into(),
+            name: "checked".into(),
+            value: true.into()
+        }]
     );
 }

@@ -69,6 +69,9 @@ pub fn test_context() -> (Context, Arc<Mutex<TestBot>>) {
 /// A context over a given world and robot.
 pub fn context_with(world: WorldModel, bot: TestBot) -> (Context, Arc<Mutex<TestBot>>) {
     let bot = Arc::new(Mutex::new(bot));
-    let ctx = Context { world: Arc::new(RwLock::new(world)), robot: bot.clone() };
+    let ctx = Context {
+        world: Arc::new(RwLock::new(world)),
+        robot: bot.clone(),
+    };
     (ctx, bot)
 }

@@ -4,7 +4,7 @@
 //! - `cargo xtask demo`          — build everything, inspect the pick-up skill and run it
 //! - `cargo xtask test`          — build the plugins, then run the whole test suite
 //! - `cargo xtask build-plugins` — install the wasm32-wasip2 target if missing and build
-//!   every guest crate (plugins/*, tests/plugins/*) into target/wasm32-wasip2/guest/
+//!   every guest crate (plugins/*, tests/plugins/*, examples/*) into target/wasm32-wasip2/guest/
 //! - `cargo xtask bench`         — build the plugins and run the benchmarks (release)
 //! - `cargo xtask lint`          — rustfmt check and clippy with warnings denied
 
@@ -14,7 +14,7 @@ use std::process::Command;
 
 const TARGET: &str = "wasm32-wasip2";
 const GUEST_PROFILE: &str = "guest";
-const GUEST_DIRS: [&str; 2] = ["plugins", "tests/plugins"];
+const GUEST_DIRS: [&str; 3] = ["plugins", "tests/plugins", "examples"];
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -30,13 +30,42 @@ fn main() -> Result<()> {
         Some("bench") => {
             build_plugins()?;
             step("running benchmarks (release build)");
-            cargo(&["bench", "--locked", "-p", "skillhost-runtime", "--bench", "runtime"], rest)
+            cargo(
+                &[
+                    "bench",
+                    "--locked",
+                    "-p",
+                    "skillhost-runtime",
+                    "--bench",
+                    "runtime",
+                ],
+                rest,
+            )
         }
         Some("lint") => {
             cargo(&["fmt", "--all", "--", "--check"], &[])?;
-            cargo(&["clippy", "--locked", "--all-targets", "--", "-D", "warnings"], &[])?;
-            cargo(&["clippy", "--locked", "--target", TARGET, "--profile", GUEST_PROFILE], &guest_package_args()?)
-                .and_then(|_| Ok(()))
+            cargo(
+                &[
+                    "clippy",
+                    "--locked",
+                    "--all-targets",
+                    "--",
+                    "-D",
+                    "warnings",
+                ],
+                &[],
+            )?;
+            cargo(
+                &[
+                    "clippy",
+                    "--locked",
+                    "--target",
+                    TARGET,
+                    "--profile",
+                    GUEST_PROFILE,
+                ],
+                &guest_package_args()?,
+            )
         }
         Some("-h" | "--help" | "help") | None => {
             println!("{}", HELP);
@@ -56,7 +85,10 @@ commands:
   lint           cargo fmt --check and clippy -D warnings on host and guest crates";
 
 fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask is in the workspace").to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask is in the workspace")
+        .to_path_buf()
 }
 
 fn step(what: &str) {
@@ -79,15 +111,27 @@ fn cargo(args: &[&str], extra: &[String]) -> Result<()> {
 
 /// Installs the wasm32-wasip2 standard library through rustup when it is missing.
 fn ensure_target() -> Result<()> {
-    let out = Command::new("rustc").args(["--print", "sysroot"]).output().context("cannot run rustc")?;
+    let out = Command::new("rustc")
+        .args(["--print", "sysroot"])
+        .output()
+        .context("cannot run rustc")?;
     let sysroot = String::from_utf8_lossy(&out.stdout).trim().to_string();
-    if Path::new(&sysroot).join("lib/rustlib").join(TARGET).exists() {
+    if Path::new(&sysroot)
+        .join("lib/rustlib")
+        .join(TARGET)
+        .exists()
+    {
         return Ok(());
     }
-    step(&format!("installing the {TARGET} target (rustup target add {TARGET})"));
-    let status = Command::new("rustup").args(["target", "add", TARGET]).status().context(
-        "cannot run rustup: install the wasm32-wasip2 target for your toolchain by hand",
-    )?;
+    step(&format!(
+        "installing the {TARGET} target (rustup target add {TARGET})"
+    ));
+    let status = Command::new("rustup")
+        .args(["target", "add", TARGET])
+        .status()
+        .context(
+            "cannot run rustup: install the wasm32-wasip2 target for your toolchain by hand",
+        )?;
     if !status.success() {
         bail!("`rustup target add {TARGET}` failed");
     }
@@ -109,7 +153,11 @@ fn guest_package_args() -> Result<Vec<String>> {
             let text = std::fs::read_to_string(&manifest)?;
             let name = text
                 .lines()
-                .find_map(|l| l.trim().strip_prefix("name = ").map(|v| v.trim_matches('"').to_string()))
+                .find_map(|l| {
+                    l.trim()
+                        .strip_prefix("name = ")
+                        .map(|v| v.trim_matches('"').to_string())
+                })
                 .with_context(|| format!("no package name in {}", manifest.display()))?;
             args.push("-p".into());
             args.push(name);
@@ -121,8 +169,21 @@ fn guest_package_args() -> Result<Vec<String>> {
 fn build_plugins() -> Result<()> {
     ensure_target()?;
     let packages = guest_package_args()?;
-    step(&format!("building {} guest components for {TARGET}", packages.len() / 2));
-    cargo(&["build", "--locked", "--target", TARGET, "--profile", GUEST_PROFILE], &packages)?;
+    step(&format!(
+        "building {} guest components for {TARGET}",
+        packages.len() / 2
+    ));
+    cargo(
+        &[
+            "build",
+            "--locked",
+            "--target",
+            TARGET,
+            "--profile",
+            GUEST_PROFILE,
+        ],
+        &packages,
+    )?;
     eprintln!("    components in target/{TARGET}/{GUEST_PROFILE}/");
     Ok(())
 }
@@ -131,10 +192,29 @@ fn demo() -> Result<()> {
     build_plugins()?;
     let wasm = format!("target/{TARGET}/{GUEST_PROFILE}/pick_up.wasm");
     step("building the host and inspecting the pick-up skill");
-    cargo(&["run", "--locked", "--quiet", "-p", "skillhost-cli", "--", "inspect"], &[wasm.clone()])?;
+    cargo(
+        &[
+            "run",
+            "--locked",
+            "--quiet",
+            "-p",
+            "skillhost-cli",
+            "--",
+            "inspect",
+        ],
+        std::slice::from_ref(&wasm),
+    )?;
     step("executing pick-up BOX-1 in the test cell");
     cargo(
-        &["run", "--locked", "--quiet", "-p", "skillhost-cli", "--", "exec"],
+        &[
+            "run",
+            "--locked",
+            "--quiet",
+            "-p",
+            "skillhost-cli",
+            "--",
+            "exec",
+        ],
         &[wasm, "--arg".into(), "object=BOX-1".into()],
     )
 }

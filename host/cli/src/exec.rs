@@ -37,9 +37,16 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let skill = rt
         .load_file(&args.skill, &args.policy.policy())
         .with_context(|| format!("{} was rejected", args.skill.display()))?;
-    let arguments = args.args.iter().map(|a| parse_arg(a)).collect::<anyhow::Result<Vec<_>>>()?;
+    let arguments = args
+        .args
+        .iter()
+        .map(|a| parse_arg(a))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let (world, bot) = testcell::test_cell();
-    let ctx = Context { world: Arc::new(RwLock::new(world)), robot: Arc::new(Mutex::new(bot)) };
+    let ctx = Context {
+        world: Arc::new(RwLock::new(world)),
+        robot: Arc::new(Mutex::new(bot)),
+    };
     let run = rt.execute(&skill, &ctx, &arguments)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&run)?);
@@ -58,7 +65,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             println!("  ({} log lines dropped at the cap)", run.logs_dropped);
         }
         if !run.output.is_empty() {
-            println!("  guest output ({} bytes kept, {} dropped):", run.output.len(), run.output_dropped);
+            println!(
+                "  guest output ({} bytes kept, {} dropped):",
+                run.output.len(),
+                run.output_dropped
+            );
             for line in run.output.lines().take(20) {
                 println!("    | {line}");
             }
@@ -73,5 +84,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         println!("simulated time: {:.2} s", run.sim_time);
         println!("result: {}", run.outcome);
     }
-    Ok(if matches!(run.outcome, Outcome::Succeeded { .. }) { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    Ok(if matches!(run.outcome, Outcome::Succeeded { .. }) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }

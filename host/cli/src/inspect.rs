@@ -51,22 +51,52 @@ fn text(skill: &Skill, file: &str) -> String {
     use std::fmt::Write;
     let d = skill.descriptor();
     let mut s = String::new();
-    let _ = writeln!(s, "{} {} — {}", d.descriptor.name, d.version, d.descriptor.summary);
-    let _ = writeln!(s, "file:          {file} ({:.1} KiB)", skill.size() as f64 / 1024.0);
+    let _ = writeln!(
+        s,
+        "{} {} — {}",
+        d.descriptor.name, d.version, d.descriptor.summary
+    );
+    let _ = writeln!(
+        s,
+        "file:          {file} ({:.1} KiB)",
+        skill.size() as f64 / 1024.0
+    );
     let _ = writeln!(s, "parameters:");
     for p in &d.descriptor.parameters {
         let _ = writeln!(s, "  {:<12} {:<10} {}", p.name, p.type_name, p.description);
     }
     let caps: Vec<_> = skill.capabilities().iter().map(|c| c.name()).collect();
-    let _ = writeln!(s, "requires:      {}", if caps.is_empty() { "nothing".into() } else { caps.join(", ") });
+    let _ = writeln!(
+        s,
+        "requires:      {}",
+        if caps.is_empty() {
+            "nothing".into()
+        } else {
+            caps.join(", ")
+        }
+    );
     let _ = writeln!(s, "preconditions: {}", d.preconditions);
     let _ = writeln!(s, "effects:       {}", d.effects);
     let _ = writeln!(s, "cost:          {}", d.cost);
     let _ = writeln!(s, "imports:");
     for i in skill.imports() {
         let (name, class) = match i {
-            Import::Host { interface } => (format!("{}/{interface}@{}", skillhost_runtime::PACKAGE, skillhost_runtime::PACKAGE_VERSION), "host interface"),
-            Import::Types => (format!("{}/types@{}", skillhost_runtime::PACKAGE, skillhost_runtime::PACKAGE_VERSION), "type definitions"),
+            Import::Host { interface } => (
+                format!(
+                    "{}/{interface}@{}",
+                    skillhost_runtime::PACKAGE,
+                    skillhost_runtime::PACKAGE_VERSION
+                ),
+                "host interface",
+            ),
+            Import::Types => (
+                format!(
+                    "{}/types@{}",
+                    skillhost_runtime::PACKAGE,
+                    skillhost_runtime::PACKAGE_VERSION
+                ),
+                "type definitions",
+            ),
             Import::Wasi { name } => (name.clone(), "WASI, sandboxed (empty context)"),
             Import::Other { name, .. } => (name.clone(), "not provided"),
         };

@@ -210,7 +210,11 @@ impl fmt::Display for Condition {
             Condition::Same(a, b) => write!(f, "(= {a} {b})"),
             Condition::Compare(op, a, b) => write!(f, "({} {a} {b})", op.symbol()),
             Condition::Forall(vs, c) | Condition::Exists(vs, c) => {
-                let q = if matches!(self, Condition::Forall(..)) { "forall" } else { "exists" };
+                let q = if matches!(self, Condition::Forall(..)) {
+                    "forall"
+                } else {
+                    "exists"
+                };
                 write!(f, "({q} ")?;
                 vars(f, vs)?;
                 write!(f, " {c})")

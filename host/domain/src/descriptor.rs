@@ -85,21 +85,41 @@ impl Descriptor {
     /// Checks every field: kebab-case names, semver version, a one-line summary,
     /// unique parameters of known kinds, and expressions that parse and type-check
     /// against `vocab` and `kinds`.
-    pub fn validate(&self, vocab: &Vocabulary, kinds: &Kinds) -> Result<CheckedDescriptor, DescriptorError> {
+    pub fn validate(
+        &self,
+        vocab: &Vocabulary,
+        kinds: &Kinds,
+    ) -> Result<CheckedDescriptor, DescriptorError> {
         if !is_kebab(&self.name) || self.name.len() > 64 {
-            return Err(field("name", format!("{:?} must be kebab-case (a-z, 0-9, -), at most 64 characters", self.name)));
+            return Err(field(
+                "name",
+                format!(
+                    "{:?} must be kebab-case (a-z, 0-9, -), at most 64 characters",
+                    self.name
+                ),
+            ));
         }
-        let version = semver::Version::parse(&self.version)
-            .map_err(|e| field("version", format!("{:?} is not a semantic version: {e}", self.version)))?;
+        let version = semver::Version::parse(&self.version).map_err(|e| {
+            field(
+                "version",
+                format!("{:?} is not a semantic version: {e}", self.version),
+            )
+        })?;
         let summary = self.summary.trim();
         if summary.is_empty() || summary.chars().count() > MAX_SUMMARY || summary.contains('\n') {
-            return Err(field("summary", format!("must be one non-empty line of at most {MAX_SUMMARY} characters")));
+            return Err(field(
+                "summary",
+                format!("must be one non-empty line of at most {MAX_SUMMARY} characters"),
+            ));
         }
         let mut scope: Scope = Vec::new();
         for (i, p) in self.parameters.iter().enumerate() {
             let at = |part: &str| format!("parameters[{i}].{part}");
             if !is_kebab(&p.name) {
-                return Err(field(at("name"), format!("{:?} must be kebab-case", p.name)));
+                return Err(field(
+                    at("name"),
+                    format!("{:?} must be kebab-case", p.name),
+                ));
             }
             if scope.iter().any(|(n, _)| *n == p.name) {
                 return Err(field(at("name"), format!("`{}` is declared twice", p.name)));
@@ -107,37 +127,69 @@ impl Descriptor {
             if p.type_name != NUMBER_TYPE && !kinds.contains(&p.type_name) {
                 return Err(field(
                     at("type-name"),
-                    format!("unknown type `{}`: use `number` or a kind ({})", p.type_name, kinds.all().collect::<Vec<_>>().join(", ")),
+                    format!(
+                        "unknown type `{}`: use `number` or a kind ({})",
+                        p.type_name,
+                        kinds.all().collect::<Vec<_>>().join(", ")
+                    ),
                 ));
             }
             if p.description.trim().is_empty() {
-                return Err(field(at("description"), format!("parameter `{}` needs a description", p.name)));
+                return Err(field(
+                    at("description"),
+                    format!("parameter `{}` needs a description", p.name),
+                ));
             }
             scope.push((p.name.clone(), p.type_name.clone()));
         }
         for (i, c) in self.capabilities.iter().enumerate() {
             if !is_kebab(c) {
-                return Err(field(format!("capabilities[{i}]"), format!("{c:?} is not a capability name")));
+                return Err(field(
+                    format!("capabilities[{i}]"),
+                    format!("{c:?} is not a capability name"),
+                ));
             }
         }
-        for (name, src) in [("preconditions", &self.preconditions), ("effects", &self.effects), ("cost", &self.cost)] {
+        for (name, src) in [
+            ("preconditions", &self.preconditions),
+            ("effects", &self.effects),
+            ("cost", &self.cost),
+        ] {
             if src.len() > MAX_EXPRESSION {
-                return Err(field(name, format!("{} bytes is longer than the {MAX_EXPRESSION} allowed", src.len())));
+                return Err(field(
+                    name,
+                    format!(
+                        "{} bytes is longer than the {MAX_EXPRESSION} allowed",
+                        src.len()
+                    ),
+                ));
             }
         }
         let expr = |f: &'static str| move |error| DescriptorError::Expression { field: f, error };
         let pre = parse_condition(&self.preconditions).map_err(expr("preconditions"))?;
-        Checker { vocab, kinds, src: &self.preconditions }
-            .condition(&pre, &mut scope)
-            .map_err(expr("preconditions"))?;
+        Checker {
+            vocab,
+            kinds,
+            src: &self.preconditions,
+        }
+        .condition(&pre, &mut scope)
+        .map_err(expr("preconditions"))?;
         let eff = parse_effect(&self.effects).map_err(expr("effects"))?;
-        Checker { vocab, kinds, src: &self.effects }
-            .effect(&eff, &mut scope)
-            .map_err(expr("effects"))?;
+        Checker {
+            vocab,
+            kinds,
+            src: &self.effects,
+        }
+        .effect(&eff, &mut scope)
+        .map_err(expr("effects"))?;
         let cost = parse_num_expr(&self.cost).map_err(expr("cost"))?;
-        Checker { vocab, kinds, src: &self.cost }
-            .num(&cost, &mut scope, true)
-            .map_err(expr("cost"))?;
+        Checker {
+            vocab,
+            kinds,
+            src: &self.cost,
+        }
+        .num(&cost, &mut scope, true)
+        .map_err(expr("cost"))?;
         if let NumExpr::Number(n) = cost
             && n < 0.0
         {
@@ -167,19 +219,26 @@ mod tests {
                 Parameter::new("from", "location", "where"),
             ],
             preconditions: "(and (robot-at ?from) (at ?object ?from) (hand-empty))".into(),
-            effects: "(and (holding ?object) (not (at ?object ?from)) (decrease (load ?from) 1))".into(),
+            effects: "(and (holding ?object) (not (at ?object ?from)) (decrease (load ?from) 1))"
+                .into(),
             cost: "(if (on-robot ?from) 1 2)".into(),
             capabilities: vec!["arm".into()],
         }
     }
 
     fn err(d: Descriptor) -> String {
-        d.validate(&Vocabulary::default(), &Kinds::default()).unwrap_err().to_string()
+        d.validate(&Vocabulary::default(), &Kinds::default())
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
     fn accepts_the_logistics_pick() {
-        assert!(pick().validate(&Vocabulary::default(), &Kinds::default()).is_ok());
+        assert!(
+            pick()
+                .validate(&Vocabulary::default(), &Kinds::default())
+                .is_ok()
+        );
     }
 
     #[test]
@@ -193,7 +252,10 @@ mod tests {
         let mut d = pick();
         d.preconditions = "(and (robot-at ?from) (at ?from ?object))".into();
         let m = err(d);
-        assert!(m.contains("`at` expects a item, but `?from` is a location"), "{m}");
+        assert!(
+            m.contains("`at` expects kind `item`, but `?from` is of kind `location`"),
+            "{m}"
+        );
         let mut d = pick();
         d.effects = "(and (holding ?thing))".into();
         assert!(err(d).contains("`?thing` is not a parameter"));
@@ -221,7 +283,10 @@ mod tests {
     fn quantified_variables_are_scoped_and_typed() {
         let mut d = pick();
         d.preconditions = "(forall (?b - box) (imply (holding ?b) (empty ?b)))".into();
-        assert!(d.validate(&Vocabulary::default(), &Kinds::default()).is_ok());
+        assert!(
+            d.validate(&Vocabulary::default(), &Kinds::default())
+                .is_ok()
+        );
         d.preconditions = "(and (forall (?b - box) (empty ?b)) (empty ?b))".into();
         assert!(err(d.clone()).contains("`?b` is not a parameter"));
         d.preconditions = "(forall (?b - boxx) (empty ?b))".into();

@@ -38,7 +38,7 @@ mod sexp;
 mod vocabulary;
 
 pub use ast::{Atom, CmpOp, Condition, Effect, NumExpr, NumOp, Term, TypedVar, UpdateOp};
-pub use descriptor::{CheckedDescriptor, Descriptor, Parameter, NUMBER_TYPE};
+pub use descriptor::{CheckedDescriptor, Descriptor, NUMBER_TYPE, Parameter};
 pub use error::{DescriptorError, SyntaxError};
 pub use parse::{parse_condition, parse_effect, parse_num_expr};
 pub use vocabulary::{Signature, Vocabulary};

@@ -45,7 +45,11 @@ impl Parser<'_> {
         } else {
             Err(self.err(
                 node,
-                format!("`{head}` takes {n} argument{}, found {}", if n == 1 { "" } else { "s" }, rest.len()),
+                format!(
+                    "`{head}` takes {n} argument{}, found {}",
+                    if n == 1 { "" } else { "s" },
+                    rest.len()
+                ),
             ))
         }
     }
@@ -103,13 +107,20 @@ impl Parser<'_> {
             return Err(self.err(node, "expected an effect like `(predicate ?x ...)`"));
         };
         Ok(match head {
-            "and" => Effect::And(rest.iter().map(|n| self.effect(n)).collect::<Result<_, _>>()?),
+            "and" => Effect::And(
+                rest.iter()
+                    .map(|n| self.effect(n))
+                    .collect::<Result<_, _>>()?,
+            ),
             "not" => {
                 self.arity(node, head, rest, 1)?;
                 match self.head(&rest[0]) {
                     Some((h, _)) if !is_keyword(h) => Effect::Delete(self.atom(&rest[0])?),
                     _ => {
-                        return Err(self.err(&rest[0], "`not` in an effect takes one predicate, e.g. `(not (at ?o ?l))`"));
+                        return Err(self.err(
+                            &rest[0],
+                            "`not` in an effect takes one predicate, e.g. `(not (at ?o ?l))`",
+                        ));
                     }
                 }
             }
@@ -146,7 +157,12 @@ impl Parser<'_> {
                 }
                 match word.parse::<f64>() {
                     Ok(n) if n.is_finite() => Ok(NumExpr::Number(n)),
-                    _ => Err(self.err(node, format!("expected a number, `?variable` or `(function ...)`, found `{word}`"))),
+                    _ => Err(self.err(
+                        node,
+                        format!(
+                            "expected a number, `?variable` or `(function ...)`, found `{word}`"
+                        ),
+                    )),
                 }
             }
             Sexp::List(..) => {
@@ -162,11 +178,19 @@ impl Parser<'_> {
                 };
                 if let Some(op) = op {
                     if op == NumOp::Sub && rest.len() == 1 {
-                        let neg = NumExpr::Op(NumOp::Sub, Box::new(NumExpr::Number(0.0)), Box::new(self.num(&rest[0])?));
+                        let neg = NumExpr::Op(
+                            NumOp::Sub,
+                            Box::new(NumExpr::Number(0.0)),
+                            Box::new(self.num(&rest[0])?),
+                        );
                         return Ok(neg);
                     }
                     self.arity(node, head, rest, 2)?;
-                    return Ok(NumExpr::Op(op, Box::new(self.num(&rest[0])?), Box::new(self.num(&rest[1])?)));
+                    return Ok(NumExpr::Op(
+                        op,
+                        Box::new(self.num(&rest[0])?),
+                        Box::new(self.num(&rest[1])?),
+                    ));
                 }
                 if head == "if" {
                     self.arity(node, head, rest, 3)?;
@@ -196,11 +220,17 @@ impl Parser<'_> {
             return Err(self.err(node, format!("`{name}` cannot be used here")));
         }
         if !is_kebab(name) {
-            return Err(self.err(node, format!("`{name}` is not a valid predicate or function name (kebab-case)")));
+            return Err(self.err(
+                node,
+                format!("`{name}` is not a valid predicate or function name (kebab-case)"),
+            ));
         }
         Ok(Atom {
             name: name.to_string(),
-            args: rest.iter().map(|n| self.term(n)).collect::<Result<_, _>>()?,
+            args: rest
+                .iter()
+                .map(|n| self.term(n))
+                .collect::<Result<_, _>>()?,
             offset: node.offset(),
         })
     }
@@ -217,7 +247,9 @@ impl Parser<'_> {
                 }
                 None => Err(self.err(node, format!("`{w}` is not a `?variable` or an entity id"))),
             },
-            Sexp::List(..) => Err(self.err(node, "expected a `?variable` or an entity id, found a list")),
+            Sexp::List(..) => {
+                Err(self.err(node, "expected a `?variable` or an entity id, found a list"))
+            }
         }
     }
 
@@ -225,7 +257,10 @@ impl Parser<'_> {
         if is_kebab(v) {
             Ok(())
         } else {
-            Err(self.err(node, format!("`?{v}` is not a valid variable name (kebab-case)")))
+            Err(self.err(
+                node,
+                format!("`?{v}` is not a valid variable name (kebab-case)"),
+            ))
         }
     }
 
@@ -246,7 +281,10 @@ impl Parser<'_> {
                     if pending.is_empty() {
                         return Err(self.err(&items[i], "`-` must follow at least one `?variable`"));
                     }
-                    out.extend(pending.drain(..).map(|name| TypedVar { name, type_name: ty.clone() }));
+                    out.extend(pending.drain(..).map(|name| TypedVar {
+                        name,
+                        type_name: ty.clone(),
+                    }));
                     i += 2;
                 }
                 Sexp::Atom(w, _) if w.starts_with('?') => {
@@ -270,14 +308,33 @@ impl Parser<'_> {
 fn is_keyword(w: &str) -> bool {
     matches!(
         w,
-        "and" | "or" | "not" | "imply" | "forall" | "exists" | "when" | "increase" | "decrease"
-            | "assign" | "if" | "=" | "<" | "<=" | ">" | ">=" | "+" | "-" | "*" | "/"
+        "and"
+            | "or"
+            | "not"
+            | "imply"
+            | "forall"
+            | "exists"
+            | "when"
+            | "increase"
+            | "decrease"
+            | "assign"
+            | "if"
+            | "="
+            | "<"
+            | "<="
+            | ">"
+            | ">="
+            | "+"
+            | "-"
+            | "*"
+            | "/"
     )
 }
 
 pub(crate) fn is_kebab(w: &str) -> bool {
     w.starts_with(|c: char| c.is_ascii_lowercase())
-        && w.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-')
+        && w.chars()
+            .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-')
 }
 
 #[cfg(test)]
@@ -296,7 +353,12 @@ mod tests {
         }
         let e = "(and (holding ?o) (not (at ?o ?l)) (when (on-robot ?l) (decrease (load ?l) 1)) (forall (?b - box) (not (empty ?b))))";
         assert_eq!(parse_effect(e).unwrap().to_string(), e);
-        assert_eq!(parse_num_expr("(if (on-robot ?l) 1 2)").unwrap().to_string(), "(if (on-robot ?l) 1 2)");
+        assert_eq!(
+            parse_num_expr("(if (on-robot ?l) 1 2)")
+                .unwrap()
+                .to_string(),
+            "(if (on-robot ?l) 1 2)"
+        );
         assert_eq!(parse_num_expr("(- 3)").unwrap().to_string(), "(- 0 3)");
     }
 
@@ -306,8 +368,18 @@ mod tests {
         assert_eq!((e.line, e.column), (2, 2));
         assert!(e.message.contains("`or` is not allowed in an effect"));
         assert!(parse_condition("(increase (load ?l) 1)").is_err());
-        assert!(parse_condition("(not)").unwrap_err().message.contains("takes 1 argument"));
-        assert!(parse_condition("(forall (?b) (a ?b))").unwrap_err().message.contains("has no kind"));
+        assert!(
+            parse_condition("(not)")
+                .unwrap_err()
+                .message
+                .contains("takes 1 argument")
+        );
+        assert!(
+            parse_condition("(forall (?b) (a ?b))")
+                .unwrap_err()
+                .message
+                .contains("has no kind")
+        );
         assert!(parse_num_expr("(load ?l) x").is_err());
         assert!(parse_num_expr("nan").is_err());
         assert!(parse_condition("(Robot-At ?l)").is_err());

@@ -24,12 +24,20 @@ pub(crate) fn read(src: &str) -> Result<Sexp, SyntaxError> {
     let tokens = tokenize(src);
     let mut pos = 0;
     let Some(first) = tokens.first() else {
-        return Err(SyntaxError::at(src, 0, "expected an expression, found nothing"));
+        return Err(SyntaxError::at(
+            src,
+            0,
+            "expected an expression, found nothing",
+        ));
     };
     let _ = first;
     let node = read_node(src, &tokens, &mut pos)?;
     if let Some((_, off)) = tokens.get(pos) {
-        return Err(SyntaxError::at(src, *off, "unexpected text after the expression"));
+        return Err(SyntaxError::at(
+            src,
+            *off,
+            "unexpected text after the expression",
+        ));
     }
     Ok(node)
 }

@@ -32,23 +32,86 @@ impl Default for Vocabulary {
             doc: doc.into(),
         };
         let predicates = BTreeMap::from([
-            ("robot-at".into(), sig(&["location"], "the robot's base is within tolerance of the location's approach pose")),
-            ("at".into(), sig(&["item", "location"], "the item's position lies in the location's footprint and it is not held")),
-            ("holding".into(), sig(&["item"], "relation holding(robot, item)")),
-            ("hand-empty".into(), sig(&[], "no holding(robot, _) relation")),
-            ("empty".into(), sig(&["entity"], "attribute full = false (boxes, feeders)")),
-            ("accepts-full".into(), sig(&["location"], "attribute accepts = \"full\": the location stores full boxes")),
-            ("accepts-empty".into(), sig(&["location"], "attribute accepts = \"empty\": the location stores empty boxes")),
-            ("on-robot".into(), sig(&["location"], "the location travels with the robot (its rack)")),
-            ("calibrated".into(), sig(&["location"], "attribute calibrated = true")),
-            ("activated".into(), sig(&["machine"], "attribute activated = true")),
+            (
+                "robot-at".into(),
+                sig(
+                    &["location"],
+                    "the robot's base is within tolerance of the location's approach pose",
+                ),
+            ),
+            (
+                "at".into(),
+                sig(
+                    &["item", "location"],
+                    "the item's position lies in the location's footprint and it is not held",
+                ),
+            ),
+            (
+                "holding".into(),
+                sig(&["item"], "relation holding(robot, item)"),
+            ),
+            (
+                "hand-empty".into(),
+                sig(&[], "no holding(robot, _) relation"),
+            ),
+            (
+                "empty".into(),
+                sig(&["entity"], "attribute full = false (boxes, feeders)"),
+            ),
+            (
+                "accepts-full".into(),
+                sig(
+                    &["location"],
+                    "attribute accepts = \"full\": the location stores full boxes",
+                ),
+            ),
+            (
+                "accepts-empty".into(),
+                sig(
+                    &["location"],
+                    "attribute accepts = \"empty\": the location stores empty boxes",
+                ),
+            ),
+            (
+                "on-robot".into(),
+                sig(
+                    &["location"],
+                    "the location travels with the robot (its rack)",
+                ),
+            ),
+            (
+                "calibrated".into(),
+                sig(&["location"], "attribute calibrated = true"),
+            ),
+            (
+                "activated".into(),
+                sig(&["machine"], "attribute activated = true"),
+            ),
         ]);
         let functions = BTreeMap::from([
-            ("load".into(), sig(&["location"], "number of items at the location")),
-            ("load-limit".into(), sig(&["location"], "floor(location width / box width), or attribute capacity")),
-            (TOTAL_COST.into(), sig(&[], "accumulated cost of the plan (reserved: set by each skill's cost)")),
+            (
+                "load".into(),
+                sig(&["location"], "number of items at the location"),
+            ),
+            (
+                "load-limit".into(),
+                sig(
+                    &["location"],
+                    "floor(location width / box width), or attribute capacity",
+                ),
+            ),
+            (
+                TOTAL_COST.into(),
+                sig(
+                    &[],
+                    "accumulated cost of the plan (reserved: set by each skill's cost)",
+                ),
+            ),
         ]);
-        Vocabulary { predicates, functions }
+        Vocabulary {
+            predicates,
+            functions,
+        }
     }
 }
 

@@ -120,10 +120,7 @@ impl TestBot {
             base,
             shoulder,
             reach: 0.9,
-            tool: Isometry::from_parts(
-                (shoulder + Vector::new(0.3, 0.0, 0.0)).into(),
-                top_down(),
-            ),
+            tool: Isometry::from_parts((shoulder + Vector::new(0.3, 0.0, 0.0)).into(), top_down()),
             width: 0.0,
             max_width: 0.25,
             state: GripState::NoPart,
@@ -192,9 +189,10 @@ impl TestBot {
     /// pass between the open fingers. The held item is never an obstacle.
     fn obstacles(&self) -> impl Iterator<Item = (usize, &Body)> {
         let held = self.held.map(|(i, _)| i);
-        self.bodies.iter().enumerate().filter(move |(i, b)| {
-            Some(*i) != held && (!b.movable || grip_width(b) > self.width)
-        })
+        self.bodies
+            .iter()
+            .enumerate()
+            .filter(move |(i, b)| Some(*i) != held && (!b.movable || grip_width(b) > self.width))
     }
 }
 

@@ -12,15 +12,24 @@ use std::time::{Duration, Instant};
 fn plugin(name: &str) -> PathBuf {
     let dir = std::env::var_os("SKILLHOST_PLUGIN_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/wasm32-wasip2/guest"));
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/wasm32-wasip2/guest")
+        });
     let path = dir.join(format!("{name}.wasm"));
-    assert!(path.exists(), "{} missing: run `cargo xtask bench`", path.display());
+    assert!(
+        path.exists(),
+        "{} missing: run `cargo xtask bench`",
+        path.display()
+    );
     path
 }
 
 fn context() -> Context {
     let (world, bot) = testcell::test_cell();
-    Context { world: Arc::new(RwLock::new(world)), robot: Arc::new(Mutex::new(bot)) }
+    Context {
+        world: Arc::new(RwLock::new(world)),
+        robot: Arc::new(Mutex::new(bot)),
+    }
 }
 
 struct Stats {
@@ -41,7 +50,11 @@ fn measure(n: usize, mut f: impl FnMut()) -> Stats {
         })
         .collect();
     samples.sort();
-    Stats { median: samples[n / 2], p95: samples[(n * 95 / 100).min(n - 1)], n }
+    Stats {
+        median: samples[n / 2],
+        p95: samples[(n * 95 / 100).min(n - 1)],
+        n,
+    }
 }
 
 fn row(what: &str, s: &Stats) {
@@ -59,7 +72,13 @@ fn main() {
     let compile = measure(10, || {
         wasmtime::component::Component::new(rt.engine(), &pick_bytes).unwrap();
     });
-    row(&format!("compile pick-up ({} KiB) with Cranelift", pick_bytes.len() / 1024), &compile);
+    row(
+        &format!(
+            "compile pick-up ({} KiB) with Cranelift",
+            pick_bytes.len() / 1024
+        ),
+        &compile,
+    );
 
     let load = measure(10, || {
         rt.load(&pick_bytes, &ImportPolicy::default()).unwrap();
@@ -73,7 +92,10 @@ fn main() {
     let inst = measure(5000, || {
         std::hint::black_box(rt.instantiate(&probe, &ctx, &[]).unwrap());
     });
-    row("instantiate from the pre-instantiated handle (fresh store + WASI ctx)", &inst);
+    row(
+        "instantiate from the pre-instantiated handle (fresh store + WASI ctx)",
+        &inst,
+    );
 
     let mut instance = rt.instantiate(&probe, &ctx, &[]).unwrap();
     const CALLS: u32 = 200_000;
@@ -83,13 +105,25 @@ fn main() {
         }
     });
     let per_call = |d: Duration| d / (CALLS / 20);
-    let rt_stats = Stats { median: per_call(batches.median), p95: per_call(batches.p95), n: CALLS as usize };
-    row("round trip: host calls execute, guest calls gripper.status, returns a report", &rt_stats);
+    let rt_stats = Stats {
+        median: per_call(batches.median),
+        p95: per_call(batches.p95),
+        n: CALLS as usize,
+    };
+    row(
+        "round trip: host calls execute, guest calls gripper.status, returns a report",
+        &rt_stats,
+    );
 
     let whole = measure(500, || {
         let ctx = context();
-        let run = rt.execute(&pick, &ctx, &[Argument::entity("object", "BOX-1")]).unwrap();
+        let run = rt
+            .execute(&pick, &ctx, &[Argument::entity("object", "BOX-1")])
+            .unwrap();
         assert!(run.outcome.succeeded());
     });
-    row("whole pick-up execution in the test cell (3 phases, 8 primitives)", &whole);
+    row(
+        "whole pick-up execution in the test cell (3 phases, 8 primitives)",
+        &whole,
+    );
 }

@@ -25,14 +25,22 @@ pub(crate) fn pose_in(p: &wit::Pose) -> Result<robot::Isometry, String> {
     let q = &p.orientation;
     let raw = nalgebra::Quaternion::new(q.w, q.x, q.y, q.z);
     if !t.iter().all(|v| v.is_finite()) {
-        return Err(format!("pose position ({}, {}, {}) is not finite", t.x, t.y, t.z));
+        return Err(format!(
+            "pose position ({}, {}, {}) is not finite",
+            t.x, t.y, t.z
+        ));
     }
     if ![q.x, q.y, q.z, q.w].iter().all(|v| v.is_finite()) {
-        return Err(format!("pose orientation ({}, {}, {}, {}) is not finite", q.x, q.y, q.z, q.w));
+        return Err(format!(
+            "pose orientation ({}, {}, {}, {}) is not finite",
+            q.x, q.y, q.z, q.w
+        ));
     }
     let norm = raw.norm();
     if (norm - 1.0).abs() > QUAT_TOLERANCE {
-        return Err(format!("pose orientation is not a unit quaternion (norm {norm:.6})"));
+        return Err(format!(
+            "pose orientation is not a unit quaternion (norm {norm:.6})"
+        ));
     }
     Ok(robot::Isometry::from_parts(
         t.into(),
@@ -44,8 +52,17 @@ pub(crate) fn pose_out(p: &robot::Isometry) -> wit::Pose {
     let t = p.translation.vector;
     let q = p.rotation.coords;
     wit::Pose {
-        position: wit::Vec3 { x: t.x, y: t.y, z: t.z },
-        orientation: wit::Quat { x: q.x, y: q.y, z: q.z, w: q.w },
+        position: wit::Vec3 {
+            x: t.x,
+            y: t.y,
+            z: t.z,
+        },
+        orientation: wit::Quat {
+            x: q.x,
+            y: q.y,
+            z: q.z,
+            w: q.w,
+        },
     }
 }
 
@@ -59,7 +76,11 @@ pub(crate) fn vec_in(v: &wit::Vec3, what: &str) -> Result<robot::Vector, String>
 }
 
 pub(crate) fn vec_out(v: &robot::Vector) -> wit::Vec3 {
-    wit::Vec3 { x: v.x, y: v.y, z: v.z }
+    wit::Vec3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
 }
 
 pub(crate) fn value_in(v: wit::Value) -> world::Value {
@@ -116,7 +137,10 @@ pub(crate) fn primitive_error_out(e: robot::PrimitiveError) -> wit::PrimitiveErr
         E::Unsupported(m) => wit::PrimitiveError::Unsupported(m),
         E::InvalidArgument(m) => wit::PrimitiveError::InvalidArgument(m),
         E::Unreachable(m) => wit::PrimitiveError::Unreachable(m),
-        E::Collision { with, at } => wit::PrimitiveError::Collision(wit::Collision { obstacle: with, at: pose_out(&at) }),
+        E::Collision { with, at } => wit::PrimitiveError::Collision(wit::Collision {
+            obstacle: with,
+            at: pose_out(&at),
+        }),
         E::Failed(m) => wit::PrimitiveError::Failed(m),
         other => wit::PrimitiveError::Failed(other.to_string()),
     }

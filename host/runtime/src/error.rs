@@ -19,7 +19,9 @@ pub enum LoadError {
     #[error("not a WebAssembly file (it does not start with the `\\0asm` magic bytes)")]
     NotWasm,
     /// A core module, not a component.
-    #[error("a core WebAssembly module, not a component: build the skill for the wasm32-wasip2 target (see docs/writing-a-skill.md)")]
+    #[error(
+        "a core WebAssembly module, not a component: build the skill for the wasm32-wasip2 target (see docs/writing-a-skill.md)"
+    )]
     NotAComponent,
     /// wasmtime could not compile it.
     #[error("the component does not compile: {0}")]
@@ -41,7 +43,9 @@ pub enum LoadError {
         reason: String,
     },
     /// It imports a host interface the operator did not allow for it.
-    #[error("the component imports `{interface}`, which this skill is not allowed to use (allowed: {allowed})")]
+    #[error(
+        "the component imports `{interface}`, which this skill is not allowed to use (allowed: {allowed})"
+    )]
     ForbiddenImport {
         /// The interface.
         interface: Interface,

@@ -45,11 +45,17 @@ pub struct Argument {
 impl Argument {
     /// `name = entity`.
     pub fn entity(name: &str, id: &str) -> Argument {
-        Argument { name: name.into(), value: ArgValue::Entity(id.into()) }
+        Argument {
+            name: name.into(),
+            value: ArgValue::Entity(id.into()),
+        }
     }
     /// `name = number`.
     pub fn number(name: &str, value: f64) -> Argument {
-        Argument { name: name.into(), value: ArgValue::Number(value) }
+        Argument {
+            name: name.into(),
+            value: ArgValue::Number(value),
+        }
     }
 }
 
@@ -195,21 +201,41 @@ impl Outcome {
 impl std::fmt::Display for Outcome {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let list = |fs: &[ConditionFailure]| {
-            fs.iter().map(|c| format!("{}: {}", c.condition, c.reason)).collect::<Vec<_>>().join("; ")
+            fs.iter()
+                .map(|c| format!("{}: {}", c.condition, c.reason))
+                .collect::<Vec<_>>()
+                .join("; ")
         };
         match self {
             Outcome::Succeeded { summary, .. } => write!(f, "succeeded: {summary}"),
             Outcome::MissingCapabilities { missing } => write!(
                 f,
                 "robot lacks required capabilities: {}",
-                missing.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
+                missing
+                    .iter()
+                    .map(|c| c.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
-            Outcome::PreconditionsFailed { failures } => write!(f, "preconditions failed: {}", list(failures)),
+            Outcome::PreconditionsFailed { failures } => {
+                write!(f, "preconditions failed: {}", list(failures))
+            }
             Outcome::StepFailed { failure } => write!(f, "execution failed at {failure}"),
-            Outcome::PostconditionsFailed { failures } => write!(f, "postconditions failed: {}", list(failures)),
+            Outcome::PostconditionsFailed { failures } => {
+                write!(f, "postconditions failed: {}", list(failures))
+            }
             Outcome::Aborted { phase, reason } => write!(f, "aborted in {phase}: {reason}"),
         }
     }
+}
+
+/// What a successful `execute` reported.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// The skill's summary line.
+    pub summary: String,
+    /// Measured values.
+    pub values: Vec<(String, skillhost_world::Value)>,
 }
 
 /// A primitive the skill called.
@@ -292,7 +318,9 @@ fn call<R>(
             let tx = std::mem::take(&mut store.data_mut().tx);
             if !tx.is_empty() {
                 let mut world = world.write().unwrap_or_else(|p| p.into_inner());
-                let applied = world.commit(&tx).map_err(|e: WorldError| Abort::CommitRejected(e.to_string()))?;
+                let applied = world
+                    .commit(&tx)
+                    .map_err(|e: WorldError| Abort::CommitRejected(e.to_string()))?;
                 committed.extend(applied);
             }
             Ok(r)
@@ -306,17 +334,33 @@ fn call<R>(
 
 fn classify(rt: &Runtime, store: &Store<HostState>, e: wasmtime::Error) -> Abort {
     if let Some(desired) = store.data().limiter.refused {
-        return Abort::MemoryLimit { desired, limit: rt.limits.memory };
+        return Abort::MemoryLimit {
+            desired,
+            limit: rt.limits.memory,
+        };
     }
     if let Some(m) = e.downcast_ref::<MemoryRefused>() {
-        return Abort::MemoryLimit { desired: m.desired, limit: m.limit };
+        return Abort::MemoryLimit {
+            desired: m.desired,
+            limit: m.limit,
+        };
     }
     match e.downcast_ref::<wasmtime::Trap>() {
-        Some(wasmtime::Trap::Interrupt) => Abort::TimeBudget { budget_ms: rt.limits.call_time.as_millis() as u64 },
+        Some(wasmtime::Trap::Interrupt) => Abort::TimeBudget {
+            budget_ms: rt.limits.call_time.as_millis() as u64,
+        },
         Some(wasmtime::Trap::StackOverflow) => Abort::StackOverflow,
         _ => {
-            let output = store.data().output.lock().unwrap_or_else(|p| p.into_inner()).text();
-            Abort::Trap { message: format!("{e}"), panic: panic_message(&output) }
+            let output = store
+                .data()
+                .output
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .text();
+            Abort::Trap {
+                message: format!("{e}"),
+                panic: panic_message(&output),
+            }
         }
     }
 }
@@ -335,7 +379,12 @@ fn panic_message(output: &str) -> Option<String> {
 }
 
 fn failures(fs: Vec<guest::ConditionFailure>) -> Vec<ConditionFailure> {
-    fs.into_iter().map(|c| ConditionFailure { condition: c.condition, reason: c.reason }).collect()
+    fs.into_iter()
+        .map(|c| ConditionFailure {
+            condition: c.condition,
+            reason: c.reason,
+        })
+        .collect()
 }
 
 /// Preconditions, then execution, then postconditions, stopping at the first failure.
@@ -346,7 +395,7 @@ fn run_phases(i: &mut Instance<'_>) -> Outcome {
         Ok(Err(failures)) => return Outcome::PreconditionsFailed { failures },
         Ok(Ok(())) => {}
     }
-    let (summary, values) = match i.execute() {
+    let Report { summary, values } = match i.execute() {
         Err(r) => return aborted(Phase::Execute)(r),
         Ok(Err(failure)) => return Outcome::StepFailed { failure },
         Ok(Ok(report)) => report,
@@ -359,12 +408,20 @@ fn run_phases(i: &mut Instance<'_>) -> Outcome {
 }
 
 /// Checks arguments against the parameters and the world model.
-fn check_arguments(skill: &Skill, world: &SharedWorld, args: &[Argument]) -> Result<Vec<guest::Argument>, ExecErrorMsg> {
+fn check_arguments(
+    skill: &Skill,
+    world: &SharedWorld,
+    args: &[Argument],
+) -> Result<Vec<guest::Argument>, ExecErrorMsg> {
     let params = &skill.descriptor().descriptor.parameters;
     for a in args {
         if !params.iter().any(|p| p.name == a.name) {
             let names: Vec<_> = params.iter().map(|p| p.name.as_str()).collect();
-            return Err(format!("unknown parameter `{}` (parameters: {})", a.name, names.join(", ")));
+            return Err(format!(
+                "unknown parameter `{}` (parameters: {})",
+                a.name,
+                names.join(", ")
+            ));
         }
         if args.iter().filter(|b| b.name == a.name).count() > 1 {
             return Err(format!("parameter `{}` given twice", a.name));
@@ -374,22 +431,48 @@ fn check_arguments(skill: &Skill, world: &SharedWorld, args: &[Argument]) -> Res
     let mut out = Vec::with_capacity(params.len());
     for p in params {
         let Some(a) = args.iter().find(|a| a.name == p.name) else {
-            return Err(format!("missing argument `{}` ({}: {})", p.name, p.type_name, p.description));
+            return Err(format!(
+                "missing argument `{}` ({}: {})",
+                p.name, p.type_name, p.description
+            ));
         };
         let value = match (&a.value, p.type_name == NUMBER_TYPE) {
             (ArgValue::Number(n), true) if n.is_finite() => guest::ArgumentValue::Number(*n),
-            (ArgValue::Number(n), true) => return Err(format!("argument `{}` = {n} is not a finite number", p.name)),
+            (ArgValue::Number(n), true) => {
+                return Err(format!(
+                    "argument `{}` = {n} is not a finite number",
+                    p.name
+                ));
+            }
             (ArgValue::Entity(id), false) => {
-                let e = world.get(id).ok_or_else(|| format!("argument `{}`: no entity `{id}` in the world model", p.name))?;
+                let e = world.get(id).ok_or_else(|| {
+                    format!("argument `{}`: no entity `{id}` in the world model", p.name)
+                })?;
                 if !world.kinds().is_a(&e.kind, &p.type_name) {
-                    return Err(format!("argument `{}`: `{id}` is a {}, not a {}", p.name, e.kind, p.type_name));
+                    return Err(format!(
+                        "argument `{}`: `{id}` is of kind `{}`, not `{}` or below",
+                        p.name, e.kind, p.type_name
+                    ));
                 }
                 guest::ArgumentValue::Entity(id.clone())
             }
-            (ArgValue::Number(_), false) => return Err(format!("argument `{}` must be a {}, not a number", p.name, p.type_name)),
-            (ArgValue::Entity(id), true) => return Err(format!("argument `{}` must be a number, not `{id}`", p.name)),
+            (ArgValue::Number(_), false) => {
+                return Err(format!(
+                    "argument `{}` must be an entity of kind `{}`, not a number",
+                    p.name, p.type_name
+                ));
+            }
+            (ArgValue::Entity(id), true) => {
+                return Err(format!(
+                    "argument `{}` must be a number, not `{id}`",
+                    p.name
+                ));
+            }
         };
-        out.push(guest::Argument { name: p.name.clone(), value });
+        out.push(guest::Argument {
+            name: p.name.clone(),
+            value,
+        });
     }
     Ok(out)
 }
@@ -411,12 +494,21 @@ pub struct Instance<'r> {
 }
 
 impl Instance<'_> {
-    fn call<R>(&mut self, f: impl FnOnce(&guest::Guest, &mut Store<HostState>, &[guest::Argument]) -> wasmtime::Result<R>) -> Result<R, Abort> {
+    fn call<R>(
+        &mut self,
+        f: impl FnOnce(&guest::Guest, &mut Store<HostState>, &[guest::Argument]) -> wasmtime::Result<R>,
+    ) -> Result<R, Abort> {
         if let Some(a) = &self.poisoned {
             return Err(a.clone());
         }
         let (plugin, args) = (&self.plugin, &self.args);
-        let r = call(self.rt, &mut self.store, &self.world, &mut self.committed, |s| f(plugin.skillhost_skill_skill(), s, args));
+        let r = call(
+            self.rt,
+            &mut self.store,
+            &self.world,
+            &mut self.committed,
+            |s| f(plugin.skillhost_skill_skill(), s, args),
+        );
         if let Err(a) = &r {
             self.poisoned = Some(a.clone());
         }
@@ -425,17 +517,24 @@ impl Instance<'_> {
 
     /// Calls `check-preconditions`.
     pub fn check_preconditions(&mut self) -> Result<Result<(), Vec<ConditionFailure>>, Abort> {
-        Ok(self.call(|g, s, a| g.call_check_preconditions(s, a))?.map_err(failures))
+        Ok(self
+            .call(|g, s, a| g.call_check_preconditions(s, a))?
+            .map_err(failures))
     }
 
     /// Calls `execute`; on success returns the summary line and measured values.
-    pub fn execute(&mut self) -> Result<Result<(String, Vec<(String, skillhost_world::Value)>), StepFailure>, Abort> {
-        Ok(self.call(|g, s, a| g.call_execute(s, a))?.map(report).map_err(step_failure))
+    pub fn execute(&mut self) -> Result<Result<Report, StepFailure>, Abort> {
+        Ok(self
+            .call(|g, s, a| g.call_execute(s, a))?
+            .map(report)
+            .map_err(step_failure))
     }
 
     /// Calls `check-postconditions`.
     pub fn check_postconditions(&mut self) -> Result<Result<(), Vec<ConditionFailure>>, Abort> {
-        Ok(self.call(|g, s, a| g.call_check_postconditions(s, a))?.map_err(failures))
+        Ok(self
+            .call(|g, s, a| g.call_check_postconditions(s, a))?
+            .map_err(failures))
     }
 
     /// World-model changes committed by this instance so far.
@@ -456,12 +555,23 @@ impl Instance<'_> {
     }
 }
 
-fn report(r: guest::ExecutionReport) -> (String, Vec<(String, skillhost_world::Value)>) {
-    (r.summary, r.values.into_iter().map(|a| (a.name, crate::bindings::value_in(a.value))).collect())
+fn report(r: guest::ExecutionReport) -> Report {
+    Report {
+        summary: r.summary,
+        values: r
+            .values
+            .into_iter()
+            .map(|a| (a.name, crate::bindings::value_in(a.value)))
+            .collect(),
+    }
 }
 
 fn step_failure(f: guest::StepFailure) -> StepFailure {
-    StepFailure { step: f.step, reason: f.reason, cause: f.cause.as_ref().map(primitive_error_in) }
+    StepFailure {
+        step: f.step,
+        reason: f.reason,
+        cause: f.cause.as_ref().map(primitive_error_in),
+    }
 }
 
 /// Why an instance could not be created.
@@ -475,20 +585,39 @@ enum InstantiateError {
 impl Runtime {
     /// Checks `args` against the skill's parameters and the world model, and creates a
     /// fresh instance for one execution.
-    pub fn instantiate<'r>(&'r self, skill: &Skill, ctx: &Context, args: &[Argument]) -> Result<Instance<'r>, crate::ExecError> {
+    pub fn instantiate<'r>(
+        &'r self,
+        skill: &Skill,
+        ctx: &Context,
+        args: &[Argument],
+    ) -> Result<Instance<'r>, crate::ExecError> {
         match self.try_instantiate(skill, ctx, args) {
             Ok(i) => Ok(i),
             Err(InstantiateError::Exec(e)) => Err(e),
-            Err(InstantiateError::Aborted(a)) => {
-                Err(crate::ExecError::Instantiate { skill: skill.name().into(), message: a.to_string() })
-            }
+            Err(InstantiateError::Aborted(a)) => Err(crate::ExecError::Instantiate {
+                skill: skill.name().into(),
+                message: a.to_string(),
+            }),
         }
     }
 
-    fn try_instantiate<'r>(&'r self, skill: &Skill, ctx: &Context, args: &[Argument]) -> Result<Instance<'r>, InstantiateError> {
-        let guest_args = check_arguments(skill, &ctx.world, args)
-            .map_err(|message| InstantiateError::Exec(crate::ExecError::Arguments { skill: skill.name().into(), message }))?;
-        let mut store = self.store(HostState::new(ctx.world.clone(), Some(ctx.robot.clone()), &self.limits));
+    fn try_instantiate<'r>(
+        &'r self,
+        skill: &Skill,
+        ctx: &Context,
+        args: &[Argument],
+    ) -> Result<Instance<'r>, InstantiateError> {
+        let guest_args = check_arguments(skill, &ctx.world, args).map_err(|message| {
+            InstantiateError::Exec(crate::ExecError::Arguments {
+                skill: skill.name().into(),
+                message,
+            })
+        })?;
+        let mut store = self.store(HostState::new(
+            ctx.world.clone(),
+            Some(ctx.robot.clone()),
+            &self.limits,
+        ));
         match skill.pre.instantiate(&mut store) {
             Ok(plugin) => Ok(Instance {
                 rt: self,
@@ -501,7 +630,10 @@ impl Runtime {
             }),
             Err(e) => match classify(self, &store, e) {
                 Abort::Trap { message, .. } => {
-                    Err(InstantiateError::Exec(crate::ExecError::Instantiate { skill: skill.name().into(), message }))
+                    Err(InstantiateError::Exec(crate::ExecError::Instantiate {
+                        skill: skill.name().into(),
+                        message,
+                    }))
                 }
                 other => Err(InstantiateError::Aborted(other)),
             },
@@ -512,12 +644,20 @@ impl Runtime {
     /// fresh instance calls `check-preconditions`, `execute` and
     /// `check-postconditions`, committing each call's world-model writes when it
     /// returns and discarding them when it traps.
-    pub fn execute(&self, skill: &Skill, ctx: &Context, args: &[Argument]) -> Result<Execution, crate::ExecError> {
+    pub fn execute(
+        &self,
+        skill: &Skill,
+        ctx: &Context,
+        args: &[Argument],
+    ) -> Result<Execution, crate::ExecError> {
         let mut record = Execution {
             skill: skill.name().into(),
             version: skill.version().to_string(),
             arguments: args.to_vec(),
-            outcome: Outcome::Succeeded { summary: String::new(), values: Vec::new() },
+            outcome: Outcome::Succeeded {
+                summary: String::new(),
+                values: Vec::new(),
+            },
             committed: Vec::new(),
             calls: Vec::new(),
             sim_time: 0.0,
@@ -526,11 +666,25 @@ impl Runtime {
             output: String::new(),
             output_dropped: 0,
         };
-        let have = ctx.robot.lock().unwrap_or_else(|p| p.into_inner()).info().capabilities;
-        let missing: Vec<Capability> = skill.capabilities().iter().copied().filter(|c| !have.contains(c)).collect();
+        let have = ctx
+            .robot
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .info()
+            .capabilities;
+        let missing: Vec<Capability> = skill
+            .capabilities()
+            .iter()
+            .copied()
+            .filter(|c| !have.contains(c))
+            .collect();
         if !missing.is_empty() {
-            check_arguments(skill, &ctx.world, args)
-                .map_err(|message| crate::ExecError::Arguments { skill: skill.name().into(), message })?;
+            check_arguments(skill, &ctx.world, args).map_err(|message| {
+                crate::ExecError::Arguments {
+                    skill: skill.name().into(),
+                    message,
+                }
+            })?;
             record.outcome = Outcome::MissingCapabilities { missing };
             return Ok(record);
         }
@@ -538,7 +692,10 @@ impl Runtime {
             Ok(i) => i,
             Err(InstantiateError::Exec(e)) => return Err(e),
             Err(InstantiateError::Aborted(reason)) => {
-                record.outcome = Outcome::Aborted { phase: Phase::Instantiate, reason };
+                record.outcome = Outcome::Aborted {
+                    phase: Phase::Instantiate,
+                    reason,
+                };
                 return Ok(record);
             }
         };
@@ -564,11 +721,18 @@ impl Runtime {
     }
 
     /// Calls `describe` on an instance of its own with an empty world and no robot.
-    pub(crate) fn describe(&self, pre: &crate::bindings::SkillPluginPre<HostState>) -> Result<guest::Descriptor, Abort> {
+    pub(crate) fn describe(
+        &self,
+        pre: &crate::bindings::SkillPluginPre<HostState>,
+    ) -> Result<guest::Descriptor, Abort> {
         let world: SharedWorld = Default::default();
         let mut store = self.store(HostState::new(world.clone(), None, &self.limits));
-        let plugin = pre.instantiate(&mut store).map_err(|e| classify(self, &store, e))?;
+        let plugin = pre
+            .instantiate(&mut store)
+            .map_err(|e| classify(self, &store, e))?;
         let mut discard = Vec::new();
-        call(self, &mut store, &world, &mut discard, |s| plugin.skillhost_skill_skill().call_describe(s))
+        call(self, &mut store, &world, &mut discard, |s| {
+            plugin.skillhost_skill_skill().call_describe(s)
+        })
     }
 }

@@ -1,13 +1,15 @@
 //! The host side of every imported interface: world-model reads and buffered writes,
 //! primitive calls dispatched to the robot, and the capped log.
 
-use crate::bindings::skillhost::skill::{arm, base, gripper, log, perception, robot, types, world_model};
+use crate::bindings::skillhost::skill::{
+    arm, base, gripper, log, perception, robot, types, world_model,
+};
 use crate::bindings::{
     capability_out, pose_in, pose_out, primitive_error_out, value_in, value_out, vec_in, vec_out,
     world_error_out,
 };
-use crate::exec::{LogLine, LogLevel, PrimitiveCall};
-use crate::sandbox::{Captured, CappedPipe, Limiter, Limits};
+use crate::exec::{LogLevel, LogLine, PrimitiveCall};
+use crate::sandbox::{CappedPipe, Captured, Limiter, Limits};
 use crate::{SharedRobot, SharedWorld};
 use skillhost_robot::{self as rb, PrimitiveError};
 use skillhost_world::{self as wm, Change, ChangeSet, View};
@@ -41,7 +43,10 @@ impl HostState {
         HostState {
             wasi: crate::sandbox::wasi_ctx(&pipe),
             table: ResourceTable::new(),
-            limiter: Limiter { memory: limits.memory, refused: None },
+            limiter: Limiter {
+                memory: limits.memory,
+                refused: None,
+            },
             output: pipe.inner,
             world,
             robot,
@@ -78,7 +83,9 @@ impl HostState {
                 (r, robot.clock() - start)
             }
             None => {
-                let e = PrimitiveError::Failed(format!("{call} is not available while the host asks for the descriptor"));
+                let e = PrimitiveError::Failed(format!(
+                    "{call} is not available while the host asks for the descriptor"
+                ));
                 (Err(e), 0.0)
             }
         };
@@ -108,7 +115,10 @@ fn world_invalid(message: String) -> types::WorldError {
 
 impl WasiView for HostState {
     fn ctx(&mut self) -> WasiCtxView<'_> {
-        WasiCtxView { ctx: &mut self.wasi, table: &mut self.table }
+        WasiCtxView {
+            ctx: &mut self.wasi,
+            table: &mut self.table,
+        }
     }
 }
 
@@ -123,24 +133,37 @@ fn entity_out(e: &wm::Entity) -> world_model::Entity {
         attributes: e
             .attributes
             .iter()
-            .map(|(name, v)| types::Attribute { name: name.clone(), value: value_out(v) })
+            .map(|(name, v)| types::Attribute {
+                name: name.clone(),
+                value: value_out(v),
+            })
             .collect(),
     }
 }
 
 fn relation_in(r: world_model::Relation) -> wm::Relation {
-    wm::Relation { name: r.name, subject: r.subject, object: r.object }
+    wm::Relation {
+        name: r.name,
+        subject: r.subject,
+        object: r.object,
+    }
 }
 
 impl world_model::Host for HostState {
     fn get(&mut self, id: String) -> Result<world_model::Entity, types::WorldError> {
-        self.read(|v| v.entity(&id).map(entity_out)).map_err(world_error_out)
+        self.read(|v| v.entity(&id).map(entity_out))
+            .map_err(world_error_out)
     }
 
-    fn find(&mut self, filter: world_model::Query) -> Result<Vec<world_model::Entity>, types::WorldError> {
+    fn find(
+        &mut self,
+        filter: world_model::Query,
+    ) -> Result<Vec<world_model::Entity>, types::WorldError> {
         let near = match filter.near {
             Some(s) => Some(wm::Sphere {
-                center: vec_in(&s.center, "near-query centre").map_err(world_invalid)?.into(),
+                center: vec_in(&s.center, "near-query centre")
+                    .map_err(world_invalid)?
+                    .into(),
                 radius: s.radius,
             }),
             None => None,
@@ -151,15 +174,27 @@ impl world_model::Host for HostState {
             near,
             at: filter.at,
         };
-        self.read(|v| v.find(&query).map(|es| es.into_iter().map(entity_out).collect()))
-            .map_err(world_error_out)
+        self.read(|v| {
+            v.find(&query)
+                .map(|es| es.into_iter().map(entity_out).collect())
+        })
+        .map_err(world_error_out)
     }
 
-    fn relations(&mut self, name: Option<String>, subject: Option<String>, object: Option<String>) -> Vec<world_model::Relation> {
+    fn relations(
+        &mut self,
+        name: Option<String>,
+        subject: Option<String>,
+        object: Option<String>,
+    ) -> Vec<world_model::Relation> {
         self.read(|v| {
             v.relations(name.as_deref(), subject.as_deref(), object.as_deref())
                 .into_iter()
-                .map(|r| world_model::Relation { name: r.name, subject: r.subject, object: r.object })
+                .map(|r| world_model::Relation {
+                    name: r.name,
+                    subject: r.subject,
+                    object: r.object,
+                })
                 .collect()
         })
     }
@@ -169,8 +204,16 @@ impl world_model::Host for HostState {
         self.write(Change::SetPose { id, pose }).map(|_| ())
     }
 
-    fn set_attribute(&mut self, id: String, attribute: types::Attribute) -> Result<(), types::WorldError> {
-        let change = Change::SetAttribute { id, name: attribute.name, value: value_in(attribute.value) };
+    fn set_attribute(
+        &mut self,
+        id: String,
+        attribute: types::Attribute,
+    ) -> Result<(), types::WorldError> {
+        let change = Change::SetAttribute {
+            id,
+            name: attribute.name,
+            value: value_in(attribute.value),
+        };
         self.write(change).map(|_| ())
     }
 
@@ -179,11 +222,19 @@ impl world_model::Host for HostState {
     }
 
     fn add_relation(&mut self, relation: world_model::Relation) -> Result<(), types::WorldError> {
-        self.write(Change::AddRelation { relation: relation_in(relation) }).map(|_| ())
+        self.write(Change::AddRelation {
+            relation: relation_in(relation),
+        })
+        .map(|_| ())
     }
 
-    fn remove_relation(&mut self, relation: world_model::Relation) -> Result<bool, types::WorldError> {
-        self.write(Change::RemoveRelation { relation: relation_in(relation) })
+    fn remove_relation(
+        &mut self,
+        relation: world_model::Relation,
+    ) -> Result<bool, types::WorldError> {
+        self.write(Change::RemoveRelation {
+            relation: relation_in(relation),
+        })
     }
 
     fn add_entity(&mut self, entity: world_model::Entity) -> Result<(), types::WorldError> {
@@ -194,7 +245,11 @@ impl world_model::Host for HostState {
             kind: entity.kind,
             pose,
             size,
-            attributes: entity.attributes.into_iter().map(|a| (a.name, value_in(a.value))).collect(),
+            attributes: entity
+                .attributes
+                .into_iter()
+                .map(|a| (a.name, value_in(a.value)))
+                .collect(),
         };
         self.write(Change::AddEntity { entity }).map(|_| ())
     }
@@ -217,18 +272,27 @@ impl arm::Host for HostState {
         })
     }
 
-    fn move_guarded(&mut self, direction: types::Vec3, guard: arm::Guard) -> Result<arm::GuardedReport, types::PrimitiveError> {
+    fn move_guarded(
+        &mut self,
+        direction: types::Vec3,
+        guard: arm::Guard,
+    ) -> Result<arm::GuardedReport, types::PrimitiveError> {
         let dir = vec_in(&direction, "direction").map_err(invalid)?;
         if dir.norm() < 1e-9 {
             return Err(invalid("direction must not be the zero vector".into()));
         }
         if !(guard.max_distance.is_finite() && guard.max_distance > 0.0) {
-            return Err(invalid(format!("guard max-distance {} must be finite and > 0", guard.max_distance)));
+            return Err(invalid(format!(
+                "guard max-distance {} must be finite and > 0",
+                guard.max_distance
+            )));
         }
         if let Some(f) = guard.max_force
             && !(f.is_finite() && f > 0.0)
         {
-            return Err(invalid(format!("guard max-force {f} must be finite and > 0")));
+            return Err(invalid(format!(
+                "guard max-force {f} must be finite and > 0"
+            )));
         }
         let guard = rb::Guard {
             max_distance: guard.max_distance,
@@ -275,27 +339,41 @@ impl gripper::Host for HostState {
         if !width.is_finite() {
             return Err(invalid(format!("gripper width {width} is not finite")));
         }
-        self.primitive("gripper.open", |r| r.open(width)).map(status_out)
+        self.primitive("gripper.open", |r| r.open(width))
+            .map(status_out)
     }
 
     fn close(&mut self, force: f64) -> Result<gripper::GripperStatus, types::PrimitiveError> {
         if !(force.is_finite() && force >= 0.0) {
-            return Err(invalid(format!("grip force {force} must be finite and non-negative")));
+            return Err(invalid(format!(
+                "grip force {force} must be finite and non-negative"
+            )));
         }
-        self.primitive("gripper.close", |r| r.close(force)).map(status_out)
+        self.primitive("gripper.close", |r| r.close(force))
+            .map(status_out)
     }
 
     fn status(&mut self) -> gripper::GripperStatus {
-        let idle = rb::GripperStatus { width: 0.0, state: rb::GripState::NoPart };
+        let idle = rb::GripperStatus {
+            width: 0.0,
+            state: rb::GripState::NoPart,
+        };
         status_out(self.peek(|r| r.gripper_status(), idle))
     }
 }
 
 impl base::Host for HostState {
-    fn navigate_to(&mut self, goal: types::Pose) -> Result<base::NavigationReport, types::PrimitiveError> {
+    fn navigate_to(
+        &mut self,
+        goal: types::Pose,
+    ) -> Result<base::NavigationReport, types::PrimitiveError> {
         let goal = pose_in(&goal).map_err(invalid)?;
         let r = self.primitive("base.navigate-to", |r| r.navigate_to(&goal))?;
-        Ok(base::NavigationReport { pose: pose_out(&r.pose), distance: r.distance, duration: r.duration })
+        Ok(base::NavigationReport {
+            pose: pose_out(&r.pose),
+            distance: r.distance,
+            duration: r.duration,
+        })
     }
 
     fn current_pose(&mut self) -> types::Pose {
@@ -304,14 +382,20 @@ impl base::Host for HostState {
 }
 
 impl perception::Host for HostState {
-    fn detect(&mut self, region: Option<perception::Region>) -> Result<Vec<perception::Detection>, types::PrimitiveError> {
+    fn detect(
+        &mut self,
+        region: Option<perception::Region>,
+    ) -> Result<Vec<perception::Detection>, types::PrimitiveError> {
         let region = match region {
             Some(r) => {
                 let size = vec_in(&r.size, "region size").map_err(invalid)?;
                 if size.iter().any(|v| *v <= 0.0) {
                     return Err(invalid("region size must be > 0 along every axis".into()));
                 }
-                Some(rb::Region { center: pose_in(&r.center).map_err(invalid)?, size })
+                Some(rb::Region {
+                    center: pose_in(&r.center).map_err(invalid)?,
+                    size,
+                })
             }
             None => None,
         };
@@ -330,13 +414,15 @@ impl perception::Host for HostState {
 
 impl robot::Host for HostState {
     fn info(&mut self) -> robot::RobotInfo {
-        let info = self.peek(|r| Some(r.info()), None).unwrap_or(rb::RobotInfo {
-            profile: "none".into(),
-            id: "robot".into(),
-            capabilities: Vec::new(),
-            gripper_max_width: 0.0,
-            rack: None,
-        });
+        let info = self
+            .peek(|r| Some(r.info()), None)
+            .unwrap_or(rb::RobotInfo {
+                profile: "none".into(),
+                id: "robot".into(),
+                capabilities: Vec::new(),
+                gripper_max_width: 0.0,
+                rack: None,
+            });
         robot::RobotInfo {
             profile: info.profile,
             id: info.id,

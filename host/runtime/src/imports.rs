@@ -156,7 +156,9 @@ pub fn classify(name: &str) -> Import {
         if version != PACKAGE_VERSION {
             return Import::Other {
                 name: name.into(),
-                reason: format!("built against {PACKAGE}@{version}; this host implements {PACKAGE}@{PACKAGE_VERSION}"),
+                reason: format!(
+                    "built against {PACKAGE}@{version}; this host implements {PACKAGE}@{PACKAGE_VERSION}"
+                ),
             };
         }
         if iface == "types" {
@@ -178,7 +180,10 @@ pub fn classify(name: &str) -> Import {
     } else {
         "the skill host does not provide it".to_string()
     };
-    Import::Other { name: name.into(), reason }
+    Import::Other {
+        name: name.into(),
+        reason,
+    }
 }
 
 #[cfg(test)]
@@ -187,11 +192,26 @@ mod tests {
 
     #[test]
     fn classifies_names() {
-        assert_eq!(classify("skillhost:skill/arm@0.1.0"), Import::Host { interface: Interface::Arm });
+        assert_eq!(
+            classify("skillhost:skill/arm@0.1.0"),
+            Import::Host {
+                interface: Interface::Arm
+            }
+        );
         assert_eq!(classify("skillhost:skill/types@0.1.0"), Import::Types);
-        assert!(matches!(classify("wasi:cli/stdout@0.2.6"), Import::Wasi { .. }));
-        assert!(matches!(classify("skillhost:skill/arm@0.2.0"), Import::Other { reason, .. } if reason.contains("built against")));
-        assert!(matches!(classify("wasi:sockets/tcp@0.2.6"), Import::Other { reason, .. } if reason.contains("network")));
-        assert!(matches!(classify("wasi:cli/stdout@0.3.0"), Import::Other { .. }));
+        assert!(matches!(
+            classify("wasi:cli/stdout@0.2.6"),
+            Import::Wasi { .. }
+        ));
+        assert!(
+            matches!(classify("skillhost:skill/arm@0.2.0"), Import::Other { reason, .. } if reason.contains("built against"))
+        );
+        assert!(
+            matches!(classify("wasi:sockets/tcp@0.2.6"), Import::Other { reason, .. } if reason.contains("network"))
+        );
+        assert!(matches!(
+            classify("wasi:cli/stdout@0.3.0"),
+            Import::Other { .. }
+        ));
     }
 }

@@ -40,8 +40,8 @@ pub mod testcell;
 pub use bindings::{PACKAGE, PACKAGE_VERSION};
 pub use error::{ExecError, LoadError, RuntimeError};
 pub use exec::{
-    Abort, ArgValue, Argument, ConditionFailure, Context, Execution, Instance, LogLevel, LogLine, Outcome, Phase,
-    PrimitiveCall, StepFailure,
+    Abort, ArgValue, Argument, ConditionFailure, Context, Execution, Instance, LogLevel, LogLine,
+    Outcome, Phase, PrimitiveCall, Report, StepFailure,
 };
 pub use imports::{Import, ImportPolicy, Interface, classify};
 pub use load::Skill;
@@ -94,9 +94,13 @@ impl Runtime {
         cfg.wasm_component_model(true);
         let engine = wasmtime::Engine::new(&cfg).map_err(|e| RuntimeError(e.to_string()))?;
         let mut linker = wasmtime::component::Linker::new(&engine);
-        wasmtime_wasi::p2::add_to_linker_sync(&mut linker).map_err(|e| RuntimeError(e.to_string()))?;
-        bindings::SkillPlugin::add_to_linker::<_, wasmtime::component::HasSelf<_>>(&mut linker, |s| s)
+        wasmtime_wasi::p2::add_to_linker_sync(&mut linker)
             .map_err(|e| RuntimeError(e.to_string()))?;
+        bindings::SkillPlugin::add_to_linker::<_, wasmtime::component::HasSelf<_>>(
+            &mut linker,
+            |s| s,
+        )
+        .map_err(|e| RuntimeError(e.to_string()))?;
         let stop = Arc::new(AtomicBool::new(false));
         let weak = engine.weak();
         let flag = stop.clone();
@@ -116,7 +120,10 @@ impl Runtime {
             engine,
             linker,
             limits: config.limits,
-            ticker: Ticker { stop, thread: Some(thread) },
+            ticker: Ticker {
+                stop,
+                thread: Some(thread),
+            },
         })
     }
 

@@ -1,10 +1,10 @@
 //! Loading a component: every check runs before anything is registered.
 
+use crate::Runtime;
 use crate::bindings::{PACKAGE, PACKAGE_VERSION, SkillPluginPre, capability_in};
 use crate::error::LoadError;
 use crate::host::HostState;
 use crate::imports::{Import, ImportPolicy, classify};
-use crate::Runtime;
 use skillhost_domain::{CheckedDescriptor, Descriptor, Parameter, Vocabulary};
 use skillhost_robot::Capability;
 use skillhost_world::Kinds;
@@ -64,7 +64,10 @@ const COMPONENT_HEADER: [u8; 4] = [0x0d, 0x00, 0x01, 0x00];
 impl Runtime {
     /// Loads a component from a file.
     pub fn load_file(&self, path: &Path, policy: &ImportPolicy) -> Result<Skill, LoadError> {
-        let bytes = std::fs::read(path).map_err(|source| LoadError::Io { path: path.display().to_string(), source })?;
+        let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
         self.load(&bytes, policy)
     }
 
@@ -78,14 +81,22 @@ impl Runtime {
         if bytes[4..8] != COMPONENT_HEADER {
             return Err(LoadError::NotAComponent);
         }
-        let component = Component::new(&self.engine, bytes).map_err(|e| LoadError::Compile(format!("{e:#}")))?;
+        let component = Component::new(&self.engine, bytes)
+            .map_err(|e| LoadError::Compile(format!("{e:#}")))?;
         let ty = component.component_type();
         let wanted = format!("{PACKAGE}/skill@{PACKAGE_VERSION}");
-        let exports: Vec<String> = ty.exports(&self.engine).map(|(n, _)| n.to_string()).collect();
+        let exports: Vec<String> = ty
+            .exports(&self.engine)
+            .map(|(n, _)| n.to_string())
+            .collect();
         if !exports.contains(&wanted) {
             return Err(LoadError::WrongWorld {
                 expected: wanted,
-                found: if exports.is_empty() { "nothing".into() } else { exports.join(", ") },
+                found: if exports.is_empty() {
+                    "nothing".into()
+                } else {
+                    exports.join(", ")
+                },
             });
         }
         let mut imports = Vec::new();
@@ -93,22 +104,34 @@ impl Runtime {
             let import = classify(name);
             match &import {
                 Import::Other { name, reason } => {
-                    return Err(LoadError::UnknownImport { name: name.clone(), reason: reason.clone() });
+                    return Err(LoadError::UnknownImport {
+                        name: name.clone(),
+                        reason: reason.clone(),
+                    });
                 }
                 Import::Host { interface } if !policy.allows(*interface) => {
                     let allowed: Vec<_> = policy.allowed().map(|i| i.name()).collect();
                     return Err(LoadError::ForbiddenImport {
                         interface: *interface,
-                        allowed: if allowed.is_empty() { "none".into() } else { allowed.join(", ") },
+                        allowed: if allowed.is_empty() {
+                            "none".into()
+                        } else {
+                            allowed.join(", ")
+                        },
                     });
                 }
                 _ => imports.push(import),
             }
         }
-        let instance_pre = self.linker.instantiate_pre(&component).map_err(|e| LoadError::Incompatible(format!("{e:#}")))?;
-        let pre = SkillPluginPre::new(instance_pre).map_err(|e| LoadError::Incompatible(format!("{e:#}")))?;
+        let instance_pre = self
+            .linker
+            .instantiate_pre(&component)
+            .map_err(|e| LoadError::Incompatible(format!("{e:#}")))?;
+        let pre = SkillPluginPre::new(instance_pre)
+            .map_err(|e| LoadError::Incompatible(format!("{e:#}")))?;
         let raw = self.describe(&pre).map_err(LoadError::Describe)?;
-        let capabilities: Vec<Capability> = raw.capabilities.iter().map(|c| capability_in(*c)).collect();
+        let capabilities: Vec<Capability> =
+            raw.capabilities.iter().map(|c| capability_in(*c)).collect();
         let descriptor = Descriptor {
             name: raw.name,
             version: raw.version,
@@ -116,7 +139,11 @@ impl Runtime {
             parameters: raw
                 .parameters
                 .into_iter()
-                .map(|p| Parameter { name: p.name, type_name: p.type_name, description: p.description })
+                .map(|p| Parameter {
+                    name: p.name,
+                    type_name: p.type_name,
+                    description: p.description,
+                })
                 .collect(),
             preconditions: raw.preconditions,
             effects: raw.effects,
@@ -124,6 +151,12 @@ impl Runtime {
             capabilities: capabilities.iter().map(|c| c.name().to_string()).collect(),
         };
         let descriptor = descriptor.validate(&Vocabulary::default(), &Kinds::default())?;
-        Ok(Skill { pre, descriptor, capabilities, imports, size: bytes.len() })
+        Ok(Skill {
+            pre,
+            descriptor,
+            capabilities,
+            imports,
+            size: bytes.len(),
+        })
     }
 }

@@ -54,17 +54,30 @@ pub(crate) struct MemoryRefused {
 }
 
 impl wasmtime::ResourceLimiter for Limiter {
-    fn memory_growing(&mut self, _current: usize, desired: usize, _max: Option<usize>) -> wasmtime::Result<bool> {
+    fn memory_growing(
+        &mut self,
+        _current: usize,
+        desired: usize,
+        _max: Option<usize>,
+    ) -> wasmtime::Result<bool> {
         if desired > self.memory {
             self.refused = Some(desired);
             // Trap rather than fail the grow: a Rust guest would abort anyway, and a
             // trap carries our reason.
-            return Err(wasmtime::Error::new(MemoryRefused { desired, limit: self.memory }));
+            return Err(wasmtime::Error::new(MemoryRefused {
+                desired,
+                limit: self.memory,
+            }));
         }
         Ok(true)
     }
 
-    fn table_growing(&mut self, _current: usize, desired: usize, _max: Option<usize>) -> wasmtime::Result<bool> {
+    fn table_growing(
+        &mut self,
+        _current: usize,
+        desired: usize,
+        _max: Option<usize>,
+    ) -> wasmtime::Result<bool> {
         Ok(desired <= 100_000)
     }
 
@@ -155,10 +168,16 @@ impl tokio::io::AsyncWrite for CappedPipe {
         self.push(buf);
         std::task::Poll::Ready(Ok(buf.len()))
     }
-    fn poll_flush(self: std::pin::Pin<&mut Self>, _cx: &mut std::task::Context<'_>) -> std::task::Poll<std::io::Result<()>> {
+    fn poll_flush(
+        self: std::pin::Pin<&mut Self>,
+        _cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
         std::task::Poll::Ready(Ok(()))
     }
-    fn poll_shutdown(self: std::pin::Pin<&mut Self>, _cx: &mut std::task::Context<'_>) -> std::task::Poll<std::io::Result<()>> {
+    fn poll_shutdown(
+        self: std::pin::Pin<&mut Self>,
+        _cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<std::io::Result<()>> {
         std::task::Poll::Ready(Ok(()))
     }
 }
@@ -192,8 +211,12 @@ pub(crate) fn wasi_ctx(pipe: &CappedPipe) -> WasiCtx {
         .stderr(pipe.clone())
         .wall_clock(FixedClock)
         .monotonic_clock(FixedClock)
-        .secure_random(wasmtime_wasi::Deterministic::new(vec![0x5a, 0x17, 0xc3, 0x88]))
-        .insecure_random(wasmtime_wasi::Deterministic::new(vec![0x11, 0x2f, 0x9e, 0x41]))
+        .secure_random(wasmtime_wasi::Deterministic::new(vec![
+            0x5a, 0x17, 0xc3, 0x88,
+        ]))
+        .insecure_random(wasmtime_wasi::Deterministic::new(vec![
+            0x11, 0x2f, 0x9e, 0x41,
+        ]))
         .insecure_random_seed(0x5eed)
         .allow_tcp(false)
         .allow_udp(false)

@@ -14,7 +14,9 @@ pub const TABLE_TOP: f64 = 0.8;
 pub fn test_cell() -> (WorldModel, TestBot) {
     let mut world = WorldModel::new();
     let entities = [
-        Entity::new("TABLE", "table").at(Isometry::translation(0.6, 0.0, TABLE_TOP)).sized(0.6, 0.8, 0.5),
+        Entity::new("TABLE", "table")
+            .at(Isometry::translation(0.6, 0.0, TABLE_TOP))
+            .sized(0.6, 0.8, 0.5),
         Entity::new("BOX-1", "box")
             .at(Isometry::translation(0.6, 0.0, TABLE_TOP + 0.075))
             .sized(0.3, 0.2, 0.15)
@@ -25,7 +27,16 @@ pub fn test_cell() -> (WorldModel, TestBot) {
         world.insert(e).expect("the test cell is well-formed");
     }
     let bot = TestBot::new()
-        .with_body(Body::table("TABLE", Point::new(0.6, 0.0, TABLE_TOP), Vector::new(0.6, 0.8, 0.8)))
-        .with_body(Body::item("BOX-1", "box", Point::new(0.6, 0.0, TABLE_TOP), Vector::new(0.3, 0.2, 0.15)));
+        .with_body(Body::table(
+            "TABLE",
+            Point::new(0.6, 0.0, TABLE_TOP),
+            Vector::new(0.6, 0.8, 0.8),
+        ))
+        .with_body(Body::item(
+            "BOX-1",
+            "box",
+            Point::new(0.6, 0.0, TABLE_TOP),
+            Vector::new(0.3, 0.2, 0.15),
+        ));
     (world, bot)
 }

@@ -142,7 +142,8 @@ impl ChangeSet {
                 if self.view(base).get(&entity.id).is_some() {
                     return Err(WorldError::AlreadyExists(entity.id.clone()));
                 }
-                self.entities.insert(entity.id.clone(), Some(entity.clone()));
+                self.entities
+                    .insert(entity.id.clone(), Some(entity.clone()));
             }
             Change::RemoveEntity { id } => {
                 self.current(base, id)?;
@@ -290,9 +291,22 @@ mod tests {
         let mut w = world();
         let mut tx = ChangeSet::new();
         let moved = Isometry::translation(5.0, 5.0, 0.0);
-        tx.record(&w, Change::SetPose { id: "BOX-1".into(), pose: moved }).unwrap();
+        tx.record(
+            &w,
+            Change::SetPose {
+                id: "BOX-1".into(),
+                pose: moved,
+            },
+        )
+        .unwrap();
         let held = Relation::new("holding", "robot", "BOX-1");
-        tx.record(&w, Change::AddRelation { relation: held.clone() }).unwrap();
+        tx.record(
+            &w,
+            Change::AddRelation {
+                relation: held.clone(),
+            },
+        )
+        .unwrap();
         let v = tx.view(&w);
         assert_eq!(v.get("BOX-1").unwrap().pose, moved);
         assert!(v.holds(&held));
@@ -309,7 +323,13 @@ mod tests {
         let mut tx = ChangeSet::new();
         let nan = Isometry::translation(f64::NAN, 0.0, 0.0);
         assert!(matches!(
-            tx.record(&w, Change::SetPose { id: "BOX-1".into(), pose: nan }),
+            tx.record(
+                &w,
+                Change::SetPose {
+                    id: "BOX-1".into(),
+                    pose: nan
+                }
+            ),
             Err(WorldError::InvalidArgument(_))
         ));
         assert!(matches!(
@@ -325,7 +345,8 @@ mod tests {
         let held = Relation::new("holding", "robot", "BOX-1");
         w.relate(held.clone()).unwrap();
         let mut tx = ChangeSet::new();
-        tx.record(&w, Change::RemoveEntity { id: "BOX-1".into() }).unwrap();
+        tx.record(&w, Change::RemoveEntity { id: "BOX-1".into() })
+            .unwrap();
         assert!(tx.view(&w).all_relations().is_empty());
         w.commit(&tx).unwrap();
         assert!(!w.holds(&held));
@@ -336,9 +357,19 @@ mod tests {
     fn commit_rechecks_against_the_current_model() {
         let mut w = world();
         let mut tx = ChangeSet::new();
-        tx.record(&w, Change::SetAttribute { id: "BOX-1".into(), name: "full".into(), value: true.into() }).unwrap();
+        tx.record(
+            &w,
+            Change::SetAttribute {
+                id: "BOX-1".into(),
+                name: "full".into(),
+                value: true.into(),
+            },
+        )
+        .unwrap();
         let mut other = ChangeSet::new();
-        other.record(&w, Change::RemoveEntity { id: "BOX-1".into() }).unwrap();
+        other
+            .record(&w, Change::RemoveEntity { id: "BOX-1".into() })
+            .unwrap();
         w.commit(&other).unwrap();
         let before = w.clone();
         assert!(matches!(w.commit(&tx), Err(WorldError::NotFound(_))));
@@ -347,8 +378,15 @@ mod tests {
 
     #[test]
     fn changes_serialise() {
-        let c = Change::SetAttribute { id: "B".into(), name: "full".into(), value: true.into() };
+        let c = Change::SetAttribute {
+            id: "B".into(),
+            name: "full".into(),
+            value: true.into(),
+        };
         let s = serde_json::to_string(&c).unwrap();
-        assert_eq!(s, r#"{"op":"set-attribute","id":"B","name":"full","value":true}"#);
+        assert_eq!(
+            s,
+            r#"{"op":"set-attribute","id":"B","name":"full","value":true}"#
+        );
     }
 }

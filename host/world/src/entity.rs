@@ -124,7 +124,9 @@ impl Entity {
 
 fn context(e: WorldError, id: &str) -> WorldError {
     match e {
-        WorldError::InvalidArgument(m) => WorldError::InvalidArgument(format!("entity `{id}`: {m}")),
+        WorldError::InvalidArgument(m) => {
+            WorldError::InvalidArgument(format!("entity `{id}`: {m}"))
+        }
         other => other,
     }
 }

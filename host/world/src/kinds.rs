@@ -31,7 +31,8 @@ impl Default for Kinds {
             ("robot", "entity"),
             ("machine", "entity"),
         ] {
-            k.define(kind, parent).expect("the default vocabulary is well-formed");
+            k.define(kind, parent)
+                .expect("the default vocabulary is well-formed");
         }
         k
     }

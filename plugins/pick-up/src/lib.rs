@@ -39,7 +39,11 @@ struct PickUp {
 /// The width the fingers close to on `size` and the yaw (relative to the object) at
 /// which they close across that side.
 fn grasp_side(size: &Vector) -> (f64, f64) {
-    if size.y <= size.x { (size.y, 0.0) } else { (size.x, std::f64::consts::FRAC_PI_2) }
+    if size.y <= size.x {
+        (size.y, 0.0)
+    } else {
+        (size.x, std::f64::consts::FRAC_PI_2)
+    }
 }
 
 /// Grasp pose: top-down, fingers across the narrow side, `GRASP_DEPTH` below the top.
@@ -83,23 +87,35 @@ impl Skill for PickUp {
         let object = match world::get(id) {
             Ok(o) => Some(o),
             Err(e) => {
-                failed.push(ConditionFailure::new("object known in world model", missing(e)));
+                failed.push(ConditionFailure::new(
+                    "object known in world model",
+                    missing(e),
+                ));
                 None
             }
         };
         let held = world::relations(Some("holding"), Some(&robot.id), None);
         if let Some(h) = held.first() {
-            failed.push(ConditionFailure::new("gripper empty", format!("the robot is holding `{}`", h.object)));
+            failed.push(ConditionFailure::new(
+                "gripper empty",
+                format!("the robot is holding `{}`", h.object),
+            ));
         } else if gripper::is_holding() {
             let w = gripper::status().width;
-            failed.push(ConditionFailure::new("gripper empty", format!("the gripper is holding something {w:.3} m wide")));
+            failed.push(ConditionFailure::new(
+                "gripper empty",
+                format!("the gripper is holding something {w:.3} m wide"),
+            ));
         }
         if let Some(object) = &object {
             let (width, _) = grasp_side(&object.size);
             if width + OPEN_MARGIN > robot.gripper_max_width {
                 failed.push(ConditionFailure::new(
                     "object fits the gripper",
-                    format!("`{id}` is {width:.3} m wide; the gripper opens to {:.3} m", robot.gripper_max_width),
+                    format!(
+                        "`{id}` is {width:.3} m wide; the gripper opens to {:.3} m",
+                        robot.gripper_max_width
+                    ),
                 ));
             }
             let grasp = grasp_pose(object);
@@ -113,33 +129,54 @@ impl Skill for PickUp {
                 )),
             }
         }
-        if failed.is_empty() { Ok(()) } else { Err(failed) }
+        if failed.is_empty() {
+            Ok(())
+        } else {
+            Err(failed)
+        }
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
         let id = args.entity("object");
         let robot = robot::info();
-        let modelled = world::get(id).map_err(|e| StepFailure::new("read world model", missing(e)))?;
+        let modelled =
+            world::get(id).map_err(|e| StepFailure::new("read world model", missing(e)))?;
 
         // 1. Re-detect the object near its modelled pose and update the model.
-        let region = Region { center: modelled.pose, size: modelled.size + Vector::repeat(2.0 * REDETECT_RADIUS) };
-        let seen = perception::detect(Some(&region)).map_err(StepFailure::at("re-detect object"))?;
+        let region = Region {
+            center: modelled.pose,
+            size: modelled.size + Vector::repeat(2.0 * REDETECT_RADIUS),
+        };
+        let seen =
+            perception::detect(Some(&region)).map_err(StepFailure::at("re-detect object"))?;
         let found = seen
             .iter()
-            .filter(|d| d.label.as_deref() == Some(id) || (d.label.is_none() && d.kind == modelled.kind))
-            .min_by(|a, b| distance(&a.pose, &modelled.pose).total_cmp(&distance(&b.pose, &modelled.pose)))
+            .filter(|d| {
+                d.label.as_deref() == Some(id) || (d.label.is_none() && d.kind == modelled.kind)
+            })
+            .min_by(|a, b| {
+                distance(&a.pose, &modelled.pose).total_cmp(&distance(&b.pose, &modelled.pose))
+            })
             .ok_or_else(|| {
-                StepFailure::new("re-detect object", format!("`{id}` not seen within {REDETECT_RADIUS} m of its modelled pose"))
+                StepFailure::new(
+                    "re-detect object",
+                    format!("`{id}` not seen within {REDETECT_RADIUS} m of its modelled pose"),
+                )
             })?;
-        let object = Entity { pose: found.pose, ..modelled };
-        world::set_pose(id, &object.pose).map_err(|e| StepFailure::new("update object pose", format!("{e:?}")))?;
+        let object = Entity {
+            pose: found.pose,
+            ..modelled
+        };
+        world::set_pose(id, &object.pose)
+            .map_err(|e| StepFailure::new("update object pose", format!("{e:?}")))?;
         self.old_pose = Some(object.pose);
         self.old_size = object.size;
 
         // 2. Open the gripper wide enough.
         let (width, _) = grasp_side(&object.size);
         self.grip_width = width;
-        gripper::open((width + OPEN_MARGIN).min(robot.gripper_max_width)).map_err(StepFailure::at("open gripper"))?;
+        gripper::open((width + OPEN_MARGIN).min(robot.gripper_max_width))
+            .map_err(StepFailure::at("open gripper"))?;
 
         // 3. Pre-grasp and grasp poses; motion to pre-grasp (planned where the robot can).
         let grasp = grasp_pose(&object);
@@ -155,7 +192,11 @@ impl Skill for PickUp {
             {
                 return Err(StepFailure::new(
                     "guarded approach",
-                    format!("contact with {with} after {:.3} m, {:.3} m short of the grasp", r.travelled, CLEARANCE - r.travelled),
+                    format!(
+                        "contact with {with} after {:.3} m, {:.3} m short of the grasp",
+                        r.travelled,
+                        CLEARANCE - r.travelled
+                    ),
                 ));
             }
         } else {
@@ -165,12 +206,18 @@ impl Skill for PickUp {
         // 5. Close and check the grasp width.
         let status = gripper::close(GRIP_FORCE).map_err(StepFailure::at("close gripper"))?;
         if status.state != GripState::Holding {
-            return Err(StepFailure::new("close gripper", format!("closed on nothing (width {:.3} m)", status.width)));
+            return Err(StepFailure::new(
+                "close gripper",
+                format!("closed on nothing (width {:.3} m)", status.width),
+            ));
         }
         if (status.width - width).abs() > WIDTH_TOLERANCE {
             return Err(StepFailure::new(
                 "close gripper",
-                format!("grasp width {:.3} m does not match `{id}`'s width {width:.3} m", status.width),
+                format!(
+                    "grasp width {:.3} m does not match `{id}`'s width {width:.3} m",
+                    status.width
+                ),
             ));
         }
         let grasp_tool = arm::current_pose();
@@ -180,10 +227,16 @@ impl Skill for PickUp {
         arm::move_to(&lift).map_err(StepFailure::at("lift"))?;
         let tool = arm::current_pose();
         let held_pose = tool * (grasp_tool.inverse() * object.pose);
-        world::set_pose(id, &held_pose).map_err(|e| StepFailure::new("record held pose", format!("{e:?}")))?;
-        world::relate("holding", &robot.id, id).map_err(|e| StepFailure::new("record grasp", format!("{e:?}")))?;
+        world::set_pose(id, &held_pose)
+            .map_err(|e| StepFailure::new("record held pose", format!("{e:?}")))?;
+        world::relate("holding", &robot.id, id)
+            .map_err(|e| StepFailure::new("record grasp", format!("{e:?}")))?;
         log::info(&format!("picked {id}, grasp width {:.3} m", status.width));
-        Ok(Report::new(format!("picked up {id} (grasp width {:.3} m)", status.width)).value("grasp-width", status.width))
+        Ok(Report::new(format!(
+            "picked up {id} (grasp width {:.3} m)",
+            status.width
+        ))
+        .value("grasp-width", status.width))
     }
 
     fn check_postconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
@@ -191,27 +244,49 @@ impl Skill for PickUp {
         let mut failed = Vec::new();
         let status = gripper::status();
         if status.state != GripState::Holding {
-            failed.push(ConditionFailure::new("object in gripper", format!("gripper state is {:?}", status.state)));
+            failed.push(ConditionFailure::new(
+                "object in gripper",
+                format!("gripper state is {:?}", status.state),
+            ));
         } else if (status.width - self.grip_width).abs() > WIDTH_TOLERANCE {
             failed.push(ConditionFailure::new(
                 "object in gripper",
-                format!("gripper width {:.3} m, expected {:.3} m", status.width, self.grip_width),
+                format!(
+                    "gripper width {:.3} m, expected {:.3} m",
+                    status.width, self.grip_width
+                ),
             ));
         }
         if let Some(old) = self.old_pose {
-            let region = Region { center: old, size: self.old_size };
+            let region = Region {
+                center: old,
+                size: self.old_size,
+            };
             match perception::detect(Some(&region)) {
                 Ok(seen) if seen.iter().any(|d| d.label.as_deref() == Some(id)) => {
-                    failed.push(ConditionFailure::new("object no longer at its old place", format!("`{id}` is still seen there")));
+                    failed.push(ConditionFailure::new(
+                        "object no longer at its old place",
+                        format!("`{id}` is still seen there"),
+                    ));
                 }
                 Ok(_) => {}
-                Err(e) => failed.push(ConditionFailure::new("object no longer at its old place", e.to_string())),
+                Err(e) => failed.push(ConditionFailure::new(
+                    "object no longer at its old place",
+                    e.to_string(),
+                )),
             }
         }
         if !world::holds("holding", &robot::info().id, id) {
-            failed.push(ConditionFailure::new("holding recorded", format!("no holding(robot, {id}) in the world model")));
+            failed.push(ConditionFailure::new(
+                "holding recorded",
+                format!("no holding(robot, {id}) in the world model"),
+            ));
         }
-        if failed.is_empty() { Ok(()) } else { Err(failed) }
+        if failed.is_empty() {
+            Ok(())
+        } else {
+            Err(failed)
+        }
     }
 }
 

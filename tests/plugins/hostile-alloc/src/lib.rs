@@ -7,7 +7,11 @@ struct Alloc;
 
 impl Skill for Alloc {
     fn describe() -> Descriptor {
-        Descriptor::new("hostile-alloc", "0.1.0", "Allocates memory until something stops it")
+        Descriptor::new(
+            "hostile-alloc",
+            "0.1.0",
+            "Allocates memory until something stops it",
+        )
     }
 
     fn execute(&mut self, _args: &Args) -> Result<Report, StepFailure> {

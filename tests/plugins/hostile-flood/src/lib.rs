@@ -9,7 +9,11 @@ struct Flood;
 
 impl Skill for Flood {
     fn describe() -> Descriptor {
-        Descriptor::new("hostile-flood", "0.1.0", "Floods stdout, stderr and the log")
+        Descriptor::new(
+            "hostile-flood",
+            "0.1.0",
+            "Floods stdout, stderr and the log",
+        )
     }
 
     fn execute(&mut self, _args: &Args) -> Result<Report, StepFailure> {

@@ -8,7 +8,8 @@ struct Probe;
 
 impl Skill for Probe {
     fn describe() -> Descriptor {
-        Descriptor::new("probe", "0.1.0", "Reads the gripper width once").requires(Capability::Gripper)
+        Descriptor::new("probe", "0.1.0", "Reads the gripper width once")
+            .requires(Capability::Gripper)
     }
 
     fn execute(&mut self, _args: &Args) -> Result<Report, StepFailure> {

@@ -1,0 +1,137 @@
+//! The `skillhost` binary as a user runs it.
+
+use skillhost_tests::plugin;
+use std::process::{Command, Output};
+
+fn skillhost(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn inspect_prints_descriptor_capabilities_imports_and_size() {
+    let wasm = plugin("pick_up");
+    let out = skillhost(&["inspect", wasm.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.starts_with("pick-up 0.1.0 — Pick up an object"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("requires:      arm, gripper"), "{stdout}");
+    assert!(
+        stdout.contains("skillhost:skill/perception@0.1.0"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("KiB"), "{stdout}");
+}
+
+#[test]
+fn inspect_json_is_machine_readable() {
+    let wasm = plugin("pick_up");
+    let out = skillhost(&["inspect", "--json", wasm.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["descriptor"]["name"], "pick-up");
+    assert_eq!(v["capabilities"], serde_json::json!(["arm", "gripper"]));
+    assert_eq!(
+        v["size"].as_u64().unwrap(),
+        std::fs::metadata(&wasm).unwrap().len()
+    );
+    assert!(
+        v["imports"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|i| i["interface"] == "arm")
+    );
+}
+
+#[test]
+fn inspect_rejects_a_component_of_another_world_with_status_2() {
+    let wasm = plugin("not-a-skill");
+    let out = skillhost(&["inspect", wasm.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("not a skill"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn inspect_with_a_restricted_policy_names_the_forbidden_import() {
+    let wasm = plugin("pick_up");
+    let out = skillhost(&[
+        "inspect",
+        "--allow",
+        "world-model,arm,gripper,robot,log",
+        wasm.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("imports `perception`"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = skillhost(&["inspect", "--allow", "teleport", wasm.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("unknown interface `teleport`"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn exec_runs_pick_up_and_reports_the_changes() {
+    let wasm = plugin("pick_up");
+    let out = skillhost(&["exec", wasm.to_str().unwrap(), "--arg", "object=BOX-1"]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("+holding(robot, BOX-1)"), "{stdout}");
+    assert!(
+        stdout.contains("result: succeeded: picked up BOX-1"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn exec_failures_have_distinct_exit_codes() {
+    let wasm = plugin("pick_up");
+    // A bad argument: nothing ran, usage-level error.
+    let out = skillhost(&["exec", wasm.to_str().unwrap(), "--arg", "object=TABLE"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("`TABLE` is of kind `table`, not `item` or below"),
+        "{}",
+        text(&out.stderr)
+    );
+    // A skill that ran and failed.
+    let out = skillhost(&[
+        "exec",
+        plugin("hostile_panic").to_str().unwrap(),
+        "--arg",
+        "target=BOX-1",
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outcome"]["result"], "aborted");
+    assert_eq!(v["outcome"]["reason"]["kind"], "trap");
+}
+
+#[test]
+fn every_subcommand_has_help() {
+    for sub in [&["--help"][..], &["inspect", "--help"], &["exec", "--help"]] {
+        let out = skillhost(sub);
+        assert!(out.status.success());
+        assert!(text(&out.stdout).contains("Usage: skillhost"), "{sub:?}");
+    }
+}
