@@ -23,5 +23,5 @@ pub mod math;
 pub mod primitives;
 pub mod testbot;
 
-pub use math::{Isometry, Point, Real, Vector};
+pub use math::{Isometry, Point, Real, Rotation, Vector};
 pub use primitives::*;

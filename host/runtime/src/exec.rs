@@ -412,7 +412,7 @@ fn check_arguments(
     skill: &Skill,
     world: &SharedWorld,
     args: &[Argument],
-) -> Result<Vec<guest::Argument>, ExecErrorMsg> {
+) -> Result<Vec<guest::Argument>, String> {
     let params = &skill.descriptor().descriptor.parameters;
     for a in args {
         if !params.iter().any(|p| p.name == a.name) {
@@ -476,8 +476,6 @@ fn check_arguments(
     }
     Ok(out)
 }
-
-type ExecErrorMsg = String;
 
 /// One execution's instance: a fresh store and instance of a skill, with its
 /// arguments checked, on which the three phases are called in order. Each call's

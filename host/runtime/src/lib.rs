@@ -67,7 +67,8 @@ pub struct Runtime {
     engine: wasmtime::Engine,
     linker: wasmtime::component::Linker<host::HostState>,
     limits: Limits,
-    ticker: Ticker,
+    /// Held for its `Drop`, which stops the epoch thread.
+    _ticker: Ticker,
 }
 
 /// Advances the engine's epoch every [`exec::TICK`] so that deadlines fire.
@@ -120,7 +121,7 @@ impl Runtime {
             engine,
             linker,
             limits: config.limits,
-            ticker: Ticker {
+            _ticker: Ticker {
                 stop,
                 thread: Some(thread),
             },
@@ -134,7 +135,6 @@ impl Runtime {
 
     /// The wasmtime engine (for benchmarks and caching).
     pub fn engine(&self) -> &wasmtime::Engine {
-        let _ = &self.ticker;
         &self.engine
     }
 }
