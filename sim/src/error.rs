@@ -23,11 +23,11 @@ pub enum Error {
         message: String,
     },
     /// A value that parses but makes no sense.
-    #[error("{}: `{field}`: {message}", path.display())]
+    #[error("{}: {field}: {message}", path.display())]
     Invalid {
         /// The file.
         path: PathBuf,
-        /// The field, e.g. `items[2].on`.
+        /// The field, e.g. `item[2].on (line 31, column 6)`.
         field: String,
         /// What is wrong.
         message: String,

@@ -4,12 +4,21 @@
 //! PR2-like and a Little-Helper-like robot that differ the way the real ones did
 //! (DESIGN.md §3), with geometry and limits from ROBOT-PROFILES.md. It does not depend
 //! on wasmtime.
+//!
+//! - [`Scenario`]: a factory layout from a TOML file (shipped: `logistics`,
+//!   `rotor-caps`), giving the ground truth [`World`] and the robot's initial world model.
+//! - [`Profile`]: a robot profile from a TOML file plus a URDF for the arm.
+//! - [`kinematics::Chain`]: forward and inverse kinematics within joint limits.
 
 #![deny(missing_docs)]
 
 mod error;
 pub mod kinematics;
 pub mod profile;
+pub mod scenario;
+pub mod world;
 
 pub use error::{Error, Result};
 pub use profile::Profile;
+pub use scenario::Scenario;
+pub use world::World;

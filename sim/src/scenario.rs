@@ -1,0 +1,381 @@
+//! Scenario files (TOML): a factory layout — floor, fixtures, items, where the robot
+//! starts — and its conversion to the simulator's ground truth and to the robot's
+//! initial world model.
+
+use crate::error::{Error, Result};
+use crate::profile::Profile;
+use crate::world::{BOX_WALL, Fixture, Item, ItemShape, World, standing};
+use serde::Deserialize;
+use skillhost_robot::{Isometry, Point, Real, Vector};
+use skillhost_world::{Entity, Kinds, Relation, WorldModel};
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// Gap between a fixture's front edge and the robot's footprint at the approach pose [m].
+pub const APPROACH_GAP: Real = 0.05;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    name: String,
+    #[serde(default)]
+    description: String,
+    /// Floor size [m].
+    floor: [Real; 2],
+    #[serde(default, rename = "fixture")]
+    fixtures: Vec<FixtureSpec>,
+    #[serde(default, rename = "item")]
+    items: Vec<ItemSpec>,
+    robot: RobotSpec,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FixtureSpec {
+    id: Spanned<String>,
+    kind: Spanned<String>,
+    /// x, y [m] of the footprint centre, yaw [°].
+    pose: [Real; 3],
+    /// Width, depth, surface height [m].
+    size: Spanned<[Real; 3]>,
+    #[serde(default = "default_clear")]
+    clear: Real,
+    #[serde(default)]
+    accepts: Option<Spanned<String>>,
+    #[serde(default)]
+    marker: Option<String>,
+    #[serde(default, rename = "part")]
+    parts: Vec<PartSpec>,
+}
+
+fn default_clear() -> Real {
+    0.4
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PartSpec {
+    /// Centre in the fixture frame [m].
+    center: [Real; 3],
+    /// Full extents [m].
+    size: [Real; 3],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ItemSpec {
+    id: Spanned<String>,
+    #[serde(default = "default_item_kind")]
+    kind: String,
+    /// An object-database model: `KLT3147`, `KLT4147`, `cylinder`, ... (gives the size).
+    model: Spanned<String>,
+    /// Overrides the model's size [m].
+    #[serde(default)]
+    size: Option<[Real; 3]>,
+    /// Fixture whose surface it stands on.
+    on: Spanned<String>,
+    /// Position on the surface relative to its centre [m].
+    #[serde(default)]
+    at: [Real; 2],
+    #[serde(default)]
+    yaw_deg: Real,
+    #[serde(default)]
+    full: bool,
+    /// QR payload; defaults to the id for boxes.
+    #[serde(default)]
+    code: Option<String>,
+}
+
+fn default_item_kind() -> String {
+    "box".into()
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotSpec {
+    /// Fixture whose approach pose the robot starts at.
+    start_at: Spanned<String>,
+}
+
+/// The models the object database knows: shape and size (VDA KLT sizes, S).
+fn model(name: &str) -> Option<(ItemShape, Vector)> {
+    Some(match name {
+        "KLT3147" => (ItemShape::Box, Vector::new(0.297, 0.198, 0.147)),
+        "KLT4147" => (ItemShape::Box, Vector::new(0.396, 0.297, 0.147)),
+        "KLT6147" => (ItemShape::Box, Vector::new(0.594, 0.396, 0.147)),
+        "rotor-cap-box" => (ItemShape::Box, Vector::new(0.297, 0.198, 0.147)),
+        "cylinder" => (ItemShape::Cylinder, Vector::new(0.07, 0.07, 0.12)),
+        "block" => (ItemShape::Block, Vector::new(0.05, 0.05, 0.05)),
+        _ => return None,
+    })
+}
+
+/// A loaded, checked scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Name.
+    pub name: String,
+    /// What it is for.
+    pub description: String,
+    /// The ground truth at the start.
+    pub world: World,
+    /// Fixture the robot starts in front of.
+    pub start_at: String,
+    /// Where the file came from.
+    pub path: PathBuf,
+}
+
+/// Directory of the shipped scenarios.
+pub fn shipped_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios")
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    (before.matches('\n').count() + 1, before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1)
+}
+
+impl Scenario {
+    /// Loads and checks a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Scenario::parse(&text, path)
+    }
+
+    /// Parses scenario text; `path` names it in errors.
+    pub fn parse(text: &str, path: &Path) -> Result<Scenario> {
+        let file: File = toml::from_str(text).map_err(|e| Error::toml(path, e))?;
+        let invalid = |field: String, span: Option<std::ops::Range<usize>>, message: String| {
+            let field = match span {
+                Some(s) => {
+                    let (l, c) = line_col(text, s.start);
+                    format!("{field} (line {l}, column {c})")
+                }
+                None => field,
+            };
+            Error::Invalid { path: path.to_path_buf(), field, message }
+        };
+        let kinds = Kinds::default();
+        if !file.floor.iter().all(|v| v.is_finite() && *v > 0.0) {
+            return Err(invalid("floor".into(), None, "both sides must be finite and > 0".into()));
+        }
+        let mut fixtures: Vec<Fixture> = Vec::new();
+        for (i, f) in file.fixtures.iter().enumerate() {
+            let field = |name: &str| format!("fixture[{i}].{name}");
+            skillhost_world::validate_id(f.id.get_ref()).map_err(|e| invalid(field("id"), Some(f.id.span()), e.to_string()))?;
+            if fixtures.iter().any(|g| g.id == *f.id.get_ref()) {
+                return Err(invalid(field("id"), Some(f.id.span()), format!("`{}` is defined twice", f.id.get_ref())));
+            }
+            if !kinds.is_a(f.kind.get_ref(), "location") && !kinds.is_a(f.kind.get_ref(), "machine") {
+                return Err(invalid(field("kind"), Some(f.kind.span()), format!("`{}` is not a location or machine kind", f.kind.get_ref())));
+            }
+            let s = f.size.get_ref();
+            if !s.iter().all(|v| v.is_finite() && *v > 0.0) || !f.pose.iter().all(|v| v.is_finite()) || !(f.clear.is_finite() && f.clear >= 0.0) {
+                return Err(invalid(field("size"), Some(f.size.span()), "pose, size and clear must be finite, sizes > 0".into()));
+            }
+            if let Some(a) = &f.accepts
+                && !matches!(a.get_ref().as_str(), "full" | "empty")
+            {
+                return Err(invalid(field("accepts"), Some(a.span()), format!("`{}`: expected \"full\" or \"empty\"", a.get_ref())));
+            }
+            fixtures.push(Fixture {
+                id: f.id.get_ref().clone(),
+                kind: f.kind.get_ref().clone(),
+                pose: skillhost_robot::math::planar(f.pose[0], f.pose[1], f.pose[2].to_radians()),
+                size: Vector::new(s[0], s[1], s[2]),
+                clear: f.clear,
+                parts: f.parts.iter().map(|p| (Isometry::translation(p.center[0], p.center[1], p.center[2]), Vector::from(p.size))).collect(),
+                accepts: f.accepts.as_ref().map(|a| a.get_ref().clone()),
+                marker: f.marker.clone(),
+                full: false,
+            });
+        }
+        let mut items: Vec<Item> = Vec::new();
+        for (i, it) in file.items.iter().enumerate() {
+            let field = |name: &str| format!("item[{i}].{name}");
+            let id = it.id.get_ref();
+            skillhost_world::validate_id(id).map_err(|e| invalid(field("id"), Some(it.id.span()), e.to_string()))?;
+            if items.iter().any(|j| j.id == *id) || fixtures.iter().any(|f| f.id == *id) {
+                return Err(invalid(field("id"), Some(it.id.span()), format!("`{id}` is defined twice")));
+            }
+            if !kinds.is_a(&it.kind, "item") {
+                return Err(invalid(field("kind"), None, format!("`{}` is not an item kind", it.kind)));
+            }
+            let (shape, mut size) = model(it.model.get_ref()).ok_or_else(|| {
+                invalid(field("model"), Some(it.model.span()), format!("unknown model `{}` (known: KLT3147, KLT4147, KLT6147, rotor-cap-box, cylinder, block)", it.model.get_ref()))
+            })?;
+            if let Some(s) = it.size {
+                if !s.iter().all(|v| v.is_finite() && *v > 2.0 * BOX_WALL) {
+                    return Err(invalid(field("size"), None, "sizes must be finite and thicker than the walls".into()));
+                }
+                size = Vector::from(s);
+            }
+            let on = fixtures.iter().find(|f| f.id == *it.on.get_ref()).ok_or_else(|| {
+                invalid(field("on"), Some(it.on.span()), format!("no fixture `{}`", it.on.get_ref()))
+            })?;
+            let surface = on.surface();
+            let bottom = surface * Point::new(it.at[0], it.at[1], 0.0);
+            if !on.over(&bottom) {
+                return Err(invalid(field("at"), Some(it.on.span()), format!("({}, {}) is off the surface of `{}`", it.at[0], it.at[1], on.id)));
+            }
+            let pose = standing(bottom, skillhost_robot::math::yaw(&on.pose) + it.yaw_deg.to_radians(), &size);
+            items.push(Item {
+                id: id.clone(),
+                kind: it.kind.clone(),
+                model: it.model.get_ref().clone(),
+                shape,
+                size,
+                pose,
+                full: it.full,
+                code: it.code.clone().or_else(|| (shape == ItemShape::Box).then(|| id.clone())),
+            });
+        }
+        if !fixtures.iter().any(|f| f.id == *file.robot.start_at.get_ref()) {
+            return Err(invalid("robot.start_at".into(), Some(file.robot.start_at.span()), format!("no fixture `{}`", file.robot.start_at.get_ref())));
+        }
+        Ok(Scenario {
+            name: file.name,
+            description: file.description,
+            world: World { floor: file.floor, fixtures, items },
+            start_at: file.robot.start_at.into_inner(),
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// A shipped scenario by name (`logistics`, `rotor-caps`).
+    pub fn shipped(name: &str) -> Result<Scenario> {
+        Scenario::load(&shipped_dir().join(format!("{name}.toml")))
+    }
+
+    /// Where the robot with `profile` starts.
+    pub fn start_pose(&self, profile: &Profile) -> Isometry {
+        let f = self.world.fixture(&self.start_at).expect("checked at load");
+        f.approach(profile.base.footprint[0], APPROACH_GAP)
+    }
+
+    /// The robot's initial world model: what it knows at the start, which is the
+    /// truth (disturbances and noise make them drift apart later). Locations carry
+    /// their approach pose for this profile as `approach-x`, `approach-y`,
+    /// `approach-yaw`; the rack is a location attached to the robot.
+    pub fn world_model(&self, profile: &Profile) -> WorldModel {
+        let mut wm = WorldModel::new();
+        let robot_pose = self.start_pose(profile);
+        let insert = |wm: &mut WorldModel, e: Entity| wm.insert(e).expect("scenario entities are checked at load");
+        for f in &self.world.fixtures {
+            let a = f.approach(profile.base.footprint[0], APPROACH_GAP);
+            let mut e = Entity::new(&f.id, &f.kind)
+                .at(f.surface())
+                .sized(f.size.x, f.size.y, f.clear)
+                .with("approach-x", a.translation.x)
+                .with("approach-y", a.translation.y)
+                .with("approach-yaw", skillhost_robot::math::yaw(&a));
+            if let Some(acc) = &f.accepts {
+                e = e.with("accepts", acc.as_str());
+            }
+            if let Some(m) = &f.marker {
+                e = e.with("code", m.as_str());
+            }
+            if f.kind == "feeder" {
+                e = e.with("full", f.full);
+            }
+            insert(&mut wm, e);
+        }
+        for it in &self.world.items {
+            let mut e = Entity::new(&it.id, &it.kind)
+                .at(it.pose)
+                .sized(it.size.x, it.size.y, it.size.z)
+                .with("full", it.full)
+                .with("model", it.model.as_str());
+            if let Some(c) = &it.code {
+                e = e.with("code", c.as_str());
+            }
+            insert(&mut wm, e);
+        }
+        insert(&mut wm, Entity::new("robot", "robot").at(robot_pose).sized(profile.base.footprint[0], profile.base.footprint[1], 1.0));
+        if let Some(rack) = &profile.rack {
+            let pose = robot_pose * Isometry::translation(rack.pose[0], rack.pose[1], rack.pose[2]);
+            insert(
+                &mut wm,
+                Entity::new("RACK", "rack").at(pose).sized(rack.size[0], rack.size[1], rack.size[2]).with("capacity", rack.slots as i64),
+            );
+            wm.relate(Relation::new("attached", "RACK", "robot")).expect("both exist");
+        }
+        wm
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use skillhost_world::{Query, View};
+
+    fn parse(text: &str) -> Result<Scenario> {
+        Scenario::parse(text, Path::new("test.toml"))
+    }
+
+    const MINIMAL: &str = r#"
+name = "t"
+floor = [4.0, 4.0]
+[robot]
+start_at = "T"
+[[fixture]]
+id = "T"
+kind = "table"
+pose = [2.0, 2.0, 0.0]
+size = [0.6, 0.6, 0.8]
+[[item]]
+id = "B"
+model = "KLT3147"
+on = "T"
+"#;
+
+    #[test]
+    fn shipped_scenarios_load_and_match_the_reference_state() {
+        let s = Scenario::shipped("logistics").unwrap();
+        let lh = Profile::shipped("little-helper").unwrap();
+        let wm = s.world_model(&lh);
+        let at = |loc: &str| -> Vec<String> {
+            wm.find(&Query::kind("box").at(loc)).unwrap().into_iter().map(|e| e.id.clone()).collect()
+        };
+        assert_eq!(at("SHELF-2"), ["BOX-1"]);
+        assert_eq!(at("WORKSTATION"), ["BOX-2", "BOX-3"]);
+        assert_eq!(at("SHELF-1"), ["BOX-4"]);
+        assert_eq!(at("RACK"), Vec::<String>::new());
+        assert_eq!(wm.get("BOX-1").unwrap().attribute("full"), Some(&false.into()));
+        assert_eq!(wm.get("FEEDER").unwrap().attribute("full"), Some(&false.into()));
+        assert_eq!(wm.get("SHELF-1").unwrap().attribute("accepts"), Some(&"empty".into()));
+        // The PR2-like profile has no rack.
+        let pr2 = Profile::shipped("pr2").unwrap();
+        assert!(s.world_model(&pr2).get("RACK").is_none());
+        assert!(Scenario::shipped("rotor-caps").is_ok());
+    }
+
+    #[test]
+    fn items_rest_on_their_fixture() {
+        let s = parse(MINIMAL).unwrap();
+        let on = s.world.resting_on(0).map(|f| f.id.as_str());
+        assert_eq!(on, Some("T"));
+        assert!((s.world.items[0].pose.translation.z - (0.8 + 0.147 / 2.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn malformed_scenarios_name_the_file_the_field_and_the_line() {
+        let err = |text: &str| parse(text).unwrap_err().to_string();
+        let e = err(&MINIMAL.replace("on = \"T\"", "on = \"NOPE\""));
+        assert!(e.starts_with("test.toml: item[0].on (line 14, column 6): no fixture `NOPE`"), "{e}");
+        let e = err(&MINIMAL.replace("model = \"KLT3147\"", "model = \"KLT9999\""));
+        assert!(e.contains("item[0].model") && e.contains("unknown model `KLT9999`"), "{e}");
+        let e = err(&MINIMAL.replace("kind = \"table\"", "kind = \"box\""));
+        assert!(e.contains("fixture[0].kind") && e.contains("not a location"), "{e}");
+        let e = err(&MINIMAL.replace("size = [0.6, 0.6, 0.8]", "size = [0.6, 0.6]"));
+        assert!(e.contains("test.toml") && e.contains("line 10"), "{e}");
+        let e = err(&MINIMAL.replace("floor = [4.0, 4.0]", "floor = [4.0, 4.0]\ncolour = \"red\""));
+        assert!(e.contains("unknown field `colour`") && e.contains("line 4"), "{e}");
+        let e = err(&MINIMAL.replace("start_at = \"T\"", "start_at = \"X\""));
+        assert!(e.contains("robot.start_at") && e.contains("no fixture `X`"), "{e}");
+        let e = err(&(MINIMAL.to_string() + "at = [5.0, 0.0]\n"));
+        assert!(e.contains("off the surface of `T`"), "{e}");
+        let e = err(&format!("{MINIMAL}[[item]]\nid = \"B\"\nmodel = \"block\"\non = \"T\"\n"));
+        assert!(e.contains("item[1].id") && e.contains("defined twice"), "{e}");
+    }
+}
