@@ -12,13 +12,20 @@
 
 #![deny(missing_docs)]
 
+pub mod collision;
+pub mod disturbance;
 mod error;
+pub mod events;
 pub mod kinematics;
+pub mod navigation;
+pub mod planner;
 pub mod profile;
+pub mod robot;
 pub mod scenario;
 pub mod world;
 
 pub use error::{Error, Result};
 pub use profile::Profile;
+pub use robot::SimRobot;
 pub use scenario::Scenario;
 pub use world::World;

@@ -132,7 +132,10 @@ pub fn shipped_dir() -> PathBuf {
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
-    (before.matches('\n').count() + 1, before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1)
+    (
+        before.matches('\n').count() + 1,
+        before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1,
+    )
 }
 
 impl Scenario {
@@ -153,30 +156,60 @@ impl Scenario {
                 }
                 None => field,
             };
-            Error::Invalid { path: path.to_path_buf(), field, message }
+            Error::Invalid {
+                path: path.to_path_buf(),
+                field,
+                message,
+            }
         };
         let kinds = Kinds::default();
         if !file.floor.iter().all(|v| v.is_finite() && *v > 0.0) {
-            return Err(invalid("floor".into(), None, "both sides must be finite and > 0".into()));
+            return Err(invalid(
+                "floor".into(),
+                None,
+                "both sides must be finite and > 0".into(),
+            ));
         }
         let mut fixtures: Vec<Fixture> = Vec::new();
         for (i, f) in file.fixtures.iter().enumerate() {
             let field = |name: &str| format!("fixture[{i}].{name}");
-            skillhost_world::validate_id(f.id.get_ref()).map_err(|e| invalid(field("id"), Some(f.id.span()), e.to_string()))?;
+            skillhost_world::validate_id(f.id.get_ref())
+                .map_err(|e| invalid(field("id"), Some(f.id.span()), e.to_string()))?;
             if fixtures.iter().any(|g| g.id == *f.id.get_ref()) {
-                return Err(invalid(field("id"), Some(f.id.span()), format!("`{}` is defined twice", f.id.get_ref())));
+                return Err(invalid(
+                    field("id"),
+                    Some(f.id.span()),
+                    format!("`{}` is defined twice", f.id.get_ref()),
+                ));
             }
-            if !kinds.is_a(f.kind.get_ref(), "location") && !kinds.is_a(f.kind.get_ref(), "machine") {
-                return Err(invalid(field("kind"), Some(f.kind.span()), format!("`{}` is not a location or machine kind", f.kind.get_ref())));
+            if !kinds.is_a(f.kind.get_ref(), "location") && !kinds.is_a(f.kind.get_ref(), "machine")
+            {
+                return Err(invalid(
+                    field("kind"),
+                    Some(f.kind.span()),
+                    format!("`{}` is not a location or machine kind", f.kind.get_ref()),
+                ));
             }
             let s = f.size.get_ref();
-            if !s.iter().all(|v| v.is_finite() && *v > 0.0) || !f.pose.iter().all(|v| v.is_finite()) || !(f.clear.is_finite() && f.clear >= 0.0) {
-                return Err(invalid(field("size"), Some(f.size.span()), "pose, size and clear must be finite, sizes > 0".into()));
+            let finite = s.iter().all(|v| v.is_finite() && *v > 0.0)
+                && f.pose.iter().all(|v| v.is_finite())
+                && f.clear.is_finite()
+                && f.clear >= 0.0;
+            if !finite {
+                return Err(invalid(
+                    field("size"),
+                    Some(f.size.span()),
+                    "pose, size and clear must be finite, sizes > 0".into(),
+                ));
             }
             if let Some(a) = &f.accepts
                 && !matches!(a.get_ref().as_str(), "full" | "empty")
             {
-                return Err(invalid(field("accepts"), Some(a.span()), format!("`{}`: expected \"full\" or \"empty\"", a.get_ref())));
+                return Err(invalid(
+                    field("accepts"),
+                    Some(a.span()),
+                    format!("`{}`: expected \"full\" or \"empty\"", a.get_ref()),
+                ));
             }
             fixtures.push(Fixture {
                 id: f.id.get_ref().clone(),
@@ -184,7 +217,16 @@ impl Scenario {
                 pose: skillhost_robot::math::planar(f.pose[0], f.pose[1], f.pose[2].to_radians()),
                 size: Vector::new(s[0], s[1], s[2]),
                 clear: f.clear,
-                parts: f.parts.iter().map(|p| (Isometry::translation(p.center[0], p.center[1], p.center[2]), Vector::from(p.size))).collect(),
+                parts: f
+                    .parts
+                    .iter()
+                    .map(|p| {
+                        (
+                            Isometry::translation(p.center[0], p.center[1], p.center[2]),
+                            Vector::from(p.size),
+                        )
+                    })
+                    .collect(),
                 accepts: f.accepts.as_ref().map(|a| a.get_ref().clone()),
                 marker: f.marker.clone(),
                 full: false,
@@ -194,31 +236,62 @@ impl Scenario {
         for (i, it) in file.items.iter().enumerate() {
             let field = |name: &str| format!("item[{i}].{name}");
             let id = it.id.get_ref();
-            skillhost_world::validate_id(id).map_err(|e| invalid(field("id"), Some(it.id.span()), e.to_string()))?;
+            skillhost_world::validate_id(id)
+                .map_err(|e| invalid(field("id"), Some(it.id.span()), e.to_string()))?;
             if items.iter().any(|j| j.id == *id) || fixtures.iter().any(|f| f.id == *id) {
-                return Err(invalid(field("id"), Some(it.id.span()), format!("`{id}` is defined twice")));
+                return Err(invalid(
+                    field("id"),
+                    Some(it.id.span()),
+                    format!("`{id}` is defined twice"),
+                ));
             }
             if !kinds.is_a(&it.kind, "item") {
-                return Err(invalid(field("kind"), None, format!("`{}` is not an item kind", it.kind)));
+                return Err(invalid(
+                    field("kind"),
+                    None,
+                    format!("`{}` is not an item kind", it.kind),
+                ));
             }
             let (shape, mut size) = model(it.model.get_ref()).ok_or_else(|| {
                 invalid(field("model"), Some(it.model.span()), format!("unknown model `{}` (known: KLT3147, KLT4147, KLT6147, rotor-cap-box, cylinder, block)", it.model.get_ref()))
             })?;
             if let Some(s) = it.size {
                 if !s.iter().all(|v| v.is_finite() && *v > 2.0 * BOX_WALL) {
-                    return Err(invalid(field("size"), None, "sizes must be finite and thicker than the walls".into()));
+                    return Err(invalid(
+                        field("size"),
+                        None,
+                        "sizes must be finite and thicker than the walls".into(),
+                    ));
                 }
                 size = Vector::from(s);
             }
-            let on = fixtures.iter().find(|f| f.id == *it.on.get_ref()).ok_or_else(|| {
-                invalid(field("on"), Some(it.on.span()), format!("no fixture `{}`", it.on.get_ref()))
-            })?;
+            let on = fixtures
+                .iter()
+                .find(|f| f.id == *it.on.get_ref())
+                .ok_or_else(|| {
+                    invalid(
+                        field("on"),
+                        Some(it.on.span()),
+                        format!("no fixture `{}`", it.on.get_ref()),
+                    )
+                })?;
             let surface = on.surface();
             let bottom = surface * Point::new(it.at[0], it.at[1], 0.0);
             if !on.over(&bottom) {
-                return Err(invalid(field("at"), Some(it.on.span()), format!("({}, {}) is off the surface of `{}`", it.at[0], it.at[1], on.id)));
+                return Err(invalid(
+                    field("at"),
+                    Some(it.on.span()),
+                    format!(
+                        "({}, {}) is off the surface of `{}`",
+                        it.at[0], it.at[1], on.id
+                    ),
+                ));
             }
-            let pose = standing(bottom, skillhost_robot::math::yaw(&on.pose) + it.yaw_deg.to_radians(), &size);
+            let pose = standing(
+                bottom,
+                skillhost_robot::math::yaw(&on.pose) + it.yaw_deg.to_radians(),
+                &size,
+            );
             items.push(Item {
                 id: id.clone(),
                 kind: it.kind.clone(),
@@ -227,16 +300,31 @@ impl Scenario {
                 size,
                 pose,
                 full: it.full,
-                code: it.code.clone().or_else(|| (shape == ItemShape::Box).then(|| id.clone())),
+                code: it
+                    .code
+                    .clone()
+                    .or_else(|| (shape == ItemShape::Box).then(|| id.clone())),
+                present: true,
             });
         }
-        if !fixtures.iter().any(|f| f.id == *file.robot.start_at.get_ref()) {
-            return Err(invalid("robot.start_at".into(), Some(file.robot.start_at.span()), format!("no fixture `{}`", file.robot.start_at.get_ref())));
+        if !fixtures
+            .iter()
+            .any(|f| f.id == *file.robot.start_at.get_ref())
+        {
+            return Err(invalid(
+                "robot.start_at".into(),
+                Some(file.robot.start_at.span()),
+                format!("no fixture `{}`", file.robot.start_at.get_ref()),
+            ));
         }
         Ok(Scenario {
             name: file.name,
             description: file.description,
-            world: World { floor: file.floor, fixtures, items },
+            world: World {
+                floor: file.floor,
+                fixtures,
+                items,
+            },
             start_at: file.robot.start_at.into_inner(),
             path: path.to_path_buf(),
         })
@@ -260,7 +348,9 @@ impl Scenario {
     pub fn world_model(&self, profile: &Profile) -> WorldModel {
         let mut wm = WorldModel::new();
         let robot_pose = self.start_pose(profile);
-        let insert = |wm: &mut WorldModel, e: Entity| wm.insert(e).expect("scenario entities are checked at load");
+        let insert = |wm: &mut WorldModel, e: Entity| {
+            wm.insert(e).expect("scenario entities are checked at load")
+        };
         for f in &self.world.fixtures {
             let a = f.approach(profile.base.footprint[0], APPROACH_GAP);
             let mut e = Entity::new(&f.id, &f.kind)
@@ -291,14 +381,25 @@ impl Scenario {
             }
             insert(&mut wm, e);
         }
-        insert(&mut wm, Entity::new("robot", "robot").at(robot_pose).sized(profile.base.footprint[0], profile.base.footprint[1], 1.0));
+        insert(
+            &mut wm,
+            Entity::new("robot", "robot").at(robot_pose).sized(
+                profile.base.footprint[0],
+                profile.base.footprint[1],
+                1.0,
+            ),
+        );
         if let Some(rack) = &profile.rack {
             let pose = robot_pose * Isometry::translation(rack.pose[0], rack.pose[1], rack.pose[2]);
             insert(
                 &mut wm,
-                Entity::new("RACK", "rack").at(pose).sized(rack.size[0], rack.size[1], rack.size[2]).with("capacity", rack.slots as i64),
+                Entity::new("RACK", "rack")
+                    .at(pose)
+                    .sized(rack.size[0], rack.size[1], rack.size[2])
+                    .with("capacity", rack.slots as i64),
             );
-            wm.relate(Relation::new("attached", "RACK", "robot")).expect("both exist");
+            wm.relate(Relation::new("attached", "RACK", "robot"))
+                .expect("both exist");
         }
         wm
     }
@@ -335,15 +436,28 @@ on = "T"
         let lh = Profile::shipped("little-helper").unwrap();
         let wm = s.world_model(&lh);
         let at = |loc: &str| -> Vec<String> {
-            wm.find(&Query::kind("box").at(loc)).unwrap().into_iter().map(|e| e.id.clone()).collect()
+            wm.find(&Query::kind("box").at(loc))
+                .unwrap()
+                .into_iter()
+                .map(|e| e.id.clone())
+                .collect()
         };
         assert_eq!(at("SHELF-2"), ["BOX-1"]);
         assert_eq!(at("WORKSTATION"), ["BOX-2", "BOX-3"]);
         assert_eq!(at("SHELF-1"), ["BOX-4"]);
         assert_eq!(at("RACK"), Vec::<String>::new());
-        assert_eq!(wm.get("BOX-1").unwrap().attribute("full"), Some(&false.into()));
-        assert_eq!(wm.get("FEEDER").unwrap().attribute("full"), Some(&false.into()));
-        assert_eq!(wm.get("SHELF-1").unwrap().attribute("accepts"), Some(&"empty".into()));
+        assert_eq!(
+            wm.get("BOX-1").unwrap().attribute("full"),
+            Some(&false.into())
+        );
+        assert_eq!(
+            wm.get("FEEDER").unwrap().attribute("full"),
+            Some(&false.into())
+        );
+        assert_eq!(
+            wm.get("SHELF-1").unwrap().attribute("accepts"),
+            Some(&"empty".into())
+        );
         // The PR2-like profile has no rack.
         let pr2 = Profile::shipped("pr2").unwrap();
         assert!(s.world_model(&pr2).get("RACK").is_none());
@@ -362,20 +476,40 @@ on = "T"
     fn malformed_scenarios_name_the_file_the_field_and_the_line() {
         let err = |text: &str| parse(text).unwrap_err().to_string();
         let e = err(&MINIMAL.replace("on = \"T\"", "on = \"NOPE\""));
-        assert!(e.starts_with("test.toml: item[0].on (line 14, column 6): no fixture `NOPE`"), "{e}");
+        assert!(
+            e.starts_with("test.toml: item[0].on (line 14, column 6): no fixture `NOPE`"),
+            "{e}"
+        );
         let e = err(&MINIMAL.replace("model = \"KLT3147\"", "model = \"KLT9999\""));
-        assert!(e.contains("item[0].model") && e.contains("unknown model `KLT9999`"), "{e}");
+        assert!(
+            e.contains("item[0].model") && e.contains("unknown model `KLT9999`"),
+            "{e}"
+        );
         let e = err(&MINIMAL.replace("kind = \"table\"", "kind = \"box\""));
-        assert!(e.contains("fixture[0].kind") && e.contains("not a location"), "{e}");
+        assert!(
+            e.contains("fixture[0].kind") && e.contains("not a location"),
+            "{e}"
+        );
         let e = err(&MINIMAL.replace("size = [0.6, 0.6, 0.8]", "size = [0.6, 0.6]"));
         assert!(e.contains("test.toml") && e.contains("line 10"), "{e}");
         let e = err(&MINIMAL.replace("floor = [4.0, 4.0]", "floor = [4.0, 4.0]\ncolour = \"red\""));
-        assert!(e.contains("unknown field `colour`") && e.contains("line 4"), "{e}");
+        assert!(
+            e.contains("unknown field `colour`") && e.contains("line 4"),
+            "{e}"
+        );
         let e = err(&MINIMAL.replace("start_at = \"T\"", "start_at = \"X\""));
-        assert!(e.contains("robot.start_at") && e.contains("no fixture `X`"), "{e}");
+        assert!(
+            e.contains("robot.start_at") && e.contains("no fixture `X`"),
+            "{e}"
+        );
         let e = err(&(MINIMAL.to_string() + "at = [5.0, 0.0]\n"));
         assert!(e.contains("off the surface of `T`"), "{e}");
-        let e = err(&format!("{MINIMAL}[[item]]\nid = \"B\"\nmodel = \"block\"\non = \"T\"\n"));
-        assert!(e.contains("item[1].id") && e.contains("defined twice"), "{e}");
+        let e = err(&format!(
+            "{MINIMAL}[[item]]\nid = \"B\"\nmodel = \"block\"\non = \"T\"\n"
+        ));
+        assert!(
+            e.contains("item[1].id") && e.contains("defined twice"),
+            "{e}"
+        );
     }
 }

@@ -50,7 +50,10 @@ impl Fixture {
             SharedShape::cuboid(self.size.x / 2.0, self.size.y / 2.0, self.size.z / 2.0),
         )];
         for (pose, size) in &self.parts {
-            parts.push((*pose, SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)));
+            parts.push((
+                *pose,
+                SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+            ));
         }
         SharedShape::compound(parts)
     }
@@ -60,7 +63,11 @@ impl Fixture {
     pub fn approach(&self, robot_length: Real, gap: Real) -> Isometry {
         let back = self.size.y / 2.0 + gap + robot_length / 2.0;
         // Facing +y of the fixture frame: base x along fixture +y.
-        self.pose * Isometry::new(Vector::new(0.0, -back, 0.0), Vector::z() * std::f64::consts::FRAC_PI_2)
+        self.pose
+            * Isometry::new(
+                Vector::new(0.0, -back, 0.0),
+                Vector::z() * std::f64::consts::FRAC_PI_2,
+            )
     }
 
     /// Whether a world point lies over the surface footprint (x, y only).
@@ -100,6 +107,8 @@ pub struct Item {
     pub full: bool,
     /// QR code payload, if it carries one.
     pub code: Option<String>,
+    /// Whether it is still in the world (a disturbance can take it away).
+    pub present: bool,
 }
 
 impl Item {
@@ -112,11 +121,26 @@ impl Item {
             ItemShape::Box => {
                 let t = BOX_WALL / 2.0;
                 SharedShape::compound(vec![
-                    (Isometry::translation(0.0, 0.0, -hz + t), SharedShape::cuboid(hx, hy, t)),
-                    (Isometry::translation(hx - t, 0.0, 0.0), SharedShape::cuboid(t, hy, hz)),
-                    (Isometry::translation(-hx + t, 0.0, 0.0), SharedShape::cuboid(t, hy, hz)),
-                    (Isometry::translation(0.0, hy - t, 0.0), SharedShape::cuboid(hx, t, hz)),
-                    (Isometry::translation(0.0, -hy + t, 0.0), SharedShape::cuboid(hx, t, hz)),
+                    (
+                        Isometry::translation(0.0, 0.0, -hz + t),
+                        SharedShape::cuboid(hx, hy, t),
+                    ),
+                    (
+                        Isometry::translation(hx - t, 0.0, 0.0),
+                        SharedShape::cuboid(t, hy, hz),
+                    ),
+                    (
+                        Isometry::translation(-hx + t, 0.0, 0.0),
+                        SharedShape::cuboid(t, hy, hz),
+                    ),
+                    (
+                        Isometry::translation(0.0, hy - t, 0.0),
+                        SharedShape::cuboid(hx, t, hz),
+                    ),
+                    (
+                        Isometry::translation(0.0, -hy + t, 0.0),
+                        SharedShape::cuboid(hx, t, hz),
+                    ),
                 ])
             }
         }
@@ -131,10 +155,22 @@ impl Item {
             let rim = 0.04_f64.min(self.size.z);
             let z = hz - rim / 2.0;
             let t = BOX_WALL;
-            f.push((Isometry::translation(hx - t / 2.0, 0.0, z), Vector::new(t, self.size.y, rim)));
-            f.push((Isometry::translation(-hx + t / 2.0, 0.0, z), Vector::new(t, self.size.y, rim)));
-            f.push((Isometry::translation(0.0, hy - t / 2.0, z), Vector::new(self.size.x, t, rim)));
-            f.push((Isometry::translation(0.0, -hy + t / 2.0, z), Vector::new(self.size.x, t, rim)));
+            f.push((
+                Isometry::translation(hx - t / 2.0, 0.0, z),
+                Vector::new(t, self.size.y, rim),
+            ));
+            f.push((
+                Isometry::translation(-hx + t / 2.0, 0.0, z),
+                Vector::new(t, self.size.y, rim),
+            ));
+            f.push((
+                Isometry::translation(0.0, hy - t / 2.0, z),
+                Vector::new(self.size.x, t, rim),
+            ));
+            f.push((
+                Isometry::translation(0.0, -hy + t / 2.0, z),
+                Vector::new(self.size.x, t, rim),
+            ));
         }
         f
     }
@@ -147,7 +183,10 @@ impl Item {
 
 /// An item standing at `bottom` with `yaw`, as a pose of its centre.
 pub fn standing(bottom: Point, yaw: Real, size: &Vector) -> Isometry {
-    Isometry::from_parts((bottom.coords + Vector::z() * (size.z / 2.0)).into(), Rotation::from_axis_angle(&Vector::z_axis(), yaw))
+    Isometry::from_parts(
+        (bottom.coords + Vector::z() * (size.z / 2.0)).into(),
+        Rotation::from_axis_angle(&Vector::z_axis(), yaw),
+    )
 }
 
 /// The whole simulated world.
@@ -181,6 +220,11 @@ impl World {
     pub fn resting_on(&self, i: usize) -> Option<&Fixture> {
         let item = &self.items[i];
         let b = item.bottom();
-        self.fixtures.iter().find(|f| f.over(&b) && (b.z - f.surface().translation.z).abs() <= REST_SLACK)
+        if !item.present {
+            return None;
+        }
+        self.fixtures
+            .iter()
+            .find(|f| f.over(&b) && (b.z - f.surface().translation.z).abs() <= REST_SLACK)
     }
 }

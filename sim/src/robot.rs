@@ -1,0 +1,995 @@
+//! The simulated robot: one profile acting on one world, implementing the host's
+//! primitive traits.
+//!
+//! Two frames matter. The *true* frame is the simulator's ground truth. The *believed*
+//! frame is where the robot thinks things are: its localisation error after each drive
+//! maps one onto the other (`err = true_base ∘ believed_base⁻¹`). Everything the robot
+//! reports (tool pose, base pose, detections) is in the believed frame and every target
+//! it receives is taken in it, so a localisation error shows up the way it does on a
+//! real robot: consistently offset measurements that calibration can correct.
+
+use crate::collision::{self, Obstacle, Part};
+use crate::disturbance::{Action, Disturbance, Trigger};
+use crate::events::{Event, r};
+use crate::navigation::{self, Grid, NavError};
+use crate::planner::{self, Settings};
+use crate::profile::{MotionKind, Profile};
+use crate::scenario::Scenario;
+use crate::world::{REST_SLACK, World, standing};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use skillhost_robot::*;
+use std::sync::Arc;
+
+/// Contact stiffness used when a guarded motion pushes on until a force limit [N/m]. G.
+const CONTACT_STIFFNESS: Real = 2000.0;
+/// Cartesian sampling step when following a straight line [m].
+const LINE_STEP: Real = 0.01;
+/// Obstacles touched at the start of a motion are ignored while the tool is this close
+/// to where it started, so that a robot can lift a held box off a table [m].
+const LEAVE_CONTACT: Real = 0.05;
+/// IK solutions tried for a planned motion's goal before it counts as in collision.
+const GOAL_ATTEMPTS: usize = 12;
+/// Where the camera looks when no region is given: the work surface in front of the
+/// robot, in the base frame [m].
+const LOOK_AT: Point = Point::new(0.9, 0.0, 0.85);
+
+/// A simulated robot in a simulated world.
+pub struct SimRobot {
+    profile: Arc<Profile>,
+    scenario: String,
+    world: World,
+    fixtures: Vec<Obstacle>,
+    grid: Grid,
+    base_true: Isometry,
+    base_belief: Isometry,
+    q: Vec<Real>,
+    width: Real,
+    grip: GripState,
+    held: Option<(usize, Isometry)>,
+    /// Items standing in the rack, with their pose relative to the base.
+    carried: Vec<(usize, Isometry)>,
+    clock: Real,
+    seed: u64,
+    rng: ChaCha8Rng,
+    events: Vec<Event>,
+    pending: Vec<Disturbance>,
+    drives: usize,
+    skills: usize,
+}
+
+fn xyz(p: &Isometry) -> [Real; 3] {
+    [r(p.translation.x), r(p.translation.y), r(p.translation.z)]
+}
+
+fn planar_of(p: &Isometry) -> [Real; 3] {
+    [r(p.translation.x), r(p.translation.y), r(math::yaw(p))]
+}
+
+fn state_name(s: GripState) -> String {
+    match s {
+        GripState::Open => "open",
+        GripState::Holding => "holding",
+        GripState::NoPart => "no-part",
+    }
+    .into()
+}
+
+/// A deterministic generator for a query that must not disturb the main stream (IK
+/// inside `&self` methods): seeded from the robot's seed and the query's numbers.
+fn local_rng(seed: u64, values: &[Real]) -> ChaCha8Rng {
+    let mut h = seed ^ 0x9e37_79b9_7f4a_7c15;
+    for v in values {
+        h = (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
+    }
+    ChaCha8Rng::seed_from_u64(h)
+}
+
+impl SimRobot {
+    /// The robot of `profile` at its start pose in `scenario`, with random seed `seed`
+    /// for noise and sampling.
+    pub fn new(profile: Arc<Profile>, scenario: &Scenario, seed: u64) -> SimRobot {
+        let base = scenario.start_pose(&profile);
+        let world = scenario.world.clone();
+        let fixtures = collision::obstacles(
+            &World {
+                items: Vec::new(),
+                ..world.clone()
+            },
+            None,
+        );
+        let grid = Grid::new(&world, profile.base.footprint[1] / 2.0);
+        let mut robot = SimRobot {
+            q: profile.arm.home.clone(),
+            profile,
+            scenario: scenario.name.clone(),
+            world,
+            fixtures,
+            grid,
+            base_true: base,
+            base_belief: base,
+            width: 0.0,
+            grip: GripState::NoPart,
+            held: None,
+            carried: Vec::new(),
+            clock: 0.0,
+            seed,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            events: Vec::new(),
+            pending: Vec::new(),
+            drives: 0,
+            skills: 0,
+        };
+        robot.events.push(Event::Start {
+            profile: robot.profile.name.clone(),
+            scenario: robot.scenario.clone(),
+            seed,
+            base: planar_of(&base),
+        });
+        robot
+    }
+
+    /// Schedules disturbances.
+    pub fn with_disturbances(mut self, d: Vec<Disturbance>) -> SimRobot {
+        self.pending.extend(d);
+        self
+    }
+
+    /// The ground truth.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The profile.
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// The event log so far.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// Current joint values.
+    pub fn joints(&self) -> &[Real] {
+        &self.q
+    }
+
+    /// The true base pose.
+    pub fn true_base(&self) -> Isometry {
+        self.base_true
+    }
+
+    /// The id of the held item.
+    pub fn held(&self) -> Option<&str> {
+        self.held.map(|(i, _)| self.world.items[i].id.as_str())
+    }
+
+    /// Tells the simulator that a skill execution ended (for `after-skill` triggers).
+    pub fn skill_finished(&mut self) {
+        self.skills += 1;
+        let n = self.skills;
+        self.fire(|t| *t == Trigger::AfterSkill(n));
+    }
+
+    /// Moves the arm to joint values directly (tests, set-up).
+    pub fn set_joints(&mut self, q: &[Real]) -> Result<()> {
+        if !self.profile.chain.within_limits(q) {
+            return Err(PrimitiveError::InvalidArgument(
+                "joint values outside the limits".into(),
+            ));
+        }
+        self.q = q.to_vec();
+        self.sync_held();
+        Ok(())
+    }
+
+    /// Maps believed-frame coordinates to true ones.
+    fn err(&self) -> Isometry {
+        self.base_true * self.base_belief.inverse()
+    }
+
+    fn true_tool(&self) -> Isometry {
+        self.base_true * self.profile.chain.tool(&self.q)
+    }
+
+    fn sync_held(&mut self) {
+        if let Some((i, offset)) = self.held {
+            self.world.items[i].pose = self.true_tool() * offset;
+        }
+        for &(i, rel) in &self.carried {
+            self.world.items[i].pose = self.base_true * rel;
+        }
+    }
+
+    fn obstacles(&self) -> Vec<Obstacle> {
+        let mut o = self.fixtures.clone();
+        let held = self.held.map(|(i, _)| i);
+        o.extend(collision::obstacles(
+            &World {
+                fixtures: Vec::new(),
+                ..self.world.clone()
+            },
+            held,
+        ));
+        o
+    }
+
+    fn shapes(&self, q: &[Real]) -> Vec<collision::Moving> {
+        collision::robot_shapes(
+            &self.profile,
+            &self.world,
+            &self.base_true,
+            q,
+            self.width,
+            self.held,
+        )
+    }
+
+    /// The first obstacle hit at `q`, ignoring `touching` while the tool is near `from`.
+    fn hit<'o>(
+        &self,
+        q: &[Real],
+        obstacles: &'o [Obstacle],
+        touching: &[String],
+        from: &Point,
+    ) -> Option<&'o Obstacle> {
+        let tool: Point = (self.base_true * self.profile.chain.tool(q))
+            .translation
+            .vector
+            .into();
+        let near = (tool - from).norm() < LEAVE_CONTACT;
+        let shapes = self.shapes(q);
+        obstacles
+            .iter()
+            .filter(|o| !(near && touching.contains(&o.id)))
+            .find(|o| collision::first_collision(&shapes, std::slice::from_ref(*o)).is_some())
+    }
+
+    fn touching(&self, obstacles: &[Obstacle]) -> Vec<String> {
+        let shapes = self.shapes(&self.q);
+        obstacles
+            .iter()
+            .filter(|o| collision::first_collision(&shapes, std::slice::from_ref(*o)).is_some())
+            .map(|o| o.id.clone())
+            .collect()
+    }
+
+    /// IK for a true-frame tool pose. Attempt 0 starts from the current joints (the
+    /// nearest solution); later attempts start from random configurations, to find
+    /// other solutions (e.g. one whose elbow clears a fixture).
+    fn ik(&self, target_true: &Isometry, restarts: usize, attempt: usize) -> Option<Vec<Real>> {
+        let local = self.base_true.inverse() * target_true;
+        let t = local.translation.vector;
+        let mut rng = local_rng(
+            self.seed,
+            &[t.x, t.y, t.z, local.rotation.w, attempt as Real],
+        );
+        let seed: Vec<Real> = if attempt == 0 {
+            self.q.clone()
+        } else {
+            self.profile
+                .chain
+                .joints()
+                .iter()
+                .map(|j| {
+                    let (lo, hi) = j.limits();
+                    rng.random_range(lo..=hi)
+                })
+                .collect()
+        };
+        self.profile
+            .chain
+            .inverse(&local, &seed, restarts, &mut rng)
+    }
+
+    fn joint_time(&self, a: &[Real], b: &[Real]) -> Real {
+        let scale = self.profile.arm.velocity_scale;
+        self.profile
+            .chain
+            .joints()
+            .iter()
+            .zip(a.iter().zip(b))
+            .map(|(j, (x, y))| (x - y).abs() / (j.velocity * scale))
+            .fold(0.0, Real::max)
+    }
+
+    fn advance(&mut self, dt: Real) {
+        self.clock += dt;
+        self.fire(|t| matches!(t, Trigger::At(at) if *at <= 0.0));
+        let now = self.clock;
+        self.fire(|t| matches!(t, Trigger::At(at) if *at <= now));
+    }
+
+    fn fire(&mut self, due: impl Fn(&Trigger) -> bool) {
+        let (now, later): (Vec<_>, Vec<_>) = std::mem::take(&mut self.pending)
+            .into_iter()
+            .partition(|d| due(&d.when));
+        self.pending = later;
+        for d in now {
+            let what = self.apply(&d.action);
+            self.events.push(Event::Disturbance {
+                t: r(self.clock),
+                what,
+            });
+        }
+    }
+
+    fn apply(&mut self, action: &Action) -> String {
+        match action {
+            Action::RemoveHeld => match self.held.take() {
+                Some((i, _)) => {
+                    self.world.items[i].present = false;
+                    self.grip = GripState::NoPart;
+                    self.width = 0.0;
+                    format!("{} taken out of the gripper", self.world.items[i].id)
+                }
+                None => "remove-held: the gripper held nothing".into(),
+            },
+            Action::RemoveItem { item } => match self.world.item_index(item) {
+                Some(i) => {
+                    self.world.items[i].present = false;
+                    self.carried.retain(|(j, _)| *j != i);
+                    if self.held.is_some_and(|(j, _)| j == i) {
+                        self.held = None;
+                        self.grip = GripState::NoPart;
+                        self.width = 0.0;
+                    }
+                    format!("{item} removed")
+                }
+                None => format!("remove-item: no item {item}"),
+            },
+            Action::MoveItem { item, to, at } => {
+                let (Some(i), Some(f)) =
+                    (self.world.item_index(item), self.world.fixture(to).cloned())
+                else {
+                    return format!("move-item: no item {item} or fixture {to}");
+                };
+                self.carried.retain(|(j, _)| *j != i);
+                if self.held.is_some_and(|(j, _)| j == i) {
+                    self.held = None;
+                    self.grip = GripState::NoPart;
+                }
+                let it = &mut self.world.items[i];
+                let bottom = f.surface() * Point::new(at[0], at[1], 0.0);
+                it.pose = standing(bottom, math::yaw(&it.pose), &it.size);
+                it.present = true;
+                format!("{item} moved to {to}")
+            }
+            Action::AddBox { id, on, at, full } => {
+                let Some(f) = self.world.fixture(on).cloned() else {
+                    return format!("add-box: no fixture {on}");
+                };
+                if self.world.item(id).is_some() {
+                    return format!("add-box: {id} exists already");
+                }
+                let size = Vector::new(0.297, 0.198, 0.147);
+                let bottom = f.surface() * Point::new(at[0], at[1], 0.0);
+                self.world.items.push(crate::world::Item {
+                    id: id.clone(),
+                    kind: "box".into(),
+                    model: "KLT3147".into(),
+                    shape: crate::world::ItemShape::Box,
+                    size,
+                    pose: standing(
+                        bottom,
+                        math::yaw(&f.pose) + std::f64::consts::FRAC_PI_2,
+                        &size,
+                    ),
+                    full: *full,
+                    code: Some(id.clone()),
+                    present: true,
+                });
+                format!("{id} appeared on {on}")
+            }
+        }
+    }
+
+    /// Lets item `i` come to rest on the highest support under it (a fixture surface,
+    /// the rack floor, or the floor).
+    fn settle(&mut self, i: usize) -> String {
+        let item = self.world.items[i].clone();
+        let bottom = item.bottom();
+        let mut support: (Real, String) = (0.0, "floor".into());
+        for f in &self.world.fixtures {
+            let z = f.surface().translation.z;
+            if f.over(&bottom) && z <= bottom.z + REST_SLACK && z > support.0 {
+                support = (z, f.id.clone());
+            }
+        }
+        let mut rack = false;
+        if let Some(spec) = &self.profile.rack {
+            let floor =
+                self.base_true * Isometry::translation(spec.pose[0], spec.pose[1], spec.pose[2]);
+            let l = floor.inverse_transform_point(&bottom);
+            if l.x.abs() <= spec.size[0] / 2.0
+                && l.y.abs() <= spec.size[1] / 2.0
+                && l.z >= -REST_SLACK
+                && floor.translation.z > support.0
+            {
+                support = (floor.translation.z, "RACK".into());
+                rack = true;
+            }
+        }
+        let rest = Point::new(bottom.x, bottom.y, support.0);
+        self.world.items[i].pose = standing(rest, math::yaw(&item.pose), &item.size);
+        if rack {
+            self.carried
+                .push((i, self.base_true.inverse() * self.world.items[i].pose));
+        }
+        support.1
+    }
+
+    fn gripper_event(&mut self) {
+        let holding = self.held().map(str::to_string);
+        self.events.push(Event::Gripper {
+            t: r(self.clock),
+            width: r(self.width),
+            state: state_name(self.grip),
+            holding,
+        });
+    }
+
+    fn noise(&mut self, sigma: Real) -> Real {
+        if sigma <= 0.0 {
+            return 0.0;
+        }
+        let n = Normal::new(0.0, sigma)
+            .expect("sigma > 0")
+            .sample(&mut self.rng);
+        n.clamp(-3.0 * sigma, 3.0 * sigma)
+    }
+}
+
+impl Arm for SimRobot {
+    fn move_to(&mut self, target: &Isometry) -> Result<MotionReport> {
+        self.advance(0.0);
+        let target = self.err() * target;
+        let obstacles = self.obstacles();
+        let touching = self.touching(&obstacles);
+        let from: Point = self.true_tool().translation.vector.into();
+        let mut goal = None;
+        for attempt in 0..GOAL_ATTEMPTS {
+            if let Some(q) = self.ik(&target, 12, attempt)
+                && (self.profile.arm.motion == MotionKind::Blind
+                    || self.hit(&q, &obstacles, &touching, &from).is_none())
+            {
+                goal = Some(q);
+                break;
+            }
+        }
+        let t = target.translation.vector;
+        let Some(goal) = goal else {
+            let why = if self.ik(&target, 12, 0).is_some() {
+                "every inverse-kinematics solution is in collision"
+            } else {
+                "no inverse-kinematics solution within the joint limits"
+            };
+            return Err(PrimitiveError::Unreachable(format!(
+                "tool pose ({:.3}, {:.3}, {:.3}): {why}",
+                t.x, t.y, t.z
+            )));
+        };
+        match self.profile.arm.motion {
+            MotionKind::Planned => {
+                let limits: Vec<(Real, Real)> = self
+                    .profile
+                    .chain
+                    .joints()
+                    .iter()
+                    .map(|j| j.limits())
+                    .collect();
+                let start = self.q.clone();
+                let mut rng = ChaCha8Rng::seed_from_u64(self.rng.random());
+                let path = {
+                    let free = |q: &[Real]| self.hit(q, &obstacles, &touching, &from).is_none();
+                    planner::rrt_connect(
+                        &start,
+                        &goal,
+                        &limits,
+                        free,
+                        &mut rng,
+                        Settings::default(),
+                    )
+                };
+                let Some(path) = path else {
+                    return Err(PrimitiveError::Unreachable(format!(
+                        "no collision-free path to ({:.3}, {:.3}, {:.3}) after {} samples",
+                        t.x,
+                        t.y,
+                        t.z,
+                        Settings::default().max_iterations
+                    )));
+                };
+                let duration: Real = path.windows(2).map(|w| self.joint_time(&w[0], &w[1])).sum();
+                self.q = goal;
+                self.sync_held();
+                self.advance(duration);
+                self.events.push(Event::Arm {
+                    t: r(self.clock),
+                    strategy: "planned".into(),
+                    tool: xyz(&self.true_tool()),
+                    waypoints: path.len(),
+                    duration: r(duration),
+                });
+                Ok(MotionReport {
+                    strategy: MotionStrategy::Planned,
+                    duration,
+                })
+            }
+            MotionKind::Blind => {
+                let start = self.q.clone();
+                let span = start
+                    .iter()
+                    .zip(&goal)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, Real::max);
+                let n = (span / planner::CHECK_STEP).ceil().max(1.0) as usize;
+                let total = self.joint_time(&start, &goal);
+                for k in 1..=n {
+                    let s = k as Real / n as Real;
+                    let q: Vec<Real> = start
+                        .iter()
+                        .zip(&goal)
+                        .map(|(a, b)| a + (b - a) * s)
+                        .collect();
+                    if let Some(o) = self.hit(&q, &obstacles, &touching, &from) {
+                        let with = o.id.clone();
+                        let s_prev = (k - 1) as Real / n as Real;
+                        self.q = start
+                            .iter()
+                            .zip(&goal)
+                            .map(|(a, b)| a + (b - a) * s_prev)
+                            .collect();
+                        self.sync_held();
+                        self.advance(total * s_prev);
+                        let at = self.base_belief * self.profile.chain.tool(&self.q);
+                        self.events.push(Event::Collision {
+                            t: r(self.clock),
+                            with: with.clone(),
+                            tool: xyz(&self.true_tool()),
+                        });
+                        return Err(PrimitiveError::Collision { with, at });
+                    }
+                }
+                self.q = goal;
+                self.sync_held();
+                self.advance(total);
+                self.events.push(Event::Arm {
+                    t: r(self.clock),
+                    strategy: "blind".into(),
+                    tool: xyz(&self.true_tool()),
+                    waypoints: 2,
+                    duration: r(total),
+                });
+                Ok(MotionReport {
+                    strategy: MotionStrategy::Blind,
+                    duration: total,
+                })
+            }
+        }
+    }
+
+    fn move_guarded(&mut self, direction: &Vector, guard: &Guard) -> Result<GuardedReport> {
+        self.advance(0.0);
+        let Some(speed) = self
+            .profile
+            .arm
+            .guarded_speed
+            .filter(|_| self.profile.has(Capability::GuardedMotion))
+        else {
+            return Err(PrimitiveError::Unsupported(format!(
+                "guarded-motion: the {} arm is position-controlled and cannot stop on contact",
+                self.profile.name
+            )));
+        };
+        let dir = (self.err().rotation * direction).normalize();
+        let obstacles = self.obstacles();
+        let touching = self.touching(&obstacles);
+        let free: Vec<Obstacle> = obstacles
+            .into_iter()
+            .filter(|o| !touching.contains(&o.id))
+            .collect();
+        let shapes: Vec<_> = self
+            .shapes(&self.q)
+            .into_iter()
+            .filter(|m| m.part != Part::Link)
+            .collect();
+        let contact = collision::contact_distance(&shapes, &free, &dir, guard.max_distance);
+        let (travel, stopped_by) = match contact {
+            Some((d, with)) if guard.stop_on_contact => (d, StopReason::Contact(with)),
+            Some((d, _)) if guard.max_force.is_some() => {
+                let f = guard.max_force.unwrap_or_default();
+                let push = d + f / CONTACT_STIFFNESS;
+                if push <= guard.max_distance {
+                    (push, StopReason::Force(f))
+                } else {
+                    (guard.max_distance, StopReason::Distance)
+                }
+            }
+            Some((d, with)) => {
+                // Nothing told the arm to stop: the safety controller halts on the collision.
+                self.follow_line(&dir, d)?;
+                let at = self.base_belief * self.profile.chain.tool(&self.q);
+                self.events.push(Event::Collision {
+                    t: r(self.clock),
+                    with: with.clone(),
+                    tool: xyz(&self.true_tool()),
+                });
+                return Err(PrimitiveError::Collision { with, at });
+            }
+            None => (guard.max_distance, StopReason::Distance),
+        };
+        self.follow_line(&dir, travel)?;
+        let duration = travel / speed;
+        self.advance(duration);
+        let stopped = match &stopped_by {
+            StopReason::Contact(w) => format!("contact with {w}"),
+            StopReason::Force(f) => format!("force {f} N"),
+            StopReason::Distance => "distance".into(),
+        };
+        self.events.push(Event::Guarded {
+            t: r(self.clock),
+            travelled: r(travel),
+            stopped_by: stopped,
+        });
+        Ok(GuardedReport {
+            stopped_by,
+            travelled: travel,
+            pose: self.tool_pose(),
+            duration,
+        })
+    }
+
+    fn tool_pose(&self) -> Isometry {
+        self.base_belief * self.profile.chain.tool(&self.q)
+    }
+
+    fn can_reach(&self, target: &Isometry) -> bool {
+        self.ik(&(self.err() * target), 12, 0).is_some()
+    }
+}
+
+impl SimRobot {
+    /// Moves the tool `distance` along the true-frame unit `dir`, keeping orientation,
+    /// following the line with IK; fails where the line leaves the workspace.
+    fn follow_line(&mut self, dir: &Vector, distance: Real) -> Result<()> {
+        let start = self.true_tool();
+        let n = (distance / LINE_STEP).ceil().max(1.0) as usize;
+        for k in 1..=n {
+            let d = distance * k as Real / n as Real;
+            let target =
+                Isometry::from_parts((start.translation.vector + dir * d).into(), start.rotation);
+            let local = self.base_true.inverse() * target;
+            let mut rng = local_rng(self.seed, &[d]);
+            match self.profile.chain.inverse(&local, &self.q, 0, &mut rng) {
+                Some(q) => {
+                    self.q = q;
+                    self.sync_held();
+                }
+                None => {
+                    return Err(PrimitiveError::Unreachable(format!(
+                        "straight-line motion leaves the workspace after {:.3} m",
+                        distance * (k - 1) as Real / n as Real
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Gripper for SimRobot {
+    fn open(&mut self, width: Real) -> Result<GripperStatus> {
+        self.advance(0.0);
+        let g = &self.profile.gripper;
+        if !(0.0..=g.max_width).contains(&width) {
+            return Err(PrimitiveError::InvalidArgument(format!(
+                "width {width:.3} m is outside the {} gripper's stroke 0..{:.3} m",
+                self.profile.name, g.max_width
+            )));
+        }
+        let dt = (width - self.width).abs() / g.speed;
+        self.width = width;
+        self.grip = GripState::Open;
+        if let Some((i, _)) = self.held.take() {
+            let on = self.settle(i);
+            self.events.push(Event::Release {
+                t: r(self.clock),
+                item: self.world.items[i].id.clone(),
+                on,
+            });
+        }
+        self.advance(dt);
+        self.gripper_event();
+        Ok(self.gripper_status())
+    }
+
+    fn close(&mut self, _force: Real) -> Result<GripperStatus> {
+        self.advance(0.0);
+        let g = self.profile.gripper.clone();
+        let tool = self.true_tool();
+        // The feature between the fingers: centred between them along the closing axis,
+        // within the finger length, narrower than the opening. Prefer the widest (the
+        // whole item over one of its walls).
+        let mut best: Option<(usize, Real)> = None;
+        for (i, it) in self.world.items.iter().enumerate() {
+            if !it.present || self.held.is_some_and(|(j, _)| j == i) {
+                continue;
+            }
+            for (fp, fs) in it.grasp_features() {
+                let f = tool.inverse() * (it.pose * fp);
+                let half = |axis: usize| {
+                    (0..3)
+                        .map(|k| f.rotation.to_rotation_matrix()[(axis, k)].abs() * fs[k] / 2.0)
+                        .sum::<Real>()
+                };
+                let c = f.translation.vector;
+                let (hx, hy, hz) = (half(0), half(1), half(2));
+                let between = c.y.abs() + hy <= self.width / 2.0 + 1e-9;
+                let along = c.x - hx <= 0.0 && c.x + hx >= -g.finger_length;
+                let height = c.z.abs() <= hz + collision::PAD_HALF_HEIGHT;
+                if between && along && height && best.is_none_or(|(_, w)| 2.0 * hy > w) {
+                    best = Some((i, 2.0 * hy));
+                }
+            }
+        }
+        let target = match best {
+            Some((i, w)) => {
+                self.held = Some((i, tool.inverse() * self.world.items[i].pose));
+                self.carried.retain(|(j, _)| *j != i);
+                self.grip = GripState::Holding;
+                w
+            }
+            None => {
+                self.grip = GripState::NoPart;
+                0.0
+            }
+        };
+        let dt = (self.width - target).abs() / g.speed;
+        self.width = target;
+        self.advance(dt);
+        self.gripper_event();
+        Ok(self.gripper_status())
+    }
+
+    fn gripper_status(&self) -> GripperStatus {
+        GripperStatus {
+            width: self.width,
+            state: self.grip,
+        }
+    }
+}
+
+impl Base for SimRobot {
+    fn navigate_to(&mut self, goal: &Isometry) -> Result<NavigationReport> {
+        self.advance(0.0);
+        let goal_true = self.err() * goal;
+        let goal_true = math::planar(
+            goal_true.translation.x,
+            goal_true.translation.y,
+            math::yaw(&goal_true),
+        );
+        let g = navigation::xy(&goal_true);
+        if g[0] < 0.0 || g[1] < 0.0 || g[0] > self.world.floor[0] || g[1] > self.world.floor[1] {
+            return Err(PrimitiveError::Unreachable(format!(
+                "goal ({:.2}, {:.2}) is off the floor",
+                g[0], g[1]
+            )));
+        }
+        if let Some(id) =
+            navigation::footprint_collision(&self.world, &self.profile.base, &goal_true)
+        {
+            return Err(PrimitiveError::Unreachable(format!(
+                "at the goal ({:.2}, {:.2}) the base would overlap {id}",
+                g[0], g[1]
+            )));
+        }
+        let path = match self.grid.path(navigation::xy(&self.base_true), g) {
+            Ok(p) => p,
+            Err(NavError::NoPath) => {
+                return Err(PrimitiveError::Unreachable(format!(
+                    "no path to ({:.2}, {:.2}) around the fixtures",
+                    g[0], g[1]
+                )));
+            }
+            Err(NavError::OffFloor | NavError::GoalBlocked(_)) => {
+                return Err(PrimitiveError::Unreachable(
+                    "the start or goal is off the grid".into(),
+                ));
+            }
+        };
+        let profile = self.profile.clone();
+        let b = &profile.base;
+        let duration =
+            navigation::travel_time(b, &path, math::yaw(&self.base_true), math::yaw(&goal_true));
+        let distance = navigation::length(&path);
+        self.drives += 1;
+        let n = self.drives;
+        self.fire(|t| *t == Trigger::WhileDriving(n));
+        // Arrival: the controller stops within its tolerance of the goal as the robot
+        // believes it; the believed pose is off the truth by the localisation error.
+        let (tol, tol_yaw) = (b.goal_tol_xy / 2.0, b.goal_tol_yaw / 2.0);
+        let (dx, dy, dyaw) = (
+            self.rng.random_range(-tol..=tol),
+            self.rng.random_range(-tol..=tol),
+            self.rng.random_range(-tol_yaw..=tol_yaw),
+        );
+        let believed = math::planar(
+            goal.translation.x + dx,
+            goal.translation.y + dy,
+            math::yaw(goal) + dyaw,
+        );
+        let (ex, ey, eyaw) = (
+            self.noise(b.pose_noise_xy_sigma),
+            self.noise(b.pose_noise_xy_sigma),
+            self.noise(b.pose_noise_yaw_sigma),
+        );
+        let arrived = goal_true * math::planar(dx + ex, dy + ey, dyaw + eyaw);
+        self.base_belief = believed;
+        self.base_true = arrived;
+        self.sync_held();
+        self.advance(duration);
+        self.events.push(Event::Drive {
+            t: r(self.clock),
+            path: path.iter().map(|p| [r(p[0]), r(p[1])]).collect(),
+            distance: r(distance),
+            duration: r(duration),
+            arrived: planar_of(&arrived),
+        });
+        Ok(NavigationReport {
+            pose: believed,
+            distance,
+            duration,
+        })
+    }
+
+    fn base_pose(&self) -> Isometry {
+        self.base_belief
+    }
+}
+
+impl Perception for SimRobot {
+    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>> {
+        self.advance(0.0);
+        let s = self.profile.sensor.clone();
+        let err = self.err();
+        let camera: Point = (self.base_true * Point::new(s.mount[0], s.mount[1], s.mount[2]));
+        let region_true = region.map(|r| Region {
+            center: err * r.center,
+            size: r.size,
+        });
+        // The camera pans and tilts towards the region, or at the work surface in front.
+        let aim = match &region_true {
+            Some(r) => (Point::from(r.center.translation.vector) - camera).normalize(),
+            None => (self.base_true * LOOK_AT - camera).normalize(),
+        };
+        let yaw = aim.y.atan2(aim.x);
+        let pitch = aim.z.asin();
+        let view = Isometry::from_parts(
+            camera.coords.into(),
+            Rotation::from_euler_angles(0.0, -pitch, yaw),
+        );
+        let visible = |p: &Point| -> Option<Real> {
+            let l = view.inverse_transform_point(p);
+            let d = l.coords.norm();
+            let (az, el) = (l.y.atan2(l.x), l.z.atan2(l.x));
+            (l.x > 0.0
+                && d >= s.min_range
+                && d <= s.max_range
+                && az.abs() <= s.hfov_deg.to_radians() / 2.0
+                && el.abs() <= s.vfov_deg.to_radians() / 2.0)
+                .then_some(d)
+        };
+        let mut seen: Vec<(Real, String, Option<String>, Isometry, Vector)> = Vec::new();
+        let held = self.held.map(|(i, _)| i);
+        for (i, it) in self.world.items.iter().enumerate() {
+            let p = Point::from(it.pose.translation.vector);
+            if !it.present
+                || Some(i) == held
+                || region_true.as_ref().is_some_and(|r| !r.contains(&p))
+            {
+                continue;
+            }
+            let Some(d) = visible(&p) else { continue };
+            match s.kind {
+                crate::profile::SensorKind::Tabletop => {
+                    let on_surface = self.world.resting_on(i).is_some()
+                        || self.carried.iter().any(|(j, _)| *j == i);
+                    if on_surface {
+                        seen.push((d, it.kind.clone(), Some(it.model.clone()), it.pose, it.size));
+                    }
+                }
+                crate::profile::SensorKind::Qr => {
+                    if let Some(code) = &it.code {
+                        seen.push((d, it.kind.clone(), Some(code.clone()), it.pose, it.size));
+                    }
+                }
+            }
+        }
+        if s.kind == crate::profile::SensorKind::Qr {
+            for f in &self.world.fixtures {
+                let Some(code) = &f.marker else { continue };
+                // The marker sits on the front edge of the surface.
+                let marker = f.surface() * Isometry::translation(0.0, -f.size.y / 2.0, 0.0);
+                let p = Point::from(marker.translation.vector);
+                if region_true.as_ref().is_some_and(|r| !r.contains(&p)) {
+                    continue;
+                }
+                if let Some(d) = visible(&p) {
+                    seen.push((
+                        d,
+                        "marker".into(),
+                        Some(code.clone()),
+                        marker,
+                        Vector::new(0.05, 0.0, 0.05),
+                    ));
+                }
+            }
+        }
+        seen.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut out = Vec::with_capacity(seen.len());
+        for (d, kind, label, pose, size) in seen {
+            let (sx, sy, sz, syaw) = match s.kind {
+                crate::profile::SensorKind::Tabletop => {
+                    let depth = s.depth_sigma_k * d * d;
+                    (
+                        depth.max(s.lateral_sigma),
+                        s.lateral_sigma,
+                        s.lateral_sigma,
+                        0.02,
+                    )
+                }
+                crate::profile::SensorKind::Qr => {
+                    let q = s.qr_sigma * d * d;
+                    (q, q, q, 0.01)
+                }
+            };
+            // Depth noise lies along the viewing ray; the rest across it.
+            let ray = (Point::from(pose.translation.vector) - camera).normalize();
+            let side = ray
+                .cross(&Vector::z())
+                .try_normalize(1e-9)
+                .unwrap_or(Vector::y());
+            let up = side.cross(&ray);
+            let offset = ray * self.noise(sx) + side * self.noise(sy) + up * self.noise(sz);
+            let turn = Rotation::from_axis_angle(&Vector::z_axis(), self.noise(syaw));
+            let measured = Isometry::from_parts(
+                (pose.translation.vector + offset).into(),
+                turn * pose.rotation,
+            );
+            out.push(Detection {
+                kind,
+                label,
+                pose: err.inverse() * measured,
+                size,
+            });
+        }
+        self.advance(s.duration);
+        self.events.push(Event::Detect {
+            t: r(self.clock),
+            seen: out
+                .iter()
+                .map(|d| d.label.clone().unwrap_or_else(|| d.kind.clone()))
+                .collect(),
+        });
+        Ok(out)
+    }
+}
+
+impl Robot for SimRobot {
+    fn info(&self) -> RobotInfo {
+        RobotInfo {
+            profile: self.profile.name.clone(),
+            id: "robot".into(),
+            capabilities: self.profile.capabilities.clone(),
+            gripper_max_width: self.profile.gripper.max_width,
+            rack: self.profile.rack.as_ref().map(|_| "RACK".into()),
+        }
+    }
+
+    fn clock(&self) -> Real {
+        self.clock
+    }
+}

@@ -1,0 +1,415 @@
+//! The two simulated robots, primitive by primitive.
+
+use rand::SeedableRng;
+use skillhost_robot::*;
+use skillhost_sim::events::to_json_lines;
+use skillhost_sim::{Profile, Scenario, SimRobot};
+use std::path::Path;
+use std::sync::Arc;
+
+/// A shelf with an upper board and a vertical divider between its two bays (SHELF), a
+/// table (TABLE), and a small block and a box on the table.
+const CELL: &str = r#"
+name = "cell"
+floor = [6.0, 6.0]
+[robot]
+start_at = "SHELF"
+[[fixture]]
+id = "SHELF"
+kind = "shelf"
+pose = [2.0, 2.0, 0.0]
+size = [0.8, 0.5, 0.8]
+[[fixture.part]]
+center = [0.0, 0.0, 1.26]
+size = [0.8, 0.5, 0.02]
+[[fixture.part]]
+center = [0.0, 0.0, 1.03]
+size = [0.02, 0.5, 0.46]
+[[fixture]]
+id = "TABLE"
+kind = "table"
+pose = [4.5, 2.0, 0.0]
+size = [0.8, 0.6, 0.85]
+[[item]]
+id = "BLOCK"
+kind = "part"
+model = "block"
+on = "TABLE"
+at = [-0.2, -0.15]
+[[item]]
+id = "BOX-1"
+model = "KLT3147"
+on = "TABLE"
+at = [0.15, -0.12]
+yaw_deg = 90.0
+"#;
+
+fn robot(profile: &str, start_at: &str, seed: u64) -> SimRobot {
+    let text = CELL.replace(
+        "start_at = \"SHELF\"",
+        &format!("start_at = \"{start_at}\""),
+    );
+    let scenario = Scenario::parse(&text, Path::new("cell.toml")).unwrap();
+    SimRobot::new(
+        Arc::new(Profile::shipped(profile).unwrap()),
+        &scenario,
+        seed,
+    )
+}
+
+/// Puts the tool at `target` directly, for set-up: the first IK solution whose arm is
+/// clear of the fixtures.
+fn place_tool(r: &mut SimRobot, target: &Isometry) {
+    let chain = r.profile().chain.clone();
+    let local = r.true_base().inverse() * target;
+    let fixtures = skillhost_sim::collision::obstacles(
+        &skillhost_sim::World {
+            items: vec![],
+            ..r.world().clone()
+        },
+        None,
+    );
+    for seed in 0..40 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let Some(q) = chain.inverse(&local, r.joints(), 10, &mut rng) else {
+            continue;
+        };
+        let shapes = skillhost_sim::collision::robot_shapes(
+            r.profile(),
+            r.world(),
+            &r.true_base(),
+            &q,
+            0.0,
+            None,
+        );
+        let links: Vec<_> = shapes
+            .into_iter()
+            .filter(|m| m.part == skillhost_sim::collision::Part::Link)
+            .collect();
+        if skillhost_sim::collision::first_collision(&links, &fixtures).is_none() {
+            r.set_joints(&q).unwrap();
+            return;
+        }
+    }
+    panic!(
+        "set-up pose {:?} not reachable without collision",
+        target.translation.vector.as_slice()
+    );
+}
+
+fn pointing(dir: Rotation, x: Real, y: Real, z: Real) -> Isometry {
+    Isometry::from_parts(Vector::new(x, y, z).into(), dir)
+}
+
+/// Tool x along world +y (into the shelf), horizontal.
+fn forward() -> Rotation {
+    Rotation::from_axis_angle(&Vector::z_axis(), std::f64::consts::FRAC_PI_2)
+}
+
+/// Tool x along world −z.
+fn down() -> Rotation {
+    Rotation::from_axis_angle(&Vector::y_axis(), std::f64::consts::FRAC_PI_2)
+}
+
+#[test]
+fn pr2_plans_around_the_shelf_divider_that_the_blind_arm_hits() {
+    // From the shelf's left bay to its right bay: straight through the divider.
+    let start = pointing(forward(), 1.8, 2.05, 0.97);
+    let goal = pointing(forward(), 2.2, 2.05, 0.97);
+
+    let mut pr2 = robot("pr2", "SHELF", 1);
+    place_tool(&mut pr2, &start);
+    let report = pr2.move_to(&goal).expect("the PR2 plans a way around");
+    assert_eq!(report.strategy, MotionStrategy::Planned);
+    let reached = pr2.tool_pose();
+    assert!((reached.translation.vector - goal.translation.vector).norm() < 2e-3);
+    let waypoints = match pr2.events().last() {
+        Some(skillhost_sim::events::Event::Arm { waypoints, .. }) => *waypoints,
+        other => panic!("expected an arm event, got {other:?}"),
+    };
+    assert!(
+        waypoints > 2,
+        "a detour needs intermediate way-points, got {waypoints}"
+    );
+
+    let mut lh = robot("little-helper", "SHELF", 1);
+    place_tool(&mut lh, &start);
+    match lh.move_to(&goal) {
+        Err(PrimitiveError::Collision { with, at }) => {
+            assert_eq!(with, "SHELF");
+            // It stopped where it hit: between start and goal, not at the goal.
+            assert!((at.translation.vector - goal.translation.vector).norm() > 0.02);
+        }
+        other => panic!("expected a collision with SHELF, got {other:?}"),
+    }
+    assert!(
+        matches!(lh.events().last(), Some(skillhost_sim::events::Event::Collision { with, .. }) if with == "SHELF")
+    );
+}
+
+#[test]
+fn guarded_motion_stops_on_the_table_top() {
+    let mut pr2 = robot("pr2", "TABLE", 2);
+    pr2.open(0.08).unwrap();
+    // Above the table, clear of the items.
+    place_tool(&mut pr2, &pointing(down(), 4.5, 1.85, 1.10));
+    let r = pr2
+        .move_guarded(
+            &-Vector::z(),
+            &Guard {
+                max_distance: 0.5,
+                stop_on_contact: true,
+                max_force: None,
+            },
+        )
+        .unwrap();
+    assert_eq!(r.stopped_by, StopReason::Contact("TABLE".into()));
+    assert!(
+        (r.pose.translation.z - 0.85).abs() < 2e-3,
+        "stopped at z = {}",
+        r.pose.translation.z
+    );
+    assert!((r.travelled - 0.25).abs() < 2e-3);
+    assert!(r.duration > 0.0);
+    // Without contact it goes the full distance.
+    let r = pr2
+        .move_guarded(
+            &Vector::z(),
+            &Guard {
+                max_distance: 0.1,
+                stop_on_contact: true,
+                max_force: None,
+            },
+        )
+        .unwrap();
+    assert_eq!(r.stopped_by, StopReason::Distance);
+    // The Little-Helper-like arm cannot do it at all.
+    let mut lh = robot("little-helper", "TABLE", 2);
+    let e = lh
+        .move_guarded(
+            &-Vector::z(),
+            &Guard {
+                max_distance: 0.1,
+                stop_on_contact: true,
+                max_force: None,
+            },
+        )
+        .unwrap_err();
+    assert!(
+        matches!(&e, PrimitiveError::Unsupported(m) if m.contains("guarded-motion")),
+        "{e}"
+    );
+}
+
+#[test]
+fn grippers_hold_what_fits_report_nothing_otherwise_and_have_their_own_stroke() {
+    for profile in ["pr2", "little-helper"] {
+        let mut r = robot(profile, "TABLE", 3);
+        // Nothing between the fingers.
+        r.open(0.08).unwrap();
+        place_tool(&mut r, &pointing(down(), 4.5, 1.85, 1.10));
+        let s = r.close(30.0).unwrap();
+        assert_eq!((s.state, s.width), (GripState::NoPart, 0.0), "{profile}");
+        // The 5 cm block, fingers across it.
+        r.open(0.08).unwrap();
+        let block = r.world().item("BLOCK").unwrap().pose.translation.vector;
+        place_tool(&mut r, &pointing(down(), block.x, block.y, block.z + 0.01));
+        let s = r.close(30.0).unwrap();
+        assert_eq!(s.state, GripState::Holding, "{profile}");
+        // Within the arm's IK accuracy of 5 mrad.
+        assert!((s.width - 0.05).abs() < 1e-3, "{profile}: {}", s.width);
+        assert_eq!(r.held(), Some("BLOCK"));
+        // It travels with the tool ...
+        let up = pointing(down(), block.x, block.y, block.z + 0.15);
+        place_tool(&mut r, &up);
+        let z = r.world().item("BLOCK").unwrap().pose.translation.z;
+        assert!(
+            (z - (block.z + 0.14)).abs() < 2e-3,
+            "{profile}: block at {z}"
+        );
+        // ... and comes to rest on the table when released.
+        r.open(0.08).unwrap();
+        assert_eq!(r.held(), None);
+        assert!((r.world().item("BLOCK").unwrap().pose.translation.z - block.z).abs() < 1e-9);
+    }
+    let mut pr2 = robot("pr2", "TABLE", 3);
+    let mut lh = robot("little-helper", "TABLE", 3);
+    assert!(
+        matches!(pr2.open(0.10), Err(PrimitiveError::InvalidArgument(m)) if m.contains("0..0.090"))
+    );
+    assert!(lh.open(0.10).is_ok());
+    assert!(lh.open(0.12).is_err());
+}
+
+#[test]
+fn a_box_too_wide_for_the_gripper_is_taken_by_its_rim() {
+    let mut pr2 = robot("pr2", "TABLE", 4);
+    let b = pr2.world().item("BOX-1").unwrap().clone();
+    // The box stands with its long side along world y; its +y wall's rim.
+    let rim = b.pose * Point::new(b.size.x / 2.0 - 0.006, 0.0, b.size.z / 2.0 - 0.02);
+    pr2.open(0.05).unwrap();
+    // The fingers close along tool y, which for a top-down tool is world y: across
+    // the wall.
+    place_tool(&mut pr2, &Isometry::from_parts(rim.coords.into(), down()));
+    let s = pr2.close(30.0).unwrap();
+    assert_eq!(s.state, GripState::Holding);
+    assert!(
+        (s.width - skillhost_sim::world::BOX_WALL).abs() < 1e-3,
+        "{}",
+        s.width
+    );
+    assert_eq!(pr2.held(), Some("BOX-1"));
+}
+
+#[test]
+fn detection_sees_only_what_is_in_view_and_range_with_bounded_seeded_noise() {
+    let scenario = Scenario::shipped("logistics").unwrap();
+    let lh = Arc::new(Profile::shipped("little-helper").unwrap());
+    let pr2 = Arc::new(Profile::shipped("pr2").unwrap());
+    let mut qr = SimRobot::new(lh.clone(), &scenario, 5);
+    let seen: Vec<String> = qr
+        .detect(None)
+        .unwrap()
+        .into_iter()
+        .filter_map(|d| d.label)
+        .collect();
+    assert_eq!(seen.len(), 2, "{seen:?}");
+    assert!(seen.contains(&"BOX-2".to_string()) && seen.contains(&"BOX-3".to_string()));
+    // SHELF-2 is beyond the camera's range from the workstation.
+    let shelf = scenario.world.fixture("SHELF-2").unwrap().surface();
+    let region = Region {
+        center: shelf,
+        size: Vector::new(1.0, 1.0, 0.6),
+    };
+    assert!(qr.detect(Some(&region)).unwrap().is_empty());
+    // The tabletop detector reports the object-database label, not the id.
+    let mut tt = SimRobot::new(pr2, &scenario, 5);
+    let labels: Vec<_> = tt
+        .detect(None)
+        .unwrap()
+        .into_iter()
+        .filter_map(|d| d.label)
+        .collect();
+    assert_eq!(labels, ["KLT3147", "KLT3147"]);
+    // Noise: bounded by 3 sigma of the QR model, not zero, and a function of the seed.
+    let truth = scenario
+        .world
+        .item("BOX-2")
+        .unwrap()
+        .pose
+        .translation
+        .vector;
+    let sample = |seed: u64| -> Vec<Real> {
+        let mut r = SimRobot::new(lh.clone(), &scenario, seed);
+        (0..30)
+            .map(|_| {
+                let d = r
+                    .detect(None)
+                    .unwrap()
+                    .into_iter()
+                    .find(|d| d.label.as_deref() == Some("BOX-2"))
+                    .unwrap();
+                (d.pose.translation.vector - truth).norm()
+            })
+            .collect()
+    };
+    let a = sample(7);
+    let camera = Vector::new(1.5, 4.6 - 0.3 - 0.05 - 0.475 + 0.35, 0.9);
+    let bound = 3.0 * 0.002 * (truth - camera).norm().powi(2) * 3f64.sqrt();
+    assert!(
+        a.iter().all(|e| *e <= bound + 1e-12),
+        "max error {:?} > {bound}",
+        a.iter().cloned().fold(0.0, Real::max)
+    );
+    assert!(a.iter().any(|e| *e > 0.0));
+    assert_eq!(a, sample(7));
+    assert_ne!(a, sample(8));
+}
+
+#[test]
+fn navigation_goes_around_fixtures_and_carries_localisation_error() {
+    let scenario = Scenario::shipped("logistics").unwrap();
+    let lh = Arc::new(Profile::shipped("little-helper").unwrap());
+    let mut r = SimRobot::new(lh.clone(), &scenario, 9);
+    let goal = scenario
+        .world
+        .fixture("SHELF-2")
+        .unwrap()
+        .approach(lh.base.footprint[0], 0.05);
+    let rep = r.navigate_to(&goal).unwrap();
+    assert!(
+        rep.duration > rep.distance / lh.base.max_lin_vel,
+        "acceleration and turns take time"
+    );
+    let believed = r.base_pose();
+    assert!((believed.translation.vector - goal.translation.vector).norm() <= lh.base.goal_tol_xy);
+    let truth = r.true_base();
+    let off = (truth.translation.vector - believed.translation.vector).norm();
+    assert!(
+        off <= 3.0 * lh.base.pose_noise_xy_sigma * 2f64.sqrt() + 1e-12,
+        "{off}"
+    );
+    // Into a fixture: refused, and the base stays.
+    let feeder = scenario.world.fixture("FEEDER").unwrap().pose;
+    let e = r.navigate_to(&feeder).unwrap_err();
+    assert!(
+        matches!(&e, PrimitiveError::Unreachable(m) if m.contains("overlap FEEDER")),
+        "{e}"
+    );
+    assert_eq!(r.base_pose(), believed);
+}
+
+#[test]
+fn the_same_seed_gives_a_byte_identical_event_log_and_another_seed_does_not() {
+    let run = |seed: u64| {
+        let scenario = Scenario::shipped("logistics").unwrap();
+        let lh = Arc::new(Profile::shipped("little-helper").unwrap());
+        let mut r = SimRobot::new(lh.clone(), &scenario, seed);
+        r.detect(None).unwrap();
+        let goal = scenario
+            .world
+            .fixture("FEEDER")
+            .unwrap()
+            .approach(lh.base.footprint[0], 0.05);
+        r.navigate_to(&goal).unwrap();
+        r.open(0.08).unwrap();
+        r.detect(None).unwrap();
+        r.close(20.0).unwrap();
+        to_json_lines(r.events())
+    };
+    let a = run(42);
+    assert_eq!(a, run(42));
+    assert_ne!(a, run(43));
+    assert!(a.lines().count() >= 6, "{a}");
+}
+
+#[test]
+fn a_disturbance_while_driving_takes_the_held_item() {
+    use skillhost_sim::disturbance::parse;
+    let d = parse(
+        "[[disturbance]]\nwhen = { while-driving = 1 }\naction = \"remove-held\"\n",
+        Path::new("d.toml"),
+    )
+    .unwrap();
+    let mut r = robot("little-helper", "TABLE", 6).with_disturbances(d);
+    r.open(0.08).unwrap();
+    let block = r.world().item("BLOCK").unwrap().pose.translation.vector;
+    place_tool(&mut r, &pointing(down(), block.x, block.y, block.z + 0.01));
+    assert_eq!(r.close(30.0).unwrap().state, GripState::Holding);
+    let shelf = Scenario::parse(CELL, Path::new("c"))
+        .unwrap()
+        .world
+        .fixture("SHELF")
+        .unwrap()
+        .approach(0.95, 0.05);
+    r.navigate_to(&shelf).unwrap();
+    assert_eq!(r.gripper_status().state, GripState::NoPart);
+    assert_eq!(r.held(), None);
+    assert!(!r.world().item("BLOCK").unwrap().present);
+    let bad = parse(
+        "[[disturbance]]\nwhen = { sometime = 1 }\naction = \"remove-held\"\n",
+        Path::new("d.toml"),
+    )
+    .unwrap_err();
+    assert!(bad.to_string().contains("d.toml"), "{bad}");
+}
