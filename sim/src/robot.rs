@@ -855,7 +855,7 @@ impl Perception for SimRobot {
         self.advance(0.0);
         let s = self.profile.sensor.clone();
         let err = self.err();
-        let camera: Point = (self.base_true * Point::new(s.mount[0], s.mount[1], s.mount[2]));
+        let camera: Point = self.base_true * Point::new(s.mount[0], s.mount[1], s.mount[2]);
         let region_true = region.map(|r| Region {
             center: err * r.center,
             size: r.size,
