@@ -17,10 +17,12 @@
   <link name="lwr_tool_flange"/>
   <link name="wsg_tool_frame"/>
 
-  <!-- G: mount 0.20 m ahead of the base centre on a 0.45 m deck. -->
+  <!-- G: mount 0.35 m ahead of the base centre (near the front edge, so that the arm
+       reaches work surfaces in front and the rack behind) on a 0.60 m deck (the MP-655
+       is taller than the MP-500's 0.358 m, by how much is not sourced). -->
   <joint name="lwr_mount_joint" type="fixed">
     <parent link="base_footprint"/><child link="lwr_base_link"/>
-    <origin xyz="0.20 0 0.45" rpy="0 0 0"/>
+    <origin xyz="0.35 0 0.60" rpy="0 0 0"/>
   </joint>
   <joint name="lwr_a1_joint" type="revolute">
     <parent link="lwr_base_link"/><child link="lwr_a1_link"/>

@@ -69,6 +69,8 @@ pub enum Event {
         item: String,
         /// What it rests on (`floor` if nothing).
         on: String,
+        /// Where its centre came to rest (true frame).
+        at: [Real; 3],
     },
     /// The base drove.
     Drive {

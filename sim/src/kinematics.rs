@@ -287,8 +287,9 @@ impl Chain {
     }
 
     fn solve(&self, target: &Isometry, mut q: Vec<Real>) -> Option<Vec<Real>> {
+        const IK_ITERATIONS: usize = 400;
         const LAMBDA: Real = 0.05;
-        for _ in 0..150 {
+        for _ in 0..IK_ITERATIONS {
             let frames = self.frames(&q);
             let tool = frames[self.joints.len()];
             let dp = target.translation.vector - tool.translation.vector;
@@ -342,9 +343,9 @@ mod tests {
         let t = tool.translation.vector;
         assert!(
             (t - Vector::new(
-                0.20,
+                0.35,
                 0.0,
-                0.45 + 0.11 + 0.2005 + 0.2 + 0.2 + 0.2 + 0.19 + 0.078 + 0.1425
+                0.60 + 0.11 + 0.2005 + 0.2 + 0.2 + 0.2 + 0.19 + 0.078 + 0.1425
             ))
             .norm()
                 < 1e-9,

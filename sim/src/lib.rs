@@ -20,6 +20,7 @@ pub mod kinematics;
 pub mod navigation;
 pub mod planner;
 pub mod profile;
+pub mod render;
 pub mod robot;
 pub mod scenario;
 pub mod world;

@@ -166,13 +166,6 @@ impl SimRobot {
         self.held.map(|(i, _)| self.world.items[i].id.as_str())
     }
 
-    /// Tells the simulator that a skill execution ended (for `after-skill` triggers).
-    pub fn skill_finished(&mut self) {
-        self.skills += 1;
-        let n = self.skills;
-        self.fire(|t| *t == Trigger::AfterSkill(n));
-    }
-
     /// Moves the arm to joint values directly (tests, set-up).
     pub fn set_joints(&mut self, q: &[Real]) -> Result<()> {
         if !self.profile.chain.within_limits(q) {
@@ -695,10 +688,12 @@ impl Gripper for SimRobot {
         self.grip = GripState::Open;
         if let Some((i, _)) = self.held.take() {
             let on = self.settle(i);
+            let at = xyz(&self.world.items[i].pose);
             self.events.push(Event::Release {
                 t: r(self.clock),
                 item: self.world.items[i].id.clone(),
                 on,
+                at,
             });
         }
         self.advance(dt);
@@ -991,5 +986,11 @@ impl Robot for SimRobot {
 
     fn clock(&self) -> Real {
         self.clock
+    }
+
+    fn execution_finished(&mut self) {
+        self.skills += 1;
+        let n = self.skills;
+        self.fire(|t| *t == Trigger::AfterSkill(n));
     }
 }

@@ -7,7 +7,7 @@ use skillhost_sim::{Profile, Scenario, SimRobot};
 use std::path::Path;
 use std::sync::Arc;
 
-/// A shelf with an upper board and a vertical divider between its two bays (SHELF), a
+/// A shelf with a top board and a middle board over its back half (SHELF), a
 /// table (TABLE), and a small block and a box on the table.
 const CELL: &str = r#"
 name = "cell"
@@ -20,11 +20,11 @@ kind = "shelf"
 pose = [2.0, 2.0, 0.0]
 size = [0.8, 0.5, 0.8]
 [[fixture.part]]
-center = [0.0, 0.0, 1.26]
+center = [0.0, 0.0, 1.61]
 size = [0.8, 0.5, 0.02]
 [[fixture.part]]
-center = [0.0, 0.0, 1.03]
-size = [0.02, 0.5, 0.46]
+center = [0.0, 0.1, 1.15]
+size = [0.8, 0.3, 0.02]
 [[fixture]]
 id = "TABLE"
 kind = "table"
@@ -112,10 +112,10 @@ fn down() -> Rotation {
 }
 
 #[test]
-fn pr2_plans_around_the_shelf_divider_that_the_blind_arm_hits() {
-    // From the shelf's left bay to its right bay: straight through the divider.
-    let start = pointing(forward(), 1.8, 2.05, 0.97);
-    let goal = pointing(forward(), 2.2, 2.05, 0.97);
+fn pr2_plans_around_the_shelf_board_that_the_blind_arm_hits() {
+    // From under the middle board to over it: straight through the board.
+    let start = pointing(forward(), 2.1, 2.2, 0.95);
+    let goal = pointing(forward(), 2.1, 2.2, 1.35);
 
     let mut pr2 = robot("pr2", "SHELF", 1);
     place_tool(&mut pr2, &start);

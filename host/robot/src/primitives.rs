@@ -264,4 +264,8 @@ pub trait Robot: Arm + Gripper + Base + Perception + Send {
     /// Simulated time the robot has spent in primitives since it started [s]. The
     /// host charges each primitive call the difference across it.
     fn clock(&self) -> Real;
+
+    /// Called by the host after each skill execution, whatever its outcome (simulators
+    /// use it for disturbances scripted "after skill N").
+    fn execution_finished(&mut self) {}
 }

@@ -699,6 +699,10 @@ impl Runtime {
         };
         record.outcome = run_phases(&mut instance);
         instance.finish(&mut record);
+        ctx.robot
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .execution_finished();
         Ok(record)
     }
 

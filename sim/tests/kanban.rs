@@ -1,0 +1,66 @@
+//! The kanban exchange done with raw primitives on both simulated robots.
+
+mod support;
+use support::kanban;
+
+use skillhost_robot::Robot;
+use skillhost_sim::{Profile, Scenario, SimRobot};
+use std::sync::Arc;
+
+fn run(profile: &str) -> (SimRobot, f64) {
+    let scenario = Scenario::shipped("logistics").unwrap();
+    let mut r = SimRobot::new(Arc::new(Profile::shipped(profile).unwrap()), &scenario, 1);
+    let t = kanban::exchange(&mut r).unwrap_or_else(|e| {
+        panic!(
+            "{profile}: {e}\n{}",
+            skillhost_sim::events::to_json_lines(r.events())
+        )
+    });
+    (r, t)
+}
+
+#[test]
+fn both_robots_exchange_the_boxes() {
+    for profile in ["pr2", "little-helper"] {
+        let (r, t) = run(profile);
+        let w = r.world();
+        let on = |id: &str| {
+            w.resting_on(w.item_index(id).unwrap())
+                .map(|f| f.id.clone())
+        };
+        assert_eq!(on("BOX-3").as_deref(), Some("SHELF-2"), "{profile}");
+        assert_eq!(on("BOX-1").as_deref(), Some("WORKSTATION"), "{profile}");
+        assert_eq!(on("BOX-2").as_deref(), Some("WORKSTATION"), "{profile}");
+        assert_eq!(r.held(), None);
+        assert_eq!(r.clock(), t);
+        // Tens of seconds, like the real robots (the published exchange was programmed
+        // in minutes; its execution time is not published).
+        assert!(t > 20.0 && t < 600.0, "{profile}: {t} s");
+        eprintln!("{profile}: kanban exchange in {t:.1} s simulated");
+    }
+}
+
+#[test]
+fn the_robots_differ_in_how_they_do_it() {
+    let (pr2, _) = run("pr2");
+    let (lh, _) = run("little-helper");
+    let strategies = |r: &SimRobot| -> Vec<String> {
+        r.events()
+            .iter()
+            .filter_map(|e| match e {
+                skillhost_sim::events::Event::Arm { strategy, .. } => Some(strategy.clone()),
+                _ => None,
+            })
+            .collect()
+    };
+    assert!(strategies(&pr2).iter().all(|s| s == "planned"));
+    assert!(strategies(&lh).iter().all(|s| s == "blind"));
+    let guarded = |r: &SimRobot| {
+        r.events()
+            .iter()
+            .filter(|e| matches!(e, skillhost_sim::events::Event::Guarded { .. }))
+            .count()
+    };
+    assert_eq!(guarded(&pr2), 4);
+    assert_eq!(guarded(&lh), 0);
+}

@@ -1,0 +1,130 @@
+//! The kanban box exchange (DESIGN.md §4, scenario 2) written directly against the
+//! primitives, the way the skills will do it: drive to the workstation, pick a full box,
+//! drive to the warehouse shelf, place it, pick up an empty box, drive back, place it on
+//! the workstation. Boxes are taken by the rim of a long side wall, which both grippers
+//! can close on. Where the robot has guarded motion the approach and the
+//! placing descent use it; otherwise plain moves.
+
+use skillhost_robot::*;
+use skillhost_sim::SimRobot;
+use skillhost_sim::world::BOX_WALL;
+
+/// Height of the pre-grasp pose above the grasp [m].
+const CLEARANCE: Real = 0.10;
+/// Height a held box is lifted to and carried at: clear of the boxes beside it [m].
+const LIFT: Real = 0.18;
+const OPENING: Real = 0.05;
+
+fn down(yaw: Real) -> Rotation {
+    Rotation::from_axis_angle(&Vector::z_axis(), yaw)
+        * Rotation::from_axis_angle(&Vector::y_axis(), std::f64::consts::FRAC_PI_2)
+}
+
+fn up(p: &Isometry, dz: Real) -> Isometry {
+    Isometry::from_parts((p.translation.vector + Vector::z() * dz).into(), p.rotation)
+}
+
+/// Where to stand at a fixture: its approach pose for this robot.
+pub fn approach(r: &SimRobot, fixture: &str) -> Isometry {
+    r.world()
+        .fixture(fixture)
+        .expect("fixture")
+        .approach(r.profile().base.footprint[0], 0.05)
+}
+
+fn guarded(r: &SimRobot) -> bool {
+    r.profile().has(Capability::GuardedMotion)
+}
+
+/// Finds `item` by sensing and picks it by the rim of a side wall.
+pub fn pick(r: &mut SimRobot, item: &str) -> Result<()> {
+    let seen = r.detect(None)?;
+    let base = r.base_pose();
+    // QR robots read the id; tabletop robots see models: take the nearest one then.
+    let d = seen
+        .iter()
+        .find(|d| d.label.as_deref() == Some(item))
+        .or_else(|| seen.iter().find(|d| d.kind == "box"))
+        .ok_or_else(|| PrimitiveError::Failed(format!("{item} not seen")))?
+        .clone();
+    let size = d.size;
+    // A long side wall, the one nearer the robot's centre line: the tool stays as far
+    // out as the box's centre, which both arms reach comfortably.
+    let toward = (base.translation.vector - d.pose.translation.vector).normalize();
+    let ay = d.pose.rotation * Vector::y();
+    let sign = if ay.dot(&toward) > 0.0 { 1.0 } else { -1.0 };
+    let rim = d.pose
+        * Point::new(
+            0.0,
+            sign * (size.y / 2.0 - BOX_WALL / 2.0),
+            size.z / 2.0 - 0.02,
+        );
+    let normal = ay * sign;
+    let grasp = Isometry::from_parts(
+        rim.coords.into(),
+        down(normal.y.atan2(normal.x) - std::f64::consts::FRAC_PI_2),
+    );
+    r.open(OPENING)?;
+    r.move_to(&up(&grasp, CLEARANCE))?;
+    if guarded(r) {
+        r.move_guarded(
+            &-Vector::z(),
+            &Guard {
+                max_distance: CLEARANCE,
+                stop_on_contact: true,
+                max_force: None,
+            },
+        )?;
+    } else {
+        r.move_to(&grasp)?;
+    }
+    if r.close(30.0)?.state != GripState::Holding {
+        return Err(PrimitiveError::Failed("closed on nothing".into()));
+    }
+    let held = r.tool_pose();
+    r.move_to(&up(&held, LIFT))?;
+    Ok(())
+}
+
+/// Places the held box on `fixture` at `at` (surface coordinates from its centre).
+pub fn place(r: &mut SimRobot, fixture: &str, at: [Real; 2], item: &str) -> Result<()> {
+    let f = r.world().fixture(fixture).expect("fixture").clone();
+    let it = r.world().item(item).expect("item").clone();
+    // Item pose relative to the tool stays as grasped.
+    let tool = r.tool_pose();
+    let offset = tool.inverse() * (r.true_base() * r.base_pose().inverse()).inverse() * it.pose;
+    let spot = f.surface() * Point::new(at[0], at[1], it.size.z / 2.0 + 0.01);
+    let box_goal = Isometry::from_parts(spot.coords.into(), it.pose.rotation);
+    let tool_goal = box_goal * offset.inverse();
+    r.move_to(&up(&tool_goal, LIFT))?;
+    if guarded(r) {
+        r.move_guarded(
+            &-Vector::z(),
+            &Guard {
+                max_distance: LIFT + 0.03,
+                stop_on_contact: true,
+                max_force: None,
+            },
+        )?;
+    } else {
+        r.move_to(&tool_goal)?;
+    }
+    r.open(OPENING)?;
+    let now = r.tool_pose();
+    r.move_to(&up(&now, CLEARANCE))?;
+    Ok(())
+}
+
+/// The seven steps. Returns the simulated time.
+pub fn exchange(r: &mut SimRobot) -> Result<Real> {
+    let ws = approach(r, "WORKSTATION");
+    r.navigate_to(&ws)?;
+    pick(r, "BOX-3")?;
+    let shelf = approach(r, "SHELF-2");
+    r.navigate_to(&shelf)?;
+    place(r, "SHELF-2", [0.2, -0.08], "BOX-3")?;
+    pick(r, "BOX-1")?;
+    r.navigate_to(&ws)?;
+    place(r, "WORKSTATION", [0.15, -0.08], "BOX-1")?;
+    Ok(r.clock())
+}
