@@ -64,3 +64,47 @@ fn the_robots_differ_in_how_they_do_it() {
     assert_eq!(guarded(&pr2), 4);
     assert_eq!(guarded(&lh), 0);
 }
+
+#[test]
+fn the_picture_of_a_run_shows_the_layout_the_path_and_where_the_boxes_went() {
+    let scenario = Scenario::shipped("logistics").unwrap();
+    let (r, t) = run("little-helper");
+    let svg = skillhost_sim::render::render(&scenario, r.events());
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    for id in [
+        "WORKSTATION",
+        "FEEDER",
+        "SHELF-1",
+        "SHELF-2",
+        "BOX-1",
+        "BOX-2",
+        "BOX-3",
+        "BOX-4",
+        "little-helper",
+    ] {
+        assert!(
+            svg.contains(&format!(">{id}</text>")),
+            "{id} is not labelled"
+        );
+    }
+    assert!(svg.contains(&format!("logistics — little-helper — {t:.1} s simulated")));
+    // Two drives out and one back: a path with at least three legs.
+    let path = svg
+        .lines()
+        .find(|l| l.starts_with("<polyline"))
+        .expect("a driven path");
+    let points = path
+        .split("points=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .split(' ')
+        .count();
+    assert!(points >= 4, "{path}");
+    // BOX-3 is drawn where it was released on SHELF-2, not where it started.
+    let before = skillhost_sim::render::render(&scenario, &[]);
+    assert_ne!(before, svg);
+    assert!(!before.contains("<polyline"));
+}

@@ -5,4 +5,5 @@ mod docs;
 mod loading;
 mod pick_up;
 mod sandbox;
+mod sim;
 mod transactions;

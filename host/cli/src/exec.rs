@@ -2,6 +2,7 @@
 
 use anyhow::{Context as _, bail};
 use skillhost_runtime::{Argument, Context, Outcome, Runtime, testcell};
+use skillhost_sim::SimRobot;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::{Arc, Mutex, RwLock};
@@ -18,6 +19,19 @@ pub struct Args {
     /// Print the execution record as JSON instead of text.
     #[arg(long)]
     json: bool,
+    /// Run on a simulated robot in this scenario (a file, or a shipped name:
+    /// logistics, rotor-caps) instead of the test cell.
+    #[arg(long)]
+    world: Option<String>,
+    /// The simulated robot's profile (pr2, little-helper, or a profile file).
+    #[arg(long, default_value = "pr2", requires = "world")]
+    robot: String,
+    /// Seed of the simulator's noise and sampling.
+    #[arg(long, default_value_t = 1, requires = "world")]
+    seed: u64,
+    /// Write the simulator's event log (JSON lines) here, for `skillhost sim render --run`.
+    #[arg(long, requires = "world")]
+    events: Option<PathBuf>,
     #[command(flatten)]
     policy: crate::PolicyArgs,
 }
@@ -42,16 +56,46 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|a| parse_arg(a))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let (world, bot) = testcell::test_cell();
-    let ctx = Context {
-        world: Arc::new(RwLock::new(world)),
-        robot: Arc::new(Mutex::new(bot)),
+    let (ctx, sim, place) = match &args.world {
+        Some(w) => {
+            let scenario = crate::sim::scenario(w)?;
+            let profile = Arc::new(crate::sim::profile(&args.robot)?);
+            let world = scenario.world_model(&profile);
+            let robot = Arc::new(Mutex::new(SimRobot::new(
+                profile.clone(),
+                &scenario,
+                args.seed,
+            )));
+            let place = format!(
+                "on the simulated {} in `{}` (seed {})",
+                profile.name, scenario.name, args.seed
+            );
+            let ctx = Context {
+                world: Arc::new(RwLock::new(world)),
+                robot: robot.clone(),
+            };
+            (ctx, Some(robot), place)
+        }
+        None => {
+            let (world, bot) = testcell::test_cell();
+            let ctx = Context {
+                world: Arc::new(RwLock::new(world)),
+                robot: Arc::new(Mutex::new(bot)),
+            };
+            (ctx, None, "in the test cell".to_string())
+        }
     };
     let run = rt.execute(&skill, &ctx, &arguments)?;
+    if let (Some(path), Some(sim)) = (&args.events, &sim) {
+        let log = skillhost_sim::events::to_json_lines(
+            sim.lock().unwrap_or_else(|p| p.into_inner()).events(),
+        );
+        std::fs::write(path, log).with_context(|| format!("cannot write {}", path.display()))?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&run)?);
     } else {
-        println!("{} {} in the test cell", run.skill, run.version);
+        println!("{} {} {place}", run.skill, run.version);
         for c in &run.calls {
             match &c.error {
                 None => println!("  {:<20} {:>6.2} s", c.call, c.duration),
@@ -82,6 +126,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             println!("  none");
         }
         println!("simulated time: {:.2} s", run.sim_time);
+        if let Some(p) = &args.events {
+            println!("event log: {}", p.display());
+        }
         println!("result: {}", run.outcome);
     }
     Ok(if matches!(run.outcome, Outcome::Succeeded { .. }) {

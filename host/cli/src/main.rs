@@ -2,6 +2,7 @@
 
 mod exec;
 mod inspect;
+mod sim;
 
 use clap::{Parser, Subcommand};
 use skillhost_runtime::{ImportPolicy, Interface};
@@ -23,10 +24,14 @@ enum Command {
     /// skill world, allowed imports, a valid descriptor); a rejected component prints
     /// the reason and exits with status 2.
     Inspect(inspect::Args),
-    /// Execute a skill once in the built-in test cell (a table with BOX-1 in front of
-    /// the in-memory test robot) and report every phase, primitive call and
-    /// world-model change. Exits 1 if the skill did not succeed.
+    /// Execute a skill once and report every phase, primitive call and world-model
+    /// change: on a simulated robot in a scenario (`--world`, `--robot`), or in the
+    /// built-in test cell (a table with BOX-1 in front of the in-memory test robot).
+    /// Exits 1 if the skill did not succeed.
     Exec(exec::Args),
+    /// The simulator: pictures of scenarios and runs.
+    #[command(subcommand)]
+    Sim(sim::Command),
 }
 
 /// `--allow` value: host interfaces a skill may import.
@@ -59,6 +64,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Inspect(a) => inspect::run(a),
         Command::Exec(a) => exec::run(a),
+        Command::Sim(c) => sim::run(c),
     };
     match result {
         Ok(code) => code,

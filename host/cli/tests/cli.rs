@@ -129,9 +129,75 @@ fn exec_failures_have_distinct_exit_codes() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in [&["--help"][..], &["inspect", "--help"], &["exec", "--help"]] {
+    for sub in [
+        &["--help"][..],
+        &["inspect", "--help"],
+        &["exec", "--help"],
+        &["sim", "render", "--help"],
+    ] {
         let out = skillhost(sub);
         assert!(out.status.success());
         assert!(text(&out.stdout).contains("Usage: skillhost"), "{sub:?}");
     }
+}
+
+#[test]
+fn exec_on_a_simulated_robot_writes_an_event_log_that_renders() {
+    let dir = std::env::temp_dir().join(format!("skillhost-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let events = dir.join("run.jsonl");
+    let wasm = plugin("find_box");
+    let out = skillhost(&[
+        "exec",
+        wasm.to_str().unwrap(),
+        "--world",
+        "logistics",
+        "--robot",
+        "little-helper",
+        "--arg",
+        "object=BOX-2",
+        "--events",
+        events.to_str().unwrap(),
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    assert!(
+        stdout.starts_with("find-box 0.1.0 on the simulated little-helper in `logistics` (seed 1)"),
+        "{stdout}"
+    );
+    assert!(std::fs::read_to_string(&events).unwrap().lines().count() >= 2);
+    let svg = dir.join("run.svg");
+    let out = skillhost(&[
+        "sim",
+        "render",
+        "logistics",
+        "--run",
+        events.to_str().unwrap(),
+        "-o",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(text(&out.stdout).trim(), svg.to_str().unwrap());
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains(">BOX-2</text>")
+    );
+    // A file that is not an event log, and a scenario that does not exist.
+    let out = skillhost(&[
+        "sim",
+        "render",
+        "logistics",
+        "--run",
+        wasm.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = skillhost(&["sim", "render", "nowhere"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("`nowhere` is neither a scenario file nor a shipped scenario"),
+        "{}",
+        text(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -543,7 +543,8 @@ impl Instance<'_> {
     fn finish(self, record: &mut Execution) {
         record.committed = self.committed;
         let state = self.store.into_data();
-        record.sim_time = state.calls.iter().map(|c| c.duration).sum();
+        // A fold, not `sum()`: an empty float sum is -0.0.
+        record.sim_time = state.calls.iter().fold(0.0, |t, c| t + c.duration);
         record.calls = state.calls;
         record.logs = state.logs;
         record.logs_dropped = state.log_dropped;

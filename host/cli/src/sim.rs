@@ -1,0 +1,80 @@
+//! `skillhost sim ...`: the simulator's own commands, and loading scenarios and
+//! profiles by name or path for the other commands.
+
+use anyhow::{Context as _, bail};
+use skillhost_sim::{Profile, Scenario, events, render};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// `skillhost sim` subcommands.
+#[derive(clap::Subcommand)]
+pub enum Command {
+    /// Write a top-down SVG picture of a scenario: fixtures, items, labelled with ids;
+    /// with `--run`, also the robot's start and end footprint, the path it drove, where
+    /// items were left and where a blind motion collided.
+    Render(RenderArgs),
+}
+
+/// Arguments of `skillhost sim render`.
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// A scenario file, or the name of a shipped one (logistics, rotor-caps).
+    scenario: String,
+    /// An event log written by `skillhost exec --events` (JSON lines).
+    #[arg(long)]
+    run: Option<PathBuf>,
+    /// Output file (default: <scenario name>.svg in the current directory).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+}
+
+/// A scenario from a path, or a shipped one by name.
+pub fn scenario(name: &str) -> anyhow::Result<Scenario> {
+    let path = Path::new(name);
+    if path.extension().is_some() || path.exists() {
+        Ok(Scenario::load(path)?)
+    } else {
+        Scenario::shipped(name).with_context(|| {
+            format!(
+                "`{name}` is neither a scenario file nor a shipped scenario (logistics, rotor-caps)"
+            )
+        })
+    }
+}
+
+/// A robot profile from a path, or a shipped one by name.
+pub fn profile(name: &str) -> anyhow::Result<Profile> {
+    let path = Path::new(name);
+    if path.extension().is_some() {
+        Ok(Profile::load(path)?)
+    } else {
+        Ok(Profile::shipped(name)?)
+    }
+}
+
+pub fn run(cmd: &Command) -> anyhow::Result<ExitCode> {
+    match cmd {
+        Command::Render(a) => {
+            let s = scenario(&a.scenario)?;
+            let log = match &a.run {
+                Some(p) => {
+                    let text = std::fs::read_to_string(p)
+                        .with_context(|| format!("cannot read {}", p.display()))?;
+                    match events::from_json_lines(&text) {
+                        Ok(e) => e,
+                        Err(e) => bail!("{}: not an event log: {e}", p.display()),
+                    }
+                }
+                None => Vec::new(),
+            };
+            let out = a
+                .output
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(format!("{}.svg", s.name)));
+            std::fs::write(&out, render::render(&s, &log))
+                .with_context(|| format!("cannot write {}", out.display()))?;
+            println!("{}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
