@@ -269,12 +269,12 @@ mod tests {
             .world
             .fixture("WORKSTATION")
             .unwrap()
-            .approach(lh.base.footprint[0], 0.05);
+            .approach(lh.base.footprint[0], crate::scenario::APPROACH_GAP);
         let goal = s
             .world
             .fixture("SHELF-2")
             .unwrap()
-            .approach(lh.base.footprint[0], 0.05);
+            .approach(lh.base.footprint[0], crate::scenario::APPROACH_GAP);
         let path = grid.path(xy(&start), xy(&goal)).unwrap();
         assert!(path.len() >= 2);
         // Every leg avoids the inflated fixtures (ends excepted).

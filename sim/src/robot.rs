@@ -3,7 +3,9 @@
 //!
 //! Two frames matter. The *true* frame is the simulator's ground truth. The *believed*
 //! frame is where the robot thinks things are: its localisation error after each drive
-//! maps one onto the other (`err = true_base ∘ believed_base⁻¹`). Everything the robot
+//! maps one onto the other (`err = true_base ∘ believed_base⁻¹`). Navigation goals are
+//! map goals (the base localises while it drives); arm targets and detections are
+//! relative to where the robot believes it stands. Everything the robot
 //! reports (tool pose, base pose, detections) is in the believed frame and every target
 //! it receives is taken in it, so a localisation error shows up the way it does on a
 //! real robot: consistently offset measurements that calibration can correct.
@@ -760,12 +762,9 @@ impl Gripper for SimRobot {
 impl Base for SimRobot {
     fn navigate_to(&mut self, goal: &Isometry) -> Result<NavigationReport> {
         self.advance(0.0);
-        let goal_true = self.err() * goal;
-        let goal_true = math::planar(
-            goal_true.translation.x,
-            goal_true.translation.y,
-            math::yaw(&goal_true),
-        );
+        // The base localises against the map while it drives, so a navigation goal is
+        // taken in the map (true) frame; the localisation error is re-drawn at arrival.
+        let goal_true = math::planar(goal.translation.x, goal.translation.y, math::yaw(goal));
         let g = navigation::xy(&goal_true);
         if g[0] < 0.0 || g[1] < 0.0 || g[0] > self.world.floor[0] || g[1] > self.world.floor[1] {
             return Err(PrimitiveError::Unreachable(format!(

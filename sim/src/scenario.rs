@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 /// Gap between a fixture's front edge and the robot's footprint at the approach pose [m].
-pub const APPROACH_GAP: Real = 0.05;
+pub const APPROACH_GAP: Real = 0.10;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -8,8 +8,16 @@ use skillhost_sim::{Profile, Scenario, SimRobot};
 use std::sync::Arc;
 
 fn run(profile: &str) -> (SimRobot, f64) {
+    run_seed(profile, 1)
+}
+
+fn run_seed(profile: &str, seed: u64) -> (SimRobot, f64) {
     let scenario = Scenario::shipped("logistics").unwrap();
-    let mut r = SimRobot::new(Arc::new(Profile::shipped(profile).unwrap()), &scenario, 1);
+    let mut r = SimRobot::new(
+        Arc::new(Profile::shipped(profile).unwrap()),
+        &scenario,
+        seed,
+    );
     let t = kanban::exchange(&mut r).unwrap_or_else(|e| {
         panic!(
             "{profile}: {e}\n{}",
@@ -20,17 +28,33 @@ fn run(profile: &str) -> (SimRobot, f64) {
 }
 
 #[test]
-fn both_robots_exchange_the_boxes() {
-    for profile in ["pr2", "little-helper"] {
-        let (r, t) = run(profile);
+fn both_robots_exchange_the_boxes_whatever_the_noise() {
+    for (profile, seed) in ["pr2", "little-helper"]
+        .into_iter()
+        .flat_map(|p| (0..6).map(move |s| (p, s)))
+    {
+        let (r, t) = run_seed(profile, seed);
         let w = r.world();
         let on = |id: &str| {
             w.resting_on(w.item_index(id).unwrap())
                 .map(|f| f.id.clone())
         };
-        assert_eq!(on("BOX-3").as_deref(), Some("SHELF-2"), "{profile}");
-        assert_eq!(on("BOX-1").as_deref(), Some("WORKSTATION"), "{profile}");
-        assert_eq!(on("BOX-2").as_deref(), Some("WORKSTATION"), "{profile}");
+        assert_eq!(
+            on("BOX-3").as_deref(),
+            Some("SHELF-2"),
+            "{profile}, seed {seed}"
+        );
+        assert_eq!(
+            on("BOX-1").as_deref(),
+            Some("WORKSTATION"),
+            "{profile}, seed {seed}: {}",
+            skillhost_sim::events::to_json_lines(r.events())
+        );
+        assert_eq!(
+            on("BOX-2").as_deref(),
+            Some("WORKSTATION"),
+            "{profile}, seed {seed}"
+        );
         assert_eq!(r.held(), None);
         assert_eq!(r.clock(), t);
         // Tens of seconds, like the real robots (the published exchange was programmed

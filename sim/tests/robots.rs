@@ -314,7 +314,9 @@ fn detection_sees_only_what_is_in_view_and_range_with_bounded_seeded_noise() {
             .collect()
     };
     let a = sample(7);
-    let camera = Vector::new(1.5, 4.6 - 0.3 - 0.05 - 0.475 + 0.35, 0.9);
+    let start = SimRobot::new(lh.clone(), &scenario, 7).true_base();
+    let camera =
+        (start * Point::new(lh.sensor.mount[0], lh.sensor.mount[1], lh.sensor.mount[2])).coords;
     let bound = 3.0 * 0.002 * (truth - camera).norm().powi(2) * 3f64.sqrt();
     assert!(
         a.iter().all(|e| *e <= bound + 1e-12),
@@ -335,7 +337,7 @@ fn navigation_goes_around_fixtures_and_carries_localisation_error() {
         .world
         .fixture("SHELF-2")
         .unwrap()
-        .approach(lh.base.footprint[0], 0.05);
+        .approach(lh.base.footprint[0], skillhost_sim::scenario::APPROACH_GAP);
     let rep = r.navigate_to(&goal).unwrap();
     assert!(
         rep.duration > rep.distance / lh.base.max_lin_vel,
@@ -370,7 +372,7 @@ fn the_same_seed_gives_a_byte_identical_event_log_and_another_seed_does_not() {
             .world
             .fixture("FEEDER")
             .unwrap()
-            .approach(lh.base.footprint[0], 0.05);
+            .approach(lh.base.footprint[0], skillhost_sim::scenario::APPROACH_GAP);
         r.navigate_to(&goal).unwrap();
         r.open(0.08).unwrap();
         r.detect(None).unwrap();
@@ -401,7 +403,7 @@ fn a_disturbance_while_driving_takes_the_held_item() {
         .world
         .fixture("SHELF")
         .unwrap()
-        .approach(0.95, 0.05);
+        .approach(0.95, skillhost_sim::scenario::APPROACH_GAP);
     r.navigate_to(&shelf).unwrap();
     assert_eq!(r.gripper_status().state, GripState::NoPart);
     assert_eq!(r.held(), None);

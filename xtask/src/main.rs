@@ -81,7 +81,7 @@ commands:
   demo           build everything, inspect the pick-up skill and execute it in the test cell
   test           build the plugins, then run the whole test suite (`cargo test`)
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
-  bench          build the plugins and run the runtime benchmarks (release)
+  bench          build the plugins and run the runtime and simulator benchmarks (release)
   lint           cargo fmt --check and clippy -D warnings on host and guest crates";
 
 fn root() -> PathBuf {

@@ -26,10 +26,10 @@ fn up(p: &Isometry, dz: Real) -> Isometry {
 
 /// Where to stand at a fixture: its approach pose for this robot.
 pub fn approach(r: &SimRobot, fixture: &str) -> Isometry {
-    r.world()
-        .fixture(fixture)
-        .expect("fixture")
-        .approach(r.profile().base.footprint[0], 0.05)
+    r.world().fixture(fixture).expect("fixture").approach(
+        r.profile().base.footprint[0],
+        skillhost_sim::scenario::APPROACH_GAP,
+    )
 }
 
 fn guarded(r: &SimRobot) -> bool {
@@ -38,15 +38,27 @@ fn guarded(r: &SimRobot) -> bool {
 
 /// Finds `item` by sensing and picks it by the rim of a side wall.
 pub fn pick(r: &mut SimRobot, item: &str) -> Result<()> {
-    let seen = r.detect(None)?;
     let base = r.base_pose();
-    // QR robots read the id; tabletop robots see models: take the nearest one then.
-    let d = seen
-        .iter()
-        .find(|d| d.label.as_deref() == Some(item))
-        .or_else(|| seen.iter().find(|d| d.kind == "box"))
-        .ok_or_else(|| PrimitiveError::Failed(format!("{item} not seen")))?
-        .clone();
+    // Look where the box is known to be (what the world model would say), in the
+    // robot's own frame. QR robots read the id; tabletop robots see models and take the
+    // box detected nearest to that place.
+    let known =
+        (r.true_base() * base.inverse()).inverse() * r.world().item(item).expect("item").pose;
+    let region = Region {
+        center: known,
+        size: Vector::new(0.4, 0.4, 0.3),
+    };
+    let seen = r.detect(Some(&region))?;
+    let dist = |p: &Isometry| (p.translation.vector - known.translation.vector).norm();
+    let d = if r.profile().has(Capability::CodeDetection) {
+        seen.iter().find(|d| d.label.as_deref() == Some(item))
+    } else {
+        seen.iter()
+            .filter(|d| d.kind == "box")
+            .min_by(|a, b| dist(&a.pose).total_cmp(&dist(&b.pose)))
+    }
+    .ok_or_else(|| PrimitiveError::Failed(format!("{item} not seen")))?
+    .clone();
     let size = d.size;
     // A long side wall, the one nearer the robot's centre line: the tool stays as far
     // out as the box's centre, which both arms reach comfortably.
@@ -115,16 +127,30 @@ pub fn place(r: &mut SimRobot, fixture: &str, at: [Real; 2], item: &str) -> Resu
     Ok(())
 }
 
+/// Drives to `goal`, first bringing a held box into the carry pose above everything on
+/// the work surfaces (the base checks only its own footprint on the way).
+pub fn drive(r: &mut SimRobot, goal: &Isometry) -> Result<()> {
+    if r.held().is_some() {
+        let base = r.base_pose();
+        let rel = base.inverse() * r.tool_pose();
+        r.move_to(&(base * Isometry::from_parts(CARRY.into(), rel.rotation)))?;
+    }
+    r.navigate_to(goal).map(|_| ())
+}
+
+/// Tool position in the base frame while carrying [m].
+const CARRY: Vector = Vector::new(0.6, 0.0, 1.2);
+
 /// The seven steps. Returns the simulated time.
 pub fn exchange(r: &mut SimRobot) -> Result<Real> {
     let ws = approach(r, "WORKSTATION");
-    r.navigate_to(&ws)?;
+    drive(r, &ws)?;
     pick(r, "BOX-3")?;
     let shelf = approach(r, "SHELF-2");
-    r.navigate_to(&shelf)?;
+    drive(r, &shelf)?;
     place(r, "SHELF-2", [0.2, -0.08], "BOX-3")?;
     pick(r, "BOX-1")?;
-    r.navigate_to(&ws)?;
-    place(r, "WORKSTATION", [0.15, -0.08], "BOX-1")?;
+    drive(r, &ws)?;
+    place(r, "WORKSTATION", [0.2, -0.08], "BOX-1")?;
     Ok(r.clock())
 }
