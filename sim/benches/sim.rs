@@ -139,7 +139,7 @@ fn main() {
         "| collision check (7 links + palm + 2 pads + held box vs {} obstacles) | {per:.1?} each, {:.0} checks/s ({}% in collision) | {} |",
         obstacles.len(),
         1.0 / per.as_secs_f64(),
-        hits * 100 / (rounds as usize * configs.len()),
-        rounds as usize * configs.len()
+        hits * 100 / (rounds * configs.len()),
+        rounds * configs.len()
     );
 }

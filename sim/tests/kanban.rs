@@ -31,7 +31,7 @@ fn run_seed(profile: &str, seed: u64) -> (SimRobot, f64) {
 fn both_robots_exchange_the_boxes_whatever_the_noise() {
     for (profile, seed) in ["pr2", "little-helper"]
         .into_iter()
-        .flat_map(|p| (0..6).map(move |s| (p, s)))
+        .flat_map(|p| (0..10).map(move |s| (p, s)))
     {
         let (r, t) = run_seed(profile, seed);
         let w = r.world();

@@ -127,19 +127,18 @@ pub fn place(r: &mut SimRobot, fixture: &str, at: [Real; 2], item: &str) -> Resu
     Ok(())
 }
 
-/// Drives to `goal`, first bringing a held box into the carry pose above everything on
-/// the work surfaces (the base checks only its own footprint on the way).
+/// Drives to `goal`, first raising a held box straight up to the carry height above
+/// everything on the work surfaces (the base checks only its own footprint on the way).
 pub fn drive(r: &mut SimRobot, goal: &Isometry) -> Result<()> {
     if r.held().is_some() {
-        let base = r.base_pose();
-        let rel = base.inverse() * r.tool_pose();
-        r.move_to(&(base * Isometry::from_parts(CARRY.into(), rel.rotation)))?;
+        let tool = r.tool_pose();
+        r.move_to(&up(&tool, CARRY_HEIGHT - tool.translation.z))?;
     }
     r.navigate_to(goal).map(|_| ())
 }
 
-/// Tool position in the base frame while carrying [m].
-const CARRY: Vector = Vector::new(0.6, 0.0, 1.2);
+/// Tool height while carrying [m].
+const CARRY_HEIGHT: Real = 1.2;
 
 /// The seven steps. Returns the simulated time.
 pub fn exchange(r: &mut SimRobot) -> Result<Real> {
