@@ -85,6 +85,15 @@ pub enum Event {
         /// True arrival pose `[x, y, yaw]`.
         arrived: [Real; 3],
     },
+    /// A held box was tipped over a feeder and emptied into it.
+    Pour {
+        /// Clock [s].
+        t: Real,
+        /// The box.
+        item: String,
+        /// The feeder.
+        into: String,
+    },
     /// Perception ran.
     Detect {
         /// Clock [s].

@@ -194,7 +194,8 @@ pub fn render(scenario: &Scenario, events: &[Event]) -> String {
             Event::Arm { t, .. }
             | Event::Guarded { t, .. }
             | Event::Gripper { t, .. }
-            | Event::Detect { t, .. } => clock = *t,
+            | Event::Detect { t, .. }
+            | Event::Pour { t, .. } => clock = *t,
         }
     }
     for item in &scenario.world.items {

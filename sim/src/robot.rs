@@ -31,6 +31,8 @@ const LINE_STEP: Real = 0.01;
 /// Obstacles touched at the start of a motion are ignored while the tool is this close
 /// to where it started, so that a robot can lift a held box off a table [m].
 const LEAVE_CONTACT: Real = 0.05;
+/// Tilt of a box's opening from upright beyond which its contents pour out [rad].
+const POUR_TILT: Real = 1.75;
 /// IK solutions tried for a planned motion's goal before it counts as in collision.
 const GOAL_ATTEMPTS: usize = 12;
 /// Where the camera looks when no region is given: the work surface in front of the
@@ -416,6 +418,39 @@ impl SimRobot {
         support.1
     }
 
+    /// A full held box whose opening points down (tipped more than [`POUR_TILT`]) over a
+    /// feeder empties into it.
+    fn pour(&mut self) {
+        let Some((i, _)) = self.held else { return };
+        let item = &self.world.items[i];
+        let up = item.pose.rotation * Vector::z();
+        if !item.full || item.shape != crate::world::ItemShape::Box || up.z > POUR_TILT.cos() {
+            return;
+        }
+        let centre = Point::from(item.pose.translation.vector);
+        let Some(f) = self.world.fixtures.iter().position(|f| {
+            f.kind == "feeder" && f.over(&centre) && centre.z > f.surface().translation.z
+        }) else {
+            return;
+        };
+        self.world.items[i].full = false;
+        self.world.fixtures[f].full = true;
+        let (item, into) = (
+            self.world.items[i].id.clone(),
+            self.world.fixtures[f].id.clone(),
+        );
+        self.events.push(Event::Pour {
+            t: r(self.clock),
+            item,
+            into,
+        });
+    }
+
+    /// Whether fixture `id` has received contents (feeders).
+    pub fn fixture_full(&self, id: &str) -> Option<bool> {
+        self.world.fixture(id).map(|f| f.full)
+    }
+
     fn gripper_event(&mut self) {
         let holding = self.held().map(str::to_string);
         self.events.push(Event::Gripper {
@@ -500,6 +535,7 @@ impl Arm for SimRobot {
                 let duration: Real = path.windows(2).map(|w| self.joint_time(&w[0], &w[1])).sum();
                 self.q = goal;
                 self.sync_held();
+                self.pour();
                 self.advance(duration);
                 self.events.push(Event::Arm {
                     t: r(self.clock),
@@ -550,6 +586,7 @@ impl Arm for SimRobot {
                 }
                 self.q = goal;
                 self.sync_held();
+                self.pour();
                 self.advance(total);
                 self.events.push(Event::Arm {
                     t: r(self.clock),

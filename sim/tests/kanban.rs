@@ -3,7 +3,7 @@
 mod support;
 use support::kanban;
 
-use skillhost_robot::Robot;
+use skillhost_robot::{Arm, Robot};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use std::sync::Arc;
 
@@ -131,4 +131,42 @@ fn the_picture_of_a_run_shows_the_layout_the_path_and_where_the_boxes_went() {
     let before = skillhost_sim::render::render(&scenario, &[]);
     assert_ne!(before, svg);
     assert!(!before.contains("<polyline"));
+}
+
+#[test]
+fn a_full_box_tipped_over_the_feeder_empties_into_it() {
+    for profile in ["pr2", "little-helper"] {
+        let scenario = Scenario::shipped("logistics").unwrap();
+        let mut r = SimRobot::new(Arc::new(Profile::shipped(profile).unwrap()), &scenario, 2);
+        kanban::pick(&mut r, "BOX-3").unwrap();
+        let feeder = kanban::approach(&r, "FEEDER");
+        kanban::drive(&mut r, &feeder).unwrap();
+        assert_eq!(r.fixture_full("FEEDER"), Some(false));
+        // Over the feeder, then turn the wrist until the opening points down.
+        let over = r.world().fixture("FEEDER").unwrap().surface()
+            * skillhost_robot::Point::new(0.0, -0.05, 0.35);
+        let tool = r.tool_pose();
+        let upright = skillhost_robot::Isometry::from_parts(over.coords.into(), tool.rotation);
+        r.move_to(&upright)
+            .unwrap_or_else(|e| panic!("{profile}: {e}"));
+        assert!(
+            r.world().item("BOX-3").unwrap().full,
+            "{profile}: upright boxes do not pour"
+        );
+        // Roll the box over the wall it is held by (the tool's z axis runs along it).
+        let tipped = |angle: f64| {
+            let turn = skillhost_robot::Rotation::from_axis_angle(
+                &skillhost_robot::Vector::z_axis(),
+                angle,
+            );
+            skillhost_robot::Isometry::from_parts(over.coords.into(), tool.rotation * turn)
+        };
+        let poured = [2.0, -2.0]
+            .into_iter()
+            .any(|a| r.move_to(&tipped(a)).is_ok());
+        assert!(poured, "{profile}: no tipping pose reachable");
+        assert!(!r.world().item("BOX-3").unwrap().full, "{profile}");
+        assert_eq!(r.fixture_full("FEEDER"), Some(true));
+        assert!(r.events().iter().any(|e| matches!(e, skillhost_sim::events::Event::Pour { item, into, .. } if item == "BOX-3" && into == "FEEDER")));
+    }
 }

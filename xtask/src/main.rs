@@ -1,7 +1,8 @@
 //! Project automation. Every command does its own set-up, so a fresh machine needs
 //! nothing but rustup's cargo:
 //!
-//! - `cargo xtask demo`          — build everything, inspect the pick-up skill and run it
+//! - `cargo xtask demo`          — build everything, inspect the pick-up skill, run it in
+//!   the test cell, run a skill on a simulated robot and render the picture
 //! - `cargo xtask test`          — build the plugins, then run the whole test suite
 //! - `cargo xtask build-plugins` — install the wasm32-wasip2 target if missing and build
 //!   every guest crate (plugins/*, tests/plugins/*, examples/*) into target/wasm32-wasip2/guest/
@@ -78,7 +79,7 @@ fn main() -> Result<()> {
 const HELP: &str = "usage: cargo xtask <command> [args for cargo]
 
 commands:
-  demo           build everything, inspect the pick-up skill and execute it in the test cell
+  demo           build everything, inspect and run skills in the test cell and on a simulated robot
   test           build the plugins, then run the whole test suite (`cargo test`)
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
   bench          build the plugins and run the runtime and simulator benchmarks (release)
@@ -190,31 +191,47 @@ fn build_plugins() -> Result<()> {
 
 fn demo() -> Result<()> {
     build_plugins()?;
-    let wasm = format!("target/{TARGET}/{GUEST_PROFILE}/pick_up.wasm");
+    let guests = format!("target/{TARGET}/{GUEST_PROFILE}");
+    let pick = format!("{guests}/pick_up.wasm");
+    let run = |args: &[&str]| {
+        let extra: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        cargo(
+            &["run", "--locked", "--quiet", "-p", "skillhost-cli", "--"],
+            &extra,
+        )
+    };
     step("building the host and inspecting the pick-up skill");
-    cargo(
-        &[
-            "run",
-            "--locked",
-            "--quiet",
-            "-p",
-            "skillhost-cli",
-            "--",
-            "inspect",
-        ],
-        std::slice::from_ref(&wasm),
-    )?;
+    run(&["inspect", &pick])?;
     step("executing pick-up BOX-1 in the test cell");
-    cargo(
-        &[
-            "run",
-            "--locked",
-            "--quiet",
-            "-p",
-            "skillhost-cli",
-            "--",
-            "exec",
-        ],
-        &[wasm, "--arg".into(), "object=BOX-1".into()],
-    )
+    run(&["exec", &pick, "--arg", "object=BOX-1"])?;
+    let out = root().join("target/demo");
+    std::fs::create_dir_all(&out)?;
+    let events = out.join("find-box-little-helper.jsonl");
+    let picture = out.join("find-box-little-helper.svg");
+    step("executing find-box BOX-2 on the simulated Little-Helper-like robot (logistics layout)");
+    let find = format!("{guests}/find_box.wasm");
+    run(&[
+        "exec",
+        &find,
+        "--world",
+        "logistics",
+        "--robot",
+        "little-helper",
+        "--arg",
+        "object=BOX-2",
+        "--events",
+        &events.display().to_string(),
+    ])?;
+    step("rendering the run");
+    run(&[
+        "sim",
+        "render",
+        "logistics",
+        "--run",
+        &events.display().to_string(),
+        "-o",
+        &picture.display().to_string(),
+    ])?;
+    eprintln!("    picture: {}", picture.display());
+    Ok(())
 }
