@@ -103,18 +103,7 @@ fn main() {
     let r = SimRobot::new(pr2.clone(), &scenario, 1);
     let obstacles = collision::obstacles(r.world(), None);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-    let configs: Vec<Vec<Real>> = (0..2000)
-        .map(|_| {
-            pr2.chain
-                .joints()
-                .iter()
-                .map(|j| {
-                    let (lo, hi) = j.limits();
-                    rng.random_range(lo..=hi)
-                })
-                .collect()
-        })
-        .collect();
+    let configs: Vec<Vec<Real>> = (0..2000).map(|_| pr2.chain.random(&mut rng)).collect();
     let base = r.true_base();
     let t = Instant::now();
     let mut hits = 0;

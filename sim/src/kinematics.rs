@@ -228,6 +228,17 @@ impl Chain {
         *self.frames(q).last().expect("at least the tool frame")
     }
 
+    /// A configuration drawn uniformly within the joint limits.
+    pub fn random(&self, rng: &mut impl Rng) -> Vec<Real> {
+        self.joints
+            .iter()
+            .map(|j| {
+                let (lo, hi) = j.limits();
+                rng.random_range(lo..=hi)
+            })
+            .collect()
+    }
+
     /// Whether every value is within its joint's limits.
     pub fn within_limits(&self, q: &[Real]) -> bool {
         q.len() == self.joints.len() && self.joints.iter().zip(q).all(|(j, &v)| j.within(v))
@@ -270,14 +281,7 @@ impl Chain {
         let mut start = seed.to_vec();
         for attempt in 0..=restarts {
             if attempt > 0 {
-                start = self
-                    .joints
-                    .iter()
-                    .map(|j| {
-                        let (lo, hi) = j.limits();
-                        rng.random_range(lo..=hi)
-                    })
-                    .collect();
+                start = self.random(rng);
             }
             if let Some(q) = self.solve(target, start.clone()) {
                 return Some(q);
@@ -362,14 +366,7 @@ mod tests {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
             let mut solved = 0;
             for _ in 0..40 {
-                let q: Vec<Real> = c
-                    .joints()
-                    .iter()
-                    .map(|j| {
-                        let (lo, hi) = j.limits();
-                        rng.random_range(lo..=hi)
-                    })
-                    .collect();
+                let q = c.random(&mut rng);
                 let target = c.tool(&q);
                 let seed = vec![0.1; c.dof()];
                 if let Some(sol) = c.inverse(&target, &seed, 8, &mut rng) {

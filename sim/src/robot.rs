@@ -266,15 +266,7 @@ impl SimRobot {
         let seed: Vec<Real> = if attempt == 0 {
             self.q.clone()
         } else {
-            self.profile
-                .chain
-                .joints()
-                .iter()
-                .map(|j| {
-                    let (lo, hi) = j.limits();
-                    rng.random_range(lo..=hi)
-                })
-                .collect()
+            self.profile.chain.random(&mut rng)
         };
         self.profile
             .chain
@@ -446,6 +438,33 @@ impl SimRobot {
         });
     }
 
+    /// Puts the arm at `q` after a completed motion of `duration`.
+    fn finish_motion(&mut self, q: Vec<Real>, duration: Real, strategy: &str, waypoints: usize) {
+        self.q = q;
+        self.sync_held();
+        self.pour();
+        self.advance(duration);
+        let (t, tool) = (r(self.clock), xyz(&self.true_tool()));
+        self.events.push(Event::Arm {
+            t,
+            strategy: strategy.into(),
+            tool,
+            waypoints,
+            duration: r(duration),
+        });
+    }
+
+    /// Logs a collision that stopped the arm where it is now, and the error for it.
+    fn collision_stop(&mut self, with: String) -> PrimitiveError {
+        let at = self.base_belief * self.profile.chain.tool(&self.q);
+        self.events.push(Event::Collision {
+            t: r(self.clock),
+            with: with.clone(),
+            tool: xyz(&self.true_tool()),
+        });
+        PrimitiveError::Collision { with, at }
+    }
+
     /// Whether fixture `id` has received contents (feeders).
     pub fn fixture_full(&self, id: &str) -> Option<bool> {
         self.world.fixture(id).map(|f| f.full)
@@ -533,17 +552,7 @@ impl Arm for SimRobot {
                     )));
                 };
                 let duration: Real = path.windows(2).map(|w| self.joint_time(&w[0], &w[1])).sum();
-                self.q = goal;
-                self.sync_held();
-                self.pour();
-                self.advance(duration);
-                self.events.push(Event::Arm {
-                    t: r(self.clock),
-                    strategy: "planned".into(),
-                    tool: xyz(&self.true_tool()),
-                    waypoints: path.len(),
-                    duration: r(duration),
-                });
+                self.finish_motion(goal, duration, "planned", path.len());
                 Ok(MotionReport {
                     strategy: MotionStrategy::Planned,
                     duration,
@@ -575,26 +584,10 @@ impl Arm for SimRobot {
                             .collect();
                         self.sync_held();
                         self.advance(total * s_prev);
-                        let at = self.base_belief * self.profile.chain.tool(&self.q);
-                        self.events.push(Event::Collision {
-                            t: r(self.clock),
-                            with: with.clone(),
-                            tool: xyz(&self.true_tool()),
-                        });
-                        return Err(PrimitiveError::Collision { with, at });
+                        return Err(self.collision_stop(with));
                     }
                 }
-                self.q = goal;
-                self.sync_held();
-                self.pour();
-                self.advance(total);
-                self.events.push(Event::Arm {
-                    t: r(self.clock),
-                    strategy: "blind".into(),
-                    tool: xyz(&self.true_tool()),
-                    waypoints: 2,
-                    duration: r(total),
-                });
+                self.finish_motion(goal, total, "blind", 2);
                 Ok(MotionReport {
                     strategy: MotionStrategy::Blind,
                     duration: total,
@@ -643,13 +636,7 @@ impl Arm for SimRobot {
             Some((d, with)) => {
                 // Nothing told the arm to stop: the safety controller halts on the collision.
                 self.follow_line(&dir, d)?;
-                let at = self.base_belief * self.profile.chain.tool(&self.q);
-                self.events.push(Event::Collision {
-                    t: r(self.clock),
-                    with: with.clone(),
-                    tool: xyz(&self.true_tool()),
-                });
-                return Err(PrimitiveError::Collision { with, at });
+                return Err(self.collision_stop(with));
             }
             None => (guard.max_distance, StopReason::Distance),
         };

@@ -170,3 +170,132 @@ fn a_full_box_tipped_over_the_feeder_empties_into_it() {
         assert!(r.events().iter().any(|e| matches!(e, skillhost_sim::events::Event::Pour { item, into, .. } if item == "BOX-3" && into == "FEEDER")));
     }
 }
+
+#[test]
+fn the_little_helper_stows_two_boxes_in_its_rack_and_they_ride_along() {
+    use skillhost_robot::{Base, Gripper, Isometry, Point};
+    let scenario = Scenario::shipped("logistics").unwrap();
+    let mut r = SimRobot::new(
+        Arc::new(Profile::shipped("little-helper").unwrap()),
+        &scenario,
+        4,
+    );
+    let rack = r.profile().rack.clone().unwrap();
+    // The two slots, side by side across the rack, in the base frame.
+    let slot = |i: f64| {
+        Point::new(
+            rack.pose[0],
+            rack.pose[1] + (i - 0.5) * rack.size[1] / 2.0,
+            rack.pose[2],
+        )
+    };
+    for (n, id) in ["BOX-2", "BOX-3"].iter().enumerate() {
+        kanban::pick(&mut r, id).unwrap_or_else(|e| panic!("{id}: {e}"));
+        let base = r.base_pose();
+        let target = base * slot(n as f64);
+        kanban::place_at(
+            &mut r,
+            &Isometry::translation(target.x, target.y, target.z),
+            id,
+        )
+        .unwrap_or_else(|e| panic!("{id} into slot {n}: {e}"));
+        assert_eq!(r.held(), None);
+    }
+    let in_rack = |r: &SimRobot| -> Vec<String> {
+        r.events()
+            .iter()
+            .filter_map(|e| match e {
+                skillhost_sim::events::Event::Release { item, on, .. } if on == "RACK" => {
+                    Some(item.clone())
+                }
+                _ => None,
+            })
+            .collect()
+    };
+    assert_eq!(in_rack(&r), ["BOX-2", "BOX-3"]);
+    // Drive away: both boxes come along, standing in the rack.
+    let before: Vec<_> = ["BOX-2", "BOX-3"]
+        .iter()
+        .map(|id| r.true_base().inverse() * r.world().item(id).unwrap().pose)
+        .collect();
+    r.navigate_to(&kanban::approach(&r, "SHELF-2")).unwrap();
+    for (id, rel) in ["BOX-2", "BOX-3"].iter().zip(before) {
+        let now = r.true_base().inverse() * r.world().item(id).unwrap().pose;
+        assert!(
+            (now.translation.vector - rel.translation.vector).norm() < 1e-9,
+            "{id} moved in the rack"
+        );
+    }
+    // And one can be taken out of the rack again.
+    kanban::pick(&mut r, "BOX-3").unwrap();
+    assert_eq!(r.held(), Some("BOX-3"));
+    assert!(r.gripper_status().width > 0.0);
+}
+
+#[test]
+fn disturbances_fire_on_time_and_after_a_skill() {
+    use skillhost_robot::Robot;
+    use skillhost_sim::disturbance::parse;
+    let text = r#"
+[[disturbance]]
+when = { at = 0.5 }
+action = "add-box"
+id = "BOX-9"
+on = "FEEDER"
+
+[[disturbance]]
+when = { after-skill = 2 }
+action = "move-item"
+item = "BOX-4"
+to = "SHELF-2"
+at = [0.2, -0.08]
+
+[[disturbance]]
+when = { after-skill = 2 }
+action = "remove-item"
+item = "BOX-1"
+"#;
+    let d = parse(text, std::path::Path::new("d.toml")).unwrap();
+    let scenario = Scenario::shipped("logistics").unwrap();
+    let mut r = SimRobot::new(
+        Arc::new(Profile::shipped("little-helper").unwrap()),
+        &scenario,
+        4,
+    )
+    .with_disturbances(d);
+    assert!(r.world().item("BOX-9").is_none());
+    skillhost_robot::Perception::detect(&mut r, None).unwrap(); // 0.5 s pass
+    skillhost_robot::Perception::detect(&mut r, None).unwrap();
+    let w = r.world();
+    assert_eq!(
+        w.resting_on(w.item_index("BOX-9").unwrap())
+            .map(|f| f.id.as_str()),
+        Some("FEEDER")
+    );
+    r.execution_finished();
+    assert!(r.world().item("BOX-1").unwrap().present);
+    r.execution_finished();
+    let w = r.world();
+    assert!(!w.item("BOX-1").unwrap().present);
+    assert_eq!(
+        w.resting_on(w.item_index("BOX-4").unwrap())
+            .map(|f| f.id.as_str()),
+        Some("SHELF-2")
+    );
+    let said: Vec<String> = r
+        .events()
+        .iter()
+        .filter_map(|e| match e {
+            skillhost_sim::events::Event::Disturbance { what, .. } => Some(what.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        said,
+        [
+            "BOX-9 appeared on FEEDER",
+            "BOX-4 moved to SHELF-2",
+            "BOX-1 removed"
+        ]
+    );
+}

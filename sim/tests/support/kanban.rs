@@ -101,12 +101,19 @@ pub fn pick(r: &mut SimRobot, item: &str) -> Result<()> {
 /// Places the held box on `fixture` at `at` (surface coordinates from its centre).
 pub fn place(r: &mut SimRobot, fixture: &str, at: [Real; 2], item: &str) -> Result<()> {
     let f = r.world().fixture(fixture).expect("fixture").clone();
+    let spot = f.surface() * Point::new(at[0], at[1], 0.0);
+    place_at(r, &Isometry::translation(spot.x, spot.y, spot.z), item)
+}
+
+/// Places the held box with its bottom centre at `bottom` (believed frame), keeping
+/// its orientation: over the spot, down (guarded where the robot can), open, away.
+pub fn place_at(r: &mut SimRobot, bottom: &Isometry, item: &str) -> Result<()> {
     let it = r.world().item(item).expect("item").clone();
     // Item pose relative to the tool stays as grasped.
     let tool = r.tool_pose();
     let offset = tool.inverse() * (r.true_base() * r.base_pose().inverse()).inverse() * it.pose;
-    let spot = f.surface() * Point::new(at[0], at[1], it.size.z / 2.0 + 0.01);
-    let box_goal = Isometry::from_parts(spot.coords.into(), it.pose.rotation);
+    let spot = bottom.translation.vector + Vector::z() * (it.size.z / 2.0 + 0.01);
+    let box_goal = Isometry::from_parts(spot.into(), it.pose.rotation);
     let tool_goal = box_goal * offset.inverse();
     r.move_to(&up(&tool_goal, LIFT))?;
     if guarded(r) {
