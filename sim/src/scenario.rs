@@ -379,6 +379,9 @@ impl Scenario {
             if let Some(c) = &it.code {
                 e = e.with("code", c.as_str());
             }
+            if it.shape == ItemShape::Box {
+                e = e.with("wall", BOX_WALL);
+            }
             insert(&mut wm, e);
         }
         insert(

@@ -8,6 +8,12 @@ use crate::model::{View, WorldModel};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 
+/// `attached(child, parent)`: the child moves with the parent (e.g. `attached(RACK,
+/// robot)`, `attached(BOX-1, RACK)`).
+pub const ATTACHED: &str = "attached";
+/// `holding(robot, item)`: the gripper holds the item, which moves with the robot.
+pub const HOLDING: &str = "holding";
+
 /// One recorded change.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "op", rename_all = "kebab-case")]
@@ -157,8 +163,10 @@ impl ChangeSet {
             Change::SetPose { id, pose } => {
                 validate_pose(pose)?;
                 let mut e = self.current(base, id)?;
+                let delta = pose * e.pose.inverse();
                 e.pose = *pose;
                 self.entities.insert(id.clone(), Some(e));
+                self.carry_along(base, id, &delta);
             }
             Change::SetAttribute { id, name, value } => {
                 validate_name("attribute", name)?;
@@ -195,6 +203,30 @@ impl ChangeSet {
             }
         }
         Ok(true)
+    }
+
+    /// Moves everything rigidly carried by `id` by `delta` (world frame), transitively:
+    /// entities `attached` to it and entities it is `holding`. Each moves once.
+    fn carry_along(&mut self, base: &WorldModel, id: &str, delta: &Isometry) {
+        let mut todo = vec![id.to_string()];
+        let mut moved = BTreeSet::from([id.to_string()]);
+        while let Some(parent) = todo.pop() {
+            for r in self.view(base).all_relations() {
+                let child = match r.name.as_str() {
+                    ATTACHED if r.object == parent => r.subject,
+                    HOLDING if r.subject == parent => r.object,
+                    _ => continue,
+                };
+                if !moved.insert(child.clone()) {
+                    continue;
+                }
+                if let Some(mut e) = self.view(base).get(&child).cloned() {
+                    e.pose = delta * e.pose;
+                    self.entities.insert(child.clone(), Some(e));
+                    todo.push(child);
+                }
+            }
+        }
     }
 
     fn drop_relation(&mut self, r: Relation) {
@@ -374,6 +406,53 @@ mod tests {
         let before = w.clone();
         assert!(matches!(w.commit(&tx), Err(WorldError::NotFound(_))));
         assert_eq!(w, before);
+    }
+
+    #[test]
+    fn moving_a_carrier_moves_what_it_carries() {
+        let mut w = world();
+        w.insert(Entity::new("RACK", "rack").at(Isometry::translation(-0.3, 0.0, 0.6)))
+            .unwrap();
+        w.insert(Entity::new("BOX-2", "box").at(Isometry::translation(-0.3, 0.1, 0.7)))
+            .unwrap();
+        w.relate(Relation::new(ATTACHED, "RACK", "robot")).unwrap();
+        w.relate(Relation::new(ATTACHED, "BOX-2", "RACK")).unwrap();
+        w.relate(Relation::new(HOLDING, "robot", "BOX-1")).unwrap();
+        let mut tx = ChangeSet::new();
+        let drive = Isometry::new(
+            crate::math::Vector::new(2.0, 1.0, 0.0),
+            crate::math::Vector::z() * 0.5,
+        );
+        tx.record(
+            &w,
+            Change::SetPose {
+                id: "robot".into(),
+                pose: drive,
+            },
+        )
+        .unwrap();
+        let rel = |w: &dyn View, id: &str| {
+            w.get("robot").unwrap().pose.inverse() * w.get(id).unwrap().pose
+        };
+        let before: Vec<_> = ["RACK", "BOX-2", "BOX-1"]
+            .iter()
+            .map(|id| rel(&w, id))
+            .collect();
+        w.commit(&tx).unwrap();
+        for (id, b) in ["RACK", "BOX-2", "BOX-1"].iter().zip(before) {
+            let now = rel(&w, id);
+            assert!(
+                (now.translation.vector - b.translation.vector).norm() < 1e-12,
+                "{id}"
+            );
+        }
+        // The table is not carried.
+        assert_eq!(
+            w.get("TABLE").unwrap().pose,
+            Isometry::translation(1.0, 0.0, 0.8)
+        );
+        // One change recorded; the carried poses follow from it on replay.
+        assert_eq!(tx.changes().len(), 1);
     }
 
     #[test]

@@ -29,7 +29,7 @@ mod kinds;
 mod model;
 mod query;
 
-pub use change::{Change, ChangeSet, Overlay};
+pub use change::{ATTACHED, Change, ChangeSet, HOLDING, Overlay};
 pub use entity::{Entity, Relation, Value, validate_id, validate_name, validate_pose};
 pub use error::{Result, WorldError};
 pub use kinds::Kinds;
