@@ -20,8 +20,6 @@ fn loads_pick_up_with_its_descriptor_and_imports() {
             _ => None,
         })
         .collect();
-    // pick-up never drives the base, so its component does not import it.
-    assert!(!host.contains(&Interface::Base), "{host:?}");
     for needed in [
         Interface::WorldModel,
         Interface::Arm,
@@ -31,6 +29,20 @@ fn loads_pick_up_with_its_descriptor_and_imports() {
     ] {
         assert!(host.contains(&needed), "missing {needed}: {host:?}");
     }
+}
+
+#[test]
+fn a_component_imports_only_the_interfaces_its_code_calls() {
+    // probe reads the gripper state and nothing else.
+    let host: Vec<Interface> = skill("probe")
+        .imports()
+        .iter()
+        .filter_map(|i| match i {
+            skillhost_runtime::Import::Host { interface } => Some(*interface),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(host, [Interface::Gripper]);
 }
 
 #[test]
@@ -81,6 +93,7 @@ fn an_import_the_operator_did_not_allow_is_rejected_before_instantiation() {
         Interface::WorldModel,
         Interface::Arm,
         Interface::Gripper,
+        Interface::Base,
         Interface::Robot,
         Interface::Log,
     ]);

@@ -2,6 +2,7 @@
 //! One binary, one module per topic, one shared runtime (see `skillhost_tests`).
 
 mod docs;
+mod kanban;
 mod loading;
 mod pick_up;
 mod sandbox;

@@ -52,9 +52,39 @@ fn the_same_component_senses_on_the_qr_robot_and_reports_why_not_on_the_tabletop
 }
 
 #[test]
-fn pick_up_refuses_boxes_wider_than_the_gripper_on_both_profiles() {
+fn pick_up_takes_a_wide_box_by_its_rim_and_refuses_a_wide_solid_object() {
     for (profile, width) in [("pr2", "0.090"), ("little-helper", "0.110")] {
+        // An open box: by the rim of a wall.
         let (ctx, robot) = sim(profile);
+        let run = runtime()
+            .execute(
+                &skill("pick_up"),
+                &ctx,
+                &[Argument::entity("object", "BOX-2")],
+            )
+            .unwrap();
+        assert!(run.outcome.succeeded(), "{profile}: {}", run.outcome);
+        assert!(
+            run.logs.iter().any(|l| l.message.contains("(rim grasp)")),
+            "{profile}: {:?}",
+            run.logs
+        );
+        assert_eq!(robot.lock().unwrap().held(), Some("BOX-2"));
+        // The same size without walls to hold: refused, naming both widths.
+        let (ctx, robot) = sim(profile);
+        {
+            let mut world = ctx.world.write().unwrap();
+            let mut tx = skillhost_world::ChangeSet::new();
+            tx.record(
+                &world,
+                skillhost_world::Change::RemoveAttribute {
+                    id: "BOX-2".into(),
+                    name: "wall".into(),
+                },
+            )
+            .unwrap();
+            world.commit(&tx).unwrap();
+        }
         let run = runtime()
             .execute(
                 &skill("pick_up"),

@@ -71,7 +71,7 @@ fn inspect_with_a_restricted_policy_names_the_forbidden_import() {
     let out = skillhost(&[
         "inspect",
         "--allow",
-        "world-model,arm,gripper,robot,log",
+        "world-model,arm,gripper,base,robot,log",
         wasm.to_str().unwrap(),
     ]);
     assert_eq!(out.status.code(), Some(2));
