@@ -8,3 +8,4 @@ mod pick_up;
 mod sandbox;
 mod sim;
 mod transactions;
+mod unload;

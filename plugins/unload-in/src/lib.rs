@@ -1,0 +1,159 @@
+//! Skill `unload-in ‹object› ‹feeder›`: empty a held, full box into a feeder.
+//!
+//! Preconditions: the box is held and full, the feeder is known, and a pouring pose over
+//! it is within reach. Execution: move the box over the feeder's opening, roll it over
+//! the wall it is held by until its contents pour out, bring it upright again. World
+//! model: the box is empty, the feeder is not. Postcondition: the box is still in the
+//! gripper (nothing senses contents, so the prediction is checked as far as it can be).
+
+use skillhost_sdk::gripper::GripState;
+use skillhost_sdk::math::shifted;
+use skillhost_sdk::prelude::*;
+use skillhost_sdk::world::WorldError;
+
+/// Height of the tool over the feeder's surface while pouring [m].
+const POUR_HEIGHT: f64 = 0.35;
+/// How far the box is rolled to pour [rad].
+const TIP: f64 = 2.0;
+/// Rise after pouring before the box is turned back [m].
+const CLEAR_RIM: f64 = 0.08;
+/// Offset of the pouring point towards the robot from the feeder's centre [m].
+const TOWARD_ROBOT: f64 = 0.05;
+
+#[derive(Default)]
+struct UnloadIn {
+    upright: Option<Pose>,
+    tipped: Option<Pose>,
+}
+
+fn recorded(step: &str) -> impl FnOnce(WorldError) -> StepFailure + '_ {
+    move |e| StepFailure::new(step, format!("{e:?}"))
+}
+
+/// The upright and the tipped tool pose over `feeder`, the first tip direction the arm
+/// reaches.
+fn pour_poses(feeder: &skillhost_sdk::world::Entity) -> Result<(Pose, Pose), String> {
+    let tool = arm::current_pose();
+    let robot = base::current_pose();
+    let toward = (robot.translation.vector - feeder.pose.translation.vector).xy();
+    let toward = if toward.norm() > 1e-9 {
+        toward.normalize() * TOWARD_ROBOT
+    } else {
+        toward
+    };
+    let over = feeder.position() + Vector::new(toward.x, toward.y, POUR_HEIGHT);
+    let upright = Isometry::from_parts(over.coords.into(), tool.rotation);
+    for angle in [TIP, -TIP] {
+        let turn = Rotation::from_axis_angle(&Vector::z_axis(), angle);
+        let tipped = Isometry::from_parts(over.coords.into(), tool.rotation * turn);
+        if matches!(
+            (arm::can_reach(&upright), arm::can_reach(&tipped)),
+            (Ok(true), Ok(true))
+        ) {
+            return Ok((upright, tipped));
+        }
+    }
+    Err(format!(
+        "no pouring pose over `{}` is within the arm's reach",
+        feeder.id
+    ))
+}
+
+impl Skill for UnloadIn {
+    fn describe() -> Descriptor {
+        Descriptor::new(
+            "unload-in",
+            env!("CARGO_PKG_VERSION"),
+            "Empty the held box into a feeder",
+        )
+        .param("object", "box", "the full box in the gripper")
+        .param("feeder", "feeder", "the feeder to fill")
+        .preconditions("(and (robot-at ?feeder) (holding ?object) (not (empty ?object)))")
+        .effects("(and (empty ?object) (not (empty ?feeder)))")
+        .cost("2")
+        .requires(Capability::Arm)
+        .requires(Capability::Gripper)
+    }
+
+    fn check_preconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
+        let (id, feeder) = (args.entity("object"), args.entity("feeder"));
+        let robot = robot::info();
+        let mut failed = Vec::new();
+        if !world::holds("holding", &robot.id, id) || !gripper::is_holding() {
+            failed.push(ConditionFailure::new(
+                "box in gripper",
+                format!("the robot is not holding `{id}`"),
+            ));
+        }
+        match world::get(id) {
+            Ok(b) if b.attribute("full") == Some(&Value::Bool(true)) => {}
+            Ok(_) => failed.push(ConditionFailure::new(
+                "box full",
+                format!("`{id}` is empty"),
+            )),
+            Err(e) => failed.push(ConditionFailure::new("box known", format!("{e:?}"))),
+        }
+        match world::get(feeder)
+            .map_err(|e| format!("{e:?}"))
+            .and_then(|f| pour_poses(&f))
+        {
+            Ok((upright, tipped)) => {
+                self.upright = Some(upright);
+                self.tipped = Some(tipped);
+            }
+            Err(why) => failed.push(ConditionFailure::new("pouring pose within reach", why)),
+        }
+        if failed.is_empty() {
+            Ok(())
+        } else {
+            Err(failed)
+        }
+    }
+
+    fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
+        let (id, feeder) = (args.entity("object"), args.entity("feeder"));
+        let (Some(upright), Some(tipped)) = (self.upright, self.tipped) else {
+            return Err(StepFailure::new("plan pouring", "no pouring pose"));
+        };
+        let start = arm::current_pose();
+        if !robot::has(Capability::PlannedMotion) && start.translation.z < upright.translation.z {
+            // A blind arm: rise first, then across, so that the box does not sweep the rim.
+            arm::move_to(&shifted(
+                &start,
+                Vector::z() * (upright.translation.z - start.translation.z),
+            ))
+            .map_err(StepFailure::at("rise"))?;
+        }
+        arm::move_to(&upright).map_err(StepFailure::at("move over the feeder"))?;
+        arm::move_to(&tipped).map_err(StepFailure::at("tip the box"))?;
+        if robot::has(Capability::PlannedMotion) {
+            arm::move_to(&upright).map_err(StepFailure::at("bring the box upright"))?;
+        } else {
+            // A blind arm: rise clear of the feeder's rim before turning the box back.
+            arm::move_to(&shifted(&tipped, Vector::z() * CLEAR_RIM))
+                .map_err(StepFailure::at("rise from the feeder"))?;
+            arm::move_to(&shifted(&upright, Vector::z() * CLEAR_RIM))
+                .map_err(StepFailure::at("bring the box upright"))?;
+        }
+        // Record the poured state and where the held box now is.
+        let moved = arm::current_pose() * start.inverse();
+        let held = world::get(id).map_err(recorded("read box"))?;
+        world::set_pose(id, &(moved * held.pose)).map_err(recorded("record box pose"))?;
+        world::set_attribute(id, "full", false).map_err(recorded("record box empty"))?;
+        world::set_attribute(feeder, "full", true).map_err(recorded("record feeder filled"))?;
+        log::info(&format!("unloaded {id} into {feeder}"));
+        Ok(Report::new(format!("unloaded {id} into {feeder}")))
+    }
+
+    fn check_postconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
+        if gripper::status().state != GripState::Holding {
+            return Err(vec![ConditionFailure::new(
+                "box still in gripper",
+                format!("`{}` was lost while pouring", args.entity("object")),
+            )]);
+        }
+        Ok(())
+    }
+}
+
+export_skill!(UnloadIn);
