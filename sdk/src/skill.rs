@@ -86,6 +86,12 @@ impl StepFailure {
     pub fn at(step: &str) -> impl FnOnce(PrimitiveError) -> StepFailure + '_ {
         move |e| StepFailure::new(step, e.to_string()).caused_by(e)
     }
+
+    /// A closure for `map_err`: `step` failed because the world model refused a read or
+    /// a write.
+    pub fn world(step: &str) -> impl FnOnce(crate::world::WorldError) -> StepFailure + '_ {
+        move |e| StepFailure::new(step, format!("world model: {e:?}"))
+    }
 }
 
 /// What a successful execution reports.

@@ -4,6 +4,17 @@
 use skillhost_runtime::{Argument, ImportPolicy, Interface, LoadError};
 use skillhost_tests::{plugin_bytes, runtime, skill, test_context};
 
+/// The host interfaces a component imports.
+fn host_imports(s: &skillhost_runtime::Skill) -> Vec<Interface> {
+    s.imports()
+        .iter()
+        .filter_map(|i| match i {
+            skillhost_runtime::Import::Host { interface } => Some(*interface),
+            _ => None,
+        })
+        .collect()
+}
+
 #[test]
 fn loads_pick_up_with_its_descriptor_and_imports() {
     let s = skill("pick_up");
@@ -12,14 +23,7 @@ fn loads_pick_up_with_its_descriptor_and_imports() {
     let d = &s.descriptor().descriptor;
     assert_eq!(d.parameters.len(), 1);
     assert_eq!(d.parameters[0].type_name, "item");
-    let host: Vec<Interface> = s
-        .imports()
-        .iter()
-        .filter_map(|i| match i {
-            skillhost_runtime::Import::Host { interface } => Some(*interface),
-            _ => None,
-        })
-        .collect();
+    let host: Vec<Interface> = host_imports(&s);
     for needed in [
         Interface::WorldModel,
         Interface::Arm,
@@ -34,14 +38,7 @@ fn loads_pick_up_with_its_descriptor_and_imports() {
 #[test]
 fn a_component_imports_only_the_interfaces_its_code_calls() {
     // probe reads the gripper state and nothing else.
-    let host: Vec<Interface> = skill("probe")
-        .imports()
-        .iter()
-        .filter_map(|i| match i {
-            skillhost_runtime::Import::Host { interface } => Some(*interface),
-            _ => None,
-        })
-        .collect();
+    let host: Vec<Interface> = host_imports(&skill("probe"));
     assert_eq!(host, [Interface::Gripper]);
 }
 

@@ -207,10 +207,6 @@ fn missing(e: WorldError) -> String {
     }
 }
 
-fn recorded(step: &str) -> impl FnOnce(WorldError) -> StepFailure + '_ {
-    move |e| StepFailure::new(step, format!("{e:?}"))
-}
-
 impl Skill for PickUp {
     fn describe() -> Descriptor {
         Descriptor::new("pick-up", env!("CARGO_PKG_VERSION"), "Pick up an object from where it stands")
@@ -299,7 +295,7 @@ impl Skill for PickUp {
             pose: found.pose,
             ..modelled
         };
-        world::set_pose(id, &object.pose).map_err(recorded("update object pose"))?;
+        world::set_pose(id, &object.pose).map_err(StepFailure::world("update object pose"))?;
         self.old_pose = Some(object.pose);
         self.old_size = object.size;
 
@@ -359,10 +355,11 @@ impl Skill for PickUp {
         let held_pose = arm::current_pose() * (grasp_tool.inverse() * object.pose);
         // Out of the rack, if it was in it.
         for r in world::relations(Some("attached"), Some(id), None) {
-            world::unrelate("attached", id, &r.object).map_err(recorded("record grasp"))?;
+            world::unrelate("attached", id, &r.object)
+                .map_err(StepFailure::world("record grasp"))?;
         }
-        world::set_pose(id, &held_pose).map_err(recorded("record held pose"))?;
-        world::relate("holding", &robot.id, id).map_err(recorded("record grasp"))?;
+        world::set_pose(id, &held_pose).map_err(StepFailure::world("record held pose"))?;
+        world::relate("holding", &robot.id, id).map_err(StepFailure::world("record grasp"))?;
         log::info(&format!(
             "picked {id} ({} grasp), grasp width {:.3} m",
             grasp.kind, status.width

@@ -16,7 +16,7 @@ use skillhost_sdk::gripper::GripState;
 use skillhost_sdk::math::{distance, shifted};
 use skillhost_sdk::perception::Region;
 use skillhost_sdk::prelude::*;
-use skillhost_sdk::world::{Entity, Query, WorldError};
+use skillhost_sdk::world::{Entity, Query};
 
 /// Height of the pre-place pose: clear of the boxes beside the slot [m].
 const LIFT: f64 = 0.18;
@@ -36,10 +36,6 @@ const PLACED_TOLERANCE: f64 = 0.05;
 #[derive(Default)]
 struct PlaceAt {
     spot: Option<Pose>,
-}
-
-fn recorded(step: &str) -> impl FnOnce(WorldError) -> StepFailure + '_ {
-    move |e| StepFailure::new(step, format!("{e:?}"))
 }
 
 /// Extent of `object` along the world direction `axis` [m].
@@ -199,7 +195,7 @@ impl Skill for PlaceAt {
         let spot = self
             .spot
             .ok_or_else(|| StepFailure::new("choose place", "no free place"))?;
-        let object = world::get(id).map_err(recorded("read world model"))?;
+        let object = world::get(id).map_err(StepFailure::world("read world model"))?;
         let pre = tool_for(&object, &spot, LIFT);
         let low = tool_for(&object, &spot, DROP);
         if !robot::has(Capability::PlannedMotion) {
@@ -239,10 +235,10 @@ impl Skill for PlaceAt {
             (spot.translation.vector + Vector::z() * (object.size.z / 2.0)).into(),
             object.pose.rotation,
         );
-        world::unrelate("holding", &robot.id, id).map_err(recorded("record release"))?;
-        world::set_pose(id, &standing).map_err(recorded("record placed pose"))?;
+        world::unrelate("holding", &robot.id, id).map_err(StepFailure::world("record release"))?;
+        world::set_pose(id, &standing).map_err(StepFailure::world("record placed pose"))?;
         if on_robot(to) {
-            world::relate("attached", id, to).map_err(recorded("record rack"))?;
+            world::relate("attached", id, to).map_err(StepFailure::world("record rack"))?;
         }
         log::info(&format!("placed {id} on {to}"));
         Ok(Report::new(format!("placed {id} on {to}")))

@@ -9,7 +9,6 @@
 use skillhost_sdk::gripper::GripState;
 use skillhost_sdk::math::shifted;
 use skillhost_sdk::prelude::*;
-use skillhost_sdk::world::WorldError;
 
 /// Height of the tool over the feeder's surface while pouring [m].
 const POUR_HEIGHT: f64 = 0.35;
@@ -24,10 +23,6 @@ const TOWARD_ROBOT: f64 = 0.05;
 struct UnloadIn {
     upright: Option<Pose>,
     tipped: Option<Pose>,
-}
-
-fn recorded(step: &str) -> impl FnOnce(WorldError) -> StepFailure + '_ {
-    move |e| StepFailure::new(step, format!("{e:?}"))
 }
 
 /// The upright and the tipped tool pose over `feeder`, the first tip direction the arm
@@ -137,10 +132,11 @@ impl Skill for UnloadIn {
         }
         // Record the poured state and where the held box now is.
         let moved = arm::current_pose() * start.inverse();
-        let held = world::get(id).map_err(recorded("read box"))?;
-        world::set_pose(id, &(moved * held.pose)).map_err(recorded("record box pose"))?;
-        world::set_attribute(id, "full", false).map_err(recorded("record box empty"))?;
-        world::set_attribute(feeder, "full", true).map_err(recorded("record feeder filled"))?;
+        let held = world::get(id).map_err(StepFailure::world("read box"))?;
+        world::set_pose(id, &(moved * held.pose)).map_err(StepFailure::world("record box pose"))?;
+        world::set_attribute(id, "full", false).map_err(StepFailure::world("record box empty"))?;
+        world::set_attribute(feeder, "full", true)
+            .map_err(StepFailure::world("record feeder filled"))?;
         log::info(&format!("unloaded {id} into {feeder}"));
         Ok(Report::new(format!("unloaded {id} into {feeder}")))
     }
