@@ -2,7 +2,7 @@
 //! in examples/find-box, and it builds, loads and runs.
 
 use skillhost_runtime::{Argument, Outcome};
-use skillhost_tests::{runtime, skill, test_context};
+use skillhost_tests::{execute, test_context};
 
 #[test]
 fn the_walkthrough_skill_is_the_example_crate() {
@@ -23,13 +23,7 @@ fn the_walkthrough_skill_is_the_example_crate() {
 #[test]
 fn the_walkthrough_skill_runs_in_the_test_cell() {
     let (ctx, _) = test_context();
-    let run = runtime()
-        .execute(
-            &skill("find_box"),
-            &ctx,
-            &[Argument::entity("object", "BOX-1")],
-        )
-        .unwrap();
+    let run = execute(&ctx, "find_box", &[Argument::entity("object", "BOX-1")]);
     assert_eq!(
         run.outcome,
         Outcome::Succeeded {
@@ -44,13 +38,7 @@ fn the_walkthrough_skill_runs_in_the_test_cell() {
         .insert(skillhost_world::Entity::new("GHOST", "box"))
         .unwrap();
     drop(world);
-    let run = runtime()
-        .execute(
-            &skill("find_box"),
-            &ctx,
-            &[Argument::entity("object", "GHOST")],
-        )
-        .unwrap();
+    let run = execute(&ctx, "find_box", &[Argument::entity("object", "GHOST")]);
     match run.outcome {
         Outcome::StepFailed { failure } => assert_eq!(
             (failure.step.as_str(), failure.reason.as_str()),

@@ -5,7 +5,7 @@ use skillhost_robot::testbot::{Body, TestBot};
 use skillhost_robot::{Capability, GripState, Gripper, Point, Vector};
 use skillhost_runtime::Argument;
 use skillhost_runtime::{ExecError, Outcome};
-use skillhost_tests::{TABLE_TOP, context_with, runtime, skill, test_cell, test_context};
+use skillhost_tests::{TABLE_TOP, context_with, execute, runtime, skill, test_cell, test_context};
 use skillhost_world::{Relation, View};
 
 fn pick(object: &str) -> Vec<Argument> {
@@ -15,9 +15,7 @@ fn pick(object: &str) -> Vec<Argument> {
 #[test]
 fn picks_the_box_and_the_world_model_shows_it() {
     let (ctx, bot) = test_context();
-    let run = runtime()
-        .execute(&skill("pick_up"), &ctx, &pick("BOX-1"))
-        .unwrap();
+    let run = execute(&ctx, "pick_up", &pick("BOX-1"));
     assert!(run.outcome.succeeded(), "{}\n{:#?}", run.outcome, run.calls);
     // The robot really holds it, lifted off the table.
     let bot = bot.lock().unwrap();
@@ -47,9 +45,7 @@ fn picks_the_box_and_the_world_model_shows_it() {
 fn without_guarded_motion_it_approaches_with_a_plain_move() {
     let (world, bot) = test_cell();
     let (ctx, bot) = context_with(world, bot.without(Capability::GuardedMotion));
-    let run = runtime()
-        .execute(&skill("pick_up"), &ctx, &pick("BOX-1"))
-        .unwrap();
+    let run = execute(&ctx, "pick_up", &pick("BOX-1"));
     assert!(run.outcome.succeeded(), "{}", run.outcome);
     assert!(!run.calls.iter().any(|c| c.call == "arm.move-guarded"));
     assert_eq!(bot.lock().unwrap().held(), Some("BOX-1"));
@@ -81,9 +77,7 @@ fn every_failed_precondition_is_listed_and_nothing_moves() {
         .unwrap();
     let (ctx, bot) = context_with(world, bot);
     let before = ctx.world.read().unwrap().clone();
-    let run = runtime()
-        .execute(&skill("pick_up"), &ctx, &pick("FAR"))
-        .unwrap();
+    let run = execute(&ctx, "pick_up", &pick("FAR"));
     let Outcome::PreconditionsFailed { failures } = &run.outcome else {
         panic!("expected preconditions to fail, got {}", run.outcome);
     };
@@ -111,9 +105,7 @@ fn an_object_that_is_not_there_fails_the_redetect_step() {
         skillhost_robot::Isometry::translation(0.6, 0.35, TABLE_TOP + 0.075),
     );
     let before = ctx.world.read().unwrap().clone();
-    let run = runtime()
-        .execute(&skill("pick_up"), &ctx, &pick("BOX-1"))
-        .unwrap();
+    let run = execute(&ctx, "pick_up", &pick("BOX-1"));
     match &run.outcome {
         Outcome::StepFailed { failure } => {
             assert_eq!(failure.step, "re-detect object");
@@ -162,9 +154,7 @@ fn bad_arguments_are_refused_before_anything_runs() {
 fn a_robot_without_a_gripper_is_reported_missing_the_capability() {
     let (world, bot) = test_cell();
     let (ctx, _) = context_with(world, TestBot::without(bot, Capability::Gripper));
-    let run = runtime()
-        .execute(&skill("pick_up"), &ctx, &pick("BOX-1"))
-        .unwrap();
+    let run = execute(&ctx, "pick_up", &pick("BOX-1"));
     assert_eq!(
         run.outcome,
         Outcome::MissingCapabilities {

@@ -3,19 +3,13 @@
 use skillhost_runtime::{
     Abort, Argument, ImportPolicy, Limits, Outcome, Phase, Runtime, RuntimeConfig,
 };
-use skillhost_tests::{plugin, runtime, skill, test_context};
+use skillhost_tests::{execute, plugin, test_context};
 use std::time::Duration;
 
 /// A hostile skill must not take the host down: pick-up still works afterwards.
 fn host_still_serves() {
     let (ctx, _) = test_context();
-    let run = runtime()
-        .execute(
-            &skill("pick_up"),
-            &ctx,
-            &[Argument::entity("object", "BOX-1")],
-        )
-        .unwrap();
+    let run = execute(&ctx, "pick_up", &[Argument::entity("object", "BOX-1")]);
     assert!(run.outcome.succeeded(), "{}", run.outcome);
 }
 
@@ -47,9 +41,7 @@ fn an_endless_loop_is_stopped_by_the_time_budget() {
 #[test]
 fn unbounded_allocation_is_stopped_by_the_memory_limit() {
     let (ctx, _) = test_context();
-    let run = runtime()
-        .execute(&skill("hostile_alloc"), &ctx, &[])
-        .unwrap();
+    let run = execute(&ctx, "hostile_alloc", &[]);
     match &run.outcome {
         Outcome::Aborted {
             phase: Phase::Execute,
@@ -66,13 +58,11 @@ fn unbounded_allocation_is_stopped_by_the_memory_limit() {
 #[test]
 fn a_panic_is_a_trap_with_the_panic_message() {
     let (ctx, _) = test_context();
-    let run = runtime()
-        .execute(
-            &skill("hostile_panic"),
-            &ctx,
-            &[Argument::entity("target", "BOX-1")],
-        )
-        .unwrap();
+    let run = execute(
+        &ctx,
+        "hostile_panic",
+        &[Argument::entity("target", "BOX-1")],
+    );
     match &run.outcome {
         Outcome::Aborted {
             phase: Phase::Execute,
@@ -88,9 +78,7 @@ fn a_panic_is_a_trap_with_the_panic_message() {
 #[test]
 fn megabytes_of_output_are_capped_and_counted() {
     let (ctx, _) = test_context();
-    let run = runtime()
-        .execute(&skill("hostile_flood"), &ctx, &[])
-        .unwrap();
+    let run = execute(&ctx, "hostile_flood", &[]);
     assert!(run.outcome.succeeded(), "{}", run.outcome);
     let limits = Limits::default();
     assert!(

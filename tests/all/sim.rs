@@ -2,7 +2,7 @@
 
 use skillhost_runtime::{Argument, Context, Outcome};
 use skillhost_sim::{Profile, Scenario, SimRobot};
-use skillhost_tests::{runtime, skill};
+use skillhost_tests::execute;
 use skillhost_world::View;
 use std::sync::{Arc, Mutex, RwLock};
 
@@ -26,7 +26,7 @@ fn the_same_component_senses_on_the_qr_robot_and_reports_why_not_on_the_tabletop
     // The Little-Helper-like robot reads the box's QR code and updates the model.
     let (ctx, robot) = sim("little-helper");
     let before = ctx.world.read().unwrap().get("BOX-2").unwrap().pose;
-    let run = runtime().execute(&skill("find_box"), &ctx, &args).unwrap();
+    let run = execute(&ctx, "find_box", &args);
     assert!(run.outcome.succeeded(), "{}", run.outcome);
     let after = ctx.world.read().unwrap().get("BOX-2").unwrap().pose;
     let moved = (after.translation.vector - before.translation.vector).norm();
@@ -41,7 +41,7 @@ fn the_same_component_senses_on_the_qr_robot_and_reports_why_not_on_the_tabletop
     // The PR2-like tabletop detector sees two KLT3147s but no ids: the same skill
     // says exactly that instead of guessing.
     let (ctx, _) = sim("pr2");
-    let run = runtime().execute(&skill("find_box"), &ctx, &args).unwrap();
+    let run = execute(&ctx, "find_box", &args);
     match run.outcome {
         Outcome::StepFailed { failure } => assert_eq!(
             (failure.step.as_str(), failure.reason.as_str()),
@@ -56,13 +56,7 @@ fn pick_up_takes_a_wide_box_by_its_rim_and_refuses_a_wide_solid_object() {
     for (profile, width) in [("pr2", "0.090"), ("little-helper", "0.110")] {
         // An open box: by the rim of a wall.
         let (ctx, robot) = sim(profile);
-        let run = runtime()
-            .execute(
-                &skill("pick_up"),
-                &ctx,
-                &[Argument::entity("object", "BOX-2")],
-            )
-            .unwrap();
+        let run = execute(&ctx, "pick_up", &[Argument::entity("object", "BOX-2")]);
         assert!(run.outcome.succeeded(), "{profile}: {}", run.outcome);
         assert!(
             run.logs.iter().any(|l| l.message.contains("(rim grasp)")),
@@ -85,13 +79,7 @@ fn pick_up_takes_a_wide_box_by_its_rim_and_refuses_a_wide_solid_object() {
             .unwrap();
             world.commit(&tx).unwrap();
         }
-        let run = runtime()
-            .execute(
-                &skill("pick_up"),
-                &ctx,
-                &[Argument::entity("object", "BOX-2")],
-            )
-            .unwrap();
+        let run = execute(&ctx, "pick_up", &[Argument::entity("object", "BOX-2")]);
         let Outcome::PreconditionsFailed { failures } = &run.outcome else {
             panic!(
                 "{profile}: expected a precondition failure, got {}",

@@ -1,20 +1,18 @@
 //! World-model writes commit when a call returns and are discarded when it traps.
 
 use skillhost_runtime::{Argument, Outcome};
-use skillhost_tests::{runtime, skill, test_context};
+use skillhost_tests::{execute, test_context};
 use skillhost_world::{Change, View};
 
 #[test]
 fn a_change_made_before_a_trap_is_not_committed() {
     let (ctx, _) = test_context();
     let before = ctx.world.read().unwrap().get("BOX-1").unwrap().clone();
-    let run = runtime()
-        .execute(
-            &skill("hostile_panic"),
-            &ctx,
-            &[Argument::entity("target", "BOX-1")],
-        )
-        .unwrap();
+    let run = execute(
+        &ctx,
+        "hostile_panic",
+        &[Argument::entity("target", "BOX-1")],
+    );
     assert!(
         matches!(run.outcome, Outcome::Aborted { .. }),
         "{}",

@@ -8,7 +8,9 @@
 #![deny(missing_docs)]
 
 use skillhost_robot::testbot::TestBot;
-use skillhost_runtime::{Context, ImportPolicy, Runtime, RuntimeConfig, Skill};
+use skillhost_runtime::{
+    Argument, Context, Execution, ImportPolicy, Runtime, RuntimeConfig, Skill,
+};
 use skillhost_world::WorldModel;
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -58,6 +60,14 @@ pub fn skill(name: &str) -> Arc<Skill> {
             Arc::new(s.unwrap_or_else(|e| panic!("loading {name}: {e}")))
         })
         .clone()
+}
+
+/// Executes the built skill `name` (loaded once per test binary) with `args` on `ctx`;
+/// panics if the host refuses to start it.
+pub fn execute(ctx: &Context, name: &str, args: &[Argument]) -> Execution {
+    runtime()
+        .execute(&skill(name), ctx, args)
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// A context over the test cell, plus a handle on the concrete robot to inspect it.
