@@ -5,7 +5,8 @@
 //!   the test cell, run a skill on a simulated robot and render the picture
 //! - `cargo xtask test`          — build the plugins, then run the whole test suite
 //! - `cargo xtask build-plugins` — install the wasm32-wasip2 target if missing and build
-//!   every guest crate (plugins/*, tests/plugins/*, examples/*) into target/wasm32-wasip2/guest/
+//!   every guest crate (plugins/*, tests/plugins/*, examples/*) into target/wasm32-wasip2/guest/,
+//!   and the shipped skills (plugins/*) into the library target/skills/
 //! - `cargo xtask bench`         — build the plugins and run the benchmarks (release)
 //! - `cargo xtask lint`          — rustfmt check and clippy with warnings denied
 
@@ -139,32 +140,42 @@ fn ensure_target() -> Result<()> {
     Ok(())
 }
 
-/// `-p NAME` for every guest crate (the `name = ` line of each Cargo.toml under the
-/// guest directories).
+/// `-p NAME` for every guest crate.
 fn guest_package_args() -> Result<Vec<String>> {
     let mut args = Vec::new();
     for dir in GUEST_DIRS {
-        let mut entries: Vec<_> = std::fs::read_dir(root().join(dir))
-            .with_context(|| format!("cannot list {dir}"))?
-            .filter_map(|e| e.ok().map(|e| e.path().join("Cargo.toml")))
-            .filter(|p| p.exists())
-            .collect();
-        entries.sort();
-        for manifest in entries {
-            let text = std::fs::read_to_string(&manifest)?;
-            let name = text
-                .lines()
-                .find_map(|l| {
-                    l.trim()
-                        .strip_prefix("name = ")
-                        .map(|v| v.trim_matches('"').to_string())
-                })
-                .with_context(|| format!("no package name in {}", manifest.display()))?;
+        for (_, name) in guest_packages(dir)? {
             args.push("-p".into());
             args.push(name);
         }
     }
     Ok(args)
+}
+
+/// (crate directory, package name) of every crate directly under `dir`, from the
+/// `name = ` line of each Cargo.toml.
+fn guest_packages(dir: &str) -> Result<Vec<(PathBuf, String)>> {
+    let mut entries: Vec<_> = std::fs::read_dir(root().join(dir))
+        .with_context(|| format!("cannot list {dir}"))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join("Cargo.toml").exists())
+        .collect();
+    entries.sort();
+    let mut out = Vec::new();
+    for crate_dir in entries {
+        let manifest = crate_dir.join("Cargo.toml");
+        let text = std::fs::read_to_string(&manifest)?;
+        let name = text
+            .lines()
+            .find_map(|l| {
+                l.trim()
+                    .strip_prefix("name = ")
+                    .map(|v| v.trim_matches('"').to_string())
+            })
+            .with_context(|| format!("no package name in {}", manifest.display()))?;
+        out.push((crate_dir, name));
+    }
+    Ok(out)
 }
 
 fn build_plugins() -> Result<()> {
@@ -186,6 +197,31 @@ fn build_plugins() -> Result<()> {
         &packages,
     )?;
     eprintln!("    components in target/{TARGET}/{GUEST_PROFILE}/");
+    skill_library()
+}
+
+/// Copies the shipped skills (plugins/*) into target/skills/ as `<dir name>.wasm`: the
+/// library `skillhost run` and `skillhost conformance` load by default. The test
+/// plugins stay out of it.
+fn skill_library() -> Result<()> {
+    let lib = root().join("target/skills");
+    if lib.exists() {
+        std::fs::remove_dir_all(&lib).with_context(|| format!("cannot clear {}", lib.display()))?;
+    }
+    std::fs::create_dir_all(&lib)?;
+    let built = root().join("target").join(TARGET).join(GUEST_PROFILE);
+    let mut n = 0;
+    for (dir, package) in guest_packages("plugins")? {
+        let wasm = built.join(format!("{}.wasm", package.replace('-', "_")));
+        let name = dir
+            .file_name()
+            .expect("a crate directory")
+            .to_string_lossy();
+        std::fs::copy(&wasm, lib.join(format!("{name}.wasm")))
+            .with_context(|| format!("cannot copy {}", wasm.display()))?;
+        n += 1;
+    }
+    eprintln!("    {n} shipped skills in target/skills/");
     Ok(())
 }
 

@@ -2,7 +2,6 @@
 
 use anyhow::{Context as _, bail};
 use skillhost_runtime::{Argument, Context, Outcome, Runtime, testcell};
-use skillhost_sim::SimRobot;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::{Arc, Mutex, RwLock};
@@ -56,25 +55,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|a| parse_arg(a))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let (ctx, sim, place) = match &args.world {
+    let (ctx, cell, place) = match &args.world {
         Some(w) => {
-            let scenario = crate::sim::scenario(w)?;
-            let profile = Arc::new(crate::sim::profile(&args.robot)?);
-            let world = scenario.world_model(&profile);
-            let robot = Arc::new(Mutex::new(SimRobot::new(
-                profile.clone(),
-                &scenario,
-                args.seed,
-            )));
-            let place = format!(
-                "on the simulated {} in `{}` (seed {})",
-                profile.name, scenario.name, args.seed
-            );
-            let ctx = Context {
-                world: Arc::new(RwLock::new(world)),
-                robot: robot.clone(),
-            };
-            (ctx, Some(robot), place)
+            let cell = crate::sim::Cell::new(w, &args.robot, args.seed)?;
+            let place = cell.place.clone();
+            (cell.ctx.clone(), Some(cell), place)
         }
         None => {
             let (world, bot) = testcell::test_cell();
@@ -86,11 +71,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
     };
     let run = rt.execute(&skill, &ctx, &arguments)?;
-    if let (Some(path), Some(sim)) = (&args.events, &sim) {
-        let log = skillhost_sim::events::to_json_lines(
-            sim.lock().unwrap_or_else(|p| p.into_inner()).events(),
-        );
-        std::fs::write(path, log).with_context(|| format!("cannot write {}", path.display()))?;
+    if let (Some(path), Some(cell)) = (&args.events, &cell) {
+        std::fs::write(path, cell.event_log())
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&run)?);

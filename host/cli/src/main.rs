@@ -2,6 +2,8 @@
 
 mod exec;
 mod inspect;
+mod library;
+mod run;
 mod sim;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +31,12 @@ enum Command {
     /// built-in test cell (a table with BOX-1 in front of the in-memory test robot).
     /// Exits 1 if the skill did not succeed.
     Exec(exec::Args),
+    /// Run a programmed task (a TOML list of skill calls) on a simulated robot: a
+    /// progress line per step, then a report of each step's result, simulated time and
+    /// world-model changes, and an event log for `skillhost sim render`. The task is
+    /// checked against the skills and the world model before anything runs. Exits 1 if
+    /// a step fails, 2 if the task cannot start.
+    Run(run::Args),
     /// The simulator: pictures of scenarios and runs.
     #[command(subcommand)]
     Sim(sim::Command),
@@ -64,6 +72,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Inspect(a) => inspect::run(a),
         Command::Exec(a) => exec::run(a),
+        Command::Run(a) => run::run(a),
         Command::Sim(c) => sim::run(c),
     };
     match result {

@@ -78,3 +78,58 @@ pub fn run(cmd: &Command) -> anyhow::Result<ExitCode> {
         }
     }
 }
+
+/// A simulated robot in a scenario, with the world model it starts from, ready for
+/// executions.
+pub struct Cell {
+    /// What executions act on.
+    pub ctx: skillhost_runtime::Context,
+    /// The concrete robot, for its event log and ground truth.
+    pub robot: std::sync::Arc<std::sync::Mutex<skillhost_sim::SimRobot>>,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The profile.
+    pub profile: std::sync::Arc<Profile>,
+    /// "on the simulated ... in `...` (seed N)".
+    pub place: String,
+}
+
+impl Cell {
+    /// Scenario `world` (file or shipped name) with robot profile `robot` (file or
+    /// shipped name), seeded with `seed`.
+    pub fn new(world: &str, robot: &str, seed: u64) -> anyhow::Result<Cell> {
+        use std::sync::{Arc, Mutex, RwLock};
+        let scenario = scenario(world)?;
+        let profile = Arc::new(profile(robot)?);
+        let model = scenario.world_model(&profile);
+        let sim = Arc::new(Mutex::new(skillhost_sim::SimRobot::new(
+            profile.clone(),
+            &scenario,
+            seed,
+        )));
+        let place = format!(
+            "on the simulated {} in `{}` (seed {seed})",
+            profile.name, scenario.name
+        );
+        Ok(Cell {
+            ctx: skillhost_runtime::Context {
+                world: Arc::new(RwLock::new(model)),
+                robot: sim.clone(),
+            },
+            robot: sim,
+            scenario,
+            profile,
+            place,
+        })
+    }
+
+    /// The robot's event log as JSON lines.
+    pub fn event_log(&self) -> String {
+        events::to_json_lines(
+            self.robot
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .events(),
+        )
+    }
+}

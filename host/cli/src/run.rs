@@ -1,0 +1,198 @@
+//! `skillhost run`: a programmed task on a simulated robot.
+
+use crate::library::LibraryArgs;
+use crate::sim::Cell;
+use anyhow::Context as _;
+use skillhost_runtime::Runtime;
+use skillhost_tasks::{Progress, StepReport, Task, TaskReport};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Arguments of `skillhost run`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The task file (TOML, see docs/tasks.md), or a shipped task's name (kanban,
+    /// rotor-caps-little-helper, rotor-caps-pr2).
+    task: String,
+    /// The robot profile: pr2, little-helper, or a profile file.
+    #[arg(long, default_value = "pr2")]
+    robot: String,
+    /// The scenario: a file, or a shipped name (logistics, rotor-caps). Default: the
+    /// task's `world`.
+    #[arg(long)]
+    world: Option<String>,
+    /// Seed of the simulator's noise and sampling.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print the report as JSON on stdout (progress goes to stderr).
+    #[arg(long)]
+    json: bool,
+    /// Where to write the simulator's event log (JSON lines) for `skillhost sim render
+    /// --run`; default: <task>-<robot>-<seed>.events.jsonl in the current directory.
+    #[arg(long)]
+    events: Option<PathBuf>,
+    /// Also render the run as an SVG picture to this file.
+    #[arg(long)]
+    svg: Option<PathBuf>,
+    #[command(flatten)]
+    library: LibraryArgs,
+}
+
+/// Directory of the shipped task files.
+pub fn shipped_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tasks")
+}
+
+/// A task from a path, or a shipped one by name.
+pub fn task(name: &str) -> anyhow::Result<Task> {
+    let path = Path::new(name);
+    if path.extension().is_some() || path.exists() {
+        return Ok(Task::load(path)?);
+    }
+    let shipped = shipped_dir().join(format!("{name}.toml"));
+    if shipped.exists() {
+        return Ok(Task::load(&shipped)?);
+    }
+    let mut known: Vec<String> = std::fs::read_dir(shipped_dir())
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .filter_map(|e| {
+                    e.path()
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    known.sort();
+    anyhow::bail!(
+        "`{name}` is neither a task file nor a shipped task ({})",
+        known.join(", ")
+    )
+}
+
+fn args_text(r: &StepReport) -> String {
+    r.arguments
+        .iter()
+        .map(|a| match &a.value {
+            skillhost_runtime::ArgValue::Entity(id) => format!("{}={id}", a.name),
+            skillhost_runtime::ArgValue::Number(x) => format!("{}={x}", a.name),
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn print_report(report: &TaskReport) {
+    println!("report:");
+    for r in &report.steps {
+        println!(
+            "  {:>2}. {} {} ({})",
+            r.step,
+            r.skill,
+            args_text(r),
+            if r.version.is_empty() {
+                "-"
+            } else {
+                &r.version
+            }
+        );
+        for b in &r.bindings {
+            println!("      chose {b}");
+        }
+        println!("      {}", r.summary());
+        println!(
+            "      {:.1} s simulated, {} primitive calls, {} world-model changes",
+            r.sim_time,
+            r.primitive_calls,
+            r.changes.len()
+        );
+        for c in &r.changes {
+            println!("        {c}");
+        }
+    }
+    match &report.failure {
+        None => println!(
+            "succeeded: {}/{} steps, {:.1} s simulated",
+            report.steps.len(),
+            report.total_steps,
+            report.sim_time
+        ),
+        Some(f) => println!(
+            "FAILED at {f}\n{} of {} steps succeeded, {:.1} s simulated",
+            report.steps.iter().filter(|s| s.succeeded()).count(),
+            report.total_steps,
+            report.sim_time
+        ),
+    }
+}
+
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let task = task(&args.task)?;
+    let world = match (&args.world, &task.world) {
+        (Some(w), _) => w.clone(),
+        (None, Some(w)) => w.clone(),
+        (None, None) => anyhow::bail!(
+            "{}: the task names no `world`; pass --world <scenario>",
+            task.path.display()
+        ),
+    };
+    let rt = Runtime::new(Default::default())?;
+    let library = args.library.load(&rt)?;
+    let cell = Cell::new(&world, &args.robot, args.seed)?;
+    {
+        let model = cell.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        task.check(&library, &*model)?;
+    }
+    let mut err = std::io::stderr();
+    let _ = writeln!(
+        err,
+        "{}: {} steps {}",
+        task.name,
+        task.steps.len(),
+        cell.place
+    );
+    let report = skillhost_tasks::run(&rt, &library, &cell.ctx, &task, &mut |p| match p {
+        Progress::Starting { step, total, skill } => {
+            let _ = write!(err, "[{step}/{total}] {skill} ... ");
+            let _ = err.flush();
+        }
+        Progress::Finished(r) => {
+            let _ = writeln!(
+                err,
+                "{} ({:.1} s) {}",
+                if r.succeeded() { "ok" } else { "FAILED" },
+                r.sim_time,
+                args_text(r)
+            );
+        }
+    });
+    let events = args.events.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "{}-{}-{}.events.jsonl",
+            task.name, cell.profile.name, args.seed
+        ))
+    });
+    let log = cell.event_log();
+    std::fs::write(&events, &log).with_context(|| format!("cannot write {}", events.display()))?;
+    if let Some(svg) = &args.svg {
+        let parsed = skillhost_sim::events::from_json_lines(&log)
+            .map_err(|e| anyhow::anyhow!("event log: {e}"))?;
+        std::fs::write(svg, skillhost_sim::render::render(&cell.scenario, &parsed))
+            .with_context(|| format!("cannot write {}", svg.display()))?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_report(&report);
+        println!("event log: {}", events.display());
+        if let Some(svg) = &args.svg {
+            println!("picture: {}", svg.display());
+        }
+    }
+    Ok(if report.succeeded {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}

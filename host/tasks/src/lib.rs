@@ -1,0 +1,27 @@
+//! Programmed tasks: an ordered list of skill calls, written by a person in a TOML task
+//! file, checked against the skill library and the world model before anything runs,
+//! then executed skill by skill with a report of every step.
+//!
+//! ```toml
+//! name = "kanban"
+//! [[step]]
+//! skill = "drive-to"
+//! to = "WORKSTATION"
+//! [[step]]
+//! skill = "pick-up"
+//! object = { kind = "box", at = "WORKSTATION", full = true }   # a query
+//! ```
+//!
+//! The format is documented in `docs/tasks.md`.
+
+#![deny(missing_docs)]
+
+mod error;
+mod file;
+mod library;
+mod run;
+
+pub use error::TaskError;
+pub use file::{ArgSpec, EntityQuery, Step, Task};
+pub use library::{Library, Rejected};
+pub use run::{Progress, StepReport, StepResult, TaskReport, run};
