@@ -55,6 +55,8 @@ pub mod gripper;
 pub mod log;
 pub mod math;
 pub mod perception;
+pub mod pick;
+pub mod place;
 pub mod robot;
 pub mod world;
 

@@ -44,6 +44,9 @@ struct FixtureSpec {
     accepts: Option<Spanned<String>>,
     #[serde(default)]
     marker: Option<String>,
+    /// Where along its width a robot stands to work at it, from the centre [m].
+    #[serde(default)]
+    approach_offset: Real,
     #[serde(default, rename = "part")]
     parts: Vec<PartSpec>,
 }
@@ -202,6 +205,17 @@ impl Scenario {
                     "pose, size and clear must be finite, sizes > 0".into(),
                 ));
             }
+            if !(f.approach_offset.is_finite() && f.approach_offset.abs() <= s[0] / 2.0) {
+                return Err(invalid(
+                    field("approach_offset"),
+                    Some(f.id.span()),
+                    format!(
+                        "{} is not within the fixture's half width {}",
+                        f.approach_offset,
+                        s[0] / 2.0
+                    ),
+                ));
+            }
             if let Some(a) = &f.accepts
                 && !matches!(a.get_ref().as_str(), "full" | "empty")
             {
@@ -229,6 +243,7 @@ impl Scenario {
                     .collect(),
                 accepts: f.accepts.as_ref().map(|a| a.get_ref().clone()),
                 marker: f.marker.clone(),
+                approach_offset: f.approach_offset,
                 full: false,
             });
         }

@@ -32,6 +32,8 @@ pub struct Fixture {
     pub accepts: Option<String>,
     /// Payload of the QR marker on the station, if it has one.
     pub marker: Option<String>,
+    /// Where along its width (x, from the centre) a robot stands to work at it [m].
+    pub approach_offset: Real,
     /// Whether the fixture has received contents (feeders).
     pub full: bool,
 }
@@ -59,13 +61,14 @@ impl Fixture {
     }
 
     /// Where a robot with base footprint length `robot_length` stands to work at this
-    /// fixture: in front of it, facing it, `gap` [m] from its front edge.
+    /// fixture: in front of it (at its working position along the width), facing it,
+    /// `gap` [m] from its front edge.
     pub fn approach(&self, robot_length: Real, gap: Real) -> Isometry {
         let back = self.size.y / 2.0 + gap + robot_length / 2.0;
         // Facing +y of the fixture frame: base x along fixture +y.
         self.pose
             * Isometry::new(
-                Vector::new(0.0, -back, 0.0),
+                Vector::new(self.approach_offset, -back, 0.0),
                 Vector::z() * std::f64::consts::FRAC_PI_2,
             )
     }

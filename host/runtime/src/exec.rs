@@ -145,7 +145,11 @@ impl std::fmt::Display for StepFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}: {}", self.step, self.reason)?;
         if let Some(c) = &self.cause {
-            write!(f, " ({c})")?;
+            // Skills often pass the primitive's message on as the reason.
+            let c = c.to_string();
+            if !self.reason.contains(&c) {
+                write!(f, " ({c})")?;
+            }
         }
         Ok(())
     }

@@ -7,204 +7,16 @@
 //! where it cannot), close, lift. Postconditions: the gripper holds something as wide as
 //! the grasped part, and the object is no longer where it was (sensed).
 //!
-//! Grasps (the skill's internal choice): across the object's narrow side, top-down, when
-//! that fits the gripper; otherwise, for an open box (attribute `wall`), by the top rim of
-//! the long wall nearer the robot. Re-detection matches the object's id where the robot
-//! reads codes, else the nearest detection of the object's model.
+//! The grasp choice and the procedure are the SDK's [`skillhost_sdk::pick`], shared
+//! with `pick-from`.
 
-use skillhost_sdk::arm::{Guard, StopReason};
-use skillhost_sdk::gripper::GripState;
-use skillhost_sdk::math::{distance, shifted, top_down, yaw};
-use skillhost_sdk::perception::{Detection, Region};
+use skillhost_sdk::pick::{self, Picked};
 use skillhost_sdk::prelude::*;
-use skillhost_sdk::world::{Entity, WorldError};
 
-/// Height of the pre-grasp pose above the grasp [m].
-const CLEARANCE: f64 = 0.10;
-/// Extra opening beyond the width taken [m].
-const OPEN_MARGIN: f64 = 0.03;
-/// How far below its top the fingers take an object across [m].
-const GRASP_DEPTH: f64 = 0.03;
-/// How far below the rim's top the fingers take a wall [m].
-const RIM_DEPTH: f64 = 0.02;
-/// Opening for a rim grasp [m].
-const RIM_OPENING: f64 = 0.05;
-/// Free space an outer finger needs beside a wall [m].
-const FINGER_CLEARANCE: f64 = 0.04;
-/// Lift after a rim grasp, clear of the boxes beside it [m].
-const RIM_LIFT: f64 = 0.18;
-/// Grip force [N].
-const GRIP_FORCE: f64 = 20.0;
-/// Largest accepted difference between grasp width and expected width [m].
-const WIDTH_TOLERANCE: f64 = 0.01;
-/// How far from its modelled pose re-detection still accepts the object [m]: sensor
-/// noise plus the robot's localisation error.
-const REDETECT_RADIUS: f64 = 0.08;
-
-/// What `execute` predicted, checked by `check_postconditions`.
+/// What `execute` did, checked by `check_postconditions`.
 #[derive(Default)]
 struct PickUp {
-    old_pose: Option<Pose>,
-    old_size: Vector,
-    grip_width: f64,
-}
-
-/// A way to take the object.
-struct Grasp {
-    /// Tool pose at the grasp.
-    pose: Pose,
-    /// Finger opening before closing [m].
-    opening: f64,
-    /// Width the fingers should close to [m].
-    width: f64,
-    /// How far to lift afterwards [m].
-    lift: f64,
-    /// `across` or `rim`, for the log.
-    kind: &'static str,
-}
-
-/// The grasps for `object` with a gripper opening to `max_width`, seen from `robot`,
-/// best first: across the narrow side if it fits; else, for an open box, the rim of the
-/// wall facing the robot, then of the long walls (nearer first) — each only if the
-/// outer finger has room beside it.
-fn grasps(object: &Entity, max_width: f64, robot: &Pose) -> Result<Vec<Grasp>, String> {
-    let (width, turn) = if object.size.y <= object.size.x {
-        (object.size.y, 0.0)
-    } else {
-        (object.size.x, std::f64::consts::FRAC_PI_2)
-    };
-    if width + OPEN_MARGIN <= max_width {
-        let mut p = object.position();
-        p.z += object.size.z / 2.0 - GRASP_DEPTH.min(object.size.z / 2.0);
-        let pose = Isometry::from_parts(p.coords.into(), top_down(yaw(&object.pose) + turn));
-        return Ok(vec![Grasp {
-            pose,
-            opening: (width + OPEN_MARGIN).min(max_width),
-            width,
-            lift: CLEARANCE,
-            kind: "across",
-        }]);
-    }
-    let Some(Value::Number(wall)) = object.attribute("wall") else {
-        return Err(format!(
-            "`{}` is {width:.3} m wide; the gripper opens to {max_width:.3} m",
-            object.id
-        ));
-    };
-    if wall + OPEN_MARGIN > max_width {
-        return Err(format!(
-            "`{}`'s wall is {wall:.3} m thick; the gripper opens to {max_width:.3} m",
-            object.id
-        ));
-    }
-    let toward = robot.translation.vector - object.pose.translation.vector;
-    let neighbours =
-        world::find(&skillhost_sdk::world::Query::kind("item").near(object.position(), 0.6))
-            .unwrap_or_default();
-    // Candidate walls as (axis in the object frame, half extent along it, outward sign).
-    let mut walls: Vec<(Vector, f64, f64)> = Vec::new();
-    for (axis, half) in [
-        (Vector::x(), object.size.x / 2.0),
-        (Vector::y(), object.size.y / 2.0),
-    ] {
-        let out = object.pose.rotation * axis;
-        let sign = if out.dot(&toward) >= 0.0 { 1.0 } else { -1.0 };
-        walls.push((axis, half, sign));
-        walls.push((axis, half, -sign));
-    }
-    // Facing the robot first, then by how far the wall's outside is from the robot.
-    walls.sort_by(|a, b| {
-        let d = |w: &(Vector, f64, f64)| {
-            (object.pose * Point::from(w.0 * w.2 * w.1) - Point::from(robot.translation.vector))
-                .xy()
-                .norm()
-        };
-        d(a).total_cmp(&d(b))
-    });
-    let clear = |axis: &Vector, half: f64, sign: f64| {
-        let outer = object.pose * Point::from(axis * sign * (half + RIM_OPENING / 2.0));
-        neighbours.iter().filter(|o| o.id != object.id).all(|o| {
-            let l = o.pose.inverse_transform_point(&outer);
-            l.x.abs() > o.size.x / 2.0 + FINGER_CLEARANCE
-                || l.y.abs() > o.size.y / 2.0 + FINGER_CLEARANCE
-        })
-    };
-    let out: Vec<Grasp> = walls
-        .into_iter()
-        .filter(|(axis, half, sign)| clear(axis, *half, *sign))
-        .map(|(axis, half, sign)| {
-            let rim = object.pose
-                * Point::from(
-                    axis * sign * (half - wall / 2.0)
-                        + Vector::z() * (object.size.z / 2.0 - RIM_DEPTH),
-                );
-            let n = object.pose.rotation * axis * sign;
-            let pose = Isometry::from_parts(
-                rim.coords.into(),
-                top_down(n.y.atan2(n.x) - std::f64::consts::FRAC_PI_2),
-            );
-            Grasp {
-                pose,
-                opening: RIM_OPENING.min(max_width),
-                width: *wall,
-                lift: RIM_LIFT,
-                kind: "rim",
-            }
-        })
-        .collect();
-    if out.is_empty() {
-        return Err(format!(
-            "every wall of `{}` has items right beside it",
-            object.id
-        ));
-    }
-    Ok(out)
-}
-
-/// The first grasp whose pre-grasp and grasp poses the arm reaches.
-fn reachable(candidates: Vec<Grasp>) -> Result<Grasp, String> {
-    let mut last = String::from("no grasp");
-    for g in candidates {
-        let pre = shifted(&g.pose, Vector::z() * CLEARANCE);
-        match (arm::can_reach(&g.pose), arm::can_reach(&pre)) {
-            (Ok(true), Ok(true)) => return Ok(g),
-            (Err(e), _) | (_, Err(e)) => last = e.to_string(),
-            _ => {
-                last =
-                    "the grasp poses are out of the arm's reach from where the robot stands".into()
-            }
-        }
-    }
-    Err(last)
-}
-
-/// The detection that is `object`: by id where the robot reads codes, else the nearest
-/// detection of its model within [`REDETECT_RADIUS`].
-fn find<'d>(seen: &'d [Detection], object: &Entity) -> Option<&'d Detection> {
-    if robot::has(Capability::CodeDetection) {
-        return seen
-            .iter()
-            .find(|d| d.label.as_deref() == Some(object.id.as_str()));
-    }
-    let model = match object.attribute("model") {
-        Some(Value::Text(m)) => Some(m.as_str()),
-        _ => None,
-    };
-    seen.iter()
-        .filter(|d| {
-            d.label.as_deref() == Some(object.id.as_str())
-                || (d.label.is_some() && d.label.as_deref() == model)
-                || (d.label.is_none() && d.kind == object.kind)
-        })
-        .filter(|d| distance(&d.pose, &object.pose) <= REDETECT_RADIUS)
-        .min_by(|a, b| distance(&a.pose, &object.pose).total_cmp(&distance(&b.pose, &object.pose)))
-}
-
-fn missing(e: WorldError) -> String {
-    match e {
-        WorldError::NotFound(id) => format!("`{id}` is not in the world model"),
-        other => format!("{other:?}"),
-    }
+    picked: Option<Picked>,
 }
 
 impl Skill for PickUp {
@@ -228,42 +40,19 @@ impl Skill for PickUp {
     fn check_preconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
         let id = args.entity("object");
         let mut failed = Vec::new();
-        let robot = robot::info();
         let object = match world::get(id) {
             Ok(o) => Some(o),
             Err(e) => {
                 failed.push(ConditionFailure::new(
                     "object known in world model",
-                    missing(e),
+                    pick::missing(e),
                 ));
                 None
             }
         };
-        let held = world::relations(Some("holding"), Some(&robot.id), None);
-        if let Some(h) = held.first() {
-            failed.push(ConditionFailure::new(
-                "gripper empty",
-                format!("the robot is holding `{}`", h.object),
-            ));
-        } else if gripper::is_holding() {
-            let w = gripper::status().width;
-            failed.push(ConditionFailure::new(
-                "gripper empty",
-                format!("the gripper is holding something {w:.3} m wide"),
-            ));
-        }
+        failed.extend(pick::gripper_empty());
         if let Some(object) = &object {
-            match grasps(object, robot.gripper_max_width, &base::current_pose()) {
-                Err(why) => failed.push(ConditionFailure::new("object fits the gripper", why)),
-                Ok(candidates) => {
-                    if let Err(why) = reachable(candidates) {
-                        failed.push(ConditionFailure::new(
-                            "object within reach",
-                            format!("`{id}`: {why}"),
-                        ));
-                    }
-                }
-            }
+            failed.extend(pick::graspable(object));
         }
         if failed.is_empty() {
             Ok(())
@@ -274,153 +63,20 @@ impl Skill for PickUp {
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
         let id = args.entity("object");
-        let robot = robot::info();
         let modelled =
-            world::get(id).map_err(|e| StepFailure::new("read world model", missing(e)))?;
-
-        // 1. Re-detect the object near its modelled pose and update the model.
-        let region = Region {
-            center: modelled.pose,
-            size: modelled.size + Vector::repeat(2.0 * REDETECT_RADIUS),
-        };
-        let seen =
-            perception::detect(Some(&region)).map_err(StepFailure::at("re-detect object"))?;
-        let found = find(&seen, &modelled).ok_or_else(|| {
-            StepFailure::new(
-                "re-detect object",
-                format!("`{id}` not seen within {REDETECT_RADIUS} m of its modelled pose"),
-            )
-        })?;
-        let object = Entity {
-            pose: found.pose,
-            ..modelled
-        };
-        world::set_pose(id, &object.pose).map_err(StepFailure::world("update object pose"))?;
-        self.old_pose = Some(object.pose);
-        self.old_size = object.size;
-
-        // 2. Choose the grasp and open the gripper for it.
-        let grasp = grasps(&object, robot.gripper_max_width, &base::current_pose())
-            .and_then(reachable)
-            .map_err(|e| StepFailure::new("choose grasp", e))?;
-        self.grip_width = grasp.width;
-        gripper::open(grasp.opening).map_err(StepFailure::at("open gripper"))?;
-
-        // 3. Motion to pre-grasp (planned where the robot can).
-        let pre = shifted(&grasp.pose, Vector::z() * CLEARANCE);
-        arm::move_to(&pre).map_err(StepFailure::at("move to pre-grasp"))?;
-
-        // 4. Straight approach into the grasp: guarded where the robot has it.
-        if robot::has(Capability::GuardedMotion) {
-            let r = arm::move_guarded(&-Vector::z(), &Guard::contact_within(CLEARANCE))
-                .map_err(StepFailure::at("guarded approach"))?;
-            if let StopReason::Contact(with) = &r.stopped_by
-                && CLEARANCE - r.travelled > WIDTH_TOLERANCE
-            {
-                return Err(StepFailure::new(
-                    "guarded approach",
-                    format!(
-                        "contact with {with} after {:.3} m, {:.3} m short of the grasp",
-                        r.travelled,
-                        CLEARANCE - r.travelled
-                    ),
-                ));
-            }
-        } else {
-            arm::move_to(&grasp.pose).map_err(StepFailure::at("approach grasp"))?;
-        }
-
-        // 5. Close and check the grasp width.
-        let status = gripper::close(GRIP_FORCE).map_err(StepFailure::at("close gripper"))?;
-        if status.state != GripState::Holding {
-            return Err(StepFailure::new(
-                "close gripper",
-                format!("closed on nothing (width {:.3} m)", status.width),
-            ));
-        }
-        if (status.width - grasp.width).abs() > WIDTH_TOLERANCE {
-            return Err(StepFailure::new(
-                "close gripper",
-                format!(
-                    "grasp width {:.3} m does not match the expected {:.3} m ({} grasp)",
-                    status.width, grasp.width, grasp.kind
-                ),
-            ));
-        }
-        let grasp_tool = arm::current_pose();
-
-        // 6. Lift away from the surface; the object travels with the tool.
-        let lift = shifted(&grasp_tool, Vector::z() * grasp.lift);
-        arm::move_to(&lift).map_err(StepFailure::at("lift"))?;
-        let held_pose = arm::current_pose() * (grasp_tool.inverse() * object.pose);
-        // Out of the rack, if it was in it.
-        for r in world::relations(Some("attached"), Some(id), None) {
-            world::unrelate("attached", id, &r.object)
-                .map_err(StepFailure::world("record grasp"))?;
-        }
-        world::set_pose(id, &held_pose).map_err(StepFailure::world("record held pose"))?;
-        world::relate("holding", &robot.id, id).map_err(StepFailure::world("record grasp"))?;
-        log::info(&format!(
-            "picked {id} ({} grasp), grasp width {:.3} m",
-            grasp.kind, status.width
-        ));
-        Ok(Report::new(format!(
+            world::get(id).map_err(|e| StepFailure::new("read world model", pick::missing(e)))?;
+        let picked = pick::pick(modelled)?;
+        let report = Report::new(format!(
             "picked up {id} (grasp width {:.3} m)",
-            status.width
+            picked.width
         ))
-        .value("grasp-width", status.width))
+        .value("grasp-width", picked.width);
+        self.picked = Some(picked);
+        Ok(report)
     }
 
-    fn check_postconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
-        let id = args.entity("object");
-        let mut failed = Vec::new();
-        let status = gripper::status();
-        if status.state != GripState::Holding {
-            failed.push(ConditionFailure::new(
-                "object in gripper",
-                format!("gripper state is {:?}", status.state),
-            ));
-        } else if (status.width - self.grip_width).abs() > WIDTH_TOLERANCE {
-            failed.push(ConditionFailure::new(
-                "object in gripper",
-                format!(
-                    "gripper width {:.3} m, expected {:.3} m",
-                    status.width, self.grip_width
-                ),
-            ));
-        }
-        if let Some(old) = self.old_pose {
-            let region = Region {
-                center: old,
-                size: self.old_size,
-            };
-            let at_old = world::get(id).map(|mut e| {
-                e.pose = old;
-                e
-            });
-            match (perception::detect(Some(&region)), at_old) {
-                (Ok(seen), Ok(e))
-                    if seen.iter().any(|d| d.label.as_deref() == Some(id))
-                        || find(&seen, &e).is_some_and(|d| distance(&d.pose, &old) < 0.02) =>
-                {
-                    failed.push(ConditionFailure::new(
-                        "object no longer at its old place",
-                        format!("`{id}` is still seen there"),
-                    ));
-                }
-                (Err(e), _) => failed.push(ConditionFailure::new(
-                    "object no longer at its old place",
-                    e.to_string(),
-                )),
-                _ => {}
-            }
-        }
-        if !world::holds("holding", &robot::info().id, id) {
-            failed.push(ConditionFailure::new(
-                "holding recorded",
-                format!("no holding(robot, {id}) in the world model"),
-            ));
-        }
+    fn check_postconditions(&mut self, _args: &Args) -> Result<(), Vec<ConditionFailure>> {
+        let failed = self.picked.as_ref().map(pick::verify).unwrap_or_default();
         if failed.is_empty() {
             Ok(())
         } else {

@@ -1,0 +1,320 @@
+//! Placing, after the published place skill (DESIGN.md §2): free places on a location,
+//! the place procedure and its checks, for skills that put a held object down
+//! (`place-at`, `place-on`, your own).
+//!
+//! A place is the pose of the object's bottom centre, in the location's orientation.
+//! Going down is guarded until contact where the robot can; otherwise the object is let
+//! go [`DROP`] above the surface. A blind arm (no planned motion) first moves over the
+//! place in short steps, so that the load does not swing through what stands beside it.
+
+use crate::arm::{self, Guard, StopReason};
+use crate::gripper::{self, GripState};
+use crate::math::{Isometry, Point, Pose, Vector, distance, shifted};
+use crate::perception::{self, Region};
+use crate::world::{self, Entity, Query, Value};
+use crate::{Capability, ConditionFailure, PrimitiveError, StepFailure, robot};
+
+/// Height of the pre-place pose: clear of the boxes beside the slot [m].
+pub const LIFT: f64 = 0.18;
+/// The object is let go this far above the surface without guarded motion [m].
+pub const DROP: f64 = 0.01;
+/// Retreat after letting go [m].
+pub const RETREAT: f64 = 0.10;
+/// Opening when letting go [m].
+pub const RELEASE_OPENING: f64 = 0.05;
+/// Slots stand this far in front of a fixture's centre line [m].
+pub const FRONT_OFFSET: f64 = 0.08;
+/// Step length of a blind arm's transfer over the place [m].
+pub const BLIND_STEP: f64 = 0.05;
+/// Largest wrist turn of one blind step [rad].
+pub const BLIND_TURN: f64 = 0.5;
+/// Lowest tool height of a blind arm's transfer to the place [m]: above what stands on
+/// the work surfaces, as when carrying.
+pub const TRANSFER_HEIGHT: f64 = 1.2;
+/// How far from the slot the object may be sensed afterwards [m].
+pub const PLACED_TOLERANCE: f64 = 0.05;
+
+/// Extent of `object` along the world direction `axis` [m].
+pub fn extent(object: &Entity, axis: &Vector) -> f64 {
+    let r = object.pose.rotation.to_rotation_matrix();
+    (0..3)
+        .map(|k| (r.matrix().column(k).dot(axis)).abs() * object.size[k])
+        .sum()
+}
+
+/// Whether `location` travels with the robot (`attached(location, robot)`).
+pub fn on_robot(location: &str) -> bool {
+    !world::relations(Some("attached"), Some(location), Some(&robot::info().id)).is_empty()
+}
+
+/// The free slot for `object` on `location`: slots of the object's extent side by side
+/// along the longer horizontal axis, on fixtures [`FRONT_OFFSET`] in front of the centre
+/// line, on the robot's rack centred; of the free ones the farthest from the items
+/// already there. As the pose of the object's bottom centre, or why there is none.
+pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
+    let along_x = location.size.x >= location.size.y;
+    let axis_local = if along_x { Vector::x() } else { Vector::y() };
+    let across_local = if along_x { Vector::y() } else { Vector::x() };
+    let axis = location.pose.rotation * axis_local;
+    let length = if along_x {
+        location.size.x
+    } else {
+        location.size.y
+    };
+    let w = extent(object, &axis);
+    let n = (length / w).floor() as usize;
+    if n == 0 {
+        return Err(format!(
+            "`{}` ({w:.3} m) does not fit on `{}` ({length:.3} m)",
+            object.id, location.id
+        ));
+    }
+    let offset = if on_robot(&location.id) {
+        0.0
+    } else {
+        -FRONT_OFFSET
+    };
+    let others: Vec<Entity> = world::find(&Query::kind("item").at(&location.id))
+        .map_err(|e| format!("{e:?}"))?
+        .into_iter()
+        .filter(|e| e.id != object.id && !world::holds("holding", &robot::info().id, &e.id))
+        .collect();
+    // Of the free places, the one farthest from the items already there (room for the
+    // fingers next time); the first on ties.
+    let mut best: Option<(f64, Point)> = None;
+    for k in 0..n {
+        let along = -length / 2.0 + (k as f64 + 0.5) * length / n as f64;
+        let spot = location.pose * Point::from(axis_local * along + across_local * offset);
+        let gaps: Vec<f64> = others
+            .iter()
+            .map(|o| ((o.position() - spot).dot(&axis)).abs() - (w + extent(o, &axis)) / 2.0)
+            .collect();
+        if gaps.iter().all(|g| *g >= -1e-3) {
+            let room = gaps.into_iter().fold(f64::INFINITY, f64::min);
+            if best.is_none_or(|(r, _)| room > r + 1e-6) {
+                best = Some((room, spot));
+            }
+        }
+    }
+    if let Some((_, spot)) = best {
+        return Ok(Isometry::from_parts(
+            spot.coords.into(),
+            object.pose.rotation,
+        ));
+    }
+    Err(format!("all {n} places on `{}` are taken", location.id))
+}
+
+/// The tool pose that puts the held `object` with its bottom centre at `spot`'s
+/// position, turned to `spot`'s orientation, `lift` above it.
+pub fn tool_for(object: &Entity, spot: &Pose, lift: f64) -> Pose {
+    let tool = arm::current_pose();
+    let offset = tool.inverse() * object.pose;
+    let centre = spot.translation.vector + Vector::z() * (object.size.z / 2.0 + lift);
+    Isometry::from_parts(centre.into(), spot.rotation) * offset.inverse()
+}
+
+/// The "object in gripper" condition for `id`.
+pub fn held(id: &str) -> Option<ConditionFailure> {
+    let robot = robot::info();
+    if !world::holds("holding", &robot.id, id) {
+        Some(ConditionFailure::new(
+            "object in gripper",
+            format!("the world model has no holding({}, {id})", robot.id),
+        ))
+    } else if !gripper::is_holding() {
+        Some(ConditionFailure::new(
+            "object in gripper",
+            "the gripper holds nothing".to_string(),
+        ))
+    } else {
+        None
+    }
+}
+
+/// The "place within reach" condition for putting `object` at `spot`: the pre-place and
+/// the release pose, as the object is held or else turned half around its vertical axis
+/// (the same footprint, another wrist pose). The spot the arm reaches, or why none.
+pub fn reachable(object: &Entity, spot: &Pose, location: &str) -> Result<Pose, ConditionFailure> {
+    let half_turn =
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector::z_axis(), std::f64::consts::PI);
+    let mut error = None;
+    for s in [
+        *spot,
+        Isometry::from_parts(spot.translation, half_turn * spot.rotation),
+    ] {
+        let (pre, low) = (tool_for(object, &s, LIFT), tool_for(object, &s, DROP));
+        match (arm::can_reach(&pre), arm::can_reach(&low)) {
+            (Ok(true), Ok(true)) => return Ok(s),
+            (Err(e), _) | (_, Err(e)) => error = Some(e.to_string()),
+            _ => {}
+        }
+    }
+    Err(ConditionFailure::new(
+        "place within reach",
+        error.unwrap_or_else(|| format!("the place on `{location}` is out of the arm's reach")),
+    ))
+}
+
+/// Puts the held `id` down at `spot` on location `to`: pre-place, down (guarded where
+/// the robot can), open, away; records the release, the placed pose, and
+/// `attached(object, to)` when `to` travels with the robot.
+pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
+    let robot = robot::info();
+    let spot = *spot;
+    let object = world::get(id).map_err(StepFailure::world("read world model"))?;
+    let pre = tool_for(&object, &spot, LIFT);
+    let low = tool_for(&object, &spot, DROP);
+    if !robot::has(Capability::PlannedMotion) {
+        // A blind arm interpolates joints. Rise straight up first, clear of the boxes
+        // beside the object's old place.
+        let start = arm::current_pose();
+        let height = start
+            .translation
+            .z
+            .max(pre.translation.z)
+            .max(TRANSFER_HEIGHT);
+        let from = shifted(&start, Vector::z() * (height - start.translation.z));
+        if height > start.translation.z + 1e-3 {
+            arm::move_to(&from).map_err(StepFailure::at("rise before the transfer"))?;
+        }
+        if !on_robot(to) {
+            // Onto a fixture: turn the wrist where it stands, then carry the load across
+            // at that height in short steps, close to the straight line, so that it does
+            // not swing through what stands beside the place. (Onto the robot's own rack
+            // the arm swings back over the deck in one joint motion instead: the straight
+            // line passes over the arm's mount, where it cannot reach.)
+            let over = shifted(&pre, Vector::z() * (height - pre.translation.z));
+            let turned = Isometry::from_parts(from.translation, over.rotation);
+            let angle = from.rotation.angle_to(&over.rotation);
+            let turns = (angle / BLIND_TURN).ceil() as usize;
+            for k in 1..=turns {
+                let via = from.lerp_slerp(&turned, k as f64 / turns as f64);
+                arm::move_to(&via).map_err(StepFailure::at("turn the load"))?;
+            }
+            let span = (over.translation.vector - turned.translation.vector).norm();
+            let steps = (span / BLIND_STEP).ceil().max(1.0) as usize;
+            for k in 1..=steps {
+                let via = turned.lerp_slerp(&over, k as f64 / steps as f64);
+                match arm::move_to(&via) {
+                    Ok(_) => {}
+                    // The line passes where the arm cannot reach (over its own mount,
+                    // coming from the rack): the rest in one joint motion, still high.
+                    Err(PrimitiveError::Unreachable(_)) => {
+                        arm::move_to(&over).map_err(StepFailure::at("move over the place"))?;
+                        break;
+                    }
+                    Err(e) => return Err(StepFailure::at("move over the place")(e)),
+                }
+            }
+        }
+    }
+    arm::move_to(&pre).map_err(StepFailure::at("move to pre-place"))?;
+    if robot::has(Capability::GuardedMotion) {
+        let r = arm::move_guarded(&-Vector::z(), &Guard::contact_within(LIFT + 0.03))
+            .map_err(StepFailure::at("guarded descent"))?;
+        if r.stopped_by == StopReason::Distance {
+            return Err(StepFailure::new(
+                "guarded descent",
+                format!("no contact within {:.2} m", LIFT + 0.03),
+            ));
+        }
+    } else {
+        arm::move_to(&low).map_err(StepFailure::at("descend"))?;
+    }
+    let released = arm::current_pose();
+    gripper::open(RELEASE_OPENING.min(robot.gripper_max_width))
+        .map_err(StepFailure::at("open gripper"))?;
+    let away = shifted(&released, Vector::z() * RETREAT);
+    arm::move_to(&away).map_err(StepFailure::at("move away"))?;
+    // The object now stands on the surface at the slot.
+    let standing = Isometry::from_parts(
+        (spot.translation.vector + Vector::z() * (object.size.z / 2.0)).into(),
+        spot.rotation,
+    );
+    world::unrelate("holding", &robot.id, id).map_err(StepFailure::world("record release"))?;
+    world::set_pose(id, &standing).map_err(StepFailure::world("record placed pose"))?;
+    if on_robot(to) {
+        world::relate("attached", id, to).map_err(StepFailure::world("record rack"))?;
+    }
+    Ok(())
+}
+
+/// The place's postconditions: the gripper is empty and `id` is sensed within
+/// [`PLACED_TOLERANCE`] of `spot`.
+pub fn verify(id: &str, spot: &Pose) -> Vec<ConditionFailure> {
+    let mut failed = Vec::new();
+    if gripper::status().state == GripState::Holding {
+        failed.push(ConditionFailure::new(
+            "gripper empty",
+            "the gripper still holds something".to_string(),
+        ));
+    }
+    if let Ok(object) = world::get(id) {
+        let region = Region {
+            center: object.pose,
+            size: object.size + Vector::repeat(2.0 * PLACED_TOLERANCE),
+        };
+        let model = match object.attribute("model") {
+            Some(Value::Text(m)) => Some(m.clone()),
+            _ => None,
+        };
+        let seen = perception::detect(Some(&region)).unwrap_or_default();
+        let here = seen.iter().any(|d| {
+            (d.label.as_deref() == Some(id) || (d.label.is_some() && d.label == model))
+                && distance(&d.pose, &object.pose) <= PLACED_TOLERANCE
+        });
+        if !here {
+            let t = spot.translation.vector;
+            failed.push(ConditionFailure::new(
+                "object at the predicted place",
+                format!(
+                    "`{id}` not sensed within {PLACED_TOLERANCE} m of ({:.3}, {:.3}, {:.3})",
+                    t.x, t.y, t.z
+                ),
+            ));
+        }
+    }
+    failed
+}
+
+/// The place at (`x`, `y`) on `location`, measured from its front-left corner (x along
+/// its width, y along its depth; the front is its −y side), as the pose of `object`'s
+/// bottom centre — or why it is not free: off the surface, or overlapping an item there.
+pub fn spot_at(object: &Entity, location: &Entity, x: f64, y: f64) -> Result<Pose, String> {
+    let (ax, ay) = (
+        location.pose.rotation * Vector::x(),
+        location.pose.rotation * Vector::y(),
+    );
+    let (wx, wy) = (extent(object, &ax), extent(object, &ay));
+    let local = Vector::new(x - location.size.x / 2.0, y - location.size.y / 2.0, 0.0);
+    let (hx, hy) = (location.size.x / 2.0, location.size.y / 2.0);
+    if local.x.abs() + wx / 2.0 > hx + 1e-6 || local.y.abs() + wy / 2.0 > hy + 1e-6 {
+        return Err(format!(
+            "`{}` ({wx:.3} × {wy:.3} m) at ({x:.3}, {y:.3}) does not fit on `{}` ({:.3} × {:.3} m)",
+            object.id, location.id, location.size.x, location.size.y
+        ));
+    }
+    let spot = location.pose * Point::from(local);
+    let robot = robot::info().id;
+    let others =
+        world::find(&Query::kind("item").at(&location.id)).map_err(|e| format!("{e:?}"))?;
+    for o in others
+        .iter()
+        .filter(|o| o.id != object.id && !world::holds("holding", &robot, &o.id))
+    {
+        let d = o.position() - spot;
+        let gap_x = d.dot(&ax).abs() - (wx + extent(o, &ax)) / 2.0;
+        let gap_y = d.dot(&ay).abs() - (wy + extent(o, &ay)) / 2.0;
+        if gap_x < -1e-3 && gap_y < -1e-3 {
+            return Err(format!(
+                "the place at ({x:.3}, {y:.3}) on `{}` is taken by `{}`",
+                location.id, o.id
+            ));
+        }
+    }
+    Ok(Isometry::from_parts(
+        spot.coords.into(),
+        object.pose.rotation,
+    ))
+}
