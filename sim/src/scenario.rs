@@ -87,6 +87,14 @@ struct ItemSpec {
     /// QR payload; defaults to the id for boxes.
     #[serde(default)]
     code: Option<String>,
+    /// Whether the robot's initial world model knows it (false: only perception can
+    /// find it).
+    #[serde(default = "yes")]
+    modelled: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn default_item_kind() -> String {
@@ -124,6 +132,8 @@ pub struct Scenario {
     pub world: World,
     /// Fixture the robot starts in front of.
     pub start_at: String,
+    /// Items that are there but not in the robot's initial world model.
+    pub unmodelled: Vec<String>,
     /// Where the file came from.
     pub path: PathBuf,
 }
@@ -341,6 +351,12 @@ impl Scenario {
                 items,
             },
             start_at: file.robot.start_at.into_inner(),
+            unmodelled: file
+                .items
+                .iter()
+                .filter(|i| !i.modelled)
+                .map(|i| i.id.get_ref().clone())
+                .collect(),
             path: path.to_path_buf(),
         })
     }
@@ -359,7 +375,8 @@ impl Scenario {
     /// The robot's initial world model: what it knows at the start, which is the
     /// truth (disturbances and noise make them drift apart later). Locations carry
     /// their approach pose for this profile as `approach-x`, `approach-y`,
-    /// `approach-yaw`; the rack is a location attached to the robot.
+    /// `approach-yaw`; the rack is a location attached to the robot. Items marked
+    /// `modelled = false` are left out.
     pub fn world_model(&self, profile: &Profile) -> WorldModel {
         let mut wm = WorldModel::new();
         let robot_pose = self.start_pose(profile);
@@ -385,7 +402,12 @@ impl Scenario {
             }
             insert(&mut wm, e);
         }
-        for it in &self.world.items {
+        for it in self
+            .world
+            .items
+            .iter()
+            .filter(|i| !self.unmodelled.contains(&i.id))
+        {
             let mut e = Entity::new(&it.id, &it.kind)
                 .at(it.pose)
                 .sized(it.size.x, it.size.y, it.size.z)

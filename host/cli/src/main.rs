@@ -1,5 +1,6 @@
 //! `skillhost`: inspect skill components and run them.
 
+mod conformance;
 mod exec;
 mod inspect;
 mod library;
@@ -37,6 +38,11 @@ enum Command {
     /// checked against the skills and the world model before anything runs. Exits 1 if
     /// a step fails, 2 if the task cannot start.
     Run(run::Args),
+    /// Run the plugins' conformance cases on the simulated robot profiles and print a
+    /// table plugin × profile × case → pass/fail, simulated time, reason. Each plugin
+    /// ships its cases in a conformance.toml (docs/conformance.md). Exits 1 if any case
+    /// fails.
+    Conformance(conformance::Args),
     /// The simulator: pictures of scenarios and runs.
     #[command(subcommand)]
     Sim(sim::Command),
@@ -73,6 +79,7 @@ fn main() -> ExitCode {
         Command::Inspect(a) => inspect::run(a),
         Command::Exec(a) => exec::run(a),
         Command::Run(a) => run::run(a),
+        Command::Conformance(a) => conformance::run(a),
         Command::Sim(c) => sim::run(c),
     };
     match result {

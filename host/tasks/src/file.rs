@@ -19,7 +19,7 @@ struct File {
     #[serde(default)]
     world: Option<String>,
     #[serde(rename = "step")]
-    steps: Vec<Spanned<BTreeMap<String, Spanned<toml::Value>>>>,
+    steps: Vec<StepTable>,
 }
 
 /// A task: skill calls in order.
@@ -136,6 +136,101 @@ fn attribute_value(v: &toml::Value) -> Option<Value> {
     })
 }
 
+/// A `[[step]]` table as toml reads it, with spans for line numbers.
+pub type StepTable = Spanned<BTreeMap<String, Spanned<toml::Value>>>;
+
+/// Reads step number `index` (from 0) of a file whose text is `text`: `skill = "name"`
+/// and one key per parameter.
+pub fn parse_step(
+    text: &str,
+    path: &Path,
+    index: usize,
+    table: &StepTable,
+) -> Result<Step, TaskError> {
+    let i = index;
+    let line = line_of(text, table.span().start);
+    let err = |line: usize, skill: &str, message: String| TaskError::Step {
+        path: path.to_path_buf(),
+        line,
+        step: i + 1,
+        skill: skill.to_string(),
+        message,
+    };
+    let skill = match table.get_ref().get("skill").map(|v| v.get_ref()) {
+        Some(toml::Value::String(s)) => s.clone(),
+        Some(_) => return Err(err(line, "?", "`skill` must be a skill name".into())),
+        None => {
+            return Err(err(line, "?", "missing `skill = \"name\"`".into()));
+        }
+    };
+    let mut args = Vec::new();
+    for (name, value) in table.get_ref() {
+        if name == "skill" {
+            continue;
+        }
+        let vline = line_of(text, value.span().start);
+        let spec = match value.get_ref() {
+            toml::Value::String(id) => ArgSpec::Entity(id.clone()),
+            toml::Value::Float(x) => ArgSpec::Number(*x),
+            toml::Value::Integer(n) => ArgSpec::Number(*n as f64),
+            toml::Value::Table(t) => {
+                let mut q = EntityQuery {
+                    kind: None,
+                    at: None,
+                    held: None,
+                    attributes: Vec::new(),
+                };
+                for (k, v) in t {
+                    match (k.as_str(), v) {
+                        ("kind", toml::Value::String(s)) => q.kind = Some(s.clone()),
+                        ("at", toml::Value::String(s)) => q.at = Some(s.clone()),
+                        ("held", toml::Value::Boolean(b)) => q.held = Some(*b),
+                        ("held", _) => {
+                            return Err(err(
+                                vline,
+                                &skill,
+                                format!("`{name}.held` must be true or false"),
+                            ));
+                        }
+                        ("kind" | "at", _) => {
+                            return Err(err(
+                                vline,
+                                &skill,
+                                format!("`{name}.{k}` must be a string"),
+                            ));
+                        }
+                        _ => match attribute_value(v) {
+                            Some(a) => q.attributes.push((k.clone(), a)),
+                            None => {
+                                return Err(err(
+                                    vline,
+                                    &skill,
+                                    format!(
+                                        "`{name}.{k}`: an attribute must be a boolean, number or string"
+                                    ),
+                                ));
+                            }
+                        },
+                    }
+                }
+                ArgSpec::Query(q)
+            }
+            other => {
+                return Err(err(
+                    vline,
+                    &skill,
+                    format!(
+                        "`{name}` is a {}: give an entity id, a number or a query table",
+                        other.type_str()
+                    ),
+                ));
+            }
+        };
+        args.push((name.clone(), spec));
+    }
+    Ok(Step { skill, args, line })
+}
+
 impl Task {
     /// Reads a task file.
     pub fn load(path: &Path) -> Result<Task, TaskError> {
@@ -160,90 +255,12 @@ impl Task {
                 message: "the task has no `[[step]]`".into(),
             });
         }
-        let mut steps = Vec::with_capacity(file.steps.len());
-        for (i, table) in file.steps.iter().enumerate() {
-            let line = line_of(text, table.span().start);
-            let err = |line: usize, skill: &str, message: String| TaskError::Step {
-                path: path.to_path_buf(),
-                line,
-                step: i + 1,
-                skill: skill.to_string(),
-                message,
-            };
-            let skill = match table.get_ref().get("skill").map(|v| v.get_ref()) {
-                Some(toml::Value::String(s)) => s.clone(),
-                Some(_) => return Err(err(line, "?", "`skill` must be a skill name".into())),
-                None => {
-                    return Err(err(line, "?", "missing `skill = \"name\"`".into()));
-                }
-            };
-            let mut args = Vec::new();
-            for (name, value) in table.get_ref() {
-                if name == "skill" {
-                    continue;
-                }
-                let vline = line_of(text, value.span().start);
-                let spec = match value.get_ref() {
-                    toml::Value::String(id) => ArgSpec::Entity(id.clone()),
-                    toml::Value::Float(x) => ArgSpec::Number(*x),
-                    toml::Value::Integer(n) => ArgSpec::Number(*n as f64),
-                    toml::Value::Table(t) => {
-                        let mut q = EntityQuery {
-                            kind: None,
-                            at: None,
-                            held: None,
-                            attributes: Vec::new(),
-                        };
-                        for (k, v) in t {
-                            match (k.as_str(), v) {
-                                ("kind", toml::Value::String(s)) => q.kind = Some(s.clone()),
-                                ("at", toml::Value::String(s)) => q.at = Some(s.clone()),
-                                ("held", toml::Value::Boolean(b)) => q.held = Some(*b),
-                                ("held", _) => {
-                                    return Err(err(
-                                        vline,
-                                        &skill,
-                                        format!("`{name}.held` must be true or false"),
-                                    ));
-                                }
-                                ("kind" | "at", _) => {
-                                    return Err(err(
-                                        vline,
-                                        &skill,
-                                        format!("`{name}.{k}` must be a string"),
-                                    ));
-                                }
-                                _ => match attribute_value(v) {
-                                    Some(a) => q.attributes.push((k.clone(), a)),
-                                    None => {
-                                        return Err(err(
-                                            vline,
-                                            &skill,
-                                            format!(
-                                                "`{name}.{k}`: an attribute must be a boolean, number or string"
-                                            ),
-                                        ));
-                                    }
-                                },
-                            }
-                        }
-                        ArgSpec::Query(q)
-                    }
-                    other => {
-                        return Err(err(
-                            vline,
-                            &skill,
-                            format!(
-                                "`{name}` is a {}: give an entity id, a number or a query table",
-                                other.type_str()
-                            ),
-                        ));
-                    }
-                };
-                args.push((name.clone(), spec));
-            }
-            steps.push(Step { skill, args, line });
-        }
+        let steps = file
+            .steps
+            .iter()
+            .enumerate()
+            .map(|(i, table)| parse_step(text, path, i, table))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Task {
             name: file.name,
             description: file.description,

@@ -61,6 +61,12 @@ impl Library {
         }
     }
 
+    /// Adds `skill`, replacing any skill of the same name whatever its version (a
+    /// component given explicitly, e.g. the one under test). Returns the replaced one.
+    pub fn replace(&mut self, skill: Arc<Skill>) -> Option<Arc<Skill>> {
+        self.skills.insert(skill.name().to_string(), skill)
+    }
+
     /// The skill called `name`.
     pub fn get(&self, name: &str) -> Option<&Arc<Skill>> {
         self.skills.get(name)

@@ -1,0 +1,259 @@
+//! Running one case on one robot profile: a fresh simulated robot in the case's
+//! scenario, the set-up steps, the call, the comparison.
+
+use crate::file::{Case, Check, Expect, Suite};
+use serde::Serialize;
+use skillhost_runtime::{Context, Outcome, Runtime};
+use skillhost_sim::{Profile, Scenario, SimRobot};
+use skillhost_tasks::{Library, StepResult, Task};
+use skillhost_world::{HOLDING, Query, View};
+use std::path::Path;
+use std::sync::{Arc, Mutex, RwLock};
+use std::time::Instant;
+
+/// Whether a case held.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "verdict", content = "why", rename_all = "kebab-case")]
+pub enum Verdict {
+    /// The call ended as expected and every check held.
+    Pass,
+    /// It did not: what differed.
+    Fail(String),
+    /// The case could not be run (scenario, profile or set-up failed).
+    Error(String),
+}
+
+/// The result of one case on one profile.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseResult {
+    /// The skill under test.
+    pub skill: String,
+    /// The profile.
+    pub robot: String,
+    /// The case.
+    pub case: String,
+    /// Pass, fail or error.
+    pub verdict: Verdict,
+    /// What the call did, in one line ("succeeded: ...", "preconditions failed: ...").
+    pub observed: String,
+    /// Simulated time of the call under test [s].
+    pub sim_time: f64,
+    /// Simulated time of the set-up steps [s].
+    pub setup_time: f64,
+    /// Wall-clock time of the whole case [ms].
+    pub wall_ms: f64,
+}
+
+impl CaseResult {
+    /// Whether it passed.
+    pub fn passed(&self) -> bool {
+        self.verdict == Verdict::Pass
+    }
+}
+
+fn scenario(name: &str) -> Result<Scenario, String> {
+    let r = if name.ends_with(".toml") {
+        Scenario::load(Path::new(name))
+    } else {
+        Scenario::shipped(name)
+    };
+    r.map_err(|e| format!("scenario `{name}`: {e}"))
+}
+
+fn profile(name: &str) -> Result<Profile, String> {
+    let r = if name.ends_with(".toml") {
+        Profile::load(Path::new(name))
+    } else {
+        Profile::shipped(name)
+    };
+    r.map_err(|e| e.to_string())
+}
+
+fn kind_of(outcome: &Outcome) -> Expect {
+    match outcome {
+        Outcome::Succeeded { .. } => Expect::Success,
+        Outcome::MissingCapabilities { .. } => Expect::MissingCapabilities,
+        Outcome::PreconditionsFailed { .. } => Expect::Precondition,
+        Outcome::StepFailed { .. } => Expect::Execution,
+        Outcome::PostconditionsFailed { .. } => Expect::Postcondition,
+        Outcome::Aborted { .. } => Expect::Aborted,
+    }
+}
+
+/// The checks that do not hold, in the world model or in the simulator's truth.
+fn failed_checks(checks: &[Check], ctx: &Context, sim: &SimRobot) -> Vec<String> {
+    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    let held: Vec<String> = world
+        .relations(Some(HOLDING), None, None)
+        .into_iter()
+        .map(|r| r.object)
+        .collect();
+    let mut out = Vec::new();
+    for c in checks {
+        match c {
+            Check::Holds(id) => {
+                if !held.contains(id) {
+                    out.push(format!(
+                        "world model: not holding `{id}` (holding {held:?})"
+                    ));
+                }
+                if sim.held() != Some(id.as_str()) {
+                    out.push(format!(
+                        "truth: the gripper holds {:?}, not `{id}`",
+                        sim.held()
+                    ));
+                }
+            }
+            Check::HoldsNothing => {
+                if !held.is_empty() {
+                    out.push(format!("world model: holding {held:?}"));
+                }
+                if let Some(h) = sim.held() {
+                    out.push(format!("truth: the gripper holds `{h}`"));
+                }
+            }
+            Check::At { item, location } => {
+                let there = world
+                    .find(&Query::kind("item").at(location))
+                    .map(|es| es.iter().any(|e| &e.id == item))
+                    .unwrap_or(false);
+                if !there {
+                    out.push(format!("world model: `{item}` is not at `{location}`"));
+                }
+                // The truth knows fixtures; the rack is checked in the world model.
+                if sim.world().fixture(location).is_some() {
+                    let on = sim
+                        .world()
+                        .item_index(item)
+                        .and_then(|i| sim.world().resting_on(i))
+                        .map(|f| f.id.clone());
+                    if on.as_deref() != Some(location.as_str()) {
+                        out.push(format!("truth: `{item}` rests on {on:?}, not `{location}`"));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Runs `case` of `suite` on the profile `robot` (a shipped name or a profile file),
+/// with the skills of `library` (which must hold the skill under test and every set-up
+/// skill).
+pub fn run_case(
+    rt: &Runtime,
+    library: &Library,
+    suite: &Suite,
+    case: &Case,
+    robot: &str,
+) -> CaseResult {
+    let started = Instant::now();
+    let mut result = CaseResult {
+        skill: suite.skill.clone(),
+        robot: robot.to_string(),
+        case: case.name.clone(),
+        verdict: Verdict::Pass,
+        observed: String::new(),
+        sim_time: 0.0,
+        setup_time: 0.0,
+        wall_ms: 0.0,
+    };
+    let verdict = run_into(rt, library, suite, case, robot, &mut result);
+    result.verdict = verdict;
+    result.wall_ms = started.elapsed().as_secs_f64() * 1e3;
+    result
+}
+
+fn run_into(
+    rt: &Runtime,
+    library: &Library,
+    suite: &Suite,
+    case: &Case,
+    robot: &str,
+    result: &mut CaseResult,
+) -> Verdict {
+    let (scenario, profile) = match (scenario(&case.scenario), profile(robot)) {
+        (Ok(s), Ok(p)) => (s, Arc::new(p)),
+        (Err(e), _) | (_, Err(e)) => return Verdict::Error(e),
+    };
+    let sim = Arc::new(Mutex::new(SimRobot::new(
+        profile.clone(),
+        &scenario,
+        case.seed,
+    )));
+    let ctx = Context {
+        world: Arc::new(RwLock::new(scenario.world_model(&profile))),
+        robot: sim.clone(),
+    };
+    let task = |steps: Vec<skillhost_tasks::Step>| Task {
+        name: case.name.clone(),
+        description: String::new(),
+        world: None,
+        steps,
+        path: suite.path.clone(),
+    };
+    if !case.setup.is_empty() {
+        let setup = task(case.setup.clone());
+        {
+            let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+            if let Err(e) = setup.check(library, &*world) {
+                return Verdict::Error(format!("set-up: {e}"));
+            }
+        }
+        let report = skillhost_tasks::run(rt, library, &ctx, &setup, &mut |_| {});
+        result.setup_time = report.sim_time;
+        if let Some(f) = report.failure {
+            return Verdict::Error(format!("set-up failed at {f}"));
+        }
+    }
+    if library.get(&suite.skill).is_none() {
+        return Verdict::Error(format!("the skill `{}` is not loaded", suite.skill));
+    }
+    // The call is not checked like a task step: refusing bad arguments is the host's
+    // job, and some cases test exactly that.
+    let report = skillhost_tasks::run(
+        rt,
+        library,
+        &ctx,
+        &task(vec![case.call.clone()]),
+        &mut |_| {},
+    );
+    let Some(step) = report.steps.first() else {
+        return Verdict::Error("the call did not run".into());
+    };
+    result.sim_time = step.sim_time;
+    result.observed = step.summary();
+    let observed = match &step.result {
+        StepResult::NotStarted { .. } => Expect::Rejected,
+        StepResult::Ran { outcome } => kind_of(outcome),
+    };
+    if observed != case.expect {
+        return Verdict::Fail(format!(
+            "expected {}, got {}: {}",
+            case.expect.name(),
+            observed.name(),
+            result.observed
+        ));
+    }
+    if let Some(reason) = &case.reason
+        && !result
+            .observed
+            .to_lowercase()
+            .contains(&reason.to_lowercase())
+    {
+        return Verdict::Fail(format!(
+            "{} as expected, but without \"{reason}\": {}",
+            observed.name(),
+            result.observed
+        ));
+    }
+    let failed = failed_checks(
+        &case.checks,
+        &ctx,
+        &sim.lock().unwrap_or_else(|p| p.into_inner()),
+    );
+    if !failed.is_empty() {
+        return Verdict::Fail(failed.join("; "));
+    }
+    Verdict::Pass
+}
