@@ -12,7 +12,7 @@ use crate::gripper::{self, GripState};
 use crate::math::{Isometry, Point, Pose, Vector, distance, shifted};
 use crate::perception::{self, Region};
 use crate::world::{self, Entity, Query, Value};
-use crate::{Capability, ConditionFailure, PrimitiveError, StepFailure, robot};
+use crate::{Capability, ConditionFailure, StepFailure, base, robot};
 
 /// Height of the pre-place pose: clear of the boxes beside the slot [m].
 pub const LIFT: f64 = 0.18;
@@ -31,6 +31,9 @@ pub const BLIND_TURN: f64 = 0.5;
 /// Lowest tool height of a blind arm's transfer to the place [m]: above what stands on
 /// the work surfaces, as when carrying.
 pub const TRANSFER_HEIGHT: f64 = 1.2;
+/// Step in which a blind transfer's height comes down from [`TRANSFER_HEIGHT`] until
+/// the arm reaches over both ends [m].
+pub const HEIGHT_STEP: f64 = 0.02;
 /// How far from the slot the object may be sensed afterwards [m].
 pub const PLACED_TOLERANCE: f64 = 0.05;
 
@@ -169,22 +172,54 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
         // A blind arm interpolates joints. Rise straight up first, clear of the boxes
         // beside the object's old place.
         let start = arm::current_pose();
-        let height = start
-            .translation
-            .z
-            .max(pre.translation.z)
-            .max(TRANSFER_HEIGHT);
-        let from = shifted(&start, Vector::z() * (height - start.translation.z));
+        let low = start.translation.z.max(pre.translation.z);
+        let at = |h: f64| {
+            (
+                shifted(&start, Vector::z() * (h - start.translation.z)),
+                shifted(&pre, Vector::z() * (h - pre.translation.z)),
+            )
+        };
+        // As high as the arm reaches over both ends, at most the carry height.
+        // Onto a fixture the load travels at the pre-place height (it came there lifted
+        // or carried); back onto the robot's own deck it swings over the arm's mount,
+        // as high as the arm reaches, up to the carry height.
+        let top = if on_robot(to) {
+            low.max(TRANSFER_HEIGHT)
+        } else {
+            low
+        };
+        let height = (0..=((top - low) / HEIGHT_STEP).ceil() as usize)
+            .map(|k| (top - k as f64 * HEIGHT_STEP).max(low))
+            .find(|h| {
+                let (a, b) = at(*h);
+                matches!(
+                    (arm::can_reach(&a), arm::can_reach(&b)),
+                    (Ok(true), Ok(true))
+                )
+            })
+            .unwrap_or(low);
+        let mut from = at(height).0;
         if height > start.translation.z + 1e-3 {
             arm::move_to(&from).map_err(StepFailure::at("rise before the transfer"))?;
         }
+        // Whether the load starts over the robot's own footprint (its deck or rack).
+        let over_robot = world::get(&robot.id).is_ok_and(|r| {
+            let local =
+                base::current_pose().inverse_transform_point(&from.translation.vector.into());
+            local.x.abs() <= r.size.x / 2.0 && local.y.abs() <= r.size.y / 2.0
+        });
         if !on_robot(to) {
-            // Onto a fixture: turn the wrist where it stands, then carry the load across
-            // at that height in short steps, close to the straight line, so that it does
-            // not swing through what stands beside the place. (Onto the robot's own rack
-            // the arm swings back over the deck in one joint motion instead: the straight
-            // line passes over the arm's mount, where it cannot reach.)
-            let over = shifted(&pre, Vector::z() * (height - pre.translation.z));
+            // Onto a fixture. Coming from the robot's own deck, swing over the place in one
+            // joint motion: the straight line over the arm's mount passes where the arm
+            // has to change its configuration.
+            let over = at(height).1;
+            if over_robot {
+                arm::move_to(&over).map_err(StepFailure::at("swing over the place"))?;
+                from = over;
+            }
+            // Turn the wrist where it stands, then carry the load across at that
+            // height in short steps, close to the straight line, so that it does not
+            // swing through what stands beside the place.
             let turned = Isometry::from_parts(from.translation, over.rotation);
             let angle = from.rotation.angle_to(&over.rotation);
             let turns = (angle / BLIND_TURN).ceil() as usize;
@@ -196,18 +231,11 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
             let steps = (span / BLIND_STEP).ceil().max(1.0) as usize;
             for k in 1..=steps {
                 let via = turned.lerp_slerp(&over, k as f64 / steps as f64);
-                match arm::move_to(&via) {
-                    Ok(_) => {}
-                    // The line passes where the arm cannot reach (over its own mount,
-                    // coming from the rack): the rest in one joint motion, still high.
-                    Err(PrimitiveError::Unreachable(_)) => {
-                        arm::move_to(&over).map_err(StepFailure::at("move over the place"))?;
-                        break;
-                    }
-                    Err(e) => return Err(StepFailure::at("move over the place")(e)),
-                }
+                arm::move_to(&via).map_err(StepFailure::at("move over the place"))?;
             }
         }
+        // Onto the robot's own rack the arm swings back over the deck in one joint
+        // motion, for the same reason.
     }
     arm::move_to(&pre).map_err(StepFailure::at("move to pre-place"))?;
     if robot::has(Capability::GuardedMotion) {

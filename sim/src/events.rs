@@ -94,6 +94,15 @@ pub enum Event {
         /// The feeder.
         into: String,
     },
+    /// A machine's push button switched.
+    Button {
+        /// Clock [s].
+        t: Real,
+        /// The machine.
+        machine: String,
+        /// How far the cap was pushed [m].
+        depth: Real,
+    },
     /// Perception ran.
     Detect {
         /// Clock [s].

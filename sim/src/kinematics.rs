@@ -60,7 +60,8 @@ impl Joint {
         q >= lo - 1e-9 && q <= hi + 1e-9
     }
 
-    fn clamp(&self, q: Real) -> Real {
+    /// `q` brought within the limits (wrapped for a continuous joint).
+    pub fn clamp(&self, q: Real) -> Real {
         match self.kind {
             JointKind::Continuous => wrap(q),
             _ => {

@@ -149,6 +149,7 @@ pub fn render(scenario: &Scenario, events: &[Event]) -> String {
         })
         .collect();
     let mut removed: Vec<String> = Vec::new();
+    let mut pressed: Vec<String> = Vec::new();
     let (mut start, mut end, mut profile) = (None, None, None);
     let mut path: Vec<[Real; 2]> = Vec::new();
     let mut hits: Vec<([Real; 3], String)> = Vec::new();
@@ -196,6 +197,28 @@ pub fn render(scenario: &Scenario, events: &[Event]) -> String {
             | Event::Gripper { t, .. }
             | Event::Detect { t, .. }
             | Event::Pour { t, .. } => clock = *t,
+            Event::Button { t, machine, .. } => {
+                pressed.push(machine.clone());
+                clock = *t;
+            }
+        }
+    }
+    // Push buttons: green once pressed in the run.
+    for f in &scenario.world.fixtures {
+        if let Some(b) = &f.button {
+            let p = f.pose * Point::new(b.top.x, b.top.y, 0.0);
+            let fill = if pressed.contains(&f.id) {
+                "#2a2"
+            } else {
+                "#c22"
+            };
+            let _ = writeln!(
+                c.svg,
+                r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="{fill}" stroke="#333"/>"##,
+                c.x(p.x),
+                c.y(p.y),
+                (b.radius * SCALE).max(3.0)
+            );
         }
     }
     for item in &scenario.world.items {

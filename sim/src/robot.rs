@@ -17,7 +17,7 @@ use crate::navigation::{self, Grid, NavError};
 use crate::planner::{self, Settings};
 use crate::profile::{MotionKind, Profile};
 use crate::scenario::Scenario;
-use crate::world::{REST_SLACK, World, standing};
+use crate::world::{Fixture, REST_SLACK, World, standing};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -38,6 +38,13 @@ const GOAL_ATTEMPTS: usize = 12;
 /// Where the camera looks when no region is given: the work surface in front of the
 /// robot, in the base frame [m].
 const LOOK_AT: Point = Point::new(0.9, 0.0, 0.85);
+
+/// Inverse-kinematics seeds tried near the current joints before random ones.
+const NEAR_SEEDS: usize = 6;
+/// Spread of those seeds around the current joints [rad].
+const NEAR_SPREAD: Real = 0.3;
+/// Height of a machine's status light above its button [m].
+pub const LAMP_HEIGHT: Real = 0.12;
 
 /// A simulated robot in a simulated world.
 pub struct SimRobot {
@@ -263,14 +270,32 @@ impl SimRobot {
             self.seed,
             &[t.x, t.y, t.z, local.rotation.w, attempt as Real],
         );
+        let chain = &self.profile.chain;
+        if attempt == 0 {
+            // Like an industrial controller: a solution in the arm's current
+            // configuration if there is one (from the current joints, then from seeds
+            // near them), before solutions that swing the arm into another one.
+            if let Some(q) = chain.inverse(&local, &self.q, 0, &mut rng) {
+                return Some(q);
+            }
+            for _ in 0..NEAR_SEEDS {
+                let near: Vec<Real> = self
+                    .q
+                    .iter()
+                    .zip(chain.joints())
+                    .map(|(v, j)| j.clamp(v + rng.random_range(-NEAR_SPREAD..NEAR_SPREAD)))
+                    .collect();
+                if let Some(q) = chain.inverse(&local, &near, 0, &mut rng) {
+                    return Some(q);
+                }
+            }
+        }
         let seed: Vec<Real> = if attempt == 0 {
             self.q.clone()
         } else {
-            self.profile.chain.random(&mut rng)
+            chain.random(&mut rng)
         };
-        self.profile
-            .chain
-            .inverse(&local, &seed, restarts, &mut rng)
+        chain.inverse(&local, &seed, restarts, &mut rng)
     }
 
     fn joint_time(&self, a: &[Real], b: &[Real]) -> Real {
@@ -443,6 +468,7 @@ impl SimRobot {
         self.q = q;
         self.sync_held();
         self.pour();
+        self.press_buttons();
         self.advance(duration);
         let (t, tool) = (r(self.clock), xyz(&self.true_tool()));
         self.events.push(Event::Arm {
@@ -463,6 +489,84 @@ impl SimRobot {
             tool: xyz(&self.true_tool()),
         });
         PrimitiveError::Collision { with, at }
+    }
+
+    /// How far the robot pushes fixture `f`'s button cap down now [m]: the least depth
+    /// (up to the travel) at which the cap no longer intersects the gripper, the held
+    /// item or a link.
+    fn cap_depth(&self, f: &Fixture) -> Real {
+        let Some(b) = &f.button else { return 0.0 };
+        let shapes = self.shapes(&self.q);
+        let hits = |depth: Real| {
+            let (pose, cap) = f.button_cap(depth).expect("has a button");
+            shapes.iter().any(|m| {
+                parry3d_f64::query::intersection_test(
+                    &m.pose,
+                    m.shape.as_ref(),
+                    &pose,
+                    cap.as_ref(),
+                )
+                .unwrap_or(false)
+            })
+        };
+        if !hits(0.0) {
+            return 0.0;
+        }
+        if hits(b.travel) {
+            return b.travel;
+        }
+        let (mut lo, mut hi) = (0.0, b.travel);
+        for _ in 0..14 {
+            let mid = (lo + hi) / 2.0;
+            if hits(mid) { lo = mid } else { hi = mid }
+        }
+        hi
+    }
+
+    /// Switches every button pushed past its actuation depth (a machine, once started,
+    /// keeps running).
+    fn press_buttons(&mut self) {
+        for i in 0..self.world.fixtures.len() {
+            let f = &self.world.fixtures[i];
+            let Some(b) = &f.button else { continue };
+            let depth = self.cap_depth(f);
+            if depth >= b.actuation && !f.activated {
+                let id = f.id.clone();
+                self.world.fixtures[i].activated = true;
+                self.events.push(Event::Button {
+                    t: r(self.clock),
+                    machine: id,
+                    depth: r(depth),
+                });
+            }
+        }
+    }
+
+    /// The button caps at rest, as obstacles a guarded motion can touch (blind and
+    /// planned motions push through them: they yield).
+    fn caps(&self) -> Vec<(usize, Obstacle)> {
+        self.world
+            .fixtures
+            .iter()
+            .enumerate()
+            .filter_map(|(i, f)| {
+                let (pose, shape) = f.button_cap(0.0)?;
+                Some((
+                    i,
+                    Obstacle {
+                        id: format!("{} button", f.id),
+                        item: false,
+                        pose,
+                        shape,
+                    },
+                ))
+            })
+            .collect()
+    }
+
+    /// Whether fixture `id`'s button has been pressed (the machine runs).
+    pub fn fixture_activated(&self, id: &str) -> Option<bool> {
+        self.world.fixture(id).map(|f| f.activated)
     }
 
     /// Whether fixture `id` has received contents (feeders).
@@ -621,12 +725,35 @@ impl Arm for SimRobot {
             .into_iter()
             .filter(|m| m.part != Part::Link)
             .collect();
-        let contact = collision::contact_distance(&shapes, &free, &dir, guard.max_distance);
+        let caps = self.caps();
+        let mut cast = free;
+        cast.extend(caps.iter().map(|(_, o)| o.clone()));
+        let contact = collision::contact_distance(&shapes, &cast, &dir, guard.max_distance);
+        let button = contact.as_ref().and_then(|(_, with)| {
+            caps.iter()
+                .find(|(_, o)| &o.id == with)
+                .map(|(i, _)| &self.world.fixtures[*i])
+        });
         let (travel, stopped_by) = match contact {
             Some((d, with)) if guard.stop_on_contact => (d, StopReason::Contact(with)),
             Some((d, _)) if guard.max_force.is_some() => {
                 let f = guard.max_force.unwrap_or_default();
-                let push = d + f / CONTACT_STIFFNESS;
+                // A button cap gives way on its spring until its travel ends; anything
+                // else (and the cap's end stop) is stiff.
+                let give = match button {
+                    Some(fx) => {
+                        let b = fx.button.as_ref().expect("a cap has a button");
+                        let already = self.cap_depth(fx);
+                        let k = b.stiffness();
+                        if f / k <= b.travel {
+                            (f / k - already).max(0.0)
+                        } else {
+                            b.travel - already + (f - k * b.travel) / CONTACT_STIFFNESS
+                        }
+                    }
+                    None => f / CONTACT_STIFFNESS,
+                };
+                let push = d + give;
                 if push <= guard.max_distance {
                     (push, StopReason::Force(f))
                 } else {
@@ -641,6 +768,7 @@ impl Arm for SimRobot {
             None => (guard.max_distance, StopReason::Distance),
         };
         self.follow_line(&dir, travel)?;
+        self.press_buttons();
         let duration = travel / speed;
         self.advance(duration);
         let stopped = match &stopped_by {
@@ -944,6 +1072,26 @@ impl Perception for SimRobot {
                         Vector::new(0.05, 0.0, 0.05),
                     ));
                 }
+            }
+        }
+        // A machine's status light, above its button: either camera sees whether it is
+        // lit.
+        for f in &self.world.fixtures {
+            let Some(b) = &f.button else { continue };
+            let lamp = f.pose * Isometry::translation(b.top.x, b.top.y, b.top.z + LAMP_HEIGHT);
+            let p = Point::from(lamp.translation.vector);
+            if region_true.as_ref().is_some_and(|r| !r.contains(&p)) {
+                continue;
+            }
+            if let Some(d) = visible(&p) {
+                let state = if f.activated { "running" } else { "idle" };
+                seen.push((
+                    d,
+                    "status-light".into(),
+                    Some(format!("{}:{state}", f.id)),
+                    lamp,
+                    Vector::new(0.04, 0.04, 0.04),
+                ));
             }
         }
         seen.sort_by(|a, b| a.0.total_cmp(&b.0));

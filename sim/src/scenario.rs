@@ -47,9 +47,40 @@ struct FixtureSpec {
     /// Where along its width a robot stands to work at it, from the centre [m].
     #[serde(default)]
     approach_offset: Real,
+    /// A push button on the surface.
+    #[serde(default)]
+    button: Option<Spanned<ButtonSpec>>,
+    /// How far the fixture really stands from its surveyed `pose`: dx, dy [m] in its
+    /// frame, dyaw [°]. The robot's world model has the surveyed pose; calibration finds
+    /// the difference.
+    #[serde(default)]
+    moved: Option<Spanned<[Real; 3]>>,
     #[serde(default, rename = "part")]
     parts: Vec<PartSpec>,
 }
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ButtonSpec {
+    /// x, y on the surface from its centre [m].
+    at: [Real; 2],
+    /// Height of the cap's top above the surface [m].
+    #[serde(default = "default_button_height")]
+    height: Real,
+}
+
+fn default_button_height() -> Real {
+    0.04
+}
+
+/// Cap radius of a machine push button [m]. G: a 40 mm mushroom head.
+pub const BUTTON_RADIUS: Real = 0.02;
+/// Cap travel [m]. G: industrial push buttons travel 4–10 mm.
+pub const BUTTON_TRAVEL: Real = 0.008;
+/// Depth at which a button switches [m]. G.
+pub const BUTTON_ACTUATION: Real = 0.005;
+/// Spring force at the switching depth [N]. G: 5–10 N is usual.
+pub const BUTTON_FORCE: Real = 6.0;
 
 fn default_clear() -> Real {
     0.4
@@ -134,6 +165,9 @@ pub struct Scenario {
     pub start_at: String,
     /// Items that are there but not in the robot's initial world model.
     pub unmodelled: Vec<String>,
+    /// Fixtures that stand elsewhere than surveyed: id and the surveyed pose, which is
+    /// what the robot's world model holds.
+    pub surveyed: Vec<(String, Isometry)>,
     /// Where the file came from.
     pub path: PathBuf,
 }
@@ -184,6 +218,7 @@ impl Scenario {
             ));
         }
         let mut fixtures: Vec<Fixture> = Vec::new();
+        let mut surveyed_poses: Vec<(String, Isometry)> = Vec::new();
         for (i, f) in file.fixtures.iter().enumerate() {
             let field = |name: &str| format!("fixture[{i}].{name}");
             skillhost_world::validate_id(f.id.get_ref())
@@ -235,10 +270,52 @@ impl Scenario {
                     format!("`{}`: expected \"full\" or \"empty\"", a.get_ref()),
                 ));
             }
+            let button = match &f.button {
+                None => None,
+                Some(b) => {
+                    let spec = b.get_ref();
+                    let inside = spec.at[0].abs() + BUTTON_RADIUS <= s[0] / 2.0
+                        && spec.at[1].abs() + BUTTON_RADIUS <= s[1] / 2.0;
+                    if !(spec.height.is_finite() && spec.height > BUTTON_TRAVEL + 0.005 && inside) {
+                        return Err(invalid(
+                            field("button"),
+                            Some(b.span()),
+                            format!(
+                                "the button must stand on the surface and be more than {} m high",
+                                BUTTON_TRAVEL + 0.005
+                            ),
+                        ));
+                    }
+                    Some(crate::world::Button {
+                        top: Point::new(spec.at[0], spec.at[1], s[2] + spec.height),
+                        radius: BUTTON_RADIUS,
+                        travel: BUTTON_TRAVEL,
+                        actuation: BUTTON_ACTUATION,
+                        force: BUTTON_FORCE,
+                    })
+                }
+            };
+            let surveyed =
+                skillhost_robot::math::planar(f.pose[0], f.pose[1], f.pose[2].to_radians());
+            let pose = match &f.moved {
+                None => surveyed,
+                Some(m) => {
+                    let d = m.get_ref();
+                    if !d.iter().all(|v| v.is_finite()) {
+                        return Err(invalid(
+                            field("moved"),
+                            Some(m.span()),
+                            "dx, dy and dyaw must be finite".into(),
+                        ));
+                    }
+                    surveyed_poses.push((f.id.get_ref().clone(), surveyed));
+                    surveyed * skillhost_robot::math::planar(d[0], d[1], d[2].to_radians())
+                }
+            };
             fixtures.push(Fixture {
                 id: f.id.get_ref().clone(),
                 kind: f.kind.get_ref().clone(),
-                pose: skillhost_robot::math::planar(f.pose[0], f.pose[1], f.pose[2].to_radians()),
+                pose,
                 size: Vector::new(s[0], s[1], s[2]),
                 clear: f.clear,
                 parts: f
@@ -255,6 +332,8 @@ impl Scenario {
                 marker: f.marker.clone(),
                 approach_offset: f.approach_offset,
                 full: false,
+                button,
+                activated: false,
             });
         }
         let mut items: Vec<Item> = Vec::new();
@@ -351,6 +430,7 @@ impl Scenario {
                 items,
             },
             start_at: file.robot.start_at.into_inner(),
+            surveyed: surveyed_poses,
             unmodelled: file
                 .items
                 .iter()
@@ -384,6 +464,15 @@ impl Scenario {
             wm.insert(e).expect("scenario entities are checked at load")
         };
         for f in &self.world.fixtures {
+            // A moved fixture is where it was surveyed, as far as the robot knows.
+            let surveyed = self.surveyed.iter().find(|(id, _)| id == &f.id);
+            let f = &match surveyed {
+                Some((_, pose)) => Fixture {
+                    pose: *pose,
+                    ..f.clone()
+                },
+                None => f.clone(),
+            };
             let a = f.approach(profile.base.footprint[0], APPROACH_GAP);
             let mut e = Entity::new(&f.id, &f.kind)
                 .at(f.surface())
@@ -395,7 +484,22 @@ impl Scenario {
                 e = e.with("accepts", acc.as_str());
             }
             if let Some(m) = &f.marker {
-                e = e.with("code", m.as_str());
+                // The marker sits at the middle of the surface's front edge.
+                e = e
+                    .with("code", m.as_str())
+                    .with("marker-x", 0.0)
+                    .with("marker-y", -f.size.y / 2.0)
+                    .with("marker-z", 0.0);
+            }
+            if let Some(b) = &f.button {
+                e = e
+                    .with("button-x", b.top.x)
+                    .with("button-y", b.top.y)
+                    .with("button-z", b.top.z - f.size.z)
+                    .with("lamp-x", b.top.x)
+                    .with("lamp-y", b.top.y)
+                    .with("lamp-z", b.top.z - f.size.z + crate::robot::LAMP_HEIGHT)
+                    .with("activated", f.activated);
             }
             if f.kind == "feeder" {
                 e = e.with("full", f.full);

@@ -36,6 +36,34 @@ pub struct Fixture {
     pub approach_offset: Real,
     /// Whether the fixture has received contents (feeders).
     pub full: bool,
+    /// A push button on its surface (machines).
+    pub button: Option<Button>,
+    /// Whether its button has been pressed (the machine runs).
+    pub activated: bool,
+}
+
+/// A push button: a cylindrical cap on a solid pedestal. The cap yields to whatever
+/// pushes it, up to its travel, and switches at `actuation`; below the travel it is as
+/// solid as the pedestal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Button {
+    /// Centre of the cap's top at rest, in the fixture frame [m].
+    pub top: Point,
+    /// Cap radius [m].
+    pub radius: Real,
+    /// Cap travel [m].
+    pub travel: Real,
+    /// Depth at which it switches [m].
+    pub actuation: Real,
+    /// Spring force at the actuation depth [N].
+    pub force: Real,
+}
+
+impl Button {
+    /// Spring stiffness of the cap [N/m].
+    pub fn stiffness(&self) -> Real {
+        self.force / self.actuation
+    }
 }
 
 impl Fixture {
@@ -57,7 +85,25 @@ impl Fixture {
                 SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
             ));
         }
+        if let Some(b) = &self.button {
+            // The pedestal, from the surface up to the cap's lowest position.
+            let h = (b.top.z - b.travel - self.size.z).max(1e-3);
+            parts.push((
+                Isometry::translation(b.top.x, b.top.y, self.size.z + h / 2.0),
+                SharedShape::cylinder(h / 2.0, b.radius),
+            ));
+        }
         SharedShape::compound(parts)
+    }
+
+    /// The button's cap pushed `depth` [m] down, as a world pose and shape.
+    pub fn button_cap(&self, depth: Real) -> Option<(Isometry, SharedShape)> {
+        let b = self.button.as_ref()?;
+        let centre = b.top - Vector::z() * (depth + b.travel / 2.0);
+        Some((
+            self.pose * Isometry::translation(centre.x, centre.y, centre.z),
+            SharedShape::cylinder(b.travel / 2.0, b.radius),
+        ))
     }
 
     /// Where a robot with base footprint length `robot_length` stands to work at this

@@ -64,7 +64,13 @@ impl Skill for DriveTo {
         let robot = robot::info().id;
         if gripper::is_holding() {
             let tool = arm::current_pose();
-            let lift = CARRY_HEIGHT - tool.translation.z;
+            // The carry height, or as near it as the arm reaches straight up.
+            let lift = (0..=10)
+                .map(|k| CARRY_HEIGHT - k as f64 * 0.02 - tool.translation.z)
+                .find(|l| {
+                    *l <= 0.0 || arm::can_reach(&shifted(&tool, Vector::z() * *l)) == Ok(true)
+                })
+                .unwrap_or(0.0);
             if lift > 0.0 {
                 arm::move_to(&shifted(&tool, Vector::z() * lift))
                     .map_err(StepFailure::at("raise load to carry height"))?;
