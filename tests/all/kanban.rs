@@ -1,52 +1,39 @@
-//! The kanban box exchange (DESIGN.md §4, scenario 2) as seven executions of the real
-//! skill components, the same binaries on both simulated robots.
+//! The kanban box exchange (DESIGN.md §4, scenario 2): the shipped task file, seven
+//! executions of the real skill components, the same binaries on both simulated robots.
 
-use skillhost_runtime::{Argument, Context, Execution};
-use skillhost_sim::{Profile, Scenario, SimRobot};
-use skillhost_tests::{runtime, skill};
+use skillhost_runtime::Context;
+use skillhost_sim::SimRobot;
+use skillhost_tasks::TaskReport;
+use skillhost_tests::{run_task, shipped_task, sim_cell};
 use skillhost_world::{Query, View};
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::{Arc, Mutex};
 
-fn exchange(profile: &str, seed: u64) -> (Context, Arc<Mutex<SimRobot>>, Vec<Execution>) {
-    let scenario = Scenario::shipped("logistics").unwrap();
-    let profile = Arc::new(Profile::shipped(profile).unwrap());
-    let world = scenario.world_model(&profile);
-    let robot = Arc::new(Mutex::new(SimRobot::new(profile.clone(), &scenario, seed)));
-    let ctx = Context {
-        world: Arc::new(RwLock::new(world)),
-        robot: robot.clone(),
-    };
-    let steps: [(&str, &[(&str, &str)]); 7] = [
-        ("drive_to", &[("to", "WORKSTATION")]),
-        ("pick_up", &[("object", "BOX-3")]),
-        ("drive_to", &[("to", "SHELF-2")]),
-        ("place_at", &[("object", "BOX-3"), ("to", "SHELF-2")]),
-        ("pick_up", &[("object", "BOX-1")]),
-        ("drive_to", &[("to", "WORKSTATION")]),
-        ("place_at", &[("object", "BOX-1"), ("to", "WORKSTATION")]),
-    ];
-    let mut runs = Vec::new();
-    for (i, (name, args)) in steps.iter().enumerate() {
-        let args: Vec<Argument> = args.iter().map(|(n, v)| Argument::entity(n, v)).collect();
-        let run = runtime().execute(&skill(name), &ctx, &args).unwrap();
-        assert!(
-            run.outcome.succeeded(),
-            "{} seed {seed} step {} ({name} {args:?}): {}\n{}",
-            profile.name,
-            i + 1,
-            run.outcome,
-            skillhost_sim::events::to_json_lines(robot.lock().unwrap().events())
-        );
-        runs.push(run);
-    }
-    (ctx, robot, runs)
+fn exchange(profile: &str, seed: u64) -> (Context, Arc<Mutex<SimRobot>>, TaskReport) {
+    let (ctx, robot) = sim_cell("logistics", profile, seed);
+    let report = run_task(&ctx, &shipped_task("kanban"));
+    assert!(
+        report.succeeded,
+        "{profile} seed {seed}: {:?}\n{}",
+        report.failure,
+        skillhost_sim::events::to_json_lines(robot.lock().unwrap().events())
+    );
+    (ctx, robot, report)
 }
 
 #[test]
-fn the_same_skills_exchange_the_boxes_on_both_robots() {
+fn the_shipped_kanban_task_exchanges_the_boxes_on_both_robots() {
     for profile in ["pr2", "little-helper"] {
         for seed in [1, 2, 3] {
-            let (ctx, robot, runs) = exchange(profile, seed);
+            let (ctx, robot, report) = exchange(profile, seed);
+            assert_eq!(report.steps.len(), 7);
+            // pick-from chose one of the two full boxes at the workstation; place-at
+            // found it held.
+            let picked = match &report.steps[3].arguments[0].value {
+                skillhost_runtime::ArgValue::Entity(id) => id.clone(),
+                other => panic!("{other:?}"),
+            };
+            assert!(["BOX-2", "BOX-3"].contains(&picked.as_str()), "{picked}");
+            let left = if picked == "BOX-2" { "BOX-3" } else { "BOX-2" };
             let at = |loc: &str| -> Vec<String> {
                 ctx.world
                     .read()
@@ -57,12 +44,14 @@ fn the_same_skills_exchange_the_boxes_on_both_robots() {
                     .map(|e| e.id.clone())
                     .collect()
             };
-            assert_eq!(at("SHELF-2"), ["BOX-3"], "{profile}/{seed}: world model");
             assert_eq!(
-                at("WORKSTATION"),
-                ["BOX-1", "BOX-2"],
+                at("SHELF-2"),
+                [picked.clone()],
                 "{profile}/{seed}: world model"
             );
+            let mut ws = vec!["BOX-1".to_string(), left.to_string()];
+            ws.sort();
+            assert_eq!(at("WORKSTATION"), ws, "{profile}/{seed}: world model");
             let r = robot.lock().unwrap();
             let truth = |id: &str| {
                 r.world()
@@ -70,17 +59,20 @@ fn the_same_skills_exchange_the_boxes_on_both_robots() {
                     .map(|f| f.id.clone())
             };
             assert_eq!(
-                truth("BOX-3").as_deref(),
+                truth(&picked).as_deref(),
                 Some("SHELF-2"),
-                "{profile}/{seed}: ground truth"
+                "{profile}/{seed}: truth"
             );
             assert_eq!(
                 truth("BOX-1").as_deref(),
                 Some("WORKSTATION"),
-                "{profile}/{seed}: ground truth"
+                "{profile}/{seed}: truth"
             );
-            let total: f64 = runs.iter().map(|r| r.sim_time).sum();
-            assert!(total > 20.0 && total < 600.0, "{profile}/{seed}: {total} s");
+            assert!(
+                report.sim_time > 20.0 && report.sim_time < 600.0,
+                "{profile}/{seed}: {} s",
+                report.sim_time
+            );
             assert!(
                 ctx.world
                     .read()
@@ -94,19 +86,22 @@ fn the_same_skills_exchange_the_boxes_on_both_robots() {
 
 #[test]
 fn the_robots_take_different_strategies_with_the_same_binary() {
-    let (_, _, pr2) = exchange("pr2", 1);
-    let (_, _, lh) = exchange("little-helper", 1);
-    let calls = |runs: &[Execution], call: &str| {
-        runs.iter()
-            .flat_map(|r| &r.calls)
-            .filter(|c| c.call == call)
+    let (_, pr2_robot, pr2) = exchange("pr2", 1);
+    let (_, lh_robot, lh) = exchange("little-helper", 1);
+    let guarded = |robot: &Arc<Mutex<SimRobot>>| {
+        robot
+            .lock()
+            .unwrap()
+            .events()
+            .iter()
+            .filter(|e| matches!(e, skillhost_sim::events::Event::Guarded { .. }))
             .count()
     };
     assert_eq!(
-        calls(&pr2, "arm.move-guarded"),
+        guarded(&pr2_robot),
         4,
         "guarded approach and descent, twice"
     );
-    assert_eq!(calls(&lh, "arm.move-guarded"), 0);
-    assert_eq!(pr2[1].version, lh[1].version);
+    assert_eq!(guarded(&lh_robot), 0);
+    assert_eq!(pr2.steps[1].version, lh.steps[1].version);
 }

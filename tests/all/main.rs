@@ -1,11 +1,14 @@
 //! Integration tests: real components built from source, loaded into the real host.
 //! One binary, one module per topic, one shared runtime (see `skillhost_tests`).
 
+mod conformance;
 mod docs;
 mod kanban;
 mod loading;
 mod pick_up;
 mod sandbox;
 mod sim;
+mod skills;
+mod tasks;
 mod transactions;
 mod unload;

@@ -11,6 +11,8 @@ use skillhost_robot::testbot::TestBot;
 use skillhost_runtime::{
     Argument, Context, Execution, ImportPolicy, Runtime, RuntimeConfig, Skill,
 };
+use skillhost_sim::{Profile, Scenario, SimRobot};
+use skillhost_tasks::{Library, Task, TaskReport};
 use skillhost_world::WorldModel;
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -84,4 +86,65 @@ pub fn context_with(world: WorldModel, bot: TestBot) -> (Context, Arc<Mutex<Test
         robot: bot.clone(),
     };
     (ctx, bot)
+}
+
+/// The skill library `cargo xtask build-plugins` writes: target/skills/ (shipped skills
+/// only), or `SKILLHOST_SKILLS`.
+pub fn library_dir() -> PathBuf {
+    match std::env::var_os("SKILLHOST_SKILLS") {
+        Some(d) => PathBuf::from(d),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/skills"),
+    }
+}
+
+/// The shipped skills, loaded once per test binary.
+pub fn library() -> &'static Library {
+    static LIB: OnceLock<Library> = OnceLock::new();
+    LIB.get_or_init(|| {
+        let dir = library_dir();
+        let (lib, rejected) = Library::load_dir(runtime(), &dir, &ImportPolicy::default())
+            .unwrap_or_else(|e| {
+                panic!(
+                    "{}: {e}; run `cargo xtask test` (or `cargo xtask build-plugins` first)",
+                    dir.display()
+                )
+            });
+        assert!(rejected.is_empty(), "rejected shipped skills: {rejected:?}");
+        lib
+    })
+}
+
+/// A simulated robot of shipped `profile` in shipped (or file) `scenario`, seeded, with
+/// the world model it starts from.
+pub fn sim_cell(scenario: &str, profile: &str, seed: u64) -> (Context, Arc<Mutex<SimRobot>>) {
+    let scenario = if scenario.ends_with(".toml") {
+        Scenario::load(std::path::Path::new(scenario))
+    } else {
+        Scenario::shipped(scenario)
+    }
+    .unwrap_or_else(|e| panic!("{e}"));
+    let profile = Arc::new(Profile::shipped(profile).unwrap_or_else(|e| panic!("{e}")));
+    let robot = Arc::new(Mutex::new(SimRobot::new(profile.clone(), &scenario, seed)));
+    let ctx = Context {
+        world: Arc::new(RwLock::new(scenario.world_model(&profile))),
+        robot: robot.clone(),
+    };
+    (ctx, robot)
+}
+
+/// The shipped task `name` (examples/tasks/<name>.toml).
+pub fn shipped_task(name: &str) -> Task {
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../examples/tasks/{name}.toml"));
+    Task::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Checks `task` against the library and `ctx`'s world model, then runs it.
+pub fn run_task(ctx: &Context, task: &Task) -> TaskReport {
+    {
+        let world = ctx.world.read().unwrap();
+        task.check(library(), &*world)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    skillhost_tasks::run(runtime(), library(), ctx, task, &mut |_| {})
 }

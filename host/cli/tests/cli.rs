@@ -201,3 +201,151 @@ fn exec_on_a_simulated_robot_writes_an_event_log_that_renders() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("skillhost-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn run_executes_the_shipped_kanban_task_and_writes_a_log_that_renders() {
+    let dir = temp_dir("run");
+    let events = dir.join("kanban.jsonl");
+    let svg = dir.join("kanban.svg");
+    let out = skillhost(&[
+        "run",
+        "kanban",
+        "--robot",
+        "little-helper",
+        "--seed",
+        "2",
+        "--events",
+        events.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}\n{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    let progress = text(&out.stderr);
+    for n in 1..=7 {
+        assert!(progress.contains(&format!("[{n}/7]")), "{progress}");
+    }
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("succeeded: 7/7 steps"), "{stdout}");
+    assert!(stdout.contains("chose object = BOX-1"), "{stdout}");
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let render = skillhost(&[
+        "sim",
+        "render",
+        "logistics",
+        "--run",
+        events.to_str().unwrap(),
+        "-o",
+        dir.join("again.svg").to_str().unwrap(),
+    ]);
+    assert!(render.status.success(), "{}", text(&render.stderr));
+}
+
+#[test]
+fn run_json_reports_each_step_and_a_failed_step_exits_1() {
+    let dir = temp_dir("fail");
+    let task = dir.join("t.toml");
+    std::fs::write(
+        &task,
+        "name = \"t\"\nworld = \"logistics\"\n[[step]]\nskill = \"drive-to\"\nto = \"FEEDER\"\n\
+         [[step]]\nskill = \"unload-in\"\nobject = \"BOX-2\"\nfeeder = \"FEEDER\"\n",
+    )
+    .unwrap();
+    let events = dir.join("e.jsonl");
+    let out = skillhost(&[
+        "run",
+        task.to_str().unwrap(),
+        "--json",
+        "--events",
+        events.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["succeeded"], false);
+    assert_eq!(v["steps"][0]["result"]["outcome"]["result"], "succeeded");
+    assert_eq!(v["steps"][1]["skill"], "unload-in");
+    assert!(
+        v["failure"].as_str().unwrap().contains("box in gripper"),
+        "{}",
+        v["failure"]
+    );
+}
+
+#[test]
+fn run_refuses_a_malformed_task_with_file_and_line_and_exit_2() {
+    let dir = temp_dir("bad");
+    let task = dir.join("bad.toml");
+    std::fs::write(
+        &task,
+        "name = \"bad\"\nworld = \"logistics\"\n\n[[step]]\nskill = \"fly-to\"\nto = \"SHELF-1\"\n",
+    )
+    .unwrap();
+    let out = skillhost(&["run", task.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("bad.toml:4") && err.contains("no skill `fly-to`"),
+        "{err}"
+    );
+    let out = skillhost(&["run", "no-such-task"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("kanban"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn conformance_prints_a_table_and_fails_when_a_case_fails() {
+    let out = skillhost(&["conformance", "--robots", "pr2"]);
+    assert!(
+        out.status.success(),
+        "{}\n{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    let stdout = text(&out.stdout);
+    for skill in [
+        "pick-up",
+        "pick-from",
+        "place-at",
+        "place-on",
+        "drive-to",
+        "unload-in",
+        "calibrate-at",
+        "press-button",
+    ] {
+        assert!(
+            stdout.contains(&format!("\n{skill} ")),
+            "{skill} missing:\n{stdout}"
+        );
+    }
+    assert!(stdout.contains("(8 plugins × 1 profiles)"), "{stdout}");
+    // A third-party style check: a component with a cases file beside it.
+    let dir = temp_dir("conf");
+    let wasm = dir.join("pick_up.wasm");
+    std::fs::copy(plugin("pick_up"), &wasm).unwrap();
+    std::fs::write(
+        dir.join("pick_up.conformance.toml"),
+        "skill = \"pick-up\"\n[[case]]\nname = \"wrong claim\"\nscenario = \"logistics\"\n\
+         call = { object = \"BOX-1\" }\nexpect = \"success\"\n",
+    )
+    .unwrap();
+    let out = skillhost(&["conformance", wasm.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["total"], 2);
+    assert_eq!(v["passed"], 0);
+    assert_eq!(v["results"][0]["verdict"]["verdict"], "fail");
+}

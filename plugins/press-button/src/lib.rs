@@ -164,14 +164,12 @@ impl Skill for PressButton {
             // A blind arm: up first, then across in short steps, so that the arm does
             // not sweep through what stands between here and the button.
             let start = arm::current_pose();
-            let height = start.translation.z.max(above.translation.z);
-            let up = shifted(&start, Vector::z() * (height - start.translation.z));
-            let over = shifted(&above, Vector::z() * (height - above.translation.z));
-            let span = (over.translation.vector - up.translation.vector).norm();
+            let rise = (above.translation.z - start.translation.z).max(0.0);
+            let up = shifted(&start, Vector::z() * rise);
+            let span = (above.translation.vector - up.translation.vector).norm();
             let steps = (span / BLIND_STEP).ceil().max(1.0) as usize;
             let mut path = vec![up];
-            path.extend((1..=steps).map(|k| up.lerp_slerp(&over, k as f64 / steps as f64)));
-            path.push(above);
+            path.extend((1..=steps).map(|k| up.lerp_slerp(&above, k as f64 / steps as f64)));
             for via in path {
                 arm::move_to(&via).map_err(StepFailure::at("move over the button"))?;
             }

@@ -1,0 +1,120 @@
+//! What the station and machine skills do to the simulated world, checked against the
+//! simulator's ground truth.
+
+use skillhost_runtime::{Argument, Context};
+use skillhost_sim::SimRobot;
+use skillhost_tests::{execute, sim_cell};
+use skillhost_world::View;
+use std::sync::{Arc, Mutex};
+
+const MOVED: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../plugins/calibrate-at/conformance/moved-station.toml"
+);
+
+/// How far the station in the world model, seen from where the robot believes it is,
+/// is from the true station seen from where the robot truly is: position [m], yaw [rad].
+fn station_error(ctx: &Context, robot: &Arc<Mutex<SimRobot>>) -> (f64, f64) {
+    use skillhost_robot::Base;
+    let r = robot.lock().unwrap();
+    let believed = r.base_pose();
+    let truth = r.world().fixture("PRESS-TABLE").unwrap().surface();
+    let modelled = ctx.world.read().unwrap().get("PRESS-TABLE").unwrap().pose;
+    let a = believed.inverse() * modelled;
+    let b = r.true_base().inverse() * truth;
+    let d = (a.translation.vector - b.translation.vector).xy().norm();
+    (d, (a.rotation.inverse() * b.rotation).angle())
+}
+
+#[test]
+fn calibration_puts_a_moved_station_where_the_robot_really_sees_it() {
+    for seed in [1, 2, 3] {
+        let (ctx, robot) = sim_cell(MOVED, "little-helper", seed);
+        let go = execute(&ctx, "drive_to", &[Argument::entity("to", "PRESS-TABLE")]);
+        assert!(go.outcome.succeeded(), "{}", go.outcome);
+        let (before, yaw_before) = station_error(&ctx, &robot);
+        assert!(
+            before > 0.02 && yaw_before > 0.02,
+            "the station is off: {before} m, {yaw_before} rad"
+        );
+        let cal = execute(
+            &ctx,
+            "calibrate_at",
+            &[Argument::entity("station", "PRESS-TABLE")],
+        );
+        assert!(cal.outcome.succeeded(), "{}", cal.outcome);
+        let (after, yaw_after) = station_error(&ctx, &robot);
+        assert!(
+            after < 0.006,
+            "seed {seed}: {after} m off after calibration"
+        );
+        assert!(
+            yaw_after < 0.01,
+            "seed {seed}: {yaw_after} rad off after calibration"
+        );
+        let world = ctx.world.read().unwrap();
+        let t = world.get("PRESS-TABLE").unwrap();
+        assert_eq!(t.attribute("calibrated"), Some(&true.into()));
+        // The approach pose moved with the station.
+        assert!(
+            cal.committed
+                .iter()
+                .any(|c| c.to_string().starts_with("PRESS-TABLE.approach-x"))
+        );
+    }
+}
+
+#[test]
+fn the_press_runs_after_its_button_is_pressed_on_both_robots() {
+    for profile in ["pr2", "little-helper"] {
+        let (ctx, robot) = sim_cell("rotor-caps", profile, 2);
+        let go = execute(&ctx, "drive_to", &[Argument::entity("to", "PRESS-TABLE")]);
+        assert!(go.outcome.succeeded(), "{}", go.outcome);
+        assert_eq!(
+            robot.lock().unwrap().fixture_activated("PRESS"),
+            Some(false)
+        );
+        let run = execute(
+            &ctx,
+            "press_button",
+            &[Argument::entity("machine", "PRESS")],
+        );
+        assert!(run.outcome.succeeded(), "{profile}: {}", run.outcome);
+        assert_eq!(
+            robot.lock().unwrap().fixture_activated("PRESS"),
+            Some(true),
+            "{profile}"
+        );
+        let guarded = run
+            .calls
+            .iter()
+            .filter(|c| c.call == "arm.move-guarded")
+            .count();
+        assert_eq!(guarded, if profile == "pr2" { 2 } else { 0 }, "{profile}");
+    }
+}
+
+#[test]
+fn pick_from_finds_and_records_what_the_world_model_did_not_know() {
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../plugins/pick-from/conformance/unknown-block.toml"
+    );
+    for (profile, id) in [("little-helper", "BLOCK-7"), ("pr2", "block-1")] {
+        let (ctx, robot) = sim_cell(scenario, profile, 1);
+        assert!(ctx.world.read().unwrap().get(id).is_none());
+        let run = execute(&ctx, "pick_from", &[Argument::entity("from", "TABLE")]);
+        assert!(run.outcome.succeeded(), "{profile}: {}", run.outcome);
+        let world = ctx.world.read().unwrap();
+        let e = world
+            .get(id)
+            .unwrap_or_else(|| panic!("{profile}: no {id}"));
+        assert_eq!(e.kind, "part");
+        assert!(!world.relations(Some("holding"), None, Some(id)).is_empty());
+        assert_eq!(
+            robot.lock().unwrap().held(),
+            Some("BLOCK-7"),
+            "{profile}: truth"
+        );
+    }
+}
