@@ -962,11 +962,9 @@ impl Base for SimRobot {
             self.rng.random_range(-tol..=tol),
             self.rng.random_range(-tol_yaw..=tol_yaw),
         );
-        let believed = math::planar(
-            goal.translation.x + dx,
-            goal.translation.y + dy,
-            math::yaw(goal) + dyaw,
-        );
+        // The stopping offset is in the goal's frame, in belief and in truth alike.
+        let believed = math::planar(goal.translation.x, goal.translation.y, math::yaw(goal))
+            * math::planar(dx, dy, dyaw);
         let (ex, ey, eyaw) = (
             self.noise(b.pose_noise_xy_sigma),
             self.noise(b.pose_noise_xy_sigma),

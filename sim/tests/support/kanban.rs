@@ -115,7 +115,23 @@ pub fn place_at(r: &mut SimRobot, bottom: &Isometry, item: &str) -> Result<()> {
     let spot = bottom.translation.vector + Vector::z() * (it.size.z / 2.0 + 0.01);
     let box_goal = Isometry::from_parts(spot.into(), it.pose.rotation);
     let tool_goal = box_goal * offset.inverse();
-    r.move_to(&up(&tool_goal, LIFT))?;
+    let pre = up(&tool_goal, LIFT);
+    let ahead = r
+        .base_pose()
+        .inverse_transform_point(&pre.translation.vector.into())
+        .x
+        > 0.3;
+    if !guarded(r) && ahead {
+        // A blind arm, onto a fixture ahead: across at the current height in short
+        // steps, so that the load does not swing through the boxes beside the place.
+        let from = r.tool_pose();
+        let over = up(&pre, (from.translation.z - pre.translation.z).max(0.0));
+        let n = ((over.translation.vector - from.translation.vector).norm() / 0.05).ceil() as usize;
+        for k in 1..=n {
+            r.move_to(&from.lerp_slerp(&over, k as Real / n as Real))?;
+        }
+    }
+    r.move_to(&pre)?;
     if guarded(r) {
         r.move_guarded(
             &-Vector::z(),
