@@ -1,6 +1,7 @@
 //! What the station and machine skills do to the simulated world, checked against the
 //! simulator's ground truth.
 
+use skillhost_robot::Base;
 use skillhost_runtime::{Argument, Context};
 use skillhost_sim::SimRobot;
 use skillhost_tests::{execute, sim_cell};
@@ -13,54 +14,79 @@ const MOVED: &str = concat!(
 );
 
 /// How far the station in the world model, seen from where the robot believes it is,
-/// is from the true station seen from where the robot truly is: position [m], yaw [rad].
-fn station_error(ctx: &Context, robot: &Arc<Mutex<SimRobot>>) -> (f64, f64) {
-    use skillhost_robot::Base;
+/// is from the true station seen from where the robot truly is, in the station's frame:
+/// along its front edge, across it [m], yaw [rad].
+fn station_error(ctx: &Context, robot: &Arc<Mutex<SimRobot>>) -> (f64, f64, f64) {
     let r = robot.lock().unwrap();
     let believed = r.base_pose();
     let truth = r.world().fixture("PRESS-TABLE").unwrap().surface();
     let modelled = ctx.world.read().unwrap().get("PRESS-TABLE").unwrap().pose;
     let a = believed.inverse() * modelled;
     let b = r.true_base().inverse() * truth;
-    let d = (a.translation.vector - b.translation.vector).xy().norm();
-    (d, (a.rotation.inverse() * b.rotation).angle())
+    let d = a.inverse_transform_vector(&(b.translation.vector - a.translation.vector));
+    (
+        d.x.abs(),
+        d.y.abs(),
+        (a.rotation.inverse() * b.rotation).angle(),
+    )
 }
 
 #[test]
-fn calibration_puts_a_moved_station_where_the_robot_really_sees_it() {
-    for seed in [1, 2, 3] {
-        let (ctx, robot) = sim_cell(MOVED, "little-helper", seed);
-        let go = execute(&ctx, "drive_to", &[Argument::entity("to", "PRESS-TABLE")]);
-        assert!(go.outcome.succeeded(), "{}", go.outcome);
-        let (before, yaw_before) = station_error(&ctx, &robot);
-        assert!(
-            before > 0.02 && yaw_before > 0.02,
-            "the station is off: {before} m, {yaw_before} rad"
-        );
-        let cal = execute(
-            &ctx,
-            "calibrate_at",
-            &[Argument::entity("station", "PRESS-TABLE")],
-        );
-        assert!(cal.outcome.succeeded(), "{}", cal.outcome);
-        let (after, yaw_after) = station_error(&ctx, &robot);
-        assert!(
-            after < 0.006,
-            "seed {seed}: {after} m off after calibration"
-        );
-        assert!(
-            yaw_after < 0.01,
-            "seed {seed}: {yaw_after} rad off after calibration"
-        );
-        let world = ctx.world.read().unwrap();
-        let t = world.get("PRESS-TABLE").unwrap();
-        assert_eq!(t.attribute("calibrated"), Some(&true.into()));
-        // The approach pose moved with the station.
-        assert!(
-            cal.committed
+fn calibration_puts_a_moved_station_where_the_robot_really_finds_it() {
+    // The QR marker fixes all of the station's pose; touching its front face fixes the
+    // depth and yaw, not the position along the edge.
+    for (profile, along_after) in [("little-helper", Some(0.006)), ("pr2", None)] {
+        for seed in [1, 2, 3] {
+            let (ctx, robot) = sim_cell(MOVED, profile, seed);
+            let go = execute(&ctx, "drive_to", &[Argument::entity("to", "PRESS-TABLE")]);
+            assert!(go.outcome.succeeded(), "{}", go.outcome);
+            let (along, across, yaw) = station_error(&ctx, &robot);
+            assert!(
+                across > 0.01 && yaw > 0.02,
+                "{profile}/{seed}: the station is off: {along} / {across} m, {yaw} rad"
+            );
+            let cal = execute(
+                &ctx,
+                "calibrate_at",
+                &[Argument::entity("station", "PRESS-TABLE")],
+            );
+            assert!(cal.outcome.succeeded(), "{profile}/{seed}: {}", cal.outcome);
+            let (along2, across2, yaw2) = station_error(&ctx, &robot);
+            assert!(
+                across2 < 0.004,
+                "{profile}/{seed}: {across2} m off across after calibration"
+            );
+            assert!(
+                yaw2 < 0.01,
+                "{profile}/{seed}: {yaw2} rad off after calibration"
+            );
+            match along_after {
+                Some(tol) => assert!(along2 < tol, "{profile}/{seed}: {along2} m off along"),
+                None => assert!(
+                    (along2 - along).abs() < 0.01,
+                    "{profile}/{seed}: along unchanged"
+                ),
+            }
+            let world = ctx.world.read().unwrap();
+            let t = world.get("PRESS-TABLE").unwrap();
+            assert_eq!(t.attribute("calibrated"), Some(&true.into()));
+            // The approach pose moved with the station.
+            assert!(
+                cal.committed
+                    .iter()
+                    .any(|c| c.to_string().starts_with("PRESS-TABLE.approach-x"))
+            );
+            let touches = cal
+                .calls
                 .iter()
-                .any(|c| c.to_string().starts_with("PRESS-TABLE.approach-x"))
-        );
+                .filter(|c| c.call == "arm.move-guarded")
+                .count();
+            assert_eq!(
+                touches,
+                if profile == "pr2" { 4 } else { 0 },
+                "{profile}: 3 touches + check"
+            );
+        }
     }
 }
 

@@ -24,11 +24,11 @@ fn caps_on_press_table(robot: &skillhost_sim::SimRobot) -> (String, f64, f64) {
 #[test]
 fn rotor_caps_runs_on_both_robots_with_their_own_task_files() {
     // The Little-Helper-like robot calibrates at the station (QR marker) before it
-    // places; the PR2-like robot cannot read the marker, so its placement carries its
-    // localisation error.
+    // places; the PR2-like robot carries the box in its fingers and cannot touch the
+    // table then, so its placement carries its localisation error.
     for (profile, task, tolerance) in [
         ("little-helper", "rotor-caps-little-helper", 0.015),
-        ("pr2", "rotor-caps-pr2", 0.10),
+        ("pr2", "rotor-caps-pr2", 0.04),
     ] {
         for seed in [1, 2, 3] {
             let (ctx, robot) = sim_cell("rotor-caps", profile, seed);

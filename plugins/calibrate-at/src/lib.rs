@@ -1,4 +1,12 @@
-//! Skill `calibrate-at ‹station›`: QR-code calibration (DESIGN.md §2: < 1 s, ±4 mm).
+//! Skill `calibrate-at ‹station›`: measure where a station really is and correct it in
+//! the world model. Two of the published methods (DESIGN.md §2), chosen from the robot's
+//! capabilities:
+//!
+//! - **QR code** (< 1 s, ±4 mm) on robots that read codes: the station's marker.
+//! - **Haptic** (30–45 s, ±1 mm) on robots with guarded motion: the fingertips touch the
+//!   station's front face at two points and its top once. A straight edge fixes depth,
+//!   height and yaw; the position along the edge is not observable and is left as it
+//!   was (reported as such).
 //!
 //! A station carries a QR marker at a known place on it (world-model attributes `code`
 //! and `marker-x`, `marker-y`, `marker-z` in the station's frame). The skill measures
@@ -13,9 +21,10 @@
 //! a fresh reading of the marker agrees with the corrected model within
 //! [`AGREEMENT`].
 //!
-//! Needs a robot that reads codes (`code-detection`); the host refuses it on others
-//! with that reason.
+//! A robot with neither capability fails the precondition "a calibration method" with
+//! that reason.
 
+use skillhost_sdk::arm::{Guard, StopReason};
 use skillhost_sdk::math::{distance, yaw};
 use skillhost_sdk::perception::{Detection, Region};
 use skillhost_sdk::prelude::*;
@@ -31,7 +40,100 @@ const AGREEMENT: f64 = 0.012;
 
 #[derive(Default)]
 struct CalibrateAt {
-    correction: Option<Pose>,
+    method: Option<Method>,
+}
+
+/// How this robot calibrates.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Method {
+    /// Read the station's QR marker.
+    Qr,
+    /// Touch the station's front face and top.
+    Haptic,
+}
+
+/// Touches on each side of the robot's position along the front face, apart [m].
+const TOUCH_SPREAD: f64 = 0.12;
+/// Start of a touch in front of the modelled face [m].
+const TOUCH_GAP: f64 = 0.05;
+/// How far a touch goes looking for the face [m]: the gap plus the error it can find.
+const TOUCH_REACH: f64 = 0.12;
+/// Height of the front-face touches below the top surface [m].
+const TOUCH_BELOW: f64 = 0.025;
+/// Largest difference between a fresh touch and the corrected face [m].
+const TOUCH_AGREEMENT: f64 = 0.004;
+
+/// The method for this robot and `station`, or why there is none.
+fn method(station: &Entity) -> Result<Method, String> {
+    if robot::has(Capability::CodeDetection) && station.attribute("code").is_some() {
+        Ok(Method::Qr)
+    } else if robot::has(Capability::GuardedMotion) {
+        Ok(Method::Haptic)
+    } else if robot::has(Capability::CodeDetection) {
+        Err(format!(
+            "`{}` carries no QR marker (no `code`), and the arm cannot touch (no guarded motion)",
+            station.id
+        ))
+    } else {
+        Err("the robot reads no codes and its arm cannot touch (no guarded motion)".into())
+    }
+}
+
+/// A tool pose whose fingertips point along the horizontal `dir`, fingers vertical.
+fn pointing(at: Point, dir: Vector) -> Pose {
+    let x = Vector::new(dir.x, dir.y, 0.0).normalize();
+    let z = Vector::z();
+    let y = z.cross(&x);
+    Isometry::from_parts(at.coords.into(), Rotation::from_basis_unchecked(&[x, y, z]))
+}
+
+/// One touch: from `start`, guarded along `dir` until the fingertips meet `station`;
+/// the fingertips' position then, and back to `start`.
+fn touch(station: &str, start: &Pose, dir: &Vector, step: &str) -> Result<Point, StepFailure> {
+    arm::move_to(start).map_err(StepFailure::at(step))?;
+    let r = arm::move_guarded(dir, &Guard::contact_within(TOUCH_REACH))
+        .map_err(StepFailure::at(step))?;
+    let at = Point::from(r.pose.translation.vector);
+    arm::move_to(start).map_err(StepFailure::at(step))?;
+    match &r.stopped_by {
+        StopReason::Contact(with) if with == station => Ok(at),
+        StopReason::Contact(with) => Err(StepFailure::new(
+            step,
+            format!("touched `{with}` instead of `{station}`"),
+        )),
+        _ => Err(StepFailure::new(
+            step,
+            format!(
+                "no contact within {TOUCH_REACH} m: `{station}` is not near where the model has it"
+            ),
+        )),
+    }
+}
+
+/// The touch starts for `station` (surface-centre frame): two in front of the face on
+/// either side of the robot, fingertips towards it, and one over the top.
+fn touch_plan(station: &Entity) -> [(Pose, Vector); 3] {
+    let here = station
+        .pose
+        .inverse_transform_point(&base::current_pose().translation.vector.into());
+    let half = station.size.x / 2.0 - TOUCH_SPREAD;
+    let x0 = here.x.clamp(-half.max(0.0), half.max(0.0));
+    let inward = station.pose.rotation * Vector::y();
+    let front = -station.size.y / 2.0;
+    let face = |x: f64| {
+        let p = station.pose * Point::new(x, front - TOUCH_GAP, -TOUCH_BELOW);
+        (pointing(p, inward), inward)
+    };
+    let top = station.pose * Point::new(x0, front + TOUCH_GAP, TOUCH_GAP);
+    let down = Isometry::from_parts(
+        top.coords.into(),
+        skillhost_sdk::math::top_down(yaw(&station.pose)),
+    );
+    [
+        face(x0 - TOUCH_SPREAD),
+        face(x0 + TOUCH_SPREAD),
+        (down, -Vector::z()),
+    ]
 }
 
 /// The marker's code and its pose on the station (station frame).
@@ -93,106 +195,107 @@ impl Skill for CalibrateAt {
         .preconditions("(robot-at ?station)")
         .effects("(calibrated ?station)")
         .cost("1")
-        .requires(Capability::CodeDetection)
+        .requires(Capability::Arm)
     }
 
     fn check_preconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
         let id = args.entity("station");
         let station = world::get(id)
             .map_err(|e| vec![ConditionFailure::new("station known", format!("{e:?}"))])?;
-        let (code, marker) = marker_of(&station)
-            .map_err(|why| vec![ConditionFailure::new("station has a QR marker", why)])?;
-        match read(&code, &(station.pose * marker)) {
-            Ok(r) if !r.is_empty() => Ok(()),
-            Ok(_) => Err(vec![ConditionFailure::new(
-                "marker in view",
-                format!("`{code}` is not seen within {SEARCH} m of where `{id}` should carry it"),
-            )]),
-            Err(e) => Err(vec![ConditionFailure::new("marker in view", e)]),
+        let m = method(&station)
+            .map_err(|why| vec![ConditionFailure::new("a calibration method", why)])?;
+        self.method = Some(m);
+        match m {
+            Method::Qr => {
+                let (code, marker) = marker_of(&station)
+                    .map_err(|why| vec![ConditionFailure::new("station has a QR marker", why)])?;
+                match read(&code, &(station.pose * marker)) {
+                    Ok(r) if !r.is_empty() => Ok(()),
+                    Ok(_) => Err(vec![ConditionFailure::new(
+                        "marker in view",
+                        format!(
+                            "`{code}` is not seen within {SEARCH} m of where `{id}` should carry it"
+                        ),
+                    )]),
+                    Err(e) => Err(vec![ConditionFailure::new("marker in view", e)]),
+                }
+            }
+            Method::Haptic => {
+                if let Some(mut f) = skillhost_sdk::pick::gripper_empty() {
+                    f.reason = format!("{} (the fingertips touch the station)", f.reason);
+                    return Err(vec![f]);
+                }
+                let out: Vec<_> = touch_plan(&station)
+                    .iter()
+                    .filter(|(start, dir)| {
+                        let end = Isometry::from_parts(
+                            (start.translation.vector + dir * TOUCH_REACH).into(),
+                            start.rotation,
+                        );
+                        !matches!(
+                            (arm::can_reach(start), arm::can_reach(&end)),
+                            (Ok(true), Ok(true))
+                        )
+                    })
+                    .map(|(start, _)| {
+                        let t = start.translation.vector;
+                        format!("({:.3}, {:.3}, {:.3})", t.x, t.y, t.z)
+                    })
+                    .collect();
+                if out.is_empty() {
+                    Ok(())
+                } else {
+                    Err(vec![ConditionFailure::new(
+                        "station within reach",
+                        format!(
+                            "touches of `{id}` out of the arm's reach at {}",
+                            out.join(", ")
+                        ),
+                    )])
+                }
+            }
         }
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
         let id = args.entity("station");
         let station = world::get(id).map_err(StepFailure::world("read world model"))?;
-        let (code, marker) =
-            marker_of(&station).map_err(|why| StepFailure::new("find the marker", why))?;
-        let mut readings = Vec::with_capacity(SAMPLES);
-        for _ in 0..SAMPLES {
-            let r = read(&code, &(station.pose * marker))
-                .map_err(|e| StepFailure::new("read the marker", e))?;
-            readings.extend(r.into_iter().next());
-        }
-        if readings.len() < SAMPLES {
-            return Err(StepFailure::new(
-                "read the marker",
-                format!("`{code}` seen in {} of {SAMPLES} readings", readings.len()),
-            ));
-        }
-        let measured = mean(&readings);
-        // Keep the station level: only x, y and yaw are corrected.
-        let level = Isometry::new(measured.translation.vector, Vector::z() * yaw(&measured));
-        let corrected = level * marker.inverse();
-        let corrected = Isometry::new(
-            Vector::new(
-                corrected.translation.x,
-                corrected.translation.y,
-                station.pose.translation.z,
-            ),
-            Vector::z() * yaw(&corrected),
-        );
-        let correction = corrected * station.pose.inverse();
-        world::set_pose(id, &corrected).map_err(StepFailure::world("correct the station"))?;
-        // The place to stand moves with the station.
-        let num = |n: &str| match station.attribute(n) {
-            Some(Value::Number(v)) => Some(*v),
-            _ => None,
+        let corrected = match self.method {
+            Some(Method::Haptic) => haptic(&station)?,
+            _ => qr(&station)?,
         };
-        if let (Some(x), Some(y), Some(a)) =
-            (num("approach-x"), num("approach-y"), num("approach-yaw"))
-        {
-            let approach = correction * Isometry::new(Vector::new(x, y, 0.0), Vector::z() * a);
-            for (n, v) in [
-                ("approach-x", approach.translation.x),
-                ("approach-y", approach.translation.y),
-                ("approach-yaw", yaw(&approach)),
-            ] {
-                world::set_attribute(id, n, v)
-                    .map_err(StepFailure::world("move the approach pose"))?;
-            }
-        }
-        world::set_attribute(id, "calibrated", true)
-            .map_err(StepFailure::world("mark calibrated"))?;
-        let d = corrected.translation.vector - station.pose.translation.vector;
-        let dyaw = yaw(&correction);
-        self.correction = Some(correction);
-        log::info(&format!(
-            "{id}: marker {code} read {SAMPLES} times; corrected by ({:+.1} mm, {:+.1} mm, {:+.2}°)",
-            d.x * 1e3,
-            d.y * 1e3,
-            dyaw.to_degrees()
-        ));
-        Ok(Report::new(format!(
-            "calibrated {id}: moved by ({:+.1} mm, {:+.1} mm), turned by {:+.2}°",
-            d.x * 1e3,
-            d.y * 1e3,
-            dyaw.to_degrees()
-        ))
-        .value("dx", d.x)
-        .value("dy", d.y)
-        .value("dyaw", dyaw)
-        .value("method", "qr-code"))
+        let method = if self.method == Some(Method::Haptic) {
+            "haptic"
+        } else {
+            "qr-code"
+        };
+        record(&station, &corrected, method)
     }
 
     fn check_postconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
         let id = args.entity("station");
         let fail = |why: String| {
             vec![ConditionFailure::new(
-                "marker where the corrected model puts it",
+                "station where the corrected model puts it",
                 why,
             )]
         };
         let station = world::get(id).map_err(|e| fail(format!("{e:?}")))?;
+        if self.method == Some(Method::Haptic) {
+            // One more touch, between the two that measured the face.
+            let (start, dir) = touch_plan(&station)[0];
+            let mid = touch_plan(&station)[1].0;
+            let start = start.lerp_slerp(&mid, 0.5);
+            let p = touch(id, &start, &dir, "check touch").map_err(|f| fail(f.reason))?;
+            let off = station.pose.inverse_transform_point(&p).y + station.size.y / 2.0;
+            if off.abs() > TOUCH_AGREEMENT {
+                return Err(fail(format!(
+                    "the front face is touched {:.1} mm from where the corrected model has it",
+                    off * 1e3
+                )));
+            }
+            return Ok(());
+        }
         let (code, marker) = marker_of(&station).map_err(fail)?;
         let expected = station.pose * marker;
         let seen = read(&code, &expected).map_err(fail)?;
@@ -208,6 +311,111 @@ impl Skill for CalibrateAt {
         }
         Ok(())
     }
+}
+
+/// Where the haptic touches put `station`: depth and yaw from the two front touches,
+/// height from the top touch, along the edge unchanged.
+fn haptic(station: &Entity) -> Result<Pose, StepFailure> {
+    let plan = touch_plan(station);
+    let a = touch(
+        &station.id,
+        &plan[0].0,
+        &plan[0].1,
+        "touch the front face (left)",
+    )?;
+    let b = touch(
+        &station.id,
+        &plan[1].0,
+        &plan[1].1,
+        "touch the front face (right)",
+    )?;
+    let t = touch(&station.id, &plan[2].0, &plan[2].1, "touch the top")?;
+    let (a, b, t) = (
+        station.pose.inverse_transform_point(&a),
+        station.pose.inverse_transform_point(&b),
+        station.pose.inverse_transform_point(&t),
+    );
+    let slope = (b.y - a.y) / (b.x - a.x);
+    let face_at_0 = a.y - slope * a.x;
+    let dy = face_at_0 + station.size.y / 2.0;
+    Ok(station.pose * Isometry::new(Vector::new(0.0, dy, t.z), Vector::z() * slope.atan()))
+}
+
+/// Where the QR marker puts `station`.
+fn qr(station: &Entity) -> Result<Pose, StepFailure> {
+    let (code, marker) =
+        marker_of(station).map_err(|why| StepFailure::new("find the marker", why))?;
+    let mut readings = Vec::with_capacity(SAMPLES);
+    for _ in 0..SAMPLES {
+        let r = read(&code, &(station.pose * marker))
+            .map_err(|e| StepFailure::new("read the marker", e))?;
+        readings.extend(r.into_iter().next());
+    }
+    if readings.len() < SAMPLES {
+        return Err(StepFailure::new(
+            "read the marker",
+            format!("`{code}` seen in {} of {SAMPLES} readings", readings.len()),
+        ));
+    }
+    let measured = mean(&readings);
+    // Keep the station level: only x, y and yaw are corrected.
+    let level = Isometry::new(measured.translation.vector, Vector::z() * yaw(&measured));
+    let corrected = level * marker.inverse();
+    let corrected = Isometry::new(
+        Vector::new(
+            corrected.translation.x,
+            corrected.translation.y,
+            station.pose.translation.z,
+        ),
+        Vector::z() * yaw(&corrected),
+    );
+    Ok(corrected)
+}
+
+/// Moves `station` to `corrected` in the world model, with its approach pose; marks it
+/// calibrated; reports the correction.
+fn record(station: &Entity, corrected: &Pose, method: &str) -> Result<Report, StepFailure> {
+    let id = station.id.as_str();
+    let correction = corrected * station.pose.inverse();
+    world::set_pose(id, corrected).map_err(StepFailure::world("correct the station"))?;
+    // The place to stand moves with the station.
+    let num = |n: &str| match station.attribute(n) {
+        Some(Value::Number(v)) => Some(*v),
+        _ => None,
+    };
+    if let (Some(x), Some(y), Some(a)) = (num("approach-x"), num("approach-y"), num("approach-yaw"))
+    {
+        let approach = correction * Isometry::new(Vector::new(x, y, 0.0), Vector::z() * a);
+        for (n, v) in [
+            ("approach-x", approach.translation.x),
+            ("approach-y", approach.translation.y),
+            ("approach-yaw", yaw(&approach)),
+        ] {
+            world::set_attribute(id, n, v).map_err(StepFailure::world("move the approach pose"))?;
+        }
+    }
+    world::set_attribute(id, "calibrated", true).map_err(StepFailure::world("mark calibrated"))?;
+    let d = corrected.translation.vector - station.pose.translation.vector;
+    let dyaw = yaw(&correction);
+    let what = format!(
+        "moved by ({:+.1} mm, {:+.1} mm, {:+.1} mm), turned by {:+.2}°{}",
+        d.x * 1e3,
+        d.y * 1e3,
+        d.z * 1e3,
+        dyaw.to_degrees(),
+        if method == "haptic" {
+            "; along its front edge not measured"
+        } else {
+            ""
+        }
+    );
+    log::info(&format!("{id} ({method}): {what}"));
+    Ok(Report::new(format!("calibrated {id} ({method}): {what}"))
+        .value("dx", d.x)
+        .value("dy", d.y)
+        .value("dz", d.z)
+        .value("dyaw", dyaw)
+        .value("method", method))
 }
 
 export_skill!(CalibrateAt);
