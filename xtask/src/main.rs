@@ -1,8 +1,8 @@
 //! Project automation. Every command does its own set-up, so a fresh machine needs
 //! nothing but rustup's cargo:
 //!
-//! - `cargo xtask demo`          — build everything, inspect the pick-up skill, run it in
-//!   the test cell, run a skill on a simulated robot and render the picture
+//! - `cargo xtask demo`          — build everything, run the kanban exchange on both
+//!   simulated robots (pictures in target/demo/), then the conformance suite
 //! - `cargo xtask test`          — build the plugins, then run the whole test suite
 //! - `cargo xtask build-plugins` — install the wasm32-wasip2 target if missing and build
 //!   every guest crate (plugins/*, tests/plugins/*, examples/*) into target/wasm32-wasip2/guest/,
@@ -80,7 +80,7 @@ fn main() -> Result<()> {
 const HELP: &str = "usage: cargo xtask <command> [args for cargo]
 
 commands:
-  demo           build everything, inspect and run skills in the test cell and on a simulated robot
+  demo           build everything, run the kanban exchange on both simulated robots, the conformance suite
   test           build the plugins, then run the whole test suite (`cargo test`)
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
   bench          build the plugins and run the runtime and simulator benchmarks (release)
@@ -227,8 +227,6 @@ fn skill_library() -> Result<()> {
 
 fn demo() -> Result<()> {
     build_plugins()?;
-    let guests = format!("target/{TARGET}/{GUEST_PROFILE}");
-    let pick = format!("{guests}/pick_up.wasm");
     let run = |args: &[&str]| {
         let extra: Vec<String> = args.iter().map(|s| s.to_string()).collect();
         cargo(
@@ -236,38 +234,39 @@ fn demo() -> Result<()> {
             &extra,
         )
     };
-    step("building the host and inspecting the pick-up skill");
-    run(&["inspect", &pick])?;
-    step("executing pick-up BOX-1 in the test cell");
-    run(&["exec", &pick, "--arg", "object=BOX-1"])?;
+    step("building the host and inspecting the pick-from skill");
+    run(&["inspect", "target/skills/pick-from.wasm"])?;
     let out = root().join("target/demo");
     std::fs::create_dir_all(&out)?;
-    let events = out.join("find-box-little-helper.jsonl");
-    let picture = out.join("find-box-little-helper.svg");
-    step("executing find-box BOX-2 on the simulated Little-Helper-like robot (logistics layout)");
-    let find = format!("{guests}/find_box.wasm");
-    run(&[
-        "exec",
-        &find,
-        "--world",
-        "logistics",
-        "--robot",
-        "little-helper",
-        "--arg",
-        "object=BOX-2",
-        "--events",
-        &events.display().to_string(),
-    ])?;
-    step("rendering the run");
-    run(&[
-        "sim",
-        "render",
-        "logistics",
-        "--run",
-        &events.display().to_string(),
-        "-o",
-        &picture.display().to_string(),
-    ])?;
-    eprintln!("    picture: {}", picture.display());
+    let mut pictures = Vec::new();
+    for (robot, what) in [
+        ("pr2", "PR2-like robot: planned and guarded motion, holonomic base"),
+        (
+            "little-helper",
+            "Little-Helper-like robot: blind arm, differential drive, QR codes",
+        ),
+    ] {
+        step(&format!(
+            "the kanban box exchange (examples/tasks/kanban.toml) on the {what}"
+        ));
+        let events = out.join(format!("kanban-{robot}.events.jsonl"));
+        let picture = out.join(format!("kanban-{robot}.svg"));
+        run(&[
+            "run",
+            "kanban",
+            "--robot",
+            robot,
+            "--events",
+            &events.display().to_string(),
+            "--svg",
+            &picture.display().to_string(),
+        ])?;
+        pictures.push(picture);
+    }
+    step("the same skills' conformance cases on both robots");
+    run(&["conformance"])?;
+    for p in pictures {
+        eprintln!("    picture: {}", p.display());
+    }
     Ok(())
 }
