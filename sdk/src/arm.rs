@@ -73,3 +73,8 @@ pub fn current_pose() -> Pose {
 pub fn can_reach(target: &Pose) -> Result<bool, PrimitiveError> {
     wit::can_reach(pose_out(target)).map_err(Into::into)
 }
+
+/// Whether the arm reaches every one of `targets` (false on a malformed pose).
+pub fn reaches_all(targets: &[Pose]) -> bool {
+    targets.iter().all(|t| can_reach(t) == Ok(true))
+}

@@ -309,26 +309,28 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
         ));
     }
     if (status.width - grasp.width).abs() > WIDTH_TOLERANCE {
+        // Not what was meant to be taken: let go rather than carry it off.
+        let _ = gripper::open(grasp.opening);
         return Err(StepFailure::new(
             "close gripper",
             format!(
-                "grasp width {:.3} m does not match the expected {:.3} m ({} grasp)",
+                "grasp width {:.3} m does not match the expected {:.3} m ({} grasp); opened again",
                 status.width, grasp.width, grasp.kind
             ),
         ));
     }
     let grasp_tool = arm::current_pose();
+    // Held from here on, whatever happens next: out of the rack if it was in it.
+    for r in world::relations(Some("attached"), Some(id), None) {
+        world::unrelate("attached", id, &r.object).map_err(StepFailure::world("record grasp"))?;
+    }
+    world::relate("holding", &robot.id, id).map_err(StepFailure::world("record grasp"))?;
 
     // 6. Lift away from the surface; the object travels with the tool.
     let lift = shifted(&grasp_tool, Vector::z() * grasp.lift);
     arm::move_to(&lift).map_err(StepFailure::at("lift"))?;
     let held_pose = arm::current_pose() * (grasp_tool.inverse() * object.pose);
-    // Out of the rack, if it was in it.
-    for r in world::relations(Some("attached"), Some(id), None) {
-        world::unrelate("attached", id, &r.object).map_err(StepFailure::world("record grasp"))?;
-    }
     world::set_pose(id, &held_pose).map_err(StepFailure::world("record held pose"))?;
-    world::relate("holding", &robot.id, id).map_err(StepFailure::world("record grasp"))?;
     log::info(&format!(
         "picked {id} ({} grasp), grasp width {:.3} m",
         grasp.kind, status.width

@@ -2,7 +2,7 @@
 //! the place procedure and its checks, for skills that put a held object down
 //! (`place-at`, `place-on`, your own).
 //!
-//! A place is the pose of the object's bottom centre, in the location's orientation.
+//! A place is the pose of the object's bottom centre, turned as the object is to stand.
 //! Going down is guarded until contact where the robot can; otherwise the object is let
 //! go [`DROP`] above the surface. A blind arm (no planned motion) first moves over the
 //! place in short steps, so that the load does not swing through what stands beside it.
@@ -34,6 +34,9 @@ pub const TRANSFER_HEIGHT: f64 = 1.2;
 /// Step in which a blind transfer's height comes down from [`TRANSFER_HEIGHT`] until
 /// the arm reaches over both ends [m].
 pub const HEIGHT_STEP: f64 = 0.02;
+/// How much sooner than expected a guarded descent may meet the surface [m] (the
+/// surface's height error); sooner, it met something else.
+pub const DESCENT_TOLERANCE: f64 = 0.03;
 /// How far from the slot the object may be sensed afterwards [m].
 pub const PLACED_TOLERANCE: f64 = 0.05;
 
@@ -241,11 +244,24 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
     if robot::has(Capability::GuardedMotion) {
         let r = arm::move_guarded(&-Vector::z(), &Guard::contact_within(LIFT + 0.03))
             .map_err(StepFailure::at("guarded descent"))?;
-        if r.stopped_by == StopReason::Distance {
-            return Err(StepFailure::new(
-                "guarded descent",
-                format!("no contact within {:.2} m", LIFT + 0.03),
-            ));
+        match &r.stopped_by {
+            StopReason::Contact(with) if LIFT - r.travelled > DESCENT_TOLERANCE => {
+                return Err(StepFailure::new(
+                    "guarded descent",
+                    format!(
+                        "contact with {with} after {:.3} m, {:.3} m above the place",
+                        r.travelled,
+                        LIFT - r.travelled
+                    ),
+                ));
+            }
+            StopReason::Contact(_) => {}
+            _ => {
+                return Err(StepFailure::new(
+                    "guarded descent",
+                    format!("no contact within {:.2} m", LIFT + 0.03),
+                ));
+            }
         }
     } else {
         arm::move_to(&low).map_err(StepFailure::at("descend"))?;
@@ -253,9 +269,7 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
     let released = arm::current_pose();
     gripper::open(RELEASE_OPENING.min(robot.gripper_max_width))
         .map_err(StepFailure::at("open gripper"))?;
-    let away = shifted(&released, Vector::z() * RETREAT);
-    arm::move_to(&away).map_err(StepFailure::at("move away"))?;
-    // The object now stands on the surface at the slot.
+    // Let go: the object now stands on the surface at the place, whatever happens next.
     let standing = Isometry::from_parts(
         (spot.translation.vector + Vector::z() * (object.size.z / 2.0)).into(),
         spot.rotation,
@@ -265,6 +279,8 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
     if on_robot(to) {
         world::relate("attached", id, to).map_err(StepFailure::world("record rack"))?;
     }
+    let away = shifted(&released, Vector::z() * RETREAT);
+    arm::move_to(&away).map_err(StepFailure::at("move away"))?;
     Ok(())
 }
 
@@ -287,7 +303,16 @@ pub fn verify(id: &str, spot: &Pose) -> Vec<ConditionFailure> {
             Some(Value::Text(m)) => Some(m.clone()),
             _ => None,
         };
-        let seen = perception::detect(Some(&region)).unwrap_or_default();
+        let seen = match perception::detect(Some(&region)) {
+            Ok(seen) => seen,
+            Err(e) => {
+                failed.push(ConditionFailure::new(
+                    "object at the predicted place",
+                    format!("cannot look: {e}"),
+                ));
+                return failed;
+            }
+        };
         let here = seen.iter().any(|d| {
             (d.label.as_deref() == Some(id) || (d.label.is_some() && d.label == model))
                 && distance(&d.pose, &object.pose) <= PLACED_TOLERANCE

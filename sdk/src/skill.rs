@@ -53,6 +53,16 @@ impl ConditionFailure {
             reason: reason.into(),
         }
     }
+
+    /// `Ok` when nothing failed, else every failure: what `check_preconditions` and
+    /// `check_postconditions` return.
+    pub fn all(failed: Vec<ConditionFailure>) -> Result<(), Vec<ConditionFailure>> {
+        if failed.is_empty() {
+            Ok(())
+        } else {
+            Err(failed)
+        }
+    }
 }
 
 /// The step of execution that failed.

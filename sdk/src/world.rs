@@ -87,6 +87,15 @@ impl Entity {
         self.attributes.get(name)
     }
 
+    /// The attribute's value if it is a number (an integer counts too).
+    pub fn number(&self, name: &str) -> Option<f64> {
+        match self.attributes.get(name)? {
+            Value::Number(v) => Some(*v),
+            Value::Int(i) => Some(*i as f64),
+            _ => None,
+        }
+    }
+
     /// The entity's position.
     pub fn position(&self) -> Point {
         Point::from(self.pose.translation.vector)

@@ -191,6 +191,17 @@ pub fn shipped_dir() -> PathBuf {
 }
 
 impl Profile {
+    /// A profile file (a name with an extension, or an existing path), else a shipped
+    /// profile by name.
+    pub fn named(name: &str) -> Result<Profile> {
+        let path = Path::new(name);
+        if path.extension().is_some() || path.exists() {
+            Profile::load(path)
+        } else {
+            Profile::shipped(name)
+        }
+    }
+
     /// Loads `<name>.toml` (and the URDF it names) from the shipped profiles.
     pub fn shipped(name: &str) -> Result<Profile> {
         let path = shipped_dir().join(format!("{name}.toml"));

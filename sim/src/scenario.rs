@@ -442,6 +442,18 @@ impl Scenario {
     }
 
     /// A shipped scenario by name (`logistics`, `rotor-caps`).
+    /// A scenario file (a name with an extension, or an existing path), else a shipped
+    /// scenario by name.
+    pub fn named(name: &str) -> Result<Scenario> {
+        let path = Path::new(name);
+        if path.extension().is_some() || path.exists() {
+            Scenario::load(path)
+        } else {
+            Scenario::shipped(name)
+        }
+    }
+
+    /// A shipped scenario by name.
     pub fn shipped(name: &str) -> Result<Scenario> {
         Scenario::load(&shipped_dir().join(format!("{name}.toml")))
     }
@@ -452,11 +464,12 @@ impl Scenario {
         f.approach(profile.base.footprint[0], APPROACH_GAP)
     }
 
-    /// The robot's initial world model: what it knows at the start, which is the
-    /// truth (disturbances and noise make them drift apart later). Locations carry
-    /// their approach pose for this profile as `approach-x`, `approach-y`,
-    /// `approach-yaw`; the rack is a location attached to the robot. Items marked
-    /// `modelled = false` are left out.
+    /// The robot's initial world model: what it knows at the start — the truth, except
+    /// that a moved fixture is where it was surveyed (with what stands on it) and items
+    /// marked `modelled = false` are left out (disturbances and noise make model and
+    /// truth drift apart later). Locations carry their approach pose for this profile as
+    /// `approach-x`, `approach-y`, `approach-yaw`; the rack is a location attached to the
+    /// robot.
     pub fn world_model(&self, profile: &Profile) -> WorldModel {
         let mut wm = WorldModel::new();
         let robot_pose = self.start_pose(profile);
@@ -506,14 +519,20 @@ impl Scenario {
             }
             insert(&mut wm, e);
         }
-        for it in self
-            .world
-            .items
-            .iter()
-            .filter(|i| !self.unmodelled.contains(&i.id))
-        {
+        for (i, it) in self.world.items.iter().enumerate() {
+            if self.unmodelled.contains(&it.id) {
+                continue;
+            }
+            // On a moved fixture: where it stood when the fixture was surveyed.
+            let pose = match self.world.resting_on(i).and_then(|f| {
+                let (_, surveyed) = self.surveyed.iter().find(|(id, _)| id == &f.id)?;
+                Some(surveyed * f.pose.inverse())
+            }) {
+                Some(shift) => shift * it.pose,
+                None => it.pose,
+            };
             let mut e = Entity::new(&it.id, &it.kind)
-                .at(it.pose)
+                .at(pose)
                 .sized(it.size.x, it.size.y, it.size.z)
                 .with("full", it.full)
                 .with("model", it.model.as_str());

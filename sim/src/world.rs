@@ -72,8 +72,8 @@ impl Fixture {
         self.pose * Isometry::translation(0.0, 0.0, self.size.z)
     }
 
-    /// Solid body: a block from the floor to the surface, plus the extra parts, in the
-    /// fixture frame.
+    /// Solid body: a block from the floor to the surface, the extra parts and a button's
+    /// pedestal, in the fixture frame.
     pub fn shape(&self) -> SharedShape {
         let mut parts = vec![(
             Isometry::translation(0.0, 0.0, self.size.z / 2.0),

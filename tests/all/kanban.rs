@@ -46,7 +46,7 @@ fn the_shipped_kanban_task_exchanges_the_boxes_on_both_robots() {
             };
             assert_eq!(
                 at("SHELF-2"),
-                [picked.clone()],
+                std::slice::from_ref(&picked),
                 "{profile}/{seed}: world model"
             );
             let mut ws = vec!["BOX-1".to_string(), left.to_string()];

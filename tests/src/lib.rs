@@ -117,13 +117,8 @@ pub fn library() -> &'static Library {
 /// A simulated robot of shipped `profile` in shipped (or file) `scenario`, seeded, with
 /// the world model it starts from.
 pub fn sim_cell(scenario: &str, profile: &str, seed: u64) -> (Context, Arc<Mutex<SimRobot>>) {
-    let scenario = if scenario.ends_with(".toml") {
-        Scenario::load(std::path::Path::new(scenario))
-    } else {
-        Scenario::shipped(scenario)
-    }
-    .unwrap_or_else(|e| panic!("{e}"));
-    let profile = Arc::new(Profile::shipped(profile).unwrap_or_else(|e| panic!("{e}")));
+    let scenario = Scenario::named(scenario).unwrap_or_else(|e| panic!("{e}"));
+    let profile = Arc::new(Profile::named(profile).unwrap_or_else(|e| panic!("{e}")));
     let robot = Arc::new(Mutex::new(SimRobot::new(profile.clone(), &scenario, seed)));
     let ctx = Context {
         world: Arc::new(RwLock::new(scenario.world_model(&profile))),

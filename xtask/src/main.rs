@@ -32,17 +32,17 @@ fn main() -> Result<()> {
         Some("bench") => {
             build_plugins()?;
             step("running benchmarks (release build)");
-            cargo(
-                &[
-                    "bench",
-                    "--locked",
-                    "-p",
-                    "skillhost-runtime",
-                    "--bench",
-                    "runtime",
-                ],
-                rest,
-            )
+            for (package, bench) in [
+                ("skillhost-runtime", "runtime"),
+                ("skillhost-sim", "sim"),
+                ("skillhost-conformance", "suite"),
+            ] {
+                cargo(
+                    &["bench", "--locked", "-p", package, "--bench", bench],
+                    rest,
+                )?;
+            }
+            Ok(())
         }
         Some("lint") => {
             cargo(&["fmt", "--all", "--", "--check"], &[])?;
@@ -240,7 +240,10 @@ fn demo() -> Result<()> {
     std::fs::create_dir_all(&out)?;
     let mut pictures = Vec::new();
     for (robot, what) in [
-        ("pr2", "PR2-like robot: planned and guarded motion, holonomic base"),
+        (
+            "pr2",
+            "PR2-like robot: planned and guarded motion, holonomic base",
+        ),
         (
             "little-helper",
             "Little-Helper-like robot: blind arm, differential drive, QR codes",

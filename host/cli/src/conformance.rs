@@ -96,6 +96,7 @@ fn table(results: &[CaseResult]) {
     }
 }
 
+/// Runs `skillhost conformance`.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let rt = Runtime::new(Default::default())?;
     let mut library = args.library.load(&rt)?;

@@ -14,7 +14,7 @@ pub struct LibraryArgs {
     pub skills: Option<PathBuf>,
 }
 
-/// The library directory `cargo xtask build-plugins` fills.
+/// `$SKILLHOST_SKILLS`, else the library directory `cargo xtask build-plugins` fills.
 pub fn default_dir() -> PathBuf {
     match std::env::var_os("SKILLHOST_SKILLS") {
         Some(d) => PathBuf::from(d),

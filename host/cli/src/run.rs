@@ -2,7 +2,6 @@
 
 use crate::library::LibraryArgs;
 use crate::sim::Cell;
-use anyhow::Context as _;
 use skillhost_runtime::Runtime;
 use skillhost_tasks::{Progress, StepReport, Task, TaskReport};
 use std::io::Write as _;
@@ -127,6 +126,7 @@ fn print_report(report: &TaskReport) {
     }
 }
 
+/// Runs `skillhost run`.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let task = task(&args.task)?;
     let world = match (&args.world, &task.world) {
@@ -173,21 +173,26 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             task.name, cell.profile.name, args.seed
         ))
     });
-    let log = cell.event_log();
-    std::fs::write(&events, &log).with_context(|| format!("cannot write {}", events.display()))?;
-    if let Some(svg) = &args.svg {
-        let parsed = skillhost_sim::events::from_json_lines(&log)
-            .map_err(|e| anyhow::anyhow!("event log: {e}"))?;
-        std::fs::write(svg, skillhost_sim::render::render(&cell.scenario, &parsed))
-            .with_context(|| format!("cannot write {}", svg.display()))?;
-    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_report(&report);
-        println!("event log: {}", events.display());
-        if let Some(svg) = &args.svg {
-            println!("picture: {}", svg.display());
+    }
+    // The task has run: a file that cannot be written is a warning, not a failure.
+    let log = cell.event_log();
+    match std::fs::write(&events, &log) {
+        Ok(()) if !args.json => println!("event log: {}", events.display()),
+        Ok(()) => {}
+        Err(e) => eprintln!("warning: cannot write {}: {e}", events.display()),
+    }
+    if let Some(svg) = &args.svg {
+        let picture = skillhost_sim::events::from_json_lines(&log)
+            .map(|parsed| skillhost_sim::render::render(&cell.scenario, &parsed));
+        match picture.map(|p| std::fs::write(svg, p)) {
+            Ok(Ok(())) if !args.json => println!("picture: {}", svg.display()),
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => eprintln!("warning: cannot write {}: {e}", svg.display()),
+            Err(e) => eprintln!("warning: event log unreadable for the picture: {e}"),
         }
     }
     Ok(if report.succeeded {

@@ -44,12 +44,7 @@ pub fn scenario(name: &str) -> anyhow::Result<Scenario> {
 
 /// A robot profile from a path, or a shipped one by name.
 pub fn profile(name: &str) -> anyhow::Result<Profile> {
-    let path = Path::new(name);
-    if path.extension().is_some() {
-        Ok(Profile::load(path)?)
-    } else {
-        Ok(Profile::shipped(name)?)
-    }
+    Ok(Profile::named(name)?)
 }
 
 pub fn run(cmd: &Command) -> anyhow::Result<ExitCode> {

@@ -2,7 +2,7 @@
 
 use crate::error::ConformanceError;
 use serde::{Deserialize, Serialize};
-use skillhost_tasks::{Step, StepTable, parse_step};
+use skillhost_tasks::{Step, StepTable, line_of, parse_step};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
@@ -132,10 +132,6 @@ pub struct Case {
     pub checks: Vec<Check>,
     /// Line of the case in the file.
     pub line: usize,
-}
-
-fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
 impl Suite {

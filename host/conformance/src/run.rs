@@ -7,7 +7,6 @@ use skillhost_runtime::{Context, Outcome, Runtime};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use skillhost_tasks::{Library, StepResult, Task};
 use skillhost_world::{HOLDING, Query, View};
-use std::path::Path;
 use std::sync::{Arc, Mutex, RwLock};
 use std::time::Instant;
 
@@ -49,24 +48,6 @@ impl CaseResult {
     pub fn passed(&self) -> bool {
         self.verdict == Verdict::Pass
     }
-}
-
-fn scenario(name: &str) -> Result<Scenario, String> {
-    let r = if name.ends_with(".toml") {
-        Scenario::load(Path::new(name))
-    } else {
-        Scenario::shipped(name)
-    };
-    r.map_err(|e| format!("scenario `{name}`: {e}"))
-}
-
-fn profile(name: &str) -> Result<Profile, String> {
-    let r = if name.ends_with(".toml") {
-        Profile::load(Path::new(name))
-    } else {
-        Profile::shipped(name)
-    };
-    r.map_err(|e| e.to_string())
 }
 
 fn kind_of(outcome: &Outcome) -> Expect {
@@ -172,7 +153,9 @@ fn run_into(
     robot: &str,
     result: &mut CaseResult,
 ) -> Verdict {
-    let (scenario, profile) = match (scenario(&case.scenario), profile(robot)) {
+    let scenario =
+        Scenario::named(&case.scenario).map_err(|e| format!("scenario `{}`: {e}", case.scenario));
+    let (scenario, profile) = match (scenario, Profile::named(robot).map_err(|e| e.to_string())) {
         (Ok(s), Ok(p)) => (s, Arc::new(p)),
         (Err(e), _) | (_, Err(e)) => return Verdict::Error(e),
     };

@@ -42,7 +42,7 @@ pub struct Task {
 pub struct Step {
     /// Skill name, as in its descriptor.
     pub skill: String,
-    /// Arguments by parameter name, in file order of the keys (sorted).
+    /// Arguments by parameter name, sorted by name.
     pub args: Vec<(String, ArgSpec)>,
     /// Line of the step in the file.
     pub line: usize,
@@ -110,9 +110,9 @@ impl EntityQuery {
             .filter(|e| {
                 self.attributes
                     .iter()
-                    .all(|(n, v)| e.attribute(n).is_some_and(|a| a == v))
+                    .all(|(n, v)| e.attribute(n).is_some_and(|a| same(a, v)))
                     && self.held.is_none_or(|h| {
-                        h == !world.relations(Some(HOLDING), None, Some(&e.id)).is_empty()
+                        h != world.relations(Some(HOLDING), None, Some(&e.id)).is_empty()
                     })
             })
             .map(|e| e.id.clone())
@@ -122,7 +122,21 @@ impl EntityQuery {
     }
 }
 
-fn line_of(text: &str, offset: usize) -> usize {
+/// Attribute equality, numbers compared by value (`1` matches `1.0`).
+fn same(a: &Value, b: &Value) -> bool {
+    let num = |v: &Value| match v {
+        Value::Int(i) => Some(*i as f64),
+        Value::Number(x) => Some(*x),
+        _ => None,
+    };
+    match (num(a), num(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// The 1-based line of byte `offset` in `text`.
+pub fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 

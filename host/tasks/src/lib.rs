@@ -22,6 +22,6 @@ mod library;
 mod run;
 
 pub use error::TaskError;
-pub use file::{ArgSpec, EntityQuery, Step, StepTable, Task, parse_step};
+pub use file::{ArgSpec, EntityQuery, Step, StepTable, Task, line_of, parse_step};
 pub use library::{Library, Rejected};
 pub use run::{Progress, StepReport, StepResult, TaskReport, run};

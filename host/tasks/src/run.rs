@@ -88,7 +88,7 @@ pub enum Progress<'a> {
         step: usize,
         /// Steps in the task.
         total: usize,
-        /// The step as written.
+        /// The step's skill.
         skill: &'a str,
     },
     /// A step has ended.

@@ -15,11 +15,13 @@
 //! robot does at the station next is right relative to the real station, whatever the
 //! robot's own localisation error or the station's displacement since it was surveyed.
 //!
-//! Preconditions: the station is known, carries a marker, and the marker is in view.
-//! Execution: [`SAMPLES`] readings, averaged; the correction is applied and reported
-//! (`dx`, `dy` [m], `dyaw` [rad]); the station is marked `calibrated`. Postcondition:
-//! a fresh reading of the marker agrees with the corrected model within
-//! [`AGREEMENT`].
+//! Preconditions: the station is known and there is a method: for QR, the marker is in
+//! view; for touch, the fingers are empty and the touches are within reach. Execution:
+//! [`SAMPLES`] marker readings averaged, or three touches; the correction is applied to
+//! the station and its approach pose and reported (`dx`, `dy`, `dz` [m], `dyaw` [rad],
+//! `method`); the station is marked `calibrated`. Postcondition: a fresh reading of the
+//! marker agrees with the corrected model within [`AGREEMENT`], or one more touch within
+//! [`TOUCH_AGREEMENT`].
 //!
 //! A robot with neither capability fails the precondition "a calibration method" with
 //! that reason.
@@ -52,6 +54,8 @@ enum Method {
     Haptic,
 }
 
+/// Finger force when closing the fingers into a probe [N].
+const TIP_FORCE: f64 = 10.0;
 /// Touches on each side of the robot's position along the front face, apart [m].
 const TOUCH_SPREAD: f64 = 0.12;
 /// Start of a touch in front of the modelled face [m].
@@ -116,8 +120,10 @@ fn touch_plan(station: &Entity) -> [(Pose, Vector); 3] {
     let here = station
         .pose
         .inverse_transform_point(&base::current_pose().translation.vector.into());
-    let half = station.size.x / 2.0 - TOUCH_SPREAD;
-    let x0 = here.x.clamp(-half.max(0.0), half.max(0.0));
+    // Two touches on the face, as far apart as it allows (up to 2 × TOUCH_SPREAD).
+    let spread = TOUCH_SPREAD.min(station.size.x / 2.0 * 0.8);
+    let half = (station.size.x / 2.0 - spread).max(0.0);
+    let x0 = here.x.clamp(-half, half);
     let inward = station.pose.rotation * Vector::y();
     let front = -station.size.y / 2.0;
     let face = |x: f64| {
@@ -142,9 +148,10 @@ fn marker_of(station: &Entity) -> Result<(String, Pose), String> {
         Some(Value::Text(c)) => c.clone(),
         _ => return Err(format!("`{}` carries no QR marker (no `code`)", station.id)),
     };
-    let num = |n: &str| match station.attribute(n) {
-        Some(Value::Number(v)) => Ok(*v),
-        _ => Err(format!("`{}` has a marker but no `{n}`", station.id)),
+    let num = |n: &str| {
+        station
+            .number(n)
+            .ok_or_else(|| format!("`{}` has a marker but no `{n}`", station.id))
     };
     Ok((
         code,
@@ -185,7 +192,7 @@ impl Skill for CalibrateAt {
         Descriptor::new(
             "calibrate-at",
             env!("CARGO_PKG_VERSION"),
-            "Measure a station's QR marker and correct the station's pose in the world model",
+            "Measure where a station is (QR marker or touch) and correct it in the world model",
         )
         .param(
             "station",
@@ -232,10 +239,7 @@ impl Skill for CalibrateAt {
                             (start.translation.vector + dir * TOUCH_REACH).into(),
                             start.rotation,
                         );
-                        !matches!(
-                            (arm::can_reach(start), arm::can_reach(&end)),
-                            (Ok(true), Ok(true))
-                        )
+                        !arm::reaches_all(&[*start, end])
                     })
                     .map(|(start, _)| {
                         let t = start.translation.vector;
@@ -316,6 +320,8 @@ impl Skill for CalibrateAt {
 /// Where the haptic touches put `station`: depth and yaw from the two front touches,
 /// height from the top touch, along the edge unchanged.
 fn haptic(station: &Entity) -> Result<Pose, StepFailure> {
+    // Fingers together: the fingertips are one probe, centred on the tool frame.
+    gripper::close(TIP_FORCE).map_err(StepFailure::at("close the fingers"))?;
     let plan = touch_plan(station);
     let a = touch(
         &station.id,
@@ -377,7 +383,6 @@ fn qr(station: &Entity) -> Result<Pose, StepFailure> {
 fn record(station: &Entity, corrected: &Pose, method: &str) -> Result<Report, StepFailure> {
     let id = station.id.as_str();
     let correction = corrected * station.pose.inverse();
-    world::set_pose(id, corrected).map_err(StepFailure::world("correct the station"))?;
     // The place to stand moves with the station.
     let num = |n: &str| match station.attribute(n) {
         Some(Value::Number(v)) => Some(*v),
@@ -395,6 +400,8 @@ fn record(station: &Entity, corrected: &Pose, method: &str) -> Result<Report, St
         }
     }
     world::set_attribute(id, "calibrated", true).map_err(StepFailure::world("mark calibrated"))?;
+    // Last: the station itself (a skill's writes commit together when it returns).
+    world::set_pose(id, corrected).map_err(StepFailure::world("correct the station"))?;
     let d = corrected.translation.vector - station.pose.translation.vector;
     let dyaw = yaw(&correction);
     let what = format!(

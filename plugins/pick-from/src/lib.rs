@@ -34,7 +34,8 @@ fn same(d: &Detection, e: &Entity) -> bool {
     };
     match d.label.as_deref() {
         Some(l) if l == e.id || Some(l) == code => true,
-        Some(l) if robot::has(Capability::CodeDetection) => l == e.id,
+        // A code that is not this entity's.
+        Some(_) if robot::has(Capability::CodeDetection) => false,
         label => {
             (label.is_some() && label == model || label.is_none() && d.kind == e.kind)
                 && distance(&d.pose, &e.pose) <= pick::REDETECT_RADIUS
@@ -70,6 +71,18 @@ fn survey(location: &Entity) -> Result<Vec<(Entity, bool)>, String> {
                     },
                     true,
                 ));
+            }
+            continue;
+        }
+        // A code that names a modelled entity farther away: that entity, moved here.
+        if let Some(code) = d
+            .label
+            .as_deref()
+            .filter(|_| robot::has(Capability::CodeDetection))
+            && let Ok(e) = world::get(code)
+        {
+            if out.iter().all(|(o, _)| o.id != e.id) {
+                out.push((Entity { pose: d.pose, ..e }, true));
             }
             continue;
         }
@@ -162,11 +175,7 @@ impl Skill for PickFrom {
                 }
             }
         }
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
@@ -196,11 +205,7 @@ impl Skill for PickFrom {
 
     fn check_postconditions(&mut self, _args: &Args) -> Result<(), Vec<ConditionFailure>> {
         let failed = self.picked.as_ref().map(pick::verify).unwrap_or_default();
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 }
 

@@ -54,11 +54,7 @@ impl Skill for PickUp {
         if let Some(object) = &object {
             failed.extend(pick::graspable(object));
         }
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
@@ -77,11 +73,7 @@ impl Skill for PickUp {
 
     fn check_postconditions(&mut self, _args: &Args) -> Result<(), Vec<ConditionFailure>> {
         let failed = self.picked.as_ref().map(pick::verify).unwrap_or_default();
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 }
 

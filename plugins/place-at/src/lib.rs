@@ -62,11 +62,7 @@ impl Skill for PlaceAt {
                 format!("{e:?}"),
             )),
         }
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
@@ -84,11 +80,7 @@ impl Skill for PlaceAt {
             Some(spot) => place::verify(args.entity("object"), spot),
             None => Vec::new(),
         };
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 }
 

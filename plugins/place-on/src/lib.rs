@@ -68,11 +68,7 @@ impl Skill for PlaceOn {
                 format!("{e:?}"),
             )),
         }
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
@@ -93,11 +89,7 @@ impl Skill for PlaceOn {
             Some(spot) => place::verify(args.entity("object"), spot),
             None => Vec::new(),
         };
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 }
 

@@ -37,10 +37,13 @@ const TIP_FORCE: f64 = 10.0;
 #[derive(Default)]
 struct PressButton;
 
+/// Where `machine`'s `prefix` (`button`, `lamp`) is, from its `prefix-x/-y/-z`.
 fn offset(machine: &Entity, prefix: &str) -> Result<Point, String> {
-    let num = |axis: &str| match machine.attribute(&format!("{prefix}-{axis}")) {
-        Some(Value::Number(v)) => Ok(*v),
-        _ => Err(format!("`{}` has no `{prefix}-{axis}`", machine.id)),
+    let num = |axis: &str| {
+        let name = format!("{prefix}-{axis}");
+        machine
+            .number(&name)
+            .ok_or_else(|| format!("`{}` has no `{name}`", machine.id))
     };
     Ok(machine.pose * Point::new(num("x")?, num("y")?, num("z")?))
 }
@@ -122,34 +125,34 @@ impl Skill for PressButton {
         match world::get(id) {
             Err(e) => failed.push(ConditionFailure::new("machine known", pick::missing(e))),
             Ok(machine) => {
-                match running(&machine) {
-                    Ok(Some(true)) => failed.push(ConditionFailure::new(
+                // Fresh sensing where the light is in view, else the world model.
+                let on = running(&machine).map(|seen| {
+                    seen.unwrap_or(machine.attribute("activated") == Some(&Value::Bool(true)))
+                });
+                match on {
+                    Ok(true) => failed.push(ConditionFailure::new(
                         "machine idle",
-                        format!("the status light of `{id}` shows it running"),
+                        format!("`{id}` is running already"),
                     )),
-                    Err(why) => failed.push(ConditionFailure::new("machine has a button", why)),
-                    _ => {}
+                    Ok(false) => {}
+                    Err(why) => failed.push(ConditionFailure::new("status light", why)),
                 }
-                if let Ok(touch) = touch_pose(&machine) {
-                    let above = shifted(&touch, Vector::z() * APPROACH);
-                    let low = shifted(&touch, -Vector::z() * PRESS_DEPTH);
-                    if !matches!(
-                        (arm::can_reach(&above), arm::can_reach(&low)),
-                        (Ok(true), Ok(true))
-                    ) {
-                        failed.push(ConditionFailure::new(
-                            "button within reach",
-                            format!("the button of `{id}` is out of the arm's reach from here"),
-                        ));
+                match touch_pose(&machine) {
+                    Ok(touch) => {
+                        let above = shifted(&touch, Vector::z() * APPROACH);
+                        let low = shifted(&touch, -Vector::z() * PRESS_DEPTH);
+                        if !arm::reaches_all(&[above, low]) {
+                            failed.push(ConditionFailure::new(
+                                "button within reach",
+                                format!("the button of `{id}` is out of the arm's reach from here"),
+                            ));
+                        }
                     }
+                    Err(why) => failed.push(ConditionFailure::new("machine has a button", why)),
                 }
             }
         }
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
@@ -181,7 +184,7 @@ impl Skill for PressButton {
             )
             .map_err(StepFailure::at("guarded approach"))?;
             match &r.stopped_by {
-                StopReason::Contact(with) if with.ends_with("button") => {}
+                StopReason::Contact(with) if *with == format!("{id} button") => {}
                 StopReason::Contact(with) => {
                     return Err(StepFailure::new(
                         "guarded approach",

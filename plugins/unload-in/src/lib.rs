@@ -98,11 +98,7 @@ impl Skill for UnloadIn {
             }
             Err(why) => failed.push(ConditionFailure::new("pouring pose within reach", why)),
         }
-        if failed.is_empty() {
-            Ok(())
-        } else {
-            Err(failed)
-        }
+        ConditionFailure::all(failed)
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
