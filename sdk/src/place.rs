@@ -371,3 +371,32 @@ pub fn spot_at(object: &Entity, location: &Entity, x: f64, y: f64) -> Result<Pos
         object.pose.rotation,
     ))
 }
+
+/// The place skills' preconditions: `id` is held, `id` and `to` are known, `choose`
+/// finds a free place for it on `to`, and the arm reaches it. The place (possibly turned
+/// half around, see [`reachable`]) when they all hold, else every failure.
+pub fn preconditions(
+    id: &str,
+    to: &str,
+    choose: impl FnOnce(&Entity, &Entity) -> Result<Pose, String>,
+) -> Result<Pose, Vec<ConditionFailure>> {
+    let mut failed: Vec<ConditionFailure> = held(id).into_iter().collect();
+    let mut place = None;
+    match (world::get(id), world::get(to)) {
+        (Ok(object), Ok(location)) => match choose(&object, &location) {
+            Ok(spot) => match reachable(&object, &spot, to) {
+                Ok(spot) => place = Some(spot),
+                Err(f) => failed.push(f),
+            },
+            Err(why) => failed.push(ConditionFailure::new("place spot free", why)),
+        },
+        (Err(e), _) | (_, Err(e)) => failed.push(ConditionFailure::new(
+            "object and location known",
+            format!("{e:?}"),
+        )),
+    }
+    match place {
+        Some(p) if failed.is_empty() => Ok(p),
+        _ => Err(failed),
+    }
+}

@@ -47,22 +47,8 @@ impl Skill for PlaceAt {
 
     fn check_preconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
         let (id, to) = (args.entity("object"), args.entity("to"));
-        let mut failed = Vec::new();
-        failed.extend(place::held(id));
-        match (world::get(id), world::get(to)) {
-            (Ok(object), Ok(location)) => match place::free_slot(&object, &location) {
-                Ok(spot) => match place::reachable(&object, &spot, to) {
-                    Ok(spot) => self.spot = Some(spot),
-                    Err(f) => failed.push(f),
-                },
-                Err(why) => failed.push(ConditionFailure::new("place spot free", why)),
-            },
-            (Err(e), _) | (_, Err(e)) => failed.push(ConditionFailure::new(
-                "object and location known",
-                format!("{e:?}"),
-            )),
-        }
-        ConditionFailure::all(failed)
+        self.spot = Some(place::preconditions(id, to, place::free_slot)?);
+        Ok(())
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {

@@ -53,22 +53,10 @@ impl Skill for PlaceOn {
     fn check_preconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
         let (id, to) = (args.entity("object"), args.entity("surface"));
         let (x, y) = (args.number("x"), args.number("y"));
-        let mut failed = Vec::new();
-        failed.extend(place::held(id));
-        match (world::get(id), world::get(to)) {
-            (Ok(object), Ok(surface)) => match place::spot_at(&object, &surface, x, y) {
-                Ok(spot) => match place::reachable(&object, &spot, to) {
-                    Ok(spot) => self.spot = Some(spot),
-                    Err(f) => failed.push(f),
-                },
-                Err(why) => failed.push(ConditionFailure::new("place spot free", why)),
-            },
-            (Err(e), _) | (_, Err(e)) => failed.push(ConditionFailure::new(
-                "object and surface known",
-                format!("{e:?}"),
-            )),
-        }
-        ConditionFailure::all(failed)
+        self.spot = Some(place::preconditions(id, to, |object, surface| {
+            place::spot_at(object, surface, x, y)
+        })?);
+        Ok(())
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
