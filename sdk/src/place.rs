@@ -14,6 +14,11 @@ use crate::perception::{self, Region};
 use crate::world::{self, Entity, Query, Value};
 use crate::{Capability, ConditionFailure, StepFailure, base, robot};
 
+/// Resolution of the search for a free place along a fixture [m].
+pub const SCAN_STEP: f64 = 0.002;
+/// Room left between neighbours on a fixture, for the outer finger of a rim grasp [m]
+/// (the same as the pick's finger clearance).
+pub const FINGER_ROOM: f64 = crate::pick::FINGER_CLEARANCE;
 /// Height of the pre-place pose: clear of the boxes beside the slot [m].
 pub const LIFT: f64 = 0.18;
 /// The object is let go this far above the surface without guarded motion [m].
@@ -53,10 +58,12 @@ pub fn on_robot(location: &str) -> bool {
     !world::relations(Some("attached"), Some(location), Some(&robot::info().id)).is_empty()
 }
 
-/// The free slot for `object` on `location`: slots of the object's extent side by side
-/// along the longer horizontal axis, on fixtures [`FRONT_OFFSET`] in front of the centre
-/// line, on the robot's rack centred; of the free ones the farthest from the items
-/// already there. As the pose of the object's bottom centre, or why there is none.
+/// The free place for `object` on `location`, along its longer horizontal axis: one of
+/// `capacity` fixed places if the location states a capacity (the rack), else of the
+/// positions with [`FINGER_ROOM`] beside the items already there the one farthest from
+/// them (room for the fingers next time). On
+/// fixtures [`FRONT_OFFSET`] in front of the centre line, on the robot's rack centred.
+/// As the pose of the object's bottom centre, or why there is none.
 pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
     let along_x = location.size.x >= location.size.y;
     let axis_local = if along_x { Vector::x() } else { Vector::y() };
@@ -68,13 +75,6 @@ pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
         location.size.y
     };
     let w = extent(object, &axis);
-    let n = (length / w).floor() as usize;
-    if n == 0 {
-        return Err(format!(
-            "`{}` ({w:.3} m) does not fit on `{}` ({length:.3} m)",
-            object.id, location.id
-        ));
-    }
     let offset = if on_robot(&location.id) {
         0.0
     } else {
@@ -85,30 +85,72 @@ pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
         .into_iter()
         .filter(|e| e.id != object.id && !world::holds("holding", &robot::info().id, &e.id))
         .collect();
-    // Of the free places, the one farthest from the items already there (room for the
-    // fingers next time); the first on ties.
-    let mut best: Option<(f64, Point)> = None;
-    for k in 0..n {
-        let along = -length / 2.0 + (k as f64 + 0.5) * length / n as f64;
-        let spot = location.pose * Point::from(axis_local * along + across_local * offset);
-        let gaps: Vec<f64> = others
+    let at = |along: f64| {
+        let p = location.pose * Point::from(axis_local * along + across_local * offset);
+        Isometry::from_parts(p.coords.into(), object.pose.rotation)
+    };
+    // Where along the axis the others stand, and their extents.
+    let taken: Vec<(f64, f64)> = others
+        .iter()
+        .map(|o| {
+            let local = location.pose.inverse_transform_point(&o.position());
+            (local.coords.dot(&axis_local), extent(o, &axis))
+        })
+        .collect();
+    let free = |along: f64, gap: f64| {
+        taken
             .iter()
-            .map(|o| ((o.position() - spot).dot(&axis)).abs() - (w + extent(o, &axis)) / 2.0)
-            .collect();
-        if gaps.iter().all(|g| *g >= -1e-3) {
-            let room = gaps.into_iter().fold(f64::INFINITY, f64::min);
-            if best.is_none_or(|(r, _)| room > r + 1e-6) {
-                best = Some((room, spot));
+            .all(|(c, e)| (c - along).abs() - (w + e) / 2.0 >= gap)
+    };
+    match location.number("capacity") {
+        // A stated capacity is a number of fixed places (a rack's slots; 0: none).
+        Some(c) if c < 1.0 => Err(format!("`{}` takes no items (capacity 0)", location.id)),
+        Some(c) => {
+            let n = ((length / w).floor()).min(c) as usize;
+            (0..n)
+                .map(|k| -length / 2.0 + (k as f64 + 0.5) * length / n as f64)
+                .find(|along| free(*along, -1e-3))
+                .map(at)
+                .ok_or_else(|| format!("all {n} places on `{}` are taken", location.id))
+        }
+        // Else, of the places with room for a finger beside their neighbours, the one
+        // farthest from them (the first from the left end on ties).
+        None => {
+            let half = (length - w) / 2.0;
+            if half < 0.0 {
+                return Err(format!(
+                    "`{}` ({w:.3} m) does not fit on `{}` ({length:.3} m)",
+                    object.id, location.id
+                ));
             }
+            let steps = (2.0 * half / SCAN_STEP).floor() as usize;
+            let room = |along: f64| {
+                taken
+                    .iter()
+                    .map(|(c, e)| (c - along).abs() - (w + e) / 2.0)
+                    .fold(f64::INFINITY, f64::min)
+            };
+            (0..=steps)
+                .map(|k| -half + k as f64 * SCAN_STEP)
+                .filter(|along| free(*along, FINGER_ROOM))
+                .fold(None, |best: Option<(f64, f64)>, along| {
+                    let r = room(along);
+                    match best {
+                        Some((_, b)) if b >= r - 1e-9 => best,
+                        _ => Some((along, r)),
+                    }
+                })
+                .map(|(along, _)| at(along))
+                .ok_or_else(|| {
+                    format!(
+                        "`{}` is full: no room for `{}` ({w:.3} m) with {FINGER_ROOM} m beside its {} items",
+                        location.id,
+                        object.id,
+                        others.len()
+                    )
+                })
         }
     }
-    if let Some((_, spot)) = best {
-        return Ok(Isometry::from_parts(
-            spot.coords.into(),
-            object.pose.rotation,
-        ));
-    }
-    Err(format!("all {n} places on `{}` are taken", location.id))
 }
 
 /// The tool pose that puts the held `object` with its bottom centre at `spot`'s
@@ -175,35 +217,32 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
         // A blind arm interpolates joints. Rise straight up first, clear of the boxes
         // beside the object's old place.
         let start = arm::current_pose();
-        let low = start.translation.z.max(pre.translation.z);
         let at = |h: f64| {
             (
                 shifted(&start, Vector::z() * (h - start.translation.z)),
                 shifted(&pre, Vector::z() * (h - pre.translation.z)),
             )
         };
-        // As high as the arm reaches over both ends, at most the carry height.
-        // Onto a fixture the load travels at the pre-place height (it came there lifted
-        // or carried); back onto the robot's own deck it swings over the arm's mount,
-        // as high as the arm reaches, up to the carry height.
-        let top = if on_robot(to) {
-            low.max(TRANSFER_HEIGHT)
+        // Onto a fixture the load travels at the pre-place height: an arm reaching in
+        // low keeps its elbow under what is above the place (a shelf's upper board).
+        // Back onto the robot's own deck it swings over the arm's mount, as high as the
+        // arm reaches over both ends, up to the carry height.
+        let height = if on_robot(to) {
+            let low = start.translation.z.max(pre.translation.z);
+            let top = low.max(TRANSFER_HEIGHT);
+            (0..=((top - low) / HEIGHT_STEP).ceil() as usize)
+                .map(|k| (top - k as f64 * HEIGHT_STEP).max(low))
+                .find(|h| {
+                    let (a, b) = at(*h);
+                    arm::reaches_all(&[a, b])
+                })
+                .unwrap_or(low)
         } else {
-            low
+            pre.translation.z
         };
-        let height = (0..=((top - low) / HEIGHT_STEP).ceil() as usize)
-            .map(|k| (top - k as f64 * HEIGHT_STEP).max(low))
-            .find(|h| {
-                let (a, b) = at(*h);
-                matches!(
-                    (arm::can_reach(&a), arm::can_reach(&b)),
-                    (Ok(true), Ok(true))
-                )
-            })
-            .unwrap_or(low);
         let mut from = at(height).0;
-        if height > start.translation.z + 1e-3 {
-            arm::move_to(&from).map_err(StepFailure::at("rise before the transfer"))?;
+        if (height - start.translation.z).abs() > 1e-3 {
+            arm::move_to(&from).map_err(StepFailure::at("to the transfer height"))?;
         }
         // Whether the load starts over the robot's own footprint (its deck or rack).
         let over_robot = world::get(&robot.id).is_ok_and(|r| {
@@ -220,20 +259,16 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
                 arm::move_to(&over).map_err(StepFailure::at("swing over the place"))?;
                 from = over;
             }
-            // Turn the wrist where it stands, then carry the load across at that
-            // height in short steps, close to the straight line, so that it does not
-            // swing through what stands beside the place.
-            let turned = Isometry::from_parts(from.translation, over.rotation);
+            // Carry the load across at that height in short steps, turning the wrist on
+            // the way, close to the straight line, so that it does not swing through what
+            // stands beside the place.
+            let span = (over.translation.vector - from.translation.vector).norm();
             let angle = from.rotation.angle_to(&over.rotation);
-            let turns = (angle / BLIND_TURN).ceil() as usize;
-            for k in 1..=turns {
-                let via = from.lerp_slerp(&turned, k as f64 / turns as f64);
-                arm::move_to(&via).map_err(StepFailure::at("turn the load"))?;
-            }
-            let span = (over.translation.vector - turned.translation.vector).norm();
-            let steps = (span / BLIND_STEP).ceil().max(1.0) as usize;
+            let steps = ((span / BLIND_STEP).max(angle / BLIND_TURN))
+                .ceil()
+                .max(1.0) as usize;
             for k in 1..=steps {
-                let via = turned.lerp_slerp(&over, k as f64 / steps as f64);
+                let via = from.lerp_slerp(&over, k as f64 / steps as f64);
                 arm::move_to(&via).map_err(StepFailure::at("move over the place"))?;
             }
         }

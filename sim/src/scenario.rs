@@ -515,7 +515,8 @@ impl Scenario {
                     .with("activated", f.activated);
             }
             if f.kind == "feeder" {
-                e = e.with("full", f.full);
+                // A feeder takes a box's contents, not boxes.
+                e = e.with("full", f.full).with("capacity", 0_i64);
             }
             insert(&mut wm, e);
         }

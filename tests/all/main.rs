@@ -6,6 +6,7 @@ mod docs;
 mod kanban;
 mod loading;
 mod pick_up;
+mod planning;
 mod sandbox;
 mod sim;
 mod skills;

@@ -35,12 +35,26 @@ fn approach(id: &str) -> Result<Pose, String> {
 
 impl Skill for DriveTo {
     fn describe() -> Descriptor {
-        Descriptor::new("drive-to", env!("CARGO_PKG_VERSION"), "Drive to a location's approach pose")
-            .param("to", "location", "where to go; it must have an approach pose")
-            .preconditions("(not (robot-at ?to))")
-            .effects("(and (robot-at ?to) (forall (?l - location) (when (and (robot-at ?l) (not (= ?l ?to))) (not (robot-at ?l)))))")
-            .cost("10")
-            .requires(Capability::MobileBase)
+        Descriptor::new(
+            "drive-to",
+            env!("CARGO_PKG_VERSION"),
+            "Drive to a location's approach pose",
+        )
+        .param(
+            "to",
+            "location",
+            "where to go; it must have an approach pose",
+        )
+        .preconditions("(not (robot-at ?to))")
+        // Away from everywhere else, except what travels along (the rack).
+        .effects(
+            "(and (robot-at ?to)
+                      (forall (?l - location)
+                        (when (and (robot-at ?l) (not (= ?l ?to)) (not (on-robot ?l)))
+                              (not (robot-at ?l)))))",
+        )
+        .cost("10")
+        .requires(Capability::MobileBase)
     }
 
     fn check_preconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {

@@ -154,8 +154,15 @@ pub fn place_at(r: &mut SimRobot, bottom: &Isometry, item: &str) -> Result<()> {
 /// everything on the work surfaces (the base checks only its own footprint on the way).
 pub fn drive(r: &mut SimRobot, goal: &Isometry) -> Result<()> {
     if r.held().is_some() {
+        // The carry height, or as near it as the arm reaches straight up.
         let tool = r.tool_pose();
-        r.move_to(&up(&tool, CARRY_HEIGHT - tool.translation.z))?;
+        let lift = (0..=10)
+            .map(|k| CARRY_HEIGHT - k as Real * 0.02 - tool.translation.z)
+            .find(|l| *l <= 0.0 || r.can_reach(&up(&tool, *l)))
+            .unwrap_or(0.0);
+        if lift > 0.0 {
+            r.move_to(&up(&tool, lift))?;
+        }
     }
     r.navigate_to(goal).map(|_| ())
 }

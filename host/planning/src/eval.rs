@@ -1,0 +1,200 @@
+//! Evaluating the descriptor language on a planning state: conditions, numeric
+//! expressions, and effects (collected in the state before the action, applied after).
+
+use crate::problem::Problem;
+use crate::state::{Key, State, key};
+use skillhost_domain::{Atom, CmpOp, Condition, Effect, NumExpr, NumOp, Term, TypedVar, UpdateOp};
+
+/// Variable bindings, innermost last; the names borrow from the expressions.
+#[derive(Default, Clone)]
+pub(crate) struct Env<'n> {
+    vars: Vec<(&'n str, u16)>,
+}
+
+impl<'n> Env<'n> {
+    pub(crate) fn bind(params: &'n [(String, String)], args: &[u16]) -> Env<'n> {
+        Env {
+            vars: params
+                .iter()
+                .map(|(n, _)| n.as_str())
+                .zip(args.iter().copied())
+                .collect(),
+        }
+    }
+
+    pub(crate) fn push(&mut self, name: &'n str, value: u16) {
+        self.vars.push((name, value));
+    }
+
+    pub(crate) fn pop(&mut self) {
+        self.vars.pop();
+    }
+
+    fn get(&self, name: &str) -> Option<u16> {
+        self.vars
+            .iter()
+            .rev()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| *v)
+    }
+}
+
+/// What an action does, worked out in the state before it.
+#[derive(Default)]
+pub(crate) struct Changes {
+    add: Vec<Key>,
+    delete: Vec<Key>,
+    update: Vec<(Key, UpdateOp, f64)>,
+}
+
+/// Evaluates one state.
+pub(crate) struct Eval<'a> {
+    pub p: &'a Problem,
+    pub s: &'a State,
+}
+
+impl Eval<'_> {
+    fn term(&self, env: &Env, t: &Term) -> Option<u16> {
+        match t {
+            Term::Var(v) => env.get(v),
+            Term::Const(c) => self.p.object(c),
+        }
+    }
+
+    fn atom_key(&self, env: &Env, a: &Atom, function: bool) -> Option<Key> {
+        let sym = if function {
+            self.p.func(&a.name)?
+        } else {
+            self.p.pred(&a.name)?
+        };
+        let args: Option<Vec<u16>> = a.args.iter().map(|t| self.term(env, t)).collect();
+        Some(key(sym, &args?))
+    }
+
+    /// Whether `f` holds for every (`all`) or some (`!all`) binding of `vars` to objects
+    /// of their kinds.
+    fn quantify<'n>(
+        &self,
+        env: &mut Env<'n>,
+        vars: &'n [TypedVar],
+        all: bool,
+        f: &mut dyn FnMut(&Self, &mut Env<'n>) -> bool,
+    ) -> bool {
+        let Some((first, rest)) = vars.split_first() else {
+            return f(self, env);
+        };
+        for &o in self.p.members(&first.type_name) {
+            env.push(&first.name, o);
+            let r = self.quantify(env, rest, all, f);
+            env.pop();
+            if r != all {
+                return r;
+            }
+        }
+        all
+    }
+
+    pub(crate) fn holds<'n>(&self, env: &mut Env<'n>, c: &'n Condition) -> bool {
+        match c {
+            Condition::And(cs) => cs.iter().all(|c| self.holds(env, c)),
+            Condition::Or(cs) => cs.iter().any(|c| self.holds(env, c)),
+            Condition::Not(c) => !self.holds(env, c),
+            Condition::Imply(a, b) => !self.holds(env, a) || self.holds(env, b),
+            Condition::Atom(a) => self
+                .atom_key(env, a, false)
+                .is_some_and(|k| self.s.holds(k)),
+            Condition::Same(a, b) => {
+                matches!((self.term(env, a), self.term(env, b)), (Some(x), Some(y)) if x == y)
+            }
+            Condition::Compare(op, a, b) => {
+                let (x, y) = (self.num(env, a), self.num(env, b));
+                match op {
+                    CmpOp::Lt => x < y,
+                    CmpOp::Le => x <= y,
+                    CmpOp::Gt => x > y,
+                    CmpOp::Ge => x >= y,
+                    CmpOp::Eq => (x - y).abs() < 1e-9,
+                }
+            }
+            Condition::Forall(vars, c) => self.quantify(env, vars, true, &mut |s, e| s.holds(e, c)),
+            Condition::Exists(vars, c) => {
+                self.quantify(env, vars, false, &mut |s, e| s.holds(e, c))
+            }
+        }
+    }
+
+    pub(crate) fn num<'n>(&self, env: &mut Env<'n>, n: &'n NumExpr) -> f64 {
+        match n {
+            NumExpr::Number(x) => *x,
+            NumExpr::Fluent(a) => self
+                .atom_key(env, a, true)
+                .map_or(f64::NAN, |k| self.s.value(k)),
+            // Number parameters are not planned (see Domain::from_skills).
+            NumExpr::Var(..) => f64::NAN,
+            NumExpr::Op(op, a, b) => {
+                let (x, y) = (self.num(env, a), self.num(env, b));
+                match op {
+                    NumOp::Add => x + y,
+                    NumOp::Sub => x - y,
+                    NumOp::Mul => x * y,
+                    NumOp::Div => x / y,
+                }
+            }
+            NumExpr::If(c, a, b) => {
+                if self.holds(env, c) {
+                    self.num(env, a)
+                } else {
+                    self.num(env, b)
+                }
+            }
+        }
+    }
+
+    pub(crate) fn effects<'n>(&self, env: &mut Env<'n>, e: &'n Effect, out: &mut Changes) {
+        match e {
+            Effect::And(es) => es.iter().for_each(|e| self.effects(env, e, out)),
+            Effect::Add(a) => out.add.extend(self.atom_key(env, a, false)),
+            Effect::Delete(a) => out.delete.extend(self.atom_key(env, a, false)),
+            Effect::When(c, e) => {
+                if self.holds(env, c) {
+                    self.effects(env, e, out);
+                }
+            }
+            Effect::Update(op, a, n) => {
+                if let Some(k) = self.atom_key(env, a, true) {
+                    out.update.push((k, *op, self.num(env, n)));
+                }
+            }
+            Effect::Forall(vars, e) => {
+                self.quantify(env, vars, true, &mut |s, env| {
+                    s.effects(env, e, out);
+                    true
+                });
+            }
+        }
+    }
+}
+
+/// The state after `changes`: deletes, then adds (an action that deletes and adds the
+/// same fact leaves it true), then the numeric updates.
+pub(crate) fn apply(s: &State, changes: &Changes) -> State {
+    let mut next = s.clone();
+    for k in &changes.delete {
+        next.delete(*k);
+    }
+    for k in &changes.add {
+        next.add(*k);
+    }
+    for (k, op, v) in &changes.update {
+        let now = next.value(*k);
+        next.set(
+            *k,
+            match op {
+                UpdateOp::Increase => now + v,
+                UpdateOp::Decrease => now - v,
+                UpdateOp::Assign => *v,
+            },
+        );
+    }
+    next
+}

@@ -1,0 +1,32 @@
+//! Goal-driven tasks, the first half: from the descriptors of the skills loaded now, a
+//! planning domain; from the world model, a planning problem; a goal in the descriptor
+//! language; and an embedded planner that finds the cheapest sequence of skill calls it
+//! can within a time budget (a first plan fast, then better ones).
+//!
+//! ```text
+//! Domain::from_skills(descriptors)   — one action per skill; skills with number
+//!                                      parameters are left out, with the reason
+//! Problem::from_world(&world)        — objects, facts and fluents by the rules of
+//!                                      docs/planning.md
+//! Goal::parse("(and (not (empty FEEDER)) (hand-empty))", &problem)
+//! plan(&domain, &problem, &goal, &Options::default()) → Plan { steps, cost, .. }
+//! ```
+
+#![deny(missing_docs)]
+
+mod domain;
+mod error;
+mod eval;
+mod goal;
+mod problem;
+mod search;
+mod state;
+mod validate;
+
+pub use domain::{Action, Domain, Excluded};
+pub use error::PlanError;
+pub use goal::Goal;
+pub use problem::{FINGER_ROOM, Object, Problem, ROBOT_AT_TOLERANCE};
+pub use search::{Options, Plan, PlanStep, Unsolvable, plan};
+pub use state::State;
+pub use validate::validate;

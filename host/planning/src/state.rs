@@ -1,0 +1,66 @@
+//! A planning state: the ground facts that hold and the values of the numeric fluents,
+//! as sorted vectors of compact keys, cheap to hash and compare.
+
+/// A ground predicate or fluent: its symbol and up to two object indices.
+pub(crate) type Key = u64;
+
+/// No argument in that position.
+const NONE: u64 = 0xffff;
+
+/// The key of symbol `sym` applied to `args` (at most two).
+pub(crate) fn key(sym: usize, args: &[u16]) -> Key {
+    let a = |i: usize| args.get(i).map_or(NONE, |v| u64::from(*v));
+    ((sym as u64) << 32) | (a(0) << 16) | a(1)
+}
+
+/// The symbol and arguments of a key.
+pub(crate) fn unkey(k: Key) -> (usize, Vec<u16>) {
+    let sym = (k >> 32) as usize;
+    let args = [(k >> 16) & 0xffff, k & 0xffff]
+        .into_iter()
+        .filter(|a| *a != NONE)
+        .map(|a| a as u16)
+        .collect();
+    (sym, args)
+}
+
+/// What holds: facts and numeric fluents.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
+pub struct State {
+    /// Ground facts that hold, sorted.
+    pub(crate) facts: Vec<Key>,
+    /// Fluent values (as f64 bits), sorted by key; absent = 0.
+    pub(crate) nums: Vec<(Key, u64)>,
+}
+
+impl State {
+    pub(crate) fn holds(&self, k: Key) -> bool {
+        self.facts.binary_search(&k).is_ok()
+    }
+
+    pub(crate) fn value(&self, k: Key) -> f64 {
+        match self.nums.binary_search_by_key(&k, |(k, _)| *k) {
+            Ok(i) => f64::from_bits(self.nums[i].1),
+            Err(_) => 0.0,
+        }
+    }
+
+    pub(crate) fn add(&mut self, k: Key) {
+        if let Err(i) = self.facts.binary_search(&k) {
+            self.facts.insert(i, k);
+        }
+    }
+
+    pub(crate) fn delete(&mut self, k: Key) {
+        if let Ok(i) = self.facts.binary_search(&k) {
+            self.facts.remove(i);
+        }
+    }
+
+    pub(crate) fn set(&mut self, k: Key, v: f64) {
+        match self.nums.binary_search_by_key(&k, |(k, _)| *k) {
+            Ok(i) => self.nums[i].1 = v.to_bits(),
+            Err(i) => self.nums.insert(i, (k, v.to_bits())),
+        }
+    }
+}

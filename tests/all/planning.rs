@@ -1,0 +1,250 @@
+//! Goal-driven tasks, first part: the domain from the loaded skills, the problem from
+//! the world model, plans for the reference goals of DESIGN.md §4 — executed by the real
+//! skills on the simulated robots, the goal checked afterwards.
+
+use skillhost_planning::{Domain, Goal, Options, Plan, PlanError, Problem, Unsolvable, plan};
+use skillhost_runtime::{Argument, Context};
+use skillhost_tests::{library, runtime, sim_cell};
+
+const FEEDER: &str = "(and (not (empty FEEDER)) (hand-empty))";
+const SORTED: &str = "(and (hand-empty)
+    (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1))
+                            (imply (not (empty ?b)) (at ?b SHELF-2)))))";
+
+fn domain() -> Domain {
+    Domain::from_skills(library().iter().map(|s| s.descriptor()))
+}
+
+fn problem(ctx: &Context) -> Problem {
+    Problem::from_world(&*ctx.world.read().unwrap()).unwrap()
+}
+
+fn solve(ctx: &Context, goal: &str) -> Plan {
+    let p = problem(ctx);
+    let g = Goal::parse(goal, &p).unwrap();
+    plan(&domain(), &p, &g, &Options::default()).unwrap_or_else(|e| panic!("{goal}: {e}"))
+}
+
+/// Executes every step with the real skills; the simulated time.
+fn execute(ctx: &Context, plan: &Plan) -> f64 {
+    let mut t = 0.0;
+    for (i, s) in plan.steps.iter().enumerate() {
+        let args: Vec<Argument> = s.args.iter().map(|(n, v)| Argument::entity(n, v)).collect();
+        let skill = library().get(&s.skill).unwrap();
+        let run = runtime().execute(skill, ctx, &args).unwrap();
+        assert!(
+            run.outcome.succeeded(),
+            "step {} {s}: {}\nplan: {}",
+            i + 1,
+            run.outcome,
+            plan.steps
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+        t += run.sim_time;
+    }
+    t
+}
+
+fn goal_holds(ctx: &Context, goal: &str) -> bool {
+    let p = problem(ctx);
+    let g = Goal::parse(goal, &p).unwrap();
+    matches!(plan(&domain(), &p, &g, &Options::default()), Ok(p) if p.steps.is_empty())
+}
+
+#[test]
+fn the_domain_has_one_action_per_plannable_skill() {
+    let d = domain();
+    let names: Vec<&str> = d.actions.iter().map(|a| a.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "calibrate-at",
+            "drive-to",
+            "pick-from",
+            "pick-up",
+            "place-at",
+            "press-button",
+            "unload-in"
+        ]
+    );
+    assert_eq!(d.excluded.len(), 1);
+    assert_eq!(d.excluded[0].skill, "place-on");
+    assert!(d.excluded[0].reason.contains("`x` is a number"));
+}
+
+#[test]
+fn the_problem_follows_the_world_model() {
+    let (ctx, _) = sim_cell("logistics", "little-helper", 1);
+    let p = problem(&ctx);
+    let facts = p.describe(&p.init);
+    for f in [
+        "(at BOX-1 SHELF-2)",
+        "(at BOX-2 WORKSTATION)",
+        "(at BOX-4 SHELF-1)",
+        "(robot-at WORKSTATION)",
+        "(robot-at RACK)",
+        "(on-robot RACK)",
+        "(hand-empty)",
+        "(empty BOX-1)",
+        "(empty FEEDER)",
+        "(accepts-empty SHELF-1)",
+        "(accepts-full SHELF-2)",
+        "(= (load WORKSTATION) 2)",
+        "(= (load-limit RACK) 2)",
+        "(= (load-limit SHELF-2) 3)",
+    ] {
+        assert!(facts.iter().any(|x| x == f), "{f} missing from {facts:#?}");
+    }
+    assert!(!facts.iter().any(|x| x == "(robot-at SHELF-1)"));
+    assert!(!facts.iter().any(|x| x == "(empty BOX-2)"));
+}
+
+#[test]
+fn the_feeder_goal_is_planned_executed_and_holds_on_both_robots() {
+    // The Little-Helper-like robot puts the emptied box in its rack (cost 1); the PR2-like
+    // robot has no rack and takes it to the shelf for empty boxes.
+    for (profile, skills, cost) in [
+        (
+            "little-helper",
+            &["pick-up", "drive-to", "unload-in", "place-at"][..],
+            15.0,
+        ),
+        (
+            "pr2",
+            &["pick-up", "drive-to", "unload-in", "drive-to", "place-at"][..],
+            26.0,
+        ),
+    ] {
+        let (ctx, robot) = sim_cell("logistics", profile, 1);
+        let plan = solve(&ctx, FEEDER);
+        assert!(plan.optimal, "{profile}: {plan:?}");
+        assert_eq!(
+            plan.steps
+                .iter()
+                .map(|s| s.skill.as_str())
+                .collect::<Vec<_>>(),
+            skills,
+            "{profile}: {plan:?}"
+        );
+        assert_eq!(plan.cost, cost, "{profile}");
+        let t = execute(&ctx, &plan);
+        assert!(t > 10.0, "{t}");
+        assert!(
+            goal_holds(&ctx, FEEDER),
+            "{profile}: the goal holds in the world model"
+        );
+        assert_eq!(
+            robot.lock().unwrap().fixture_full("FEEDER"),
+            Some(true),
+            "{profile}: truth"
+        );
+    }
+}
+
+/// Replays `plan` in the planner's own model: every step applicable, the goal true at
+/// the end.
+fn replays(ctx: &Context, plan: &Plan, goal: &str) -> bool {
+    let p = problem(ctx);
+    let g = Goal::parse(goal, &p).unwrap();
+    skillhost_planning::validate(&domain(), &p, &g, &plan.steps).is_ok()
+}
+
+#[test]
+fn the_sorting_goal_uses_the_rack_where_there_is_one() {
+    // The PR2-like robot: planned, executed, the goal holds in the model and the truth.
+    let (ctx, robot) = sim_cell("logistics", "pr2", 1);
+    let pr2 = solve(&ctx, SORTED);
+    assert!(
+        !pr2.steps
+            .iter()
+            .any(|s| s.args.iter().any(|(_, v)| v == "RACK"))
+    );
+    execute(&ctx, &pr2);
+    assert!(goal_holds(&ctx, SORTED));
+    let r = robot.lock().unwrap();
+    for (b, shelf) in [
+        ("BOX-1", "SHELF-1"),
+        ("BOX-2", "SHELF-2"),
+        ("BOX-3", "SHELF-2"),
+        ("BOX-4", "SHELF-2"),
+    ] {
+        let on = r
+            .world()
+            .resting_on(r.world().item_index(b).unwrap())
+            .map(|f| f.id.clone());
+        assert_eq!(on.as_deref(), Some(shelf), "{b} in truth");
+    }
+    // The Little-Helper-like robot carries two boxes at once in its rack: a cheaper plan,
+    // valid in the planning model. (Executing it needs the execution monitor: the blind
+    // arm's swing from the rack to SHELF-2 arcs into the shelf's upper board.)
+    let (ctx, _) = sim_cell("logistics", "little-helper", 1);
+    let lh = solve(&ctx, SORTED);
+    assert!(
+        lh.steps
+            .iter()
+            .any(|s| s.args.iter().any(|(_, v)| v == "RACK")),
+        "{lh:?}"
+    );
+    assert!(replays(&ctx, &lh, SORTED));
+    assert!(
+        pr2.cost > lh.cost,
+        "the rack saves drives: {} vs {}",
+        pr2.cost,
+        lh.cost
+    );
+    // A plan that skips a step does not replay.
+    let mut broken = lh.clone();
+    broken.steps.remove(0);
+    assert!(!replays(&ctx, &broken, SORTED));
+}
+
+#[test]
+fn bad_goals_and_unreachable_goals_say_why() {
+    let (ctx, _) = sim_cell("logistics", "pr2", 1);
+    let p = problem(&ctx);
+    let err = |g: &str| Goal::parse(g, &p).unwrap_err();
+    assert!(
+        matches!(err("(at BOX-9 SHELF-1)"), PlanError::Goal(m) if m.contains("no entity `BOX-9`"))
+    );
+    assert!(
+        matches!(err("(at SHELF-1 BOX-1)"), PlanError::Goal(m) if m.contains("expects a `item`"))
+    );
+    assert!(matches!(err("(at ?b SHELF-1)"), PlanError::Goal(m) if m.contains("not bound")));
+    assert!(
+        matches!(err("(floating BOX-1)"), PlanError::Goal(m) if m.contains("unknown predicate"))
+    );
+    assert!(matches!(err("(and (at BOX-1"), PlanError::Goal(_)));
+    // Nothing makes a location calibrated without calibrate-at.
+    let without = Domain::from_skills(
+        library()
+            .iter()
+            .filter(|s| s.name() != "calibrate-at")
+            .map(|s| s.descriptor()),
+    );
+    let g = Goal::parse("(calibrated SHELF-1)", &p).unwrap();
+    assert_eq!(
+        plan(&without, &p, &g, &Options::default()).unwrap_err(),
+        Unsolvable::NoSkillAchieves {
+            what: "(calibrated SHELF-1)".into()
+        }
+    );
+    // Without a base, BOX-1 on SHELF-2 stays out of reach: the search runs out of states.
+    let arm_only = Domain::from_skills(
+        library()
+            .iter()
+            .filter(|s| ["pick-up", "place-at"].contains(&s.name()))
+            .map(|s| s.descriptor()),
+    );
+    let g = Goal::parse("(at BOX-1 WORKSTATION)", &p).unwrap();
+    assert!(
+        matches!(
+            plan(&arm_only, &p, &g, &Options::default()),
+            Err(Unsolvable::Exhausted { .. })
+        ),
+        "{:?}",
+        plan(&arm_only, &p, &g, &Options::default())
+    );
+}
