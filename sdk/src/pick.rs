@@ -258,12 +258,22 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
         size: modelled.size + Vector::repeat(2.0 * REDETECT_RADIUS),
     };
     let seen = perception::detect(Some(&region)).map_err(StepFailure::at("re-detect object"))?;
-    let found = find(&seen, &modelled).ok_or_else(|| {
-        StepFailure::new(
+    let Some(found) = find(&seen, &modelled) else {
+        // Sensed: it is not where the model has it. The model forgets it, so that a
+        // planner does not send the robot for it again.
+        let forgotten = world::remove(id).is_ok();
+        return Err(StepFailure::new(
             "re-detect object",
-            format!("`{id}` not seen within {REDETECT_RADIUS} m of its modelled pose"),
-        )
-    })?;
+            format!(
+                "`{id}` not seen within {REDETECT_RADIUS} m of its modelled pose{}",
+                if forgotten {
+                    "; removed from the world model"
+                } else {
+                    ""
+                }
+            ),
+        ));
+    };
     let object = Entity {
         pose: found.pose,
         ..modelled

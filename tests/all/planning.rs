@@ -4,7 +4,9 @@
 
 use skillhost_planning::{Domain, Goal, Options, Plan, PlanError, Problem, Unsolvable, plan};
 use skillhost_runtime::{Argument, Context};
+use skillhost_tasks::{Decision, GoalReport, MonitorOptions, run_goal};
 use skillhost_tests::{library, runtime, sim_cell};
+use skillhost_world::View;
 
 const FEEDER: &str = "(and (not (empty FEEDER)) (hand-empty))";
 const SORTED: &str = "(and (hand-empty)
@@ -247,4 +249,127 @@ fn bad_goals_and_unreachable_goals_say_why() {
         "{:?}",
         plan(&arm_only, &p, &g, &Options::default())
     );
+}
+
+fn disturbed(
+    profile: &str,
+    disturbances: &str,
+) -> (
+    Context,
+    std::sync::Arc<std::sync::Mutex<skillhost_sim::SimRobot>>,
+) {
+    use std::sync::{Arc, Mutex, RwLock};
+    let scenario = skillhost_sim::Scenario::shipped("logistics").unwrap();
+    let profile = Arc::new(skillhost_sim::Profile::shipped(profile).unwrap());
+    let d =
+        skillhost_sim::disturbance::parse(disturbances, std::path::Path::new("d.toml")).unwrap();
+    let robot = Arc::new(Mutex::new(
+        skillhost_sim::SimRobot::new(profile.clone(), &scenario, 1).with_disturbances(d),
+    ));
+    let ctx = Context {
+        world: Arc::new(RwLock::new(scenario.world_model(&profile))),
+        robot: robot.clone(),
+    };
+    (ctx, robot)
+}
+
+fn reach(ctx: &Context, goal: &str) -> GoalReport {
+    run_goal(
+        runtime(),
+        library(),
+        ctx,
+        goal,
+        &MonitorOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_monitor_replans_when_the_box_is_taken_from_the_gripper_while_driving() {
+    for profile in ["pr2", "little-helper"] {
+        let (ctx, robot) = disturbed(
+            profile,
+            "[[disturbance]]\nwhen = { while-driving = 1 }\naction = \"remove-held\"\n",
+        );
+        let r = reach(&ctx, FEEDER);
+        assert!(r.succeeded, "{profile}: {:#?}", r.decisions);
+        assert_eq!(r.replans, 1, "{profile}");
+        assert!(
+            r.decisions
+                .iter()
+                .any(|d| matches!(d, Decision::Corrected { what } if what.contains("not held"))),
+            "{profile}"
+        );
+        // Published (PR2-like domain): 9 skills.
+        assert_eq!(
+            r.skills_executed,
+            if profile == "pr2" { 9 } else { 8 },
+            "{profile}"
+        );
+        assert_eq!(
+            robot.lock().unwrap().fixture_full("FEEDER"),
+            Some(true),
+            "{profile}: truth"
+        );
+    }
+}
+
+#[test]
+fn the_monitor_forgets_a_box_that_is_not_really_there_and_takes_another() {
+    let (ctx, robot) = disturbed(
+        "little-helper",
+        "[[disturbance]]\nwhen = { at = 0.0 }\naction = \"remove-item\"\nitem = \"BOX-2\"\n",
+    );
+    let r = reach(&ctx, FEEDER);
+    assert!(r.succeeded, "{:#?}", r.decisions);
+    assert!(r.replans >= 1);
+    assert!(
+        ctx.world.read().unwrap().get("BOX-2").is_none(),
+        "forgotten"
+    );
+    let failed = r.decisions.iter().find_map(|d| match d {
+        Decision::Step(s) if !s.succeeded() => Some(s.summary()),
+        _ => None,
+    });
+    assert!(
+        failed.unwrap().contains("not seen"),
+        "the re-detection failed"
+    );
+    assert_eq!(robot.lock().unwrap().fixture_full("FEEDER"), Some(true));
+}
+
+#[test]
+fn the_monitor_gives_up_with_the_reason_when_no_skill_can_do_it() {
+    let (ctx, _) = sim_cell("rotor-caps", "pr2", 1);
+    let lib = {
+        let mut l = skillhost_tasks::Library::new();
+        for s in library().iter().filter(|s| s.name() != "press-button") {
+            l.insert(s.clone());
+        }
+        l
+    };
+    let r = run_goal(
+        runtime(),
+        &lib,
+        &ctx,
+        "(activated PRESS)",
+        &MonitorOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(!r.succeeded);
+    assert_eq!(r.skills_executed, 0);
+    assert!(
+        matches!(r.decisions.last(), Some(Decision::GaveUp { reason }) if reason.contains("no loaded skill can achieve (activated PRESS)")),
+        "{:?}",
+        r.decisions
+    );
+    // With press-button, from where the button is in reach (the vocabulary has no
+    // "at the machine" predicate yet, so the plan cannot drive there first).
+    let go = skillhost_tests::execute(&ctx, "drive_to", &[Argument::entity("to", "PRESS-TABLE")]);
+    assert!(go.outcome.succeeded());
+    let r = reach(&ctx, "(activated PRESS)");
+    assert!(r.succeeded, "{:#?}", r.decisions);
+    assert_eq!(r.skills_executed, 1);
 }

@@ -4,6 +4,7 @@ mod conformance;
 mod exec;
 mod inspect;
 mod library;
+mod plan;
 mod run;
 mod sim;
 
@@ -43,6 +44,11 @@ enum Command {
     /// ships its cases in a conformance.toml (docs/conformance.md). Exits 1 if any case
     /// fails.
     Conformance(conformance::Args),
+    /// Plan a goal from the world model with the loaded skills and print the plan in IPC
+    /// format (`(skill arg ...)` lines, `; cost = N` last); with `--execute`, reach it on
+    /// the simulated robot, replanning when a step fails or the goal does not hold.
+    /// Exits 1 if there is no plan or the goal was not reached.
+    Plan(plan::Args),
     /// The simulator: pictures of scenarios and runs.
     #[command(subcommand)]
     Sim(sim::Command),
@@ -79,6 +85,7 @@ fn main() -> ExitCode {
         Command::Inspect(a) => inspect::run(a),
         Command::Exec(a) => exec::run(a),
         Command::Run(a) => run::run(a),
+        Command::Plan(a) => plan::run(a),
         Command::Conformance(a) => conformance::run(a),
         Command::Sim(c) => sim::run(c),
     };

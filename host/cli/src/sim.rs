@@ -93,15 +93,27 @@ impl Cell {
     /// Scenario `world` (file or shipped name) with robot profile `robot` (file or
     /// shipped name), seeded with `seed`.
     pub fn new(world: &str, robot: &str, seed: u64) -> anyhow::Result<Cell> {
+        Cell::disturbed(world, robot, seed, None)
+    }
+
+    /// The same, with the scripted disturbances of the file `disturb`.
+    pub fn disturbed(
+        world: &str,
+        robot: &str,
+        seed: u64,
+        disturb: Option<&Path>,
+    ) -> anyhow::Result<Cell> {
         use std::sync::{Arc, Mutex, RwLock};
         let scenario = scenario(world)?;
         let profile = Arc::new(profile(robot)?);
         let model = scenario.world_model(&profile);
-        let sim = Arc::new(Mutex::new(skillhost_sim::SimRobot::new(
-            profile.clone(),
-            &scenario,
-            seed,
-        )));
+        let mut robot = skillhost_sim::SimRobot::new(profile.clone(), &scenario, seed);
+        if let Some(path) = disturb {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            robot = robot.with_disturbances(skillhost_sim::disturbance::parse(&text, path)?);
+        }
+        let sim = Arc::new(Mutex::new(robot));
         let place = format!(
             "on the simulated {} in `{}` (seed {seed})",
             profile.name, scenario.name

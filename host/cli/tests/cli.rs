@@ -349,3 +349,70 @@ fn conformance_prints_a_table_and_fails_when_a_case_fails() {
     assert_eq!(v["passed"], 0);
     assert_eq!(v["results"][0]["verdict"]["verdict"], "fail");
 }
+
+#[test]
+fn plan_prints_an_ipc_plan_and_executes_it_with_replanning() {
+    let goal = "(and (not (empty FEEDER)) (hand-empty))";
+    let out = skillhost(&[
+        "plan",
+        "--world",
+        "logistics",
+        "--robot",
+        "pr2",
+        "--goal",
+        goal,
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines[0], "(pick-up BOX-2)", "{stdout}");
+    assert!(
+        lines[..lines.len() - 1]
+            .iter()
+            .all(|l| l.starts_with('(') && l.ends_with(')'))
+    );
+    assert!(lines.last().unwrap().starts_with("; cost = 26"), "{stdout}");
+    let dir = temp_dir("plan");
+    let disturb = dir.join("d.toml");
+    std::fs::write(
+        &disturb,
+        "[[disturbance]]\nwhen = { while-driving = 1 }\naction = \"remove-held\"\n",
+    )
+    .unwrap();
+    let out = skillhost(&[
+        "plan",
+        "--world",
+        "logistics",
+        "--robot",
+        "pr2",
+        "--goal",
+        goal,
+        "--execute",
+        "--disturb",
+        disturb.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}\n{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["succeeded"], true);
+    assert_eq!(v["replans"], 1);
+    assert_eq!(v["skills_executed"], 9);
+    let out = skillhost(&[
+        "plan",
+        "--world",
+        "logistics",
+        "--goal",
+        "(at BOX-9 SHELF-1)",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("no entity `BOX-9`"),
+        "{}",
+        text(&out.stderr)
+    );
+}

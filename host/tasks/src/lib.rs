@@ -12,16 +12,19 @@
 //! object = { kind = "box", at = "WORKSTATION", full = true }   # a query
 //! ```
 //!
-//! The format is documented in `docs/tasks.md`.
+//! The format is documented in `docs/tasks.md`. Goals instead of step lists go through
+//! [`run_goal`]: plan, execute, replan (docs/planning.md).
 
 #![deny(missing_docs)]
 
 mod error;
 mod file;
 mod library;
+mod monitor;
 mod run;
 
 pub use error::TaskError;
 pub use file::{ArgSpec, EntityQuery, Step, StepTable, Task, line_of, parse_step};
 pub use library::{Library, Rejected};
+pub use monitor::{Decision, GoalReport, MonitorOptions, run_goal};
 pub use run::{Progress, StepReport, StepResult, TaskReport, run};

@@ -160,38 +160,9 @@ pub fn run(
                 }
             }
         }
-        let executed: Result<Execution, String> = match (unresolved, library.get(&step.skill)) {
-            (Some(e), _) => Err(e),
-            (None, None) => Err(format!("no skill `{}` is loaded", step.skill)),
-            (None, Some(skill)) => rt
-                .execute(skill, ctx, &arguments)
-                .map_err(|e| e.to_string()),
-        };
-        let r = match executed {
-            Ok(run) => StepReport {
-                step: i + 1,
-                skill: step.skill.clone(),
-                version: run.version,
-                arguments,
-                bindings,
-                sim_time: run.sim_time,
-                changes: run.committed.iter().map(|c| c.to_string()).collect(),
-                primitive_calls: run.calls.len(),
-                result: StepResult::Ran {
-                    outcome: run.outcome,
-                },
-            },
-            Err(reason) => StepReport {
-                step: i + 1,
-                skill: step.skill.clone(),
-                version: String::new(),
-                arguments,
-                bindings,
-                sim_time: 0.0,
-                changes: Vec::new(),
-                primitive_calls: 0,
-                result: StepResult::NotStarted { reason },
-            },
+        let r = match unresolved {
+            Some(reason) => not_started(i + 1, &step.skill, arguments, bindings, reason),
+            None => execute_step(rt, library, ctx, i + 1, &step.skill, arguments, bindings),
         };
         report.sim_time += r.sim_time;
         progress(Progress::Finished(&r));
@@ -206,4 +177,57 @@ pub fn run(
         }
     }
     report
+}
+
+/// The record of a step that did not start.
+fn not_started(
+    step: usize,
+    skill: &str,
+    arguments: Vec<Argument>,
+    bindings: Vec<String>,
+    reason: String,
+) -> StepReport {
+    StepReport {
+        step,
+        skill: skill.to_string(),
+        version: String::new(),
+        arguments,
+        bindings,
+        sim_time: 0.0,
+        changes: Vec::new(),
+        primitive_calls: 0,
+        result: StepResult::NotStarted { reason },
+    }
+}
+
+/// Executes `skill` from `library` with `arguments` as step number `step`.
+pub(crate) fn execute_step(
+    rt: &Runtime,
+    library: &Library,
+    ctx: &Context,
+    step: usize,
+    skill: &str,
+    arguments: Vec<Argument>,
+    bindings: Vec<String>,
+) -> StepReport {
+    let executed: Result<Execution, String> = match library.get(skill) {
+        None => Err(format!("no skill `{skill}` is loaded")),
+        Some(s) => rt.execute(s, ctx, &arguments).map_err(|e| e.to_string()),
+    };
+    match executed {
+        Ok(run) => StepReport {
+            step,
+            skill: skill.to_string(),
+            version: run.version,
+            arguments,
+            bindings,
+            sim_time: run.sim_time,
+            changes: run.committed.iter().map(|c| c.to_string()).collect(),
+            primitive_calls: run.calls.len(),
+            result: StepResult::Ran {
+                outcome: run.outcome,
+            },
+        },
+        Err(reason) => not_started(step, skill, arguments, bindings, reason),
+    }
 }

@@ -1,0 +1,172 @@
+//! `skillhost plan`: plan a goal from the world model, and with `--execute` reach it on
+//! a simulated robot under the execution monitor.
+
+use crate::library::LibraryArgs;
+use crate::sim::Cell;
+use skillhost_planning::{Domain, Goal, Options, Problem, plan};
+use skillhost_runtime::Runtime;
+use skillhost_tasks::{Decision, MonitorOptions, run_goal};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// Arguments of `skillhost plan`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The scenario: a file, or a shipped name (logistics, rotor-caps).
+    #[arg(long)]
+    world: String,
+    /// The robot profile: pr2, little-helper, or a profile file.
+    #[arg(long, default_value = "pr2")]
+    robot: String,
+    /// The goal, in the descriptor language (docs/planning.md), e.g.
+    /// "(and (not (empty FEEDER)) (hand-empty))"; or @FILE to read it from a file.
+    #[arg(long)]
+    goal: String,
+    /// Execute the plan on the simulated robot, replanning when the world disagrees.
+    #[arg(long)]
+    execute: bool,
+    /// Scripted disturbances for the simulator (TOML, docs/simulator.md); with --execute.
+    #[arg(long, requires = "execute")]
+    disturb: Option<PathBuf>,
+    /// Seed of the simulator's noise and sampling.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Planning time budget per plan [s].
+    #[arg(long, default_value_t = 2.0)]
+    budget: f64,
+    /// Print the plan (or the run's report) as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+    /// With --execute: write the simulator's event log here (JSON lines).
+    #[arg(long, requires = "execute")]
+    events: Option<PathBuf>,
+    #[command(flatten)]
+    library: LibraryArgs,
+}
+
+fn print_decision(d: &Decision) {
+    match d {
+        Decision::Planned {
+            cause,
+            steps,
+            cost,
+            optimal,
+            planning_ms,
+        } => {
+            println!(
+                "plan ({cause}): {} skills, cost {cost}{} — {planning_ms:.0} ms",
+                steps.len(),
+                if *optimal { ", optimal" } else { "" }
+            );
+            for (i, s) in steps.iter().enumerate() {
+                println!("  {:>2}. {s}", i + 1);
+            }
+        }
+        Decision::Step(r) => println!(
+            "  [{}] {} {} ({:.1} s)",
+            r.step,
+            if r.succeeded() { "ok    " } else { "FAILED" },
+            r.skill,
+            r.sim_time
+        ),
+        Decision::Corrected { what } => println!("  world model corrected: {what}"),
+        Decision::Excluded { skill, reason } => println!("  excluded {skill}: {reason}"),
+        Decision::GoalReached => println!("goal reached"),
+        Decision::GaveUp { reason } => println!("gave up: {reason}"),
+    }
+}
+
+/// Runs `skillhost plan`.
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let goal = match args.goal.strip_prefix('@') {
+        Some(file) => std::fs::read_to_string(file)
+            .map_err(|e| anyhow::anyhow!("cannot read goal file {file}: {e}"))?,
+        None => args.goal.clone(),
+    };
+    if !(args.budget.is_finite() && args.budget > 0.0) {
+        anyhow::bail!("--budget must be a positive number of seconds");
+    }
+    let rt = Runtime::new(Default::default())?;
+    let library = args.library.load(&rt)?;
+    let cell = Cell::disturbed(&args.world, &args.robot, args.seed, args.disturb.as_deref())?;
+    let planner = Options {
+        time_budget: Duration::from_secs_f64(args.budget),
+        ..Options::default()
+    };
+    if !args.execute {
+        let problem =
+            Problem::from_world(&*cell.ctx.world.read().unwrap_or_else(|p| p.into_inner()))?;
+        let g = Goal::parse(&goal, &problem)?;
+        let domain = Domain::from_skills(library.iter().map(|s| s.descriptor()));
+        for e in &domain.excluded {
+            eprintln!("note: {} is not planned with: {}", e.skill, e.reason);
+        }
+        return match plan(&domain, &problem, &g, &planner) {
+            Ok(p) if args.json => {
+                println!("{}", serde_json::to_string_pretty(&p)?);
+                Ok(ExitCode::SUCCESS)
+            }
+            Ok(p) => {
+                for s in &p.steps {
+                    println!("{s}");
+                }
+                println!(
+                    "; cost = {} ({} skills{}; first plan {:.0} ms, {:.0} ms in all, {} states)",
+                    p.cost,
+                    p.steps.len(),
+                    if p.optimal {
+                        ", optimal"
+                    } else {
+                        ", best found within the budget"
+                    },
+                    p.first_ms,
+                    p.total_ms,
+                    p.expanded
+                );
+                Ok(ExitCode::SUCCESS)
+            }
+            Err(why) => {
+                eprintln!("no plan: {why}");
+                Ok(ExitCode::FAILURE)
+            }
+        };
+    }
+    eprintln!("{}", cell.place);
+    let opts = MonitorOptions {
+        planner,
+        ..MonitorOptions::default()
+    };
+    let json = args.json;
+    let report = run_goal(&rt, &library, &cell.ctx, &goal, &opts, &mut |d| {
+        if !json {
+            print_decision(d);
+        }
+    })?;
+    if let Some(path) = &args.events
+        && let Err(e) = std::fs::write(path, cell.event_log())
+    {
+        eprintln!("warning: cannot write {}: {e}", path.display());
+    }
+    if json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "{}: {} skills executed, {} replans, {:.1} s simulated, cost {}",
+            if report.succeeded {
+                "succeeded"
+            } else {
+                "FAILED"
+            },
+            report.skills_executed,
+            report.replans,
+            report.sim_time,
+            report.cost
+        );
+    }
+    Ok(if report.succeeded {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}

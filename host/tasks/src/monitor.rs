@@ -1,0 +1,278 @@
+//! Goal-driven execution: plan from the current world model, run the plan skill by skill,
+//! and replan when the world disagrees — a step fails, or the goal does not hold after
+//! the last one. Every decision is reported, in order.
+
+use crate::library::Library;
+use crate::run::{StepReport, StepResult, execute_step};
+use serde::Serialize;
+use skillhost_planning::{Domain, Goal, Options, PlanError, Problem, plan};
+use skillhost_robot::GripState;
+use skillhost_runtime::{Argument, Context, Outcome, Runtime};
+use skillhost_world::{Change, ChangeSet, HOLDING, Relation, View};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// Limits of the monitor.
+#[derive(Debug, Clone)]
+pub struct MonitorOptions {
+    /// Plans made at most (the first one included).
+    pub max_plans: usize,
+    /// A skill whose postconditions fail this many times is left out of later plans.
+    pub exclude_after: usize,
+    /// The planner's limits, per plan.
+    pub planner: Options,
+}
+
+impl Default for MonitorOptions {
+    fn default() -> Self {
+        MonitorOptions {
+            max_plans: 6,
+            exclude_after: 2,
+            planner: Options::default(),
+        }
+    }
+}
+
+/// One decision of the monitor.
+#[derive(Debug, Clone, Serialize)]
+#[serde(tag = "decision", rename_all = "kebab-case")]
+pub enum Decision {
+    /// A plan was made.
+    Planned {
+        /// Why: "start", or what went wrong.
+        cause: String,
+        /// The skill calls, as `(skill arg ...)`.
+        steps: Vec<String>,
+        /// Its cost.
+        cost: f64,
+        /// Whether the planner proved it optimal.
+        optimal: bool,
+        /// Planning time [ms].
+        planning_ms: f64,
+    },
+    /// A step ran (or did not start).
+    Step(Box<StepReport>),
+    /// The world model was corrected from what the robot senses.
+    Corrected {
+        /// What changed and why.
+        what: String,
+    },
+    /// A skill is left out of later plans.
+    Excluded {
+        /// The skill.
+        skill: String,
+        /// Why.
+        reason: String,
+    },
+    /// The goal holds in the world model.
+    GoalReached,
+    /// The monitor stopped without reaching the goal.
+    GaveUp {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// The record of a goal run.
+#[derive(Debug, Clone, Serialize)]
+pub struct GoalReport {
+    /// The goal.
+    pub goal: String,
+    /// Whether it holds at the end.
+    pub succeeded: bool,
+    /// Every decision, in order.
+    pub decisions: Vec<Decision>,
+    /// Skill executions started.
+    pub skills_executed: usize,
+    /// Plans made after the first.
+    pub replans: usize,
+    /// Simulated time of all steps [s].
+    pub sim_time: f64,
+    /// Cost of the steps that succeeded.
+    pub cost: f64,
+}
+
+/// Corrects the world model where the robot's own state contradicts it: the model says
+/// the robot holds an item but the gripper holds nothing (it was taken or dropped).
+fn reconcile(ctx: &Context) -> Vec<String> {
+    let gripping = {
+        let robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+        robot.gripper_status().state == GripState::Holding
+    };
+    if gripping {
+        return Vec::new();
+    }
+    let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
+    let held: Vec<Relation> = world.relations(Some(HOLDING), None, None);
+    let mut out = Vec::new();
+    for r in held {
+        // Taken or dropped: where it is now nobody knows, so the model forgets it.
+        let mut tx = ChangeSet::new();
+        let what = format!(
+            "the gripper is empty, so `{}` is not held; where it is now is unknown: removed from the world model",
+            r.object
+        );
+        if tx
+            .record(
+                &world,
+                Change::RemoveEntity {
+                    id: r.object.clone(),
+                },
+            )
+            .is_ok()
+            && world.commit(&tx).is_ok()
+        {
+            out.push(what);
+        }
+    }
+    out
+}
+
+fn failure_text(r: &StepReport) -> String {
+    format!(
+        "step {} ({} {}) failed: {}",
+        r.step,
+        r.skill,
+        args_text(r),
+        r.summary()
+    )
+}
+
+fn args_text(r: &StepReport) -> String {
+    r.arguments
+        .iter()
+        .map(|a| match &a.value {
+            skillhost_runtime::ArgValue::Entity(id) => id.clone(),
+            skillhost_runtime::ArgValue::Number(x) => x.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Reaches `goal` (descriptor-language text) with the skills of `library` on `ctx`:
+/// plan, execute, replan on failure or when the goal does not hold after the plan, at
+/// most `opts.max_plans` plans. `progress` sees every decision as it is made. Fails
+/// before anything runs if the goal does not parse or the world model cannot be read as
+/// a planning problem.
+pub fn run_goal(
+    rt: &Runtime,
+    library: &Library,
+    ctx: &Context,
+    goal: &str,
+    opts: &MonitorOptions,
+    progress: &mut dyn FnMut(&Decision),
+) -> Result<GoalReport, PlanError> {
+    let mut report = GoalReport {
+        goal: goal.trim().to_string(),
+        succeeded: false,
+        decisions: Vec::new(),
+        skills_executed: 0,
+        replans: 0,
+        sim_time: 0.0,
+        cost: 0.0,
+    };
+    let mut decide = |report: &mut GoalReport, d: Decision| {
+        progress(&d);
+        report.decisions.push(d);
+    };
+    let mut excluded: Vec<String> = Vec::new();
+    let mut post_failures: BTreeMap<String, usize> = BTreeMap::new();
+    let mut cause = "start".to_string();
+    let mut plans = 0;
+    loop {
+        let problem = {
+            let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+            Problem::from_world(&*world)?
+        };
+        let g = Goal::parse(goal, &problem)?;
+        let domain = Domain::from_skills(
+            library
+                .iter()
+                .filter(|s| !excluded.iter().any(|e| e == s.name()))
+                .map(|s| s.descriptor()),
+        );
+        if plans >= opts.max_plans {
+            decide(
+                &mut report,
+                Decision::GaveUp {
+                    reason: format!("{plans} plans made, the goal still does not hold ({cause})"),
+                },
+            );
+            return Ok(report);
+        }
+        let started = Instant::now();
+        let p = match plan(&domain, &problem, &g, &opts.planner) {
+            Ok(p) => p,
+            Err(why) => {
+                decide(
+                    &mut report,
+                    Decision::GaveUp {
+                        reason: format!("no plan ({cause}): {why}"),
+                    },
+                );
+                return Ok(report);
+            }
+        };
+        if p.steps.is_empty() {
+            report.succeeded = true;
+            decide(&mut report, Decision::GoalReached);
+            return Ok(report);
+        }
+        plans += 1;
+        if plans > 1 {
+            report.replans += 1;
+        }
+        decide(
+            &mut report,
+            Decision::Planned {
+                cause: cause.clone(),
+                steps: p.steps.iter().map(|s| s.to_string()).collect(),
+                cost: p.cost,
+                optimal: p.optimal,
+                planning_ms: started.elapsed().as_secs_f64() * 1e3,
+            },
+        );
+        cause = "the goal does not hold after the plan".into();
+        for s in &p.steps {
+            let args: Vec<Argument> = s.args.iter().map(|(n, v)| Argument::entity(n, v)).collect();
+            let n = report.skills_executed + 1;
+            let r = execute_step(rt, library, ctx, n, &s.skill, args, Vec::new());
+            report.skills_executed += 1;
+            report.sim_time += r.sim_time;
+            let ok = r.succeeded();
+            if ok {
+                report.cost += s.cost;
+            }
+            let post_failed = matches!(
+                &r.result,
+                StepResult::Ran {
+                    outcome: Outcome::PostconditionsFailed { .. }
+                }
+            );
+            let text = failure_text(&r);
+            decide(&mut report, Decision::Step(Box::new(r)));
+            if ok {
+                continue;
+            }
+            for what in reconcile(ctx) {
+                decide(&mut report, Decision::Corrected { what });
+            }
+            if post_failed {
+                let count = post_failures.entry(s.skill.clone()).or_default();
+                *count += 1;
+                if *count >= opts.exclude_after && !excluded.contains(&s.skill) {
+                    excluded.push(s.skill.clone());
+                    decide(
+                        &mut report,
+                        Decision::Excluded {
+                            skill: s.skill.clone(),
+                            reason: format!("its postconditions failed {count} times"),
+                        },
+                    );
+                }
+            }
+            cause = text;
+            break;
+        }
+    }
+}
