@@ -98,22 +98,42 @@ fn every_failed_precondition_is_listed_and_nothing_moves() {
 }
 
 #[test]
-fn an_object_that_is_not_there_fails_the_redetect_step() {
+fn an_object_that_is_not_there_fails_the_redetect_step_and_is_forgotten() {
     let (ctx, bot) = test_context();
     bot.lock().unwrap().teleport(
         "BOX-1",
         skillhost_robot::Isometry::translation(0.6, 0.35, TABLE_TOP + 0.075),
     );
-    let before = ctx.world.read().unwrap().clone();
+    let mut expected = ctx.world.read().unwrap().clone();
     let run = execute(&ctx, "pick_up", &pick("BOX-1"));
     match &run.outcome {
         Outcome::StepFailed { failure } => {
             assert_eq!(failure.step, "re-detect object");
             assert!(failure.reason.contains("not seen"), "{}", failure.reason);
+            assert!(
+                failure.reason.contains("removed from the world model"),
+                "{}",
+                failure.reason
+            );
         }
         other => panic!("expected the re-detect step to fail, got {other}"),
     }
-    assert_eq!(*ctx.world.read().unwrap(), before);
+    // What the skill sensed is recorded, and nothing else: BOX-1 is gone from the
+    // model (so that a planner does not send the robot for it again).
+    let mut tx = skillhost_world::ChangeSet::new();
+    tx.record(
+        &expected,
+        skillhost_world::Change::RemoveEntity { id: "BOX-1".into() },
+    )
+    .unwrap();
+    expected.commit(&tx).unwrap();
+    let now = ctx.world.read().unwrap();
+    assert_eq!(
+        skillhost_world::View::entities(&*now).len(),
+        skillhost_world::View::entities(&expected).len()
+    );
+    assert!(skillhost_world::View::get(&*now, "BOX-1").is_none());
+    assert_eq!(run.committed.len(), 1, "{:?}", run.committed);
 }
 
 #[test]
