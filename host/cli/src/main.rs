@@ -4,6 +4,7 @@ mod conformance;
 mod exec;
 mod inspect;
 mod library;
+mod pddl;
 mod plan;
 mod run;
 mod sim;
@@ -49,6 +50,9 @@ enum Command {
     /// the simulated robot, replanning when a step fails or the goal does not hold.
     /// Exits 1 if there is no plan or the goal was not reached.
     Plan(plan::Args),
+    /// PDDL: the planning domain and problem as files for other planners.
+    #[command(subcommand)]
+    Pddl(pddl::Command),
     /// The simulator: pictures of scenarios and runs.
     #[command(subcommand)]
     Sim(sim::Command),
@@ -86,6 +90,7 @@ fn main() -> ExitCode {
         Command::Exec(a) => exec::run(a),
         Command::Run(a) => run::run(a),
         Command::Plan(a) => plan::run(a),
+        Command::Pddl(c) => pddl::run(c),
         Command::Conformance(a) => conformance::run(a),
         Command::Sim(c) => sim::run(c),
     };

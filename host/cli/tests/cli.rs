@@ -416,3 +416,64 @@ fn plan_prints_an_ipc_plan_and_executes_it_with_replanning() {
         text(&out.stderr)
     );
 }
+
+#[test]
+fn pddl_export_writes_the_domain_of_the_loaded_skills_and_the_problem() {
+    let dir = temp_dir("pddl");
+    let out = skillhost(&[
+        "pddl",
+        "export",
+        "--world",
+        "logistics",
+        "--robot",
+        "little-helper",
+        "--goal",
+        "(and (not (empty FEEDER)) (hand-empty))",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let domain = std::fs::read_to_string(dir.join("domain.pddl")).unwrap();
+    for want in [
+        "(define (domain skillhost)",
+        ":conditional-effects :numeric-fluents",
+        "box part - item",
+        "(at ?a0 - item ?a1 - location)",
+        "(:action pick-up",
+        "(:action unload-in",
+        // `(if (on-robot ?to) 1 2)` as conditional cost effects.
+        "(when (on-robot ?to) (increase (total-cost) 1)) (when (not (on-robot ?to)) (increase (total-cost) 2))",
+        "; left out: place-on",
+    ] {
+        assert!(domain.contains(want), "{want:?} not in\n{domain}");
+    }
+    let problem = std::fs::read_to_string(dir.join("problem.pddl")).unwrap();
+    for want in [
+        "(define (problem logistics-little-helper) (:domain skillhost)",
+        "BOX-1 BOX-2 BOX-3 BOX-4 - box",
+        "(at BOX-1 SHELF-2)",
+        "(= (load-limit RACK) 2)",
+        "(:goal (and (not (empty FEEDER)) (hand-empty)))",
+        "(:metric minimize (total-cost))",
+    ] {
+        assert!(problem.contains(want), "{want:?} not in\n{problem}");
+    }
+    let out = skillhost(&[
+        "pddl",
+        "export",
+        "--world",
+        "logistics",
+        "--robot",
+        "pr2",
+        "--goal",
+        "(hand-empty)",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    assert!(
+        !std::fs::read_to_string(dir.join("problem.pddl"))
+            .unwrap()
+            .contains("RACK")
+    );
+}

@@ -30,7 +30,8 @@ pub struct Problem {
     pub objects: Vec<Object>,
     /// The initial state.
     pub init: State,
-    pub(crate) kinds: Kinds,
+    /// The kind hierarchy of the world model.
+    pub kinds: Kinds,
     pub(crate) predicates: Vec<String>,
     pub(crate) functions: Vec<String>,
     index: HashMap<String, u16>,

@@ -1,0 +1,138 @@
+//! Writing the domain and the problem as PDDL 2.1 (numeric fluents, conditional effects,
+//! action costs via `total-cost`), for Metric-FF, ENHSP and other planners.
+
+use crate::domain::Domain;
+use crate::goal::Goal;
+use crate::problem::Problem;
+use skillhost_domain::{NumExpr, Vocabulary};
+use skillhost_world::Kinds;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// The requirements our descriptors use.
+const REQUIREMENTS: &str = ":typing :equality :negative-preconditions :disjunctive-preconditions \
+:universal-preconditions :existential-preconditions :conditional-effects :numeric-fluents";
+
+/// `kind`'s parent: the nearest kind it is a sub-kind of.
+fn parent(kinds: &Kinds, kind: &str) -> Option<String> {
+    let ancestors: Vec<&str> = kinds
+        .all()
+        .filter(|k| *k != kind && kinds.is_a(kind, k))
+        .collect();
+    ancestors
+        .iter()
+        .find(|a| ancestors.iter().all(|b| kinds.is_a(a, b)))
+        .map(|a| a.to_string())
+}
+
+/// `(increase (total-cost) ..)` for a cost, `(if c a b)` turned into conditional effects.
+fn cost_effects(cost: &NumExpr, guards: &mut Vec<String>, out: &mut Vec<String>) {
+    match cost {
+        NumExpr::If(c, a, b) => {
+            guards.push(c.to_string());
+            cost_effects(a, guards, out);
+            guards.pop();
+            guards.push(format!("(not {c})"));
+            cost_effects(b, guards, out);
+            guards.pop();
+        }
+        other => {
+            let inc = format!("(increase (total-cost) {other})");
+            out.push(match guards.len() {
+                0 => inc,
+                1 => format!("(when {} {inc})", guards[0]),
+                _ => format!("(when (and {}) {inc})", guards.join(" ")),
+            });
+        }
+    }
+}
+
+/// The domain as a PDDL 2.1 `define (domain skillhost)`.
+pub fn domain_pddl(domain: &Domain, kinds: &Kinds) -> String {
+    let vocab = Vocabulary::default();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "; The skills loaded in a skillhost host, as a planning domain."
+    );
+    for e in &domain.excluded {
+        let _ = writeln!(s, "; left out: {} ({})", e.skill, e.reason);
+    }
+    let _ = writeln!(s, "(define (domain skillhost)");
+    let _ = writeln!(s, "  (:requirements {REQUIREMENTS})");
+    // Types, grouped by parent.
+    let mut by_parent: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for k in kinds.all().filter(|k| *k != "entity") {
+        if let Some(p) = parent(kinds, k) {
+            by_parent.entry(p).or_default().push(k.to_string());
+        }
+    }
+    let _ = writeln!(s, "  (:types");
+    for (p, ks) in &by_parent {
+        let _ = writeln!(s, "    {} - {p}", ks.join(" "));
+    }
+    let _ = writeln!(s, "  )");
+    let sig = |params: &[String]| {
+        params
+            .iter()
+            .enumerate()
+            .map(|(i, t)| format!(" ?a{i} - {t}"))
+            .collect::<String>()
+    };
+    let _ = writeln!(s, "  (:predicates");
+    for (name, sg) in vocab.predicates() {
+        let _ = writeln!(s, "    ({name}{})", sig(&sg.params));
+    }
+    let _ = writeln!(s, "  )");
+    let _ = writeln!(s, "  (:functions");
+    for (name, sg) in vocab.functions() {
+        let _ = writeln!(s, "    ({name}{})", sig(&sg.params));
+    }
+    let _ = writeln!(s, "  )");
+    for a in &domain.actions {
+        let params: String = a
+            .params
+            .iter()
+            .map(|(n, t)| format!("?{n} - {t}"))
+            .collect::<Vec<_>>()
+            .join(" ");
+        let mut costs = Vec::new();
+        cost_effects(&a.cost, &mut Vec::new(), &mut costs);
+        let _ = writeln!(s, "  (:action {}", a.name);
+        let _ = writeln!(s, "    :parameters ({params})");
+        let _ = writeln!(s, "    :precondition {}", a.pre);
+        let _ = writeln!(s, "    :effect (and {} {}))", a.effect, costs.join(" "));
+    }
+    let _ = writeln!(s, ")");
+    s
+}
+
+/// The problem (objects, initial state, goal, cost metric) as PDDL 2.1.
+pub fn problem_pddl(problem: &Problem, goal: &Goal, name: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "(define (problem {name}) (:domain skillhost)");
+    let mut by_kind: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+    for o in &problem.objects {
+        by_kind
+            .entry(o.kind.as_str())
+            .or_default()
+            .push(o.id.as_str());
+    }
+    let _ = writeln!(s, "  (:objects");
+    for (k, ids) in &by_kind {
+        let _ = writeln!(s, "    {} - {k}", ids.join(" "));
+    }
+    let _ = writeln!(s, "  )");
+    let _ = writeln!(s, "  (:init");
+    for f in problem.describe(&problem.init) {
+        if !f.contains("(total-cost)") {
+            let _ = writeln!(s, "    {f}");
+        }
+    }
+    let _ = writeln!(s, "    (= (total-cost) 0)");
+    let _ = writeln!(s, "  )");
+    let _ = writeln!(s, "  (:goal {})", goal.condition);
+    let _ = writeln!(s, "  (:metric minimize (total-cost))");
+    let _ = writeln!(s, ")");
+    s
+}
