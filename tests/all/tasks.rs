@@ -199,3 +199,58 @@ fn the_first_failing_step_ends_the_task_and_names_the_reason() {
         "the robot did not move"
     );
 }
+
+#[test]
+fn an_open_parameter_is_bound_to_what_lets_the_rest_of_the_task_go_through() {
+    let (ctx, robot) = sim_cell("logistics", "pr2", 1);
+    // Both full boxes at the workstation satisfy pick-up's preconditions; only BOX-3 lets
+    // the later `place-at BOX-3 SHELF-2` replay, so BOX-3 it is (BOX-2 comes first by id).
+    let task = parse(
+        "name = \"t\"\n[[step]]\nskill = \"pick-up\"\nobject = \"?\"\n\
+         [[step]]\nskill = \"drive-to\"\nto = \"SHELF-2\"\n\
+         [[step]]\nskill = \"place-at\"\nobject = \"BOX-3\"\nto = \"SHELF-2\"",
+    )
+    .unwrap();
+    let report = run_task(&ctx, &task);
+    assert!(report.succeeded, "{:?}", report.failure);
+    let why = &report.steps[0].bindings[0];
+    assert!(
+        why.starts_with("object = BOX-3 (open; 2 binding(s)"),
+        "{why}"
+    );
+    assert!(why.contains("2 of the next 2 step(s) replay"), "{why}");
+    let r = robot.lock().unwrap();
+    let on = r
+        .world()
+        .resting_on(r.world().item_index("BOX-3").unwrap())
+        .map(|f| f.id.clone());
+    assert_eq!(on.as_deref(), Some("SHELF-2"));
+    drop(r);
+    // Alone, the first in id order.
+    let (ctx, _) = sim_cell("logistics", "pr2", 1);
+    let alone = parse("name = \"t\"\n[[step]]\nskill = \"pick-up\"\nobject = \"?\"").unwrap();
+    let report = run_task(&ctx, &alone);
+    assert!(
+        report.steps[0].bindings[0].starts_with("object = BOX-2"),
+        "{:?}",
+        report.steps[0].bindings
+    );
+}
+
+#[test]
+fn an_open_parameter_without_a_fitting_entity_stops_the_task_with_the_reason() {
+    let (ctx, _) = sim_cell("logistics", "pr2", 1);
+    let task =
+        parse("name = \"t\"\n[[step]]\nskill = \"unload-in\"\nobject = \"?\"\nfeeder = \"FEEDER\"")
+            .unwrap();
+    let report = run_task(&ctx, &task);
+    assert!(!report.succeeded);
+    match &report.steps[0].result {
+        StepResult::NotStarted { reason } => assert!(
+            reason.contains("no binding of `object` satisfies `unload-in`'s preconditions"),
+            "{reason}"
+        ),
+        other => panic!("{other:?}"),
+    }
+    assert!(check("name = \"t\"\n[[step]]\nskill = \"place-on\"\nobject = \"BOX-1\"\nsurface = \"SHELF-1\"\nx = \"?\"\ny = 0.1").contains("cannot be left open"));
+}

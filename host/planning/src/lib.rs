@@ -31,4 +31,4 @@ pub use pddl::{domain_pddl, problem_pddl};
 pub use problem::{FINGER_ROOM, Object, Problem, ROBOT_AT_TOLERANCE};
 pub use search::{Options, Plan, PlanStep, Unsolvable, plan};
 pub use state::State;
-pub use validate::validate;
+pub use validate::{bindings, replay, validate};

@@ -5,6 +5,131 @@ use crate::eval::{Changes, Env, Eval, apply};
 use crate::goal::Goal;
 use crate::problem::Problem;
 use crate::search::PlanStep;
+use crate::state::State;
+
+/// Replays `steps` from `problem`'s initial state as far as they apply: the number of
+/// steps that did, the state and cost after them, and why the next one did not (if one
+/// did not).
+pub fn replay(
+    domain: &Domain,
+    problem: &Problem,
+    steps: &[PlanStep],
+) -> (usize, State, f64, Option<String>) {
+    let mut state = problem.init.clone();
+    let mut cost = 0.0;
+    for (i, step) in steps.iter().enumerate() {
+        match apply_step(domain, problem, &state, step) {
+            Ok((next, c)) => {
+                state = next;
+                cost += c;
+            }
+            Err(why) => {
+                return (
+                    i,
+                    state,
+                    cost,
+                    Some(format!("step {} {step}: {why}", i + 1)),
+                );
+            }
+        }
+    }
+    (steps.len(), state, cost, None)
+}
+
+/// `step` applied to `state`: the next state and the step's cost, or why it does not
+/// apply.
+fn apply_step(
+    domain: &Domain,
+    problem: &Problem,
+    state: &State,
+    step: &PlanStep,
+) -> Result<(State, f64), String> {
+    let action = domain
+        .actions
+        .iter()
+        .find(|a| a.name == step.skill)
+        .ok_or_else(|| format!("no skill `{}` in the domain", step.skill))?;
+    if action.params.len() != step.args.len() {
+        return Err(format!(
+            "`{}` takes {} arguments",
+            action.name,
+            action.params.len()
+        ));
+    }
+    let mut args = Vec::with_capacity(step.args.len());
+    for ((_, kind), (_, id)) in action.params.iter().zip(&step.args) {
+        let o = problem
+            .object(id)
+            .ok_or_else(|| format!("no entity `{id}`"))?;
+        if !problem.members(kind).contains(&o) {
+            return Err(format!("`{id}` is not a `{kind}`"));
+        }
+        args.push(o);
+    }
+    let e = Eval {
+        p: problem,
+        s: state,
+    };
+    let mut env = Env::bind(&action.params, &args);
+    if !e.holds(&mut env, &action.pre) {
+        return Err("preconditions do not hold".into());
+    }
+    let cost = e.num(&mut env, &action.cost);
+    let mut changes = Changes::default();
+    e.effects(&mut env, &action.effect, &mut changes);
+    Ok((apply(state, &changes), cost))
+}
+
+/// The bindings of `skill`'s parameters whose preconditions hold in `problem`'s initial
+/// state, given `args` (by parameter, `None` = open), each complete, in id order.
+pub fn bindings(
+    domain: &Domain,
+    problem: &Problem,
+    skill: &str,
+    args: &[(String, Option<String>)],
+) -> Result<Vec<Vec<(String, String)>>, String> {
+    let action = domain
+        .actions
+        .iter()
+        .find(|a| a.name == skill)
+        .ok_or_else(|| format!("`{skill}` is not in the planning domain"))?;
+    let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    for (name, kind) in &action.params {
+        let given = args
+            .iter()
+            .find(|(n, _)| n == name)
+            .and_then(|(_, v)| v.clone());
+        let choices: Vec<String> = match given {
+            Some(id) => vec![id],
+            None => problem
+                .members(kind)
+                .iter()
+                .map(|o| problem.objects[*o as usize].id.clone())
+                .collect(),
+        };
+        combos = combos
+            .into_iter()
+            .flat_map(|c| {
+                choices.iter().map(move |id| {
+                    let mut c = c.clone();
+                    c.push((name.clone(), id.clone()));
+                    c
+                })
+            })
+            .collect();
+    }
+    Ok(combos
+        .into_iter()
+        .filter(|c| {
+            let step = PlanStep {
+                skill: skill.to_string(),
+                args: c.clone(),
+                cost: 0.0,
+            };
+            apply_step(domain, problem, &problem.init, &step).is_ok()
+        })
+        .collect())
+}
 
 /// Replays `steps` from `problem`'s initial state: each step's skill must be in the
 /// domain, its arguments entities of the right kinds, its preconditions true; the goal
@@ -16,45 +141,9 @@ pub fn validate(
     goal: &Goal,
     steps: &[PlanStep],
 ) -> Result<f64, String> {
-    let mut state = problem.init.clone();
-    let mut cost = 0.0;
-    for (i, step) in steps.iter().enumerate() {
-        let at = || format!("step {} {step}", i + 1);
-        let action = domain
-            .actions
-            .iter()
-            .find(|a| a.name == step.skill)
-            .ok_or_else(|| format!("{}: no skill `{}` in the domain", at(), step.skill))?;
-        if action.params.len() != step.args.len() {
-            return Err(format!(
-                "{}: `{}` takes {} arguments",
-                at(),
-                action.name,
-                action.params.len()
-            ));
-        }
-        let mut args = Vec::with_capacity(step.args.len());
-        for ((_, kind), (_, id)) in action.params.iter().zip(&step.args) {
-            let o = problem
-                .object(id)
-                .ok_or_else(|| format!("{}: no entity `{id}`", at()))?;
-            if !problem.members(kind).contains(&o) {
-                return Err(format!("{}: `{id}` is not a `{kind}`", at()));
-            }
-            args.push(o);
-        }
-        let e = Eval {
-            p: problem,
-            s: &state,
-        };
-        let mut env = Env::bind(&action.params, &args);
-        if !e.holds(&mut env, &action.pre) {
-            return Err(format!("{}: preconditions do not hold", at()));
-        }
-        cost += e.num(&mut env, &action.cost);
-        let mut changes = Changes::default();
-        e.effects(&mut env, &action.effect, &mut changes);
-        state = apply(&state, &changes);
+    let (_, state, cost, failed) = replay(domain, problem, steps);
+    if let Some(why) = failed {
+        return Err(why);
     }
     if !(Eval {
         p: problem,

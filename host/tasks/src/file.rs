@@ -58,6 +58,10 @@ pub enum ArgSpec {
     Number(f64),
     /// The first entity (by id) that matches, looked up when the step starts.
     Query(EntityQuery),
+    /// Left open (`"?"`): the host binds it when the step starts, to an entity for
+    /// which the skill's declarative preconditions hold, preferring one that lets the
+    /// rest of the task go through.
+    Open,
 }
 
 /// "The full box at WAREHOUSE": `{ kind = "box", at = "WAREHOUSE", full = true }`.
@@ -184,6 +188,7 @@ pub fn parse_step(
         }
         let vline = line_of(text, value.span().start);
         let spec = match value.get_ref() {
+            toml::Value::String(id) if id == "?" => ArgSpec::Open,
             toml::Value::String(id) => ArgSpec::Entity(id.clone()),
             toml::Value::Float(x) => ArgSpec::Number(*x),
             toml::Value::Integer(n) => ArgSpec::Number(*n as f64),
@@ -324,6 +329,13 @@ impl Task {
                 };
                 let number = p.type_name == NUMBER_TYPE;
                 match spec {
+                    ArgSpec::Open if number => {
+                        return Err(err(format!(
+                            "`{}` is a number and cannot be left open",
+                            p.name
+                        )));
+                    }
+                    ArgSpec::Open => {}
                     ArgSpec::Number(x) if number && x.is_finite() => {}
                     ArgSpec::Number(x) if number => {
                         return Err(err(format!("`{}` = {x} is not finite", p.name)));

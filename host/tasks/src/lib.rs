@@ -21,6 +21,7 @@ mod error;
 mod file;
 mod library;
 mod monitor;
+mod open;
 mod run;
 
 pub use error::TaskError;

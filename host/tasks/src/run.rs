@@ -105,6 +105,7 @@ fn resolve(
     Ok(match spec {
         ArgSpec::Entity(id) => Argument::entity(name, id),
         ArgSpec::Number(x) => Argument::number(name, *x),
+        ArgSpec::Open => return Err(format!("`{name}` is open")),
         ArgSpec::Query(q) => {
             let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
             let ids = q.matches(&*world)?;
@@ -151,13 +152,22 @@ pub fn run(
         let mut bindings = Vec::new();
         let mut arguments = Vec::new();
         let mut unresolved = None;
-        for (name, spec) in &step.args {
+        for (name, spec) in step.args.iter().filter(|(_, s)| *s != ArgSpec::Open) {
             match resolve(ctx, name, spec, &mut bindings) {
                 Ok(a) => arguments.push(a),
                 Err(e) => {
                     unresolved = Some(e);
                     break;
                 }
+            }
+        }
+        if unresolved.is_none() && step.args.iter().any(|(_, s)| *s == ArgSpec::Open) {
+            match crate::open::bind(library, ctx, task, i, &arguments) {
+                Ok((chosen, why)) => {
+                    arguments = chosen;
+                    bindings.push(why);
+                }
+                Err(e) => unresolved = Some(e),
             }
         }
         let r = match unresolved {

@@ -1,0 +1,124 @@
+//! Binding the parameters a task step leaves open (`"?"`): candidates are the entities
+//! for which the skill's declarative preconditions hold in the world model now; of those,
+//! the one with which most of the following steps replay in the planning model wins (the
+//! first in id order on ties).
+
+use crate::file::{ArgSpec, Task};
+use crate::library::Library;
+use skillhost_planning::{Domain, PlanStep, Problem, bindings, replay};
+use skillhost_runtime::{ArgValue, Argument, Context};
+
+/// The following steps that can be replayed in the model: those whose arguments are all
+/// entity ids, up to the first that is not.
+fn lookahead(task: &Task, after: usize) -> Vec<PlanStep> {
+    task.steps[after + 1..]
+        .iter()
+        .map_while(|s| {
+            let args: Option<Vec<(String, String)>> = s
+                .args
+                .iter()
+                .map(|(n, a)| match a {
+                    ArgSpec::Entity(id) => Some((n.clone(), id.clone())),
+                    _ => None,
+                })
+                .collect();
+            Some(PlanStep {
+                skill: s.skill.clone(),
+                args: args?,
+                cost: 0.0,
+            })
+        })
+        .collect()
+}
+
+/// Binds the open parameters of step `index` of `task` (its other arguments resolved to
+/// `given`); the complete arguments and a line saying what was chosen and why.
+pub(crate) fn bind(
+    library: &Library,
+    ctx: &Context,
+    task: &Task,
+    index: usize,
+    given: &[Argument],
+) -> Result<(Vec<Argument>, String), String> {
+    let step = &task.steps[index];
+    let problem = {
+        let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        Problem::from_world(&*world).map_err(|e| e.to_string())?
+    };
+    let domain = Domain::from_skills(library.iter().map(|s| s.descriptor()));
+    if let Some(e) = domain.excluded.iter().find(|e| e.skill == step.skill) {
+        return Err(format!("an open parameter cannot be bound: {}", e.reason));
+    }
+    let fixed: Vec<(String, Option<String>)> = step
+        .args
+        .iter()
+        .map(|(n, spec)| {
+            let value = given
+                .iter()
+                .find(|a| &a.name == n)
+                .and_then(|a| match &a.value {
+                    ArgValue::Entity(id) => Some(id.clone()),
+                    ArgValue::Number(_) => None,
+                });
+            (n.clone(), if *spec == ArgSpec::Open { None } else { value })
+        })
+        .collect();
+    let open: Vec<&str> = step
+        .args
+        .iter()
+        .filter(|(_, s)| *s == ArgSpec::Open)
+        .map(|(n, _)| n.as_str())
+        .collect();
+    let candidates = bindings(&domain, &problem, &step.skill, &fixed)?;
+    if candidates.is_empty() {
+        return Err(format!(
+            "no binding of {} satisfies `{}`'s preconditions in the world model",
+            open.iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            step.skill
+        ));
+    }
+    let rest = lookahead(task, index);
+    let mut scored: Vec<(usize, Vec<(String, String)>)> = candidates
+        .into_iter()
+        .map(|c| {
+            let mut steps = vec![PlanStep {
+                skill: step.skill.clone(),
+                args: c.clone(),
+                cost: 0.0,
+            }];
+            steps.extend(rest.iter().cloned());
+            let (ok, ..) = replay(&domain, &problem, &steps);
+            (ok.saturating_sub(1), c)
+        })
+        .collect();
+    let best = scored.iter().map(|(n, _)| *n).max().unwrap_or(0);
+    let alternatives = scored.len();
+    let pos = scored.iter().position(|(n, _)| *n == best).unwrap_or(0);
+    let (_, chosen) = scored.swap_remove(pos);
+    let show = |c: &[(String, String)]| {
+        c.iter()
+            .filter(|(n, _)| open.contains(&n.as_str()))
+            .map(|(n, v)| format!("{n} = {v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let why = format!(
+        "{} (open; {alternatives} binding(s) satisfy the preconditions; with this one {best} of the next {} step(s) replay in the model)",
+        show(&chosen),
+        rest.len()
+    );
+    let args = chosen
+        .into_iter()
+        .map(|(n, v)| {
+            given
+                .iter()
+                .find(|a| a.name == n && matches!(a.value, ArgValue::Number(_)))
+                .cloned()
+                .unwrap_or_else(|| Argument::entity(&n, &v))
+        })
+        .collect();
+    Ok((args, why))
+}
