@@ -97,10 +97,12 @@ pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
             (local.coords.dot(&axis_local), extent(o, &axis))
         })
         .collect();
-    let free = |along: f64, gap: f64| {
+    // The smallest gap to the items there (infinite when there are none).
+    let room = |along: f64| {
         taken
             .iter()
-            .all(|(c, e)| (c - along).abs() - (w + e) / 2.0 >= gap)
+            .map(|(c, e)| (c - along).abs() - (w + e) / 2.0)
+            .fold(f64::INFINITY, f64::min)
     };
     match location.number("capacity") {
         // A stated capacity is a number of fixed places (a rack's slots; 0: none).
@@ -109,7 +111,7 @@ pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
             let n = ((length / w).floor()).min(c) as usize;
             (0..n)
                 .map(|k| -length / 2.0 + (k as f64 + 0.5) * length / n as f64)
-                .find(|along| free(*along, -1e-3))
+                .find(|along| room(*along) >= -1e-3)
                 .map(at)
                 .ok_or_else(|| format!("all {n} places on `{}` are taken", location.id))
         }
@@ -124,17 +126,11 @@ pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
                 ));
             }
             let steps = (2.0 * half / SCAN_STEP).floor() as usize;
-            let room = |along: f64| {
-                taken
-                    .iter()
-                    .map(|(c, e)| (c - along).abs() - (w + e) / 2.0)
-                    .fold(f64::INFINITY, f64::min)
-            };
             (0..=steps)
                 .map(|k| -half + k as f64 * SCAN_STEP)
-                .filter(|along| free(*along, FINGER_ROOM))
-                .fold(None, |best: Option<(f64, f64)>, along| {
-                    let r = room(along);
+                .map(|along| (along, room(along)))
+                .filter(|(_, r)| *r >= FINGER_ROOM)
+                .fold(None, |best: Option<(f64, f64)>, (along, r)| {
                     match best {
                         Some((_, b)) if b >= r - 1e-9 => best,
                         _ => Some((along, r)),

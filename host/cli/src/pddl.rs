@@ -19,15 +19,8 @@ pub enum Command {
 /// Arguments of `skillhost pddl export`.
 #[derive(clap::Args)]
 pub struct ExportArgs {
-    /// The scenario: a file, or a shipped name (logistics, rotor-caps).
-    #[arg(long)]
-    world: String,
-    /// The robot profile: pr2, little-helper, or a profile file.
-    #[arg(long, default_value = "pr2")]
-    robot: String,
-    /// The goal (descriptor language), or @FILE.
-    #[arg(long)]
-    goal: String,
+    #[command(flatten)]
+    problem: crate::plan::GoalArgs,
     /// Directory for domain.pddl and problem.pddl (created if missing).
     #[arg(short, long, default_value = ".")]
     out: PathBuf,
@@ -39,14 +32,10 @@ pub struct ExportArgs {
 pub fn run(cmd: &Command) -> anyhow::Result<ExitCode> {
     match cmd {
         Command::Export(a) => {
-            let goal = match a.goal.strip_prefix('@') {
-                Some(file) => std::fs::read_to_string(file)
-                    .with_context(|| format!("cannot read goal file {file}"))?,
-                None => a.goal.clone(),
-            };
+            let goal = a.problem.goal_text()?;
             let rt = Runtime::new(Default::default())?;
             let library = a.library.load(&rt)?;
-            let cell = Cell::new(&a.world, &a.robot, 1)?;
+            let cell = Cell::new(&a.problem.world, &a.problem.robot, 1)?;
             let problem =
                 Problem::from_world(&*cell.ctx.world.read().unwrap_or_else(|p| p.into_inner()))?;
             let g = Goal::parse(&goal, &problem)?;

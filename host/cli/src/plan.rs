@@ -10,19 +10,37 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-/// Arguments of `skillhost plan`.
+/// The world, robot and goal of a planning command.
 #[derive(clap::Args)]
-pub struct Args {
+pub struct GoalArgs {
     /// The scenario: a file, or a shipped name (logistics, rotor-caps).
     #[arg(long)]
-    world: String,
+    pub world: String,
     /// The robot profile: pr2, little-helper, or a profile file.
     #[arg(long, default_value = "pr2")]
-    robot: String,
+    pub robot: String,
     /// The goal, in the descriptor language (docs/planning.md), e.g.
     /// "(and (not (empty FEEDER)) (hand-empty))"; or @FILE to read it from a file.
     #[arg(long)]
-    goal: String,
+    pub goal: String,
+}
+
+impl GoalArgs {
+    /// The goal's text (read from the file for `@FILE`).
+    pub fn goal_text(&self) -> anyhow::Result<String> {
+        match self.goal.strip_prefix('@') {
+            Some(file) => std::fs::read_to_string(file)
+                .map_err(|e| anyhow::anyhow!("cannot read goal file {file}: {e}")),
+            None => Ok(self.goal.clone()),
+        }
+    }
+}
+
+/// Arguments of `skillhost plan`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    problem: GoalArgs,
     /// Execute the plan on the simulated robot, replanning when the world disagrees.
     #[arg(long)]
     execute: bool,
@@ -79,17 +97,18 @@ fn print_decision(d: &Decision) {
 
 /// Runs `skillhost plan`.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let goal = match args.goal.strip_prefix('@') {
-        Some(file) => std::fs::read_to_string(file)
-            .map_err(|e| anyhow::anyhow!("cannot read goal file {file}: {e}"))?,
-        None => args.goal.clone(),
-    };
+    let goal = args.problem.goal_text()?;
     if !(args.budget.is_finite() && args.budget > 0.0) {
         anyhow::bail!("--budget must be a positive number of seconds");
     }
     let rt = Runtime::new(Default::default())?;
     let library = args.library.load(&rt)?;
-    let cell = Cell::disturbed(&args.world, &args.robot, args.seed, args.disturb.as_deref())?;
+    let cell = Cell::disturbed(
+        &args.problem.world,
+        &args.problem.robot,
+        args.seed,
+        args.disturb.as_deref(),
+    )?;
     let planner = Options {
         time_budget: Duration::from_secs_f64(args.budget),
         ..Options::default()

@@ -3,7 +3,7 @@
 use crate::library::LibraryArgs;
 use crate::sim::Cell;
 use skillhost_runtime::Runtime;
-use skillhost_tasks::{Progress, StepReport, Task, TaskReport};
+use skillhost_tasks::{Progress, Task, TaskReport};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -71,17 +71,6 @@ pub fn task(name: &str) -> anyhow::Result<Task> {
     )
 }
 
-fn args_text(r: &StepReport) -> String {
-    r.arguments
-        .iter()
-        .map(|a| match &a.value {
-            skillhost_runtime::ArgValue::Entity(id) => format!("{}={id}", a.name),
-            skillhost_runtime::ArgValue::Number(x) => format!("{}={x}", a.name),
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
-}
-
 fn print_report(report: &TaskReport) {
     println!("report:");
     for r in &report.steps {
@@ -89,7 +78,7 @@ fn print_report(report: &TaskReport) {
             "  {:>2}. {} {} ({})",
             r.step,
             r.skill,
-            args_text(r),
+            r.arguments_text(),
             if r.version.is_empty() {
                 "-"
             } else {
@@ -163,7 +152,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "{} ({:.1} s) {}",
                 if r.succeeded() { "ok" } else { "FAILED" },
                 r.sim_time,
-                args_text(r)
+                r.arguments_text()
             );
         }
     });

@@ -176,8 +176,9 @@ fn changed(e: &Effect, out: &mut Vec<(String, bool)>) {
 }
 
 /// A literal of the goal that fails now and that no action can change, if any.
+/// `changes` are the predicates the domain's actions add or delete (see [`changed`]).
 fn unreachable_literal(
-    domain: &Domain,
+    changes: &[(String, bool)],
     e: &Eval<'_>,
     c: &Condition,
     positive: bool,
@@ -185,19 +186,17 @@ fn unreachable_literal(
     match c {
         Condition::And(cs) if positive => cs
             .iter()
-            .find_map(|c| unreachable_literal(domain, e, c, true)),
-        Condition::Not(c) => unreachable_literal(domain, e, c, !positive),
+            .find_map(|c| unreachable_literal(changes, e, c, true)),
+        Condition::Not(c) => unreachable_literal(changes, e, c, !positive),
         Condition::Atom(a) => {
             let now = e.holds(&mut Env::default(), c);
             if now == positive {
                 return None;
             }
-            let mut ch = Vec::new();
-            domain
-                .actions
+            (!changes
                 .iter()
-                .for_each(|act| changed(&act.effect, &mut ch));
-            (!ch.iter().any(|(n, add)| n == &a.name && *add == positive)).then(|| {
+                .any(|(n, add)| n == &a.name && *add == positive))
+            .then(|| {
                 if positive {
                     a.to_string()
                 } else {
@@ -296,7 +295,11 @@ pub fn plan(
             total_ms: 0.0,
         });
     }
-    if let Some(what) = unreachable_literal(domain, &init, &goal.condition, true) {
+    let mut changes = Vec::new();
+    for a in &domain.actions {
+        changed(&a.effect, &mut changes);
+    }
+    if let Some(what) = unreachable_literal(&changes, &init, &goal.condition, true) {
         return Err(Unsolvable::NoSkillAchieves { what });
     }
     let ground = ground(domain, problem);

@@ -133,20 +133,9 @@ fn failure_text(r: &StepReport) -> String {
         "step {} ({} {}) failed: {}",
         r.step,
         r.skill,
-        args_text(r),
+        r.arguments_text(),
         r.summary()
     )
-}
-
-fn args_text(r: &StepReport) -> String {
-    r.arguments
-        .iter()
-        .map(|a| match &a.value {
-            skillhost_runtime::ArgValue::Entity(id) => id.clone(),
-            skillhost_runtime::ArgValue::Number(x) => x.to_string(),
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
 }
 
 /// Reaches `goal` (descriptor-language text) with the skills of `library` on `ctx`:

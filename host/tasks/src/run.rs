@@ -54,6 +54,18 @@ impl StepReport {
         matches!(&self.result, StepResult::Ran { outcome } if outcome.succeeded())
     }
 
+    /// The arguments as `name=value ...`.
+    pub fn arguments_text(&self) -> String {
+        self.arguments
+            .iter()
+            .map(|a| match &a.value {
+                skillhost_runtime::ArgValue::Entity(id) => format!("{}={id}", a.name),
+                skillhost_runtime::ArgValue::Number(x) => format!("{}={x}", a.name),
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
     /// One line: why it failed, or its summary.
     pub fn summary(&self) -> String {
         match &self.result {
