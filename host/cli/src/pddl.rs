@@ -43,7 +43,7 @@ pub fn run(cmd: &Command) -> anyhow::Result<ExitCode> {
             std::fs::create_dir_all(&a.out)
                 .with_context(|| format!("cannot create {}", a.out.display()))?;
             let (d, p) = (a.out.join("domain.pddl"), a.out.join("problem.pddl"));
-            std::fs::write(&d, domain_pddl(&domain, &problem.kinds))
+            std::fs::write(&d, domain_pddl(&domain, &problem.types))
                 .with_context(|| format!("cannot write {}", d.display()))?;
             let name = format!("{}-{}", cell.scenario.name, cell.profile.name);
             std::fs::write(&p, problem_pddl(&problem, &g, &name))

@@ -186,6 +186,16 @@ impl NumOp {
             NumOp::Div => "/",
         }
     }
+
+    /// `x op y`.
+    pub fn apply(self, x: f64, y: f64) -> f64 {
+        match self {
+            NumOp::Add => x + y,
+            NumOp::Sub => x - y,
+            NumOp::Mul => x * y,
+            NumOp::Div => x / y,
+        }
+    }
 }
 
 impl UpdateOp {

@@ -3,7 +3,7 @@
 
 use crate::problem::Problem;
 use crate::state::{Key, State, key};
-use skillhost_domain::{Atom, CmpOp, Condition, Effect, NumExpr, NumOp, Term, TypedVar, UpdateOp};
+use skillhost_domain::{Atom, CmpOp, Condition, Effect, NumExpr, Term, TypedVar, UpdateOp};
 
 /// Variable bindings, innermost last; the names borrow from the expressions.
 #[derive(Default, Clone)]
@@ -47,6 +47,17 @@ pub(crate) struct Changes {
     update: Vec<(Key, UpdateOp, f64)>,
 }
 
+/// `x op y` (equality within 1e-9).
+pub(crate) fn compare(op: CmpOp, x: f64, y: f64) -> bool {
+    match op {
+        CmpOp::Lt => x < y,
+        CmpOp::Le => x <= y,
+        CmpOp::Gt => x > y,
+        CmpOp::Ge => x >= y,
+        CmpOp::Eq => (x - y).abs() < 1e-9,
+    }
+}
+
 /// Evaluates one state.
 pub(crate) struct Eval<'a> {
     pub p: &'a Problem,
@@ -54,14 +65,14 @@ pub(crate) struct Eval<'a> {
 }
 
 impl Eval<'_> {
-    fn term(&self, env: &Env, t: &Term) -> Option<u16> {
+    pub(crate) fn term(&self, env: &Env, t: &Term) -> Option<u16> {
         match t {
             Term::Var(v) => env.get(v),
             Term::Const(c) => self.p.object(c),
         }
     }
 
-    fn atom_key(&self, env: &Env, a: &Atom, function: bool) -> Option<Key> {
+    pub(crate) fn atom_key(&self, env: &Env, a: &Atom, function: bool) -> Option<Key> {
         let sym = if function {
             self.p.func(&a.name)?
         } else {
@@ -106,16 +117,7 @@ impl Eval<'_> {
             Condition::Same(a, b) => {
                 matches!((self.term(env, a), self.term(env, b)), (Some(x), Some(y)) if x == y)
             }
-            Condition::Compare(op, a, b) => {
-                let (x, y) = (self.num(env, a), self.num(env, b));
-                match op {
-                    CmpOp::Lt => x < y,
-                    CmpOp::Le => x <= y,
-                    CmpOp::Gt => x > y,
-                    CmpOp::Ge => x >= y,
-                    CmpOp::Eq => (x - y).abs() < 1e-9,
-                }
-            }
+            Condition::Compare(op, a, b) => compare(*op, self.num(env, a), self.num(env, b)),
             Condition::Forall(vars, c) => self.quantify(env, vars, true, &mut |s, e| s.holds(e, c)),
             Condition::Exists(vars, c) => {
                 self.quantify(env, vars, false, &mut |s, e| s.holds(e, c))
@@ -131,15 +133,7 @@ impl Eval<'_> {
                 .map_or(f64::NAN, |k| self.s.value(k)),
             // Number parameters are not planned (see Domain::from_skills).
             NumExpr::Var(..) => f64::NAN,
-            NumExpr::Op(op, a, b) => {
-                let (x, y) = (self.num(env, a), self.num(env, b));
-                match op {
-                    NumOp::Add => x + y,
-                    NumOp::Sub => x - y,
-                    NumOp::Mul => x * y,
-                    NumOp::Div => x / y,
-                }
-            }
+            NumExpr::Op(op, a, b) => op.apply(self.num(env, a), self.num(env, b)),
             NumExpr::If(c, a, b) => {
                 if self.holds(env, c) {
                     self.num(env, a)

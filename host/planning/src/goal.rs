@@ -4,7 +4,7 @@
 
 use crate::error::PlanError;
 use crate::problem::Problem;
-use skillhost_domain::{Atom, Condition, NumExpr, Term, Vocabulary, parse_condition};
+use skillhost_domain::{Atom, Condition, NumExpr, Term, parse_condition};
 
 /// A checked goal.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,31 +17,25 @@ pub struct Goal {
 
 struct Check<'a> {
     p: &'a Problem,
-    vocab: Vocabulary,
     scope: Vec<String>,
 }
 
 impl Check<'_> {
     fn atom(&self, a: &Atom, function: bool) -> Result<(), String> {
-        let sig = if function {
-            self.vocab.function(&a.name)
-        } else {
-            self.vocab.predicate(&a.name)
-        };
         let what = if function { "function" } else { "predicate" };
-        let Some(sig) = sig else {
+        let Some(params) = self.p.signature(&a.name, function) else {
             return Err(format!("unknown {what} `{}`", a.name));
         };
-        if sig.params.len() != a.args.len() {
+        if params.len() != a.args.len() {
             return Err(format!(
                 "`{}` takes {} argument(s) ({}), found {}",
                 a.name,
-                sig.params.len(),
-                sig.params.join(", "),
+                params.len(),
+                params.join(", "),
                 a.args.len()
             ));
         }
-        for (t, want) in a.args.iter().zip(&sig.params) {
+        for (t, want) in a.args.iter().zip(params) {
             match t {
                 Term::Var(v) if self.scope.contains(v) => {}
                 Term::Var(v) => return Err(format!("`?{v}` is not bound by forall or exists")),
@@ -49,7 +43,7 @@ impl Check<'_> {
                     None => return Err(format!("no entity `{c}` in the world model")),
                     Some(i) => {
                         let kind = &self.p.objects[i as usize].kind;
-                        if !self.p.kinds.is_a(kind, want) {
+                        if !self.p.types.is_a(kind, want) {
                             return Err(format!(
                                 "`{}` expects a `{want}`, but `{c}` is a `{kind}`",
                                 a.name
@@ -91,7 +85,7 @@ impl Check<'_> {
             }
             Condition::Forall(vars, c) | Condition::Exists(vars, c) => {
                 for v in vars {
-                    if !self.p.kinds.contains(&v.type_name) {
+                    if !self.p.types.contains(&v.type_name) {
                         return Err(format!("`?{}`: unknown kind `{}`", v.name, v.type_name));
                     }
                     self.scope.push(v.name.clone());
@@ -109,9 +103,17 @@ impl Goal {
     /// the right arity, entities that exist and fit, variables bound by a quantifier.
     pub fn parse(source: &str, problem: &Problem) -> Result<Goal, PlanError> {
         let condition = parse_condition(source).map_err(|e| PlanError::Goal(e.to_string()))?;
+        Goal::check(condition, source, problem)
+    }
+
+    /// Checks an already parsed goal against `problem` (see [`Goal::parse`]).
+    pub(crate) fn check(
+        condition: Condition,
+        source: &str,
+        problem: &Problem,
+    ) -> Result<Goal, PlanError> {
         let mut check = Check {
             p: problem,
-            vocab: Vocabulary::default(),
             scope: Vec::new(),
         };
         check.cond(&condition).map_err(PlanError::Goal)?;

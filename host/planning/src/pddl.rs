@@ -5,25 +5,13 @@ use crate::domain::Domain;
 use crate::goal::Goal;
 use crate::problem::Problem;
 use skillhost_domain::{NumExpr, Vocabulary};
-use skillhost_world::Kinds;
+use crate::types::Types;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 /// The requirements our descriptors use.
 const REQUIREMENTS: &str = ":typing :equality :negative-preconditions :disjunctive-preconditions \
 :universal-preconditions :existential-preconditions :conditional-effects :numeric-fluents";
-
-/// `kind`'s parent: the nearest kind it is a sub-kind of.
-fn parent(kinds: &Kinds, kind: &str) -> Option<String> {
-    let ancestors: Vec<&str> = kinds
-        .all()
-        .filter(|k| *k != kind && kinds.is_a(kind, k))
-        .collect();
-    ancestors
-        .iter()
-        .find(|a| ancestors.iter().all(|b| kinds.is_a(a, b)))
-        .map(|a| a.to_string())
-}
 
 /// `(increase (total-cost) ..)` for a cost, `(if c a b)` turned into conditional effects.
 fn cost_effects(cost: &NumExpr, guards: &mut Vec<String>, out: &mut Vec<String>) {
@@ -48,7 +36,7 @@ fn cost_effects(cost: &NumExpr, guards: &mut Vec<String>, out: &mut Vec<String>)
 }
 
 /// The domain as a PDDL 2.1 `define (domain skillhost)`.
-pub fn domain_pddl(domain: &Domain, kinds: &Kinds) -> String {
+pub fn domain_pddl(domain: &Domain, types: &Types) -> String {
     let vocab = Vocabulary::default();
     let mut s = String::new();
     let _ = writeln!(
@@ -62,9 +50,12 @@ pub fn domain_pddl(domain: &Domain, kinds: &Kinds) -> String {
     let _ = writeln!(s, "  (:requirements {REQUIREMENTS})");
     // Types, grouped by parent.
     let mut by_parent: BTreeMap<String, Vec<String>> = BTreeMap::new();
-    for k in kinds.all().filter(|k| *k != "entity") {
-        if let Some(p) = parent(kinds, k) {
-            by_parent.entry(p).or_default().push(k.to_string());
+    if types.root() != "object" {
+        by_parent.insert("object".into(), vec![types.root().to_string()]);
+    }
+    for k in types.all() {
+        if let Some(p) = types.parent(k) {
+            by_parent.entry(p.to_string()).or_default().push(k.to_string());
         }
     }
     let _ = writeln!(s, "  (:types");

@@ -3,7 +3,10 @@
 use crate::error::PlanError;
 use crate::state::{Key, State, key, unkey};
 use skillhost_domain::Vocabulary;
-use skillhost_world::{ATTACHED, HOLDING, Kinds, Query, Value, View};
+use crate::types::Types;
+use crate::state::MAX_ARITY;
+use crate::state::MAX_SYMBOLS;
+use skillhost_world::{ATTACHED, HOLDING, Query, Value, View};
 use std::collections::HashMap;
 
 /// How close the robot's base must be to a location's approach pose for `robot-at`:
@@ -23,19 +26,22 @@ pub struct Object {
     pub kind: String,
 }
 
-/// Objects, the kinds they belong to, and the initial state.
+/// A predicate's or function's name and argument types.
+pub(crate) type Symbol = (String, Vec<String>);
+
+/// Objects, the types they belong to, and the initial state.
 #[derive(Debug, Clone)]
 pub struct Problem {
-    /// Every entity except robots, in id order.
+    /// The objects (for a world problem: every entity except robots, in id order).
     pub objects: Vec<Object>,
     /// The initial state.
     pub init: State,
-    /// The kind hierarchy of the world model.
-    pub kinds: Kinds,
-    pub(crate) predicates: Vec<String>,
-    pub(crate) functions: Vec<String>,
+    /// The type hierarchy.
+    pub types: Types,
+    pub(crate) predicates: Vec<Symbol>,
+    pub(crate) functions: Vec<Symbol>,
     index: HashMap<String, u16>,
-    /// The objects of each kind (incl. its sub-kinds).
+    /// The objects of each type (incl. its sub-types).
     members: HashMap<String, Vec<u16>>,
 }
 
@@ -48,11 +54,74 @@ fn number(v: Option<&Value>) -> Option<f64> {
 }
 
 impl Problem {
+    /// A problem over `objects` with these predicates and functions (name, argument
+    /// types) and an empty initial state.
+    pub(crate) fn new(
+        types: Types,
+        predicates: Vec<Symbol>,
+        functions: Vec<Symbol>,
+        objects: Vec<Object>,
+    ) -> Result<Problem, PlanError> {
+        if objects.len() >= 0xffff {
+            return Err(PlanError::World(format!(
+                "{} objects; the planner handles fewer than 65535",
+                objects.len()
+            )));
+        }
+        if let Some((name, args)) = predicates
+            .iter()
+            .chain(&functions)
+            .find(|(_, args)| args.len() > MAX_ARITY)
+        {
+            return Err(PlanError::World(format!(
+                "`{name}` has {} arguments; the planner handles at most {MAX_ARITY}",
+                args.len()
+            )));
+        }
+        if predicates.len().max(functions.len()) >= MAX_SYMBOLS {
+            return Err(PlanError::World("too many predicates or functions".into()));
+        }
+        let mut index = HashMap::new();
+        for (i, o) in objects.iter().enumerate() {
+            if index.insert(o.id.clone(), i as u16).is_some() {
+                return Err(PlanError::World(format!("object `{}` is declared twice", o.id)));
+            }
+            if !types.contains(&o.kind) {
+                return Err(PlanError::World(format!(
+                    "object `{}`: unknown type `{}`",
+                    o.id, o.kind
+                )));
+            }
+        }
+        let members: HashMap<String, Vec<u16>> = types
+            .all()
+            .map(|k| {
+                let of: Vec<u16> = objects
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, o)| types.is_a(&o.kind, k))
+                    .map(|(i, _)| i as u16)
+                    .collect();
+                (k.to_string(), of)
+            })
+            .collect();
+        Ok(Problem {
+            members,
+            objects,
+            init: State::default(),
+            types,
+            predicates,
+            functions,
+            index,
+        })
+    }
+
     /// The problem the world model describes now.
     pub fn from_world(world: &dyn View) -> Result<Problem, PlanError> {
         let vocab = Vocabulary::default();
-        let predicates: Vec<String> = vocab.predicates().map(|(n, _)| n.to_string()).collect();
-        let functions: Vec<String> = vocab.functions().map(|(n, _)| n.to_string()).collect();
+        let sig = |(n, s): (&str, &skillhost_domain::Signature)| (n.to_string(), s.params.clone());
+        let predicates: Vec<Symbol> = vocab.predicates().map(sig).collect();
+        let functions: Vec<Symbol> = vocab.functions().map(sig).collect();
         let kinds = world.kinds().clone();
         let mut entities = world.entities();
         entities.sort_by(|a, b| a.id.cmp(&b.id));
@@ -68,38 +137,7 @@ impl Problem {
                 kind: e.kind.clone(),
             })
             .collect();
-        if objects.len() >= 0xffff {
-            return Err(PlanError::World(format!(
-                "{} entities; the planner handles fewer than 65535",
-                objects.len()
-            )));
-        }
-        let index: HashMap<String, u16> = objects
-            .iter()
-            .enumerate()
-            .map(|(i, o)| (o.id.clone(), i as u16))
-            .collect();
-        let members: HashMap<String, Vec<u16>> = kinds
-            .all()
-            .map(|k| {
-                let of: Vec<u16> = objects
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, o)| kinds.is_a(&o.kind, k))
-                    .map(|(i, _)| i as u16)
-                    .collect();
-                (k.to_string(), of)
-            })
-            .collect();
-        let mut p = Problem {
-            members,
-            objects,
-            init: State::default(),
-            kinds: kinds.clone(),
-            predicates,
-            functions,
-            index,
-        };
+        let mut p = Problem::new(Types::from_kinds(&kinds), predicates, functions, objects)?;
         let mut s = State::default();
         let fact = |p: &Problem, name: &str, args: &[&str]| -> Key {
             let ids: Vec<u16> = args.iter().map(|a| p.index[*a]).collect();
@@ -209,11 +247,20 @@ impl Problem {
     }
 
     pub(crate) fn pred(&self, name: &str) -> Option<usize> {
-        self.predicates.iter().position(|p| p == name)
+        self.predicates.iter().position(|(p, _)| p == name)
     }
 
     pub(crate) fn func(&self, name: &str) -> Option<usize> {
-        self.functions.iter().position(|f| f == name)
+        self.functions.iter().position(|(f, _)| f == name)
+    }
+
+    /// The argument types of predicate (`!function`) or function `name`.
+    pub(crate) fn signature(&self, name: &str, function: bool) -> Option<&[String]> {
+        let table = if function { &self.functions } else { &self.predicates };
+        table
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, a)| a.as_slice())
     }
 
     /// The facts of `state` in PDDL syntax, e.g. `(at BOX-1 SHELF-2)`, and the fluents,
@@ -229,14 +276,14 @@ impl Problem {
             .iter()
             .map(|k| {
                 let (sym, a) = unkey(*k);
-                format!("({}{})", self.predicates[sym], args(&a))
+                format!("({}{})", self.predicates[sym].0, args(&a))
             })
             .collect();
         out.extend(state.nums.iter().map(|(k, v)| {
             let (sym, a) = unkey(*k);
             format!(
                 "(= ({}{}) {})",
-                self.functions[sym],
+                self.functions[sym].0,
                 args(&a),
                 f64::from_bits(*v)
             )

@@ -1,17 +1,25 @@
-//! The planner: forward search over ground actions. A greedy best-first search (goal
-//! distance = failing goal conditions) finds a first plan fast; then a uniform-cost
-//! search, pruned by the best cost so far, improves it until it is proven optimal or
-//! the time budget ends.
+//! The planner: forward search over ground actions (see `ground`), anytime. A greedy
+//! best-first search guided by the relaxed-plan heuristic and its preferred actions
+//! (see `relaxed`) finds a first plan fast; weighted A* passes with falling weights
+//! (5, 2, 1) look for cheaper ones, and a uniform-cost pass proves the best optimal —
+//! each pass pruned by the best cost so far, all within one time budget.
+//!
+//! All passes are *lazy*: a successor is queued as (parent, action) with its parent's
+//! estimate and only built and evaluated when it is taken from the queue, so memory
+//! grows with the states expanded, not with those generated.
 
 use crate::domain::Domain;
 use crate::eval::{Changes, Env, Eval, apply};
 use crate::goal::Goal;
+use crate::ground::{Compiler, GCond, Variant, ground};
 use crate::problem::Problem;
-use crate::state::State;
+use crate::relaxed::{Relaxed, negated_symbols};
+use crate::state::{Key, State};
 use serde::Serialize;
 use skillhost_domain::{Condition, Effect};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
+use std::hash::{BuildHasher, RandomState};
 use std::time::{Duration, Instant};
 
 /// Search limits.
@@ -19,8 +27,12 @@ use std::time::{Duration, Instant};
 pub struct Options {
     /// Wall-clock budget for the whole search.
     pub time_budget: Duration,
-    /// Most states kept.
+    /// Most states kept (expanded states are kept, to build their successors from).
     pub max_states: usize,
+    /// Most memory for kept states [bytes] (estimated from the initial state's size).
+    pub max_memory: usize,
+    /// Stop at the first plan (no improvement passes).
+    pub first_only: bool,
 }
 
 impl Default for Options {
@@ -28,6 +40,8 @@ impl Default for Options {
         Options {
             time_budget: Duration::from_secs(2),
             max_states: 2_000_000,
+            max_memory: 2 << 30,
+            first_only: false,
         }
     }
 }
@@ -64,6 +78,10 @@ pub struct Plan {
     pub optimal: bool,
     /// Plans found on the way (each cheaper than the one before).
     pub improvements: usize,
+    /// When each of them was found and its cost: ([ms], cost).
+    pub history: Vec<(f64, f64)>,
+    /// Ground actions (variants) the search chose from.
+    pub ground_actions: usize,
     /// States expanded.
     pub expanded: usize,
     /// Time to the first plan [ms].
@@ -96,72 +114,6 @@ pub enum Unsolvable {
         /// Time spent [ms].
         ms: f64,
     },
-}
-
-/// An action with its arguments bound.
-struct Ground<'d> {
-    action: usize,
-    args: Vec<u16>,
-    env: Env<'d>,
-}
-
-fn ground<'d>(domain: &'d Domain, p: &Problem) -> Vec<Ground<'d>> {
-    let mut out = Vec::new();
-    for (i, a) in domain.actions.iter().enumerate() {
-        let mut combos: Vec<Vec<u16>> = vec![Vec::new()];
-        for (_, kind) in &a.params {
-            let objs: Vec<u16> = p.members(kind).to_vec();
-            combos = combos
-                .into_iter()
-                .flat_map(|c| {
-                    objs.iter().map(move |o| {
-                        let mut c = c.clone();
-                        c.push(*o);
-                        c
-                    })
-                })
-                .collect();
-        }
-        for args in combos {
-            out.push(Ground {
-                env: Env::bind(&a.params, &args),
-                action: i,
-                args,
-            });
-        }
-    }
-    out
-}
-
-/// Failing goal conditions: conjunctions and universals counted per part.
-fn distance<'n>(e: &Eval<'_>, env: &mut Env<'n>, c: &'n Condition) -> usize {
-    match c {
-        Condition::And(cs) => cs.iter().map(|c| distance(e, env, c)).sum(),
-        Condition::Forall(vars, inner) => {
-            let mut n = 0;
-            count_failing(e, env, vars, inner, &mut n);
-            n
-        }
-        c => usize::from(!e.holds(env, c)),
-    }
-}
-
-fn count_failing<'n>(
-    e: &Eval<'_>,
-    env: &mut Env<'n>,
-    vars: &'n [skillhost_domain::TypedVar],
-    inner: &'n Condition,
-    n: &mut usize,
-) {
-    let Some((first, rest)) = vars.split_first() else {
-        *n += distance(e, env, inner);
-        return;
-    };
-    for &o in e.p.members(&first.type_name) {
-        env.push(&first.name, o);
-        count_failing(e, env, rest, inner, n);
-        env.pop();
-    }
 }
 
 /// Predicates some action adds (`true`) or deletes (`false`).
@@ -208,69 +160,6 @@ fn unreachable_literal(
     }
 }
 
-struct Node {
-    state: State,
-    parent: Option<(usize, usize, f64)>,
-    g: f64,
-}
-
-fn extract(
-    nodes: &[Node],
-    mut i: usize,
-    ground: &[Ground],
-    domain: &Domain,
-    p: &Problem,
-) -> Vec<PlanStep> {
-    let mut steps = Vec::new();
-    while let Some((parent, g, cost)) = nodes[i].parent {
-        let a = &domain.actions[ground[g].action];
-        steps.push(PlanStep {
-            skill: a.name.clone(),
-            args: a
-                .params
-                .iter()
-                .zip(&ground[g].args)
-                .map(|((n, _), o)| (n.clone(), p.objects[*o as usize].id.clone()))
-                .collect(),
-            cost,
-        });
-        i = parent;
-    }
-    steps.reverse();
-    steps
-}
-
-/// Successors of `s`: (ground action index, cost, next state).
-fn successors(
-    domain: &Domain,
-    p: &Problem,
-    ground: &[Ground],
-    s: &State,
-) -> Vec<(usize, f64, State)> {
-    let e = Eval { p, s };
-    let mut out = Vec::new();
-    for (i, g) in ground.iter().enumerate() {
-        let a = &domain.actions[g.action];
-        let mut env = g.env.clone();
-        if !e.holds(&mut env, &a.pre) {
-            continue;
-        }
-        let cost = e.num(&mut env, &a.cost);
-        let cost = if cost.is_finite() && cost >= 0.0 {
-            cost
-        } else {
-            1.0
-        };
-        let mut changes = Changes::default();
-        e.effects(&mut env, &a.effect, &mut changes);
-        let next = apply(s, &changes);
-        if &next != s {
-            out.push((i, cost, next));
-        }
-    }
-    out
-}
-
 /// Plans `goal` in `domain` from `problem`'s initial state.
 pub fn plan(
     domain: &Domain,
@@ -279,7 +168,6 @@ pub fn plan(
     opts: &Options,
 ) -> Result<Plan, Unsolvable> {
     let started = Instant::now();
-    let deadline = started + opts.time_budget;
     let init = Eval {
         p: problem,
         s: &problem.init,
@@ -290,6 +178,8 @@ pub fn plan(
             cost: 0.0,
             optimal: true,
             improvements: 1,
+            history: vec![(0.0, 0.0)],
+            ground_actions: 0,
             expanded: 0,
             first_ms: 0.0,
             total_ms: 0.0,
@@ -302,49 +192,40 @@ pub fn plan(
     if let Some(what) = unreachable_literal(&changes, &init, &goal.condition, true) {
         return Err(Unsolvable::NoSkillAchieves { what });
     }
-    let ground = ground(domain, problem);
-    let is_goal = |s: &State| Eval { p: problem, s }.holds(&mut Env::default(), &goal.condition);
-    let h = |s: &State| {
-        distance(
-            &Eval { p: problem, s },
-            &mut Env::default(),
-            &goal.condition,
-        ) as f64
+    let compiler = Compiler::new(domain, problem);
+    let goal = compiler.cond(&mut Env::default(), &goal.condition);
+    let variants = ground(domain, problem, &compiler, &negated_symbols(&goal));
+    let state_bytes = 64 + problem.init.facts.len() * 16 + problem.init.nums.len() * 24;
+    let mut search = Search {
+        domain,
+        problem,
+        variants: &variants,
+        triggers: Triggers::new(&variants),
+        relaxed: Relaxed::new(&variants, &goal),
+        goal: &goal,
+        deadline: started + opts.time_budget,
+        max_nodes: opts.max_states.min(opts.max_memory / state_bytes).max(1),
     };
     let mut expanded = 0;
     let mut best: Option<(f64, Vec<PlanStep>)> = None;
-    let mut first_ms = 0.0;
-    let mut improvements = 0;
+    let mut history = Vec::new();
     let mut complete = false;
-    // Greedy first (weight ∞), then weighted A* with falling weights, then uniform cost
-    // (weight 0) to prove the best plan optimal; each pruned by the best cost so far.
     for weight in [f64::INFINITY, 5.0, 2.0, 1.0, 0.0] {
-        let r = weighted_astar(
-            domain,
-            problem,
-            &ground,
-            weight,
-            &h,
-            &is_goal,
-            best.as_ref().map(|b| b.0),
-            deadline,
-            opts.max_states,
-        );
+        let r = search.pass(weight, best.as_ref().map_or(f64::INFINITY, |b| b.0));
         expanded += r.expanded;
         if let Some((cost, steps)) = r.plan
             && best.as_ref().is_none_or(|(c, _)| cost < *c - 1e-9)
         {
-            if best.is_none() {
-                first_ms = started.elapsed().as_secs_f64() * 1e3;
-            }
+            history.push((started.elapsed().as_secs_f64() * 1e3, cost));
             best = Some((cost, steps));
-            improvements += 1;
         }
-        if !r.complete {
+        if !r.complete || (opts.first_only && best.is_some()) {
             break;
         }
-        if weight == 0.0 {
+        // A complete greedy pass without a plan searched everything reachable.
+        if weight == 0.0 || best.is_none() {
             complete = true;
+            break;
         }
     }
     let total_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -353,9 +234,11 @@ pub fn plan(
             steps,
             cost,
             optimal: complete,
-            improvements,
+            improvements: history.len(),
+            first_ms: history[0].0,
+            history,
+            ground_actions: variants.len(),
             expanded,
-            first_ms,
             total_ms,
         }),
         None if complete => Err(Unsolvable::Exhausted { expanded }),
@@ -366,89 +249,214 @@ pub fn plan(
     }
 }
 
+/// Which variants may apply in a state: each is filed under one fact it requires (the
+/// one the fewest variants share), so that only variants whose fact holds are checked.
+struct Triggers {
+    by_fact: HashMap<Key, Vec<u32>>,
+    always: Vec<u32>,
+}
+
+impl Triggers {
+    fn new(variants: &[Variant]) -> Triggers {
+        let mut uses: HashMap<Key, usize> = HashMap::new();
+        for v in variants {
+            for k in &v.required {
+                *uses.entry(*k).or_default() += 1;
+            }
+        }
+        let mut by_fact: HashMap<Key, Vec<u32>> = HashMap::new();
+        let mut always = Vec::new();
+        for (i, v) in variants.iter().enumerate() {
+            match v.required.iter().min_by_key(|k| uses[*k]) {
+                Some(k) => by_fact.entry(*k).or_default().push(i as u32),
+                None => always.push(i as u32),
+            }
+        }
+        Triggers { by_fact, always }
+    }
+
+    /// The variants that apply in `s`, in index order.
+    fn applicable(&self, variants: &[Variant], s: &State) -> Vec<u32> {
+        let mut out: Vec<u32> = self
+            .always
+            .iter()
+            .copied()
+            .filter(|v| variants[*v as usize].pre.holds(s))
+            .collect();
+        for k in &s.facts {
+            if let Some(vs) = self.by_fact.get(k) {
+                out.extend(vs.iter().filter(|v| variants[**v as usize].pre.holds(s)));
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+}
+
+/// An expanded state.
+struct Node {
+    state: State,
+    /// (parent node, variant) — `None` for the initial state.
+    parent: Option<(u32, u32)>,
+    g: f64,
+}
+
 /// What one search pass found.
 struct Pass {
     plan: Option<(f64, Vec<PlanStep>)>,
     expanded: usize,
-    /// The pass ran to its end (not stopped by the budget).
+    /// The pass ran to its end (not stopped by a limit).
     complete: bool,
 }
 
-/// Best-first search on g + weight·h (weight ∞: h alone, ties by g), pruning states
-/// that cannot beat `bound`. With weight 0 it is uniform-cost search and its first
-/// plan is optimal; with `bound` it then proves the bound optimal when it finds none.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "one search, its inputs spelled out"
-)]
-fn weighted_astar(
-    domain: &Domain,
-    problem: &Problem,
-    ground: &[Ground<'_>],
-    weight: f64,
-    h: &dyn Fn(&State) -> f64,
-    is_goal: &dyn Fn(&State) -> bool,
-    bound: Option<f64>,
+/// A queued successor: (priority, g, order, parent node, variant).
+type Entry = Reverse<(u64, u64, u64, u32, u32)>;
+
+/// Everything the passes share.
+struct Search<'a> {
+    domain: &'a Domain,
+    problem: &'a Problem,
+    variants: &'a [Variant],
+    triggers: Triggers,
+    relaxed: Relaxed<'a>,
+    goal: &'a GCond,
     deadline: Instant,
-    max_states: usize,
-) -> Pass {
-    let f = |g: f64, hv: f64| {
-        if weight.is_infinite() {
-            (hv, g)
-        } else {
-            (g + weight * hv, g)
+    max_nodes: usize,
+}
+
+impl Search<'_> {
+    /// `parent` with variant `v` applied.
+    fn successor(&self, parent: &State, v: u32) -> State {
+        let var = &self.variants[v as usize];
+        let action = &self.domain.actions[var.action];
+        let e = Eval {
+            p: self.problem,
+            s: parent,
+        };
+        let mut changes = Changes::default();
+        e.effects(
+            &mut Env::bind(&action.params, &var.args),
+            &action.effect,
+            &mut changes,
+        );
+        apply(parent, &changes)
+    }
+
+    fn steps(&self, nodes: &[Node], mut i: usize) -> Vec<PlanStep> {
+        let mut steps = Vec::new();
+        while let Some((parent, v)) = nodes[i].parent {
+            let var = &self.variants[v as usize];
+            let a = &self.domain.actions[var.action];
+            steps.push(PlanStep {
+                skill: a.name.clone(),
+                args: a
+                    .params
+                    .iter()
+                    .zip(&var.args)
+                    .map(|((n, _), o)| (n.clone(), self.problem.objects[*o as usize].id.clone()))
+                    .collect(),
+                cost: nodes[i].g - nodes[parent as usize].g,
+            });
+            i = parent as usize;
         }
-    };
-    let key = |(a, b): (f64, f64)| (a.to_bits(), b.to_bits());
-    let bound = bound.unwrap_or(f64::INFINITY);
-    let mut nodes = vec![Node {
-        state: problem.init.clone(),
-        parent: None,
-        g: 0.0,
-    }];
-    let mut g_best: HashMap<State, f64> = HashMap::from([(problem.init.clone(), 0.0)]);
-    let mut open = BinaryHeap::from([Reverse((key(f(0.0, h(&problem.init))), 0usize))]);
-    let mut expanded = 0;
-    while let Some(Reverse((_, i))) = open.pop() {
-        if Instant::now() > deadline || nodes.len() > max_states {
-            return Pass {
-                plan: None,
-                expanded,
-                complete: false,
+        steps.reverse();
+        steps
+    }
+
+    /// One best-first pass on g + weight·h (weight ∞: h alone, ties by g; weight 0:
+    /// uniform cost, whose first plan is optimal), pruning anything that cannot beat
+    /// `bound`. The greedy pass also favours the heuristic's preferred actions: they
+    /// go to a second queue, taken from in turn and 1000 times in a row after each
+    /// new best estimate (as in Fast Downward's lazy greedy search).
+    fn pass(&mut self, weight: f64, bound: f64) -> Pass {
+        let greedy = weight.is_infinite();
+        let priority = |g: f64, h: f64| {
+            if greedy { h } else { g + weight * h }.to_bits()
+        };
+        let hasher = RandomState::new();
+        let mut nodes: Vec<Node> = Vec::new();
+        let mut seen: HashMap<u64, u32> = HashMap::new();
+        let (mut open, mut open_pref): (BinaryHeap<Entry>, BinaryHeap<Entry>) = Default::default();
+        let mut order = 0u64;
+        let (mut boost, mut turn, mut best_h) = (0u32, false, f64::INFINITY);
+        let mut expanded = 0;
+        let mut pending: Option<(State, Option<(u32, u32)>, f64)> =
+            Some((self.problem.init.clone(), None, 0.0));
+        loop {
+            let (state, parent, g) = match pending.take() {
+                Some(p) => p,
+                None => {
+                    let take_pref = !open_pref.is_empty() && (boost > 0 || turn || open.is_empty());
+                    turn = !turn;
+                    let entry = if take_pref {
+                        boost = boost.saturating_sub(1);
+                        open_pref.pop()
+                    } else {
+                        open.pop()
+                    };
+                    let Some(Reverse((_, g, _, p, v))) = entry else {
+                        return Pass {
+                            plan: None,
+                            expanded,
+                            complete: true,
+                        };
+                    };
+                    let g = f64::from_bits(g);
+                    (self.successor(&nodes[p as usize].state, v), Some((p, v)), g)
+                }
             };
-        }
-        let g = nodes[i].g;
-        if g_best.get(&nodes[i].state).is_some_and(|b| *b < g - 1e-9) {
-            continue;
-        }
-        expanded += 1;
-        let s = nodes[i].state.clone();
-        if is_goal(&s) {
-            return Pass {
-                plan: Some((g, extract(&nodes, i, ground, domain, problem))),
-                expanded,
-                complete: true,
-            };
-        }
-        for (gi, cost, next) in successors(domain, problem, ground, &s) {
-            let gn = g + cost;
-            if gn >= bound - 1e-9 || g_best.get(&next).is_some_and(|b| *b <= gn + 1e-9) {
+            if Instant::now() > self.deadline || nodes.len() >= self.max_nodes {
+                return Pass {
+                    plan: None,
+                    expanded,
+                    complete: false,
+                };
+            }
+            let fingerprint = hasher.hash_one(&state);
+            if let Some(&j) = seen.get(&fingerprint)
+                && nodes[j as usize].state == state
+                && nodes[j as usize].g <= g + 1e-9
+            {
                 continue;
             }
-            let hn = h(&next);
-            g_best.insert(next.clone(), gn);
-            nodes.push(Node {
-                state: next,
-                parent: Some((i, gi, cost)),
-                g: gn,
-            });
-            // Non-negative f64 values order like their bits.
-            open.push(Reverse((key(f(gn, hn)), nodes.len() - 1)));
+            let i = nodes.len() as u32;
+            seen.insert(fingerprint, i);
+            expanded += 1;
+            let at_goal = self.goal.holds(&state);
+            nodes.push(Node { state, parent, g });
+            let state = &nodes[i as usize].state;
+            if at_goal {
+                return Pass {
+                    plan: Some((g, self.steps(&nodes, i as usize))),
+                    expanded,
+                    complete: true,
+                };
+            }
+            let (h, preferred) = if weight == 0.0 {
+                (0.0, Vec::new())
+            } else {
+                match self.relaxed.estimate(state) {
+                    Some(e) => (e.h, e.preferred),
+                    None => continue,
+                }
+            };
+            if greedy && h < best_h {
+                best_h = h;
+                boost += 1000;
+            }
+            for v in self.triggers.applicable(self.variants, state) {
+                let c = self.variants[v as usize].cost.value(state);
+                let gn = g + if c.is_finite() && c >= 0.0 { c } else { 1.0 };
+                if gn >= bound - 1e-9 {
+                    continue;
+                }
+                order += 1;
+                let entry = Reverse((priority(gn, h), gn.to_bits(), order, i, v));
+                if greedy && preferred.binary_search(&v).is_ok() {
+                    open_pref.push(entry);
+                }
+                open.push(entry);
+            }
         }
-    }
-    Pass {
-        plan: None,
-        expanded,
-        complete: true,
     }
 }

@@ -1,22 +1,31 @@
 //! A planning state: the ground facts that hold and the values of the numeric fluents,
 //! as sorted vectors of compact keys, cheap to hash and compare.
 
-/// A ground predicate or fluent: its symbol and up to two object indices.
+/// A ground predicate or fluent: its symbol (15 bits) and up to [`MAX_ARITY`] object
+/// indices (16 bits each). The top bit is free for the planner's heuristic, which marks
+/// "this fact is false" goals with it.
 pub(crate) type Key = u64;
+
+/// Most arguments a predicate or function may take.
+pub const MAX_ARITY: usize = 3;
+
+/// Most predicates (or functions) a problem may have.
+pub(crate) const MAX_SYMBOLS: usize = 1 << 15;
 
 /// No argument in that position.
 const NONE: u64 = 0xffff;
 
-/// The key of symbol `sym` applied to `args` (at most two).
+/// The key of symbol `sym` applied to `args` (at most [`MAX_ARITY`]).
 pub(crate) fn key(sym: usize, args: &[u16]) -> Key {
+    debug_assert!(args.len() <= MAX_ARITY && sym < MAX_SYMBOLS);
     let a = |i: usize| args.get(i).map_or(NONE, |v| u64::from(*v));
-    ((sym as u64) << 32) | (a(0) << 16) | a(1)
+    ((sym as u64) << 48) | (a(0) << 32) | (a(1) << 16) | a(2)
 }
 
 /// The symbol and arguments of a key.
 pub(crate) fn unkey(k: Key) -> (usize, Vec<u16>) {
-    let sym = (k >> 32) as usize;
-    let args = [(k >> 16) & 0xffff, k & 0xffff]
+    let sym = ((k >> 48) & 0x7fff) as usize;
+    let args = [(k >> 32) & 0xffff, (k >> 16) & 0xffff, k & 0xffff]
         .into_iter()
         .filter(|a| *a != NONE)
         .map(|a| a as u16)
