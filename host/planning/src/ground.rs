@@ -9,7 +9,7 @@ use crate::domain::Domain;
 use crate::eval::{Env, Eval, compare};
 use crate::problem::Problem;
 use crate::state::{Key, State};
-use skillhost_domain::{CmpOp, Condition, Effect, NumExpr, NumOp};
+use skillhost_domain::{CmpOp, Condition, Effect, NumExpr, NumOp, UpdateOp};
 
 /// A ground condition.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,6 +109,27 @@ impl GCond {
     }
 }
 
+impl GCond {
+    /// The facts that must not hold for it: the negated facts of a top-level
+    /// conjunction.
+    pub(crate) fn forbidden(&self) -> Vec<Key> {
+        let parts = match self {
+            GCond::And(cs) => cs.as_slice(),
+            other => std::slice::from_ref(other),
+        };
+        parts
+            .iter()
+            .filter_map(|c| match c {
+                GCond::Not(inner) => match **inner {
+                    GCond::Fact(k) => Some(k),
+                    _ => None,
+                },
+                _ => None,
+            })
+            .collect()
+    }
+}
+
 impl GNum {
     /// Its value in `s`.
     pub(crate) fn value(&self, s: &State) -> f64 {
@@ -139,6 +160,8 @@ pub(crate) struct Variant {
     pub pre: GCond,
     /// Facts that must hold (see [`GCond::required`]).
     pub required: Vec<Key>,
+    /// Facts that must not hold (see [`GCond::forbidden`]).
+    pub forbidden: Vec<Key>,
     /// The cost.
     pub cost: GNum,
     /// Facts its effects may add (conditional ones included) and, marked with
@@ -188,9 +211,9 @@ impl<'a> Compiler<'a> {
                 }
                 Some(k) => GCond::Fact(k),
             },
-            Condition::Same(a, b) => {
-                truth(matches!((self.eval.term(env, a), self.eval.term(env, b)), (Some(x), Some(y)) if x == y))
-            }
+            Condition::Same(a, b) => truth(
+                matches!((self.eval.term(env, a), self.eval.term(env, b)), (Some(x), Some(y)) if x == y),
+            ),
             Condition::Compare(op, a, b) => match (self.num(env, a), self.num(env, b)) {
                 (GNum::Const(x), GNum::Const(y)) => truth(compare(*op, x, y)),
                 (x, y) => GCond::Cmp(*op, x, y),
@@ -226,7 +249,11 @@ impl<'a> Compiler<'a> {
             NumExpr::If(c, a, b) => match self.cond(env, c) {
                 GCond::True => self.num(env, a),
                 GCond::False => self.num(env, b),
-                c => GNum::If(Box::new(c), Box::new(self.num(env, a)), Box::new(self.num(env, b))),
+                c => GNum::If(
+                    Box::new(c),
+                    Box::new(self.num(env, a)),
+                    Box::new(self.num(env, b)),
+                ),
             },
         }
     }
@@ -268,7 +295,9 @@ impl<'a> Compiler<'a> {
                 }
             }
             Effect::Forall(vars, inner) => {
-                if mentions(inner, &|a, add| add || watched.contains(&self.eval.p.pred(a).unwrap_or(usize::MAX))) {
+                if mentions(inner, &|a, add| {
+                    add || watched.contains(&self.eval.p.pred(a).unwrap_or(usize::MAX))
+                }) {
                     self.expand(env, vars, &mut |s, env| s.adds(env, inner, watched, out));
                 }
             }
@@ -287,6 +316,63 @@ fn mentions(e: &Effect, f: &dyn Fn(&str, bool) -> bool) -> bool {
         Effect::When(_, e) | Effect::Forall(_, e) => mentions(e, f),
         Effect::Update(..) => false,
     }
+}
+
+/// The predicates some action's precondition negates (anywhere in it), by symbol.
+pub(crate) fn negated_in_preconditions(domain: &Domain, p: &Problem) -> Vec<usize> {
+    fn walk(c: &Condition, negated: bool, p: &Problem, out: &mut Vec<usize>) {
+        match c {
+            Condition::And(cs) | Condition::Or(cs) => {
+                cs.iter().for_each(|c| walk(c, negated, p, out))
+            }
+            Condition::Not(c) => walk(c, !negated, p, out),
+            Condition::Imply(a, b) => {
+                walk(a, !negated, p, out);
+                walk(b, negated, p, out);
+            }
+            Condition::Forall(_, c) | Condition::Exists(_, c) => walk(c, negated, p, out),
+            Condition::Atom(a) => {
+                if negated && let Some(i) = p.pred(&a.name) {
+                    out.push(i);
+                }
+            }
+            Condition::Same(..) | Condition::Compare(..) => {}
+        }
+    }
+    let mut out = Vec::new();
+    for a in &domain.actions {
+        walk(&a.pre, false, p, &mut out);
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// The functions each action updates, by symbol, with how.
+pub(crate) fn updates(domain: &Domain, p: &Problem) -> Vec<Vec<(usize, UpdateOp)>> {
+    fn walk(e: &Effect, p: &Problem, out: &mut Vec<(usize, UpdateOp)>) {
+        match e {
+            Effect::And(es) => es.iter().for_each(|e| walk(e, p, out)),
+            Effect::When(_, e) | Effect::Forall(_, e) => walk(e, p, out),
+            Effect::Update(op, a, _) => {
+                if let Some(i) = p.func(&a.name)
+                    && !out.contains(&(i, *op))
+                {
+                    out.push((i, *op));
+                }
+            }
+            Effect::Add(_) | Effect::Delete(_) => {}
+        }
+    }
+    domain
+        .actions
+        .iter()
+        .map(|a| {
+            let mut out = Vec::new();
+            walk(&a.effect, p, &mut out);
+            out
+        })
+        .collect()
 }
 
 fn mark_changes(e: &Effect, p: &Problem, preds: &mut [bool], funcs: &mut [bool]) {
@@ -309,7 +395,12 @@ fn mark_changes(e: &Effect, p: &Problem, preds: &mut [bool], funcs: &mut [bool])
 /// Every variant of every action whose precondition is not false by the static facts.
 /// `watched`: predicate symbols whose deletion the heuristic tracks (those a goal
 /// wants false).
-pub(crate) fn ground(domain: &Domain, p: &Problem, c: &Compiler, watched: &[usize]) -> Vec<Variant> {
+pub(crate) fn ground(
+    domain: &Domain,
+    p: &Problem,
+    c: &Compiler,
+    watched: &[usize],
+) -> Vec<Variant> {
     let mut out = Vec::new();
     for (i, a) in domain.actions.iter().enumerate() {
         let mut combos: Vec<Vec<u16>> = vec![Vec::new()];
@@ -342,6 +433,7 @@ pub(crate) fn ground(domain: &Domain, p: &Problem, c: &Compiler, watched: &[usiz
                     action: i,
                     args: args.clone(),
                     required: pre.required(),
+                    forbidden: pre.forbidden(),
                     pre,
                     cost: cost.clone(),
                     adds: adds.clone(),

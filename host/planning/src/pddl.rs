@@ -4,8 +4,8 @@
 use crate::domain::Domain;
 use crate::goal::Goal;
 use crate::problem::Problem;
-use skillhost_domain::{NumExpr, Vocabulary};
 use crate::types::Types;
+use skillhost_domain::{NumExpr, Vocabulary};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -55,7 +55,10 @@ pub fn domain_pddl(domain: &Domain, types: &Types) -> String {
     }
     for k in types.all() {
         if let Some(p) = types.parent(k) {
-            by_parent.entry(p.to_string()).or_default().push(k.to_string());
+            by_parent
+                .entry(p.to_string())
+                .or_default()
+                .push(k.to_string());
         }
     }
     let _ = writeln!(s, "  (:types");

@@ -1,11 +1,11 @@
 //! The planning problem from the world model, by the rules of docs/planning.md.
 
 use crate::error::PlanError;
-use crate::state::{Key, State, key, unkey};
-use skillhost_domain::Vocabulary;
-use crate::types::Types;
 use crate::state::MAX_ARITY;
 use crate::state::MAX_SYMBOLS;
+use crate::state::{Key, State, key, unkey};
+use crate::types::Types;
+use skillhost_domain::Vocabulary;
 use skillhost_world::{ATTACHED, HOLDING, Query, Value, View};
 use std::collections::HashMap;
 
@@ -84,7 +84,10 @@ impl Problem {
         let mut index = HashMap::new();
         for (i, o) in objects.iter().enumerate() {
             if index.insert(o.id.clone(), i as u16).is_some() {
-                return Err(PlanError::World(format!("object `{}` is declared twice", o.id)));
+                return Err(PlanError::World(format!(
+                    "object `{}` is declared twice",
+                    o.id
+                )));
             }
             if !types.contains(&o.kind) {
                 return Err(PlanError::World(format!(
@@ -256,7 +259,11 @@ impl Problem {
 
     /// The argument types of predicate (`!function`) or function `name`.
     pub(crate) fn signature(&self, name: &str, function: bool) -> Option<&[String]> {
-        let table = if function { &self.functions } else { &self.predicates };
+        let table = if function {
+            &self.functions
+        } else {
+            &self.predicates
+        };
         table
             .iter()
             .find(|(n, _)| n == name)

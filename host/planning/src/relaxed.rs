@@ -1,14 +1,25 @@
 //! The planner's heuristic: the cost of a relaxed plan (FF's heuristic, with action
-//! costs). Relaxed means: deletes, negative and numeric preconditions are ignored, and
+//! costs). Relaxed means: deletes are ignored (a negative precondition or goal is a
+//! fact "k is false" of its own, true from the start if k is, and made true by actions
+//! that delete k), and
 //! conditional effects always happen; a plan for that easier problem is found by
 //! building reachability layers from the state and walking back from the goal. The
 //! relaxed plan's actions that apply now are the *preferred* ones.
 //!
-//! A goal that even the relaxed problem cannot reach is unreachable for real (the
-//! relaxation only adds possibilities), so such states are dead ends.
+//! A comparison `(< (load SHELF-2) 6)` in a precondition is a fact of its own: true in
+//! the layers' first state if it holds there, and made true by the actions that move
+//! the fluent the right way on objects they mention (pick-up of a box from SHELF-2
+//! decreases its load). That is what makes a full shelf cost something in the estimate.
+//! It is an approximation, so a goal the layers cannot reach with comparisons is tried
+//! again without them; a goal unreachable even then is unreachable for real (the
+//! relaxation only adds possibilities), and such states are dead ends.
 
-use crate::ground::{GCond, NEGATED, Variant};
-use crate::state::{Key, State};
+use crate::eval::compare;
+use crate::ground::{GCond, GNum, NEGATED, Variant};
+use crate::hash::KeyMap;
+use crate::problem::Problem;
+use crate::state::{Key, State, key, unkey};
+use skillhost_domain::{CmpOp, UpdateOp};
 use std::collections::HashMap;
 
 const UNREACHED: u32 = u32::MAX;
@@ -18,7 +29,7 @@ pub(crate) struct Relaxed<'a> {
     variants: &'a [Variant],
     goal: &'a GCond,
     /// Dense ids of the facts the variants and the goal mention.
-    ids: HashMap<Key, u32>,
+    ids: KeyMap<Key, u32>,
     pre: Vec<Vec<u32>>,
     adds: Vec<Vec<u32>>,
     /// By fact: the variants that require it.
@@ -32,9 +43,14 @@ pub(crate) struct Relaxed<'a> {
     negated: Vec<(u32, Key)>,
     in_plan: Vec<bool>,
     marked: Vec<bool>,
+    /// Comparison facts: (dense id, operator, fluent, constant).
+    cmps: Vec<(u32, CmpOp, Key, f64)>,
+    /// Comparison facts count as true from the start (the fallback pass).
+    ignore_cmps: bool,
     level: Vec<u32>,
     supporter: Vec<u32>,
     counter: Vec<u32>,
+    pre_len: Vec<u32>,
     applied_at: Vec<u32>,
 }
 
@@ -42,22 +58,38 @@ pub(crate) struct Relaxed<'a> {
 pub(crate) struct Estimate {
     /// The relaxed plan's cost (plus one per goal part it cannot express).
     pub h: f64,
-    /// Variants of the relaxed plan that apply in the state.
-    pub preferred: Vec<u32>,
+    /// Variants of the relaxed plan that apply in the state, in index order, each with
+    /// how many other relaxed-plan actions it alone enables (see [`Relaxed::estimate`]).
+    pub preferred: Vec<(u32, u32)>,
 }
 
 impl<'a> Relaxed<'a> {
-    pub(crate) fn new(variants: &'a [Variant], goal: &'a GCond) -> Relaxed<'a> {
-        let mut ids: HashMap<Key, u32> = HashMap::new();
-        let id = |k: Key, ids: &mut HashMap<Key, u32>| {
+    /// The relaxation of `variants` towards `goal`; `updates` are the functions each
+    /// action updates (see `ground::updates`).
+    pub(crate) fn new(
+        variants: &'a [Variant],
+        goal: &'a GCond,
+        problem: &Problem,
+        updates: &[Vec<(usize, UpdateOp)>],
+    ) -> Relaxed<'a> {
+        let mut ids: KeyMap<Key, u32> = KeyMap::default();
+        let id = |k: Key, ids: &mut KeyMap<Key, u32>| {
             let n = ids.len() as u32;
             *ids.entry(k).or_insert(n)
         };
-        let pre: Vec<Vec<u32>> = variants
+        let mut pre: Vec<Vec<u32>> = variants
             .iter()
-            .map(|v| v.required.iter().map(|k| id(*k, &mut ids)).collect())
+            .map(|v| {
+                let negated = v.forbidden.iter().map(|k| *k | NEGATED);
+                v.required
+                    .iter()
+                    .copied()
+                    .chain(negated)
+                    .map(|k| id(k, &mut ids))
+                    .collect()
+            })
             .collect();
-        let adds: Vec<Vec<u32>> = variants
+        let mut adds: Vec<Vec<u32>> = variants
             .iter()
             .map(|v| v.adds.iter().map(|k| id(*k, &mut ids)).collect())
             .collect();
@@ -66,8 +98,51 @@ impl<'a> Relaxed<'a> {
         let mut targets: Vec<u32> = goal_keys.iter().map(|k| id(*k, &mut ids)).collect();
         targets.sort_unstable();
         targets.dedup();
-        let n = ids.len();
-        let mut is_target = vec![false; n];
+        // Comparison facts get ids after every real fact's.
+        let mut cmp_ids: HashMap<(u8, Key, u64), u32> = HashMap::new();
+        let mut cmps = Vec::new();
+        let mut by_fluent: HashMap<Key, Vec<(CmpOp, u32)>> = HashMap::new();
+        let base = ids.len() as u32;
+        for (v, var) in variants.iter().enumerate() {
+            for (op, k, c) in comparisons(&var.pre) {
+                let next = base + cmps.len() as u32;
+                let cid = *cmp_ids
+                    .entry((op as u8, k, c.to_bits()))
+                    .or_insert_with(|| {
+                        cmps.push((next, op, k, c));
+                        by_fluent.entry(k).or_default().push((op, next));
+                        next
+                    });
+                pre[v].push(cid);
+            }
+        }
+        // Achievers: actions that move the fluent the right way, on objects they name.
+        for (v, var) in variants.iter().enumerate() {
+            let mut objs: Vec<u16> = var.args.clone();
+            for k in &var.required {
+                objs.extend(unkey(*k).1);
+            }
+            objs.sort_unstable();
+            objs.dedup();
+            for &(sym, up) in &updates[var.action] {
+                let arity = problem.functions[sym].1.len();
+                for_tuples(&objs, arity, &mut |args| {
+                    for &(op, cid) in by_fluent.get(&key(sym, args)).map_or(&[][..], |v| v) {
+                        let helps = match (op, up) {
+                            (CmpOp::Lt | CmpOp::Le, UpdateOp::Decrease) => true,
+                            (CmpOp::Gt | CmpOp::Ge, UpdateOp::Increase) => true,
+                            (_, UpdateOp::Assign) | (CmpOp::Eq, _) => true,
+                            _ => false,
+                        };
+                        if helps && !adds[v].contains(&cid) {
+                            adds[v].push(cid);
+                        }
+                    }
+                });
+            }
+        }
+        let total = base as usize + cmps.len();
+        let mut is_target = vec![false; total];
         for t in &targets {
             is_target[*t as usize] = true;
         }
@@ -76,6 +151,7 @@ impl<'a> Relaxed<'a> {
             .filter(|(k, _)| *k & NEGATED != 0)
             .map(|(k, f)| (*f, k & !NEGATED))
             .collect();
+        let n = total;
         let mut pre_of = vec![Vec::new(); n];
         let mut free = Vec::new();
         for (v, p) in pre.iter().enumerate() {
@@ -91,6 +167,7 @@ impl<'a> Relaxed<'a> {
             goal,
             ids,
             counter: vec![0; pre.len()],
+            pre_len: pre.iter().map(|p| p.len() as u32).collect(),
             applied_at: vec![UNREACHED; pre.len()],
             pre,
             adds,
@@ -101,6 +178,8 @@ impl<'a> Relaxed<'a> {
             negated,
             in_plan: vec![false; variants.len()],
             marked: vec![false; n],
+            cmps,
+            ignore_cmps: false,
             level: vec![UNREACHED; n],
             supporter: vec![UNREACHED; n],
         }
@@ -108,11 +187,20 @@ impl<'a> Relaxed<'a> {
 
     /// The estimate for `s`, or `None` when the goal is unreachable from it.
     pub(crate) fn estimate(&mut self, s: &State) -> Option<Estimate> {
+        self.ignore_cmps = false;
         self.layers(s);
         let mut need = Vec::new();
         let mut penalty = 0.0;
         if !self.need(self.goal, s, &mut need, &mut penalty) {
-            return None;
+            if self.cmps.is_empty() {
+                return None;
+            }
+            self.ignore_cmps = true;
+            self.layers(s);
+            (need, penalty) = (Vec::new(), 0.0);
+            if !self.need(self.goal, s, &mut need, &mut penalty) {
+                return None;
+            }
         }
         // Walk back from the needed facts through their first achievers.
         let mut h = 0.0;
@@ -133,9 +221,28 @@ impl<'a> Relaxed<'a> {
             let c = self.variants[v].cost.value(s);
             h += if c.is_finite() && c >= 0.0 { c } else { 1.0 };
             if self.applied_at[v] == 0 {
-                preferred.push(v as u32);
+                preferred.push(v);
             }
             need.extend(self.pre[v].iter().copied());
+        }
+        // How helpful each preferred action is: the relaxed-plan actions of the next
+        // layer whose missing facts it alone supplies (driving to where the held box
+        // goes enables the place; driving elsewhere enables nothing).
+        let mut enables: HashMap<u32, u32> = preferred.iter().map(|v| (*v as u32, 0)).collect();
+        for &p in &planned {
+            if self.applied_at[p] != 1 {
+                continue;
+            }
+            let mut by = self.pre[p]
+                .iter()
+                .filter(|f| self.level[**f as usize] == 1)
+                .map(|f| self.supporter[*f as usize]);
+            if let Some(first) = by.next()
+                && by.all(|a| a == first)
+                && let Some(n) = enables.get_mut(&first)
+            {
+                *n += 1;
+            }
         }
         for f in marked {
             self.marked[f as usize] = false;
@@ -146,6 +253,7 @@ impl<'a> Relaxed<'a> {
         if h == 0.0 && penalty == 0.0 && !self.goal.holds(s) {
             penalty = 1.0;
         }
+        let mut preferred: Vec<(u32, u32)> = enables.into_iter().collect();
         preferred.sort_unstable();
         Some(Estimate {
             h: h + penalty,
@@ -156,15 +264,18 @@ impl<'a> Relaxed<'a> {
     /// Reachability layers from `s` (unit steps), until every goal fact is reached or
     /// nothing new is.
     fn layers(&mut self, s: &State) {
+        // `supporter` and `applied_at` are read only where `level` says they were set.
         self.level.fill(UNREACHED);
-        self.supporter.fill(UNREACHED);
-        self.applied_at.fill(UNREACHED);
-        for (c, p) in self.counter.iter_mut().zip(&self.pre) {
-            *c = p.len() as u32;
-        }
+        self.counter.copy_from_slice(&self.pre_len);
         let mut frontier: Vec<u32> = Vec::new();
         for k in &s.facts {
             if let Some(&f) = self.ids.get(k) {
+                self.level[f as usize] = 0;
+                frontier.push(f);
+            }
+        }
+        for &(f, op, k, c) in &self.cmps {
+            if self.ignore_cmps || compare(op, s.value(k), c) {
                 self.level[f as usize] = 0;
                 frontier.push(f);
             }
@@ -254,7 +365,10 @@ impl<'a> Relaxed<'a> {
                 for b in cs {
                     let (mut n, mut p) = (Vec::new(), 0.0);
                     if self.need(b, s, &mut n, &mut p) {
-                        let sum = n.iter().map(|f| u64::from(self.level[*f as usize])).sum::<u64>()
+                        let sum = n
+                            .iter()
+                            .map(|f| u64::from(self.level[*f as usize]))
+                            .sum::<u64>()
                             + p as u64;
                         if best.as_ref().is_none_or(|(s, ..)| sum < *s) {
                             best = Some((sum, n, p));
@@ -276,6 +390,48 @@ impl<'a> Relaxed<'a> {
             }
         }
     }
+}
+
+/// The comparisons of a precondition's top-level conjunction of the form fluent ⋚
+/// constant: (operator, fluent, constant).
+fn comparisons(pre: &GCond) -> Vec<(CmpOp, Key, f64)> {
+    let parts = match pre {
+        GCond::And(cs) => cs.as_slice(),
+        other => std::slice::from_ref(other),
+    };
+    parts
+        .iter()
+        .filter_map(|c| match c {
+            GCond::Cmp(op, GNum::Fluent(k), GNum::Const(x)) => Some((*op, *k, *x)),
+            GCond::Cmp(op, GNum::Const(x), GNum::Fluent(k)) => {
+                let flipped = match op {
+                    CmpOp::Lt => CmpOp::Gt,
+                    CmpOp::Le => CmpOp::Ge,
+                    CmpOp::Gt => CmpOp::Lt,
+                    CmpOp::Ge => CmpOp::Le,
+                    CmpOp::Eq => CmpOp::Eq,
+                };
+                Some((flipped, *k, *x))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// Calls `f` with every tuple of `n` elements of `objs` (with repetition).
+fn for_tuples(objs: &[u16], n: usize, f: &mut dyn FnMut(&[u16])) {
+    fn go(objs: &[u16], n: usize, buf: &mut Vec<u16>, f: &mut dyn FnMut(&[u16])) {
+        if buf.len() == n {
+            f(buf);
+            return;
+        }
+        for &o in objs {
+            buf.push(o);
+            go(objs, n, buf, f);
+            buf.pop();
+        }
+    }
+    go(objs, n, &mut Vec::with_capacity(n), f);
 }
 
 /// The facts a goal mentions as literals: `k` for `k`, `k | NEGATED` for `(not k)`.

@@ -11,15 +11,16 @@
 use crate::domain::Domain;
 use crate::eval::{Changes, Env, Eval, apply};
 use crate::goal::Goal;
-use crate::ground::{Compiler, GCond, Variant, ground};
+use crate::ground::{Compiler, GCond, Variant, ground, negated_in_preconditions, updates};
+use crate::hash::{KeyHasher, KeyMap};
 use crate::problem::Problem;
 use crate::relaxed::{Relaxed, negated_symbols};
 use crate::state::{Key, State};
 use serde::Serialize;
 use skillhost_domain::{Condition, Effect};
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
-use std::hash::{BuildHasher, RandomState};
+use std::collections::BinaryHeap;
+use std::hash::{BuildHasher, BuildHasherDefault};
 use std::time::{Duration, Instant};
 
 /// Search limits.
@@ -194,14 +195,16 @@ pub fn plan(
     }
     let compiler = Compiler::new(domain, problem);
     let goal = compiler.cond(&mut Env::default(), &goal.condition);
-    let variants = ground(domain, problem, &compiler, &negated_symbols(&goal));
+    let mut watched = negated_symbols(&goal);
+    watched.extend(negated_in_preconditions(domain, problem));
+    let variants = ground(domain, problem, &compiler, &watched);
     let state_bytes = 64 + problem.init.facts.len() * 16 + problem.init.nums.len() * 24;
     let mut search = Search {
         domain,
         problem,
         variants: &variants,
         triggers: Triggers::new(&variants),
-        relaxed: Relaxed::new(&variants, &goal),
+        relaxed: Relaxed::new(&variants, &goal, problem, &updates(domain, problem)),
         goal: &goal,
         deadline: started + opts.time_budget,
         max_nodes: opts.max_states.min(opts.max_memory / state_bytes).max(1),
@@ -252,19 +255,19 @@ pub fn plan(
 /// Which variants may apply in a state: each is filed under one fact it requires (the
 /// one the fewest variants share), so that only variants whose fact holds are checked.
 struct Triggers {
-    by_fact: HashMap<Key, Vec<u32>>,
+    by_fact: KeyMap<Key, Vec<u32>>,
     always: Vec<u32>,
 }
 
 impl Triggers {
     fn new(variants: &[Variant]) -> Triggers {
-        let mut uses: HashMap<Key, usize> = HashMap::new();
+        let mut uses: KeyMap<Key, usize> = KeyMap::default();
         for v in variants {
             for k in &v.required {
                 *uses.entry(*k).or_default() += 1;
             }
         }
-        let mut by_fact: HashMap<Key, Vec<u32>> = HashMap::new();
+        let mut by_fact: KeyMap<Key, Vec<u32>> = KeyMap::default();
         let mut always = Vec::new();
         for (i, v) in variants.iter().enumerate() {
             match v.required.iter().min_by_key(|k| uses[*k]) {
@@ -309,8 +312,8 @@ struct Pass {
     complete: bool,
 }
 
-/// A queued successor: (priority, g, order, parent node, variant).
-type Entry = Reverse<(u64, u64, u64, u32, u32)>;
+/// A queued successor: (priority, g, unhelpfulness, newest first, parent node, variant).
+type Entry = Reverse<(u64, u64, u32, u64, u32, u32)>;
 
 /// Everything the passes share.
 struct Search<'a> {
@@ -363,19 +366,18 @@ impl Search<'_> {
         steps
     }
 
-    /// One best-first pass on g + weight·h (weight ∞: h alone, ties by g; weight 0:
-    /// uniform cost, whose first plan is optimal), pruning anything that cannot beat
-    /// `bound`. The greedy pass also favours the heuristic's preferred actions: they
-    /// go to a second queue, taken from in turn and 1000 times in a row after each
-    /// new best estimate (as in Fast Downward's lazy greedy search).
+    /// One best-first pass on g + weight·h (weight ∞: h alone; weight 0: uniform
+    /// cost, whose first plan is optimal), pruning anything that cannot beat `bound`;
+    /// ties go to the lower g, then the more helpful action, then the newest entry.
+    /// The greedy pass also favours the heuristic's preferred actions: they go to a
+    /// second queue, taken from in turn and 1000 times in a row after each new best
+    /// estimate (as in Fast Downward's lazy greedy search).
     fn pass(&mut self, weight: f64, bound: f64) -> Pass {
         let greedy = weight.is_infinite();
-        let priority = |g: f64, h: f64| {
-            if greedy { h } else { g + weight * h }.to_bits()
-        };
-        let hasher = RandomState::new();
+        let priority = |g: f64, h: f64| if greedy { h } else { g + weight * h }.to_bits();
+        let hasher = BuildHasherDefault::<KeyHasher>::default();
         let mut nodes: Vec<Node> = Vec::new();
-        let mut seen: HashMap<u64, u32> = HashMap::new();
+        let mut seen: KeyMap<u64, u32> = KeyMap::default();
         let (mut open, mut open_pref): (BinaryHeap<Entry>, BinaryHeap<Entry>) = Default::default();
         let mut order = 0u64;
         let (mut boost, mut turn, mut best_h) = (0u32, false, f64::INFINITY);
@@ -394,7 +396,7 @@ impl Search<'_> {
                     } else {
                         open.pop()
                     };
-                    let Some(Reverse((_, g, _, p, v))) = entry else {
+                    let Some(Reverse((_, g, _, _, p, v))) = entry else {
                         return Pass {
                             plan: None,
                             expanded,
@@ -451,8 +453,21 @@ impl Search<'_> {
                     continue;
                 }
                 order += 1;
-                let entry = Reverse((priority(gn, h), gn.to_bits(), order, i, v));
-                if greedy && preferred.binary_search(&v).is_ok() {
+                let enables = match preferred.binary_search_by_key(&v, |(p, _)| *p) {
+                    Ok(k) if greedy => Some(preferred[k].1),
+                    _ => None,
+                };
+                let unhelpful = enables.map_or(u32::MAX, |n| u32::MAX - 1 - n);
+                // Newest first among equals: depth-first through plateaus.
+                let entry = Reverse((
+                    priority(gn, h),
+                    gn.to_bits(),
+                    unhelpful,
+                    u64::MAX - order,
+                    i,
+                    v,
+                ));
+                if enables.is_some() {
                     open_pref.push(entry);
                 }
                 open.push(entry);

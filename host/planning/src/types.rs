@@ -26,7 +26,10 @@ impl Types {
         let mut todo: Vec<&str> = kinds.all().filter(|k| *k != "entity").collect();
         todo.sort_by_key(|k| kinds.all().filter(|a| kinds.is_a(k, a)).count());
         for k in todo {
-            let ancestors: Vec<&str> = kinds.all().filter(|a| *a != k && kinds.is_a(k, a)).collect();
+            let ancestors: Vec<&str> = kinds
+                .all()
+                .filter(|a| *a != k && kinds.is_a(k, a))
+                .collect();
             let parent = ancestors
                 .iter()
                 .find(|a| ancestors.iter().all(|b| kinds.is_a(a, b)))
@@ -41,10 +44,14 @@ impl Types {
     /// a no-op; under another one an error.
     pub fn define(&mut self, kind: &str, parent: &str) -> Result<(), String> {
         if !self.parent.contains_key(parent) {
-            return Err(format!("type `{kind}`: parent type `{parent}` is not defined"));
+            return Err(format!(
+                "type `{kind}`: parent type `{parent}` is not defined"
+            ));
         }
         if self.is_a(parent, kind) {
-            return Err(format!("type `{kind}` cannot be below itself (via `{parent}`)"));
+            return Err(format!(
+                "type `{kind}` cannot be below itself (via `{parent}`)"
+            ));
         }
         match self.parent.get(kind) {
             Some(Some(p)) if p == parent => Ok(()),
