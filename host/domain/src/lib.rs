@@ -34,11 +34,14 @@ mod check;
 mod descriptor;
 mod error;
 mod parse;
+mod pddl;
 mod sexp;
 mod vocabulary;
 
 pub use ast::{Atom, CmpOp, Condition, Effect, NumExpr, NumOp, Term, TypedVar, UpdateOp};
 pub use descriptor::{CheckedDescriptor, Descriptor, NUMBER_TYPE, Parameter};
 pub use error::{DescriptorError, SyntaxError};
-pub use parse::{parse_condition, parse_effect, parse_num_expr};
-pub use vocabulary::{Signature, Vocabulary};
+pub use parse::{OBJECT_TYPE, is_pddl_name, parse_condition, parse_effect, parse_num_expr};
+pub use pddl::PddlReader;
+pub use sexp::{Sexp, read as read_sexp};
+pub use vocabulary::{Signature, TOTAL_COST, Vocabulary};

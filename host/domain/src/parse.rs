@@ -6,22 +6,28 @@ use crate::sexp::{Sexp, read};
 
 /// Parses a condition, e.g. `(and (robot-at ?l) (not (holding ?o)))`.
 pub fn parse_condition(src: &str) -> Result<Condition, SyntaxError> {
-    Parser { src }.condition(&read(src)?)
+    Parser { src, pddl: false }.condition(&read(src)?)
 }
 
 /// Parses an effect, e.g. `(and (holding ?o) (decrease (load ?l) 1))`.
 pub fn parse_effect(src: &str) -> Result<Effect, SyntaxError> {
-    Parser { src }.effect(&read(src)?)
+    Parser { src, pddl: false }.effect(&read(src)?)
 }
 
 /// Parses a numeric expression, e.g. `(if (on-robot ?l) 1 2)`.
 pub fn parse_num_expr(src: &str) -> Result<NumExpr, SyntaxError> {
-    Parser { src }.num(&read(src)?)
+    Parser { src, pddl: false }.num(&read(src)?)
 }
 
-struct Parser<'s> {
-    src: &'s str,
+/// Reads formulas from s-expressions. In PDDL mode names follow PDDL (letters, digits,
+/// `-` and `_`, any case) and a variable without a type is an `object`.
+pub(crate) struct Parser<'s> {
+    pub(crate) src: &'s str,
+    pub(crate) pddl: bool,
 }
+
+/// The type of an untyped PDDL variable or object.
+pub const OBJECT_TYPE: &str = "object";
 
 impl Parser<'_> {
     fn err(&self, node: &Sexp, message: impl Into<String>) -> SyntaxError {
@@ -54,7 +60,7 @@ impl Parser<'_> {
         }
     }
 
-    fn condition(&self, node: &Sexp) -> Result<Condition, SyntaxError> {
+    pub(crate) fn condition(&self, node: &Sexp) -> Result<Condition, SyntaxError> {
         let Some((head, rest)) = self.head(node) else {
             return Err(self.err(node, "expected a condition like `(predicate ?x ...)`"));
         };
@@ -102,7 +108,7 @@ impl Parser<'_> {
         })
     }
 
-    fn effect(&self, node: &Sexp) -> Result<Effect, SyntaxError> {
+    pub(crate) fn effect(&self, node: &Sexp) -> Result<Effect, SyntaxError> {
         let Some((head, rest)) = self.head(node) else {
             return Err(self.err(node, "expected an effect like `(predicate ?x ...)`"));
         };
@@ -219,7 +225,7 @@ impl Parser<'_> {
         if is_keyword(name) {
             return Err(self.err(node, format!("`{name}` cannot be used here")));
         }
-        if !is_kebab(name) {
+        if !self.name_ok(name) {
             return Err(self.err(
                 node,
                 format!("`{name}` is not a valid predicate or function name (kebab-case)"),
@@ -253,8 +259,16 @@ impl Parser<'_> {
         }
     }
 
+    fn name_ok(&self, w: &str) -> bool {
+        if self.pddl {
+            is_pddl_name(w)
+        } else {
+            is_kebab(w)
+        }
+    }
+
     fn var_name(&self, node: &Sexp, v: &str) -> Result<(), SyntaxError> {
-        if is_kebab(v) {
+        if self.name_ok(v) {
             Ok(())
         } else {
             Err(self.err(
@@ -265,7 +279,7 @@ impl Parser<'_> {
     }
 
     /// `(?a ?b - box ?c - location)`.
-    fn typed_vars(&self, node: &Sexp) -> Result<Vec<TypedVar>, SyntaxError> {
+    pub(crate) fn typed_vars(&self, node: &Sexp) -> Result<Vec<TypedVar>, SyntaxError> {
         let Sexp::List(items, _) = node else {
             return Err(self.err(node, "expected a variable list like `(?b - box)`"));
         };
@@ -295,10 +309,16 @@ impl Parser<'_> {
                 other => return Err(self.err(other, "expected `?variable` or `- kind`")),
             }
         }
+        if self.pddl {
+            out.extend(pending.drain(..).map(|name| TypedVar {
+                name,
+                type_name: OBJECT_TYPE.into(),
+            }));
+        }
         if let Some(v) = pending.first() {
             return Err(self.err(node, format!("`?{v}` has no kind: write `?{v} - kind`")));
         }
-        if out.is_empty() {
+        if out.is_empty() && !self.pddl {
             return Err(self.err(node, "a quantifier needs at least one variable"));
         }
         Ok(out)
@@ -329,6 +349,13 @@ fn is_keyword(w: &str) -> bool {
             | "*"
             | "/"
     )
+}
+
+/// A PDDL name: a letter, then letters, digits, `-` and `_`.
+pub fn is_pddl_name(w: &str) -> bool {
+    w.starts_with(|c: char| c.is_ascii_alphabetic())
+        && w.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
 pub(crate) fn is_kebab(w: &str) -> bool {

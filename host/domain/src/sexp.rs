@@ -4,7 +4,7 @@ use crate::error::SyntaxError;
 
 /// An s-expression node with the byte offset where it starts.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) enum Sexp {
+pub enum Sexp {
     /// A bare word: a name, a `?variable` or a number.
     Atom(String, usize),
     /// A parenthesised list.
@@ -12,7 +12,8 @@ pub(crate) enum Sexp {
 }
 
 impl Sexp {
-    pub(crate) fn offset(&self) -> usize {
+    /// The byte offset in the source where the node starts.
+    pub fn offset(&self) -> usize {
         match self {
             Sexp::Atom(_, o) | Sexp::List(_, o) => *o,
         }
@@ -20,7 +21,7 @@ impl Sexp {
 }
 
 /// Reads exactly one s-expression from `src` (`;` starts a comment to end of line).
-pub(crate) fn read(src: &str) -> Result<Sexp, SyntaxError> {
+pub fn read(src: &str) -> Result<Sexp, SyntaxError> {
     let tokens = tokenize(src);
     let mut pos = 0;
     let Some(first) = tokens.first() else {

@@ -125,6 +125,45 @@ impl Eval<'_> {
         }
     }
 
+    /// Why `c` does not hold: the first failing part of a conjunction, as ground
+    /// text, e.g. "(robot-at SHELF-2) is false".
+    pub(crate) fn why_not<'n>(&self, env: &mut Env<'n>, c: &'n Condition) -> String {
+        let text = |a: &Atom, env: &Env| {
+            let args: String = a
+                .args
+                .iter()
+                .map(|t| match self.term(env, t) {
+                    Some(o) => format!(" {}", self.p.objects[o as usize].id),
+                    None => format!(" {t}"),
+                })
+                .collect();
+            format!("({}{args})", a.name)
+        };
+        match c {
+            Condition::And(cs) => match cs.iter().find(|c| !self.holds(env, c)) {
+                Some(c) => self.why_not(env, c),
+                None => "it holds".into(),
+            },
+            Condition::Atom(a) => format!("{} is false", text(a, env)),
+            Condition::Not(inner) => match &**inner {
+                Condition::Atom(a) => format!("{} is true", text(a, env)),
+                other => format!("(not {other}) does not hold"),
+            },
+            other => {
+                let bound: Vec<String> = env
+                    .vars
+                    .iter()
+                    .map(|(n, o)| format!("?{n} = {}", self.p.objects[*o as usize].id))
+                    .collect();
+                if bound.is_empty() {
+                    format!("{other} does not hold")
+                } else {
+                    format!("{other} does not hold (with {})", bound.join(", "))
+                }
+            }
+        }
+    }
+
     pub(crate) fn num<'n>(&self, env: &mut Env<'n>, n: &'n NumExpr) -> f64 {
         match n {
             NumExpr::Number(x) => *x,

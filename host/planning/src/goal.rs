@@ -4,7 +4,7 @@
 
 use crate::error::PlanError;
 use crate::problem::Problem;
-use skillhost_domain::{Atom, Condition, NumExpr, Term, parse_condition};
+use skillhost_domain::{Atom, Condition, Effect, NumExpr, Term, parse_condition};
 
 /// A checked goal.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,6 +18,31 @@ pub struct Goal {
 struct Check<'a> {
     p: &'a Problem,
     scope: Vec<String>,
+    /// `if` is allowed (in costs).
+    allow_if: bool,
+}
+
+/// Checks an action's precondition, effect and cost against `problem`'s predicates,
+/// functions, types and objects, with its parameters in scope.
+pub(crate) fn check_action(problem: &Problem, a: &crate::domain::Action) -> Result<(), String> {
+    let mut check = Check {
+        p: problem,
+        scope: Vec::new(),
+        allow_if: true,
+    };
+    for (name, kind) in &a.params {
+        if !problem.types.contains(kind) {
+            return Err(format!("`?{name}`: unknown type `{kind}`"));
+        }
+        check.scope.push(name.clone());
+    }
+    check
+        .cond(&a.pre)
+        .map_err(|e| format!("precondition: {e}"))?;
+    check
+        .effect(&a.effect)
+        .map_err(|e| format!("effect: {e}"))?;
+    check.num(&a.cost).map_err(|e| format!("cost: {e}"))
 }
 
 impl Check<'_> {
@@ -65,7 +90,43 @@ impl Check<'_> {
                 self.num(a)?;
                 self.num(b)
             }
+            NumExpr::If(c, a, b) if self.allow_if => {
+                self.cond(c)?;
+                self.num(a)?;
+                self.num(b)
+            }
             NumExpr::If(..) => Err("`if` is only for costs".into()),
+        }
+    }
+
+    fn bind(&mut self, vars: &[skillhost_domain::TypedVar]) -> Result<(), String> {
+        for v in vars {
+            if !self.p.types.contains(&v.type_name) {
+                return Err(format!("`?{}`: unknown type `{}`", v.name, v.type_name));
+            }
+            self.scope.push(v.name.clone());
+        }
+        Ok(())
+    }
+
+    fn effect(&mut self, e: &Effect) -> Result<(), String> {
+        match e {
+            Effect::And(es) => es.iter().try_for_each(|e| self.effect(e)),
+            Effect::Add(a) | Effect::Delete(a) => self.atom(a, false),
+            Effect::When(c, e) => {
+                self.cond(c)?;
+                self.effect(e)
+            }
+            Effect::Update(_, a, n) => {
+                self.atom(a, true)?;
+                self.num(n)
+            }
+            Effect::Forall(vars, e) => {
+                self.bind(vars)?;
+                let r = self.effect(e);
+                self.scope.truncate(self.scope.len() - vars.len());
+                r
+            }
         }
     }
 
@@ -84,12 +145,7 @@ impl Check<'_> {
                 self.num(b)
             }
             Condition::Forall(vars, c) | Condition::Exists(vars, c) => {
-                for v in vars {
-                    if !self.p.types.contains(&v.type_name) {
-                        return Err(format!("`?{}`: unknown kind `{}`", v.name, v.type_name));
-                    }
-                    self.scope.push(v.name.clone());
-                }
+                self.bind(vars)?;
                 let r = self.cond(c);
                 self.scope.truncate(self.scope.len() - vars.len());
                 r
@@ -115,6 +171,7 @@ impl Goal {
         let mut check = Check {
             p: problem,
             scope: Vec::new(),
+            allow_if: false,
         };
         check.cond(&condition).map_err(PlanError::Goal)?;
         Ok(Goal {

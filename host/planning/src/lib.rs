@@ -33,7 +33,9 @@ pub use domain::{Action, Domain, Excluded};
 pub use error::PlanError;
 pub use goal::Goal;
 pub use logistics::Logistics;
-pub use pddl::{domain_pddl, problem_pddl};
+pub use pddl::{
+    Metric, PddlError, PddlTask, PlanFileError, domain_pddl, problem_pddl, read_pddl, read_plan,
+};
 pub use problem::{FINGER_ROOM, Object, Problem, ROBOT_AT_TOLERANCE};
 pub use search::{Options, Plan, PlanStep, Unsolvable, plan};
 pub use state::{MAX_ARITY, State};

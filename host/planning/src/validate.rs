@@ -72,7 +72,10 @@ fn apply_step(
     };
     let mut env = Env::bind(&action.params, &args);
     if !e.holds(&mut env, &action.pre) {
-        return Err("preconditions do not hold".into());
+        return Err(format!(
+            "preconditions do not hold: {}",
+            e.why_not(&mut env, &action.pre)
+        ));
     }
     let cost = e.num(&mut env, &action.cost);
     let mut changes = Changes::default();

@@ -1,0 +1,13 @@
+; Three sites around the depot; the truck cannot serve all of them on one tank.
+(define (problem three-sites)
+  (:domain refuel)
+  (:objects a b c - site t1 - truck)
+  (:init (truck-at t1 main)
+         (= (fuel t1) 4) (= (capacity t1) 5)
+         (road main a) (road a main) (= (dist main a) 2) (= (dist a main) 2)
+         (road a b) (road b a) (= (dist a b) 1) (= (dist b a) 1)
+         (road main c) (road c main) (= (dist main c) 2) (= (dist c main) 2)
+         (= (demand a) 1) (= (demand b) 1) (= (demand c) 1)
+         (= (total-cost) 0))
+  (:goal (forall (?s - site) (imply (not (= ?s main)) (served ?s))))
+  (:metric minimize (total-cost)))
