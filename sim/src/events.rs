@@ -117,6 +117,15 @@ pub enum Event {
         /// What it did.
         what: String,
     },
+    /// A decision of the host (e.g. the execution monitor's plans and replans).
+    Host {
+        /// Clock [s].
+        t: Real,
+        /// Who decided.
+        source: String,
+        /// What, and why.
+        message: String,
+    },
 }
 
 /// Rounds to 0.1 mm / 0.1 ms so logs stay readable; determinism does not depend on it.

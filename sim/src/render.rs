@@ -196,7 +196,8 @@ pub fn render(scenario: &Scenario, events: &[Event]) -> String {
             | Event::Guarded { t, .. }
             | Event::Gripper { t, .. }
             | Event::Detect { t, .. }
-            | Event::Pour { t, .. } => clock = *t,
+            | Event::Pour { t, .. }
+            | Event::Host { t, .. } => clock = *t,
             Event::Button { t, machine, .. } => {
                 pressed.push(machine.clone());
                 clock = *t;

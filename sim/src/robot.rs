@@ -1157,6 +1157,14 @@ impl Robot for SimRobot {
         self.clock
     }
 
+    fn record(&mut self, source: &str, message: &str) {
+        self.events.push(Event::Host {
+            t: r(self.clock()),
+            source: source.into(),
+            message: message.into(),
+        });
+    }
+
     fn execution_finished(&mut self) {
         self.skills += 1;
         let n = self.skills;

@@ -3,7 +3,8 @@
 
 use crate::library::LibraryArgs;
 use crate::sim::Cell;
-use skillhost_planning::{Domain, Goal, Options, Problem, plan};
+use anyhow::Context as _;
+use skillhost_planning::{Domain, Goal, Options, Problem, plan, read_plan, validate};
 use skillhost_runtime::Runtime;
 use skillhost_tasks::{Decision, MonitorOptions, run_goal};
 use std::path::PathBuf;
@@ -53,6 +54,11 @@ pub struct Args {
     /// Planning time budget per plan [s].
     #[arg(long, default_value_t = 2.0)]
     budget: f64,
+    /// Use this plan (IPC format, e.g. from Metric-FF on `skillhost pddl export`'s
+    /// files) instead of planning: it is checked against the world model and, with
+    /// --execute, run under the monitor, which replans if the world disagrees.
+    #[arg(long)]
+    plan: Option<PathBuf>,
     /// Print the plan (or the run's report) as JSON on stdout.
     #[arg(long)]
     json: bool,
@@ -113,11 +119,43 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         time_budget: Duration::from_secs_f64(args.budget),
         ..Options::default()
     };
+    let problem = Problem::from_world(&*cell.ctx.world.read().unwrap_or_else(|p| p.into_inner()))?;
+    let g = Goal::parse(&goal, &problem)?;
+    let domain = Domain::from_skills(library.iter().map(|s| s.descriptor()));
+    let imported = match &args.plan {
+        None => None,
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            let steps = read_plan(&text, &domain, &problem)
+                .map_err(|e| anyhow::anyhow!("{}:{e}", path.display()))?;
+            match validate(&domain, &problem, &g, &steps) {
+                Ok(cost) => eprintln!(
+                    "imported plan: {} steps, cost {cost}, valid in the world model",
+                    steps.len()
+                ),
+                Err(why) if args.execute => {
+                    eprintln!("imported plan does not apply ({why}); the monitor will replan")
+                }
+                Err(why) => {
+                    println!("plan invalid: {why}");
+                    return Ok(ExitCode::FAILURE);
+                }
+            }
+            Some(steps)
+        }
+    };
     if !args.execute {
-        let problem =
-            Problem::from_world(&*cell.ctx.world.read().unwrap_or_else(|p| p.into_inner()))?;
-        let g = Goal::parse(&goal, &problem)?;
-        let domain = Domain::from_skills(library.iter().map(|s| s.descriptor()));
+        if let Some(steps) = imported {
+            for s in &steps {
+                println!("{s}");
+            }
+            println!(
+                "; cost = {}",
+                validate(&domain, &problem, &g, &steps).unwrap_or(f64::NAN)
+            );
+            return Ok(ExitCode::SUCCESS);
+        }
         for e in &domain.excluded {
             eprintln!("note: {} is not planned with: {}", e.skill, e.reason);
         }
@@ -154,6 +192,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     eprintln!("{}", cell.place);
     let opts = MonitorOptions {
         planner,
+        initial_plan: imported,
         ..MonitorOptions::default()
     };
     let json = args.json;

@@ -134,6 +134,8 @@ fn every_subcommand_has_help() {
         &["inspect", "--help"],
         &["exec", "--help"],
         &["sim", "render", "--help"],
+        &["pddl", "solve", "--help"],
+        &["pddl", "validate", "--help"],
     ] {
         let out = skillhost(sub);
         assert!(out.status.success());
@@ -475,5 +477,117 @@ fn pddl_export_writes_the_domain_of_the_loaded_skills_and_the_problem() {
         !std::fs::read_to_string(dir.join("problem.pddl"))
             .unwrap()
             .contains("RACK")
+    );
+}
+
+#[test]
+fn pddl_solve_and_validate_work_on_the_exported_files_and_plans_import_for_execution() {
+    let dir = temp_dir("pddl-round-trip");
+    let goal = "(and (not (empty FEEDER)) (hand-empty))";
+    let out = skillhost(&[
+        "pddl",
+        "export",
+        "--world",
+        "logistics",
+        "--robot",
+        "little-helper",
+        "--goal",
+        goal,
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let (d, p) = (dir.join("domain.pddl"), dir.join("problem.pddl"));
+    let (d, p) = (d.to_str().unwrap(), p.to_str().unwrap());
+    // Solve: IPC plan on stdout, the same optimum as the embedded planner (cost 15).
+    let out = skillhost(&["pddl", "solve", d, p]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let plan = text(&out.stdout);
+    let lines: Vec<&str> = plan.lines().collect();
+    assert_eq!(*lines.last().unwrap(), "; cost = 15", "{plan}");
+    assert!(
+        lines[..lines.len() - 1]
+            .iter()
+            .all(|l| l.starts_with('(') && l.ends_with(')'))
+    );
+    assert!(
+        text(&out.stderr).contains("(optimal)"),
+        "{}",
+        text(&out.stderr)
+    );
+    let plan_file = dir.join("plan.txt");
+    std::fs::write(&plan_file, &plan).unwrap();
+    let out = skillhost(&["pddl", "validate", d, p, plan_file.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stdout));
+    assert_eq!(
+        text(&out.stdout).trim(),
+        format!("plan valid: {} steps, cost = 15", lines.len() - 1)
+    );
+    // A plan missing its first step (the pick-up) fails where the box is needed, exit 1.
+    let broken = dir.join("broken.txt");
+    std::fs::write(&broken, lines[1..].join("\n")).unwrap();
+    let out = skillhost(&["pddl", "validate", d, p, broken.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stdout).contains("preconditions do not hold: (holding box-2) is false"),
+        "{}",
+        text(&out.stdout)
+    );
+    // A malformed domain: exit 2 with file:line:column.
+    let bad = dir.join("bad.pddl");
+    std::fs::write(
+        &bad,
+        "(define (domain x)\n  (:predicates (p ?a - nowhere)))",
+    )
+    .unwrap();
+    let out = skillhost(&["pddl", "solve", bad.to_str().unwrap(), p]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("bad.pddl:2:16: `p`: unknown type `nowhere`"),
+        "{}",
+        text(&out.stderr)
+    );
+    // The (lower-case) plan imported and executed on the simulated robot; the
+    // monitor's decisions are in the event log.
+    let events = dir.join("events.jsonl");
+    let out = skillhost(&[
+        "plan",
+        "--world",
+        "logistics",
+        "--robot",
+        "little-helper",
+        "--goal",
+        goal,
+        "--plan",
+        plan_file.to_str().unwrap(),
+        "--execute",
+        "--json",
+        "--events",
+        events.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}\n{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["succeeded"], true);
+    assert_eq!(v["replans"], 0);
+    assert_eq!(v["decisions"][0]["cause"], "imported plan");
+    let log = std::fs::read_to_string(&events).unwrap();
+    let monitor: Vec<&str> = log
+        .lines()
+        .filter(|l| l.contains("\"source\":\"monitor\""))
+        .collect();
+    assert!(
+        monitor
+            .first()
+            .is_some_and(|l| l.contains("plan (imported plan): 4 skills, cost 15")),
+        "{log}"
+    );
+    assert!(
+        monitor.last().is_some_and(|l| l.contains("goal reached")),
+        "{log}"
     );
 }

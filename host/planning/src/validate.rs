@@ -134,6 +134,27 @@ pub fn bindings(
         .collect())
 }
 
+/// `steps` with each one's cost in the state it is applied in (as the planner's plans
+/// carry them), or why a step does not apply.
+pub fn with_costs(
+    domain: &Domain,
+    problem: &Problem,
+    steps: &[PlanStep],
+) -> Result<Vec<PlanStep>, String> {
+    let mut state = problem.init.clone();
+    let mut out = Vec::with_capacity(steps.len());
+    for (i, step) in steps.iter().enumerate() {
+        let (next, cost) = apply_step(domain, problem, &state, step)
+            .map_err(|why| format!("step {} {step}: {why}", i + 1))?;
+        state = next;
+        out.push(PlanStep {
+            cost,
+            ..step.clone()
+        });
+    }
+    Ok(out)
+}
+
 /// Replays `steps` from `problem`'s initial state: each step's skill must be in the
 /// domain, its arguments entities of the right kinds, its preconditions true; the goal
 /// must hold at the end. The plan's cost, or what failed first ("step 3 (place-at

@@ -268,4 +268,11 @@ pub trait Robot: Arm + Gripper + Base + Perception + Send {
     /// Called by the host after each skill execution, whatever its outcome (simulators
     /// use it for disturbances scripted "after skill N").
     fn execution_finished(&mut self) {}
+
+    /// Puts one of the host's own decisions into the robot's event log (`source`: who
+    /// decided, e.g. "monitor"), so that the log tells what happened and why. Robots
+    /// without a log ignore it.
+    fn record(&mut self, source: &str, message: &str) {
+        let _ = (source, message);
+    }
 }

@@ -5,7 +5,9 @@
 use crate::library::Library;
 use crate::run::{StepReport, StepResult, execute_step};
 use serde::Serialize;
-use skillhost_planning::{Domain, Goal, Options, PlanError, Problem, plan};
+use skillhost_planning::{
+    Domain, Goal, Options, Plan, PlanError, PlanStep, Problem, plan, validate, with_costs,
+};
 use skillhost_robot::GripState;
 use skillhost_runtime::{Argument, Context, Outcome, Runtime};
 use skillhost_world::{Change, ChangeSet, HOLDING, Relation, View};
@@ -21,6 +23,10 @@ pub struct MonitorOptions {
     pub exclude_after: usize,
     /// The planner's limits, per plan.
     pub planner: Options,
+    /// A plan to start with instead of planning (e.g. an external planner's, see
+    /// `skillhost_planning::read_plan`); checked against the world model first, and
+    /// replaced by a plan of our own if it does not apply or does not reach the goal.
+    pub initial_plan: Option<Vec<PlanStep>>,
 }
 
 impl Default for MonitorOptions {
@@ -29,6 +35,7 @@ impl Default for MonitorOptions {
             max_plans: 6,
             exclude_after: 2,
             planner: Options::default(),
+            initial_plan: None,
         }
     }
 }
@@ -71,6 +78,41 @@ pub enum Decision {
         /// Why.
         reason: String,
     },
+}
+
+impl Decision {
+    /// One line for logs, e.g. "plan (start): 5 skills, cost 26: (drive-to SHELF-1) ...".
+    pub fn summary(&self) -> String {
+        match self {
+            Decision::Planned {
+                cause,
+                steps,
+                cost,
+                optimal,
+                ..
+            } => format!(
+                "plan ({cause}): {} skills, cost {cost}{}: {}",
+                steps.len(),
+                if *optimal { " (optimal)" } else { "" },
+                steps.join(" ")
+            ),
+            Decision::Step(r) if r.succeeded() => {
+                format!(
+                    "step {} ({} {}) succeeded",
+                    r.step,
+                    r.skill,
+                    r.arguments_text()
+                )
+            }
+            Decision::Step(r) => failure_text(r),
+            Decision::Corrected { what } => format!("world model corrected: {what}"),
+            Decision::Excluded { skill, reason } => {
+                format!("{skill} left out of later plans: {reason}")
+            }
+            Decision::GoalReached => "goal reached".into(),
+            Decision::GaveUp { reason } => format!("gave up: {reason}"),
+        }
+    }
 }
 
 /// The record of a goal run.
@@ -160,10 +202,16 @@ pub fn run_goal(
         sim_time: 0.0,
         cost: 0.0,
     };
+    // Every decision also goes to the robot's event log.
     let mut decide = |report: &mut GoalReport, d: Decision| {
+        ctx.robot
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .record("monitor", &d.summary());
         progress(&d);
         report.decisions.push(d);
     };
+    let mut imported = opts.initial_plan.clone();
     let mut excluded: Vec<String> = Vec::new();
     let mut post_failures: BTreeMap<String, usize> = BTreeMap::new();
     let mut cause = "start".to_string();
@@ -190,7 +238,33 @@ pub fn run_goal(
             return Ok(report);
         }
         let started = Instant::now();
-        let p = match plan(&domain, &problem, &g, &opts.planner) {
+        let given = imported.take().map(|steps| {
+            with_costs(&domain, &problem, &steps).and_then(|steps| {
+                validate(&domain, &problem, &g, &steps).map(|cost| Plan {
+                    steps,
+                    cost,
+                    optimal: false,
+                    improvements: 0,
+                    history: Vec::new(),
+                    ground_actions: 0,
+                    expanded: 0,
+                    first_ms: 0.0,
+                    total_ms: 0.0,
+                })
+            })
+        });
+        let p = match given {
+            Some(Ok(p)) => {
+                cause = "imported plan".into();
+                Ok(p)
+            }
+            Some(Err(why)) => {
+                cause = format!("the imported plan does not apply ({why})");
+                plan(&domain, &problem, &g, &opts.planner)
+            }
+            None => plan(&domain, &problem, &g, &opts.planner),
+        };
+        let p = match p {
             Ok(p) => p,
             Err(why) => {
                 decide(
