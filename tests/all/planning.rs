@@ -373,3 +373,59 @@ fn the_monitor_gives_up_with_the_reason_when_no_skill_can_do_it() {
     assert!(r.succeeded, "{:#?}", r.decisions);
     assert_eq!(r.skills_executed, 1);
 }
+
+#[test]
+fn a_box_taken_off_the_rack_is_forgotten_and_the_monitor_replans_with_another() {
+    // An operator's plan (imported, as from an external planner) carries BOX-2 on the
+    // rack to the feeder; someone takes it off the rack after it was put there.
+    let (ctx, robot) = disturbed(
+        "little-helper",
+        "[[disturbance]]\nwhen = { after-skill = 2 }\naction = \"remove-item\"\nitem = \"BOX-2\"\n",
+    );
+    let text = "(pick-up BOX-2)\n(place-at BOX-2 RACK)\n(drive-to FEEDER)\n(pick-up BOX-2)\n\
+                (unload-in BOX-2 FEEDER)\n(place-at BOX-2 RACK)\n";
+    let steps = skillhost_planning::read_plan(text, &domain(), &problem(&ctx)).unwrap();
+    let opts = MonitorOptions {
+        initial_plan: Some(steps),
+        ..MonitorOptions::default()
+    };
+    let r = run_goal(runtime(), library(), &ctx, FEEDER, &opts, &mut |_| {}).unwrap();
+    assert!(r.succeeded, "{:#?}", r.decisions);
+    assert!(matches!(&r.decisions[0], Decision::Planned { cause, .. } if cause == "imported plan"));
+    // Step 4 (the pick from the rack) fails: not seen, forgotten; one replan.
+    let failed: Vec<String> = r
+        .decisions
+        .iter()
+        .filter_map(|d| match d {
+            Decision::Step(s) if !s.succeeded() => Some(format!("{} {}", s.step, s.summary())),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(failed.len(), 1, "{failed:?}");
+    assert!(
+        failed[0].starts_with("4 ") && failed[0].contains("not seen"),
+        "{failed:?}"
+    );
+    assert_eq!(r.replans, 1);
+    assert!(
+        ctx.world.read().unwrap().get("BOX-2").is_none(),
+        "forgotten"
+    );
+    // The replan takes another full box (BOX-4 from SHELF-1 is as cheap as BOX-3 from
+    // the workstation); the feeder is full in truth.
+    let Some(Decision::Planned { steps, .. }) = r
+        .decisions
+        .iter()
+        .filter(|d| matches!(d, Decision::Planned { .. }))
+        .nth(1)
+    else {
+        panic!("a second plan")
+    };
+    assert!(
+        steps
+            .iter()
+            .any(|s| s == "(pick-up BOX-3)" || s == "(pick-up BOX-4)"),
+        "{steps:?}"
+    );
+    assert_eq!(robot.lock().unwrap().fixture_full("FEEDER"), Some(true));
+}
