@@ -429,3 +429,59 @@ fn a_box_taken_off_the_rack_is_forgotten_and_the_monitor_replans_with_another() 
     );
     assert_eq!(robot.lock().unwrap().fixture_full("FEEDER"), Some(true));
 }
+
+#[test]
+fn a_box_elsewhere_than_the_model_says_is_caught_by_the_goal_check_found_and_moved() {
+    // The model has BOX-3 at the workstation, where the goal wants it; someone has
+    // moved it to SHELF-2. Nothing in the feeder plan touches it (it uses BOX-2): only
+    // looking at the workstation before calling the goal reached shows it is not there;
+    // a search finds it on SHELF-2, and the next plan brings it back.
+    let goal = "(and (not (empty FEEDER)) (at BOX-3 WORKSTATION) (hand-empty))";
+    for profile in ["pr2", "little-helper"] {
+        let (ctx, robot) = disturbed(
+            profile,
+            "[[disturbance]]\nwhen = { at = 0.0 }\naction = \"move-item\"\nitem = \"BOX-3\"\nto = \"SHELF-2\"\nat = [0.2, -0.08]\n",
+        );
+        let r = reach(&ctx, goal);
+        assert!(r.succeeded, "{profile}: {:#?}", r.decisions);
+        let corrected: Vec<&str> = r
+            .decisions
+            .iter()
+            .filter_map(|d| match d {
+                Decision::Corrected { what } => Some(what.as_str()),
+                _ => None,
+            })
+            .collect();
+        assert!(
+            corrected
+                .iter()
+                .any(|w| w.starts_with("`BOX-3` is not on WORKSTATION")),
+            "{profile}: {corrected:?}"
+        );
+        assert!(
+            corrected.contains(&"found `BOX-3` on SHELF-2"),
+            "{profile}: {corrected:?}"
+        );
+        let causes: Vec<&str> = r
+            .decisions
+            .iter()
+            .filter_map(|d| match d {
+                Decision::Planned { cause, .. } => Some(cause.as_str()),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(causes, ["start", "found BOX-3 again"], "{profile}");
+        // In truth: BOX-3 stands on the workstation, the feeder is full.
+        let robot = robot.lock().unwrap();
+        let i = robot.world().item_index("BOX-3").unwrap();
+        assert_eq!(
+            robot.world().resting_on(i).map(|f| f.id.as_str()),
+            Some("WORKSTATION"),
+            "{profile}"
+        );
+        assert_eq!(robot.fixture_full("FEEDER"), Some(true), "{profile}");
+        // The decisions are in the simulator's event log too.
+        let log = skillhost_sim::events::to_json_lines(robot.events());
+        assert!(log.contains("found `BOX-3` on SHELF-2"), "{profile}");
+    }
+}

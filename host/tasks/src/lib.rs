@@ -19,7 +19,9 @@
 
 mod error;
 mod file;
+mod goal_check;
 mod library;
+mod look;
 mod monitor;
 mod open;
 mod run;
@@ -27,5 +29,6 @@ mod run;
 pub use error::TaskError;
 pub use file::{ArgSpec, EntityQuery, Step, StepTable, Task, line_of, parse_step};
 pub use library::{Library, Rejected};
+pub use look::LOOK_RADIUS;
 pub use monitor::{Decision, GoalReport, MonitorOptions, run_goal};
 pub use run::{Progress, StepReport, StepResult, TaskReport, run};

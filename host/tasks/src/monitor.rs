@@ -1,16 +1,20 @@
 //! Goal-driven execution: plan from the current world model, run the plan skill by skill,
-//! and replan when the world disagrees — a step fails, or the goal does not hold after
-//! the last one. Every decision is reported, in order.
+//! and replan when the world disagrees — a step fails, the goal does not hold after the
+//! last one, or looking at the goal's locations shows the model was wrong (see
+//! `goal_check`). Every decision is reported, in order, and written to the robot's
+//! event log.
 
+use crate::goal_check::{check_goal, goal_ids, search};
 use crate::library::Library;
 use crate::run::{StepReport, StepResult, execute_step};
 use serde::Serialize;
+use skillhost_domain::parse_condition;
 use skillhost_planning::{
     Domain, Goal, Options, Plan, PlanError, PlanStep, Problem, plan, validate, with_costs,
 };
 use skillhost_robot::GripState;
 use skillhost_runtime::{Argument, Context, Outcome, Runtime};
-use skillhost_world::{Change, ChangeSet, HOLDING, Relation, View};
+use skillhost_world::{Change, ChangeSet, Entity, HOLDING, Relation, View};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -134,6 +138,16 @@ pub struct GoalReport {
     pub cost: f64,
 }
 
+/// The items of `known` the world model no longer has.
+fn lost_items(ctx: &Context, known: &BTreeMap<String, Entity>) -> BTreeMap<String, Entity> {
+    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    known
+        .iter()
+        .filter(|(id, _)| world.get(id).is_none())
+        .map(|(id, e)| (id.clone(), e.clone()))
+        .collect()
+}
+
 /// Corrects the world model where the robot's own state contradicts it: the model says
 /// the robot holds an item but the gripper holds nothing (it was taken or dropped).
 fn reconcile(ctx: &Context) -> Vec<String> {
@@ -216,12 +230,63 @@ pub fn run_goal(
     let mut post_failures: BTreeMap<String, usize> = BTreeMap::new();
     let mut cause = "start".to_string();
     let mut plans = 0;
+    // Every item the model has had, to search for one the goal names if it goes
+    // missing; and the goal's syntax, to know which ids and locations it names.
+    let mut known: BTreeMap<String, Entity> = BTreeMap::new();
+    let syntax = parse_condition(goal).map_err(|e| PlanError::Goal(e.to_string()))?;
+    let mut searches = 0;
+    let mut checks = 0;
     loop {
         let problem = {
             let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+            for e in world.entities() {
+                if world.kinds().is_a(&e.kind, "item") {
+                    known.insert(e.id.clone(), e.clone());
+                }
+            }
             Problem::from_world(&*world)?
         };
-        let g = Goal::parse(goal, &problem)?;
+        let g = match Goal::parse(goal, &problem) {
+            Ok(g) => g,
+            Err(e) => {
+                let mut ids = Vec::new();
+                goal_ids(&syntax, &mut ids);
+                let mut lost = lost_items(ctx, &known);
+                let missing: Vec<String> =
+                    ids.into_iter().filter(|i| lost.contains_key(i)).collect();
+                if missing.is_empty() || searches >= opts.max_plans {
+                    return Err(e);
+                }
+                searches += 1;
+                let still = search(
+                    rt,
+                    library,
+                    ctx,
+                    &missing,
+                    &mut lost,
+                    &mut report,
+                    &mut decide,
+                );
+                if !still.is_empty() {
+                    decide(
+                        &mut report,
+                        Decision::GaveUp {
+                            reason: format!(
+                                "the goal names {}, which the world model lost and a search of every location did not find",
+                                still
+                                    .iter()
+                                    .map(|i| format!("`{i}`"))
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            ),
+                        },
+                    );
+                    return Ok(report);
+                }
+                cause = format!("found {} again", missing.join(", "));
+                continue;
+            }
+        };
         let domain = Domain::from_skills(
             library
                 .iter()
@@ -277,6 +342,24 @@ pub fn run_goal(
             }
         };
         if p.steps.is_empty() {
+            // The model says the goal holds: look before believing it.
+            if checks < opts.max_plans {
+                checks += 1;
+                let mut lost = lost_items(ctx, &known);
+                let found = check_goal(
+                    rt,
+                    library,
+                    ctx,
+                    &syntax,
+                    &mut lost,
+                    &mut report,
+                    &mut decide,
+                );
+                if !found.is_empty() {
+                    cause = format!("the goal check found: {}", found.join("; "));
+                    continue;
+                }
+            }
             report.succeeded = true;
             decide(&mut report, Decision::GoalReached);
             return Ok(report);

@@ -1,0 +1,181 @@
+//! The monitor's own eyes: look at a location with the robot's perception and correct
+//! the world model by what is there. Used to check a goal before calling it reached
+//! (the model may say a box is on SHELF-2 when someone moved it) and to search for an
+//! item the goal names but the model has lost.
+//!
+//! Matching follows the skills' (`skillhost_sdk::pick::find`): by code where the robot
+//! reads codes, else by model name within [`LOOK_RADIUS`] of the modelled pose.
+
+use skillhost_robot::{Capability, Detection, Region};
+use skillhost_runtime::Context;
+use skillhost_world::math::{Isometry, Vector};
+use skillhost_world::{Change, ChangeSet, Entity, HOLDING, Query, Value, View};
+use std::collections::BTreeMap;
+
+/// How far a detection may be from the modelled pose to be that item [m].
+pub const LOOK_RADIUS: f64 = 0.08;
+
+/// What looking at a location found.
+#[derive(Debug, Default)]
+pub(crate) struct Look {
+    /// Corrections made to the world model, as sentences.
+    pub corrections: Vec<String>,
+    /// Simulated time the look took [s].
+    pub sim_time: f64,
+}
+
+fn model_of(e: &Entity) -> Option<&str> {
+    match e.attribute("model") {
+        Some(Value::Text(m)) => Some(m),
+        _ => None,
+    }
+}
+
+fn distance(a: &Isometry, b: &Isometry) -> f64 {
+    (a.translation.vector - b.translation.vector).norm()
+}
+
+fn commit(ctx: &Context, change: Change) -> bool {
+    let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
+    let mut tx = ChangeSet::new();
+    tx.record(&*world, change).is_ok() && world.commit(&tx).is_ok()
+}
+
+/// Looks at `location` from where the robot stands and corrects the model: items the
+/// model has there but the camera does not see are removed (and remembered in `lost`);
+/// lost items seen there come back at the pose seen; items the model has elsewhere but
+/// whose code is read there move there.
+pub(crate) fn look_at(
+    ctx: &Context,
+    location: &str,
+    lost: &mut BTreeMap<String, Entity>,
+) -> Result<Look, String> {
+    let (place, here, held) = {
+        let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        let place = world
+            .get(location)
+            .cloned()
+            .ok_or_else(|| format!("no location `{location}` in the world model"))?;
+        let here: Vec<Entity> = world
+            .find(&Query::kind("item").at(location))
+            .map_err(|e| e.to_string())?
+            .into_iter()
+            .cloned()
+            .collect();
+        let held: Vec<String> = world
+            .relations(Some(HOLDING), None, None)
+            .into_iter()
+            .map(|r| r.object)
+            .collect();
+        (place, here, held)
+    };
+    // Items stand on the surface: look at the first 0.4 m above it.
+    let height = if place.size.z > 0.0 {
+        place.size.z.min(0.4)
+    } else {
+        0.4
+    };
+    let region = Region {
+        center: place.pose * Isometry::translation(0.0, 0.0, height / 2.0),
+        size: Vector::new(place.size.x + 0.1, place.size.y + 0.1, height),
+    };
+    let (seen, codes, sim_time) = {
+        let mut robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+        let before = robot.clock();
+        let seen = robot.detect(Some(&region)).map_err(|e| format!("{e}"))?;
+        let codes = robot
+            .info()
+            .capabilities
+            .contains(&Capability::CodeDetection);
+        (seen, codes, robot.clock() - before)
+    };
+    let mut used = vec![false; seen.len()];
+    let mut look = Look {
+        sim_time,
+        ..Look::default()
+    };
+    let matches = |d: &Detection, e: &Entity| {
+        if codes {
+            d.label.as_deref() == Some(e.id.as_str())
+        } else {
+            d.label.as_deref() == model_of(e) || (d.label.is_none() && d.kind == e.kind)
+        }
+    };
+    for item in here.iter().filter(|i| !held.contains(&i.id)) {
+        let found = seen
+            .iter()
+            .enumerate()
+            .filter(|(k, d)| !used[*k] && matches(d, item))
+            .filter(|(_, d)| codes || distance(&d.pose, &item.pose) <= LOOK_RADIUS)
+            .min_by(|a, b| {
+                distance(&a.1.pose, &item.pose).total_cmp(&distance(&b.1.pose, &item.pose))
+            });
+        match found {
+            Some((k, _)) => used[k] = true,
+            None => {
+                if commit(
+                    ctx,
+                    Change::RemoveEntity {
+                        id: item.id.clone(),
+                    },
+                ) {
+                    lost.insert(item.id.clone(), item.clone());
+                    look.corrections.push(format!(
+                        "`{}` is not on {location} where the world model had it: removed until seen again",
+                        item.id
+                    ));
+                }
+            }
+        }
+    }
+    for (k, d) in seen.iter().enumerate() {
+        if used[k] {
+            continue;
+        }
+        // A code names the item; without codes only a single lost item of that model
+        // can be told.
+        let candidates: Vec<&Entity> = lost
+            .values()
+            .filter(|e| {
+                if codes {
+                    d.label.as_deref() == Some(e.id.as_str())
+                } else {
+                    matches(d, e)
+                }
+            })
+            .collect();
+        if let [e] = candidates.as_slice() {
+            let mut e = (*e).clone();
+            e.pose = d.pose;
+            let id = e.id.clone();
+            if commit(ctx, Change::AddEntity { entity: e }) {
+                lost.remove(&id);
+                used[k] = true;
+                look.corrections.push(format!("found `{id}` on {location}"));
+            }
+            continue;
+        }
+        let elsewhere = codes.then(|| d.label.clone()).flatten().filter(|id| {
+            ctx.world
+                .read()
+                .unwrap_or_else(|p| p.into_inner())
+                .get(id)
+                .is_some()
+        });
+        if let Some(id) = elsewhere
+            && !held.contains(&id)
+            && commit(
+                ctx,
+                Change::SetPose {
+                    id: id.clone(),
+                    pose: d.pose,
+                },
+            )
+        {
+            look.corrections.push(format!(
+                "`{id}` is on {location}, not where the world model had it: moved"
+            ));
+        }
+    }
+    Ok(look)
+}
