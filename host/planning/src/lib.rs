@@ -32,7 +32,7 @@ mod validate;
 pub use domain::{Action, Domain, Excluded};
 pub use error::PlanError;
 pub use goal::Goal;
-pub use logistics::Logistics;
+pub use logistics::{Logistics, LogisticsGoal};
 pub use pddl::{
     Metric, PddlError, PddlTask, PlanFileError, domain_pddl, problem_pddl, read_pddl, read_plan,
 };

@@ -36,9 +36,12 @@ pub(crate) struct Relaxed<'a> {
     pre_of: Vec<Vec<u32>>,
     /// Variants that require nothing.
     free: Vec<u32>,
-    /// Goal facts (dense), to stop the layers once all are reached.
-    targets: Vec<u32>,
-    is_target: Vec<bool>,
+    /// The goal's parts as groups of facts (dense), any one of which satisfies the part
+    /// as far as the layers can tell; the layers stop once every group has one.
+    groups: Vec<Vec<u32>>,
+    /// By fact: the groups it is in.
+    group_of: Vec<Vec<u32>>,
+    group_done: Vec<bool>,
     /// "Fact is false" facts (dense) and the fact each negates.
     negated: Vec<(u32, Key)>,
     in_plan: Vec<bool>,
@@ -93,11 +96,10 @@ impl<'a> Relaxed<'a> {
             .iter()
             .map(|v| v.adds.iter().map(|k| id(*k, &mut ids)).collect())
             .collect();
-        let mut goal_keys = Vec::new();
-        goal_literals(goal, &mut goal_keys);
-        let mut targets: Vec<u32> = goal_keys.iter().map(|k| id(*k, &mut ids)).collect();
-        targets.sort_unstable();
-        targets.dedup();
+        let groups: Vec<Vec<u32>> = goal_groups(goal)
+            .into_iter()
+            .map(|g| g.into_iter().map(|k| id(k, &mut ids)).collect())
+            .collect();
         // Comparison facts get ids after every real fact's.
         let mut cmp_ids: HashMap<(u8, Key, u64), u32> = HashMap::new();
         let mut cmps = Vec::new();
@@ -142,9 +144,11 @@ impl<'a> Relaxed<'a> {
             }
         }
         let total = base as usize + cmps.len();
-        let mut is_target = vec![false; total];
-        for t in &targets {
-            is_target[*t as usize] = true;
+        let mut group_of = vec![Vec::new(); total];
+        for (g, facts) in groups.iter().enumerate() {
+            for f in facts {
+                group_of[*f as usize].push(g as u32);
+            }
         }
         let negated = ids
             .iter()
@@ -173,8 +177,9 @@ impl<'a> Relaxed<'a> {
             adds,
             pre_of,
             free,
-            targets,
-            is_target,
+            group_done: vec![false; groups.len()],
+            groups,
+            group_of,
             negated,
             in_plan: vec![false; variants.len()],
             marked: vec![false; n],
@@ -287,11 +292,10 @@ impl<'a> Relaxed<'a> {
                 frontier.push(f);
             }
         }
-        let mut missing = self
-            .targets
-            .iter()
-            .filter(|t| self.level[**t as usize] == UNREACHED)
-            .count();
+        for (g, facts) in self.groups.iter().enumerate() {
+            self.group_done[g] = facts.iter().any(|f| self.level[*f as usize] != UNREACHED);
+        }
+        let mut missing = self.group_done.iter().filter(|d| !**d).count();
         let mut ready: Vec<u32> = self.free.clone();
         let mut layer = 0;
         loop {
@@ -315,8 +319,10 @@ impl<'a> Relaxed<'a> {
                         self.level[a as usize] = layer + 1;
                         self.supporter[a as usize] = v;
                         frontier.push(a);
-                        if self.is_target[a as usize] {
-                            missing = missing.saturating_sub(1);
+                        for &g in &self.group_of[a as usize] {
+                            if !std::mem::replace(&mut self.group_done[g as usize], true) {
+                                missing -= 1;
+                            }
                         }
                     }
                 }
@@ -446,6 +452,26 @@ fn goal_literals(c: &GCond, out: &mut Vec<Key>) {
         GCond::And(cs) | GCond::Or(cs) => cs.iter().for_each(|c| goal_literals(c, out)),
         _ => {}
     }
+}
+
+/// The goal's top-level parts, each as the literals that may satisfy it (see
+/// [`goal_literals`]).
+fn goal_groups(goal: &GCond) -> Vec<Vec<Key>> {
+    let parts = match goal {
+        GCond::And(cs) => cs.as_slice(),
+        other => std::slice::from_ref(other),
+    };
+    parts
+        .iter()
+        .map(|c| {
+            let mut g = Vec::new();
+            goal_literals(c, &mut g);
+            g.sort_unstable();
+            g.dedup();
+            g
+        })
+        .filter(|g| !g.is_empty())
+        .collect()
 }
 
 /// The predicate symbols a goal wants false somewhere.

@@ -83,6 +83,9 @@ pub struct Plan {
     pub history: Vec<(f64, f64)>,
     /// Ground actions (variants) the search chose from.
     pub ground_actions: usize,
+    /// Most states one search pass kept at a time, and their estimated size [bytes]
+    /// (the initial state's size times the count).
+    pub kept_states: (usize, usize),
     /// States expanded.
     pub expanded: usize,
     /// Time to the first plan [ms].
@@ -181,6 +184,7 @@ pub fn plan(
             improvements: 1,
             history: vec![(0.0, 0.0)],
             ground_actions: 0,
+            kept_states: (0, 0),
             expanded: 0,
             first_ms: 0.0,
             total_ms: 0.0,
@@ -210,12 +214,14 @@ pub fn plan(
         max_nodes: opts.max_states.min(opts.max_memory / state_bytes).max(1),
     };
     let mut expanded = 0;
+    let mut kept = 0;
     let mut best: Option<(f64, Vec<PlanStep>)> = None;
     let mut history = Vec::new();
     let mut complete = false;
     for weight in [f64::INFINITY, 5.0, 2.0, 1.0, 0.0] {
         let r = search.pass(weight, best.as_ref().map_or(f64::INFINITY, |b| b.0));
         expanded += r.expanded;
+        kept = kept.max(r.kept);
         if let Some((cost, steps)) = r.plan
             && best.as_ref().is_none_or(|(c, _)| cost < *c - 1e-9)
         {
@@ -241,6 +247,7 @@ pub fn plan(
             first_ms: history[0].0,
             history,
             ground_actions: variants.len(),
+            kept_states: (kept, kept * state_bytes),
             expanded,
             total_ms,
         }),
@@ -308,6 +315,8 @@ struct Node {
 struct Pass {
     plan: Option<(f64, Vec<PlanStep>)>,
     expanded: usize,
+    /// States kept at the end.
+    kept: usize,
     /// The pass ran to its end (not stopped by a limit).
     complete: bool,
 }
@@ -400,6 +409,7 @@ impl Search<'_> {
                         return Pass {
                             plan: None,
                             expanded,
+                            kept: nodes.len(),
                             complete: true,
                         };
                     };
@@ -411,6 +421,7 @@ impl Search<'_> {
                 return Pass {
                     plan: None,
                     expanded,
+                    kept: nodes.len(),
                     complete: false,
                 };
             }
@@ -431,6 +442,7 @@ impl Search<'_> {
                 return Pass {
                     plan: Some((g, self.steps(&nodes, i as usize))),
                     expanded,
+                    kept: nodes.len(),
                     complete: true,
                 };
             }

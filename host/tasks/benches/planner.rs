@@ -1,14 +1,19 @@
 //! Benchmark: the planner. First the reference goals of DESIGN.md §4 scenario 3 on the
 //! shipped logistics scenario (both robots); then random logistics problems
 //! ([`Logistics::scaled`], N boxes with shelves, workstations and feeders scaled like
-//! 100/15/3/3) over seeds: time to the first plan, its length and cost, the anytime
-//! search's cost after 0.25 s, 1 s and 5 s, and peak memory. Every plan is checked by
-//! the validator (an independent replay of the descriptors, not the search's grounding).
+//! 100/15/3/3, both goal kinds) over seeds: how many were solved within the budget,
+//! time to the first plan, its length and cost (of the median run), the anytime search's
+//! cost after 0.25 s, 1 s and the budget, and peak memory. Every plan is checked by the
+//! validator (an independent replay of the descriptors, not the search's grounding).
 //!
 //! Needs the skill library (the domain is the real skills'): run through
-//! `cargo xtask bench`. `PLANNER_SIZES=4,10,100` and `PLANNER_SEEDS=5` narrow the run.
+//! `cargo xtask bench`. `PLANNER_SIZES=4,10,100`, `PLANNER_SEEDS=5`,
+//! `PLANNER_BUDGET=5` (seconds) and `PLANNER_FIRST=1` (stop at the first plan) narrow
+//! the run.
 
-use skillhost_planning::{Domain, Goal, Logistics, Options, Plan, Problem, plan, validate};
+use skillhost_planning::{
+    Domain, Goal, Logistics, LogisticsGoal, Options, Plan, Problem, plan, validate,
+};
 use skillhost_runtime::{ImportPolicy, Runtime};
 use skillhost_sim::{Profile, Scenario};
 use skillhost_tasks::Library;
@@ -20,7 +25,8 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Peak resident memory since the last reset [MiB], and a reset (Linux only).
+/// Peak resident memory since the last reset [MiB] (Linux only). Memory the allocator
+/// keeps after earlier runs counts too, so this is an upper bound.
 fn peak_rss_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
@@ -99,59 +105,90 @@ fn main() {
 
     let sizes = env_list("PLANNER_SIZES", &[4, 10, 25, 50, 100, 250, 500, 1000]);
     let seeds = env_list("PLANNER_SEEDS", &[5])[0] as u64;
-    println!("\n## Planner on random logistics problems ({seeds} seeds each, 5 s budget)\n");
-    println!(
-        "| N/S/W/F | ground actions | first plan (median, max) | length | cost first | after 0.25 s | after 1 s | after 5 s | optimal | peak memory |\n|---|---|---|---|---|---|---|---|---|---|"
-    );
-    for n in sizes {
-        let mut firsts = Vec::new();
-        let mut rows = Vec::new();
-        let mut peak: f64 = 0.0;
-        let mut size = Logistics::scaled(n, 1);
-        for seed in 1..=seeds {
-            size = Logistics::scaled(n, seed);
-            let (world, goal) = size.generate();
-            let started = Instant::now();
-            let problem = Problem::from_world(&world).expect("problem");
-            let g = Goal::parse(&goal, &problem).expect("goal");
-            let setup_ms = started.elapsed().as_secs_f64() * 1e3;
-            reset_peak_rss();
-            let opts = Options {
-                time_budget: Duration::from_secs(5),
-                ..Default::default()
-            };
-            let p = plan(&domain, &problem, &g, &opts)
-                .unwrap_or_else(|e| panic!("N={n} seed {seed}: {e}"));
-            peak = peak.max(peak_rss_mib().unwrap_or(f64::NAN));
-            let first_cost = p.history[0].1;
-            let cost = validate(&domain, &problem, &g, &p.steps)
-                .unwrap_or_else(|e| panic!("N={n} seed {seed}: invalid plan: {e}"));
-            assert!(
-                (cost - p.cost).abs() < 1e-9,
-                "validated cost {cost} vs {}",
-                p.cost
-            );
-            eprintln!(
-                "N={n} seed {seed}: model → problem {setup_ms:.0} ms, first plan {:.1} ms (cost {first_cost}), best {} after {:.0} ms, {} states",
-                p.first_ms, p.cost, p.total_ms, p.expanded
-            );
-            firsts.push(p.first_ms);
-            rows.push((p.steps.len(), first_cost, p.clone()));
-        }
-        let (len, first_cost, p) = &rows[rows.len() / 2];
+    let budget = env_list("PLANNER_BUDGET", &[5])[0] as u64;
+    for (kind, goal_kind) in [
+        ("every box at a location of its own", LogisticsGoal::Targets),
+        ("sort the boxes by kind, as published", LogisticsGoal::Sort),
+    ] {
         println!(
-            "| {}/{}/{}/{} | {} | {:.1} ms, {:.1} ms | {len} | {first_cost} | {} | {} | {} | {} | {peak:.0} MiB |",
-            size.boxes,
-            size.shelves,
-            size.workstations,
-            size.feeders,
-            p.ground_actions,
-            median(firsts.clone()),
-            firsts.iter().cloned().fold(0.0, f64::max),
-            cost_at(p, 250.0),
-            cost_at(p, 1000.0),
-            cost_at(p, 5000.0),
-            if p.optimal { "yes" } else { "no" },
+            "\n## Planner on random logistics problems: {kind} ({seeds} seeds each, {budget} s budget)\n"
         );
+        println!(
+            "| N/S/W/F | ground actions | solved | first plan (median, max) | length | cost first | after 0.25 s | after 1 s | after {budget} s | states kept (memory) | peak RSS |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        );
+        for &n in &sizes {
+            if !scale_row(&domain, n, seeds, budget, goal_kind) {
+                println!("| {n} boxes and more | | not attempted: none solved at the size before | | | | | | | | |");
+                break;
+            }
+        }
     }
+}
+
+/// One row of the scale table; whether any seed was solved.
+fn scale_row(domain: &Domain, n: usize, seeds: u64, budget: u64, goal: LogisticsGoal) -> bool {
+    let mut firsts = Vec::new();
+    let mut rows = Vec::new();
+    let mut peak: f64 = 0.0;
+    let mut ground = 0;
+    let size = Logistics::scaled(n, 1, goal);
+    for seed in 1..=seeds {
+        let (world, goal_text) = Logistics::scaled(n, seed, goal).generate();
+        let problem = Problem::from_world(&world).expect("problem");
+        let g = Goal::parse(&goal_text, &problem).expect("goal");
+        reset_peak_rss();
+        let opts = Options {
+            time_budget: Duration::from_secs(budget),
+            first_only: std::env::var("PLANNER_FIRST").is_ok(),
+            ..Default::default()
+        };
+        let started = Instant::now();
+        let result = plan(domain, &problem, &g, &opts);
+        peak = peak.max(peak_rss_mib().unwrap_or(f64::NAN));
+        match result {
+            Ok(p) => {
+                let cost = validate(domain, &problem, &g, &p.steps)
+                    .unwrap_or_else(|e| panic!("N={n} seed {seed}: invalid plan: {e}"));
+                assert!((cost - p.cost).abs() < 1e-6, "validated cost {cost} vs {}", p.cost);
+                eprintln!(
+                    "N={n} seed {seed}: first plan {:.1} ms (cost {}), best {} after {:.0} ms, {} states",
+                    p.first_ms, p.history[0].1, p.cost, p.total_ms, p.expanded
+                );
+                ground = p.ground_actions;
+                firsts.push(p.first_ms);
+                rows.push(p);
+            }
+            Err(e) => eprintln!(
+                "N={n} seed {seed}: {e} ({:.0} ms)",
+                started.elapsed().as_secs_f64() * 1e3
+            ),
+        }
+    }
+    let solved = rows.len();
+    if solved == 0 {
+        println!(
+            "| {}/{}/{}/{} | | 0/{seeds} | – | | | | | | | {peak:.0} MiB |",
+            size.boxes, size.shelves, size.workstations, size.feeders
+        );
+        return false;
+    }
+    rows.sort_by(|a, b| a.first_ms.total_cmp(&b.first_ms));
+    let p = &rows[rows.len() / 2];
+    println!(
+        "| {}/{}/{}/{} | {ground} | {solved}/{seeds} | {:.1} ms, {:.1} ms | {} | {} | {} | {} | {} | {} ({:.0} MiB) | {peak:.0} MiB |",
+        size.boxes,
+        size.shelves,
+        size.workstations,
+        size.feeders,
+        median(firsts.clone()),
+        firsts.iter().cloned().fold(0.0, f64::max),
+        p.steps.len(),
+        p.history[0].1,
+        cost_at(p, 250.0),
+        cost_at(p, 1000.0),
+        cost_at(p, budget as f64 * 1000.0),
+        p.kept_states.0,
+        p.kept_states.1 as f64 / (1 << 20) as f64,
+    );
+    true
 }

@@ -312,6 +312,7 @@ pub fn run_goal(
                     improvements: 0,
                     history: Vec::new(),
                     ground_actions: 0,
+                    kept_states: (0, 0),
                     expanded: 0,
                     first_ms: 0.0,
                     total_ms: 0.0,
