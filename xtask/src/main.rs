@@ -36,6 +36,7 @@ fn main() -> Result<()> {
                 ("skillhost-runtime", "runtime"),
                 ("skillhost-sim", "sim"),
                 ("skillhost-conformance", "suite"),
+                ("skillhost-tasks", "planner"),
             ] {
                 cargo(
                     &["bench", "--locked", "-p", package, "--bench", bench],
@@ -83,7 +84,8 @@ commands:
   demo           build everything, run the kanban exchange on both simulated robots, the conformance suite
   test           build the plugins, then run the whole test suite (`cargo test`)
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
-  bench          build the plugins and run the runtime and simulator benchmarks (release)
+  bench          build the plugins and run the benchmarks (release): runtime, simulator,
+                 conformance suite and tasks, planner
   lint           cargo fmt --check and clippy -D warnings on host and guest crates";
 
 fn root() -> PathBuf {

@@ -1,7 +1,7 @@
 //! Benchmark: the whole conformance suite (every shipped plugin × both robot profiles)
 //! wall time, sequential and on all cores, and the simulated time of each plugin's cases;
-//! then the shipped tasks over seeds 1–20: success count and simulated time; then the
-//! planner on the reference goals (DESIGN.md §4, scenario 3).
+//! then the shipped tasks over seeds 1–20: success count and simulated time. (The
+//! planner has its own bench: `host/tasks/benches/planner.rs`.)
 //!
 //! Needs the skill library: run through `cargo xtask bench` (it builds the plugins).
 
@@ -180,43 +180,6 @@ fn main() {
                 },
                 wall * 1e3
             );
-        }
-    }
-
-    println!("\n## Planner on the reference goals (logistics)\n");
-    println!(
-        "| goal | robot | skills | cost | optimal | first plan | total | states |\n|---|---|---|---|---|---|---|---|"
-    );
-    let domain = skillhost_planning::Domain::from_skills(lib.iter().map(|s| s.descriptor()));
-    let scenario = Scenario::shipped("logistics").expect("scenario");
-    for (name, goal) in [
-        ("feeder", "(and (not (empty FEEDER)) (hand-empty))"),
-        (
-            "sorting",
-            "(and (hand-empty) (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1)) (imply (not (empty ?b)) (at ?b SHELF-2)))))",
-        ),
-    ] {
-        for robot in ROBOTS {
-            let profile = Profile::shipped(robot).expect("profile");
-            let problem = skillhost_planning::Problem::from_world(&scenario.world_model(&profile))
-                .expect("problem");
-            let g = skillhost_planning::Goal::parse(goal, &problem).expect("goal");
-            let opts = skillhost_planning::Options {
-                time_budget: std::time::Duration::from_secs(10),
-                ..Default::default()
-            };
-            match skillhost_planning::plan(&domain, &problem, &g, &opts) {
-                Ok(p) => println!(
-                    "| {name} | {robot} | {} | {} | {} | {:.1} ms | {:.0} ms | {} |",
-                    p.steps.len(),
-                    p.cost,
-                    if p.optimal { "yes" } else { "no (budget)" },
-                    p.first_ms,
-                    p.total_ms,
-                    p.expanded
-                ),
-                Err(e) => println!("| {name} | {robot} | no plan: {e} | | | | | |"),
-            }
         }
     }
 }

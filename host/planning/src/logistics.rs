@@ -189,9 +189,8 @@ impl Logistics {
         let start = self.assign(&mut rng);
         let target = self.assign(&mut rng);
         let mut used = vec![0usize; locations.len()];
-        for b in 0..self.boxes {
+        for (b, &l) in start.iter().enumerate() {
             let id = format!("BOX-{}", b + 1);
-            let l = start[b];
             let loc = w.entity(&locations[l].0).expect("generated").clone();
             let slot = used[l] as f64;
             used[l] += 1;
@@ -242,10 +241,17 @@ mod tests {
         assert_eq!(count("(empty BOX-"), 50);
         assert_eq!(count("(empty FEEDER-"), 3);
         assert_eq!(count("(hand-empty)"), 1);
-        assert_eq!(count("(robot-at"), 0, "the robot starts away from everything");
+        assert_eq!(
+            count("(robot-at"),
+            0,
+            "the robot starts away from everything"
+        );
         Goal::parse(&goal, &p).unwrap();
         // Same seed, same problem; another seed, another.
-        assert_eq!(Logistics::scaled(100, 7, LogisticsGoal::Sort).generate().1, goal);
+        assert_eq!(
+            Logistics::scaled(100, 7, LogisticsGoal::Sort).generate().1,
+            goal
+        );
         let other = Logistics::scaled(100, 8, LogisticsGoal::Sort).generate().0;
         let other = Problem::from_world(&other).unwrap();
         assert_ne!(other.describe(&other.init), facts);
@@ -262,7 +268,10 @@ mod tests {
         assert!(!facts.iter().any(|f| f.starts_with("(accepts")));
         // No location is wanted by more boxes than it has room for.
         let cap = l.capacity();
-        for loc in facts.iter().filter_map(|f| f.strip_prefix("(= (load-limit ")) {
+        for loc in facts
+            .iter()
+            .filter_map(|f| f.strip_prefix("(= (load-limit "))
+        {
             let (id, limit) = loc.trim_end_matches(')').split_once(") ").unwrap();
             if !id.starts_with("FEEDER") {
                 assert_eq!(limit, cap.to_string());

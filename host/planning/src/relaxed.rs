@@ -130,12 +130,13 @@ impl<'a> Relaxed<'a> {
                 let arity = problem.functions[sym].1.len();
                 for_tuples(&objs, arity, &mut |args| {
                     for &(op, cid) in by_fluent.get(&key(sym, args)).map_or(&[][..], |v| v) {
-                        let helps = match (op, up) {
-                            (CmpOp::Lt | CmpOp::Le, UpdateOp::Decrease) => true,
-                            (CmpOp::Gt | CmpOp::Ge, UpdateOp::Increase) => true,
-                            (_, UpdateOp::Assign) | (CmpOp::Eq, _) => true,
-                            _ => false,
-                        };
+                        let helps = matches!(
+                            (op, up),
+                            (CmpOp::Lt | CmpOp::Le, UpdateOp::Decrease)
+                                | (CmpOp::Gt | CmpOp::Ge, UpdateOp::Increase)
+                                | (_, UpdateOp::Assign)
+                                | (CmpOp::Eq, _)
+                        );
                         if helps && !adds[v].contains(&cid) {
                             adds[v].push(cid);
                         }

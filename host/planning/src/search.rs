@@ -321,6 +321,9 @@ struct Pass {
     complete: bool,
 }
 
+/// A state with how it was reached: (state, (parent node, variant), g).
+type Reached = (State, Option<(u32, u32)>, f64);
+
 /// A queued successor: (priority, g, unhelpfulness, newest first, parent node, variant).
 type Entry = Reverse<(u64, u64, u32, u64, u32, u32)>;
 
@@ -391,8 +394,8 @@ impl Search<'_> {
         let mut order = 0u64;
         let (mut boost, mut turn, mut best_h) = (0u32, false, f64::INFINITY);
         let mut expanded = 0;
-        let mut pending: Option<(State, Option<(u32, u32)>, f64)> =
-            Some((self.problem.init.clone(), None, 0.0));
+        // The initial state, before anything is queued: (state, parent link, g).
+        let mut pending: Option<Reached> = Some((self.problem.init.clone(), None, 0.0));
         loop {
             let (state, parent, g) = match pending.take() {
                 Some(p) => p,

@@ -118,7 +118,9 @@ fn main() {
         );
         for &n in &sizes {
             if !scale_row(&domain, n, seeds, budget, goal_kind) {
-                println!("| {n} boxes and more | | not attempted: none solved at the size before | | | | | | | | |");
+                println!(
+                    "| {n} boxes and more | | not attempted: none solved at the size before | | | | | | | | |"
+                );
                 break;
             }
         }
@@ -149,7 +151,11 @@ fn scale_row(domain: &Domain, n: usize, seeds: u64, budget: u64, goal: Logistics
             Ok(p) => {
                 let cost = validate(domain, &problem, &g, &p.steps)
                     .unwrap_or_else(|e| panic!("N={n} seed {seed}: invalid plan: {e}"));
-                assert!((cost - p.cost).abs() < 1e-6, "validated cost {cost} vs {}", p.cost);
+                assert!(
+                    (cost - p.cost).abs() < 1e-6,
+                    "validated cost {cost} vs {}",
+                    p.cost
+                );
                 eprintln!(
                     "N={n} seed {seed}: first plan {:.1} ms (cost {}), best {} after {:.0} ms, {} states",
                     p.first_ms, p.history[0].1, p.cost, p.total_ms, p.expanded

@@ -38,7 +38,7 @@ fn distance(a: &Isometry, b: &Isometry) -> f64 {
 fn commit(ctx: &Context, change: Change) -> bool {
     let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
     let mut tx = ChangeSet::new();
-    tx.record(&*world, change).is_ok() && world.commit(&tx).is_ok()
+    tx.record(&world, change).is_ok() && world.commit(&tx).is_ok()
 }
 
 /// Looks at `location` from where the robot stands and corrects the model: items the
