@@ -330,6 +330,10 @@ impl<'a> Relaxed<'a> {
             }
             ready.clear();
             layer += 1;
+            // Every goal part has a fact now: the facts just reached need no processing.
+            if missing == 0 {
+                return;
+            }
         }
     }
 
