@@ -7,6 +7,7 @@ mod kanban;
 mod loading;
 mod pick_up;
 mod planning;
+mod registry;
 mod sandbox;
 mod sim;
 mod skills;

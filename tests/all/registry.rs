@@ -1,0 +1,238 @@
+//! The skill registry with real components: versions, atomic activation and rollback,
+//! rejected uploads that change nothing, unloading only what no execution uses, and hot
+//! swaps while many executions run.
+
+use skillhost_registry::{LoadOptions, Registry, RegistryError};
+use skillhost_runtime::{Argument, ImportPolicy, Interface, Outcome};
+use skillhost_tests::{plugin_bytes, runtime, sim_cell};
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+fn v(s: &str) -> semver::Version {
+    semver::Version::parse(s).unwrap()
+}
+
+fn with_v1() -> Registry {
+    let r = Registry::new();
+    let loaded = r
+        .load(
+            runtime(),
+            &plugin_bytes("versioned_v1"),
+            &ImportPolicy::default(),
+            LoadOptions::default(),
+        )
+        .unwrap();
+    assert!(loaded.active, "a first version becomes active");
+    r
+}
+
+/// Runs the pinned version of `versioned` once; the version its report names.
+fn run_pinned(r: &Registry, ctx: &skillhost_runtime::Context) -> (String, u64, String) {
+    let pinned = r.pin("versioned").expect("active");
+    let run = runtime()
+        .execute(&pinned.skill, ctx, &[Argument::entity("at", "WORKSTATION")])
+        .unwrap();
+    let reported = match run.outcome {
+        Outcome::Succeeded { summary, .. } => summary,
+        other => panic!("{other}"),
+    };
+    (
+        pinned.skill.version().to_string(),
+        pinned.generation,
+        reported,
+    )
+}
+
+#[test]
+fn versions_activate_roll_back_and_unload_only_when_unused() {
+    let r = with_v1();
+    let (ctx, _) = sim_cell("logistics", "pr2", 1);
+    let loaded = r
+        .load(
+            runtime(),
+            &plugin_bytes("versioned_v2"),
+            &ImportPolicy::default(),
+            LoadOptions::default(),
+        )
+        .unwrap();
+    assert!(!loaded.active, "a later version waits for activation");
+    let list = r.list();
+    assert_eq!(list[0].active.as_deref(), Some("1.0.0"));
+    assert_eq!(list[0].versions.len(), 2);
+    assert_eq!(run_pinned(&r, &ctx).2, "version 1.0.0");
+
+    let s = r.activate("versioned", &v("2.0.0")).unwrap();
+    assert_eq!((s.from.as_deref(), s.to.as_str()), (Some("1.0.0"), "2.0.0"));
+    assert_eq!(run_pinned(&r, &ctx).2, "version 2.0.0");
+    let s = r.rollback("versioned").unwrap();
+    assert_eq!((s.from.as_deref(), s.to.as_str()), (Some("2.0.0"), "1.0.0"));
+    assert_eq!(run_pinned(&r, &ctx).2, "version 1.0.0");
+    assert!(matches!(
+        r.rollback("versioned"),
+        Err(RegistryError::NothingToRollBack(_))
+    ));
+
+    // The active version cannot go while another exists; a pinned one not at all.
+    assert!(matches!(
+        r.unload("versioned", &v("1.0.0")),
+        Err(RegistryError::Active { .. })
+    ));
+    r.activate("versioned", &v("2.0.0")).unwrap();
+    let held = r.pin("versioned").unwrap();
+    r.rollback("versioned").unwrap();
+    let e = r.unload("versioned", &v("2.0.0")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "`versioned` 2.0.0 is in use by 1 execution(s)"
+    );
+    assert_eq!(r.list()[0].versions[1].in_use, 1);
+    drop(held);
+    r.unload("versioned", &v("2.0.0")).unwrap();
+    assert_eq!(r.list()[0].versions.len(), 1);
+    // Unknown names and versions say what there is.
+    let e = r.activate("versioned", &v("3.0.0")).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "`versioned` has no version 3.0.0 (loaded: 1.0.0)"
+    );
+    assert!(matches!(
+        r.activate("nothing", &v("1.0.0")),
+        Err(RegistryError::UnknownSkill(_))
+    ));
+    // The last version takes the skill with it.
+    r.unload("versioned", &v("1.0.0")).unwrap();
+    assert!(r.list().is_empty() && r.pin("versioned").is_none());
+}
+
+#[test]
+fn a_rejected_upload_leaves_the_active_version_serving() {
+    let r = with_v1();
+    r.load(
+        runtime(),
+        &plugin_bytes("versioned_v2"),
+        &ImportPolicy::default(),
+        LoadOptions {
+            activate: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // Only 2.0.0 loaded: 1.0.0 is then a downgrade.
+    r.unload("versioned", &v("1.0.0")).unwrap();
+    let (ctx, _) = sim_cell("logistics", "pr2", 1);
+    let before = (r.list(), r.generation());
+    let no_robot = ImportPolicy::allow(
+        Interface::ALL
+            .into_iter()
+            .filter(|i| *i != Interface::Robot),
+    );
+    let cases: Vec<(Vec<u8>, ImportPolicy, LoadOptions, &str)> = vec![
+        (
+            b"not a component".to_vec(),
+            ImportPolicy::default(),
+            LoadOptions::default(),
+            "rejected: ",
+        ),
+        (
+            plugin_bytes("not-a-skill"),
+            ImportPolicy::default(),
+            LoadOptions::default(),
+            "rejected: ",
+        ),
+        (
+            plugin_bytes("versioned_v2"),
+            no_robot,
+            LoadOptions::default(),
+            "robot",
+        ),
+        (
+            plugin_bytes("versioned_v2"),
+            ImportPolicy::default(),
+            LoadOptions::default(),
+            "loaded already",
+        ),
+        (
+            plugin_bytes("versioned_v1"),
+            ImportPolicy::default(),
+            LoadOptions::default(),
+            "downgrades are not allowed",
+        ),
+    ];
+    for (bytes, policy, opts, want) in cases {
+        let e = r
+            .load(runtime(), &bytes, &policy, opts)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(want), "{e} (wanted {want})");
+        assert_eq!(
+            (r.list(), r.generation()),
+            before,
+            "nothing changed after: {e}"
+        );
+        assert_eq!(run_pinned(&r, &ctx).2, "version 2.0.0", "still serving");
+    }
+}
+
+#[test]
+fn executions_never_mix_versions_while_versions_swap_under_load() {
+    let r = Arc::new(with_v1());
+    r.load(
+        runtime(),
+        &plugin_bytes("versioned_v2"),
+        &ImportPolicy::default(),
+        LoadOptions::default(),
+    )
+    .unwrap();
+    // Which version was active at each generation, as the switcher saw it.
+    let active_at: Arc<Mutex<BTreeMap<u64, String>>> = Arc::new(Mutex::new(BTreeMap::from([(
+        r.generation(),
+        "1.0.0".to_string(),
+    )])));
+    let stop = Arc::new(AtomicBool::new(false));
+    let workers: Vec<_> = (0..4u64)
+        .map(|w| {
+            let (r, stop) = (r.clone(), stop.clone());
+            std::thread::spawn(move || {
+                let (ctx, _) = sim_cell("logistics", "pr2", w);
+                let mut runs = Vec::new();
+                while !stop.load(Ordering::Relaxed) || runs.len() < 20 {
+                    runs.push(run_pinned(&r, &ctx));
+                }
+                runs
+            })
+        })
+        .collect();
+    let mut switches = 0;
+    for i in 0..40 {
+        let s = if i % 2 == 0 {
+            r.activate("versioned", &v("2.0.0")).unwrap()
+        } else {
+            r.rollback("versioned").unwrap()
+        };
+        active_at.lock().unwrap().insert(s.generation, s.to.clone());
+        switches += 1;
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    stop.store(true, Ordering::Relaxed);
+    let runs: Vec<(String, u64, String)> = workers
+        .into_iter()
+        .flat_map(|w| w.join().unwrap())
+        .collect();
+    let active_at = active_at.lock().unwrap();
+    assert_eq!(switches, 40);
+    let mut seen = BTreeMap::<String, usize>::new();
+    for (pinned, generation, reported) in &runs {
+        // The execution ran the version it pinned, start to end...
+        assert_eq!(reported, &format!("version {pinned}"));
+        // ... and that was the version active when it started.
+        assert_eq!(
+            active_at.get(generation),
+            Some(pinned),
+            "generation {generation}"
+        );
+        *seen.entry(pinned.clone()).or_default() += 1;
+    }
+    assert_eq!(seen.len(), 2, "both versions ran: {seen:?}");
+    assert!(runs.len() >= 80, "{} runs", runs.len());
+}
