@@ -1,5 +1,7 @@
-//! `skillhost`: inspect skill components and run them.
+//! `skillhost`: inspect skill components, run them, plan with them, and serve and
+//! operate a running host.
 
+mod client;
 mod conformance;
 mod exec;
 mod inspect;
@@ -7,6 +9,7 @@ mod library;
 mod pddl;
 mod plan;
 mod run;
+mod serve;
 mod sim;
 
 use clap::{Parser, Subcommand};
@@ -56,6 +59,69 @@ enum Command {
     /// The simulator: pictures of scenarios and runs.
     #[command(subcommand)]
     Sim(sim::Command),
+    /// Run a long-lived host: one simulated robot, its world model and skill registry,
+    /// behind an HTTP/JSON API on loopback (docs/service.md). Loads the skill library
+    /// first unless --empty. Stops on Ctrl-C.
+    Serve(serve::Args),
+    /// Skills of a running host: list, load (upload a new version), activate, rollback,
+    /// unload.
+    Skill {
+        #[command(subcommand)]
+        command: client::SkillCommand,
+        #[command(flatten)]
+        host: client::HostArgs,
+    },
+    /// Tasks on a running host.
+    Task {
+        #[command(subcommand)]
+        command: TaskCommand,
+        #[command(flatten)]
+        host: client::HostArgs,
+    },
+    /// Goals on a running host.
+    Goal {
+        #[command(subcommand)]
+        command: GoalCommand,
+        #[command(flatten)]
+        host: client::HostArgs,
+    },
+    /// The runs of a running host: all, one (with its report), or --cancel one.
+    Runs {
+        /// A run id.
+        id: Option<u64>,
+        /// Cancel that run (a queued one does not start; a running task stops before
+        /// its next step).
+        #[arg(long)]
+        cancel: bool,
+        #[command(flatten)]
+        host: client::HostArgs,
+    },
+    /// Follow a running host's events (skill loads and switches, runs, steps), one
+    /// JSON object per line.
+    Events {
+        #[command(flatten)]
+        host: client::HostArgs,
+    },
+}
+
+/// `skillhost task ...`.
+#[derive(Subcommand)]
+enum TaskCommand {
+    /// Queue a task file; prints its run id.
+    Submit {
+        /// The task file (TOML, docs/tasks.md).
+        file: std::path::PathBuf,
+    },
+}
+
+/// `skillhost goal ...`.
+#[derive(Subcommand)]
+enum GoalCommand {
+    /// Queue a goal; prints its run id.
+    Submit {
+        /// The goal, e.g. "(and (not (empty FEEDER)) (hand-empty))".
+        goal: String,
+    },
 }
 
 /// `--allow` value: host interfaces a skill may import.
@@ -93,6 +159,18 @@ fn main() -> ExitCode {
         Command::Pddl(c) => pddl::run(c),
         Command::Conformance(a) => conformance::run(a),
         Command::Sim(c) => sim::run(c),
+        Command::Serve(a) => serve::run(a),
+        Command::Skill { command, host } => client::skill(command, host),
+        Command::Task {
+            command: TaskCommand::Submit { file },
+            host,
+        } => client::submit_task(file, host),
+        Command::Goal {
+            command: GoalCommand::Submit { goal },
+            host,
+        } => client::submit_goal(goal, host),
+        Command::Runs { id, cancel, host } => client::runs(*id, *cancel, host),
+        Command::Events { host } => client::events(host),
     };
     match result {
         Ok(code) => code,

@@ -136,6 +136,11 @@ fn every_subcommand_has_help() {
         &["sim", "render", "--help"],
         &["pddl", "solve", "--help"],
         &["pddl", "validate", "--help"],
+        &["serve", "--help"],
+        &["skill", "load", "--help"],
+        &["task", "submit", "--help"],
+        &["runs", "--help"],
+        &["events", "--help"],
     ] {
         let out = skillhost(sub);
         assert!(out.status.success());

@@ -31,4 +31,4 @@ pub use file::{ArgSpec, EntityQuery, Step, StepTable, Task, line_of, parse_step}
 pub use library::{Library, Rejected};
 pub use look::LOOK_RADIUS;
 pub use monitor::{Decision, GoalReport, MonitorOptions, run_goal};
-pub use run::{Progress, StepReport, StepResult, TaskReport, run};
+pub use run::{Progress, StepReport, StepResult, TaskReport, run, run_until};

@@ -147,6 +147,19 @@ pub fn run(
     task: &Task,
     progress: &mut dyn FnMut(Progress<'_>),
 ) -> TaskReport {
+    run_until(rt, library, ctx, task, progress, &|| false)
+}
+
+/// [`run`], asking `stop` before each step: when it says so the run ends there,
+/// failed with "cancelled before step N".
+pub fn run_until(
+    rt: &Runtime,
+    library: &Library,
+    ctx: &Context,
+    task: &Task,
+    progress: &mut dyn FnMut(Progress<'_>),
+    stop: &dyn Fn() -> bool,
+) -> TaskReport {
     let mut report = TaskReport {
         task: task.name.clone(),
         succeeded: true,
@@ -156,6 +169,11 @@ pub fn run(
         failure: None,
     };
     for (i, step) in task.steps.iter().enumerate() {
+        if stop() {
+            report.succeeded = false;
+            report.failure = Some(format!("cancelled before step {}", i + 1));
+            break;
+        }
         progress(Progress::Starting {
             step: i + 1,
             total: task.steps.len(),

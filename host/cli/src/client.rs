@@ -1,0 +1,207 @@
+//! The CLI client of a running host: `skillhost skill|task|goal|runs|events --host URL`.
+
+use anyhow::{Context as _, bail};
+use std::io::BufRead as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Where the host is.
+#[derive(clap::Args, Clone)]
+pub struct HostArgs {
+    /// The host's URL (default: $SKILLHOST_HOST, else http://127.0.0.1:7878).
+    #[arg(long, global = true)]
+    host: Option<String>,
+}
+
+impl HostArgs {
+    fn url(&self, path: &str) -> String {
+        let base = self
+            .host
+            .clone()
+            .or_else(|| std::env::var("SKILLHOST_HOST").ok())
+            .unwrap_or_else(|| "http://127.0.0.1:7878".into());
+        format!("{}{path}", base.trim_end_matches('/'))
+    }
+}
+
+/// `skillhost skill ...`.
+#[derive(clap::Subcommand)]
+pub enum SkillCommand {
+    /// The host's skills, their versions and which is active.
+    List,
+    /// Upload a component as a new version (validated before anything changes).
+    Load {
+        /// The .wasm file.
+        file: PathBuf,
+        /// Make it the active version at once.
+        #[arg(long)]
+        activate: bool,
+        /// Accept a version older than the newest loaded.
+        #[arg(long)]
+        allow_downgrade: bool,
+    },
+    /// Make a loaded version the active one.
+    Activate {
+        /// The skill.
+        name: String,
+        /// The version.
+        #[arg(id = "skill-version", value_name = "VERSION")]
+        version: String,
+    },
+    /// Make the previously active version active again.
+    Rollback {
+        /// The skill.
+        name: String,
+    },
+    /// Remove a version no run uses.
+    Unload {
+        /// The skill.
+        name: String,
+        /// The version.
+        #[arg(id = "skill-version", value_name = "VERSION")]
+        version: String,
+    },
+}
+
+fn agent() -> ureq::Agent {
+    ureq::Agent::config_builder()
+        .http_status_as_error(false)
+        .build()
+        .into()
+}
+
+/// Prints the response (JSON pretty) and maps its status to an exit code: 0 for 2xx,
+/// 1 for an API error (its message on stderr).
+fn finish(
+    resp: Result<ureq::http::Response<ureq::Body>, ureq::Error>,
+    url: &str,
+) -> anyhow::Result<ExitCode> {
+    let mut resp =
+        resp.with_context(|| format!("cannot reach {url} (is `skillhost serve` running?)"))?;
+    let status = resp.status();
+    let text = resp.body_mut().read_to_string().unwrap_or_default();
+    let value: Option<serde_json::Value> = serde_json::from_str(&text).ok();
+    if status.is_success() {
+        match value {
+            Some(v) => println!("{}", serde_json::to_string_pretty(&v)?),
+            None if !text.is_empty() => println!("{text}"),
+            None => {}
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let message = value
+        .as_ref()
+        .and_then(|v| v["error"]["message"].as_str().map(str::to_string))
+        .unwrap_or(text);
+    eprintln!("error ({}): {message}", status.as_u16());
+    Ok(ExitCode::FAILURE)
+}
+
+/// Runs `skillhost skill ...`.
+pub fn skill(cmd: &SkillCommand, host: &HostArgs) -> anyhow::Result<ExitCode> {
+    let a = agent();
+    match cmd {
+        SkillCommand::List => {
+            let url = host.url("/skills");
+            finish(a.get(&url).call(), &url)
+        }
+        SkillCommand::Load {
+            file,
+            activate,
+            allow_downgrade,
+        } => {
+            let bytes =
+                std::fs::read(file).with_context(|| format!("cannot read {}", file.display()))?;
+            let url = host.url(&format!(
+                "/skills?activate={activate}&allow-downgrade={allow_downgrade}"
+            ));
+            finish(
+                a.post(&url)
+                    .header("content-type", "application/wasm")
+                    .send(&bytes[..]),
+                &url,
+            )
+        }
+        SkillCommand::Activate { name, version } => {
+            let url = host.url(&format!("/skills/{name}/activate"));
+            finish(
+                a.post(&url)
+                    .send_json(serde_json::json!({ "version": version })),
+                &url,
+            )
+        }
+        SkillCommand::Rollback { name } => {
+            let url = host.url(&format!("/skills/{name}/rollback"));
+            finish(a.post(&url).send_empty(), &url)
+        }
+        SkillCommand::Unload { name, version } => {
+            let url = host.url(&format!("/skills/{name}/{version}"));
+            finish(a.delete(&url).call(), &url)
+        }
+    }
+}
+
+/// `skillhost task submit` / `skillhost goal submit`: queues it; prints the run id.
+pub fn submit_task(file: &PathBuf, host: &HostArgs) -> anyhow::Result<ExitCode> {
+    let text = std::fs::read(file).with_context(|| format!("cannot read {}", file.display()))?;
+    let url = host.url("/tasks");
+    finish(
+        agent()
+            .post(&url)
+            .header("content-type", "application/toml")
+            .send(&text[..]),
+        &url,
+    )
+}
+
+/// `skillhost goal submit`.
+pub fn submit_goal(goal: &str, host: &HostArgs) -> anyhow::Result<ExitCode> {
+    let url = host.url("/goals");
+    finish(
+        agent()
+            .post(&url)
+            .send_json(serde_json::json!({ "goal": goal })),
+        &url,
+    )
+}
+
+/// `skillhost runs [ID] [--cancel]`.
+pub fn runs(id: Option<u64>, cancel: bool, host: &HostArgs) -> anyhow::Result<ExitCode> {
+    let a = agent();
+    match (id, cancel) {
+        (None, true) => bail!("--cancel needs a run id"),
+        (None, false) => {
+            let url = host.url("/runs");
+            finish(a.get(&url).call(), &url)
+        }
+        (Some(id), false) => {
+            let url = host.url(&format!("/runs/{id}"));
+            finish(a.get(&url).call(), &url)
+        }
+        (Some(id), true) => {
+            let url = host.url(&format!("/runs/{id}/cancel"));
+            finish(a.post(&url).send_empty(), &url)
+        }
+    }
+}
+
+/// `skillhost events`: follows the event stream, one JSON event per line.
+pub fn events(host: &HostArgs) -> anyhow::Result<ExitCode> {
+    let url = host.url("/events");
+    let resp = agent()
+        .get(&url)
+        .call()
+        .with_context(|| format!("cannot reach {url} (is `skillhost serve` running?)"))?;
+    let reader = std::io::BufReader::new(resp.into_body().into_reader());
+    for line in reader.lines() {
+        let Ok(line) = line else {
+            // The host stopped or dropped us: the stream is over.
+            eprintln!("the host closed the event stream");
+            break;
+        };
+        if let Some(data) = line.strip_prefix("data:") {
+            println!("{}", data.trim_start());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

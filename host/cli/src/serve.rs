@@ -1,0 +1,98 @@
+//! `skillhost serve`: the long-running host with its HTTP/JSON API (docs/service.md).
+
+use crate::library::LibraryArgs;
+use crate::sim::Cell;
+use anyhow::Context as _;
+use skillhost_registry::LoadOptions;
+use skillhost_runtime::{ImportPolicy, Runtime};
+use skillhost_service::{Host, router};
+use std::net::SocketAddr;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+/// Arguments of `skillhost serve`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The scenario: a file, or a shipped name (logistics, rotor-caps).
+    #[arg(long)]
+    world: String,
+    /// The robot profile: pr2, little-helper, or a profile file.
+    #[arg(long, default_value = "pr2")]
+    robot: String,
+    /// Address to listen on (loopback by default; the API has no authentication).
+    #[arg(long, default_value = "127.0.0.1:7878")]
+    listen: SocketAddr,
+    /// Seed of the simulator's noise and sampling.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Start with no skills instead of loading the skill library.
+    #[arg(long)]
+    empty: bool,
+    /// Largest upload accepted [bytes].
+    #[arg(long, default_value_t = skillhost_service::DEFAULT_MAX_UPLOAD)]
+    max_upload: usize,
+    #[command(flatten)]
+    library: LibraryArgs,
+}
+
+/// Runs `skillhost serve` until interrupted.
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let rt = Arc::new(Runtime::new(Default::default())?);
+    let cell = Cell::new(&args.world, &args.robot, args.seed)?;
+    let host = Host::new(
+        rt.clone(),
+        cell.ctx.clone(),
+        &cell.profile.name,
+        &cell.scenario.name,
+    );
+    let host = match Arc::try_unwrap(host) {
+        Ok(mut h) => {
+            h.max_upload = args.max_upload;
+            Arc::new(h)
+        }
+        Err(h) => h,
+    };
+    if !args.empty {
+        let dir = args.library.dir();
+        let mut files: Vec<_> = std::fs::read_dir(&dir)
+            .with_context(|| format!("cannot list the skill library {}", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "wasm"))
+            .collect();
+        files.sort();
+        for f in files {
+            let bytes =
+                std::fs::read(&f).with_context(|| format!("cannot read {}", f.display()))?;
+            match host.registry.load(
+                &rt,
+                &bytes,
+                &ImportPolicy::default(),
+                LoadOptions::default(),
+            ) {
+                Ok(l) => eprintln!("loaded {} {}", l.skill, l.version),
+                Err(e) => eprintln!("skipped {}: {e}", f.display()),
+            }
+        }
+    }
+    let tokio = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")?;
+    tokio.block_on(async {
+        let listener = tokio::net::TcpListener::bind(args.listen)
+            .await
+            .with_context(|| format!("cannot listen on {}", args.listen))?;
+        let addr = listener.local_addr()?;
+        println!(
+            "skillhost serving {} on {} at http://{addr}",
+            cell.profile.name, cell.scenario.name
+        );
+        axum::serve(listener, router(host))
+            .with_graceful_shutdown(async {
+                let _ = tokio::signal::ctrl_c().await;
+            })
+            .await
+            .context("the server stopped")
+    })?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,251 @@
+//! `skillhost serve` and its client commands, as an operator uses them: a real server
+//! process on a free loopback port, real components uploaded over HTTP.
+
+use skillhost_tests::plugin;
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+struct Server {
+    child: Child,
+    url: String,
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// Starts `skillhost serve` on a free port; returns when it listens.
+fn serve(extra: &[&str]) -> Server {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args([
+            "serve",
+            "--world",
+            "logistics",
+            "--robot",
+            "pr2",
+            "--listen",
+            "127.0.0.1:0",
+        ])
+        .args(extra)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("starts");
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let url = line.trim().rsplit(" at ").next().unwrap().to_string();
+    assert!(url.starts_with("http://127.0.0.1:"), "{line}");
+    Server { child, url }
+}
+
+fn agent() -> ureq::Agent {
+    ureq::Agent::config_builder()
+        .http_status_as_error(false)
+        .build()
+        .into()
+}
+
+/// (status, JSON body) of a request.
+fn call(r: Result<ureq::http::Response<ureq::Body>, ureq::Error>) -> (u16, serde_json::Value) {
+    let mut r = r.expect("the server answers");
+    let status = r.status().as_u16();
+    let text = r.body_mut().read_to_string().unwrap_or_default();
+    (
+        status,
+        serde_json::from_str(&text).unwrap_or(serde_json::Value::Null),
+    )
+}
+
+fn client(s: &Server, args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(args)
+        .args(["--host", &s.url])
+        .output()
+        .unwrap();
+    let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+    (
+        out.status.code().unwrap_or(-1),
+        text(&out.stdout),
+        text(&out.stderr),
+    )
+}
+
+fn active(s: &Server, skill: &str) -> serde_json::Value {
+    let (_, list) = call(agent().get(format!("{}/skills", s.url)).call());
+    list.as_array()
+        .unwrap()
+        .iter()
+        .find(|k| k["name"] == skill)
+        .map_or(serde_json::Value::Null, |k| k["active"].clone())
+}
+
+fn wait_run(s: &Server, id: u64) -> serde_json::Value {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        let (_, run) = call(agent().get(format!("{}/runs/{id}", s.url)).call());
+        if !["queued", "running"].contains(&run["state"].as_str().unwrap_or("")) {
+            return run;
+        }
+        assert!(Instant::now() < deadline, "run {id} did not end: {run}");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+#[test]
+fn the_host_serves_versions_runs_and_events_and_refuses_bad_requests_with_json_errors() {
+    let s = serve(&["--max-upload", "400000"]);
+    let a = agent();
+    let (status, health) = call(a.get(format!("{}/health", s.url)).call());
+    assert_eq!(
+        (status, health["status"].as_str(), health["skills"].as_u64()),
+        (200, Some("ok"), Some(8))
+    );
+
+    // Follow the events from here on.
+    let mut follower = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["events", "--host", &s.url])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+
+    // Two versions through the CLI client; the second activated.
+    let v1 = plugin("versioned_v1");
+    let v2 = plugin("versioned_v2");
+    let (code, out, err) = client(&s, &["skill", "load", v1.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("\"version\": \"1.0.0\""), "{out}");
+    assert_eq!(client(&s, &["skill", "load", v2.to_str().unwrap()]).0, 0);
+    assert_eq!(active(&s, "versioned"), "1.0.0");
+    let (code, out, _) = client(&s, &["skill", "activate", "versioned", "2.0.0"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("\"from\": \"1.0.0\""), "{out}");
+    assert_eq!(active(&s, "versioned"), "2.0.0");
+
+    // Rejected uploads change nothing; each error is JSON with a code.
+    let before = call(a.get(format!("{}/skills", s.url)).call()).1;
+    let upload = |bytes: Vec<u8>| call(a.post(format!("{}/skills", s.url)).send(&bytes[..]));
+    let (st, e) = upload(b"garbage".to_vec());
+    assert_eq!((st, e["error"]["code"].as_str()), (422, Some("rejected")));
+    let (st, e) = upload(std::fs::read(plugin("not-a-skill")).unwrap());
+    assert_eq!((st, e["error"]["code"].as_str()), (422, Some("rejected")));
+    let (st, e) = upload(std::fs::read(&v2).unwrap());
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (409, Some("version-exists"))
+    );
+    let (st, _) = call(
+        a.put(format!("{}/skills/versioned/imports", s.url))
+            .send_json(serde_json::json!({"allow": ["log"]})),
+    );
+    assert_eq!(st, 200);
+    let (st, e) = upload(std::fs::read(&v1).unwrap());
+    assert_eq!(st, 422);
+    assert!(
+        e["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("imports `robot`"),
+        "{e}"
+    );
+    let (st, e) = upload(vec![0; 500_000]);
+    assert_eq!((st, e["error"]["code"].as_str()), (413, Some("too-large")));
+    assert_eq!(
+        call(a.get(format!("{}/skills", s.url)).call()).1,
+        before,
+        "nothing changed"
+    );
+
+    // Other API errors.
+    let (st, e) = call(
+        a.post(format!("{}/skills/nothing/rollback", s.url))
+            .send_empty(),
+    );
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (404, Some("unknown-skill"))
+    );
+    let (st, e) = call(a.get(format!("{}/runs/999", s.url)).call());
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (404, Some("unknown-run"))
+    );
+    let (st, e) = call(
+        a.post(format!("{}/skills/versioned/activate", s.url))
+            .header("content-type", "application/json")
+            .send("{not json"),
+    );
+    assert_eq!((st, e["error"]["code"].as_str()), (400, Some("malformed")));
+    let (st, e) = call(
+        a.post(format!("{}/tasks", s.url))
+            .send("name = \"t\"\n[[step]]\nskill = \"fly\"\n"),
+    );
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (422, Some("invalid-task")),
+        "{e}"
+    );
+    let (st, e) = call(a.post(format!("{}/tasks", s.url)).send("name = \n"));
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (400, Some("malformed")),
+        "{e}"
+    );
+    let (code, _, err) = client(&s, &["skill", "unload", "versioned", "2.0.0"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("error (409)") && err.contains("active version"),
+        "{err}"
+    );
+
+    // A task run through the client, pinned to the versions active when it started.
+    let kanban = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/tasks/kanban.toml"
+    );
+    let (code, out, err) = client(&s, &["task", "submit", kanban]);
+    assert_eq!(code, 0, "{err}");
+    let id: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let run = wait_run(&s, id["id"].as_u64().unwrap());
+    assert_eq!(run["state"], "succeeded", "{run}");
+    assert_eq!(run["versions"]["versioned"], "2.0.0");
+    assert_eq!(run["report"]["steps"].as_array().unwrap().len(), 7);
+    // A goal run.
+    let (st, g) = call(
+        a.post(format!("{}/goals", s.url))
+            .send_json(serde_json::json!({"goal": "(hand-empty)"})),
+    );
+    assert_eq!(st, 202);
+    assert_eq!(
+        wait_run(&s, g["id"].as_u64().unwrap())["state"],
+        "succeeded"
+    );
+
+    // The follower saw the switch, the run and its steps.
+    drop(s);
+    let mut lines = Vec::new();
+    for line in BufReader::new(follower.stdout.take().unwrap()).lines() {
+        match line {
+            Ok(l) => lines.push(l),
+            Err(_) => break,
+        }
+    }
+    let _ = follower.wait();
+    let all = lines.join("\n");
+    for want in [
+        r#""type":"loaded""#,
+        r#""type":"rejected""#,
+        r#""type":"switched""#,
+        r#""state":"running""#,
+        r#""type":"step""#,
+        r#""state":"succeeded""#,
+    ] {
+        assert!(all.contains(want), "{want} not in\n{all}");
+    }
+}

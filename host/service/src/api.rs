@@ -1,0 +1,308 @@
+//! The HTTP handlers (see the crate docs for the routes).
+
+use crate::Host;
+use crate::error::ApiError;
+use crate::events::Event;
+use crate::runs::Work;
+use axum::body::Bytes;
+use axum::extract::rejection::{BytesRejection, JsonRejection};
+use axum::extract::{DefaultBodyLimit, Path, Query, State};
+use axum::http::StatusCode;
+use axum::response::IntoResponse;
+use axum::response::sse::{KeepAlive, Sse};
+use axum::routing::{delete, get, post, put};
+use axum::{Json, Router};
+use futures_util::StreamExt as _;
+use serde::Deserialize;
+use skillhost_registry::{LoadOptions, RegistryError};
+use skillhost_runtime::{Import, Interface, LoadError};
+use skillhost_tasks::{Library, Task};
+use skillhost_world::View;
+use std::sync::Arc;
+use tokio_stream::wrappers::BroadcastStream;
+
+type Shared = State<Arc<Host>>;
+type ApiResult<T> = Result<T, ApiError>;
+
+/// The API's routes over `host`.
+pub fn router(host: Arc<Host>) -> Router {
+    let limit = host.max_upload;
+    Router::new()
+        .route("/health", get(health))
+        .route("/skills", get(list_skills).post(upload))
+        .route("/skills/{name}/activate", post(activate))
+        .route("/skills/{name}/rollback", post(rollback))
+        .route("/skills/{name}/imports", put(set_imports))
+        .route("/skills/{name}/{version}", delete(unload))
+        .route("/tasks", post(submit_task))
+        .route("/goals", post(submit_goal))
+        .route("/runs", get(list_runs))
+        .route("/runs/{id}", get(get_run))
+        .route("/runs/{id}/cancel", post(cancel_run))
+        .route("/world", get(world))
+        .route("/events", get(events))
+        .fallback(|| async { ApiError::not_found("not-found", "no such endpoint") })
+        .layer(DefaultBodyLimit::max(limit))
+        .with_state(host)
+}
+
+fn body(b: Result<Bytes, BytesRejection>) -> ApiResult<Bytes> {
+    b.map_err(|e| {
+        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            ApiError::new(StatusCode::PAYLOAD_TOO_LARGE, "too-large", e.body_text())
+        } else {
+            ApiError::malformed(e.body_text())
+        }
+    })
+}
+
+fn json<T>(j: Result<Json<T>, JsonRejection>) -> ApiResult<T> {
+    j.map(|Json(v)| v)
+        .map_err(|e| ApiError::malformed(e.body_text()))
+}
+
+fn version(s: &str) -> ApiResult<semver::Version> {
+    semver::Version::parse(s).map_err(|e| ApiError::malformed(format!("version `{s}`: {e}")))
+}
+
+async fn health(State(h): Shared) -> impl IntoResponse {
+    Json(serde_json::json!({
+        "status": "ok",
+        "robot": h.identity.0,
+        "world": h.identity.1,
+        "skills": h.registry.list().len(),
+        "runs": h.runs.list().len(),
+        "generation": h.registry.generation(),
+    }))
+}
+
+async fn list_skills(State(h): Shared) -> impl IntoResponse {
+    Json(h.registry.list())
+}
+
+#[derive(Deserialize, Default)]
+#[serde(rename_all = "kebab-case", default)]
+struct UploadQuery {
+    activate: bool,
+    allow_downgrade: bool,
+}
+
+async fn upload(
+    State(h): Shared,
+    Query(q): Query<UploadQuery>,
+    b: Result<Bytes, BytesRejection>,
+) -> ApiResult<impl IntoResponse> {
+    let bytes = body(b)?;
+    let host = h.clone();
+    // Compiling takes a while: off the async threads.
+    let result = tokio::task::spawn_blocking(move || {
+        let skill = host
+            .rt
+            .load(&bytes, &skillhost_runtime::ImportPolicy::default())?;
+        let policy = host.policy_for(skill.name());
+        for i in skill.imports() {
+            if let Import::Host { interface } = i
+                && !policy.allows(*interface)
+            {
+                let allowed: Vec<&str> = policy.allowed().map(|i| i.name()).collect();
+                return Err(RegistryError::Rejected(LoadError::ForbiddenImport {
+                    interface: *interface,
+                    allowed: allowed.join(", "),
+                }));
+            }
+        }
+        host.registry.add(
+            skill,
+            LoadOptions {
+                activate: q.activate,
+                allow_downgrade: q.allow_downgrade,
+            },
+        )
+    })
+    .await
+    .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?;
+    match result {
+        Ok(loaded) => {
+            h.events.send(Event::Loaded {
+                skill: loaded.skill.clone(),
+                version: loaded.version.clone(),
+                active: loaded.active,
+            });
+            Ok((StatusCode::CREATED, Json(loaded)))
+        }
+        Err(e) => {
+            h.events.send(Event::Rejected {
+                reason: e.to_string(),
+            });
+            Err(e.into())
+        }
+    }
+}
+
+#[derive(Deserialize)]
+struct VersionBody {
+    version: String,
+}
+
+async fn activate(
+    State(h): Shared,
+    Path(name): Path<String>,
+    j: Result<Json<VersionBody>, JsonRejection>,
+) -> ApiResult<impl IntoResponse> {
+    let v = version(&json(j)?.version)?;
+    let s = h.registry.activate(&name, &v)?;
+    h.events.send(Event::Switched {
+        skill: s.skill.clone(),
+        from: s.from.clone(),
+        to: s.to.clone(),
+    });
+    Ok(Json(s))
+}
+
+async fn rollback(State(h): Shared, Path(name): Path<String>) -> ApiResult<impl IntoResponse> {
+    let s = h.registry.rollback(&name)?;
+    h.events.send(Event::Switched {
+        skill: s.skill.clone(),
+        from: s.from.clone(),
+        to: s.to.clone(),
+    });
+    Ok(Json(s))
+}
+
+async fn unload(
+    State(h): Shared,
+    Path((name, v)): Path<(String, String)>,
+) -> ApiResult<impl IntoResponse> {
+    h.registry.unload(&name, &version(&v)?)?;
+    h.events.send(Event::Unloaded {
+        skill: name,
+        version: v,
+    });
+    Ok(StatusCode::NO_CONTENT)
+}
+
+#[derive(Deserialize)]
+struct ImportsBody {
+    allow: Vec<String>,
+}
+
+async fn set_imports(
+    State(h): Shared,
+    Path(name): Path<String>,
+    j: Result<Json<ImportsBody>, JsonRejection>,
+) -> ApiResult<impl IntoResponse> {
+    let mut allowed = Vec::new();
+    for i in json(j)?.allow {
+        let names: Vec<&str> = Interface::ALL.iter().map(|i| i.name()).collect();
+        allowed.push(Interface::from_name(&i).ok_or_else(|| {
+            ApiError::malformed(format!("no interface `{i}` (known: {})", names.join(", ")))
+        })?);
+    }
+    h.imports
+        .write()
+        .unwrap_or_else(|p| p.into_inner())
+        .insert(name.clone(), allowed.clone());
+    let allow: Vec<&str> = allowed.iter().map(|i| i.name()).collect();
+    Ok(Json(serde_json::json!({ "skill": name, "allow": allow })))
+}
+
+async fn submit_task(
+    State(h): Shared,
+    b: Result<Bytes, BytesRejection>,
+) -> ApiResult<impl IntoResponse> {
+    let bytes = body(b)?;
+    let text = std::str::from_utf8(&bytes)
+        .map_err(|_| ApiError::malformed("a task file is UTF-8 text"))?;
+    let task = Task::parse(text, std::path::Path::new("task.toml"))
+        .map_err(|e| ApiError::malformed(e.to_string()))?;
+    // Checked against the skills active now and the world model, before it queues.
+    let (skills, _) = h.registry.pin_all();
+    let mut library = Library::new();
+    for s in skills {
+        library.insert(s);
+    }
+    {
+        let world = h.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        task.check(&library, &*world).map_err(|e| {
+            ApiError::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "invalid-task",
+                e.to_string(),
+            )
+        })?;
+    }
+    let id = h
+        .runs
+        .submit("task", task.name.clone(), Work::Task(task), &h.events);
+    Ok((StatusCode::ACCEPTED, Json(serde_json::json!({ "id": id }))))
+}
+
+#[derive(Deserialize)]
+struct GoalBody {
+    goal: String,
+}
+
+async fn submit_goal(
+    State(h): Shared,
+    j: Result<Json<GoalBody>, JsonRejection>,
+) -> ApiResult<impl IntoResponse> {
+    let goal = json(j)?.goal;
+    skillhost_domain_check(&goal)?;
+    let id = h
+        .runs
+        .submit("goal", goal.clone(), Work::Goal(goal), &h.events);
+    Ok((StatusCode::ACCEPTED, Json(serde_json::json!({ "id": id }))))
+}
+
+/// A goal must at least parse before it queues (the rest is checked when it runs).
+fn skillhost_domain_check(goal: &str) -> ApiResult<()> {
+    skillhost_domain::parse_condition(goal)
+        .map(|_| ())
+        .map_err(|e| ApiError::malformed(format!("goal: {e}")))
+}
+
+async fn list_runs(State(h): Shared) -> impl IntoResponse {
+    Json(h.runs.list())
+}
+
+fn run_id(s: &str) -> ApiResult<u64> {
+    s.parse()
+        .map_err(|_| ApiError::malformed(format!("run id `{s}` is not a number")))
+}
+
+async fn get_run(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl IntoResponse> {
+    let id = run_id(&id)?;
+    h.runs
+        .get(id)
+        .map(Json)
+        .ok_or_else(|| ApiError::not_found("unknown-run", format!("no run {id}")))
+}
+
+async fn cancel_run(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl IntoResponse> {
+    let id = run_id(&id)?;
+    h.runs
+        .cancel(id)
+        .map(Json)
+        .ok_or_else(|| ApiError::not_found("unknown-run", format!("no run {id}")))
+}
+
+async fn world(State(h): Shared) -> impl IntoResponse {
+    let world = h.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    let entities: Vec<_> = world.entities().into_iter().cloned().collect();
+    Json(serde_json::json!({
+        "revision": world.revision(),
+        "entities": entities,
+        "relations": world.relations(None, None, None),
+    }))
+}
+
+async fn events(State(h): Shared) -> impl IntoResponse {
+    let stream = BroadcastStream::new(h.events.subscribe()).filter_map(|e| async move {
+        let e = e.ok()?;
+        let data = serde_json::to_string(&e).ok()?;
+        Some(Ok::<_, std::convert::Infallible>(
+            axum::response::sse::Event::default().data(data),
+        ))
+    });
+    Sse::new(stream).keep_alive(KeepAlive::default())
+}
