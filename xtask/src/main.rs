@@ -37,6 +37,7 @@ fn main() -> Result<()> {
                 ("skillhost-sim", "sim"),
                 ("skillhost-conformance", "suite"),
                 ("skillhost-tasks", "planner"),
+                ("skillhost-service", "swap"),
             ] {
                 cargo(
                     &["bench", "--locked", "-p", package, "--bench", bench],
@@ -85,7 +86,7 @@ commands:
   test           build the plugins, then run the whole test suite (`cargo test`)
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
   bench          build the plugins and run the benchmarks (release): runtime, simulator,
-                 conformance suite and tasks, planner
+                 conformance suite and tasks, planner, hot swap
   lint           cargo fmt --check and clippy -D warnings on host and guest crates";
 
 fn root() -> PathBuf {

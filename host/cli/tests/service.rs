@@ -249,3 +249,77 @@ fn the_host_serves_versions_runs_and_events_and_refuses_bad_requests_with_json_e
         assert!(all.contains(want), "{want} not in\n{all}");
     }
 }
+
+#[test]
+fn runs_keep_one_version_start_to_end_while_versions_swap_under_load() {
+    let s = serve(&["--empty"]);
+    let a = agent();
+    for v in ["versioned_v1", "versioned_v2"] {
+        let (st, _) = call(
+            a.post(format!("{}/skills", s.url))
+                .send(&std::fs::read(plugin(v)).unwrap()[..]),
+        );
+        assert_eq!(st, 201);
+    }
+    let (_, health) = call(a.get(format!("{}/health", s.url)).call());
+    // Which version was active from each generation on, as the switches answered.
+    let mut active_from = vec![(health["generation"].as_u64().unwrap(), "1.0.0".to_string())];
+    let task = "name = \"versioned-thrice\"\n".to_string()
+        + &"[[step]]\nskill = \"versioned\"\nat = \"WORKSTATION\"\n".repeat(3);
+    let url = s.url.clone();
+    let submitter = std::thread::spawn(move || {
+        let a = agent();
+        (0..40)
+            .map(|_| {
+                let (st, r) = call(a.post(format!("{url}/tasks")).send(task.as_bytes()));
+                assert_eq!(st, 202, "{r}");
+                std::thread::sleep(Duration::from_millis(3));
+                r["id"].as_u64().unwrap()
+            })
+            .collect::<Vec<u64>>()
+    });
+    for i in 0..30 {
+        let (st, sw) = if i % 2 == 0 {
+            call(
+                a.post(format!("{}/skills/versioned/activate", s.url))
+                    .send_json(serde_json::json!({"version": "2.0.0"})),
+            )
+        } else {
+            call(
+                a.post(format!("{}/skills/versioned/rollback", s.url))
+                    .send_empty(),
+            )
+        };
+        assert_eq!(st, 200, "{sw}");
+        active_from.push((
+            sw["generation"].as_u64().unwrap(),
+            sw["to"].as_str().unwrap().to_string(),
+        ));
+        std::thread::sleep(Duration::from_millis(4));
+    }
+    let ids = submitter.join().unwrap();
+    let mut used = std::collections::BTreeSet::new();
+    for id in ids {
+        let run = wait_run(&s, id);
+        assert_eq!(
+            run["state"], "succeeded",
+            "no run failed because of a swap: {run}"
+        );
+        let pinned = run["versions"]["versioned"].as_str().unwrap();
+        // Every step ran the version the run pinned...
+        for step in run["report"]["steps"].as_array().unwrap() {
+            assert_eq!(step["version"], pinned, "run {id}");
+        }
+        // ... which was the one active when the run started.
+        let g = run["generation"].as_u64().unwrap();
+        let expected = &active_from
+            .iter()
+            .rev()
+            .find(|(from, _)| *from <= g)
+            .unwrap()
+            .1;
+        assert_eq!(pinned, expected, "run {id} at generation {g}");
+        used.insert(pinned.to_string());
+    }
+    assert_eq!(used.len(), 2, "runs used both versions: {used:?}");
+}
