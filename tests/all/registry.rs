@@ -236,3 +236,37 @@ fn executions_never_mix_versions_while_versions_swap_under_load() {
     assert_eq!(seen.len(), 2, "both versions ran: {seen:?}");
     assert!(runs.len() >= 80, "{} runs", runs.len());
 }
+
+#[test]
+fn a_compile_cache_skips_compilation_the_second_time_and_replaces_a_bad_file() {
+    let dir = std::env::temp_dir().join(format!("skillhost-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cache = skillhost_runtime::CompileCache::open(&dir).unwrap();
+    let load = |expect_cached: bool| {
+        let r = Registry::with_cache(cache.clone());
+        let l = r
+            .load(
+                runtime(),
+                &plugin_bytes("versioned_v1"),
+                &ImportPolicy::default(),
+                LoadOptions::default(),
+            )
+            .unwrap();
+        assert_eq!(l.cached, expect_cached);
+        let (ctx, _) = sim_cell("logistics", "pr2", 1);
+        assert_eq!(run_pinned(&r, &ctx).2, "version 1.0.0");
+    };
+    load(false);
+    load(true);
+    let files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    assert!(files[0].extension().is_some_and(|e| e == "cwasm"));
+    // A damaged file is not trusted: compiled again and replaced.
+    std::fs::write(&files[0], b"not compiled code").unwrap();
+    load(false);
+    load(true);
+    let _ = std::fs::remove_dir_all(&dir);
+}

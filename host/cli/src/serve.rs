@@ -4,9 +4,10 @@ use crate::library::LibraryArgs;
 use crate::sim::Cell;
 use anyhow::Context as _;
 use skillhost_registry::LoadOptions;
-use skillhost_runtime::{ImportPolicy, Runtime};
+use skillhost_runtime::{CompileCache, ImportPolicy, Runtime};
 use skillhost_service::{Host, router};
 use std::net::SocketAddr;
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 
@@ -28,6 +29,13 @@ pub struct Args {
     /// Start with no skills instead of loading the skill library.
     #[arg(long)]
     empty: bool,
+    /// Where compiled components are kept, so a restart or a re-upload skips
+    /// compilation (default: $SKILLHOST_CACHE, else ~/.cache/skillhost/components).
+    #[arg(long, value_name = "DIR")]
+    cache: Option<PathBuf>,
+    /// Compile every upload afresh (no cache).
+    #[arg(long, conflicts_with = "cache")]
+    no_cache: bool,
     /// Largest upload accepted [bytes].
     #[arg(long, default_value_t = skillhost_service::DEFAULT_MAX_UPLOAD)]
     max_upload: usize,
@@ -35,15 +43,37 @@ pub struct Args {
     library: LibraryArgs,
 }
 
+/// `$SKILLHOST_CACHE`, else `$XDG_CACHE_HOME` or `~/.cache`, `/skillhost/components`
+/// (a temp dir without either).
+fn default_cache() -> PathBuf {
+    if let Some(d) = std::env::var_os("SKILLHOST_CACHE") {
+        return PathBuf::from(d);
+    }
+    let base = std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")));
+    match base {
+        Some(b) => b.join("skillhost/components"),
+        None => std::env::temp_dir().join("skillhost-components"),
+    }
+}
+
 /// Runs `skillhost serve` until interrupted.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let rt = Arc::new(Runtime::new(Default::default())?);
     let cell = Cell::new(&args.world, &args.robot, args.seed)?;
+    let cache = if args.no_cache {
+        None
+    } else {
+        let dir = args.cache.clone().unwrap_or_else(default_cache);
+        Some(CompileCache::open(&dir).with_context(|| format!("compile cache {}", dir.display()))?)
+    };
     let host = Host::new(
         rt.clone(),
         cell.ctx.clone(),
         &cell.profile.name,
         &cell.scenario.name,
+        cache,
     );
     let host = match Arc::try_unwrap(host) {
         Ok(mut h) => {
@@ -69,7 +99,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 &ImportPolicy::default(),
                 LoadOptions::default(),
             ) {
-                Ok(l) => eprintln!("loaded {} {}", l.skill, l.version),
+                Ok(l) => eprintln!(
+                    "loaded {} {}{}",
+                    l.skill,
+                    l.version,
+                    if l.cached { " (cached)" } else { "" }
+                ),
                 Err(e) => eprintln!("skipped {}: {e}", f.display()),
             }
         }

@@ -30,6 +30,7 @@ fn serve(extra: &[&str]) -> Server {
             "--listen",
             "127.0.0.1:0",
         ])
+        .args(["--no-cache"])
         .args(extra)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())

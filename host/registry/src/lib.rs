@@ -22,7 +22,7 @@ pub use error::RegistryError;
 
 use semver::Version;
 use serde::Serialize;
-use skillhost_runtime::{ImportPolicy, Runtime, Skill};
+use skillhost_runtime::{CompileCache, ImportPolicy, Runtime, Skill};
 use std::collections::BTreeMap;
 use std::sync::{Arc, RwLock};
 
@@ -46,6 +46,8 @@ pub struct Loaded {
     pub active: bool,
     /// The registry's generation after the load.
     pub generation: u64,
+    /// Whether compilation was skipped (the compile cache had it).
+    pub cached: bool,
 }
 
 /// An active-version switch.
@@ -110,6 +112,7 @@ struct State {
 #[derive(Default)]
 pub struct Registry {
     state: RwLock<State>,
+    cache: Option<CompileCache>,
 }
 
 /// Executions holding `skill` (every `Arc` but the registry's own).
@@ -121,6 +124,14 @@ impl Registry {
     /// An empty registry.
     pub fn new() -> Registry {
         Registry::default()
+    }
+
+    /// An empty registry that keeps compiled components in `cache`.
+    pub fn with_cache(cache: CompileCache) -> Registry {
+        Registry {
+            cache: Some(cache),
+            ..Registry::default()
+        }
     }
 
     fn read(&self) -> std::sync::RwLockReadGuard<'_, State> {
@@ -141,8 +152,27 @@ impl Registry {
         policy: &ImportPolicy,
         opts: LoadOptions,
     ) -> Result<Loaded, RegistryError> {
-        let skill = rt.load(bytes, policy)?;
-        self.add(skill, opts)
+        let (skill, cached) = match &self.cache {
+            Some(cache) => rt.load_cached(bytes, policy, cache)?,
+            None => (rt.load(bytes, policy)?, false),
+        };
+        let mut loaded = self.add(skill, opts)?;
+        loaded.cached = cached;
+        Ok(loaded)
+    }
+
+    /// Loads a component through the registry's compile cache (if it has one) without
+    /// adding it: for callers that check more before [`Registry::add`].
+    pub fn compile(
+        &self,
+        rt: &Runtime,
+        bytes: &[u8],
+        policy: &ImportPolicy,
+    ) -> Result<(Skill, bool), RegistryError> {
+        Ok(match &self.cache {
+            Some(cache) => rt.load_cached(bytes, policy, cache)?,
+            None => (rt.load(bytes, policy)?, false),
+        })
     }
 
     /// Adds an already validated skill (see [`Registry::load`]).
@@ -178,6 +208,7 @@ impl Registry {
             version: version.to_string(),
             active: activate,
             generation: state.generation,
+            cached: false,
         })
     }
 

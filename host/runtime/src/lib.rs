@@ -29,6 +29,7 @@
 #![deny(missing_docs)]
 
 mod bindings;
+pub mod cache;
 mod error;
 mod exec;
 mod host;
@@ -38,6 +39,7 @@ mod sandbox;
 pub mod testcell;
 
 pub use bindings::{PACKAGE, PACKAGE_VERSION};
+pub use cache::CompileCache;
 pub use error::{ExecError, LoadError, RuntimeError};
 pub use exec::{
     Abort, ArgValue, Argument, ConditionFailure, Context, Execution, Instance, LogLevel, LogLine,

@@ -75,14 +75,34 @@ impl Runtime {
     /// skill interface, import only host interfaces `policy` allows, type-check
     /// against the host, and describe itself with a valid descriptor.
     pub fn load(&self, bytes: &[u8], policy: &ImportPolicy) -> Result<Skill, LoadError> {
-        if bytes.len() < 8 || &bytes[..4] != b"\0asm" {
-            return Err(LoadError::NotWasm);
-        }
-        if bytes[4..8] != COMPONENT_HEADER {
-            return Err(LoadError::NotAComponent);
-        }
+        check_header(bytes)?;
         let component = Component::new(&self.engine, bytes)
             .map_err(|e| LoadError::Compile(format!("{e:#}")))?;
+        self.validate(component, bytes.len(), policy)
+    }
+
+    /// [`Runtime::load`] with compiled code cached in `cache` (see [`crate::cache`]): a
+    /// component loaded before with this engine skips compilation. Whether the cache
+    /// had it is returned too.
+    pub fn load_cached(
+        &self,
+        bytes: &[u8],
+        policy: &ImportPolicy,
+        cache: &crate::cache::CompileCache,
+    ) -> Result<(Skill, bool), LoadError> {
+        check_header(bytes)?;
+        let (component, hit) = cache.component(&self.engine, bytes)?;
+        Ok((self.validate(component, bytes.len(), policy)?, hit))
+    }
+
+    /// Every check after compilation: exports, imports against `policy`, host types,
+    /// the descriptor.
+    fn validate(
+        &self,
+        component: Component,
+        size: usize,
+        policy: &ImportPolicy,
+    ) -> Result<Skill, LoadError> {
         let ty = component.component_type();
         let wanted = format!("{PACKAGE}/skill@{PACKAGE_VERSION}");
         let exports: Vec<String> = ty
@@ -156,7 +176,18 @@ impl Runtime {
             descriptor,
             capabilities,
             imports,
-            size: bytes.len(),
+            size,
         })
     }
+}
+
+/// The component magic and header, before any compilation.
+fn check_header(bytes: &[u8]) -> Result<(), LoadError> {
+    if bytes.len() < 8 || &bytes[..4] != b"\0asm" {
+        return Err(LoadError::NotWasm);
+    }
+    if bytes[4..8] != COMPONENT_HEADER {
+        return Err(LoadError::NotAComponent);
+    }
+    Ok(())
 }

@@ -1,12 +1,13 @@
 //! Benchmark: hot swaps. Upload → active latency for a fresh component (compile,
-//! validate, register, activate), start-up time of a host loading the skill library,
-//! and skill executions per second on 4 threads with and without a version switch
-//! every millisecond (with the number of failed executions, which must be 0).
+//! validate, register, activate) and for one the compile cache has; start-up time of a
+//! host loading the skill library with a cold and a warm cache; skill executions per
+//! second on 4 threads with and without a version switch every millisecond (with the
+//! number of failed executions, which must be 0).
 //!
 //! Needs the built components: run through `cargo xtask bench`.
 
 use skillhost_registry::{LoadOptions, Registry};
-use skillhost_runtime::{Argument, Context, ImportPolicy, Runtime};
+use skillhost_runtime::{Argument, CompileCache, Context, ImportPolicy, Runtime};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -98,65 +99,84 @@ fn main() {
     let rt = Arc::new(Runtime::new(Default::default()).expect("runtime"));
     println!("## Hot swap\n");
     println!("| component | size | upload → active p50 | p99 | runs |\n|---|---|---|---|---|");
-    for name in ["versioned_v2", "pick_up"] {
+    let cache_dir =
+        std::env::temp_dir().join(format!("skillhost-bench-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cache_dir);
+    let cache = CompileCache::open(&cache_dir).expect("cache dir");
+    for (name, cached) in [
+        ("versioned_v2", false),
+        ("pick_up", false),
+        ("versioned_v2", true),
+        ("pick_up", true),
+    ] {
         let bytes = component(name);
         let mut times = Vec::new();
-        for _ in 0..20 {
-            let registry = Registry::new();
+        // With the cache, the first upload fills it and is not timed.
+        for round in 0..21 {
+            let registry = if cached {
+                Registry::with_cache(cache.clone())
+            } else {
+                Registry::new()
+            };
+            let first = LoadOptions::default();
             registry
                 .load(
                     &rt,
                     &component("versioned_v1"),
                     &ImportPolicy::default(),
-                    LoadOptions::default(),
+                    first,
                 )
                 .unwrap();
+            let activate = LoadOptions {
+                activate: true,
+                ..Default::default()
+            };
             let started = Instant::now();
             let loaded = registry
-                .load(
-                    &rt,
-                    &bytes,
-                    &ImportPolicy::default(),
-                    LoadOptions {
-                        activate: true,
-                        ..Default::default()
-                    },
-                )
+                .load(&rt, &bytes, &ImportPolicy::default(), activate)
                 .unwrap();
-            times.push(started.elapsed().as_secs_f64() * 1e3);
-            assert!(loaded.active);
+            let ms = started.elapsed().as_secs_f64() * 1e3;
+            assert!(loaded.active && (loaded.cached == (cached && round > 0)));
+            if round > 0 {
+                times.push(ms);
+            }
         }
         println!(
-            "| {name} (fresh compile) | {} KiB | {:.1} ms | {:.1} ms | 20 |",
+            "| {name} ({}) | {} KiB | {:.2} ms | {:.2} ms | {} |",
+            if cached { "cached" } else { "fresh compile" },
             bytes.len() / 1024,
             percentile(times.clone(), 0.5),
-            percentile(times, 0.99)
+            percentile(times.clone(), 0.99),
+            times.len()
         );
     }
-    println!(
-        "\nA cached reload is not built yet (no compiled-component cache): every upload compiles.\n"
-    );
 
     let dir = root().join("target/skills");
-    let started = Instant::now();
-    let registry = Registry::new();
-    let mut n = 0;
-    for e in std::fs::read_dir(&dir).expect("target/skills (run `cargo xtask bench`)") {
-        let bytes = std::fs::read(e.unwrap().path()).unwrap();
-        registry
-            .load(
-                &rt,
-                &bytes,
-                &ImportPolicy::default(),
-                LoadOptions::default(),
-            )
-            .unwrap();
-        n += 1;
+    let library: Vec<Vec<u8>> = std::fs::read_dir(&dir)
+        .expect("target/skills (run `cargo xtask bench`)")
+        .map(|e| std::fs::read(e.unwrap().path()).unwrap())
+        .collect();
+    // A cache of its own, so the cold start compiles everything.
+    let startup_dir = cache_dir.join("startup");
+    let startup_cache = CompileCache::open(&startup_dir).expect("cache dir");
+    for warm in [false, true] {
+        let started = Instant::now();
+        let registry = Registry::with_cache(startup_cache.clone());
+        for bytes in &library {
+            let l = registry
+                .load(&rt, bytes, &ImportPolicy::default(), LoadOptions::default())
+                .unwrap();
+            assert_eq!(l.cached, warm);
+        }
+        println!(
+            "\nHost start-up loading the skill library ({} skills, {} cache): {:.0} ms",
+            library.len(),
+            if warm { "warm" } else { "cold" },
+            started.elapsed().as_secs_f64() * 1e3
+        );
     }
-    println!(
-        "Host start-up loading the skill library ({n} skills, compiled afresh): {:.0} ms\n",
-        started.elapsed().as_secs_f64() * 1e3
-    );
+    let _ = std::fs::remove_dir_all(&cache_dir);
+    println!();
 
     let registry = Arc::new(Registry::new());
     for v in ["versioned_v1", "versioned_v2"] {

@@ -96,9 +96,11 @@ async fn upload(
     let host = h.clone();
     // Compiling takes a while: off the async threads.
     let result = tokio::task::spawn_blocking(move || {
-        let skill = host
-            .rt
-            .load(&bytes, &skillhost_runtime::ImportPolicy::default())?;
+        let (skill, cached) = host.registry.compile(
+            &host.rt,
+            &bytes,
+            &skillhost_runtime::ImportPolicy::default(),
+        )?;
         let policy = host.policy_for(skill.name());
         for i in skill.imports() {
             if let Import::Host { interface } = i
@@ -111,13 +113,15 @@ async fn upload(
                 }));
             }
         }
-        host.registry.add(
+        let mut loaded = host.registry.add(
             skill,
             LoadOptions {
                 activate: q.activate,
                 allow_downgrade: q.allow_downgrade,
             },
-        )
+        )?;
+        loaded.cached = cached;
+        Ok(loaded)
     })
     .await
     .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?;

@@ -31,7 +31,7 @@ pub use events::{Event, Events};
 pub use runs::{RunRecord, RunState, Runs, Work};
 
 use skillhost_registry::Registry;
-use skillhost_runtime::{Context, ImportPolicy, Interface, Runtime};
+use skillhost_runtime::{CompileCache, Context, ImportPolicy, Interface, Runtime};
 use std::collections::BTreeMap;
 use std::sync::{Arc, RwLock};
 
@@ -59,9 +59,19 @@ pub struct Host {
 }
 
 impl Host {
-    /// A host for `ctx`, with an empty registry and the run worker started.
-    pub fn new(rt: Arc<Runtime>, ctx: Context, profile: &str, world: &str) -> Arc<Host> {
-        let registry = Arc::new(Registry::new());
+    /// A host for `ctx`, with an empty registry (compiling through `cache`, if given)
+    /// and the run worker started.
+    pub fn new(
+        rt: Arc<Runtime>,
+        ctx: Context,
+        profile: &str,
+        world: &str,
+        cache: Option<CompileCache>,
+    ) -> Arc<Host> {
+        let registry = Arc::new(match cache {
+            Some(c) => Registry::with_cache(c),
+            None => Registry::new(),
+        });
         let events = Events::default();
         let runs = Runs::start(rt.clone(), registry.clone(), ctx.clone(), events.clone());
         Arc::new(Host {

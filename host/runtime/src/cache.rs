@@ -1,0 +1,91 @@
+//! Compiled components cached on local disk, keyed by the component's content hash
+//! (SHA-256) and the engine's compatibility hash (wasmtime version, target, settings),
+//! so restarting a host or loading a known component again skips compilation.
+//!
+//! Only files this cache wrote are ever deserialized: they are named by the hash of
+//! the `.wasm` they were compiled from and written atomically (temp file + rename) into
+//! a directory created with owner-only permissions. Whoever can write that directory
+//! can run code in the host — keep it private, like the host's binary.
+
+use crate::error::LoadError;
+use sha2::{Digest, Sha256};
+use std::fmt::Write as _;
+use std::hash::{Hash, Hasher};
+use std::path::{Path, PathBuf};
+use wasmtime::component::Component;
+
+/// A directory of compiled components.
+#[derive(Debug, Clone)]
+pub struct CompileCache {
+    dir: PathBuf,
+}
+
+impl CompileCache {
+    /// A cache in `dir` (created, owner-only, if missing).
+    pub fn open(dir: &Path) -> Result<CompileCache, LoadError> {
+        std::fs::create_dir_all(dir).map_err(|source| LoadError::Io {
+            path: dir.display().to_string(),
+            source,
+        })?;
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt as _;
+            let _ = std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700));
+        }
+        Ok(CompileCache {
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    /// The directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The cache file for `bytes` on `engine`.
+    pub fn path(&self, engine: &wasmtime::Engine, bytes: &[u8]) -> PathBuf {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        engine.precompile_compatibility_hash().hash(&mut h);
+        let mut name = String::new();
+        for b in Sha256::digest(bytes) {
+            let _ = write!(name, "{b:02x}");
+        }
+        self.dir.join(format!("{name}-{:016x}.cwasm", h.finish()))
+    }
+
+    /// The compiled component for `bytes`: from the cache when it has it (`true`), else
+    /// compiled and stored. A cache file that does not load is replaced.
+    pub(crate) fn component(
+        &self,
+        engine: &wasmtime::Engine,
+        bytes: &[u8],
+    ) -> Result<(Component, bool), LoadError> {
+        let path = self.path(engine, bytes);
+        if path.exists()
+            && let Ok(c) = deserialize(engine, &path)
+        {
+            return Ok((c, true));
+        }
+        let component =
+            Component::new(engine, bytes).map_err(|e| LoadError::Compile(format!("{e:#}")))?;
+        // A cache that cannot be written only costs the next load its compilation.
+        if let Ok(compiled) = component.serialize() {
+            let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+            if std::fs::write(&tmp, compiled).is_ok() && std::fs::rename(&tmp, &path).is_err() {
+                let _ = std::fs::remove_file(&tmp);
+            }
+        }
+        Ok((component, false))
+    }
+}
+
+#[allow(
+    unsafe_code,
+    reason = "wasmtime requires it to load precompiled code; the file is one this cache wrote, named by the hash of its source (see the module docs)"
+)]
+fn deserialize(engine: &wasmtime::Engine, path: &Path) -> wasmtime::Result<Component> {
+    // SAFETY: `path` is in the cache directory and named by the content hash of the
+    // component it was compiled from and by this engine's compatibility hash; only
+    // `CompileCache::component` writes such files (atomically).
+    unsafe { Component::deserialize_file(engine, path) }
+}
