@@ -36,6 +36,12 @@ pub struct Args {
     /// Compile every upload afresh (no cache).
     #[arg(long, conflicts_with = "cache")]
     no_cache: bool,
+    /// Developer loop: load every .wasm that appears or changes in DIR (e.g.
+    /// target/wasm32-wasip2/guest) as a new version and activate it; a rebuild with
+    /// the same version becomes a development build (0.1.0+dev.1, ...). Prints
+    /// "watch: loaded ..." or "watch: rejected FILE: reason".
+    #[arg(long, value_name = "DIR")]
+    watch: Option<PathBuf>,
     /// Largest upload accepted [bytes].
     #[arg(long, default_value_t = skillhost_service::DEFAULT_MAX_UPLOAD)]
     max_upload: usize,
@@ -109,6 +115,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             }
         }
     }
+    if let Some(dir) = &args.watch
+        && !dir.is_dir()
+    {
+        anyhow::bail!("--watch {}: not a directory", dir.display());
+    }
     let tokio = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
@@ -122,7 +133,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             "skillhost serving {} on {} at http://{addr}",
             cell.profile.name, cell.scenario.name
         );
-        axum::serve(listener, router(host))
+        // After the line above, which clients read to find the address.
+        if let Some(dir) = &args.watch {
+            skillhost_service::watch(host.clone(), dir.clone(), |line| println!("{line}"));
+        }
+        axum::serve(listener, router(host.clone()))
             .with_graceful_shutdown(async {
                 let _ = tokio::signal::ctrl_c().await;
             })

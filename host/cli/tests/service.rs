@@ -36,10 +36,14 @@ fn serve(extra: &[&str]) -> Server {
         .stderr(Stdio::null())
         .spawn()
         .expect("starts");
+    // Read the address byte by byte, leaving the rest of stdout to the test.
+    let mut stdout = child.stdout.take().unwrap();
     let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
+    let mut byte = [0u8; 1];
+    while std::io::Read::read(&mut stdout, &mut byte).unwrap() == 1 && byte[0] != b'\n' {
+        line.push(byte[0] as char);
+    }
+    child.stdout = Some(stdout);
     let url = line.trim().rsplit(" at ").next().unwrap().to_string();
     assert!(url.starts_with("http://127.0.0.1:"), "{line}");
     Server { child, url }
@@ -323,4 +327,36 @@ fn runs_keep_one_version_start_to_end_while_versions_swap_under_load() {
         used.insert(pinned.to_string());
     }
     assert_eq!(used.len(), 2, "runs used both versions: {used:?}");
+}
+
+#[test]
+fn watch_loads_rebuilt_components_as_new_versions_and_reports_rejections() {
+    let dir = std::env::temp_dir().join(format!("skillhost-watch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut s = serve(&["--empty", "--watch", dir.to_str().unwrap()]);
+    let mut lines = BufReader::new(s.child.stdout.take().unwrap()).lines();
+    let mut next = || lines.next().unwrap().unwrap();
+    let file = dir.join("versioned.wasm");
+    std::fs::copy(plugin("versioned_v1"), &file).unwrap();
+    assert!(next().starts_with("watch: loaded versioned 1.0.0 from"));
+    // A rebuild with the same version: a development build of it, active.
+    std::thread::sleep(Duration::from_millis(1100));
+    std::fs::write(&file, std::fs::read(plugin("versioned_v1")).unwrap()).unwrap();
+    assert!(next().starts_with("watch: loaded versioned 1.0.0+dev.1 from"));
+    assert_eq!(active(&s, "versioned"), "1.0.0+dev.1");
+    std::fs::copy(plugin("versioned_v2"), dir.join("versioned-2.wasm")).unwrap();
+    assert!(next().starts_with("watch: loaded versioned 2.0.0 from"));
+    std::fs::write(dir.join("broken.wasm"), b"\0asm broken").unwrap();
+    let line = next();
+    assert!(
+        line.starts_with("watch: rejected ") && line.contains("broken.wasm"),
+        "{line}"
+    );
+    assert_eq!(
+        active(&s, "versioned"),
+        "2.0.0",
+        "a rejection changes nothing"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -177,8 +177,19 @@ impl Registry {
 
     /// Adds an already validated skill (see [`Registry::load`]).
     pub fn add(&self, skill: Skill, opts: LoadOptions) -> Result<Loaded, RegistryError> {
-        let name = skill.name().to_string();
         let version = skill.version().clone();
+        self.add_as(skill, version, opts)
+    }
+
+    /// Adds a skill under `version` instead of its descriptor's (a development build:
+    /// `0.1.0+dev.3`, see `skillhost serve --watch`).
+    pub fn add_as(
+        &self,
+        skill: Skill,
+        version: Version,
+        opts: LoadOptions,
+    ) -> Result<Loaded, RegistryError> {
+        let name = skill.name().to_string();
         let mut state = self.write();
         let entry = state.skills.entry(name.clone()).or_default();
         if entry.versions.contains_key(&version) {
@@ -325,6 +336,14 @@ impl Registry {
     /// The registry's generation: it changes with every load, switch and unload.
     pub fn generation(&self) -> u64 {
         self.read().generation
+    }
+
+    /// Whether `skill` has `version` loaded.
+    pub fn has(&self, skill: &str, version: &Version) -> bool {
+        self.read()
+            .skills
+            .get(skill)
+            .is_some_and(|e| e.versions.contains_key(version))
     }
 
     /// Every skill with its versions, by name.

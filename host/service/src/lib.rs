@@ -24,11 +24,13 @@ mod api;
 mod error;
 mod events;
 mod runs;
+mod watch;
 
 pub use api::router;
 pub use error::ApiError;
 pub use events::{Event, Events};
 pub use runs::{RunRecord, RunState, Runs, Work};
+pub use watch::watch;
 
 use skillhost_registry::Registry;
 use skillhost_runtime::{CompileCache, Context, ImportPolicy, Interface, Runtime};
