@@ -485,3 +485,84 @@ fn a_box_elsewhere_than_the_model_says_is_caught_by_the_goal_check_found_and_mov
         assert!(log.contains("found `BOX-3` on SHELF-2"), "{profile}");
     }
 }
+
+/// Skills that change after the monitor's second step boundary: `versioned` 1.0.0
+/// becomes 2.0.0 (a precondition more), as a hot swap on a running host would.
+struct Swapping {
+    before: skillhost_tasks::Library,
+    after: skillhost_tasks::Library,
+    asked: std::sync::atomic::AtomicUsize,
+}
+
+impl skillhost_tasks::SkillSource for Swapping {
+    fn generation(&self) -> u64 {
+        let n = self.asked.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        u64::from(n >= 2)
+    }
+
+    fn snapshot(&self) -> (skillhost_tasks::Library, u64) {
+        if self.asked.load(std::sync::atomic::Ordering::SeqCst) > 2 {
+            (self.after.clone(), 1)
+        } else {
+            (self.before.clone(), 0)
+        }
+    }
+}
+
+#[test]
+fn a_goal_run_replans_when_a_hot_swap_changes_the_planning_domain() {
+    let with = |v: &str| {
+        let mut lib = library().clone();
+        lib.insert(skillhost_tests::skill(v));
+        lib
+    };
+    let source = Swapping {
+        before: with("versioned_v1"),
+        after: with("versioned_v2"),
+        asked: Default::default(),
+    };
+    let (ctx, robot) = sim_cell("logistics", "pr2", 1);
+    let r = skillhost_tasks::run_goal_from(
+        runtime(),
+        &source,
+        &ctx,
+        FEEDER,
+        &MonitorOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(r.succeeded, "{:#?}", r.decisions);
+    let changed = r.decisions.iter().find_map(|d| match d {
+        Decision::SkillsChanged { changes, replan } => Some((changes.clone(), *replan)),
+        _ => None,
+    });
+    assert_eq!(
+        changed,
+        Some((
+            vec!["versioned 1.0.0 → 2.0.0: preconditions".to_string()],
+            true
+        ))
+    );
+    let causes: Vec<&str> = r
+        .decisions
+        .iter()
+        .filter_map(|d| match d {
+            Decision::Planned { cause, .. } => Some(cause.as_str()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        causes,
+        [
+            "start",
+            "the skills changed: versioned 1.0.0 → 2.0.0: preconditions"
+        ]
+    );
+    assert_eq!(r.replans, 1);
+    assert_eq!(robot.lock().unwrap().fixture_full("FEEDER"), Some(true));
+    // The change is in the robot's event log too.
+    let log = skillhost_sim::events::to_json_lines(robot.lock().unwrap().events());
+    assert!(
+        log.contains("the skills changed (versioned 1.0.0 → 2.0.0: preconditions): replanning")
+    );
+}

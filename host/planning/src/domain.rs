@@ -85,3 +85,44 @@ impl Domain {
         d
     }
 }
+
+impl Domain {
+    /// How this domain differs from `old` for planning, one line per skill, e.g.
+    /// "versioned 1.0.0 → 2.0.0: effects" or "press-button 0.1.0 added". Versions
+    /// alone do not count: a new version with the same parameters, preconditions,
+    /// effects and cost plans the same.
+    pub fn changes_from(&self, old: &Domain) -> Vec<String> {
+        let mut out = Vec::new();
+        for a in &self.actions {
+            match old.actions.iter().find(|o| o.name == a.name) {
+                None => out.push(format!("{} {} added", a.name, a.version)),
+                Some(o) => {
+                    let parts: Vec<&str> = [
+                        (o.params != a.params, "parameters"),
+                        (o.pre != a.pre, "preconditions"),
+                        (o.effect != a.effect, "effects"),
+                        (o.cost != a.cost, "cost"),
+                    ]
+                    .into_iter()
+                    .filter_map(|(changed, what)| changed.then_some(what))
+                    .collect();
+                    if !parts.is_empty() {
+                        out.push(format!(
+                            "{} {} → {}: {}",
+                            a.name,
+                            o.version,
+                            a.version,
+                            parts.join(", ")
+                        ));
+                    }
+                }
+            }
+        }
+        for o in &old.actions {
+            if !self.actions.iter().any(|a| a.name == o.name) {
+                out.push(format!("{} {} removed", o.name, o.version));
+            }
+        }
+        out
+    }
+}

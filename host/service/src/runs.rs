@@ -6,7 +6,9 @@ use crate::events::{Event, Events};
 use serde::Serialize;
 use skillhost_registry::Registry;
 use skillhost_runtime::{Context, Runtime};
-use skillhost_tasks::{Decision, Library, MonitorOptions, Progress, Task, run_goal, run_until};
+use skillhost_tasks::{
+    Decision, Library, MonitorOptions, Progress, SkillSource, Task, run_goal_from, run_until,
+};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
@@ -56,6 +58,24 @@ pub struct RunRecord {
     pub versions: BTreeMap<String, String>,
     /// The task or goal report (once ended).
     pub report: Option<serde_json::Value>,
+}
+
+/// The registry's active skills, for goal runs that follow hot swaps.
+struct Active<'a>(&'a Registry);
+
+impl SkillSource for Active<'_> {
+    fn generation(&self) -> u64 {
+        self.0.generation()
+    }
+
+    fn snapshot(&self) -> (Library, u64) {
+        let (skills, generation) = self.0.pin_all();
+        let mut library = Library::new();
+        for s in skills {
+            library.insert(s);
+        }
+        (library, generation)
+    }
 }
 
 /// What to run.
@@ -165,9 +185,11 @@ impl Runs {
                 (report.succeeded, serde_json::to_value(&report))
             }
             Work::Goal(goal) => {
-                let result = run_goal(
+                // A goal run follows the active skills (and replans when the planning
+                // domain changes); a task run keeps the ones it started with.
+                let result = run_goal_from(
                     rt,
-                    &library,
+                    &Active(registry),
                     ctx,
                     &goal,
                     &MonitorOptions::default(),

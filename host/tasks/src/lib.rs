@@ -28,7 +28,7 @@ mod run;
 
 pub use error::TaskError;
 pub use file::{ArgSpec, EntityQuery, Step, StepTable, Task, line_of, parse_step};
-pub use library::{Library, Rejected};
+pub use library::{Library, Rejected, SkillSource};
 pub use look::LOOK_RADIUS;
-pub use monitor::{Decision, GoalReport, MonitorOptions, run_goal};
+pub use monitor::{Decision, GoalReport, MonitorOptions, run_goal, run_goal_from};
 pub use run::{Progress, StepReport, StepResult, TaskReport, run, run_until};

@@ -87,3 +87,22 @@ impl Library {
         self.skills.is_empty()
     }
 }
+
+/// Where a long run gets its skills: a fixed [`Library`], or a running host's registry
+/// whose active versions change (`skillhost_service`). A run asks at each step boundary.
+pub trait SkillSource {
+    /// A number that changes whenever the skills may have changed.
+    fn generation(&self) -> u64;
+    /// The skills now, and the generation they belong to.
+    fn snapshot(&self) -> (Library, u64);
+}
+
+impl SkillSource for Library {
+    fn generation(&self) -> u64 {
+        0
+    }
+
+    fn snapshot(&self) -> (Library, u64) {
+        (self.clone(), 0)
+    }
+}

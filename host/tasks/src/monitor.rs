@@ -5,7 +5,7 @@
 //! event log.
 
 use crate::goal_check::{check_goal, goal_ids, search};
-use crate::library::Library;
+use crate::library::{Library, SkillSource};
 use crate::run::{StepReport, StepResult, execute_step};
 use serde::Serialize;
 use skillhost_domain::parse_condition;
@@ -75,6 +75,14 @@ pub enum Decision {
         /// Why.
         reason: String,
     },
+    /// The active skills changed during the run (a hot swap): what changed for
+    /// planning, and whether the monitor replans because of it.
+    SkillsChanged {
+        /// One line per skill whose planning-relevant parts changed.
+        changes: Vec<String>,
+        /// Whether the rest of the plan is planned again.
+        replan: bool,
+    },
     /// The goal holds in the world model.
     GoalReached,
     /// The monitor stopped without reaching the goal.
@@ -113,6 +121,11 @@ impl Decision {
             Decision::Excluded { skill, reason } => {
                 format!("{skill} left out of later plans: {reason}")
             }
+            Decision::SkillsChanged { changes, replan } => match (changes.is_empty(), replan) {
+                (true, _) => "the skills changed; nothing the planner uses did".into(),
+                (false, true) => format!("the skills changed ({}): replanning", changes.join("; ")),
+                (false, false) => format!("the skills changed ({})", changes.join("; ")),
+            },
             Decision::GoalReached => "goal reached".into(),
             Decision::GaveUp { reason } => format!("gave up: {reason}"),
         }
@@ -207,6 +220,22 @@ pub fn run_goal(
     opts: &MonitorOptions,
     progress: &mut dyn FnMut(&Decision),
 ) -> Result<GoalReport, PlanError> {
+    run_goal_from(rt, library, ctx, goal, opts, progress)
+}
+
+/// [`run_goal`] with skills from `skills`, asked at every step boundary: when the skills
+/// changed, the next steps use the new ones, and if the change affects the planning
+/// domain (parameters, preconditions, effects, cost; see
+/// `skillhost_planning::Domain::changes_from`) the monitor replans, saying why.
+pub fn run_goal_from(
+    rt: &Runtime,
+    skills: &dyn SkillSource,
+    ctx: &Context,
+    goal: &str,
+    opts: &MonitorOptions,
+    progress: &mut dyn FnMut(&Decision),
+) -> Result<GoalReport, PlanError> {
+    let (mut owned, mut generation) = skills.snapshot();
     let mut report = GoalReport {
         goal: goal.trim().to_string(),
         succeeded: false,
@@ -260,7 +289,7 @@ pub fn run_goal(
                 searches += 1;
                 let still = search(
                     rt,
-                    library,
+                    &owned,
                     ctx,
                     &missing,
                     &mut lost,
@@ -287,6 +316,7 @@ pub fn run_goal(
                 continue;
             }
         };
+        let library = &owned;
         let domain = Domain::from_skills(
             library
                 .iter()
@@ -381,6 +411,31 @@ pub fn run_goal(
         );
         cause = "the goal does not hold after the plan".into();
         for s in &p.steps {
+            // The skills may have changed since the plan was made (a hot swap).
+            if skills.generation() != generation {
+                let (next, g) = skills.snapshot();
+                generation = g;
+                let old = domain.clone();
+                let new = Domain::from_skills(
+                    next.iter()
+                        .filter(|s| !excluded.iter().any(|e| e == s.name()))
+                        .map(|s| s.descriptor()),
+                );
+                owned = next;
+                let changes = new.changes_from(&old);
+                decide(
+                    &mut report,
+                    Decision::SkillsChanged {
+                        changes: changes.clone(),
+                        replan: !changes.is_empty(),
+                    },
+                );
+                if !changes.is_empty() {
+                    cause = format!("the skills changed: {}", changes.join("; "));
+                    break;
+                }
+            }
+            let library = &owned;
             let args: Vec<Argument> = s.args.iter().map(|(n, v)| Argument::entity(n, v)).collect();
             let n = report.skills_executed + 1;
             let r = execute_step(rt, library, ctx, n, &s.skill, args, Vec::new());

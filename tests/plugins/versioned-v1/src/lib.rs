@@ -1,7 +1,8 @@
 //! Test skill `versioned`: its version is its crate's (1.0.0 or 2.0.0, two crates on
 //! this one source), and it reports it, so a test can tell which version ran. It reads
 //! the robot's info a few hundred times so that executions overlap with hot swaps.
-//! Version 2 declares one more effect, which changes the planning domain.
+//! Version 2 declares a precondition version 1 does not, which changes the planning
+//! domain.
 
 use skillhost_sdk::prelude::*;
 
@@ -17,10 +18,13 @@ impl Skill for Versioned {
             "location",
             "where the robot says it is",
         );
+        // An effect no reference goal needs, so plans never use it; version 2 adds a
+        // precondition, which changes the planning domain.
+        let d = d.effects("(calibrated ?at)");
         if VERSION.starts_with('1') {
-            d.effects("(robot-at ?at)")
+            d
         } else {
-            d.effects("(and (robot-at ?at) (calibrated ?at))")
+            d.preconditions("(robot-at ?at)")
         }
     }
 
