@@ -5,7 +5,7 @@ use crate::sim::Cell;
 use anyhow::Context as _;
 use skillhost_registry::LoadOptions;
 use skillhost_runtime::{CompileCache, ImportPolicy, Runtime};
-use skillhost_service::{Host, router};
+use skillhost_service::{Gate, Host, HostOptions, router};
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -42,6 +42,11 @@ pub struct Args {
     /// "watch: loaded ..." or "watch: rejected FILE: reason".
     #[arg(long, value_name = "DIR")]
     watch: Option<PathBuf>,
+    /// Activate a version only if its skill's conformance cases pass with it on this
+    /// robot: conformance files in DIR's sub-directories (e.g. plugins/) or DIR/*.toml.
+    /// Versions loaded at start-up and by --watch are not gated.
+    #[arg(long, value_name = "DIR")]
+    gate: Option<PathBuf>,
     /// Largest upload accepted [bytes].
     #[arg(long, default_value_t = skillhost_service::DEFAULT_MAX_UPLOAD)]
     max_upload: usize,
@@ -74,20 +79,31 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         let dir = args.cache.clone().unwrap_or_else(default_cache);
         Some(CompileCache::open(&dir).with_context(|| format!("compile cache {}", dir.display()))?)
     };
+    let gate = match &args.gate {
+        None => None,
+        Some(dir) => {
+            let g = Gate::load(dir, &cell.profile.name)
+                .map_err(|e| anyhow::anyhow!("--gate {}: {e}", dir.display()))?;
+            eprintln!(
+                "conformance gate: {} case(s) from {}",
+                g.cases(),
+                dir.display()
+            );
+            Some(g)
+        }
+    };
+    let options = HostOptions {
+        cache,
+        gate,
+        max_upload: args.max_upload,
+    };
     let host = Host::new(
         rt.clone(),
         cell.ctx.clone(),
         &cell.profile.name,
         &cell.scenario.name,
-        cache,
+        options,
     );
-    let host = match Arc::try_unwrap(host) {
-        Ok(mut h) => {
-            h.max_upload = args.max_upload;
-            Arc::new(h)
-        }
-        Err(h) => h,
-    };
     if !args.empty {
         let dir = args.library.dir();
         let mut files: Vec<_> = std::fs::read_dir(&dir)

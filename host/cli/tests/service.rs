@@ -360,3 +360,49 @@ fn watch_loads_rebuilt_components_as_new_versions_and_reports_rejections() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_conformance_gate_keeps_a_failing_version_inactive() {
+    let dir = std::env::temp_dir().join(format!("skillhost-gate-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // A case only version 1 passes: it must report "version 1".
+    std::fs::write(
+        dir.join("versioned.toml"),
+        "skill = \"versioned\"\n[[case]]\nname = \"stays at version 1\"\nscenario = \"logistics\"\n\
+         call = { at = \"WORKSTATION\" }\nexpect = \"success\"\nreason = \"version 1\"\n",
+    )
+    .unwrap();
+    let s = serve(&["--empty", "--gate", dir.to_str().unwrap()]);
+    let a = agent();
+    let upload = |v: &str| {
+        call(
+            a.post(format!("{}/skills", s.url))
+                .send(&std::fs::read(plugin(v)).unwrap()[..]),
+        )
+    };
+    let (st, l) = upload("versioned_v1");
+    assert_eq!((st, l["active"].as_bool()), (201, Some(true)), "{l}");
+    let (st, l) = upload("versioned_v2");
+    assert_eq!((st, l["active"].as_bool()), (201, Some(false)), "{l}");
+    let (st, e) = call(
+        a.post(format!("{}/skills/versioned/activate", s.url))
+            .send_json(serde_json::json!({"version": "2.0.0"})),
+    );
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (409, Some("conformance-failed")),
+        "{e}"
+    );
+    let message = e["error"]["message"].as_str().unwrap();
+    assert!(
+        message.contains("versioned 2.0.0 failed 1 of 1") && message.contains("stays at version 1"),
+        "{message}"
+    );
+    assert_eq!(
+        active(&s, "versioned"),
+        "1.0.0",
+        "still the version that passed"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -33,6 +33,8 @@ pub struct LoadOptions {
     pub activate: bool,
     /// Accept a version older than the newest loaded.
     pub allow_downgrade: bool,
+    /// Do not make a first version active by itself (a gate decides).
+    pub no_auto_activate: bool,
 }
 
 /// What a load did.
@@ -209,7 +211,7 @@ impl Registry {
             });
         }
         entry.versions.insert(version.clone(), Arc::new(skill));
-        let activate = opts.activate || entry.active.is_none();
+        let activate = opts.activate || (entry.active.is_none() && !opts.no_auto_activate);
         if activate && let Some(old) = entry.active.replace(version.clone()) {
             entry.history.push(old);
         }
@@ -336,6 +338,24 @@ impl Registry {
     /// The registry's generation: it changes with every load, switch and unload.
     pub fn generation(&self) -> u64 {
         self.read().generation
+    }
+
+    /// The loaded `version` of `skill`.
+    pub fn get(&self, skill: &str, version: &Version) -> Option<Arc<Skill>> {
+        self.read()
+            .skills
+            .get(skill)?
+            .versions
+            .get(version)
+            .cloned()
+    }
+
+    /// Whether `skill` has an active version.
+    pub fn has_active(&self, skill: &str) -> bool {
+        self.read()
+            .skills
+            .get(skill)
+            .is_some_and(|e| e.active.is_some())
     }
 
     /// Whether `skill` has `version` loaded.

@@ -113,11 +113,14 @@ async fn upload(
                 }));
             }
         }
+        // With a gate, nothing activates before it passed (see below).
+        let gated = host.gate.is_some();
         let mut loaded = host.registry.add(
             skill,
             LoadOptions {
-                activate: q.activate,
+                activate: q.activate && !gated,
                 allow_downgrade: q.allow_downgrade,
+                no_auto_activate: gated,
             },
         )?;
         loaded.cached = cached;
@@ -126,12 +129,18 @@ async fn upload(
     .await
     .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?;
     match result {
-        Ok(loaded) => {
+        Ok(mut loaded) => {
             h.events.send(Event::Loaded {
                 skill: loaded.skill.clone(),
                 version: loaded.version.clone(),
                 active: loaded.active,
             });
+            if h.gate.is_some() && (q.activate || !h.registry.has_active(&loaded.skill)) {
+                let v = version(&loaded.version)?;
+                let s = gated_activate(&h, &loaded.skill, &v).await?;
+                loaded.active = true;
+                loaded.generation = s.generation;
+            }
             Ok((StatusCode::CREATED, Json(loaded)))
         }
         Err(e) => {
@@ -148,19 +157,51 @@ struct VersionBody {
     version: String,
 }
 
+/// Activates `name` `v` if the conformance gate (if any) passes it.
+async fn gated_activate(
+    h: &Arc<Host>,
+    name: &str,
+    v: &semver::Version,
+) -> ApiResult<skillhost_registry::Switch> {
+    if h.gate.is_some() {
+        let candidate = h
+            .registry
+            .get(name, v)
+            .ok_or_else(|| ApiError::from(RegistryError::UnknownSkill(format!("{name} {v}"))))?;
+        let host = h.clone();
+        let verdict = tokio::task::spawn_blocking(move || {
+            let gate = host.gate.as_ref().expect("checked above");
+            gate.check(&host.rt, &host.registry, &candidate)
+        })
+        .await
+        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?;
+        if let Err(why) = verdict {
+            h.events.send(Event::Rejected {
+                reason: why.clone(),
+            });
+            return Err(ApiError::new(
+                StatusCode::CONFLICT,
+                "conformance-failed",
+                why,
+            ));
+        }
+    }
+    let s = h.registry.activate(name, v)?;
+    h.events.send(Event::Switched {
+        skill: s.skill.clone(),
+        from: s.from.clone(),
+        to: s.to.clone(),
+    });
+    Ok(s)
+}
+
 async fn activate(
     State(h): Shared,
     Path(name): Path<String>,
     j: Result<Json<VersionBody>, JsonRejection>,
 ) -> ApiResult<impl IntoResponse> {
     let v = version(&json(j)?.version)?;
-    let s = h.registry.activate(&name, &v)?;
-    h.events.send(Event::Switched {
-        skill: s.skill.clone(),
-        from: s.from.clone(),
-        to: s.to.clone(),
-    });
-    Ok(Json(s))
+    Ok(Json(gated_activate(&h, &name, &v).await?))
 }
 
 async fn rollback(State(h): Shared, Path(name): Path<String>) -> ApiResult<impl IntoResponse> {

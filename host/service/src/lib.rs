@@ -23,12 +23,14 @@
 mod api;
 mod error;
 mod events;
+mod gate;
 mod runs;
 mod watch;
 
 pub use api::router;
 pub use error::ApiError;
 pub use events::{Event, Events};
+pub use gate::Gate;
 pub use runs::{RunRecord, RunState, Runs, Work};
 pub use watch::watch;
 
@@ -39,6 +41,26 @@ use std::sync::{Arc, RwLock};
 
 /// Largest upload accepted [bytes] unless configured otherwise.
 pub const DEFAULT_MAX_UPLOAD: usize = 16 << 20;
+
+/// How a host is set up.
+pub struct HostOptions {
+    /// Compile through this cache.
+    pub cache: Option<CompileCache>,
+    /// Gate activations with these conformance cases.
+    pub gate: Option<Gate>,
+    /// Largest upload [bytes].
+    pub max_upload: usize,
+}
+
+impl Default for HostOptions {
+    fn default() -> Self {
+        HostOptions {
+            cache: None,
+            gate: None,
+            max_upload: DEFAULT_MAX_UPLOAD,
+        }
+    }
+}
 
 /// Everything the API serves.
 pub struct Host {
@@ -56,21 +78,22 @@ pub struct Host {
     pub imports: RwLock<BTreeMap<String, Vec<Interface>>>,
     /// Largest upload [bytes].
     pub max_upload: usize,
+    /// The conformance gate on activations, if any.
+    pub gate: Option<Gate>,
     /// What `/health` says this host is: (robot profile, world).
     pub identity: (String, String),
 }
 
 impl Host {
-    /// A host for `ctx`, with an empty registry (compiling through `cache`, if given)
-    /// and the run worker started.
+    /// A host for `ctx`, with an empty registry and the run worker started.
     pub fn new(
         rt: Arc<Runtime>,
         ctx: Context,
         profile: &str,
         world: &str,
-        cache: Option<CompileCache>,
+        options: HostOptions,
     ) -> Arc<Host> {
-        let registry = Arc::new(match cache {
+        let registry = Arc::new(match options.cache {
             Some(c) => Registry::with_cache(c),
             None => Registry::new(),
         });
@@ -83,7 +106,8 @@ impl Host {
             events,
             runs,
             imports: RwLock::new(BTreeMap::new()),
-            max_upload: DEFAULT_MAX_UPLOAD,
+            max_upload: options.max_upload,
+            gate: options.gate,
             identity: (profile.into(), world.into()),
         })
     }

@@ -53,6 +53,7 @@ fn load(host: &Host, path: &Path, builds: &mut BTreeMap<String, u64>) -> String 
             let opts = LoadOptions {
                 activate: true,
                 allow_downgrade: true,
+                no_auto_activate: false,
             };
             host.registry.add_as(skill, version, opts)
         });

@@ -1,0 +1,95 @@
+//! The conformance gate (`skillhost serve --gate DIR`): a version becomes active only if
+//! the conformance cases of its skill (docs/conformance.md) pass with it on this host's
+//! robot profile, each in a fresh simulated cell, with the other skills at their active
+//! versions. A skill without cases passes; a failing case leaves the active version as
+//! it was and says which case failed and why.
+
+use skillhost_conformance::{Suite, run_case};
+use skillhost_registry::Registry;
+use skillhost_runtime::{Runtime, Skill};
+use skillhost_tasks::Library;
+use std::path::Path;
+use std::sync::Arc;
+
+/// The conformance suites a host gates activations with.
+pub struct Gate {
+    suites: Vec<Suite>,
+    profile: String,
+}
+
+impl Gate {
+    /// Every `conformance.toml` in the sub-directories of `dir` (the layout of
+    /// `plugins/`) and every `*.toml` in `dir` itself, for robot `profile`.
+    pub fn load(dir: &Path, profile: &str) -> Result<Gate, String> {
+        let entries = std::fs::read_dir(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let mut files: Vec<_> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter_map(|p| {
+                if p.is_dir() {
+                    Some(p.join("conformance.toml")).filter(|f| f.exists())
+                } else {
+                    p.extension().is_some_and(|x| x == "toml").then_some(p)
+                }
+            })
+            .collect();
+        files.sort();
+        let suites = files
+            .iter()
+            .map(|f| Suite::load(f).map_err(|e| e.to_string()))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Gate {
+            suites,
+            profile: profile.to_string(),
+        })
+    }
+
+    /// How many cases the gate holds.
+    pub fn cases(&self) -> usize {
+        self.suites.iter().map(|s| s.cases.len()).sum()
+    }
+
+    /// Runs `candidate`'s cases; `Err` lists the failures ("case: observed").
+    pub fn check(
+        &self,
+        rt: &Runtime,
+        registry: &Registry,
+        candidate: &Arc<Skill>,
+    ) -> Result<usize, String> {
+        let (active, _) = registry.pin_all();
+        let mut library = Library::new();
+        for s in active {
+            library.insert(s);
+        }
+        library.replace(candidate.clone());
+        let mut failed = Vec::new();
+        let mut ran = 0;
+        for suite in self.suites.iter().filter(|s| s.skill == candidate.name()) {
+            for case in &suite.cases {
+                if case
+                    .robots
+                    .as_ref()
+                    .is_some_and(|r| !r.contains(&self.profile))
+                {
+                    continue;
+                }
+                ran += 1;
+                let r = run_case(rt, &library, suite, case, &self.profile);
+                if !r.passed() {
+                    failed.push(format!("{}: {}", r.case, r.observed));
+                }
+            }
+        }
+        if failed.is_empty() {
+            Ok(ran)
+        } else {
+            Err(format!(
+                "{} {} failed {} of {ran} conformance case(s) on {}: {}",
+                candidate.name(),
+                candidate.version(),
+                failed.len(),
+                self.profile,
+                failed.join("; ")
+            ))
+        }
+    }
+}
