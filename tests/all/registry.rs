@@ -13,16 +13,20 @@ fn v(s: &str) -> semver::Version {
     semver::Version::parse(s).unwrap()
 }
 
+/// Loads test component `name` into `r` with the default policy.
+fn load(r: &Registry, name: &str, opts: LoadOptions) -> skillhost_registry::Loaded {
+    r.load(
+        runtime(),
+        &plugin_bytes(name),
+        &ImportPolicy::default(),
+        opts,
+    )
+    .unwrap()
+}
+
 fn with_v1() -> Registry {
     let r = Registry::new();
-    let loaded = r
-        .load(
-            runtime(),
-            &plugin_bytes("versioned_v1"),
-            &ImportPolicy::default(),
-            LoadOptions::default(),
-        )
-        .unwrap();
+    let loaded = load(&r, "versioned_v1", LoadOptions::default());
     assert!(loaded.active, "a first version becomes active");
     r
 }
@@ -48,14 +52,7 @@ fn run_pinned(r: &Registry, ctx: &skillhost_runtime::Context) -> (String, u64, S
 fn versions_activate_roll_back_and_unload_only_when_unused() {
     let r = with_v1();
     let (ctx, _) = sim_cell("logistics", "pr2", 1);
-    let loaded = r
-        .load(
-            runtime(),
-            &plugin_bytes("versioned_v2"),
-            &ImportPolicy::default(),
-            LoadOptions::default(),
-        )
-        .unwrap();
+    let loaded = load(&r, "versioned_v2", LoadOptions::default());
     assert!(!loaded.active, "a later version waits for activation");
     let list = r.list();
     assert_eq!(list[0].active.as_deref(), Some("1.0.0"));
@@ -108,16 +105,14 @@ fn versions_activate_roll_back_and_unload_only_when_unused() {
 #[test]
 fn a_rejected_upload_leaves_the_active_version_serving() {
     let r = with_v1();
-    r.load(
-        runtime(),
-        &plugin_bytes("versioned_v2"),
-        &ImportPolicy::default(),
+    load(
+        &r,
+        "versioned_v2",
         LoadOptions {
             activate: true,
             ..Default::default()
         },
-    )
-    .unwrap();
+    );
     // Only 2.0.0 loaded: 1.0.0 is then a downgrade.
     r.unload("versioned", &v("1.0.0")).unwrap();
     let (ctx, _) = sim_cell("logistics", "pr2", 1);
@@ -177,13 +172,7 @@ fn a_rejected_upload_leaves_the_active_version_serving() {
 #[test]
 fn executions_never_mix_versions_while_versions_swap_under_load() {
     let r = Arc::new(with_v1());
-    r.load(
-        runtime(),
-        &plugin_bytes("versioned_v2"),
-        &ImportPolicy::default(),
-        LoadOptions::default(),
-    )
-    .unwrap();
+    load(&r, "versioned_v2", LoadOptions::default());
     // Which version was active at each generation, as the switcher saw it.
     let active_at: Arc<Mutex<BTreeMap<u64, String>>> = Arc::new(Mutex::new(BTreeMap::from([(
         r.generation(),
@@ -242,22 +231,15 @@ fn a_compile_cache_skips_compilation_the_second_time_and_replaces_a_bad_file() {
     let dir = std::env::temp_dir().join(format!("skillhost-cache-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let cache = skillhost_runtime::CompileCache::open(&dir).unwrap();
-    let load = |expect_cached: bool| {
+    let check = |expect_cached: bool| {
         let r = Registry::with_cache(cache.clone());
-        let l = r
-            .load(
-                runtime(),
-                &plugin_bytes("versioned_v1"),
-                &ImportPolicy::default(),
-                LoadOptions::default(),
-            )
-            .unwrap();
+        let l = load(&r, "versioned_v1", LoadOptions::default());
         assert_eq!(l.cached, expect_cached);
         let (ctx, _) = sim_cell("logistics", "pr2", 1);
         assert_eq!(run_pinned(&r, &ctx).2, "version 1.0.0");
     };
-    load(false);
-    load(true);
+    check(false);
+    check(true);
     let files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -266,7 +248,7 @@ fn a_compile_cache_skips_compilation_the_second_time_and_replaces_a_bad_file() {
     assert!(files[0].extension().is_some_and(|e| e == "cwasm"));
     // A damaged file is not trusted: compiled again and replaced.
     std::fs::write(&files[0], b"not compiled code").unwrap();
-    load(false);
-    load(true);
+    check(false);
+    check(true);
     let _ = std::fs::remove_dir_all(&dir);
 }

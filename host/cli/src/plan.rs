@@ -130,31 +130,32 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 .with_context(|| format!("cannot read {}", path.display()))?;
             let steps = read_plan(&text, &domain, &problem)
                 .map_err(|e| anyhow::anyhow!("{}:{e}", path.display()))?;
-            match validate(&domain, &problem, &g, &steps) {
-                Ok(cost) => eprintln!(
-                    "imported plan: {} steps, cost {cost}, valid in the world model",
-                    steps.len()
-                ),
+            let cost = match validate(&domain, &problem, &g, &steps) {
+                Ok(cost) => {
+                    eprintln!(
+                        "imported plan: {} steps, cost {cost}, valid in the world model",
+                        steps.len()
+                    );
+                    cost
+                }
                 Err(why) if args.execute => {
-                    eprintln!("imported plan does not apply ({why}); the monitor will replan")
+                    eprintln!("imported plan does not apply ({why}); the monitor will replan");
+                    f64::NAN
                 }
                 Err(why) => {
                     println!("plan invalid: {why}");
                     return Ok(ExitCode::FAILURE);
                 }
-            }
-            Some(steps)
+            };
+            Some((steps, cost))
         }
     };
     if !args.execute {
-        if let Some(steps) = imported {
+        if let Some((steps, cost)) = imported {
             for s in &steps {
                 println!("{s}");
             }
-            println!(
-                "; cost = {}",
-                validate(&domain, &problem, &g, &steps).unwrap_or(f64::NAN)
-            );
+            println!("; cost = {cost}");
             return Ok(ExitCode::SUCCESS);
         }
         for e in &domain.excluded {
@@ -193,7 +194,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     eprintln!("{}", cell.place);
     let opts = MonitorOptions {
         planner,
-        initial_plan: imported,
+        initial_plan: imported.map(|(steps, _)| steps),
         ..MonitorOptions::default()
     };
     let json = args.json;

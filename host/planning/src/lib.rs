@@ -36,7 +36,7 @@ pub use logistics::{Logistics, LogisticsGoal};
 pub use pddl::{
     Metric, PddlError, PddlTask, PlanFileError, domain_pddl, problem_pddl, read_pddl, read_plan,
 };
-pub use problem::{FINGER_ROOM, Object, Problem, ROBOT_AT_TOLERANCE};
+pub use problem::{FINGER_ROOM, Object, Problem, ROBOT_AT_TOLERANCE, approach_offset};
 pub use search::{Options, Plan, PlanStep, Unsolvable, plan};
 pub use state::{MAX_ARITY, State};
 pub use types::Types;

@@ -6,7 +6,7 @@ use crate::state::MAX_SYMBOLS;
 use crate::state::{Key, State, key, unkey};
 use crate::types::Types;
 use skillhost_domain::Vocabulary;
-use skillhost_world::{ATTACHED, HOLDING, Query, Value, View};
+use skillhost_world::{ATTACHED, Entity, HOLDING, Query, Value, View};
 use std::collections::HashMap;
 
 /// How close the robot's base must be to a location's approach pose for `robot-at`:
@@ -51,6 +51,20 @@ fn number(v: Option<&Value>) -> Option<f64> {
         Value::Int(i) => Some(*i as f64),
         _ => None,
     }
+}
+
+/// How far the robot's base is from `location`'s approach pose: (distance [m], |yaw
+/// difference| [rad]); `None` if the location has no approach pose. Within
+/// [`ROBOT_AT_TOLERANCE`] the robot is at the location.
+pub fn approach_offset(robot: &Entity, location: &Entity) -> Option<(f64, f64)> {
+    let x = number(location.attribute("approach-x"))?;
+    let y = number(location.attribute("approach-y"))?;
+    let yaw = number(location.attribute("approach-yaw"))?;
+    let t = robot.pose.translation.vector;
+    let ryaw = robot.pose.rotation.euler_angles().2;
+    let dyaw = (ryaw - yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+        - std::f64::consts::PI;
+    Some(((t.x - x).hypot(t.y - y), dyaw.abs()))
 }
 
 impl Problem {
@@ -196,23 +210,10 @@ impl Problem {
             if on_robot {
                 s.add(fact(&p, "on-robot", &[id]));
             }
-            let near = match (
-                &robot,
-                number(e.attribute("approach-x")),
-                number(e.attribute("approach-y")),
-                number(e.attribute("approach-yaw")),
-            ) {
-                (Some(r), Some(x), Some(y), Some(yaw)) => {
-                    let t = r.pose.translation.vector;
-                    let ryaw = r.pose.rotation.euler_angles().2;
-                    let dyaw = (ryaw - yaw + std::f64::consts::PI)
-                        .rem_euclid(2.0 * std::f64::consts::PI)
-                        - std::f64::consts::PI;
-                    (t.x - x).hypot(t.y - y) <= ROBOT_AT_TOLERANCE.0
-                        && dyaw.abs() <= ROBOT_AT_TOLERANCE.1
-                }
-                _ => false,
-            };
+            let near = robot
+                .as_ref()
+                .and_then(|r| approach_offset(r, e))
+                .is_some_and(|(d, dyaw)| d <= ROBOT_AT_TOLERANCE.0 && dyaw <= ROBOT_AT_TOLERANCE.1);
             if on_robot || near {
                 s.add(fact(&p, "robot-at", &[id]));
             }

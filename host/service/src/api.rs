@@ -261,11 +261,7 @@ async fn submit_task(
     let task = Task::parse(text, std::path::Path::new("task.toml"))
         .map_err(|e| ApiError::malformed(e.to_string()))?;
     // Checked against the skills active now and the world model, before it queues.
-    let (skills, _) = h.registry.pin_all();
-    let mut library = Library::new();
-    for s in skills {
-        library.insert(s);
-    }
+    let library: Library = h.registry.pin_all().0.into_iter().collect();
     {
         let world = h.ctx.world.read().unwrap_or_else(|p| p.into_inner());
         task.check(&library, &*world).map_err(|e| {

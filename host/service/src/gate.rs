@@ -55,11 +55,7 @@ impl Gate {
         registry: &Registry,
         candidate: &Arc<Skill>,
     ) -> Result<usize, String> {
-        let (active, _) = registry.pin_all();
-        let mut library = Library::new();
-        for s in active {
-            library.insert(s);
-        }
+        let mut library: Library = registry.pin_all().0.into_iter().collect();
         library.replace(candidate.clone());
         let mut failed = Vec::new();
         let mut ran = 0;

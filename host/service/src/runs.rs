@@ -70,11 +70,7 @@ impl SkillSource for Active<'_> {
 
     fn snapshot(&self) -> (Library, u64) {
         let (skills, generation) = self.0.pin_all();
-        let mut library = Library::new();
-        for s in skills {
-            library.insert(s);
-        }
-        (library, generation)
+        (skills.into_iter().collect(), generation)
     }
 }
 
@@ -144,11 +140,7 @@ impl Runs {
             self.update(job.id, events, |r| r.state = RunState::Cancelled);
             return;
         }
-        let (skills, generation) = registry.pin_all();
-        let mut library = Library::new();
-        for s in skills {
-            library.insert(s);
-        }
+        let (library, generation) = Active(registry).snapshot();
         self.update(job.id, events, |r| {
             r.state = RunState::Running;
             r.generation = Some(generation);

@@ -8,9 +8,9 @@ use crate::look::look_at;
 use crate::monitor::{Decision, GoalReport};
 use crate::run::execute_step;
 use skillhost_domain::{Condition, Term};
-use skillhost_planning::ROBOT_AT_TOLERANCE;
+use skillhost_planning::{ROBOT_AT_TOLERANCE, approach_offset};
 use skillhost_runtime::{Argument, Context, Runtime};
-use skillhost_world::{ATTACHED, Entity, Value, View};
+use skillhost_world::{ATTACHED, Entity, View};
 use std::collections::BTreeMap;
 
 /// Records a decision in the report (and wherever else the monitor sends them).
@@ -62,14 +62,6 @@ pub(crate) fn goal_ids(c: &Condition, out: &mut Vec<String>) {
     }
 }
 
-fn number(v: Option<&Value>) -> Option<f64> {
-    match v? {
-        Value::Number(x) => Some(*x),
-        Value::Int(i) => Some(*i as f64),
-        _ => None,
-    }
-}
-
 /// Locations the robot can drive to and look at (an approach pose, not on the robot),
 /// nearest first: (id, distance [m], whether the robot is there now).
 fn reachable_locations(ctx: &Context) -> Vec<(String, f64, bool)> {
@@ -82,8 +74,6 @@ fn reachable_locations(ctx: &Context) -> Vec<(String, f64, bool)> {
     let Some(robot) = robot else {
         return Vec::new();
     };
-    let (rx, ry) = (robot.pose.translation.x, robot.pose.translation.y);
-    let ryaw = robot.pose.rotation.euler_angles().2;
     let mut out: Vec<(String, f64, bool)> = world
         .entities()
         .into_iter()
@@ -94,13 +84,8 @@ fn reachable_locations(ctx: &Context) -> Vec<(String, f64, bool)> {
                 .is_empty()
         })
         .filter_map(|e| {
-            let x = number(e.attribute("approach-x"))?;
-            let y = number(e.attribute("approach-y"))?;
-            let yaw = number(e.attribute("approach-yaw"))?;
-            let d = (rx - x).hypot(ry - y);
-            let dyaw = (ryaw - yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
-                - std::f64::consts::PI;
-            let here = d <= ROBOT_AT_TOLERANCE.0 && dyaw.abs() <= ROBOT_AT_TOLERANCE.1;
+            let (d, dyaw) = approach_offset(&robot, e)?;
+            let here = d <= ROBOT_AT_TOLERANCE.0 && dyaw <= ROBOT_AT_TOLERANCE.1;
             Some((e.id.clone(), d, here))
         })
         .collect();

@@ -88,6 +88,17 @@ impl Library {
     }
 }
 
+impl FromIterator<Arc<Skill>> for Library {
+    /// A library of these skills (the newest of each name, as [`Library::insert`]).
+    fn from_iter<I: IntoIterator<Item = Arc<Skill>>>(skills: I) -> Library {
+        let mut library = Library::new();
+        for s in skills {
+            library.insert(s);
+        }
+        library
+    }
+}
+
 /// Where a long run gets its skills: a fixed [`Library`], or a running host's registry
 /// whose active versions change (`skillhost_service`). A run asks at each step boundary.
 pub trait SkillSource {
