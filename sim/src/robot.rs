@@ -24,6 +24,10 @@ use rand_distr::{Distribution, Normal};
 use skillhost_robot::*;
 use std::sync::Arc;
 
+mod snapshot;
+
+pub use snapshot::{FixtureState, ItemState, SimSnapshot};
+
 /// Contact stiffness used when a guarded motion pushes on until a force limit [N/m]. G.
 const CONTACT_STIFFNESS: Real = 2000.0;
 /// Cartesian sampling step when following a straight line [m].
@@ -1163,6 +1167,16 @@ impl Robot for SimRobot {
             source: source.into(),
             message: message.into(),
         });
+    }
+
+    fn save_state(&self) -> Option<String> {
+        serde_json::to_string(&self.snapshot()).ok()
+    }
+
+    fn restore_state(&mut self, state: &str) -> std::result::Result<(), String> {
+        let s: SimSnapshot =
+            serde_json::from_str(state).map_err(|e| format!("not a simulator state: {e}"))?;
+        self.restore(&s)
     }
 
     fn execution_finished(&mut self) {

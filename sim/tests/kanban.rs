@@ -299,3 +299,38 @@ item = "BOX-1"
         ]
     );
 }
+
+#[test]
+fn a_restored_robot_carries_on_exactly_where_the_saved_one_was() {
+    use skillhost_robot::{Base, Perception};
+    let scenario = Scenario::shipped("logistics").unwrap();
+    let profile = Arc::new(Profile::shipped("little-helper").unwrap());
+    let mut saved = SimRobot::new(profile.clone(), &scenario, 9);
+    // Mid-task: a box in the gripper, away from where the robot started.
+    kanban::pick(&mut saved, "BOX-2").unwrap();
+    saved
+        .navigate_to(&kanban::approach(&saved, "SHELF-2"))
+        .unwrap();
+    let state = saved.save_state().expect("the simulator keeps its state");
+
+    let mut restored = SimRobot::new(profile.clone(), &scenario, 9);
+    assert_ne!(restored.snapshot(), saved.snapshot());
+    restored.restore_state(&state).unwrap();
+    assert_eq!(restored.snapshot(), saved.snapshot());
+    assert_eq!(restored.held(), Some("BOX-2"));
+    // Same world, same random stream: the next noisy detection and drive agree.
+    for r in [&mut saved, &mut restored] {
+        r.navigate_to(&kanban::approach(r, "SHELF-1")).unwrap();
+    }
+    let seen = |r: &mut SimRobot| format!("{:?}", r.detect(None).unwrap());
+    assert_eq!(seen(&mut saved), seen(&mut restored));
+    assert_eq!(restored.snapshot(), saved.snapshot());
+
+    // Another scenario's or profile's state is refused and changes nothing.
+    let mut pr2 = SimRobot::new(Arc::new(Profile::shipped("pr2").unwrap()), &scenario, 9);
+    let before = pr2.snapshot();
+    let e = pr2.restore_state(&state).unwrap_err();
+    assert!(e.contains("little-helper"), "{e}");
+    assert_eq!(pr2.snapshot(), before);
+    assert!(pr2.restore_state("{not json").is_err());
+}

@@ -252,3 +252,55 @@ fn a_compile_cache_skips_compilation_the_second_time_and_replaces_a_bad_file() {
     check(true);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_restored_registry_has_the_same_versions_active_version_and_rollback_history() {
+    let r = with_v1();
+    load(
+        &r,
+        "versioned_v2",
+        LoadOptions {
+            activate: true,
+            ..LoadOptions::default()
+        },
+    );
+    let record = r.record();
+    let components: BTreeMap<String, Vec<u8>> = ["versioned_v1", "versioned_v2"]
+        .into_iter()
+        .map(|n| (skillhost_runtime::cache::digest(&plugin_bytes(n)), plugin_bytes(n)))
+        .collect();
+    let back = Registry::new();
+    let problems = back.restore(
+        runtime(),
+        &record,
+        |d| components.get(d).cloned(),
+        |_| ImportPolicy::default(),
+    );
+    assert!(problems.is_empty(), "{problems:?}");
+    assert_eq!(back.record(), record);
+    assert_eq!(back.pin("versioned").unwrap().skill.version(), &v("2.0.0"));
+    assert_eq!(back.rollback("versioned").unwrap().to, "1.0.0");
+
+    // A component that is gone, or no longer allowed its imports, is reported and left
+    // out; the rest comes back.
+    let partial = Registry::new();
+    let v1 = skillhost_runtime::cache::digest(&plugin_bytes("versioned_v1"));
+    let problems = partial.restore(
+        runtime(),
+        &record,
+        |d| components.get(d).filter(|_| d != v1).cloned(),
+        |_| ImportPolicy::default(),
+    );
+    assert_eq!(problems.len(), 1, "{problems:?}");
+    assert!(problems[0].reason.contains("not stored"), "{}", problems[0].reason);
+    assert_eq!(partial.pin("versioned").unwrap().skill.version(), &v("2.0.0"));
+    let refused = Registry::new();
+    let problems = refused.restore(
+        runtime(),
+        &record,
+        |d| components.get(d).cloned(),
+        |_| ImportPolicy::allow([Interface::Log]),
+    );
+    assert_eq!(problems.len(), 2, "{problems:?}");
+    assert!(refused.pin("versioned").is_none());
+}

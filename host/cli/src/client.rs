@@ -165,9 +165,21 @@ pub fn submit_goal(goal: &str, host: &HostArgs) -> anyhow::Result<ExitCode> {
     )
 }
 
-/// `skillhost runs [ID] [--cancel]`.
-pub fn runs(id: Option<u64>, cancel: bool, host: &HostArgs) -> anyhow::Result<ExitCode> {
+/// `skillhost runs [ID] [--cancel | --resume]`.
+pub fn runs(
+    id: Option<u64>,
+    cancel: bool,
+    resume: bool,
+    host: &HostArgs,
+) -> anyhow::Result<ExitCode> {
     let a = agent();
+    if resume {
+        let Some(id) = id else {
+            bail!("--resume needs a run id");
+        };
+        let url = host.url(&format!("/runs/{id}/resume"));
+        return finish(a.post(&url).send_empty(), &url);
+    }
     match (id, cancel) {
         (None, true) => bail!("--cancel needs a run id"),
         (None, false) => {
@@ -202,6 +214,28 @@ pub fn events(host: &HostArgs) -> anyhow::Result<ExitCode> {
         if let Some(data) = line.strip_prefix("data:") {
             println!("{}", data.trim_start());
         }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `skillhost world export [-o FILE]`.
+pub fn export_world(output: Option<&std::path::Path>, host: &HostArgs) -> anyhow::Result<ExitCode> {
+    let url = host.url("/world/snapshot");
+    let mut resp = agent()
+        .get(&url)
+        .call()
+        .with_context(|| format!("cannot reach {url} (is `skillhost serve` running?)"))?;
+    let text = resp.body_mut().read_to_string()?;
+    if !resp.status().is_success() {
+        bail!("{url}: {} {text}", resp.status());
+    }
+    match output {
+        Some(path) => {
+            std::fs::write(path, &text)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            eprintln!("wrote {}", path.display());
+        }
+        None => println!("{text}"),
     }
     Ok(ExitCode::SUCCESS)
 }

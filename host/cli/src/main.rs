@@ -11,6 +11,7 @@ mod plan;
 mod run;
 mod serve;
 mod sim;
+mod state;
 
 use clap::{Parser, Subcommand};
 use skillhost_runtime::{ImportPolicy, Interface};
@@ -85,14 +86,19 @@ enum Command {
         #[command(flatten)]
         host: client::HostArgs,
     },
-    /// The runs of a running host: all, one (with its report), or --cancel one.
+    /// The runs of a running host: all, one (with its report), --cancel one, or
+    /// --resume an interrupted goal run.
     Runs {
         /// A run id.
         id: Option<u64>,
         /// Cancel that run (a queued one does not start; a running task stops before
         /// its next step).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         cancel: bool,
+        /// Resume that run: a goal run the host was killed or crashed in is queued
+        /// again as a new run, which replans from the world as it is now.
+        #[arg(long)]
+        resume: bool,
         #[command(flatten)]
         host: client::HostArgs,
     },
@@ -101,6 +107,28 @@ enum Command {
     Events {
         #[command(flatten)]
         host: client::HostArgs,
+    },
+    /// The world model of a running host, as a snapshot file.
+    World {
+        #[command(subcommand)]
+        command: WorldCommand,
+        #[command(flatten)]
+        host: client::HostArgs,
+    },
+    /// A host's state directory (serve --state), offline.
+    #[command(subcommand)]
+    State(state::Command),
+}
+
+/// `skillhost world ...`.
+#[derive(Subcommand)]
+enum WorldCommand {
+    /// Write the whole world model (kinds, entities, relations, revision) as JSON, for
+    /// `skillhost serve --load-world`.
+    Export {
+        /// Output file (default: stdout).
+        #[arg(short, long)]
+        output: Option<std::path::PathBuf>,
     },
 }
 
@@ -169,8 +197,18 @@ fn main() -> ExitCode {
             command: GoalCommand::Submit { goal },
             host,
         } => client::submit_goal(goal, host),
-        Command::Runs { id, cancel, host } => client::runs(*id, *cancel, host),
+        Command::Runs {
+            id,
+            cancel,
+            resume,
+            host,
+        } => client::runs(*id, *cancel, *resume, host),
         Command::Events { host } => client::events(host),
+        Command::World {
+            command: WorldCommand::Export { output },
+            host,
+        } => client::export_world(output.as_deref(), host),
+        Command::State(c) => state::run(c),
     };
     match result {
         Ok(code) => code,

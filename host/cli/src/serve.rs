@@ -50,6 +50,17 @@ pub struct Args {
     /// Largest upload accepted [bytes].
     #[arg(long, default_value_t = skillhost_service::DEFAULT_MAX_UPLOAD)]
     max_upload: usize,
+    /// Keep the world model, skill registry, runs, event log and the simulator's state
+    /// in DIR (SQLite, crash-safe; docs/state.md). A restart on the same DIR carries on
+    /// from the last committed state: runs that were under way are marked interrupted
+    /// (`skillhost runs ID --resume` replans a goal run); the skill library is loaded
+    /// only into a new DIR.
+    #[arg(long, value_name = "DIR")]
+    state: Option<PathBuf>,
+    /// Start from this world-model snapshot (`skillhost world export`) instead of the
+    /// scenario's initial model — or, with --state, instead of the stored one.
+    #[arg(long, value_name = "FILE")]
+    load_world: Option<PathBuf>,
     #[command(flatten)]
     library: LibraryArgs,
 }
@@ -92,19 +103,37 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             Some(g)
         }
     };
+    if let Some(file) = &args.load_world {
+        let world =
+            skillhost_service::load_world(file).map_err(|e| anyhow::anyhow!("--load-world {e}"))?;
+        *cell.ctx.world.write().unwrap_or_else(|p| p.into_inner()) = world;
+    }
+    let state = match &args.state {
+        Some(dir) => Some(
+            skillhost_state::StateDb::open(dir)
+                .with_context(|| format!("--state {}", dir.display()))?,
+        ),
+        None => None,
+    };
     let options = HostOptions {
         cache,
         gate,
         max_upload: args.max_upload,
+        state,
+        replace_world: args.load_world.is_some(),
     };
-    let host = Host::new(
+    let (host, restored) = Host::new(
         rt.clone(),
         cell.ctx.clone(),
         &cell.profile.name,
         &cell.scenario.name,
         options,
-    );
-    if !args.empty {
+    )
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    for line in &restored {
+        eprintln!("restored: {line}");
+    }
+    if !args.empty && !host.registry_was_stored() {
         let dir = args.library.dir();
         let mut files: Vec<_> = std::fs::read_dir(&dir)
             .with_context(|| format!("cannot list the skill library {}", dir.display()))?
@@ -115,18 +144,28 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         for f in files {
             let bytes =
                 std::fs::read(&f).with_context(|| format!("cannot read {}", f.display()))?;
+            host.keep_component(&bytes)
+                .map_err(|e| anyhow::anyhow!("{}", e.message))?;
             match host.registry.load(
                 &rt,
                 &bytes,
                 &ImportPolicy::default(),
                 LoadOptions::default(),
             ) {
-                Ok(l) => eprintln!(
-                    "loaded {} {}{}",
-                    l.skill,
-                    l.version,
-                    if l.cached { " (cached)" } else { "" }
-                ),
+                Ok(l) => {
+                    eprintln!(
+                        "loaded {} {}{}",
+                        l.skill,
+                        l.version,
+                        if l.cached { " (cached)" } else { "" }
+                    );
+                    host.registry_changed(skillhost_service::Event::Loaded {
+                        skill: l.skill,
+                        version: l.version,
+                        active: l.active,
+                    })
+                    .map_err(|e| anyhow::anyhow!("{}", e.message))?;
+                }
                 Err(e) => eprintln!("skipped {}: {e}", f.display()),
             }
         }

@@ -1,106 +1,13 @@
 //! `skillhost serve` and its client commands, as an operator uses them: a real server
 //! process on a free loopback port, real components uploaded over HTTP.
 
+mod support;
+
 use skillhost_tests::plugin;
 use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
-
-struct Server {
-    child: Child,
-    url: String,
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-/// Starts `skillhost serve` on a free port; returns when it listens.
-fn serve(extra: &[&str]) -> Server {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_skillhost"))
-        .args([
-            "serve",
-            "--world",
-            "logistics",
-            "--robot",
-            "pr2",
-            "--listen",
-            "127.0.0.1:0",
-        ])
-        .args(["--no-cache"])
-        .args(extra)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("starts");
-    // Read the address byte by byte, leaving the rest of stdout to the test.
-    let mut stdout = child.stdout.take().unwrap();
-    let mut line = String::new();
-    let mut byte = [0u8; 1];
-    while std::io::Read::read(&mut stdout, &mut byte).unwrap() == 1 && byte[0] != b'\n' {
-        line.push(byte[0] as char);
-    }
-    child.stdout = Some(stdout);
-    let url = line.trim().rsplit(" at ").next().unwrap().to_string();
-    assert!(url.starts_with("http://127.0.0.1:"), "{line}");
-    Server { child, url }
-}
-
-fn agent() -> ureq::Agent {
-    ureq::Agent::config_builder()
-        .http_status_as_error(false)
-        .build()
-        .into()
-}
-
-/// (status, JSON body) of a request.
-fn call(r: Result<ureq::http::Response<ureq::Body>, ureq::Error>) -> (u16, serde_json::Value) {
-    let mut r = r.expect("the server answers");
-    let status = r.status().as_u16();
-    let text = r.body_mut().read_to_string().unwrap_or_default();
-    (
-        status,
-        serde_json::from_str(&text).unwrap_or(serde_json::Value::Null),
-    )
-}
-
-fn client(s: &Server, args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
-        .args(args)
-        .args(["--host", &s.url])
-        .output()
-        .unwrap();
-    let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
-    (
-        out.status.code().unwrap_or(-1),
-        text(&out.stdout),
-        text(&out.stderr),
-    )
-}
-
-fn active(s: &Server, skill: &str) -> serde_json::Value {
-    let (_, list) = call(agent().get(format!("{}/skills", s.url)).call());
-    list.as_array()
-        .unwrap()
-        .iter()
-        .find(|k| k["name"] == skill)
-        .map_or(serde_json::Value::Null, |k| k["active"].clone())
-}
-
-fn wait_run(s: &Server, id: u64) -> serde_json::Value {
-    let deadline = Instant::now() + Duration::from_secs(120);
-    loop {
-        let (_, run) = call(agent().get(format!("{}/runs/{id}", s.url)).call());
-        if !["queued", "running"].contains(&run["state"].as_str().unwrap_or("")) {
-            return run;
-        }
-        assert!(Instant::now() < deadline, "run {id} did not end: {run}");
-        std::thread::sleep(Duration::from_millis(50));
-    }
-}
+use std::process::{Command, Stdio};
+use std::time::Duration;
+use support::{active, agent, call, client, serve, wait_run};
 
 #[test]
 fn the_host_serves_versions_runs_and_events_and_refuses_bad_requests_with_json_errors() {
@@ -405,4 +312,36 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
         "still the version that passed"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn one_uploaded_skill_runs_on_both_robot_profiles_side_by_side() {
+    // Two hosts on two ports, one robot of each profile, no skills but the one uploaded.
+    let hosts = [
+        support::serve_robot("pr2", &["--no-cache", "--empty"]),
+        support::serve_robot("little-helper", &["--no-cache", "--empty"]),
+    ];
+    let a = agent();
+    let component = std::fs::read(plugin("pick_up")).unwrap();
+    let task = "name = \"take BOX-2\"\n[[step]]\nskill = \"pick-up\"\nobject = \"BOX-2\"\n";
+    let mut robots = Vec::new();
+    for s in &hosts {
+        let (st, loaded) = call(a.post(format!("{}/skills", s.url)).send(&component[..]));
+        assert_eq!(st, 201, "{loaded}");
+        let (st, r) = call(a.post(format!("{}/tasks", s.url)).send(task.as_bytes()));
+        assert_eq!(st, 202, "{r}");
+        let run = wait_run(s, r["id"].as_u64().unwrap());
+        assert_eq!(run["state"], "succeeded", "{run}");
+        assert_eq!(run["versions"]["pick-up"], loaded["version"]);
+        let (_, world) = call(a.get(format!("{}/world", s.url)).call());
+        let holds = world["relations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r["name"] == "holding" && r["object"] == "BOX-2");
+        assert!(holds, "the robot holds BOX-2 afterwards: {world}");
+        let (_, health) = call(a.get(format!("{}/health", s.url)).call());
+        robots.push(health["robot"].as_str().unwrap().to_string());
+    }
+    assert_eq!(robots, ["pr2", "little-helper"]);
 }

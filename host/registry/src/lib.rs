@@ -17,8 +17,10 @@
 #![deny(missing_docs)]
 
 mod error;
+mod snapshot;
 
 pub use error::RegistryError;
+pub use snapshot::{NotRestored, RegistryRecord, SkillRecord, VersionRecord};
 
 use semver::Version;
 use serde::Serialize;

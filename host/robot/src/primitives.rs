@@ -269,6 +269,19 @@ pub trait Robot: Arm + Gripper + Base + Perception + Send {
     /// use it for disturbances scripted "after skill N").
     fn execution_finished(&mut self) {}
 
+    /// The robot's own state as text, for a host that keeps a state directory and may
+    /// be restarted (`skillhost serve --state`). A simulator returns its ground truth;
+    /// a real robot, whose state is physical, keeps the default `None`.
+    fn save_state(&self) -> Option<String> {
+        None
+    }
+
+    /// Restores what [`Robot::save_state`] returned; on error nothing changed.
+    fn restore_state(&mut self, state: &str) -> std::result::Result<(), String> {
+        let _ = state;
+        Err("this robot keeps no state of its own".into())
+    }
+
     /// Puts one of the host's own decisions into the robot's event log (`source`: who
     /// decided, e.g. "monitor"), so that the log tells what happened and why. Robots
     /// without a log ignore it.

@@ -14,6 +14,16 @@ use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use wasmtime::component::Component;
 
+/// The SHA-256 of `bytes`, in lower-case hex: a component's identity in the cache and
+/// in the state database.
+pub fn digest(bytes: &[u8]) -> String {
+    let mut hex = String::with_capacity(64);
+    for b in Sha256::digest(bytes) {
+        let _ = write!(hex, "{b:02x}");
+    }
+    hex
+}
+
 /// A directory of compiled components.
 #[derive(Debug, Clone)]
 pub struct CompileCache {
@@ -46,10 +56,7 @@ impl CompileCache {
     pub fn path(&self, engine: &wasmtime::Engine, bytes: &[u8]) -> PathBuf {
         let mut h = std::collections::hash_map::DefaultHasher::new();
         engine.precompile_compatibility_hash().hash(&mut h);
-        let mut name = String::new();
-        for b in Sha256::digest(bytes) {
-            let _ = write!(name, "{b:02x}");
-        }
+        let name = digest(bytes);
         self.dir.join(format!("{name}-{:016x}.cwasm", h.finish()))
     }
 

@@ -19,6 +19,7 @@ pub struct Skill {
     capabilities: Vec<Capability>,
     imports: Vec<Import>,
     size: usize,
+    digest: String,
 }
 
 impl std::fmt::Debug for Skill {
@@ -56,6 +57,10 @@ impl Skill {
     pub fn size(&self) -> usize {
         self.size
     }
+    /// SHA-256 of the component, hex ([`crate::cache::digest`]).
+    pub fn digest(&self) -> &str {
+        &self.digest
+    }
 }
 
 /// Component binary version and layer (`0d 00 01 00`) after the magic.
@@ -78,7 +83,7 @@ impl Runtime {
         check_header(bytes)?;
         let component = Component::new(&self.engine, bytes)
             .map_err(|e| LoadError::Compile(format!("{e:#}")))?;
-        self.validate(component, bytes.len(), policy)
+        self.validate(component, bytes, policy)
     }
 
     /// [`Runtime::load`] with compiled code cached in `cache` (see [`crate::cache`]): a
@@ -92,7 +97,7 @@ impl Runtime {
     ) -> Result<(Skill, bool), LoadError> {
         check_header(bytes)?;
         let (component, hit) = cache.component(&self.engine, bytes)?;
-        Ok((self.validate(component, bytes.len(), policy)?, hit))
+        Ok((self.validate(component, bytes, policy)?, hit))
     }
 
     /// Every check after compilation: exports, imports against `policy`, host types,
@@ -100,7 +105,7 @@ impl Runtime {
     fn validate(
         &self,
         component: Component,
-        size: usize,
+        bytes: &[u8],
         policy: &ImportPolicy,
     ) -> Result<Skill, LoadError> {
         let ty = component.component_type();
@@ -176,7 +181,8 @@ impl Runtime {
             descriptor,
             capabilities,
             imports,
-            size,
+            size: bytes.len(),
+            digest: crate::cache::digest(bytes),
         })
     }
 }

@@ -3,7 +3,7 @@
 use crate::Host;
 use crate::error::ApiError;
 use crate::events::Event;
-use crate::runs::Work;
+use crate::runs::{ResumeError, Work};
 use axum::body::Bytes;
 use axum::extract::rejection::{BytesRejection, JsonRejection};
 use axum::extract::{DefaultBodyLimit, Path, Query, State};
@@ -39,8 +39,11 @@ pub fn router(host: Arc<Host>) -> Router {
         .route("/runs", get(list_runs))
         .route("/runs/{id}", get(get_run))
         .route("/runs/{id}/cancel", post(cancel_run))
+        .route("/runs/{id}/resume", post(resume_run))
         .route("/world", get(world))
+        .route("/world/snapshot", get(world_snapshot))
         .route("/events", get(events))
+        .route("/events/log", get(event_log))
         .fallback(|| async { ApiError::not_found("not-found", "no such endpoint") })
         .layer(DefaultBodyLimit::max(limit))
         .with_state(host)
@@ -73,6 +76,8 @@ async fn health(State(h): Shared) -> impl IntoResponse {
         "skills": h.registry.list().len(),
         "runs": h.runs.list().len(),
         "generation": h.registry.generation(),
+        "state": h.state.as_ref().map(|s| s.path().display().to_string()),
+        "events-unlogged": h.events.unlogged(),
     }))
 }
 
@@ -110,9 +115,11 @@ async fn upload(
                 return Err(RegistryError::Rejected(LoadError::ForbiddenImport {
                     interface: *interface,
                     allowed: allowed.join(", "),
-                }));
+                })
+                .into());
             }
         }
+        host.keep_component(&bytes).map_err(Upload::State)?;
         // With a gate, nothing activates before it passed (see below).
         let gated = host.gate.is_some();
         let mut loaded = host.registry.add(
@@ -124,17 +131,17 @@ async fn upload(
             },
         )?;
         loaded.cached = cached;
-        Ok(loaded)
+        Ok::<_, Upload>(loaded)
     })
     .await
     .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?;
     match result {
         Ok(mut loaded) => {
-            h.events.send(Event::Loaded {
+            h.registry_changed(Event::Loaded {
                 skill: loaded.skill.clone(),
                 version: loaded.version.clone(),
                 active: loaded.active,
-            });
+            })?;
             if h.gate.is_some() && (q.activate || !h.registry.has_active(&loaded.skill)) {
                 let v = version(&loaded.version)?;
                 let s = gated_activate(&h, &loaded.skill, &v).await?;
@@ -143,12 +150,25 @@ async fn upload(
             }
             Ok((StatusCode::CREATED, Json(loaded)))
         }
-        Err(e) => {
+        Err(Upload::Registry(e)) => {
             h.events.send(Event::Rejected {
                 reason: e.to_string(),
             });
             Err(e.into())
         }
+        Err(Upload::State(e)) => Err(e),
+    }
+}
+
+/// Why an upload failed: refused, or the state directory failed.
+enum Upload {
+    Registry(RegistryError),
+    State(ApiError),
+}
+
+impl From<RegistryError> for Upload {
+    fn from(e: RegistryError) -> Upload {
+        Upload::Registry(e)
     }
 }
 
@@ -187,11 +207,11 @@ async fn gated_activate(
         }
     }
     let s = h.registry.activate(name, v)?;
-    h.events.send(Event::Switched {
+    h.registry_changed(Event::Switched {
         skill: s.skill.clone(),
         from: s.from.clone(),
         to: s.to.clone(),
-    });
+    })?;
     Ok(s)
 }
 
@@ -206,11 +226,11 @@ async fn activate(
 
 async fn rollback(State(h): Shared, Path(name): Path<String>) -> ApiResult<impl IntoResponse> {
     let s = h.registry.rollback(&name)?;
-    h.events.send(Event::Switched {
+    h.registry_changed(Event::Switched {
         skill: s.skill.clone(),
         from: s.from.clone(),
         to: s.to.clone(),
-    });
+    })?;
     Ok(Json(s))
 }
 
@@ -219,10 +239,10 @@ async fn unload(
     Path((name, v)): Path<(String, String)>,
 ) -> ApiResult<impl IntoResponse> {
     h.registry.unload(&name, &version(&v)?)?;
-    h.events.send(Event::Unloaded {
+    h.registry_changed(Event::Unloaded {
         skill: name,
         version: v,
-    });
+    })?;
     Ok(StatusCode::NO_CONTENT)
 }
 
@@ -247,7 +267,11 @@ async fn set_imports(
         .write()
         .unwrap_or_else(|p| p.into_inner())
         .insert(name.clone(), allowed.clone());
-    let allow: Vec<&str> = allowed.iter().map(|i| i.name()).collect();
+    let allow: Vec<String> = allowed.iter().map(|i| i.name().to_string()).collect();
+    h.registry_changed(Event::Imports {
+        skill: name.clone(),
+        allow: allow.clone(),
+    })?;
     Ok(Json(serde_json::json!({ "skill": name, "allow": allow })))
 }
 
@@ -325,6 +349,66 @@ async fn cancel_run(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl 
         .cancel(id)
         .map(Json)
         .ok_or_else(|| ApiError::not_found("unknown-run", format!("no run {id}")))
+}
+
+async fn resume_run(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl IntoResponse> {
+    let id = run_id(&id)?;
+    match h.runs.resume(id, &h.events) {
+        Ok(new) => Ok((
+            StatusCode::ACCEPTED,
+            Json(serde_json::json!({ "id": new, "resumes": id })),
+        )),
+        Err(e @ ResumeError::Unknown(_)) => Err(ApiError::not_found("unknown-run", e.to_string())),
+        Err(e) => Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "not-resumable",
+            e.to_string(),
+        )),
+    }
+}
+
+async fn world_snapshot(State(h): Shared) -> impl IntoResponse {
+    Json(h.world_snapshot())
+}
+
+#[derive(Deserialize)]
+#[serde(default)]
+struct LogQuery {
+    after: u64,
+    limit: usize,
+}
+
+impl Default for LogQuery {
+    fn default() -> Self {
+        LogQuery {
+            after: 0,
+            limit: 1000,
+        }
+    }
+}
+
+async fn event_log(State(h): Shared, Query(q): Query<LogQuery>) -> ApiResult<impl IntoResponse> {
+    let Some(state) = &h.state else {
+        return Err(ApiError::not_found(
+            "no-state",
+            "this host keeps no event log (start it with --state DIR)",
+        ));
+    };
+    let events = state.events(q.after, q.limit.min(10_000)).map_err(|e| {
+        ApiError::new(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "state-failed",
+            e.to_string(),
+        )
+    })?;
+    let events: Vec<serde_json::Value> = events
+        .into_iter()
+        .map(|(seq, body)| {
+            let event: serde_json::Value = serde_json::from_str(&body).unwrap_or_default();
+            serde_json::json!({ "seq": seq, "event": event })
+        })
+        .collect();
+    Ok(Json(events))
 }
 
 async fn world(State(h): Shared) -> impl IntoResponse {

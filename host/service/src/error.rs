@@ -63,3 +63,29 @@ impl IntoResponse for ApiError {
         (status, Json(body)).into_response()
     }
 }
+
+/// Why a host could not start on its state directory.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum StartError {
+    /// The state database could not be read or written.
+    #[error("state directory: {0}")]
+    State(#[from] skillhost_state::StateError),
+    /// The state directory belongs to another robot or world.
+    #[error(
+        "the state directory was made for the {robot} in `{world}`; this host is the {want_robot} in `{want_world}` (use another --state directory)"
+    )]
+    Mismatch {
+        /// The stored robot profile.
+        robot: String,
+        /// The stored world.
+        world: String,
+        /// This host's robot profile.
+        want_robot: String,
+        /// This host's world.
+        want_world: String,
+    },
+    /// The robot refused its stored state.
+    #[error("the robot's stored state does not restore: {0}")]
+    Robot(String),
+}

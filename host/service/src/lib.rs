@@ -12,9 +12,15 @@
 //! POST   /tasks                       body: a task file (TOML)
 //! POST   /goals                       {"goal": "(and ...)"}
 //! GET    /runs, GET /runs/{id}, POST /runs/{id}/cancel
+//! POST   /runs/{id}/resume            an interrupted goal run, replanned
 //! GET    /world                       entities and relations
+//! GET    /world/snapshot              the whole model (kinds too), for --load-world
 //! GET    /events                      Server-Sent Events, one JSON event each
+//! GET    /events/log?after=N          the stored event log (with a state directory)
 //! ```
+//!
+//! With a state directory ([`HostOptions::state`], docs/state.md) the world model, the
+//! registry, the runs, the event log and the simulator's state survive a crash.
 //!
 //! Errors are JSON `{"error": {"code", "message"}}` with a fitting status.
 
@@ -24,18 +30,21 @@ mod api;
 mod error;
 mod events;
 mod gate;
+mod persist;
 mod runs;
 mod watch;
 
 pub use api::router;
-pub use error::ApiError;
+pub use error::{ApiError, StartError};
 pub use events::{Event, Events};
 pub use gate::Gate;
-pub use runs::{RunRecord, RunState, Runs, Work};
+pub use persist::load_world;
+pub use runs::{ResumeError, RunRecord, RunState, Runs, Work};
 pub use watch::watch;
 
 use skillhost_registry::Registry;
 use skillhost_runtime::{CompileCache, Context, ImportPolicy, Interface, Runtime};
+use skillhost_state::StateDb;
 use std::collections::BTreeMap;
 use std::sync::{Arc, RwLock};
 
@@ -50,6 +59,12 @@ pub struct HostOptions {
     pub gate: Option<Gate>,
     /// Largest upload [bytes].
     pub max_upload: usize,
+    /// Keep the world model, registry, runs and event log here, and restore them from
+    /// it at start-up.
+    pub state: Option<Arc<StateDb>>,
+    /// Start from the world model given to [`Host::new`] even if the state directory
+    /// has one (`serve --load-world`).
+    pub replace_world: bool,
 }
 
 impl Default for HostOptions {
@@ -58,6 +73,8 @@ impl Default for HostOptions {
             cache: None,
             gate: None,
             max_upload: DEFAULT_MAX_UPLOAD,
+            state: None,
+            replace_world: false,
         }
     }
 }
@@ -82,34 +99,77 @@ pub struct Host {
     pub gate: Option<Gate>,
     /// What `/health` says this host is: (robot profile, world).
     pub identity: (String, String),
+    /// The state directory, if any.
+    pub state: Option<Arc<StateDb>>,
 }
 
 impl Host {
-    /// A host for `ctx`, with an empty registry and the run worker started.
+    /// A host for `ctx` (robot `profile` in scenario `world`) with the run worker
+    /// started. Without a state directory the registry starts empty; with one, the
+    /// world model, the robot's state, the registry and the runs are restored from it
+    /// first (runs that were under way are marked interrupted), and what was restored
+    /// is reported, one line each.
     pub fn new(
         rt: Arc<Runtime>,
         ctx: Context,
         profile: &str,
         world: &str,
         options: HostOptions,
-    ) -> Arc<Host> {
+    ) -> Result<(Arc<Host>, Vec<String>), StartError> {
         let registry = Arc::new(match options.cache {
             Some(c) => Registry::with_cache(c),
             None => Registry::new(),
         });
-        let events = Events::default();
-        let runs = Runs::start(rt.clone(), registry.clone(), ctx.clone(), events.clone());
-        Arc::new(Host {
+        let identity = (profile.to_string(), world.to_string());
+        let mut restored = Vec::new();
+        let (events, stored_runs, imports) = match &options.state {
+            Some(state) => {
+                let imports = persist::restore(
+                    state,
+                    &rt,
+                    &ctx,
+                    &registry,
+                    &identity,
+                    options.replace_world,
+                    &mut restored,
+                )?;
+                (Events::logged(state.clone()), state.runs()?, imports)
+            }
+            None => (Events::default(), Vec::new(), BTreeMap::new()),
+        };
+        let mut interrupted = Vec::new();
+        let runs = Runs::start(
+            rt.clone(),
+            registry.clone(),
+            ctx.clone(),
+            events.clone(),
+            options.state.clone(),
+            stored_runs,
+            &mut interrupted,
+        );
+        for id in interrupted {
+            restored.push(format!(
+                "run {id} was under way when the host stopped: interrupted (POST /runs/{id}/resume replans a goal run)"
+            ));
+        }
+        let host = Arc::new(Host {
             rt,
             registry,
             ctx,
             events,
             runs,
-            imports: RwLock::new(BTreeMap::new()),
+            imports: RwLock::new(imports),
             max_upload: options.max_upload,
             gate: options.gate,
-            identity: (profile.into(), world.into()),
-        })
+            identity,
+            state: options.state,
+        });
+        if host.state.is_some() {
+            host.events.send(Event::Started {
+                restored: restored.clone(),
+            });
+        }
+        Ok((host, restored))
     }
 
     /// The import policy for uploads of `skill`.

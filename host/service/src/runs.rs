@@ -1,11 +1,15 @@
 //! Runs: tasks and goals submitted to the host, queued and executed one at a time on
 //! its robot (one robot does one thing at a time). A run pins the active version of
-//! every skill when it *starts*, and keeps them to its end.
+//! every skill when it *starts*, and keeps them to its end. With a state directory
+//! every record is stored as it changes; runs a restart finds queued or running are
+//! marked interrupted, and a goal run can be resumed (it replans from the world as it
+//! is then).
 
 use crate::events::{Event, Events};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use skillhost_registry::Registry;
 use skillhost_runtime::{Context, Runtime};
+use skillhost_state::{StateDb, StoredRun};
 use skillhost_tasks::{
     Decision, Library, MonitorOptions, Progress, SkillSource, Task, run_goal_from, run_until,
 };
@@ -14,7 +18,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
 
 /// Where a run is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RunState {
     /// Waiting for the robot.
@@ -27,6 +31,8 @@ pub enum RunState {
     Failed,
     /// Cancelled before it ended.
     Cancelled,
+    /// The host stopped (crashed or was killed) before it ended.
+    Interrupted,
 }
 
 impl RunState {
@@ -37,17 +43,18 @@ impl RunState {
             RunState::Succeeded => "succeeded",
             RunState::Failed => "failed",
             RunState::Cancelled => "cancelled",
+            RunState::Interrupted => "interrupted",
         }
     }
 }
 
 /// A run's record.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunRecord {
     /// Its id.
     pub id: u64,
     /// `task` or `goal`.
-    pub kind: &'static str,
+    pub kind: String,
     /// The task's name, or the goal's text.
     pub name: String,
     /// Where it is.
@@ -58,6 +65,9 @@ pub struct RunRecord {
     pub versions: BTreeMap<String, String>,
     /// The task or goal report (once ended).
     pub report: Option<serde_json::Value>,
+    /// The interrupted run this one resumes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resumes: Option<u64>,
 }
 
 /// The registry's active skills, for goal runs that follow hot swaps.
@@ -82,6 +92,41 @@ pub enum Work {
     Goal(String),
 }
 
+impl Work {
+    /// What is stored of it: a goal's text (enough to resume it), a task's name.
+    fn stored(&self) -> serde_json::Value {
+        match self {
+            Work::Task(t) => serde_json::json!({ "task": t.name }),
+            Work::Goal(g) => serde_json::json!({ "goal": g }),
+        }
+    }
+}
+
+/// Why a run cannot be resumed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ResumeError {
+    /// No such run.
+    #[error("no run {0}")]
+    Unknown(u64),
+    /// Only interrupted runs resume.
+    #[error("run {id} is {state}, not interrupted")]
+    NotInterrupted {
+        /// The run.
+        id: u64,
+        /// Its state.
+        state: &'static str,
+    },
+    /// Only goal runs resume: a task's remaining steps may no longer fit the world.
+    #[error("run {0} is a task run; only goal runs resume (by replanning) — submit the task again")]
+    NotAGoal(u64),
+}
+
+struct Entry {
+    record: RunRecord,
+    cancel: Arc<AtomicBool>,
+    work: serde_json::Value,
+}
+
 struct Job {
     id: u64,
     work: Work,
@@ -90,25 +135,63 @@ struct Job {
 
 /// The runs of a host and the worker that executes them.
 pub struct Runs {
-    records: Mutex<BTreeMap<u64, (RunRecord, Arc<AtomicBool>)>>,
+    records: Mutex<BTreeMap<u64, Entry>>,
     next: AtomicU64,
     queue: Mutex<mpsc::Sender<Job>>,
+    state: Option<Arc<StateDb>>,
+}
+
+/// Saves the robot's own state (if it has one) to `state`.
+pub(crate) fn save_robot(state: &StateDb, ctx: &Context) {
+    let saved = ctx
+        .robot
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .save_state();
+    if let Some(text) = saved {
+        let _ = state.set(skillhost_state::COMPANION, &Some(text));
+    }
 }
 
 impl Runs {
-    /// Starts the worker thread on `ctx`.
+    /// Starts the worker thread on `ctx`, with the runs `state` kept (if any): those
+    /// that were queued or running are marked interrupted, and their ids in `interrupted`.
     pub fn start(
         rt: Arc<Runtime>,
         registry: Arc<Registry>,
         ctx: Context,
         events: Events,
+        state: Option<Arc<StateDb>>,
+        stored: Vec<StoredRun>,
+        interrupted: &mut Vec<u64>,
     ) -> Arc<Runs> {
         let (tx, rx) = mpsc::channel::<Job>();
+        let mut records = BTreeMap::new();
+        for s in stored {
+            let Ok(mut record) = serde_json::from_value::<RunRecord>(s.record) else {
+                continue;
+            };
+            if matches!(record.state, RunState::Queued | RunState::Running) {
+                record.state = RunState::Interrupted;
+                interrupted.push(record.id);
+            }
+            let entry = Entry {
+                record,
+                cancel: Arc::default(),
+                work: s.work,
+            };
+            records.insert(s.id, entry);
+        }
+        let next = records.keys().next_back().map_or(1, |id| id + 1);
         let runs = Arc::new(Runs {
-            records: Mutex::new(BTreeMap::new()),
-            next: AtomicU64::new(1),
+            records: Mutex::new(records),
+            next: AtomicU64::new(next),
             queue: Mutex::new(tx),
+            state,
         });
+        for id in interrupted.iter() {
+            runs.save(&runs.lock(), *id);
+        }
         let worker = runs.clone();
         std::thread::Builder::new()
             .name("skillhost-runs".into())
@@ -121,15 +204,34 @@ impl Runs {
         runs
     }
 
+    fn lock(&self) -> std::sync::MutexGuard<'_, BTreeMap<u64, Entry>> {
+        self.records.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Stores run `id` (with a state directory).
+    fn save(&self, records: &BTreeMap<u64, Entry>, id: u64) {
+        if let (Some(state), Some(e)) = (&self.state, records.get(&id)) {
+            let record = serde_json::to_value(&e.record).unwrap_or_default();
+            let _ = state.save_run(&StoredRun {
+                id,
+                record,
+                work: e.work.clone(),
+            });
+        }
+    }
+
     fn update(&self, id: u64, events: &Events, f: impl FnOnce(&mut RunRecord)) {
-        let mut records = self.records.lock().unwrap_or_else(|p| p.into_inner());
-        if let Some((r, _)) = records.get_mut(&id) {
+        let mut records = self.lock();
+        if let Some(e) = records.get_mut(&id) {
+            let r = &mut e.record;
             let before = r.state;
             f(r);
-            if r.state != before {
+            let state = r.state;
+            self.save(&records, id);
+            if state != before {
                 events.send(Event::Run {
                     id,
-                    state: r.state.name().into(),
+                    state: state.name().into(),
                 });
             }
         }
@@ -150,14 +252,24 @@ impl Runs {
                 .collect();
         });
         let id = job.id;
-        let step_event = |s: &skillhost_tasks::StepReport| Event::Step {
-            id,
-            step: s.step,
-            skill: s.skill.clone(),
-            version: s.version.clone(),
-            succeeded: s.succeeded(),
-            summary: s.summary(),
-            changes: s.changes.len(),
+        let step_event = |s: &skillhost_tasks::StepReport| {
+            if let Some(state) = &self.state {
+                save_robot(state, ctx);
+            }
+            Event::Step {
+                id,
+                step: s.step,
+                skill: s.skill.clone(),
+                version: s.version.clone(),
+                succeeded: s.succeeded(),
+                summary: s.summary(),
+                changes: s.changes.len(),
+                revision: ctx
+                    .world
+                    .read()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .revision(),
+            }
         };
         let (succeeded, report) = match job.work {
             Work::Task(task) => {
@@ -197,6 +309,9 @@ impl Runs {
                 }
             }
         };
+        if let Some(state) = &self.state {
+            save_robot(state, ctx);
+        }
         let cancelled = job.cancel.load(Ordering::Relaxed) && !succeeded;
         self.update(id, events, |r| {
             r.report = report.ok();
@@ -210,21 +325,39 @@ impl Runs {
 
     /// Queues `work`; its id.
     pub fn submit(&self, kind: &'static str, name: String, work: Work, events: &Events) -> u64 {
+        self.queue_run(kind, name, work, None, events)
+    }
+
+    fn queue_run(
+        &self,
+        kind: &'static str,
+        name: String,
+        work: Work,
+        resumes: Option<u64>,
+        events: &Events,
+    ) -> u64 {
         let id = self.next.fetch_add(1, Ordering::Relaxed);
         let cancel = Arc::new(AtomicBool::new(false));
         let record = RunRecord {
             id,
-            kind,
+            kind: kind.into(),
             name,
             state: RunState::Queued,
             generation: None,
             versions: BTreeMap::new(),
             report: None,
+            resumes,
         };
-        self.records
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .insert(id, (record, cancel.clone()));
+        {
+            let mut records = self.lock();
+            let entry = Entry {
+                record,
+                cancel: cancel.clone(),
+                work: work.stored(),
+            };
+            records.insert(id, entry);
+            self.save(&records, id);
+        }
         events.send(Event::Run {
             id,
             state: "queued".into(),
@@ -237,30 +370,47 @@ impl Runs {
         id
     }
 
+    /// Queues a new goal run for the interrupted goal run `id`; the new run's id.
+    pub fn resume(&self, id: u64, events: &Events) -> Result<u64, ResumeError> {
+        let goal = {
+            let records = self.lock();
+            let e = records.get(&id).ok_or(ResumeError::Unknown(id))?;
+            if e.record.state != RunState::Interrupted {
+                return Err(ResumeError::NotInterrupted {
+                    id,
+                    state: e.record.state.name(),
+                });
+            }
+            match e.work.get("goal").and_then(|g| g.as_str()) {
+                Some(g) => g.to_string(),
+                None => return Err(ResumeError::NotAGoal(id)),
+            }
+        };
+        Ok(self.queue_run("goal", goal.clone(), Work::Goal(goal), Some(id), events))
+    }
+
     /// Every run, without reports, by id.
     pub fn list(&self) -> Vec<RunRecord> {
-        let records = self.records.lock().unwrap_or_else(|p| p.into_inner());
-        records
+        self.lock()
             .values()
-            .map(|(r, _)| RunRecord {
+            .map(|e| RunRecord {
                 report: None,
-                ..r.clone()
+                ..e.record.clone()
             })
             .collect()
     }
 
     /// One run, with its report.
     pub fn get(&self, id: u64) -> Option<RunRecord> {
-        let records = self.records.lock().unwrap_or_else(|p| p.into_inner());
-        records.get(&id).map(|(r, _)| r.clone())
+        self.lock().get(&id).map(|e| e.record.clone())
     }
 
     /// Asks run `id` to stop: a queued run is cancelled before it starts, a running
     /// task stops before its next step. `None` for an unknown run.
     pub fn cancel(&self, id: u64) -> Option<RunRecord> {
-        let records = self.records.lock().unwrap_or_else(|p| p.into_inner());
-        let (r, flag) = records.get(&id)?;
-        flag.store(true, Ordering::Relaxed);
-        Some(r.clone())
+        let records = self.lock();
+        let e = records.get(&id)?;
+        e.cancel.store(true, Ordering::Relaxed);
+        Some(e.record.clone())
     }
 }

@@ -39,6 +39,9 @@ fn load(host: &Host, path: &Path, builds: &mut BTreeMap<String, u64>) -> String 
         Ok(b) => b,
         Err(e) => return format!("watch: cannot read {file}: {e}"),
     };
+    if let Err(e) = host.keep_component(&bytes) {
+        return format!("watch: cannot keep {file}: {}", e.message);
+    }
     let result = host
         .registry
         .compile(&host.rt, &bytes, &ImportPolicy::default())
@@ -59,11 +62,13 @@ fn load(host: &Host, path: &Path, builds: &mut BTreeMap<String, u64>) -> String 
         });
     match result {
         Ok(l) => {
-            host.events.send(Event::Loaded {
+            if let Err(e) = host.registry_changed(Event::Loaded {
                 skill: l.skill.clone(),
                 version: l.version.clone(),
                 active: l.active,
-            });
+            }) {
+                return format!("watch: loaded {} {} but {}", l.skill, l.version, e.message);
+            }
             format!(
                 "watch: loaded {} {} from {file} (active)",
                 l.skill, l.version

@@ -13,6 +13,9 @@ pub enum WorldError {
     /// A malformed argument; the text says which and why.
     #[error("{0}")]
     InvalidArgument(String),
+    /// The state database could not make the transaction durable.
+    #[error("the state database refused the transaction: {0}")]
+    Journal(String),
 }
 
 /// Result alias for world-model operations.

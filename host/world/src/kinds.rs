@@ -89,6 +89,14 @@ impl Kinds {
         false
     }
 
+    /// Every kind but the root with its parent, sorted by kind.
+    pub fn parents(&self) -> BTreeMap<String, String> {
+        self.parent
+            .iter()
+            .filter_map(|(k, p)| Some((k.clone(), p.clone()?)))
+            .collect()
+    }
+
     /// Every defined kind, sorted.
     pub fn all(&self) -> impl Iterator<Item = &str> {
         self.parent.keys().map(String::as_str)

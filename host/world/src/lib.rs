@@ -25,6 +25,7 @@
 mod change;
 mod entity;
 mod error;
+mod journal;
 mod kinds;
 mod model;
 mod query;
@@ -32,6 +33,7 @@ mod query;
 pub use change::{ATTACHED, Change, ChangeSet, HOLDING, Overlay};
 pub use entity::{Entity, Relation, Value, validate_id, validate_name, validate_pose};
 pub use error::{Result, WorldError};
+pub use journal::{Committed, Journal, Snapshot};
 pub use kinds::Kinds;
 pub use model::{View, WorldModel};
 pub use query::{Query, Sphere};

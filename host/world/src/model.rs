@@ -3,9 +3,11 @@
 use crate::change::{Change, ChangeSet};
 use crate::entity::{Entity, Relation};
 use crate::error::{Result, WorldError};
+use crate::journal::{Committed, Journal};
 use crate::kinds::Kinds;
 use crate::query::Query;
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 
 /// Read access to a world model, committed or seen through a transaction.
 pub trait View {
@@ -58,12 +60,51 @@ pub trait View {
 }
 
 /// The committed world model.
-#[derive(Debug, Clone, Default, PartialEq)]
+///
+/// With a [`Journal`] attached ([`WorldModel::set_journal`]) every commit is made durable
+/// before it applies. A clone is a detached copy: it has no journal (planners and
+/// previews clone the model and must not write to the state database).
+#[derive(Default)]
 pub struct WorldModel {
     pub(crate) kinds: Kinds,
     pub(crate) entities: BTreeMap<String, Entity>,
     pub(crate) relations: BTreeSet<Relation>,
     revision: u64,
+    journal: Option<Arc<dyn Journal>>,
+}
+
+impl Clone for WorldModel {
+    fn clone(&self) -> Self {
+        WorldModel {
+            kinds: self.kinds.clone(),
+            entities: self.entities.clone(),
+            relations: self.relations.clone(),
+            revision: self.revision,
+            journal: None,
+        }
+    }
+}
+
+/// Equal content and revision (the journal is not part of the model).
+impl PartialEq for WorldModel {
+    fn eq(&self, other: &Self) -> bool {
+        self.revision == other.revision
+            && self.kinds == other.kinds
+            && self.entities == other.entities
+            && self.relations == other.relations
+    }
+}
+
+impl std::fmt::Debug for WorldModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WorldModel")
+            .field("kinds", &self.kinds)
+            .field("entities", &self.entities)
+            .field("relations", &self.relations)
+            .field("revision", &self.revision)
+            .field("journal", &self.journal.is_some())
+            .finish()
+    }
 }
 
 impl WorldModel {
@@ -88,6 +129,15 @@ impl WorldModel {
     /// How many transactions have been committed.
     pub fn revision(&self) -> u64 {
         self.revision
+    }
+
+    pub(crate) fn set_revision(&mut self, revision: u64) {
+        self.revision = revision;
+    }
+
+    /// Makes every later commit durable in `journal` first.
+    pub fn set_journal(&mut self, journal: Arc<dyn Journal>) {
+        self.journal = Some(journal);
     }
 
     /// Adds an entity outside any skill (scenario set-up).
@@ -115,6 +165,16 @@ impl WorldModel {
         let (log, entities, added, removed) = fresh.into_parts();
         if log.is_empty() {
             return Ok(log);
+        }
+        if let Some(j) = &self.journal {
+            j.write(&Committed {
+                revision: self.revision + 1,
+                changes: &log,
+                entities: &entities,
+                added: &added,
+                removed: &removed,
+            })
+            .map_err(WorldError::Journal)?;
         }
         for (id, e) in entities {
             match e {
