@@ -267,7 +267,12 @@ fn a_restored_registry_has_the_same_versions_active_version_and_rollback_history
     let record = r.record();
     let components: BTreeMap<String, Vec<u8>> = ["versioned_v1", "versioned_v2"]
         .into_iter()
-        .map(|n| (skillhost_runtime::cache::digest(&plugin_bytes(n)), plugin_bytes(n)))
+        .map(|n| {
+            (
+                skillhost_runtime::cache::digest(&plugin_bytes(n)),
+                plugin_bytes(n),
+            )
+        })
         .collect();
     let back = Registry::new();
     let problems = back.restore(
@@ -292,8 +297,15 @@ fn a_restored_registry_has_the_same_versions_active_version_and_rollback_history
         |_| ImportPolicy::default(),
     );
     assert_eq!(problems.len(), 1, "{problems:?}");
-    assert!(problems[0].reason.contains("not stored"), "{}", problems[0].reason);
-    assert_eq!(partial.pin("versioned").unwrap().skill.version(), &v("2.0.0"));
+    assert!(
+        problems[0].reason.contains("not stored"),
+        "{}",
+        problems[0].reason
+    );
+    assert_eq!(
+        partial.pin("versioned").unwrap().skill.version(),
+        &v("2.0.0")
+    );
     let refused = Registry::new();
     let problems = refused.restore(
         runtime(),

@@ -1,6 +1,7 @@
 //! The CLI client of a running host: `skillhost skill|task|goal|runs|events --host URL`.
 
 use anyhow::{Context as _, bail};
+use base64::Engine as _;
 use std::io::BufRead as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -39,6 +40,9 @@ pub enum SkillCommand {
         /// Accept a version older than the newest loaded.
         #[arg(long)]
         allow_downgrade: bool,
+        /// Its signature (default: FILE.minisig, sent when it exists).
+        #[arg(long, value_name = "FILE")]
+        signature: Option<PathBuf>,
     },
     /// Make a loaded version the active one.
     Activate {
@@ -109,18 +113,24 @@ pub fn skill(cmd: &SkillCommand, host: &HostArgs) -> anyhow::Result<ExitCode> {
             file,
             activate,
             allow_downgrade,
+            signature,
         } => {
             let bytes =
                 std::fs::read(file).with_context(|| format!("cannot read {}", file.display()))?;
             let url = host.url(&format!(
                 "/skills?activate={activate}&allow-downgrade={allow_downgrade}"
             ));
-            finish(
-                a.post(&url)
-                    .header("content-type", "application/wasm")
-                    .send(&bytes[..]),
-                &url,
-            )
+            let mut req = a.post(&url).header("content-type", "application/wasm");
+            let sig_file = signature
+                .clone()
+                .unwrap_or_else(|| skillhost_signing::signature_path(file));
+            if signature.is_some() || sig_file.exists() {
+                let text = std::fs::read(&sig_file)
+                    .with_context(|| format!("cannot read {}", sig_file.display()))?;
+                let encoded = base64::engine::general_purpose::STANDARD.encode(text);
+                req = req.header(skillhost_service::SIGNATURE_HEADER, &encoded);
+            }
+            finish(req.send(&bytes[..]), &url)
         }
         SkillCommand::Activate { name, version } => {
             let url = host.url(&format!("/skills/{name}/activate"));

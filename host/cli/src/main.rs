@@ -10,6 +10,7 @@ mod pddl;
 mod plan;
 mod run;
 mod serve;
+mod signing;
 mod sim;
 mod state;
 
@@ -118,6 +119,11 @@ enum Command {
     /// A host's state directory (serve --state), offline.
     #[command(subcommand)]
     State(state::Command),
+    /// Make a signing key pair (minisign, Ed25519) for `skillhost sign`.
+    Keygen(signing::KeygenArgs),
+    /// Sign components: FILE.wasm.minisig next to each, which `skill load` uploads with
+    /// it and `serve --require-signed` checks.
+    Sign(signing::SignArgs),
 }
 
 /// `skillhost world ...`.
@@ -209,6 +215,8 @@ fn main() -> ExitCode {
             host,
         } => client::export_world(output.as_deref(), host),
         Command::State(c) => state::run(c),
+        Command::Keygen(a) => signing::keygen(a),
+        Command::Sign(a) => signing::sign(a),
     };
     match result {
         Ok(code) => code,

@@ -61,6 +61,14 @@ pub struct Args {
     /// scenario's initial model — or, with --state, instead of the stored one.
     #[arg(long, value_name = "FILE")]
     load_world: Option<PathBuf>,
+    /// Accept only components signed by a --trusted-key (uploads, the skill library and
+    /// --watch alike; docs/signing.md). Unsigned or changed components are refused.
+    #[arg(long, requires = "trusted_key")]
+    require_signed: bool,
+    /// A public key (KEY.pub from `skillhost keygen`, or minisign's) whose signatures
+    /// this host accepts; repeat for several.
+    #[arg(long, value_name = "KEY.pub")]
+    trusted_key: Vec<PathBuf>,
     #[command(flatten)]
     library: LibraryArgs,
 }
@@ -115,7 +123,18 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         ),
         None => None,
     };
+    let trusted = if args.require_signed {
+        let keys = skillhost_signing::TrustedKeys::load(&args.trusted_key)?;
+        eprintln!(
+            "signatures required: trusted key(s) {}",
+            keys.ids().join(", ")
+        );
+        Some(keys)
+    } else {
+        None
+    };
     let options = HostOptions {
+        trusted,
         cache,
         gate,
         max_upload: args.max_upload,
@@ -144,6 +163,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         for f in files {
             let bytes =
                 std::fs::read(&f).with_context(|| format!("cannot read {}", f.display()))?;
+            let signature = std::fs::read_to_string(skillhost_signing::signature_path(&f)).ok();
+            if let Err(e) = host.check_signature(&bytes, signature.as_deref()) {
+                eprintln!("skipped {}: {}", f.display(), e.message);
+                continue;
+            }
             host.keep_component(&bytes)
                 .map_err(|e| anyhow::anyhow!("{}", e.message))?;
             match host.registry.load(

@@ -345,3 +345,99 @@ fn one_uploaded_skill_runs_on_both_robot_profiles_side_by_side() {
     }
     assert_eq!(robots, ["pr2", "little-helper"]);
 }
+
+#[test]
+fn with_signatures_required_only_components_signed_by_a_trusted_key_load() {
+    let dir = std::env::temp_dir().join(format!("skillhost-signed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cli = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let (ops, other) = (dir.join("ops"), dir.join("other"));
+    assert!(cli(&["keygen", ops.to_str().unwrap()]).contains("ops.pub"));
+    cli(&["keygen", other.to_str().unwrap()]);
+    let copy = |name: &str| {
+        let to = dir.join(format!("{name}.wasm"));
+        std::fs::copy(plugin(name), &to).unwrap();
+        to
+    };
+    let (v1, v2, v3) = (copy("versioned_v1"), copy("versioned_v2"), copy("probe"));
+    let key = ops.with_extension("key");
+    cli(&[
+        "sign",
+        "--key",
+        key.to_str().unwrap(),
+        v1.to_str().unwrap(),
+        v2.to_str().unwrap(),
+    ]);
+    cli(&[
+        "sign",
+        "--key",
+        other.with_extension("key").to_str().unwrap(),
+        v3.to_str().unwrap(),
+    ]);
+    // v2 changed after signing.
+    let mut bytes = std::fs::read(&v2).unwrap();
+    let last = bytes.len() - 1;
+    bytes[last] ^= 0x20;
+    std::fs::write(&v2, bytes).unwrap();
+
+    let public = ops.with_extension("pub");
+    let s = serve(&[
+        "--empty",
+        "--require-signed",
+        "--trusted-key",
+        public.to_str().unwrap(),
+    ]);
+    let a = agent();
+    let (_, health) = call(a.get(format!("{}/health", s.url)).call());
+    assert_eq!(
+        health["require-signed"].as_array().map(Vec::len),
+        Some(1),
+        "{health}"
+    );
+
+    // Unsigned (a plain upload), changed after signing, signed by an untrusted key.
+    let (st, e) = call(
+        a.post(format!("{}/skills", s.url))
+            .send(&std::fs::read(&v1).unwrap()[..]),
+    );
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (422, Some("unsigned")),
+        "{e}"
+    );
+    let (code, _, err) = client(&s, &["skill", "load", v2.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("changed after signing"), "{err}");
+    let (code, _, err) = client(&s, &["skill", "load", v3.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    assert!(err.contains("does not trust"), "{err}");
+    let (_, list) = call(a.get(format!("{}/skills", s.url)).call());
+    assert_eq!(list, serde_json::json!([]), "nothing was loaded");
+
+    // Signed by the trusted key: loads (the CLI sends FILE.minisig along).
+    let (code, out, err) = client(&s, &["skill", "load", v1.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("\"version\": \"1.0.0\""), "{out}");
+    assert_eq!(active(&s, "versioned"), "1.0.0");
+
+    // --require-signed without a key is a usage error.
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["serve", "--world", "logistics", "--require-signed"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--trusted-key"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -78,6 +78,7 @@ async fn health(State(h): Shared) -> impl IntoResponse {
         "generation": h.registry.generation(),
         "state": h.state.as_ref().map(|s| s.path().display().to_string()),
         "events-unlogged": h.events.unlogged(),
+        "require-signed": h.trusted.as_ref().map(|k| k.ids()),
     }))
 }
 
@@ -95,9 +96,13 @@ struct UploadQuery {
 async fn upload(
     State(h): Shared,
     Query(q): Query<UploadQuery>,
+    headers: axum::http::HeaderMap,
     b: Result<Bytes, BytesRejection>,
 ) -> ApiResult<impl IntoResponse> {
     let bytes = body(b)?;
+    // Before anything else looks at the bytes.
+    let signature = crate::signed::from_headers(&headers)?;
+    h.check_signature(&bytes, signature.as_deref())?;
     let host = h.clone();
     // Compiling takes a while: off the async threads.
     let result = tokio::task::spawn_blocking(move || {

@@ -32,6 +32,7 @@ mod events;
 mod gate;
 mod persist;
 mod runs;
+mod signed;
 mod watch;
 
 pub use api::router;
@@ -40,6 +41,7 @@ pub use events::{Event, Events};
 pub use gate::Gate;
 pub use persist::load_world;
 pub use runs::{ResumeError, RunRecord, RunState, Runs, Work};
+pub use signed::SIGNATURE_HEADER;
 pub use watch::watch;
 
 use skillhost_registry::Registry;
@@ -65,6 +67,8 @@ pub struct HostOptions {
     /// Start from the world model given to [`Host::new`] even if the state directory
     /// has one (`serve --load-world`).
     pub replace_world: bool,
+    /// Accept only components signed by one of these keys (`serve --require-signed`).
+    pub trusted: Option<skillhost_signing::TrustedKeys>,
 }
 
 impl Default for HostOptions {
@@ -75,6 +79,7 @@ impl Default for HostOptions {
             max_upload: DEFAULT_MAX_UPLOAD,
             state: None,
             replace_world: false,
+            trusted: None,
         }
     }
 }
@@ -101,6 +106,8 @@ pub struct Host {
     pub identity: (String, String),
     /// The state directory, if any.
     pub state: Option<Arc<StateDb>>,
+    /// The keys components must be signed with, if signatures are required.
+    pub trusted: Option<skillhost_signing::TrustedKeys>,
 }
 
 impl Host {
@@ -163,6 +170,7 @@ impl Host {
             gate: options.gate,
             identity,
             state: options.state,
+            trusted: options.trusted,
         });
         if host.state.is_some() {
             host.events.send(Event::Started {

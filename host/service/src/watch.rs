@@ -39,6 +39,10 @@ fn load(host: &Host, path: &Path, builds: &mut BTreeMap<String, u64>) -> String 
         Ok(b) => b,
         Err(e) => return format!("watch: cannot read {file}: {e}"),
     };
+    let signature = std::fs::read_to_string(skillhost_signing::signature_path(path)).ok();
+    if let Err(e) = host.check_signature(&bytes, signature.as_deref()) {
+        return format!("watch: rejected {file}: {}", e.message);
+    }
     if let Err(e) = host.keep_component(&bytes) {
         return format!("watch: cannot keep {file}: {}", e.message);
     }
