@@ -3,6 +3,7 @@
 
 mod conformance;
 mod docs;
+mod hostile;
 mod kanban;
 mod loading;
 mod pick_up;

@@ -361,8 +361,10 @@ fn classify(rt: &Runtime, store: &Store<HostState>, e: wasmtime::Error) -> Abort
                 .lock()
                 .unwrap_or_else(|p| p.into_inner())
                 .text();
+            // `{:#}`: the whole chain, so the trap's cause ("wasm trap: out of bounds
+            // memory access" for an overflowed shadow stack, say) is in the message.
             Abort::Trap {
-                message: format!("{e}"),
+                message: format!("{e:#}"),
                 panic: panic_message(&output),
             }
         }

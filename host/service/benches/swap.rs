@@ -95,6 +95,61 @@ fn throughput(rt: &Arc<Runtime>, registry: &Arc<Registry>, swap: bool) -> (f64, 
     )
 }
 
+/// Upload → active through the real API over loopback (HTTP, body, validation,
+/// registry, event, and with `state` the durable registry write); (p50, p99) [ms].
+fn http_swaps(rt: &Arc<Runtime>, cache: Option<CompileCache>, state: bool) -> (f64, f64) {
+    let dir = std::env::temp_dir().join(format!("skillhost-bench-state-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let options = skillhost_service::HostOptions {
+        cache,
+        state: state.then(|| skillhost_state::StateDb::open(&dir).expect("state dir")),
+        ..Default::default()
+    };
+    let (host, _) =
+        skillhost_service::Host::new(rt.clone(), cell(1), "pr2", "logistics", options).unwrap();
+    let tokio = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap();
+    let listener = tokio
+        .block_on(tokio::net::TcpListener::bind("127.0.0.1:0"))
+        .unwrap();
+    let url = format!("http://{}", listener.local_addr().unwrap());
+    tokio.spawn(async move {
+        axum::serve(listener, skillhost_service::router(host))
+            .await
+            .unwrap()
+    });
+    let agent = ureq::agent();
+    let bytes = component("versioned_v2");
+    let mut times = Vec::new();
+    for round in 0..21 {
+        let started = Instant::now();
+        let mut r = agent
+            .post(format!("{url}/skills?activate=true"))
+            .send(&bytes[..])
+            .expect("uploaded");
+        let ms = started.elapsed().as_secs_f64() * 1e3;
+        assert!(
+            r.body_mut()
+                .read_to_string()
+                .unwrap()
+                .contains("\"active\":true")
+        );
+        agent
+            .delete(format!("{url}/skills/versioned/2.0.0"))
+            .call()
+            .expect("unloaded");
+        // The first upload fills the cache.
+        if round > 0 {
+            times.push(ms);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    (percentile(times.clone(), 0.5), percentile(times, 0.99))
+}
+
 fn main() {
     let rt = Arc::new(Runtime::new(Default::default()).expect("runtime"));
     println!("## Hot swap\n");
@@ -174,6 +229,18 @@ fn main() {
             if warm { "warm" } else { "cold" },
             started.elapsed().as_secs_f64() * 1e3
         );
+    }
+    println!(
+        "\n| over HTTP (`POST /skills?activate=true`, versioned) | p50 | p99 |\n|---|---|---|"
+    );
+    for (label, cached, state) in [
+        ("fresh compile", false, false),
+        ("from the compile cache", true, false),
+        ("from the compile cache, with --state (durable)", true, true),
+    ] {
+        let c = cached.then(|| CompileCache::open(&cache_dir.join("http")).unwrap());
+        let (p50, p99) = http_swaps(&rt, c, state);
+        println!("| {label} | {p50:.2} ms | {p99:.2} ms |");
     }
     let _ = std::fs::remove_dir_all(&cache_dir);
     println!();
