@@ -36,6 +36,9 @@ pub const WIDTH_TOLERANCE: f64 = 0.01;
 /// noise plus the robot's localisation error.
 pub const REDETECT_RADIUS: f64 = 0.08;
 
+/// Detections tried before an object counts as not where the model has it.
+pub const REDETECT_LOOKS: usize = 3;
+
 /// A way to take the object.
 pub struct Grasp {
     /// Tool pose at the grasp.
@@ -257,15 +260,24 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
         center: modelled.pose,
         size: modelled.size + Vector::repeat(2.0 * REDETECT_RADIUS),
     };
-    let seen = perception::detect(Some(&region)).map_err(StepFailure::at("re-detect object"))?;
-    let Some(found) = find(&seen, &modelled) else {
+    // Detectors miss things now and then: look again before concluding it is gone.
+    let mut found = None;
+    for _ in 0..REDETECT_LOOKS {
+        let seen =
+            perception::detect(Some(&region)).map_err(StepFailure::at("re-detect object"))?;
+        if let Some(f) = find(&seen, &modelled) {
+            found = Some(f.clone());
+            break;
+        }
+    }
+    let Some(found) = found else {
         // Sensed: it is not where the model has it. The model forgets it, so that a
         // planner does not send the robot for it again.
         let forgotten = world::remove(id).is_ok();
         return Err(StepFailure::new(
             "re-detect object",
             format!(
-                "`{id}` not seen within {REDETECT_RADIUS} m of its modelled pose{}",
+                "`{id}` not seen within {REDETECT_RADIUS} m of its modelled pose in {REDETECT_LOOKS} looks{}",
                 if forgotten {
                     "; removed from the world model"
                 } else {

@@ -16,6 +16,7 @@ pub mod collision;
 pub mod disturbance;
 mod error;
 pub mod events;
+pub mod faults;
 pub mod kinematics;
 pub mod navigation;
 pub mod planner;
@@ -26,6 +27,7 @@ pub mod scenario;
 pub mod world;
 
 pub use error::{Error, Result};
+pub use faults::Faults;
 pub use profile::Profile;
 pub use robot::SimRobot;
 pub use scenario::Scenario;

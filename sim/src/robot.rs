@@ -72,6 +72,8 @@ pub struct SimRobot {
     pending: Vec<Disturbance>,
     drives: usize,
     skills: usize,
+    /// Random faults and their own stream.
+    faults: Option<(crate::Faults, ChaCha8Rng)>,
 }
 
 fn xyz(p: &Isometry) -> [Real; 3] {
@@ -135,6 +137,7 @@ impl SimRobot {
             pending: Vec::new(),
             drives: 0,
             skills: 0,
+            faults: None,
         };
         robot.events.push(Event::Start {
             profile: robot.profile.name.clone(),
@@ -143,6 +146,60 @@ impl SimRobot {
             base: planar_of(&base),
         });
         robot
+    }
+
+    /// Injects random faults ([`crate::faults`]).
+    pub fn with_faults(mut self, faults: crate::Faults) -> SimRobot {
+        let rng = ChaCha8Rng::seed_from_u64(faults.seed);
+        self.faults = Some((faults, rng));
+        self
+    }
+
+    /// Whether a fault of probability `p(faults)` happens now (logged as `what`).
+    fn fault(&mut self, p: impl Fn(&crate::Faults) -> Real, what: impl Fn() -> String) -> bool {
+        let Some((f, rng)) = &mut self.faults else {
+            return false;
+        };
+        let hit = rng.random::<Real>() < p(f);
+        if hit {
+            self.events.push(Event::Disturbance {
+                t: r(self.clock),
+                what: format!("fault: {}", what()),
+            });
+        }
+        hit
+    }
+
+    /// Rebuilds what follows from the fixtures' poses: fixed obstacles and the grid.
+    pub(crate) fn rebuild_static(&mut self) {
+        self.fixtures = collision::obstacles(
+            &World {
+                items: Vec::new(),
+                ..self.world.clone()
+            },
+            None,
+        );
+        self.grid = Grid::new(&self.world, self.profile.base.footprint[1] / 2.0);
+    }
+
+    /// Moves fixture `id` by `shift` along the floor, with everything resting on it.
+    fn shift_fixture(&mut self, id: &str, shift: [Real; 2]) -> String {
+        let Some(k) = self.world.fixtures.iter().position(|f| f.id == id) else {
+            return format!("moved-station: no fixture {id}");
+        };
+        let on: Vec<usize> = (0..self.world.items.len())
+            .filter(|&i| self.world.resting_on(i).is_some_and(|f| f.id == id))
+            .collect();
+        let t = Isometry::translation(shift[0], shift[1], 0.0);
+        self.world.fixtures[k].pose = t * self.world.fixtures[k].pose;
+        for i in on {
+            self.world.items[i].pose = t * self.world.items[i].pose;
+        }
+        self.rebuild_static();
+        format!(
+            "fault: {id} moved by ({:.3}, {:.3}) m after calibration",
+            shift[0], shift[1]
+        )
     }
 
     /// Schedules disturbances.
@@ -888,7 +945,17 @@ impl Gripper for SimRobot {
                 }
             }
         }
-        let target = match best {
+        let slipped = match best {
+            Some((i, _)) => {
+                let id = self.world.items[i].id.clone();
+                self.fault(
+                    |f| f.gripper_slip,
+                    || format!("{id} slipped out of the closing fingers"),
+                )
+            }
+            None => false,
+        };
+        let target = match best.filter(|_| !slipped) {
             Some((i, w)) => {
                 self.held = Some((i, tool.inverse() * self.world.items[i].pose));
                 self.carried.retain(|(j, _)| *j != i);
@@ -958,6 +1025,52 @@ impl Base for SimRobot {
         self.drives += 1;
         let n = self.drives;
         self.fire(|t| *t == Trigger::WhileDriving(n));
+        if path.len() >= 2
+            && self.fault(
+                |f| f.navigation_failure,
+                || format!("drive {n} stopped halfway"),
+            )
+        {
+            // Stopped halfway along the path, facing along it; localised there.
+            let mut left = navigation::length(&path) / 2.0;
+            let mut walked = vec![path[0]];
+            let mut stop = self.base_true;
+            for w in path.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                let seg = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+                let yaw = (b[1] - a[1]).atan2(b[0] - a[0]);
+                if seg >= left {
+                    let k = if seg > 0.0 { left / seg } else { 0.0 };
+                    let p = [a[0] + k * (b[0] - a[0]), a[1] + k * (b[1] - a[1])];
+                    walked.push(p);
+                    stop = math::planar(p[0], p[1], yaw);
+                    break;
+                }
+                left -= seg;
+                walked.push(b);
+            }
+            let partial = navigation::length(&walked);
+            let t = navigation::travel_time(
+                &profile.base,
+                &walked,
+                math::yaw(&self.base_true),
+                math::yaw(&stop),
+            );
+            self.base_true = stop;
+            self.base_belief = stop;
+            self.sync_held();
+            self.advance(t);
+            self.events.push(Event::Drive {
+                t: r(self.clock),
+                path: walked.iter().map(|p| [r(p[0]), r(p[1])]).collect(),
+                distance: r(partial),
+                duration: r(t),
+                arrived: planar_of(&stop),
+            });
+            return Err(PrimitiveError::Failed(format!(
+                "the base stopped after {partial:.2} m of {distance:.2} m (obstacle detected)"
+            )));
+        }
         // Arrival: the controller stops within its tolerance of the goal as the robot
         // believes it; the believed pose is off the truth by the localisation error.
         let (tol, tol_yaw) = (b.goal_tol_xy / 2.0, b.goal_tol_yaw / 2.0);
@@ -974,7 +1087,19 @@ impl Base for SimRobot {
             self.noise(b.pose_noise_xy_sigma),
             self.noise(b.pose_noise_yaw_sigma),
         );
-        let arrived = goal_true * math::planar(dx + ex, dy + ey, dyaw + eyaw);
+        // A deviation fault adds an arrival error the robot does not know about.
+        let deviation = self
+            .faults
+            .as_ref()
+            .map_or(0.0, |(f, _)| f.navigation_deviation);
+        let (fx, fy) = match &mut self.faults {
+            Some((_, rng)) if deviation > 0.0 => {
+                let n = Normal::new(0.0, deviation).expect("σ > 0");
+                (n.sample(rng), n.sample(rng))
+            }
+            _ => (0.0, 0.0),
+        };
+        let arrived = goal_true * math::planar(dx + ex + fx, dy + ey + fy, dyaw + eyaw);
         self.base_belief = believed;
         self.base_true = arrived;
         self.sync_held();
@@ -1031,6 +1156,7 @@ impl Perception for SimRobot {
                 .then_some(d)
         };
         let mut seen: Vec<(Real, String, Option<String>, Isometry, Vector)> = Vec::new();
+        let mut missed = Vec::new();
         let held = self.held.map(|(i, _)| i);
         for (i, it) in self.world.items.iter().enumerate() {
             let p = Point::from(it.pose.translation.vector);
@@ -1041,6 +1167,12 @@ impl Perception for SimRobot {
                 continue;
             }
             let Some(d) = visible(&p) else { continue };
+            if let Some((f, rng)) = &mut self.faults
+                && rng.random::<Real>() < f.missed_detection
+            {
+                missed.push(it.id.clone());
+                continue;
+            }
             match s.kind {
                 crate::profile::SensorKind::Tabletop => {
                     let on_surface = self.world.resting_on(i).is_some()
@@ -1055,6 +1187,12 @@ impl Perception for SimRobot {
                     }
                 }
             }
+        }
+        if !missed.is_empty() {
+            self.events.push(Event::Disturbance {
+                t: r(self.clock),
+                what: format!("fault: {} not detected", missed.join(", ")),
+            });
         }
         if s.kind == crate::profile::SensorKind::Qr {
             for f in &self.world.fixtures {
@@ -1182,6 +1320,19 @@ impl Robot for SimRobot {
     fn execution_finished(&mut self) {
         self.skills += 1;
         let n = self.skills;
+        let moved = self.faults.as_ref().and_then(|(f, _)| {
+            f.moved_station
+                .as_ref()
+                .filter(|m| m.after_skill == n)
+                .map(|m| (m.fixture.clone(), m.shift))
+        });
+        if let Some((id, shift)) = moved {
+            let what = self.shift_fixture(&id, shift);
+            self.events.push(Event::Disturbance {
+                t: r(self.clock),
+                what,
+            });
+        }
         self.fire(|t| *t == Trigger::AfterSkill(n));
     }
 }

@@ -9,6 +9,8 @@
 //!   and the shipped skills (plugins/*) into the library target/skills/
 //! - `cargo xtask bench`         — build the plugins and run the benchmarks (release)
 //! - `cargo xtask lint`          — rustfmt check and clippy with warnings denied
+//! - `cargo xtask fuzz [SECONDS] [TARGET...]` — run the fuzz targets (fuzz/) for a
+//!   bounded time each, installing cargo-fuzz if missing; prints executions and crashes
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -37,6 +39,7 @@ fn main() -> Result<()> {
                 ("skillhost-sim", "sim"),
                 ("skillhost-conformance", "suite"),
                 ("skillhost-tasks", "planner"),
+                ("skillhost-tasks", "faults"),
                 ("skillhost-service", "swap"),
             ] {
                 cargo(
@@ -71,6 +74,7 @@ fn main() -> Result<()> {
                 &guest_package_args()?,
             )
         }
+        Some("fuzz") => fuzz(rest),
         Some("-h" | "--help" | "help") | None => {
             println!("{}", HELP);
             Ok(())
@@ -86,8 +90,130 @@ commands:
   test           build the plugins, then run the whole test suite (`cargo test`)
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
   bench          build the plugins and run the benchmarks (release): runtime, simulator,
-                 conformance suite and tasks, planner, hot swap
-  lint           cargo fmt --check and clippy -D warnings on host and guest crates";
+                 conformance suite and tasks, planner, faults, hot swap
+  lint           cargo fmt --check and clippy -D warnings on host and guest crates
+  fuzz [SECONDS] [TARGET...]
+                 run each fuzz target (default: all) for SECONDS (default 60) with libFuzzer,
+                 growing fuzz/corpus/TARGET; crashes land in fuzz/artifacts/TARGET";
+
+/// The fuzz targets (fuzz/fuzz_targets/*.rs).
+const FUZZ_TARGETS: [&str; 8] = [
+    "scenario",
+    "task",
+    "expression",
+    "pddl",
+    "descriptor",
+    "snapshot",
+    "sim_files",
+    "conformance",
+];
+
+/// `cargo xtask fuzz [SECONDS] [TARGET...]`.
+fn fuzz(args: &[String]) -> Result<()> {
+    let (seconds, targets): (u64, Vec<&str>) = match args.first().map(|a| a.parse::<u64>()) {
+        Some(Ok(s)) => (s, args[1..].iter().map(String::as_str).collect()),
+        _ => (60, args.iter().map(String::as_str).collect()),
+    };
+    let targets = if targets.is_empty() {
+        FUZZ_TARGETS.to_vec()
+    } else {
+        targets
+    };
+    for t in &targets {
+        if !FUZZ_TARGETS.contains(t) {
+            bail!(
+                "no fuzz target `{t}` (targets: {})",
+                FUZZ_TARGETS.join(", ")
+            );
+        }
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let have = Command::new(&cargo)
+        .args(["fuzz", "--version"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !have {
+        step("installing cargo-fuzz (cargo install cargo-fuzz --locked)");
+        cargo_in(&root(), &["install", "cargo-fuzz", "--locked"])?;
+    }
+    let fuzz_dir = root().join("fuzz");
+    let mut rows = Vec::new();
+    for t in targets {
+        step(&format!("fuzzing `{t}` for {seconds} s"));
+        let corpus = fuzz_dir.join("corpus").join(t);
+        std::fs::create_dir_all(&corpus)?;
+        let seeds = fuzz_dir.join("seeds").join(t);
+        let mut cmd = Command::new(&cargo);
+        // cargo-fuzz passes a few -Z flags; this is how a stable toolchain accepts them.
+        cmd.env("RUSTC_BOOTSTRAP", "1")
+            .args([
+                "fuzz",
+                "run",
+                "--sanitizer",
+                "none",
+                "--debug-assertions",
+                t,
+            ])
+            .arg(&corpus);
+        if seeds.is_dir() {
+            cmd.arg(&seeds);
+        }
+        let out = cmd
+            .args([
+                "--",
+                &format!("-max_total_time={seconds}"),
+                "-print_final_stats=1",
+            ])
+            .current_dir(&fuzz_dir)
+            .output()
+            .context("cannot run cargo fuzz")?;
+        let log = String::from_utf8_lossy(&out.stderr);
+        let stat = |name: &str| {
+            log.lines()
+                .find_map(|l| l.strip_prefix(&format!("stat::{name}:")))
+                .map_or_else(|| "?".to_string(), |v| v.trim().to_string())
+        };
+        let artifacts = fuzz_dir.join("artifacts").join(t);
+        let crashes = std::fs::read_dir(&artifacts).map_or(0, |d| d.count());
+        if !out.status.success() {
+            eprintln!(
+                "{}",
+                log.lines()
+                    .rev()
+                    .take(40)
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .rev()
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            );
+        }
+        rows.push(format!(
+            "| {t} | {seconds} | {} | {} | {crashes} |",
+            stat("number_of_executed_units"),
+            std::fs::read_dir(&corpus).map_or(0, |d| d.count()),
+        ));
+    }
+    println!("| target | seconds | executions | corpus files | crash artifacts |");
+    println!("|---|---|---|---|---|");
+    for r in rows {
+        println!("{r}");
+    }
+    Ok(())
+}
+
+fn cargo_in(dir: &Path, args: &[&str]) -> Result<()> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(&cargo)
+        .args(args)
+        .current_dir(dir)
+        .status()
+        .with_context(|| format!("cannot run {cargo}"))?;
+    if !status.success() {
+        bail!("`cargo {}` failed ({status})", args.join(" "));
+    }
+    Ok(())
+}
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

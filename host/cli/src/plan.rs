@@ -48,6 +48,11 @@ pub struct Args {
     /// Scripted disturbances for the simulator (TOML, docs/simulator.md); with --execute.
     #[arg(long, requires = "execute")]
     disturb: Option<PathBuf>,
+    /// Random faults for the simulator (TOML: seed, missed-detection, gripper-slip,
+    /// navigation-failure, navigation-deviation, [moved-station]; docs/simulator.md);
+    /// with --execute.
+    #[arg(long, requires = "execute")]
+    faults: Option<PathBuf>,
     /// Seed of the simulator's noise and sampling.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -115,6 +120,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         &args.problem.robot,
         args.seed,
         args.disturb.as_deref(),
+        args.faults.as_deref(),
     )?;
     let planner = Options {
         time_budget: Duration::from_secs_f64(args.budget),

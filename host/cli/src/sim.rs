@@ -93,15 +93,17 @@ impl Cell {
     /// Scenario `world` (file or shipped name) with robot profile `robot` (file or
     /// shipped name), seeded with `seed`.
     pub fn new(world: &str, robot: &str, seed: u64) -> anyhow::Result<Cell> {
-        Cell::disturbed(world, robot, seed, None)
+        Cell::disturbed(world, robot, seed, None, None)
     }
 
-    /// The same, with the scripted disturbances of the file `disturb`.
+    /// The same, with the scripted disturbances of the file `disturb` and the random
+    /// faults of the file `faults`.
     pub fn disturbed(
         world: &str,
         robot: &str,
         seed: u64,
         disturb: Option<&Path>,
+        faults: Option<&Path>,
     ) -> anyhow::Result<Cell> {
         use std::sync::{Arc, Mutex, RwLock};
         let scenario = scenario(world)?;
@@ -112,6 +114,11 @@ impl Cell {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("cannot read {}", path.display()))?;
             robot = robot.with_disturbances(skillhost_sim::disturbance::parse(&text, path)?);
+        }
+        if let Some(path) = faults {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            robot = robot.with_faults(skillhost_sim::Faults::parse(&text, path)?);
         }
         let sim = Arc::new(Mutex::new(robot));
         let place = format!(

@@ -409,6 +409,47 @@ fn plan_prints_an_ipc_plan_and_executes_it_with_replanning() {
     assert_eq!(v["succeeded"], true);
     assert_eq!(v["replans"], 1);
     assert_eq!(v["skills_executed"], 9);
+    // Random faults from a file: every drive fails once in a while, every grasp slips
+    // sometimes; the monitor still reaches the goal, and a bad file is named.
+    let faults = dir.join("faults.toml");
+    std::fs::write(
+        &faults,
+        "seed = 1\ngripper-slip = 0.3\nnavigation-failure = 0.3\n",
+    )
+    .unwrap();
+    let plan_with = |file: &std::path::Path| {
+        skillhost(&[
+            "plan",
+            "--world",
+            "logistics",
+            "--robot",
+            "pr2",
+            "--goal",
+            goal,
+            "--execute",
+            "--faults",
+            file.to_str().unwrap(),
+            "--json",
+        ])
+    };
+    let out = plan_with(&faults);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["succeeded"], true);
+    // Without faults this goal takes 5 skills and no replan (the plan above).
+    assert!(
+        v["skills_executed"].as_u64().unwrap() > 5,
+        "the faults cost extra skills: {v}"
+    );
+    assert!(v["replans"].as_u64().unwrap() >= 1, "{v}");
+    std::fs::write(&faults, "seed = 5\ngripper-slip = 3\n").unwrap();
+    let out = plan_with(&faults);
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("faults.toml") && err.contains("gripper-slip"),
+        "{err}"
+    );
     let out = skillhost(&[
         "plan",
         "--world",

@@ -15,6 +15,10 @@ use std::collections::BTreeMap;
 /// How far a detection may be from the modelled pose to be that item [m].
 pub const LOOK_RADIUS: f64 = 0.08;
 
+/// Looks before an item the model has at a location counts as not there: detectors
+/// miss things now and then, and removing an item that is there costs a search.
+pub const LOOKS: usize = 3;
+
 /// What looking at a location found.
 #[derive(Debug, Default)]
 pub(crate) struct Look {
@@ -42,7 +46,8 @@ fn commit(ctx: &Context, change: Change) -> bool {
 }
 
 /// Looks at `location` from where the robot stands and corrects the model: items the
-/// model has there but the camera does not see are removed (and remembered in `lost`);
+/// model has there but the camera does not see in [`LOOKS`] looks are removed (and
+/// remembered in `lost`);
 /// lost items seen there come back at the pose seen; items the model has elsewhere but
 /// whose code is read there move there.
 pub(crate) fn look_at(
@@ -79,21 +84,13 @@ pub(crate) fn look_at(
         center: place.pose * Isometry::translation(0.0, 0.0, height / 2.0),
         size: Vector::new(place.size.x + 0.1, place.size.y + 0.1, height),
     };
-    let (seen, codes, sim_time) = {
-        let mut robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
-        let before = robot.clock();
-        let seen = robot.detect(Some(&region)).map_err(|e| format!("{e}"))?;
-        let codes = robot
-            .info()
-            .capabilities
-            .contains(&Capability::CodeDetection);
-        (seen, codes, robot.clock() - before)
-    };
-    let mut used = vec![false; seen.len()];
-    let mut look = Look {
-        sim_time,
-        ..Look::default()
-    };
+    let codes = ctx
+        .robot
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .info()
+        .capabilities
+        .contains(&Capability::CodeDetection);
     let matches = |d: &Detection, e: &Entity| {
         if codes {
             d.label.as_deref() == Some(e.id.as_str())
@@ -101,7 +98,38 @@ pub(crate) fn look_at(
             d.label.as_deref() == model_of(e) || (d.label.is_none() && d.kind == e.kind)
         }
     };
-    for item in here.iter().filter(|i| !held.contains(&i.id)) {
+    let expected: Vec<&Entity> = here.iter().filter(|i| !held.contains(&i.id)).collect();
+    // Look again (up to LOOKS times) while an item the model has here is unseen; later
+    // looks add only what the earlier ones did not see.
+    let (mut seen, mut sim_time) = (Vec::<Detection>::new(), 0.0);
+    for _ in 0..LOOKS {
+        let mut robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+        let before = robot.clock();
+        let now = robot.detect(Some(&region)).map_err(|e| format!("{e}"))?;
+        sim_time += robot.clock() - before;
+        drop(robot);
+        for d in now {
+            let known = seen
+                .iter()
+                .any(|s| s.label == d.label && distance(&s.pose, &d.pose) <= LOOK_RADIUS);
+            if !known {
+                seen.push(d);
+            }
+        }
+        let all_seen = expected.iter().all(|e| {
+            seen.iter()
+                .any(|d| matches(d, e) && (codes || distance(&d.pose, &e.pose) <= LOOK_RADIUS))
+        });
+        if all_seen {
+            break;
+        }
+    }
+    let mut used = vec![false; seen.len()];
+    let mut look = Look {
+        sim_time,
+        ..Look::default()
+    };
+    for item in expected {
         let found = seen
             .iter()
             .enumerate()

@@ -3,9 +3,6 @@
 //! would be (docs/state.md).
 
 use super::SimRobot;
-use crate::collision;
-use crate::navigation::Grid;
-use crate::world::World;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -168,16 +165,9 @@ impl SimRobot {
                 })?;
             (fixture.pose, fixture.activated, fixture.full) = (f.pose, f.activated, f.full);
         }
-        // Fixed obstacles and the navigation grid follow the fixtures' poses.
-        self.fixtures = collision::obstacles(
-            &World {
-                items: Vec::new(),
-                ..world.clone()
-            },
-            None,
-        );
-        self.grid = Grid::new(&world, self.profile.base.footprint[1] / 2.0);
         self.world = world;
+        // Fixed obstacles and the navigation grid follow the fixtures' poses.
+        self.rebuild_static();
         self.base_true = s.base_true;
         self.base_belief = s.base_belief;
         self.q = s.joints.clone();
