@@ -566,3 +566,43 @@ fn a_goal_run_replans_when_a_hot_swap_changes_the_planning_domain() {
         log.contains("the skills changed (versioned 1.0.0 → 2.0.0: preconditions): replanning")
     );
 }
+
+#[test]
+fn a_skill_whose_declared_effects_do_not_show_is_caught_and_left_out() {
+    // `versioned` 1.0.0 declares (calibrated ?at) but does nothing of the kind.
+    let liar: skillhost_tasks::Library = [skillhost_tests::skill("versioned_v1")]
+        .into_iter()
+        .collect();
+    let (ctx, _) = sim_cell("logistics", "pr2", 1);
+    let r = run_goal(
+        runtime(),
+        &liar,
+        &ctx,
+        "(calibrated WORKSTATION)",
+        &MonitorOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(!r.succeeded);
+    let missing: Vec<&Vec<String>> = r
+        .decisions
+        .iter()
+        .filter_map(|d| match d {
+            Decision::EffectsMissing { missing, .. } => Some(missing),
+            _ => None,
+        })
+        .collect();
+    assert!(!missing.is_empty(), "{:?}", r.decisions);
+    assert_eq!(missing[0], &vec!["(calibrated WORKSTATION)".to_string()]);
+    assert!(
+        r.decisions
+            .iter()
+            .any(|d| matches!(d, Decision::Excluded { skill, .. } if skill == "versioned")),
+        "{:?}",
+        r.decisions
+            .iter()
+            .map(Decision::summary)
+            .collect::<Vec<_>>()
+    );
+    assert!(matches!(r.decisions.last(), Some(Decision::GaveUp { .. })));
+}

@@ -173,6 +173,21 @@ fn fuzz(args: &[String]) -> Result<()> {
                 .find_map(|l| l.strip_prefix(&format!("stat::{name}:")))
                 .map_or_else(|| "?".to_string(), |v| v.trim().to_string())
         };
+        // Keep the corpus small enough to live in the repository: only inputs that add
+        // coverage.
+        let _ = Command::new(&cargo)
+            .env("RUSTC_BOOTSTRAP", "1")
+            .args([
+                "fuzz",
+                "cmin",
+                "--sanitizer",
+                "none",
+                "--debug-assertions",
+                t,
+            ])
+            .arg(&corpus)
+            .current_dir(&fuzz_dir)
+            .output();
         let artifacts = fuzz_dir.join("artifacts").join(t);
         let crashes = std::fs::read_dir(&artifacts).map_or(0, |d| d.count());
         if !out.status.success() {

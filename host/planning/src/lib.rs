@@ -40,4 +40,4 @@ pub use problem::{FINGER_ROOM, Object, Problem, ROBOT_AT_TOLERANCE, approach_off
 pub use search::{Options, Plan, PlanStep, Unsolvable, plan};
 pub use state::{MAX_ARITY, State};
 pub use types::Types;
-pub use validate::{bindings, replay, validate, with_costs};
+pub use validate::{bindings, effects_missing, replay, validate, with_costs};

@@ -179,3 +179,40 @@ pub fn validate(
     }
     Ok(cost)
 }
+
+/// Checks that `step`'s declared effects show in the world: `before` is the problem
+/// derived from the world model when the step started, `after` when it ended. Every
+/// fact the effects add must hold after, every fact they delete must not, every fluent
+/// they change must have the predicted value — by the documented derivation rules, so
+/// a descriptor that claims what its skill does not do is caught. The facts that do not
+/// show, in PDDL syntax (empty: all do). A step whose preconditions did not hold in
+/// `before` (the world changed under it) is not judged.
+pub fn effects_missing(
+    domain: &Domain,
+    before: &Problem,
+    step: &PlanStep,
+    after: &Problem,
+) -> Vec<String> {
+    let Ok((predicted, _)) = apply_step(domain, before, &before.init, step) else {
+        return Vec::new();
+    };
+    let was: std::collections::BTreeSet<String> =
+        before.describe(&before.init).into_iter().collect();
+    let will: std::collections::BTreeSet<String> =
+        before.describe(&predicted).into_iter().collect();
+    let is: std::collections::BTreeSet<String> = after.describe(&after.init).into_iter().collect();
+    let fluent = |f: &str| f.starts_with("(= ");
+    let mut missing: Vec<String> = will
+        .difference(&was)
+        .filter(|f| !is.contains(*f))
+        .cloned()
+        .collect();
+    // A deleted fact must be gone; a changed fluent's old value is replaced by the new
+    // one, checked above.
+    missing.extend(
+        was.difference(&will)
+            .filter(|f| !fluent(f) && is.contains(*f))
+            .map(|f| format!("(not {f})")),
+    );
+    missing
+}

@@ -10,7 +10,8 @@ use crate::run::{StepReport, StepResult, execute_step};
 use serde::Serialize;
 use skillhost_domain::parse_condition;
 use skillhost_planning::{
-    Domain, Goal, Options, Plan, PlanError, PlanStep, Problem, plan, validate, with_costs,
+    Domain, Goal, Options, Plan, PlanError, PlanStep, Problem, effects_missing, plan, validate,
+    with_costs,
 };
 use skillhost_robot::GripState;
 use skillhost_runtime::{Argument, Context, Outcome, Runtime};
@@ -68,6 +69,14 @@ pub enum Decision {
         /// What changed and why.
         what: String,
     },
+    /// A step succeeded, but effects its descriptor declares do not show in the world
+    /// model (by the derivation rules): counted like failed postconditions.
+    EffectsMissing {
+        /// The step.
+        step: String,
+        /// The declared facts that do not hold, in PDDL syntax.
+        missing: Vec<String>,
+    },
     /// A skill is left out of later plans.
     Excluded {
         /// The skill.
@@ -118,6 +127,10 @@ impl Decision {
             }
             Decision::Step(r) => failure_text(r),
             Decision::Corrected { what } => format!("world model corrected: {what}"),
+            Decision::EffectsMissing { step, missing } => format!(
+                "{step} succeeded, but its declared effects do not show: {}",
+                missing.join(" ")
+            ),
             Decision::Excluded { skill, reason } => {
                 format!("{skill} left out of later plans: {reason}")
             }
@@ -438,6 +451,7 @@ pub fn run_goal_from(
             let library = &owned;
             let args: Vec<Argument> = s.args.iter().map(|(n, v)| Argument::entity(n, v)).collect();
             let n = report.skills_executed + 1;
+            let before = from_world(ctx);
             let r = execute_step(rt, library, ctx, n, &s.skill, args, Vec::new());
             report.skills_executed += 1;
             report.sim_time += r.sim_time;
@@ -451,15 +465,34 @@ pub fn run_goal_from(
                     outcome: Outcome::PostconditionsFailed { .. }
                 }
             );
-            let text = failure_text(&r);
+            let mut text = failure_text(&r);
             decide(&mut report, Decision::Step(Box::new(r)));
-            if ok {
+            // A skill that says it did something must have done it: check its declared
+            // effects against the world model (a lying descriptor shows here).
+            let missing = match (ok, &before, from_world(ctx)) {
+                (true, Some(before), Some(after)) => effects_missing(&domain, before, s, &after),
+                _ => Vec::new(),
+            };
+            if ok && missing.is_empty() {
                 continue;
+            }
+            if !missing.is_empty() {
+                text = format!(
+                    "step {n} ({s}) succeeded, but its declared effects do not show: {}",
+                    missing.join(" ")
+                );
+                decide(
+                    &mut report,
+                    Decision::EffectsMissing {
+                        step: format!("step {n} ({s})"),
+                        missing,
+                    },
+                );
             }
             for what in reconcile(ctx) {
                 decide(&mut report, Decision::Corrected { what });
             }
-            if post_failed {
+            if post_failed || ok {
                 let count = post_failures.entry(s.skill.clone()).or_default();
                 *count += 1;
                 if *count >= opts.exclude_after && !excluded.contains(&s.skill) {
@@ -468,7 +501,9 @@ pub fn run_goal_from(
                         &mut report,
                         Decision::Excluded {
                             skill: s.skill.clone(),
-                            reason: format!("its postconditions failed {count} times"),
+                            reason: format!(
+                                "its postconditions (or declared effects) failed {count} times"
+                            ),
                         },
                     );
                 }
@@ -477,4 +512,10 @@ pub fn run_goal_from(
             break;
         }
     }
+}
+
+/// The planning problem of the world model now, if it derives.
+fn from_world(ctx: &Context) -> Option<Problem> {
+    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    Problem::from_world(&*world).ok()
 }
