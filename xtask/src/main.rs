@@ -94,7 +94,7 @@ commands:
   lint           cargo fmt --check and clippy -D warnings on host and guest crates
   fuzz [SECONDS] [TARGET...]
                  run each fuzz target (default: all) for SECONDS (default 60) with libFuzzer,
-                 growing fuzz/corpus/TARGET; crashes land in fuzz/artifacts/TARGET";
+                 growing fuzz/corpus/TARGET.tar.gz; crashes land in fuzz/artifacts/TARGET";
 
 /// The fuzz targets (fuzz/fuzz_targets/*.rs).
 const FUZZ_TARGETS: [&str; 8] = [
@@ -140,8 +140,23 @@ fn fuzz(args: &[String]) -> Result<()> {
     let mut rows = Vec::new();
     for t in targets {
         step(&format!("fuzzing `{t}` for {seconds} s"));
-        let corpus = fuzz_dir.join("corpus").join(t);
+        // The corpus lives in the repository as one archive per target
+        // (fuzz/corpus/TARGET.tar.gz); libFuzzer works on it unpacked.
+        let archive = fuzz_dir.join("corpus").join(format!("{t}.tar.gz"));
+        let corpus = fuzz_dir.join("target/corpus").join(t);
+        let _ = std::fs::remove_dir_all(&corpus);
         std::fs::create_dir_all(&corpus)?;
+        if archive.exists() {
+            run_tool(
+                "tar",
+                &[
+                    "xzf",
+                    &archive.to_string_lossy(),
+                    "-C",
+                    &corpus.to_string_lossy(),
+                ],
+            )?;
+        }
         let seeds = fuzz_dir.join("seeds").join(t);
         let mut cmd = Command::new(&cargo);
         // cargo-fuzz passes a few -Z flags; this is how a stable toolchain accepts them.
@@ -188,6 +203,17 @@ fn fuzz(args: &[String]) -> Result<()> {
             .arg(&corpus)
             .current_dir(&fuzz_dir)
             .output();
+        std::fs::create_dir_all(fuzz_dir.join("corpus"))?;
+        run_tool(
+            "tar",
+            &[
+                "czf",
+                &archive.to_string_lossy(),
+                "-C",
+                &corpus.to_string_lossy(),
+                ".",
+            ],
+        )?;
         let artifacts = fuzz_dir.join("artifacts").join(t);
         let crashes = std::fs::read_dir(&artifacts).map_or(0, |d| d.count());
         if !out.status.success() {
@@ -213,6 +239,17 @@ fn fuzz(args: &[String]) -> Result<()> {
     println!("|---|---|---|---|---|");
     for r in rows {
         println!("{r}");
+    }
+    Ok(())
+}
+
+fn run_tool(tool: &str, args: &[&str]) -> Result<()> {
+    let status = Command::new(tool)
+        .args(args)
+        .status()
+        .with_context(|| format!("cannot run {tool}"))?;
+    if !status.success() {
+        bail!("`{tool} {}` failed ({status})", args.join(" "));
     }
     Ok(())
 }

@@ -101,7 +101,9 @@ fn print_decision(d: &Decision) {
         ),
         Decision::Corrected { what } => println!("  world model corrected: {what}"),
         Decision::Excluded { skill, reason } => println!("  excluded {skill}: {reason}"),
-        Decision::SkillsChanged { .. } => println!("  {}", d.summary()),
+        Decision::SkillsChanged { .. } | Decision::EffectsMissing { .. } => {
+            println!("  {}", d.summary())
+        }
         Decision::GoalReached => println!("goal reached"),
         Decision::GaveUp { reason } => println!("gave up: {reason}"),
     }

@@ -44,7 +44,7 @@ pub struct Args {
     watch: Option<PathBuf>,
     /// Activate a version only if its skill's conformance cases pass with it on this
     /// robot: conformance files in DIR's sub-directories (e.g. plugins/) or DIR/*.toml.
-    /// Versions loaded at start-up and by --watch are not gated.
+    /// Applies to uploads, the skill library at start-up and --watch alike.
     #[arg(long, value_name = "DIR")]
     gate: Option<PathBuf>,
     /// Largest upload accepted [bytes].
@@ -170,12 +170,16 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             }
             host.keep_component(&bytes)
                 .map_err(|e| anyhow::anyhow!("{}", e.message))?;
-            match host.registry.load(
-                &rt,
-                &bytes,
-                &ImportPolicy::default(),
-                LoadOptions::default(),
-            ) {
+            // With a conformance gate a version activates only once it passed.
+            let gated = host.gate.is_some();
+            let opts = LoadOptions {
+                no_auto_activate: gated,
+                ..LoadOptions::default()
+            };
+            match host
+                .registry
+                .load(&rt, &bytes, &ImportPolicy::default(), opts)
+            {
                 Ok(l) => {
                     eprintln!(
                         "loaded {} {}{}",
@@ -184,11 +188,23 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                         if l.cached { " (cached)" } else { "" }
                     );
                     host.registry_changed(skillhost_service::Event::Loaded {
-                        skill: l.skill,
-                        version: l.version,
+                        skill: l.skill.clone(),
+                        version: l.version.clone(),
                         active: l.active,
                     })
                     .map_err(|e| anyhow::anyhow!("{}", e.message))?;
+                    if gated {
+                        let v = semver::Version::parse(&l.version)?;
+                        match host.activate_checked(&l.skill, &v) {
+                            Ok(_) => {
+                                eprintln!("  {} {}: conformance gate passed", l.skill, l.version)
+                            }
+                            Err(e) => eprintln!(
+                                "  {} {}: not activated: {}",
+                                l.skill, l.version, e.message
+                            ),
+                        }
+                    }
                 }
                 Err(e) => eprintln!("skipped {}: {e}", f.display()),
             }

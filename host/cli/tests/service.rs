@@ -311,6 +311,35 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
         "1.0.0",
         "still the version that passed"
     );
+    drop(s);
+
+    // The developer loop goes through the same gate.
+    let watched = dir.join("watched");
+    std::fs::create_dir_all(&watched).unwrap();
+    let mut s = serve(&[
+        "--empty",
+        "--gate",
+        dir.to_str().unwrap(),
+        "--watch",
+        watched.to_str().unwrap(),
+    ]);
+    let mut lines = BufReader::new(s.child.stdout.take().unwrap()).lines();
+    let mut next = || lines.next().unwrap().unwrap();
+    std::fs::copy(plugin("versioned_v1"), watched.join("v1.wasm")).unwrap();
+    let line = next();
+    assert!(
+        line.starts_with("watch: loaded versioned 1.0.0 from"),
+        "{line}"
+    );
+    std::fs::copy(plugin("versioned_v2"), watched.join("v2.wasm")).unwrap();
+    let line = next();
+    assert!(
+        line.contains("versioned 2.0.0")
+            && line.contains("not activated")
+            && line.contains("stays at version 1"),
+        "{line}"
+    );
+    assert_eq!(active(&s, "versioned"), "1.0.0");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

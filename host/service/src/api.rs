@@ -182,42 +182,17 @@ struct VersionBody {
     version: String,
 }
 
-/// Activates `name` `v` if the conformance gate (if any) passes it.
+/// Activates `name` `v` if the conformance gate (if any) passes it (the cases run off
+/// the async threads).
 async fn gated_activate(
     h: &Arc<Host>,
     name: &str,
     v: &semver::Version,
 ) -> ApiResult<skillhost_registry::Switch> {
-    if h.gate.is_some() {
-        let candidate = h
-            .registry
-            .get(name, v)
-            .ok_or_else(|| ApiError::from(RegistryError::UnknownSkill(format!("{name} {v}"))))?;
-        let host = h.clone();
-        let verdict = tokio::task::spawn_blocking(move || {
-            let gate = host.gate.as_ref().expect("checked above");
-            gate.check(&host.rt, &host.registry, &candidate)
-        })
+    let (host, name, v) = (h.clone(), name.to_string(), v.clone());
+    tokio::task::spawn_blocking(move || host.activate_checked(&name, &v))
         .await
-        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?;
-        if let Err(why) = verdict {
-            h.events.send(Event::Rejected {
-                reason: why.clone(),
-            });
-            return Err(ApiError::new(
-                StatusCode::CONFLICT,
-                "conformance-failed",
-                why,
-            ));
-        }
-    }
-    let s = h.registry.activate(name, v)?;
-    h.registry_changed(Event::Switched {
-        skill: s.skill.clone(),
-        from: s.from.clone(),
-        to: s.to.clone(),
-    })?;
-    Ok(s)
+        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?
 }
 
 async fn activate(

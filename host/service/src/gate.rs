@@ -89,3 +89,40 @@ impl Gate {
         }
     }
 }
+
+impl crate::Host {
+    /// Makes `skill` `version` active if the conformance gate (if any) passes it, on
+    /// this thread (the cases run here); the switch is stored and sent as an event. A
+    /// refusal is sent as a `rejected` event and answered 409 `conformance-failed`.
+    pub fn activate_checked(
+        &self,
+        skill: &str,
+        version: &semver::Version,
+    ) -> Result<skillhost_registry::Switch, crate::ApiError> {
+        use crate::Event;
+        if let Some(gate) = &self.gate {
+            let candidate = self.registry.get(skill, version).ok_or_else(|| {
+                crate::ApiError::from(skillhost_registry::RegistryError::UnknownSkill(format!(
+                    "{skill} {version}"
+                )))
+            })?;
+            if let Err(why) = gate.check(&self.rt, &self.registry, &candidate) {
+                self.events.send(Event::Rejected {
+                    reason: why.clone(),
+                });
+                return Err(crate::ApiError::new(
+                    axum::http::StatusCode::CONFLICT,
+                    "conformance-failed",
+                    why,
+                ));
+            }
+        }
+        let s = self.registry.activate(skill, version)?;
+        self.registry_changed(Event::Switched {
+            skill: s.skill.clone(),
+            from: s.from.clone(),
+            to: s.to.clone(),
+        })?;
+        Ok(s)
+    }
+}

@@ -57,10 +57,12 @@ fn load(host: &Host, path: &Path, builds: &mut BTreeMap<String, u64>) -> String 
                 version.build =
                     semver::BuildMetadata::new(&format!("dev.{n}")).expect("a valid build tag");
             }
+            // With a conformance gate, activation waits for it (below).
+            let gated = host.gate.is_some();
             let opts = LoadOptions {
-                activate: true,
+                activate: !gated,
                 allow_downgrade: true,
-                no_auto_activate: false,
+                no_auto_activate: gated,
             };
             host.registry.add_as(skill, version, opts)
         });
@@ -72,6 +74,15 @@ fn load(host: &Host, path: &Path, builds: &mut BTreeMap<String, u64>) -> String 
                 active: l.active,
             }) {
                 return format!("watch: loaded {} {} but {}", l.skill, l.version, e.message);
+            }
+            if !l.active {
+                let v = semver::Version::parse(&l.version).expect("the registry's own version");
+                if let Err(e) = host.activate_checked(&l.skill, &v) {
+                    return format!(
+                        "watch: loaded {} {} from {file}, not activated: {}",
+                        l.skill, l.version, e.message
+                    );
+                }
             }
             format!(
                 "watch: loaded {} {} from {file} (active)",
