@@ -132,3 +132,24 @@ fn memory_returns_to_its_baseline_after_leaks_overflows_and_huge_results() {
         grown >> 20
     );
 }
+
+#[test]
+fn a_panic_in_describe_fails_the_load_with_the_panic_message() {
+    use skillhost_runtime::{ImportPolicy, LoadError};
+    let err = skillhost_tests::runtime()
+        .load_file(
+            &skillhost_tests::plugin("hostile_describe"),
+            &ImportPolicy::default(),
+        )
+        .unwrap_err();
+    match &err {
+        LoadError::Describe(Abort::Trap { panic, .. }) => {
+            assert!(panic.as_deref().unwrap_or("").contains("deliberate panic in describe"), "{err}");
+        }
+        other => panic!("expected a trap in describe, got {other}"),
+    }
+    // The same runtime loads and runs other skills.
+    let (ctx, _) = sim_cell("logistics", "pr2", 1);
+    let run = execute(&ctx, "drive_to", &[Argument::entity("to", "SHELF-1")]);
+    assert!(run.outcome.succeeded(), "{}", run.outcome);
+}
