@@ -14,6 +14,7 @@
 
 #![deny(missing_docs)]
 
+mod agenda;
 mod domain;
 mod error;
 mod eval;

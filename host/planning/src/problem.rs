@@ -33,14 +33,15 @@ pub(crate) type Symbol = (String, Vec<String>);
 #[derive(Debug, Clone)]
 pub struct Problem {
     /// The objects (for a world problem: every entity except robots, in id order).
-    pub objects: Vec<Object>,
+    /// Shared: the goal agenda clones problems by the thousand.
+    pub objects: std::sync::Arc<Vec<Object>>,
     /// The initial state.
     pub init: State,
     /// The type hierarchy.
     pub types: Types,
     pub(crate) predicates: Vec<Symbol>,
     pub(crate) functions: Vec<Symbol>,
-    index: HashMap<String, u16>,
+    index: std::sync::Arc<HashMap<String, u16>>,
     /// The objects of each type (incl. its sub-types).
     members: HashMap<String, Vec<u16>>,
 }
@@ -124,12 +125,12 @@ impl Problem {
             .collect();
         Ok(Problem {
             members,
-            objects,
+            objects: std::sync::Arc::new(objects),
             init: State::default(),
             types,
             predicates,
             functions,
-            index,
+            index: std::sync::Arc::new(index),
         })
     }
 
@@ -248,6 +249,42 @@ impl Problem {
     /// Indices of the objects of `kind` or below.
     pub(crate) fn members(&self, kind: &str) -> &[u16] {
         self.members.get(kind).map_or(&[], |v| v.as_slice())
+    }
+
+    /// Keeps among the members of every type only the objects `keep` accepts: actions
+    /// and quantifiers then range over those (the goal agenda's projections).
+    pub(crate) fn restrict(&mut self, keep: impl Fn(u16) -> bool) {
+        for v in self.members.values_mut() {
+            v.retain(|o| keep(*o));
+        }
+    }
+
+    /// The arguments of every `(pred ...)` fact that holds in `state`.
+    pub(crate) fn facts_of(&self, state: &State, pred: &str) -> Vec<Vec<u16>> {
+        let Some(sym) = self.pred(pred) else {
+            return Vec::new();
+        };
+        state
+            .facts
+            .iter()
+            .map(|k| crate::state::unkey(*k))
+            .filter(|(s, _)| *s == sym)
+            .map(|(_, args)| args)
+            .collect()
+    }
+
+    /// The objects `(at o location)` holds for in `state`.
+    pub(crate) fn items_at(&self, state: &State, location: u16) -> Vec<u16> {
+        let Some(at) = self.pred("at") else {
+            return Vec::new();
+        };
+        state
+            .facts
+            .iter()
+            .map(|k| crate::state::unkey(*k))
+            .filter(|(sym, args)| *sym == at && args.get(1) == Some(&location))
+            .map(|(_, args)| args[0])
+            .collect()
     }
 
     pub(crate) fn pred(&self, name: &str) -> Option<usize> {

@@ -171,6 +171,17 @@ pub fn plan(
     goal: &Goal,
     opts: &Options,
 ) -> Result<Plan, Unsolvable> {
+    plan_with(domain, problem, goal, opts, None)
+}
+
+/// [`plan`], reusing `cache`'s grounding where it applies.
+pub(crate) fn plan_with(
+    domain: &Domain,
+    problem: &Problem,
+    goal: &Goal,
+    opts: &Options,
+    cache: Option<&crate::agenda::GroundCache>,
+) -> Result<Plan, Unsolvable> {
     let started = Instant::now();
     let init = Eval {
         p: problem,
@@ -197,11 +208,39 @@ pub fn plan(
     if let Some(what) = unreachable_literal(&changes, &init, &goal.condition, true) {
         return Err(Unsolvable::NoSkillAchieves { what });
     }
+    // Many items: the first plan comes from the goal agenda (crate::agenda), which
+    // plans one conjunct at a time in small projections.
+    if cache.is_none()
+        && problem.members("item").len() > crate::agenda::AGENDA_ITEMS
+        && let Some(steps) = crate::agenda::agenda(domain, problem, goal, opts)
+    {
+        let (_, _, cost, failed) = crate::validate::replay(domain, problem, &steps);
+        debug_assert!(failed.is_none(), "agenda plans replay: {failed:?}");
+        let ms = started.elapsed().as_secs_f64() * 1e3;
+        return Ok(Plan {
+            steps,
+            cost,
+            optimal: false,
+            improvements: 1,
+            history: vec![(ms, cost)],
+            ground_actions: 0,
+            kept_states: (0, 0),
+            expanded: 0,
+            first_ms: ms,
+            total_ms: ms,
+        });
+    }
     let compiler = Compiler::new(domain, problem);
     let goal = compiler.cond(&mut Env::default(), &goal.condition);
     let mut watched = negated_symbols(&goal);
     watched.extend(negated_in_preconditions(domain, problem));
-    let variants = ground(domain, problem, &compiler, &watched);
+    watched.sort_unstable();
+    watched.dedup();
+    let variants = match cache {
+        // The agenda's projections share the variants of the actions that take no item.
+        Some(cache) => cache.variants(problem, &compiler, &watched),
+        None => ground(domain, problem, &compiler, &watched),
+    };
     let state_bytes = 64 + problem.init.facts.len() * 16 + problem.init.nums.len() * 24;
     let mut search = Search {
         domain,

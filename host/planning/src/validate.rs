@@ -38,7 +38,7 @@ pub fn replay(
 
 /// `step` applied to `state`: the next state and the step's cost, or why it does not
 /// apply.
-fn apply_step(
+pub(crate) fn apply_step(
     domain: &Domain,
     problem: &Problem,
     state: &State,

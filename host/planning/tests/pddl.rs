@@ -90,6 +90,11 @@ fn plan_files_with_unknown_actions_objects_or_arity_say_which_line() {
             "move rooma roomb",
             "line 1: expected `(action arg ...)`, found `move rooma roomb`",
         ),
+        // Found by the `pddl` fuzz target: a `)` before the `(` panicked.
+        (
+            "1: ) (move",
+            "line 1: expected `(action arg ...)`, found `1: ) (move`",
+        ),
     ] {
         let e = read_plan(text, &t.domain, &t.problem).unwrap_err();
         assert_eq!(e.to_string(), want);

@@ -34,9 +34,13 @@ pub fn read_plan(
         if line.is_empty() {
             continue;
         }
+        // (`)` before `(` was found by the fuzzer: it sliced backwards.)
         let (Some(open), Some(close)) = (line.find('('), line.rfind(')')) else {
             return Err(err(format!("expected `(action arg ...)`, found `{line}`")));
         };
+        if close < open {
+            return Err(err(format!("expected `(action arg ...)`, found `{line}`")));
+        }
         let words: Vec<&str> = line[open + 1..close].split_whitespace().collect();
         let Some((name, args)) = words.split_first() else {
             return Err(err("an empty step `()`".into()));

@@ -106,7 +106,7 @@ pub fn problem_pddl(problem: &Problem, goal: &Goal, name: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "(define (problem {name}) (:domain skillhost)");
     let mut by_kind: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
-    for o in &problem.objects {
+    for o in problem.objects.iter() {
         by_kind
             .entry(o.kind.as_str())
             .or_default()
