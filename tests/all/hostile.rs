@@ -144,7 +144,13 @@ fn a_panic_in_describe_fails_the_load_with_the_panic_message() {
         .unwrap_err();
     match &err {
         LoadError::Describe(Abort::Trap { panic, .. }) => {
-            assert!(panic.as_deref().unwrap_or("").contains("deliberate panic in describe"), "{err}");
+            assert!(
+                panic
+                    .as_deref()
+                    .unwrap_or("")
+                    .contains("deliberate panic in describe"),
+                "{err}"
+            );
         }
         other => panic!("expected a trap in describe, got {other}"),
     }
