@@ -606,3 +606,37 @@ fn a_skill_whose_declared_effects_do_not_show_is_caught_and_left_out() {
     );
     assert!(matches!(r.decisions.last(), Some(Decision::GaveUp { .. })));
 }
+
+#[test]
+fn a_big_problem_gets_a_valid_first_plan_from_the_goal_agenda() {
+    use skillhost_planning::{Logistics, LogisticsGoal, validate};
+    use std::time::Duration;
+    // 200 boxes: more items than the whole-problem search takes on
+    // (skillhost_planning's AGENDA_ITEMS); a goal of ground conjuncts (the agenda does
+    // not take the sort goal's `forall` yet).
+    {
+        let goal = LogisticsGoal::Targets;
+        let (world, text) = Logistics::scaled(200, 3, goal).generate();
+        let p = Problem::from_world(&world).unwrap();
+        let g = Goal::parse(&text, &p).unwrap();
+        let opts = Options {
+            time_budget: Duration::from_secs(60),
+            ..Options::default()
+        };
+        let d = domain();
+        let plan = plan(&d, &p, &g, &opts).unwrap_or_else(|e| panic!("{goal:?}: {e}"));
+        assert!(
+            !plan.optimal && plan.steps.len() > 200,
+            "{goal:?}: {} steps",
+            plan.steps.len()
+        );
+        // The validator replays the descriptors themselves: every step applies and the
+        // goal holds at the end, at the reported cost.
+        let cost = validate(&d, &p, &g, &plan.steps).unwrap_or_else(|e| panic!("{goal:?}: {e}"));
+        assert!(
+            (cost - plan.cost).abs() < 1e-6,
+            "{goal:?}: {cost} vs {}",
+            plan.cost
+        );
+    }
+}
