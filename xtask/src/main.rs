@@ -127,14 +127,14 @@ fn fuzz(args: &[String]) -> Result<()> {
             );
         }
     }
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let have = Command::new(&cargo)
+    let cargo_bin = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let have = Command::new(&cargo_bin)
         .args(["fuzz", "--version"])
         .output()
         .is_ok_and(|o| o.status.success());
     if !have {
         step("installing cargo-fuzz (cargo install cargo-fuzz --locked)");
-        cargo_in(&root(), &["install", "cargo-fuzz", "--locked"])?;
+        cargo(&["install", "cargo-fuzz", "--locked"], &[])?;
     }
     let fuzz_dir = root().join("fuzz");
     let mut rows = Vec::new();
@@ -158,7 +158,7 @@ fn fuzz(args: &[String]) -> Result<()> {
             )?;
         }
         let seeds = fuzz_dir.join("seeds").join(t);
-        let mut cmd = Command::new(&cargo);
+        let mut cmd = Command::new(&cargo_bin);
         // cargo-fuzz passes a few -Z flags; this is how a stable toolchain accepts them.
         cmd.env("RUSTC_BOOTSTRAP", "1")
             .args([
@@ -190,7 +190,7 @@ fn fuzz(args: &[String]) -> Result<()> {
         };
         // Keep the corpus small enough to live in the repository: only inputs that add
         // coverage.
-        let _ = Command::new(&cargo)
+        let _ = Command::new(&cargo_bin)
             .env("RUSTC_BOOTSTRAP", "1")
             .args([
                 "fuzz",
@@ -250,19 +250,6 @@ fn run_tool(tool: &str, args: &[&str]) -> Result<()> {
         .with_context(|| format!("cannot run {tool}"))?;
     if !status.success() {
         bail!("`{tool} {}` failed ({status})", args.join(" "));
-    }
-    Ok(())
-}
-
-fn cargo_in(dir: &Path, args: &[&str]) -> Result<()> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(&cargo)
-        .args(args)
-        .current_dir(dir)
-        .status()
-        .with_context(|| format!("cannot run {cargo}"))?;
-    if !status.success() {
-        bail!("`cargo {}` failed ({status})", args.join(" "));
     }
     Ok(())
 }
