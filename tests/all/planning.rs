@@ -612,15 +612,16 @@ fn a_big_problem_gets_a_valid_first_plan_from_the_goal_agenda() {
     use skillhost_planning::{Logistics, LogisticsGoal, validate};
     use std::time::Duration;
     // 200 boxes: more items than the whole-problem search takes on
-    // (skillhost_planning's AGENDA_ITEMS); a goal of ground conjuncts (the agenda does
-    // not take the sort goal's `forall` yet).
-    {
-        let goal = LogisticsGoal::Targets;
+    // (skillhost_planning::AGENDA_ITEMS), with both goal kinds.
+    for goal in [LogisticsGoal::Targets, LogisticsGoal::Sort] {
         let (world, text) = Logistics::scaled(200, 3, goal).generate();
         let p = Problem::from_world(&world).unwrap();
         let g = Goal::parse(&text, &p).unwrap();
+        // The first plan only: the agenda's (the anytime search after it is the
+        // bench's business).
         let opts = Options {
             time_budget: Duration::from_secs(60),
+            first_only: true,
             ..Options::default()
         };
         let d = domain();

@@ -278,7 +278,12 @@ fn a_restored_registry_has_the_same_versions_active_version_and_rollback_history
     let problems = back.restore(
         runtime(),
         &record,
-        |d| components.get(d).cloned(),
+        |d| {
+            components
+                .get(d)
+                .cloned()
+                .ok_or_else(|| format!("component {d} is not stored"))
+        },
         |_| ImportPolicy::default(),
     );
     assert!(problems.is_empty(), "{problems:?}");
@@ -293,7 +298,13 @@ fn a_restored_registry_has_the_same_versions_active_version_and_rollback_history
     let problems = partial.restore(
         runtime(),
         &record,
-        |d| components.get(d).filter(|_| d != v1).cloned(),
+        |d| {
+            components
+                .get(d)
+                .filter(|_| d != v1)
+                .cloned()
+                .ok_or_else(|| format!("component {d} is not stored"))
+        },
         |_| ImportPolicy::default(),
     );
     assert_eq!(problems.len(), 1, "{problems:?}");
@@ -310,7 +321,12 @@ fn a_restored_registry_has_the_same_versions_active_version_and_rollback_history
     let problems = refused.restore(
         runtime(),
         &record,
-        |d| components.get(d).cloned(),
+        |d| {
+            components
+                .get(d)
+                .cloned()
+                .ok_or_else(|| format!("component {d} is not stored"))
+        },
         |_| ImportPolicy::allow([Interface::Log]),
     );
     assert_eq!(problems.len(), 2, "{problems:?}");

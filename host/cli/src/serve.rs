@@ -67,7 +67,7 @@ pub struct Args {
     require_signed: bool,
     /// A public key (KEY.pub from `skillhost keygen`, or minisign's) whose signatures
     /// this host accepts; repeat for several.
-    #[arg(long, value_name = "KEY.pub")]
+    #[arg(long, value_name = "KEY.pub", requires = "require_signed")]
     trusted_key: Vec<PathBuf>,
     #[command(flatten)]
     library: LibraryArgs,
@@ -168,7 +168,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 eprintln!("skipped {}: {}", f.display(), e.message);
                 continue;
             }
-            host.keep_component(&bytes)
+            host.keep_component(&bytes, signature.as_deref())
                 .map_err(|e| anyhow::anyhow!("{}", e.message))?;
             // With a conformance gate a version activates only once it passed.
             let gated = host.gate.is_some();

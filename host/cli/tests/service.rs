@@ -247,9 +247,14 @@ fn watch_loads_rebuilt_components_as_new_versions_and_reports_rejections() {
     let file = dir.join("versioned.wasm");
     std::fs::copy(plugin("versioned_v1"), &file).unwrap();
     assert!(next().starts_with("watch: loaded versioned 1.0.0 from"));
-    // A rebuild with the same version: a development build of it, active.
+    // A rebuild with the same version: a development build of it, active. (Other
+    // bytes, the same code: a custom section appended, as a new build would differ.)
     std::thread::sleep(Duration::from_millis(1100));
-    std::fs::write(&file, std::fs::read(plugin("versioned_v1")).unwrap()).unwrap();
+    let mut rebuilt = std::fs::read(plugin("versioned_v1")).unwrap();
+    rebuilt.extend([0x00, 0x09, 0x07]);
+    rebuilt.extend(b"rebuild");
+    rebuilt.push(0x01);
+    std::fs::write(&file, rebuilt).unwrap();
     assert!(next().starts_with("watch: loaded versioned 1.0.0+dev.1 from"));
     assert_eq!(active(&s, "versioned"), "1.0.0+dev.1");
     std::fs::copy(plugin("versioned_v2"), dir.join("versioned-2.wasm")).unwrap();

@@ -195,6 +195,13 @@ fn killed_at_random_moments_the_host_carries_on_from_its_last_committed_state() 
     if let Some(old) = interrupted {
         let (st, r) = call(a.post(format!("{}/runs/{old}/resume", s.url)).send_empty());
         assert_eq!(st, 202, "{r}");
+        // An interrupted run resumes once.
+        let (st, again) = call(a.post(format!("{}/runs/{old}/resume", s.url)).send_empty());
+        assert_eq!(
+            (st, again["error"]["code"].as_str()),
+            (409, Some("already-resumed")),
+            "{again}"
+        );
         let run = wait_run(&s, r["id"].as_u64().unwrap());
         assert_eq!(
             run["state"], "succeeded",
@@ -319,4 +326,44 @@ fn an_exported_world_starts_another_host_where_the_first_one_was() {
     assert!(!ids.contains(&"BOX-4") && ids.contains(&"BOX-1"));
     assert_eq!(world["revision"], w["revision"]);
     let _ = std::fs::remove_dir_all(&snapshot);
+}
+
+#[test]
+fn with_signatures_required_a_restart_does_not_restore_unsigned_components() {
+    let state = temp("state-signed");
+    let s = serve_robot(
+        "pr2",
+        &["--state", state.to_str().unwrap(), "--empty", "--no-cache"],
+    );
+    let component = std::fs::read(skillhost_tests::plugin("versioned_v1")).unwrap();
+    let (st, _) = call(
+        agent()
+            .post(format!("{}/skills", s.url))
+            .send(&component[..]),
+    );
+    assert_eq!(st, 201);
+    assert_eq!(skills(&s).len(), 1);
+    drop(s);
+    let key = state.join("ops");
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["keygen", key.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let public = key.with_extension("pub");
+    let s = serve_robot(
+        "pr2",
+        &[
+            "--state",
+            state.to_str().unwrap(),
+            "--empty",
+            "--no-cache",
+            "--require-signed",
+            "--trusted-key",
+            public.to_str().unwrap(),
+        ],
+    );
+    assert!(skills(&s).is_empty(), "the unsigned component stays out");
+    drop(s);
+    let _ = std::fs::remove_dir_all(&state);
 }

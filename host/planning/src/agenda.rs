@@ -1,5 +1,8 @@
 //! The goal agenda: a first plan for a big problem one goal conjunct at a time.
 //!
+//! The conjuncts are the goal's, with a top-level `forall` over items unfolded into one
+//! per item; quantifiers over other objects (`exists ?s - shelf`) may stay in them.
+//!
 //! When the goal is a conjunction of ground conditions and the problem has many items,
 //! searching the whole state space at once is slow (the heuristic costs time in the
 //! number of items, and plateaus grow with it). The agenda takes the conjuncts one by
@@ -24,8 +27,10 @@ use skillhost_domain::{Condition, Effect, Term};
 use std::collections::{BTreeSet, VecDeque};
 use std::time::Instant;
 
-/// Problems with more items than this get their first plan from the agenda.
-pub const AGENDA_ITEMS: usize = 150;
+/// Problems with more items than this get their first plan from the agenda (measured:
+/// at 50 boxes the whole-problem search still finds one in tens of milliseconds, at 100
+/// the published sort goal takes it seconds where the agenda takes ~70 ms).
+pub const AGENDA_ITEMS: usize = 40;
 
 /// Search time for a projection before the next, wider one is tried: this many times
 /// the mean time of the sub-plans found so far (about a millisecond each), at least
@@ -58,14 +63,98 @@ fn constants(c: &Condition, out: &mut BTreeSet<String>) {
     }
 }
 
-fn ground(c: &Condition) -> bool {
+/// Whether every variable of `c` is bound by a quantifier inside it (numeric conditions
+/// stay out of the agenda).
+fn closed(c: &Condition, bound: &mut Vec<String>) -> bool {
+    let term = |t: &Term, bound: &[String]| match t {
+        Term::Var(v) => bound.contains(v),
+        Term::Const(_) => true,
+    };
     match c {
-        Condition::And(cs) | Condition::Or(cs) => cs.iter().all(ground),
-        Condition::Not(c) => ground(c),
-        Condition::Imply(a, b) => ground(a) && ground(b),
-        Condition::Atom(a) => a.args.iter().all(|t| matches!(t, Term::Const(_))),
-        Condition::Same(..) | Condition::Compare(..) => true,
-        Condition::Forall(..) | Condition::Exists(..) => false,
+        Condition::And(cs) | Condition::Or(cs) => cs.iter().all(|c| closed(c, bound)),
+        Condition::Not(c) => closed(c, bound),
+        Condition::Imply(a, b) => closed(a, bound) && closed(b, bound),
+        Condition::Atom(a) => a.args.iter().all(|t| term(t, bound)),
+        Condition::Same(a, b) => term(a, bound) && term(b, bound),
+        Condition::Compare(..) => false,
+        Condition::Forall(vs, c) | Condition::Exists(vs, c) => {
+            let n = bound.len();
+            bound.extend(vs.iter().map(|v| v.name.clone()));
+            let ok = closed(c, bound);
+            bound.truncate(n);
+            ok
+        }
+    }
+}
+
+fn subst_term(t: &Term, var: &str, id: &str) -> Term {
+    match t {
+        Term::Var(v) if v == var => Term::Const(id.to_string()),
+        other => other.clone(),
+    }
+}
+
+/// `c` with `?var` replaced by entity `id` (except under a quantifier that binds it
+/// again).
+fn subst(c: &Condition, var: &str, id: &str) -> Condition {
+    let atom = |a: &skillhost_domain::Atom| skillhost_domain::Atom {
+        args: a.args.iter().map(|t| subst_term(t, var, id)).collect(),
+        ..a.clone()
+    };
+    match c {
+        Condition::And(cs) => Condition::And(cs.iter().map(|c| subst(c, var, id)).collect()),
+        Condition::Or(cs) => Condition::Or(cs.iter().map(|c| subst(c, var, id)).collect()),
+        Condition::Not(c) => Condition::Not(Box::new(subst(c, var, id))),
+        Condition::Imply(a, b) => {
+            Condition::Imply(Box::new(subst(a, var, id)), Box::new(subst(b, var, id)))
+        }
+        Condition::Atom(a) => Condition::Atom(atom(a)),
+        Condition::Same(a, b) => Condition::Same(subst_term(a, var, id), subst_term(b, var, id)),
+        Condition::Compare(..) => c.clone(),
+        Condition::Forall(vs, _) | Condition::Exists(vs, _) if vs.iter().any(|v| v.name == var) => {
+            c.clone()
+        }
+        Condition::Forall(vs, b) => Condition::Forall(vs.clone(), Box::new(subst(b, var, id))),
+        Condition::Exists(vs, b) => Condition::Exists(vs.clone(), Box::new(subst(b, var, id))),
+    }
+}
+
+/// The goal's conjuncts, with a top-level `forall` over items unfolded into one
+/// conjunct per item (the published sort goal: one per box).
+fn conjuncts_of(problem: &Problem, c: &Condition, out: &mut Vec<Condition>) {
+    match c {
+        Condition::And(cs) => cs.iter().for_each(|c| conjuncts_of(problem, c, out)),
+        Condition::Forall(vs, body) if vs.len() == 1 && item_kind(problem, &vs[0].type_name) => {
+            for o in problem.members(&vs[0].type_name) {
+                let id = &problem.objects[*o as usize].id;
+                conjuncts_of(problem, &subst(body, &vs[0].name, id), out);
+            }
+        }
+        other => out.push(other.clone()),
+    }
+}
+
+/// The location types a conjunct's quantifiers range over (its sub-goal may need any of
+/// their members: "on some shelf that takes full boxes").
+fn quantified_locations(problem: &Problem, c: &Condition, out: &mut BTreeSet<String>) {
+    match c {
+        Condition::And(cs) | Condition::Or(cs) => cs
+            .iter()
+            .for_each(|c| quantified_locations(problem, c, out)),
+        Condition::Not(c) => quantified_locations(problem, c, out),
+        Condition::Imply(a, b) => {
+            quantified_locations(problem, a, out);
+            quantified_locations(problem, b, out);
+        }
+        Condition::Forall(vs, c) | Condition::Exists(vs, c) => {
+            for v in vs {
+                if problem.types.is_a(&v.type_name, "location") {
+                    out.insert(v.type_name.clone());
+                }
+            }
+            quantified_locations(problem, c, out);
+        }
+        Condition::Atom(_) | Condition::Same(..) | Condition::Compare(..) => {}
     }
 }
 
@@ -83,6 +172,7 @@ fn holds(problem: &Problem, state: &State, c: &Condition) -> bool {
 fn locations_for(
     problem: &Problem,
     state: &State,
+    c: &Condition,
     ids: &BTreeSet<String>,
     allowed: &BTreeSet<u16>,
 ) -> BTreeSet<u16> {
@@ -101,6 +191,11 @@ fn locations_for(
         for args in problem.facts_of(state, pred) {
             out.extend(args.first());
         }
+    }
+    let mut kinds = BTreeSet::new();
+    quantified_locations(problem, c, &mut kinds);
+    for k in kinds {
+        out.extend(problem.members(&k));
     }
     out
 }
@@ -415,11 +510,12 @@ pub(crate) fn agenda(
     opts: &Options,
 ) -> Option<Vec<PlanStep>> {
     let started = Instant::now();
-    let conjuncts: Vec<Condition> = match &goal.condition {
-        Condition::And(cs) => cs.clone(),
-        c => vec![c.clone()],
-    };
-    if !conjuncts.iter().all(ground) {
+    let mut conjuncts = Vec::new();
+    conjuncts_of(problem, &goal.condition, &mut conjuncts);
+    if !conjuncts
+        .iter()
+        .all(|c| closed(c, &mut Vec::new()) && !cond_quantifies_items(problem, c))
+    {
         return None;
     }
     let items: BTreeSet<u16> = problem.members("item").iter().copied().collect();
@@ -447,35 +543,51 @@ pub(crate) fn agenda(
     let mut state = problem.init.clone();
     let mut steps = Vec::new();
     let mut reached: Vec<(Condition, BTreeSet<u16>)> = Vec::new();
-    let mut retried = BTreeSet::new();
+    // Rounds: a conjunct whose narrow projection fails waits at the back of the queue
+    // (its target may have room once others moved); only after a whole round without
+    // progress are wide projections tried, and after a whole wide round the agenda
+    // gives up.
+    let (mut stalled, mut wide) = (0usize, false);
     let (mut found, mut found_time) = (0u32, 0.0f64);
     while let Some((c, ids, mine)) = queue.pop_front() {
         if holds(problem, &state, &c) {
             reached.push((c, mine));
             continue;
         }
-        // Candidate projections: the items it names (or each item, for a conjunct that
-        // names none), then with the items where it points added.
-        // (items, whether the projection sees only the locations it needs): narrow ones
-        // do; the last, wide one sees them all (room for what has to make way).
+        // Candidate projections (items, whether it sees only the locations it needs):
+        // the items it names (or each item, for a conjunct that names none); in a wide
+        // round also those where it points, with every location (room for what has to
+        // make way).
         let mut tries: Vec<(BTreeSet<u16>, bool)> = if mine.is_empty() {
             candidates(domain, problem, &state, &c, &items)
                 .into_iter()
                 .map(|o| (BTreeSet::from([o]), true))
                 .collect()
         } else {
+            // Where it points: the locations it names or quantifies over.
             let mut wider = mine.clone();
-            for id in &ids {
-                if let Some(loc) = problem.object(id).filter(|o| !items.contains(o)) {
-                    wider.extend(problem.items_at(&state, loc));
-                }
+            let mut places: Vec<u16> = ids
+                .iter()
+                .filter_map(|id| problem.object(id))
+                .filter(|o| !items.contains(o))
+                .collect();
+            let mut kinds = BTreeSet::new();
+            quantified_locations(problem, &c, &mut kinds);
+            for k in &kinds {
+                places.extend(problem.members(k));
             }
-            vec![(mine.clone(), true), (wider, false)]
+            for loc in places {
+                wider.extend(problem.items_at(&state, loc));
+            }
+            if wide {
+                vec![(mine.clone(), true), (wider, false)]
+            } else {
+                vec![(mine.clone(), true)]
+            }
         };
-        let last = tries.len().saturating_sub(1);
         let mut done = false;
-        for (t, (allowed, local)) in tries.drain(..).enumerate() {
-            let places = local.then(|| locations_for(problem, &state, &ids, &allowed));
+        for (allowed, local) in tries.drain(..) {
+            let places = local.then(|| locations_for(problem, &state, &c, &ids, &allowed));
             let left = opts.time_budget.saturating_sub(started.elapsed());
             if left.is_zero() {
                 return None;
@@ -500,9 +612,9 @@ pub(crate) fn agenda(
                 keeper(&items, &locations, &allowed, places.as_ref()),
             );
             // A projection that cannot reach its conjunct (its target is full) is not
-            // always proven so quickly: all but the widest get a small budget.
+            // always proven so quickly: narrow ones get a small budget.
             let sub_opts = Options {
-                time_budget: if t < last {
+                time_budget: if local {
                     left.min(narrow_budget(found, found_time))
                 } else {
                     left
@@ -525,10 +637,16 @@ pub(crate) fn agenda(
         }
         if done {
             reached.push((c, mine));
-        } else if retried.insert(c.to_string()) {
-            queue.push_back((c, ids, mine));
+            (stalled, wide) = (0, false);
         } else {
-            return None;
+            queue.push_back((c, ids, mine));
+            stalled += 1;
+            if stalled > queue.len() {
+                if wide {
+                    return None;
+                }
+                (stalled, wide) = (0, true);
+            }
         }
     }
     // The robot's own conjuncts, with everything else kept.

@@ -30,6 +30,7 @@ mod state;
 mod types;
 mod validate;
 
+pub use agenda::AGENDA_ITEMS;
 pub use domain::{Action, Domain, Excluded};
 pub use error::PlanError;
 pub use goal::Goal;

@@ -23,6 +23,12 @@ use std::collections::BinaryHeap;
 use std::hash::{BuildHasher, BuildHasherDefault};
 use std::time::{Duration, Instant};
 
+/// The share of the budget the goal agenda may use before the search takes over.
+const AGENDA_SHARE: f64 = 0.8;
+/// Above this many items the whole-problem search is not started after an agenda plan
+/// (its grounding alone outgrows the budget: 250 boxes never got a plan from it).
+const SEARCH_ITEMS: usize = 200;
+
 /// Search limits.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -34,6 +40,9 @@ pub struct Options {
     pub max_memory: usize,
     /// Stop at the first plan (no improvement passes).
     pub first_only: bool,
+    /// Problems with more items than this get their first plan from the goal agenda
+    /// (`usize::MAX`: never).
+    pub agenda_items: usize,
 }
 
 impl Default for Options {
@@ -43,6 +52,7 @@ impl Default for Options {
             max_states: 2_000_000,
             max_memory: 2 << 30,
             first_only: false,
+            agenda_items: crate::agenda::AGENDA_ITEMS,
         }
     }
 }
@@ -209,26 +219,37 @@ pub(crate) fn plan_with(
         return Err(Unsolvable::NoSkillAchieves { what });
     }
     // Many items: the first plan comes from the goal agenda (crate::agenda), which
-    // plans one conjunct at a time in small projections.
+    // plans one conjunct at a time in small projections; the search below then looks
+    // for cheaper plans with the rest of the budget — unless the problem is too big for
+    // it to start. The agenda gets most of the budget; if it finds nothing, the search
+    // has the rest.
+    let items = problem.members("item").len();
+    let agenda_opts = Options {
+        time_budget: opts.time_budget.mul_f64(AGENDA_SHARE),
+        ..opts.clone()
+    };
+    let mut seeded = None;
     if cache.is_none()
-        && problem.members("item").len() > crate::agenda::AGENDA_ITEMS
-        && let Some(steps) = crate::agenda::agenda(domain, problem, goal, opts)
+        && items > opts.agenda_items
+        && let Some(steps) = crate::agenda::agenda(domain, problem, goal, &agenda_opts)
+        && let (_, _, cost, None) = crate::validate::replay(domain, problem, &steps)
     {
-        let (_, _, cost, failed) = crate::validate::replay(domain, problem, &steps);
-        debug_assert!(failed.is_none(), "agenda plans replay: {failed:?}");
         let ms = started.elapsed().as_secs_f64() * 1e3;
-        return Ok(Plan {
-            steps,
-            cost,
-            optimal: false,
-            improvements: 1,
-            history: vec![(ms, cost)],
-            ground_actions: 0,
-            kept_states: (0, 0),
-            expanded: 0,
-            first_ms: ms,
-            total_ms: ms,
-        });
+        if opts.first_only || items > SEARCH_ITEMS || started.elapsed() >= opts.time_budget {
+            return Ok(Plan {
+                steps,
+                cost,
+                optimal: false,
+                improvements: 1,
+                history: vec![(ms, cost)],
+                ground_actions: 0,
+                kept_states: (0, 0),
+                expanded: 0,
+                first_ms: ms,
+                total_ms: ms,
+            });
+        }
+        seeded = Some((cost, steps, ms));
     }
     let compiler = Compiler::new(domain, problem);
     let goal = compiler.cond(&mut Env::default(), &goal.condition);
@@ -254,8 +275,8 @@ pub(crate) fn plan_with(
     };
     let mut expanded = 0;
     let mut kept = 0;
-    let mut best: Option<(f64, Vec<PlanStep>)> = None;
-    let mut history = Vec::new();
+    let mut best: Option<(f64, Vec<PlanStep>)> = seeded.as_ref().map(|(c, s, _)| (*c, s.clone()));
+    let mut history: Vec<(f64, f64)> = seeded.map(|(c, _, ms)| vec![(ms, c)]).unwrap_or_default();
     let mut complete = false;
     for weight in [f64::INFINITY, 5.0, 2.0, 1.0, 0.0] {
         let r = search.pass(weight, best.as_ref().map_or(f64::INFINITY, |b| b.0));

@@ -72,7 +72,8 @@ impl Registry {
         }
     }
 
-    /// Loads every version of `record` (component bytes from `component`, checked
+    /// Loads every version of `record` (component bytes from `component`, or why they
+    /// cannot be had; checked
     /// against `policy` of its skill like any upload), then sets the active versions
     /// and rollback histories as recorded. A version that cannot be loaded any more
     /// (component missing, no longer valid) is left out and reported; a skill whose
@@ -81,7 +82,7 @@ impl Registry {
         &self,
         rt: &Runtime,
         record: &RegistryRecord,
-        component: impl Fn(&str) -> Option<Vec<u8>>,
+        component: impl Fn(&str) -> Result<Vec<u8>, String>,
         policy: impl Fn(&str) -> ImportPolicy,
     ) -> Vec<NotRestored> {
         let mut problems = Vec::new();
@@ -103,9 +104,12 @@ impl Registry {
                     fail(format!("`{}` is not a version", v.version));
                     continue;
                 };
-                let Some(bytes) = component(&v.digest) else {
-                    fail(format!("component {} is not stored", v.digest));
-                    continue;
+                let bytes = match component(&v.digest) {
+                    Ok(b) => b,
+                    Err(why) => {
+                        fail(why);
+                        continue;
+                    }
                 };
                 let added = self
                     .compile(rt, &bytes, &policy(&s.name))

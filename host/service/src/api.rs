@@ -101,7 +101,10 @@ async fn upload(
 ) -> ApiResult<impl IntoResponse> {
     let bytes = body(b)?;
     // Before anything else looks at the bytes.
-    let signature = crate::signed::from_headers(&headers)?;
+    let signature = match h.trusted {
+        Some(_) => crate::signed::from_headers(&headers)?,
+        None => None,
+    };
     h.check_signature(&bytes, signature.as_deref())?;
     let host = h.clone();
     // Compiling takes a while: off the async threads.
@@ -124,7 +127,8 @@ async fn upload(
                 .into());
             }
         }
-        host.keep_component(&bytes).map_err(Upload::State)?;
+        host.keep_component(&bytes, signature.as_deref())
+            .map_err(Upload::State)?;
         // With a gate, nothing activates before it passed (see below).
         let gated = host.gate.is_some();
         let mut loaded = host.registry.add(
@@ -339,6 +343,11 @@ async fn resume_run(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl 
             Json(serde_json::json!({ "id": new, "resumes": id })),
         )),
         Err(e @ ResumeError::Unknown(_)) => Err(ApiError::not_found("unknown-run", e.to_string())),
+        Err(e @ ResumeError::AlreadyResumed { .. }) => Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "already-resumed",
+            e.to_string(),
+        )),
         Err(e) => Err(ApiError::new(
             StatusCode::CONFLICT,
             "not-resumable",
@@ -374,13 +383,15 @@ async fn event_log(State(h): Shared, Query(q): Query<LogQuery>) -> ApiResult<imp
             "this host keeps no event log (start it with --state DIR)",
         ));
     };
-    let events = state.events(q.after, q.limit.min(10_000)).map_err(|e| {
-        ApiError::new(
-            StatusCode::INTERNAL_SERVER_ERROR,
-            "state-failed",
-            e.to_string(),
-        )
-    })?;
+    let events = state
+        .events(q.after.min(i64::MAX as u64), q.limit.min(10_000))
+        .map_err(|e| {
+            ApiError::new(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                "state-failed",
+                e.to_string(),
+            )
+        })?;
     let events: Vec<serde_json::Value> = events
         .into_iter()
         .map(|(seq, body)| {

@@ -108,6 +108,8 @@ pub struct Host {
     pub state: Option<Arc<StateDb>>,
     /// The keys components must be signed with, if signatures are required.
     pub trusted: Option<skillhost_signing::TrustedKeys>,
+    /// Held while the registry is written to the state directory.
+    persisting: std::sync::Mutex<()>,
 }
 
 impl Host {
@@ -123,8 +125,8 @@ impl Host {
         world: &str,
         options: HostOptions,
     ) -> Result<(Arc<Host>, Vec<String>), StartError> {
-        let registry = Arc::new(match options.cache {
-            Some(c) => Registry::with_cache(c),
+        let registry = Arc::new(match &options.cache {
+            Some(c) => Registry::with_cache(c.clone()),
             None => Registry::new(),
         });
         let identity = (profile.to_string(), world.to_string());
@@ -137,7 +139,7 @@ impl Host {
                     &ctx,
                     &registry,
                     &identity,
-                    options.replace_world,
+                    &options,
                     &mut restored,
                 )?;
                 (Events::logged(state.clone()), state.runs()?, imports)
@@ -171,6 +173,7 @@ impl Host {
             identity,
             state: options.state,
             trusted: options.trusted,
+            persisting: std::sync::Mutex::new(()),
         });
         if host.state.is_some() {
             host.events.send(Event::Started {

@@ -37,9 +37,10 @@ pub(crate) fn restore(
     ctx: &Context,
     registry: &Registry,
     identity: &(String, String),
-    replace_world: bool,
+    options: &crate::HostOptions,
     restored: &mut Vec<String>,
 ) -> Result<BTreeMap<String, Vec<Interface>>, StartError> {
+    let (replace_world, trusted) = (options.replace_world, options.trusted.as_ref());
     match state.get::<(String, String)>(IDENTITY)? {
         Some(stored) if &stored != identity => {
             return Err(StartError::Mismatch {
@@ -64,16 +65,21 @@ pub(crate) fn restore(
                 ));
                 *world = w;
             }
-            None => {
-                state.reset_world(&world)?;
-                // The robot starts where this world says, not where it was left.
-                state.set(ROBOT, &None::<String>)?;
-            }
+            // The robot starts where this world says, not where it was left (the
+            // reset clears its stored state in the same transaction).
+            None => state.reset_world(&world)?,
         }
         // The robot's state is saved with every commit; `try_lock`, because a commit
         // made while this thread holds the robot must not wait for itself.
         let robot = ctx.robot.clone();
-        world.set_journal(state.journal_with(move || robot.try_lock().ok()?.save_state()));
+        world.set_journal(state.journal_with(move || {
+            let guard = match robot.try_lock() {
+                Ok(g) => g,
+                Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
+                Err(std::sync::TryLockError::WouldBlock) => return None,
+            };
+            guard.save_state()
+        }));
     }
     if let Some(Some(text)) = state.get::<Option<String>>(ROBOT)? {
         ctx.robot
@@ -89,12 +95,23 @@ pub(crate) fn restore(
             Some(allowed) => ImportPolicy::allow(allowed.iter().copied()),
             None => ImportPolicy::default(),
         };
-        let problems = registry.restore(
-            rt,
-            &record,
-            |digest| state.component(digest).ok().flatten(),
-            policy,
-        );
+        // With signatures required, a stored component is checked again: the directory
+        // may have been filled by a host that did not require them, or trusted other keys.
+        let component = |digest: &str| -> Result<Vec<u8>, String> {
+            let bytes = state
+                .component(digest)
+                .map_err(|e| e.to_string())?
+                .ok_or_else(|| format!("component {digest} is not stored"))?;
+            if let Some(keys) = trusted {
+                let signature = state
+                    .component_signature(digest)
+                    .map_err(|e| e.to_string())?;
+                keys.verify(&bytes, signature.as_deref())
+                    .map_err(|e| e.to_string())?;
+            }
+            Ok(bytes)
+        };
+        let problems = registry.restore(rt, &record, component, policy);
         for s in registry.list() {
             restored.push(format!(
                 "skill {} (versions {}; active {})",
@@ -126,12 +143,12 @@ fn state_failed(e: skillhost_state::StateError) -> ApiError {
 }
 
 impl Host {
-    /// Keeps a component's bytes in the state directory (before the registry refers
-    /// to it).
-    pub fn keep_component(&self, bytes: &[u8]) -> Result<(), ApiError> {
+    /// Keeps a component's bytes, and the signature it came with, in the state
+    /// directory (before the registry refers to it).
+    pub fn keep_component(&self, bytes: &[u8], signature: Option<&str>) -> Result<(), ApiError> {
         match &self.state {
             Some(state) => state
-                .put_component(&skillhost_runtime::cache::digest(bytes), bytes)
+                .put_component(&skillhost_runtime::cache::digest(bytes), bytes, signature)
                 .map_err(state_failed),
             None => Ok(()),
         }
@@ -142,6 +159,9 @@ impl Host {
     pub fn registry_changed(&self, event: Event) -> Result<(), ApiError> {
         let saved = match &self.state {
             Some(state) => {
+                // One change's snapshot and write at a time, so that a later snapshot is
+                // never overwritten by an earlier one.
+                let _one = self.persisting.lock().unwrap_or_else(|p| p.into_inner());
                 let imports: BTreeMap<String, Vec<&str>> = self
                     .imports
                     .read()
@@ -149,10 +169,14 @@ impl Host {
                     .iter()
                     .map(|(k, v)| (k.clone(), v.iter().map(|i| i.name()).collect()))
                     .collect();
-                state
-                    .set(REGISTRY, &self.registry.record())
-                    .and_then(|()| state.set(IMPORTS, &imports))
-                    .map_err(state_failed)
+                let values = [
+                    (
+                        REGISTRY,
+                        serde_json::to_value(self.registry.record()).unwrap_or_default(),
+                    ),
+                    (IMPORTS, serde_json::to_value(&imports).unwrap_or_default()),
+                ];
+                state.set_all(&values).map_err(state_failed)
             }
             None => Ok(()),
         };

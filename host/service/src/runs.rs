@@ -68,6 +68,9 @@ pub struct RunRecord {
     /// The interrupted run this one resumes.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resumes: Option<u64>,
+    /// The run that resumed this one (an interrupted run resumes once).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resumed_by: Option<u64>,
 }
 
 /// The registry's active skills, for goal runs that follow hot swaps.
@@ -119,6 +122,14 @@ pub enum ResumeError {
     /// Only goal runs resume: a task's remaining steps may no longer fit the world.
     #[error("run {0} is a task run; only goal runs resume (by replanning) — submit the task again")]
     NotAGoal(u64),
+    /// It was resumed already.
+    #[error("run {id} was resumed already, by run {by}")]
+    AlreadyResumed {
+        /// The run.
+        id: u64,
+        /// The run that resumed it.
+        by: u64,
+    },
 }
 
 struct Entry {
@@ -167,6 +178,8 @@ impl Runs {
     ) -> Arc<Runs> {
         let (tx, rx) = mpsc::channel::<Job>();
         let mut records = BTreeMap::new();
+        // Ids continue after every stored row, also one that no longer parses.
+        let after = stored.iter().map(|s| s.id).max().unwrap_or(0);
         for s in stored {
             let Ok(mut record) = serde_json::from_value::<RunRecord>(s.record) else {
                 continue;
@@ -182,7 +195,7 @@ impl Runs {
             };
             records.insert(s.id, entry);
         }
-        let next = records.keys().next_back().map_or(1, |id| id + 1);
+        let next = after + 1;
         let runs = Arc::new(Runs {
             records: Mutex::new(records),
             next: AtomicU64::new(next),
@@ -221,19 +234,23 @@ impl Runs {
     }
 
     fn update(&self, id: u64, events: &Events, f: impl FnOnce(&mut RunRecord)) {
-        let mut records = self.lock();
-        if let Some(e) = records.get_mut(&id) {
-            let r = &mut e.record;
-            let before = r.state;
-            f(r);
-            let state = r.state;
+        let changed = {
+            let mut records = self.lock();
+            let Some(e) = records.get_mut(&id) else {
+                return;
+            };
+            let before = e.record.state;
+            f(&mut e.record);
+            let state = e.record.state;
             self.save(&records, id);
-            if state != before {
-                events.send(Event::Run {
-                    id,
-                    state: state.name().into(),
-                });
-            }
+            (state != before).then_some(state)
+        };
+        // After the lock: the event log's write need not hold up readers of the runs.
+        if let Some(state) = changed {
+            events.send(Event::Run {
+                id,
+                state: state.name().into(),
+            });
         }
     }
 
@@ -325,18 +342,19 @@ impl Runs {
 
     /// Queues `work`; its id.
     pub fn submit(&self, kind: &'static str, name: String, work: Work, events: &Events) -> u64 {
-        self.queue_run(kind, name, work, None, events)
+        let id = self.next.fetch_add(1, Ordering::Relaxed);
+        self.queue_run(id, kind, name, work, None, events)
     }
 
     fn queue_run(
         &self,
+        id: u64,
         kind: &'static str,
         name: String,
         work: Work,
         resumes: Option<u64>,
         events: &Events,
     ) -> u64 {
-        let id = self.next.fetch_add(1, Ordering::Relaxed);
         let cancel = Arc::new(AtomicBool::new(false));
         let record = RunRecord {
             id,
@@ -347,6 +365,7 @@ impl Runs {
             versions: BTreeMap::new(),
             report: None,
             resumes,
+            resumed_by: None,
         };
         {
             let mut records = self.lock();
@@ -372,21 +391,36 @@ impl Runs {
 
     /// Queues a new goal run for the interrupted goal run `id`; the new run's id.
     pub fn resume(&self, id: u64, events: &Events) -> Result<u64, ResumeError> {
-        let goal = {
-            let records = self.lock();
-            let e = records.get(&id).ok_or(ResumeError::Unknown(id))?;
+        // Checked and marked under one lock: two resumes of one run cannot both pass.
+        let (goal, new) = {
+            let mut records = self.lock();
+            let e = records.get_mut(&id).ok_or(ResumeError::Unknown(id))?;
             if e.record.state != RunState::Interrupted {
                 return Err(ResumeError::NotInterrupted {
                     id,
                     state: e.record.state.name(),
                 });
             }
-            match e.work.get("goal").and_then(|g| g.as_str()) {
+            if let Some(by) = e.record.resumed_by {
+                return Err(ResumeError::AlreadyResumed { id, by });
+            }
+            let goal = match e.work.get("goal").and_then(|g| g.as_str()) {
                 Some(g) => g.to_string(),
                 None => return Err(ResumeError::NotAGoal(id)),
-            }
+            };
+            let new = self.next.fetch_add(1, Ordering::Relaxed);
+            e.record.resumed_by = Some(new);
+            self.save(&records, id);
+            (goal, new)
         };
-        Ok(self.queue_run("goal", goal.clone(), Work::Goal(goal), Some(id), events))
+        Ok(self.queue_run(
+            new,
+            "goal",
+            goal.clone(),
+            Work::Goal(goal),
+            Some(id),
+            events,
+        ))
     }
 
     /// Every run, without reports, by id.

@@ -15,8 +15,17 @@ use std::time::{Duration, SystemTime};
 /// How often the directory is looked at.
 const POLL: Duration = Duration::from_millis(250);
 
-/// The `.wasm` files of `dir` with (modified, size).
-fn scan(dir: &Path) -> BTreeMap<PathBuf, (SystemTime, u64)> {
+/// When a file last changed, and its size.
+type Stamp = (SystemTime, u64);
+
+fn stamp(p: &Path) -> Option<Stamp> {
+    let m = std::fs::metadata(p).ok()?;
+    Some((m.modified().ok()?, m.len()))
+}
+
+/// The `.wasm` files of `dir` with their stamp and their signature file's (a signature
+/// written after its component counts as a change).
+fn scan(dir: &Path) -> BTreeMap<PathBuf, (Stamp, Option<Stamp>)> {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return BTreeMap::new();
     };
@@ -25,25 +34,36 @@ fn scan(dir: &Path) -> BTreeMap<PathBuf, (SystemTime, u64)> {
         .map(|e| e.path())
         .filter(|p| p.extension().is_some_and(|x| x == "wasm"))
         .filter_map(|p| {
-            let m = std::fs::metadata(&p).ok()?;
-            Some((p, (m.modified().ok()?, m.len())))
+            let wasm = stamp(&p)?;
+            let sig = stamp(&skillhost_signing::signature_path(&p));
+            Some((p, (wasm, sig)))
         })
         .collect()
 }
 
 /// Loads `path` into `host` as described in the module docs; one line saying what
 /// happened.
-fn load(host: &Host, path: &Path, builds: &mut BTreeMap<String, u64>) -> String {
+fn load(host: &Host, path: &Path) -> String {
     let file = path.display();
     let bytes = match std::fs::read(path) {
         Ok(b) => b,
         Err(e) => return format!("watch: cannot read {file}: {e}"),
     };
+    // Already loaded (e.g. restored from the state directory): nothing to do.
+    let digest = skillhost_runtime::cache::digest(&bytes);
+    for s in host.registry.record().skills {
+        if let Some(v) = s.versions.iter().find(|v| v.digest == digest) {
+            return format!(
+                "watch: {file} is loaded already as {} {}",
+                s.name, v.version
+            );
+        }
+    }
     let signature = std::fs::read_to_string(skillhost_signing::signature_path(path)).ok();
     if let Err(e) = host.check_signature(&bytes, signature.as_deref()) {
         return format!("watch: rejected {file}: {}", e.message);
     }
-    if let Err(e) = host.keep_component(&bytes) {
+    if let Err(e) = host.keep_component(&bytes, signature.as_deref()) {
         return format!("watch: cannot keep {file}: {}", e.message);
     }
     let result = host
@@ -52,8 +72,9 @@ fn load(host: &Host, path: &Path, builds: &mut BTreeMap<String, u64>) -> String 
         .and_then(|(skill, _)| {
             let mut version = skill.version().clone();
             if host.registry.has(skill.name(), &version) {
-                let n = builds.entry(skill.name().to_string()).or_default();
-                *n += 1;
+                // The next development build number after those registered (restored
+                // ones included).
+                let n = next_dev_build(host, skill.name(), &version);
                 version.build =
                     semver::BuildMetadata::new(&format!("dev.{n}")).expect("a valid build tag");
             }
@@ -98,13 +119,36 @@ fn load(host: &Host, path: &Path, builds: &mut BTreeMap<String, u64>) -> String 
     }
 }
 
+/// 1 + the highest `N` of the registered `VERSION+dev.N` builds of `skill`.
+fn next_dev_build(host: &Host, skill: &str, version: &semver::Version) -> u64 {
+    let base = semver::Version {
+        build: semver::BuildMetadata::EMPTY,
+        ..version.clone()
+    };
+    host.registry
+        .list()
+        .into_iter()
+        .filter(|s| s.name == skill)
+        .flat_map(|s| s.versions)
+        .filter_map(|v| semver::Version::parse(&v.version).ok())
+        .filter(|v| {
+            v.major == base.major
+                && v.minor == base.minor
+                && v.patch == base.patch
+                && v.pre == base.pre
+        })
+        .filter_map(|v| v.build.as_str().strip_prefix("dev.")?.parse::<u64>().ok())
+        .max()
+        .unwrap_or(0)
+        + 1
+}
+
 /// Watches `dir` on a thread of its own, passing each result line to `report`.
 pub fn watch(host: Arc<Host>, dir: PathBuf, report: impl Fn(&str) + Send + 'static) {
     std::thread::Builder::new()
         .name("skillhost-watch".into())
         .spawn(move || {
-            let mut seen: BTreeMap<PathBuf, (SystemTime, u64)> = BTreeMap::new();
-            let mut builds = BTreeMap::new();
+            let mut seen = BTreeMap::new();
             loop {
                 for (path, stamp) in scan(&dir) {
                     if seen.get(&path) != Some(&stamp) {
@@ -113,7 +157,7 @@ pub fn watch(host: Arc<Host>, dir: PathBuf, report: impl Fn(&str) + Send + 'stat
                         if scan(&dir).get(&path) != Some(&stamp) {
                             continue;
                         }
-                        report(&load(&host, &path, &mut builds));
+                        report(&load(&host, &path));
                         seen.insert(path, stamp);
                     }
                 }

@@ -116,14 +116,50 @@ impl StateDb {
             .map_err(|e| self.err(e))
     }
 
-    /// Keeps a component's bytes under its digest (a no-op when it is there).
-    pub fn put_component(&self, digest: &str, bytes: &[u8]) -> Result<(), StateError> {
+    /// Stores several values (JSON) in one transaction.
+    pub fn set_all(&self, values: &[(&str, serde_json::Value)]) -> Result<(), StateError> {
+        let mut conn = self.conn();
+        let t = conn.transaction().map_err(|e| self.err(e))?;
+        for (key, value) in values {
+            t.execute(
+                "INSERT INTO meta (key, value) VALUES (?1, ?2)
+                 ON CONFLICT (key) DO UPDATE SET value = excluded.value",
+                params![key, value.to_string()],
+            )
+            .map_err(|e| self.err(e))?;
+        }
+        t.commit().map_err(|e| self.err(e))
+    }
+
+    /// Keeps a component's bytes under its digest, with the signature it came with
+    /// (a known component keeps its bytes; a signature given now is kept).
+    pub fn put_component(
+        &self,
+        digest: &str,
+        bytes: &[u8],
+        signature: Option<&str>,
+    ) -> Result<(), StateError> {
         self.conn()
             .execute(
-                "INSERT OR IGNORE INTO components (digest, bytes) VALUES (?1, ?2)",
-                params![digest, bytes],
+                "INSERT INTO components (digest, bytes, signature) VALUES (?1, ?2, ?3)
+                 ON CONFLICT (digest) DO UPDATE
+                 SET signature = coalesce(excluded.signature, signature)",
+                params![digest, bytes, signature],
             )
             .map(|_| ())
+            .map_err(|e| self.err(e))
+    }
+
+    /// The signature a stored component came with, if any.
+    pub fn component_signature(&self, digest: &str) -> Result<Option<String>, StateError> {
+        self.conn()
+            .query_row(
+                "SELECT signature FROM components WHERE digest = ?1",
+                [digest],
+                |r| r.get(0),
+            )
+            .optional()
+            .map(Option::flatten)
             .map_err(|e| self.err(e))
     }
 
@@ -144,7 +180,7 @@ impl StateDb {
         self.conn()
             .execute(
                 "INSERT INTO runs (id, record, work) VALUES (?1, ?2, ?3)
-                 ON CONFLICT (id) DO UPDATE SET record = excluded.record",
+                 ON CONFLICT (id) DO UPDATE SET record = excluded.record, work = excluded.work",
                 params![run.id as i64, run.record.to_string(), run.work.to_string()],
             )
             .map(|_| ())

@@ -15,7 +15,7 @@ CREATE TABLE relations (
     PRIMARY KEY (name, subject, object)
 );
 CREATE TABLE transactions (revision INTEGER PRIMARY KEY, changes TEXT NOT NULL);
-CREATE TABLE components (digest TEXT PRIMARY KEY, bytes BLOB NOT NULL);
+CREATE TABLE components (digest TEXT PRIMARY KEY, bytes BLOB NOT NULL, signature TEXT);
 CREATE TABLE runs (id INTEGER PRIMARY KEY, record TEXT NOT NULL, work TEXT NOT NULL);
 CREATE TABLE events (seq INTEGER PRIMARY KEY AUTOINCREMENT, body TEXT NOT NULL);
 ";

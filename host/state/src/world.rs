@@ -140,6 +140,8 @@ impl StateDb {
                 &[&r.name, &r.subject, &r.object],
             )?;
         }
+        // The robot's own state belonged to the old world.
+        run("DELETE FROM meta WHERE key = ?1", &[&COMPANION])?;
         for (key, value) in [(BASE, json(&s)), ("revision", s.revision.to_string())] {
             run(
                 "INSERT INTO meta (key, value) VALUES (?1, ?2)

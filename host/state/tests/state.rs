@@ -97,8 +97,13 @@ fn the_check_finds_rows_that_do_not_match_the_log() {
 fn runs_events_components_and_values_are_kept() {
     let dir = temp_dir("misc");
     let db = StateDb::open(&dir).unwrap();
-    db.put_component("abc", b"\0asm").unwrap();
-    db.put_component("abc", b"ignored: same digest").unwrap();
+    db.put_component("abc", b"\0asm", None).unwrap();
+    db.put_component("abc", b"ignored: same digest", Some("sig"))
+        .unwrap();
+    assert_eq!(
+        db.component_signature("abc").unwrap().as_deref(),
+        Some("sig")
+    );
     assert_eq!(db.component("abc").unwrap().as_deref(), Some(&b"\0asm"[..]));
     assert_eq!(db.component("nope").unwrap(), None);
     let run = StoredRun {

@@ -9,7 +9,8 @@
 //! Needs the skill library (the domain is the real skills'): run through
 //! `cargo xtask bench`. `PLANNER_SIZES=4,10,100`, `PLANNER_SEEDS=5`,
 //! `PLANNER_BUDGET=5` (seconds) and `PLANNER_FIRST=1` (stop at the first plan) narrow
-//! the run.
+//! the run; `PLANNER_AGENDA=N` sets the item count above which the goal agenda gives the
+//! first plan.
 
 use skillhost_planning::{
     Domain, Goal, Logistics, LogisticsGoal, Options, Plan, Problem, plan, validate,
@@ -142,6 +143,10 @@ fn scale_row(domain: &Domain, n: usize, seeds: u64, budget: u64, goal: Logistics
         let opts = Options {
             time_budget: Duration::from_secs(budget),
             first_only: std::env::var("PLANNER_FIRST").is_ok(),
+            agenda_items: std::env::var("PLANNER_AGENDA")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(Options::default().agenda_items),
             ..Default::default()
         };
         let started = Instant::now();

@@ -57,7 +57,10 @@ pub struct SimSnapshot {
     pub carried: Vec<(String, Isometry)>,
     /// Simulated time [s].
     pub clock: Real,
-    /// Position in the random stream (ChaCha word position, decimal).
+    /// The seed of the robot's random stream.
+    pub seed: u64,
+    /// Position in the random stream (ChaCha word position, decimal). A fault
+    /// stream's position is not kept: after a restore, faults are drawn afresh.
     pub stream: String,
     /// Drives so far.
     pub drives: usize,
@@ -84,6 +87,7 @@ impl SimRobot {
             held: self.held.map(|(i, p)| (id(i), p)),
             carried: self.carried.iter().map(|&(i, p)| (id(i), p)).collect(),
             clock: self.clock,
+            seed: self.seed,
             stream: self.rng.get_word_pos().to_string(),
             drives: self.drives,
             skills: self.skills,
@@ -176,6 +180,7 @@ impl SimRobot {
         self.held = held;
         self.carried = carried;
         self.clock = s.clock;
+        self.seed = s.seed;
         self.rng = ChaCha8Rng::seed_from_u64(self.seed);
         self.rng.set_word_pos(stream);
         self.drives = s.drives;
