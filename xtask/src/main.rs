@@ -97,7 +97,8 @@ commands:
                  growing fuzz/corpus/TARGET.tar.gz; crashes land in fuzz/artifacts/TARGET";
 
 /// The fuzz targets (fuzz/fuzz_targets/*.rs).
-const FUZZ_TARGETS: [&str; 8] = [
+const FUZZ_TARGETS: [&str; 9] = [
+    "api",
     "scenario",
     "task",
     "expression",
