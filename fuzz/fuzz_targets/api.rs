@@ -22,6 +22,7 @@ fn fixture() -> &'static Fixture {
         let ctx = skillhost_runtime::Context {
             world: Arc::new(RwLock::new(scenario.world_model(&profile))),
             robot: Arc::new(Mutex::new(skillhost_sim::SimRobot::new(profile, &scenario, 1))),
+            cancel: Default::default(),
         };
         let (host, _) =
             skillhost_service::Host::new(rt, ctx, "pr2", "logistics", Default::default())

@@ -239,15 +239,27 @@ impl Scenario {
                 ));
             }
             let s = f.size.get_ref();
-            let finite = s.iter().all(|v| v.is_finite() && *v > 0.0)
+            // The world model's bounds: a scenario the model would refuse is refused here,
+            // with the field, rather than later.
+            let finite = s
+                .iter()
+                .all(|v| v.is_finite() && *v > 0.0 && *v <= skillhost_world::MAX_EXTENT)
                 && f.pose.iter().all(|v| v.is_finite())
+                && f.pose[..2]
+                    .iter()
+                    .all(|v| v.abs() <= skillhost_world::MAX_COORDINATE)
                 && f.clear.is_finite()
                 && f.clear >= 0.0;
             if !finite {
                 return Err(invalid(
                     field("size"),
                     Some(f.size.span()),
-                    "pose, size and clear must be finite, sizes > 0".into(),
+                    format!(
+                        "pose, size and clear must be finite, sizes in (0, {}] m, positions \
+                         within {} m of the origin",
+                        skillhost_world::MAX_EXTENT,
+                        skillhost_world::MAX_COORDINATE
+                    ),
                 ));
             }
             if !(f.approach_offset.is_finite() && f.approach_offset.abs() <= s[0] / 2.0) {
@@ -301,11 +313,11 @@ impl Scenario {
                 None => surveyed,
                 Some(m) => {
                     let d = m.get_ref();
-                    if !d.iter().all(|v| v.is_finite()) {
+                    if !d.iter().all(|v| v.is_finite() && v.abs() <= 1.0e3) {
                         return Err(invalid(
                             field("moved"),
                             Some(m.span()),
-                            "dx, dy and dyaw must be finite".into(),
+                            "dx, dy and dyaw must be finite and within 1000 (m, degrees)".into(),
                         ));
                     }
                     surveyed_poses.push((f.id.get_ref().clone(), surveyed));
@@ -666,6 +678,14 @@ on = "T"
             e.contains("robot.start_at") && e.contains("no fixture `X`"),
             "{e}"
         );
+        // Beyond the world model's bounds: refused at load, not a panic later.
+        let e = err(&MINIMAL.replace("pose = [2.0, 2.0, 0.0]", "pose = [1.0e5, 2.0, 0.0]"));
+        assert!(
+            e.contains("fixture[0].size") && e.contains("within 10000 m of the origin"),
+            "{e}"
+        );
+        let e = err(&MINIMAL.replace("size = [0.6, 0.6, 0.8]", "size = [0.6, 1.0e300, 0.8]"));
+        assert!(e.contains("sizes in (0, 20000] m"), "{e}");
         let e = err(&(MINIMAL.to_string() + "at = [5.0, 0.0]\n"));
         assert!(e.contains("off the surface of `T`"), "{e}");
         let e = err(&format!(
@@ -675,5 +695,24 @@ on = "T"
             e.contains("item[1].id") && e.contains("defined twice"),
             "{e}"
         );
+    }
+
+    /// The toml crate's parser stops at 80 levels of arrays, inline tables and dotted
+    /// keys: 10^5 levels anywhere in a scenario are an error naming the file.
+    #[test]
+    fn deeply_nested_scenarios_are_errors_not_crashes() {
+        const DEEP: usize = 100_000;
+        let arrays = "[".repeat(DEEP) + &"]".repeat(DEEP);
+        let tables = "{a = ".repeat(DEEP) + "1" + &"}".repeat(DEEP);
+        let dotted = vec!["a"; DEEP].join(".");
+        for text in [
+            MINIMAL.replace("pose = [2.0, 2.0, 0.0]", &format!("pose = {arrays}")),
+            MINIMAL.replace("pose = [2.0, 2.0, 0.0]", &format!("pose = {tables}")),
+            format!("{MINIMAL}\n{dotted} = 1\n"),
+            format!("[{dotted}]\n{MINIMAL}"),
+        ] {
+            let e = parse(&text).unwrap_err().to_string();
+            assert!(e.contains("test.toml"), "{}", &e[..200.min(e.len())]);
+        }
     }
 }

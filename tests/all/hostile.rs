@@ -159,3 +159,15 @@ fn a_panic_in_describe_fails_the_load_with_the_panic_message() {
     let run = execute(&ctx, "drive_to", &[Argument::entity("to", "SHELF-1")]);
     assert!(run.outcome.succeeded(), "{}", run.outcome);
 }
+
+#[test]
+fn a_write_outside_the_skills_scope_is_refused_and_names_the_entity() {
+    // hostile-modes is given BOX-1 only; mode 9 rewrites SHELF-1.
+    let (r, before, after) = run(9);
+    let reason = step_failure(&r.outcome);
+    assert!(
+        reason.contains("`SHELF-1` is outside this skill's write scope"),
+        "{reason}"
+    );
+    assert_eq!(before, after);
+}

@@ -1,6 +1,7 @@
 //! Integration tests: real components built from source, loaded into the real host.
 //! One binary, one module per topic, one shared runtime (see `skillhost_tests`).
 
+mod bounds;
 mod conformance;
 mod docs;
 mod hostile;

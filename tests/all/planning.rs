@@ -269,6 +269,7 @@ fn disturbed(
     let ctx = Context {
         world: Arc::new(RwLock::new(scenario.world_model(&profile))),
         robot: robot.clone(),
+        cancel: Default::default(),
     };
     (ctx, robot)
 }

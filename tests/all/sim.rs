@@ -15,6 +15,7 @@ fn sim(profile: &str) -> (Context, Arc<Mutex<SimRobot>>) {
         Context {
             world: Arc::new(RwLock::new(world)),
             robot: robot.clone(),
+            cancel: Default::default(),
         },
         robot,
     )

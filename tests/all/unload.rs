@@ -16,6 +16,7 @@ fn a_full_box_is_emptied_into_the_feeder_on_both_robots() {
         let ctx = Context {
             world: Arc::new(RwLock::new(world)),
             robot: robot.clone(),
+            cancel: Default::default(),
         };
         let run = |name: &str, args: &[(&str, &str)]| {
             let args: Vec<Argument> = args.iter().map(|(n, v)| Argument::entity(n, v)).collect();

@@ -84,6 +84,7 @@ pub fn context_with(world: WorldModel, bot: TestBot) -> (Context, Arc<Mutex<Test
     let ctx = Context {
         world: Arc::new(RwLock::new(world)),
         robot: bot.clone(),
+        cancel: Default::default(),
     };
     (ctx, bot)
 }
@@ -123,6 +124,7 @@ pub fn sim_cell(scenario: &str, profile: &str, seed: u64) -> (Context, Arc<Mutex
     let ctx = Context {
         world: Arc::new(RwLock::new(scenario.world_model(&profile))),
         robot: robot.clone(),
+        cancel: Default::default(),
     };
     (ctx, robot)
 }

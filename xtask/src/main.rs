@@ -97,11 +97,12 @@ commands:
                  growing fuzz/corpus/TARGET.tar.gz; crashes land in fuzz/artifacts/TARGET";
 
 /// The fuzz targets (fuzz/fuzz_targets/*.rs).
-const FUZZ_TARGETS: [&str; 9] = [
+const FUZZ_TARGETS: [&str; 10] = [
     "api",
     "scenario",
     "task",
     "expression",
+    "nesting",
     "pddl",
     "descriptor",
     "snapshot",

@@ -6,15 +6,70 @@ use std::io::BufRead as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Where the host is.
+/// Where the host is, and how to talk to it.
 #[derive(clap::Args, Clone)]
 pub struct HostArgs {
-    /// The host's URL (default: $SKILLHOST_HOST, else http://127.0.0.1:7878).
+    /// The host's URL (default: $SKILLHOST_HOST, else http://127.0.0.1:7878);
+    /// https://... for a host serving TLS (with --ca-cert).
     #[arg(long, global = true)]
     host: Option<String>,
+    /// The bearer token for a host started with --token-file (default:
+    /// $SKILLHOST_TOKEN); its role decides what the command may do.
+    #[arg(long, global = true, value_name = "TOKEN")]
+    token: Option<String>,
+    /// Trust the host's TLS certificate from this PEM file (its own self-signed
+    /// certificate, or the CA that signed it).
+    #[arg(long, global = true, value_name = "FILE")]
+    ca_cert: Option<PathBuf>,
 }
 
 impl HostArgs {
+    /// An HTTP agent for the host: its bearer token on every request, its TLS
+    /// certificate trusted.
+    fn agent(&self) -> anyhow::Result<ureq::Agent> {
+        let mut config = ureq::Agent::config_builder().http_status_as_error(false);
+        let token = self
+            .token
+            .clone()
+            .or_else(|| std::env::var("SKILLHOST_TOKEN").ok())
+            .filter(|t| !t.is_empty());
+        if let Some(token) = token {
+            let value = format!("Bearer {token}");
+            config = config.middleware(
+                move |mut req: ureq::http::Request<ureq::SendBody>,
+                      next: ureq::middleware::MiddlewareNext| {
+                    if let Ok(v) = ureq::http::HeaderValue::from_str(&value) {
+                        req.headers_mut()
+                            .insert(ureq::http::header::AUTHORIZATION, v);
+                    }
+                    next.handle(req)
+                },
+            );
+        }
+        let mut roots = Vec::new();
+        if let Some(file) = &self.ca_cert {
+            let pem =
+                std::fs::read(file).with_context(|| format!("--ca-cert {}", file.display()))?;
+            for item in ureq::tls::parse_pem(&pem) {
+                if let ureq::tls::PemItem::Certificate(c) =
+                    item.with_context(|| format!("--ca-cert {}", file.display()))?
+                {
+                    roots.push(c);
+                }
+            }
+            anyhow::ensure!(
+                !roots.is_empty(),
+                "--ca-cert {}: no certificate in it",
+                file.display()
+            );
+        }
+        let tls = ureq::tls::TlsConfig::builder()
+            .root_certs(ureq::tls::RootCerts::Specific(std::sync::Arc::new(roots)))
+            .unversioned_rustls_crypto_provider(std::sync::Arc::new(crate::serve::ring_provider()))
+            .build();
+        Ok(config.tls_config(tls).build().into())
+    }
+
     fn url(&self, path: &str) -> String {
         let base = self
             .host
@@ -67,13 +122,6 @@ pub enum SkillCommand {
     },
 }
 
-fn agent() -> ureq::Agent {
-    ureq::Agent::config_builder()
-        .http_status_as_error(false)
-        .build()
-        .into()
-}
-
 /// Prints the response (JSON pretty) and maps its status to an exit code: 0 for 2xx,
 /// 1 for an API error (its message on stderr).
 fn finish(
@@ -103,7 +151,7 @@ fn finish(
 
 /// Runs `skillhost skill ...`.
 pub fn skill(cmd: &SkillCommand, host: &HostArgs) -> anyhow::Result<ExitCode> {
-    let a = agent();
+    let a = host.agent()?;
     match cmd {
         SkillCommand::List => {
             let url = host.url("/skills");
@@ -156,7 +204,7 @@ pub fn submit_task(file: &PathBuf, host: &HostArgs) -> anyhow::Result<ExitCode> 
     let text = std::fs::read(file).with_context(|| format!("cannot read {}", file.display()))?;
     let url = host.url("/tasks");
     finish(
-        agent()
+        host.agent()?
             .post(&url)
             .header("content-type", "application/toml")
             .send(&text[..]),
@@ -168,7 +216,7 @@ pub fn submit_task(file: &PathBuf, host: &HostArgs) -> anyhow::Result<ExitCode> 
 pub fn submit_goal(goal: &str, host: &HostArgs) -> anyhow::Result<ExitCode> {
     let url = host.url("/goals");
     finish(
-        agent()
+        host.agent()?
             .post(&url)
             .send_json(serde_json::json!({ "goal": goal })),
         &url,
@@ -182,7 +230,7 @@ pub fn runs(
     resume: bool,
     host: &HostArgs,
 ) -> anyhow::Result<ExitCode> {
-    let a = agent();
+    let a = host.agent()?;
     if resume {
         let Some(id) = id else {
             bail!("--resume needs a run id");
@@ -210,7 +258,8 @@ pub fn runs(
 /// `skillhost events`: follows the event stream, one JSON event per line.
 pub fn events(host: &HostArgs) -> anyhow::Result<ExitCode> {
     let url = host.url("/events");
-    let resp = agent()
+    let resp = host
+        .agent()?
         .get(&url)
         .call()
         .with_context(|| format!("cannot reach {url} (is `skillhost serve` running?)"))?;
@@ -231,7 +280,8 @@ pub fn events(host: &HostArgs) -> anyhow::Result<ExitCode> {
 /// `skillhost world export [-o FILE]`.
 pub fn export_world(output: Option<&std::path::Path>, host: &HostArgs) -> anyhow::Result<ExitCode> {
     let url = host.url("/world/snapshot");
-    let mut resp = agent()
+    let mut resp = host
+        .agent()?
         .get(&url)
         .call()
         .with_context(|| format!("cannot reach {url} (is `skillhost serve` running?)"))?;

@@ -66,6 +66,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             let ctx = Context {
                 world: Arc::new(RwLock::new(world)),
                 robot: Arc::new(Mutex::new(bot)),
+                cancel: Default::default(),
             };
             (ctx, None, "in the test cell".to_string())
         }

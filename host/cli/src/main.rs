@@ -62,9 +62,10 @@ enum Command {
     #[command(subcommand)]
     Sim(sim::Command),
     /// Run a long-lived host: one simulated robot, its world model and skill registry,
-    /// behind an HTTP/JSON API on loopback (docs/service.md). Loads the skill library
+    /// behind an HTTP/JSON API on loopback, or elsewhere with --token-file and
+    /// --tls-cert (docs/service.md). Loads the skill library
     /// first unless --empty. Stops on Ctrl-C.
-    Serve(serve::Args),
+    Serve(Box<serve::Args>),
     /// Skills of a running host: list, load (upload a new version), activate, rollback,
     /// unload.
     Skill {

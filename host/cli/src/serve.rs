@@ -5,11 +5,12 @@ use crate::sim::Cell;
 use anyhow::Context as _;
 use skillhost_registry::LoadOptions;
 use skillhost_runtime::{CompileCache, ImportPolicy, Runtime};
-use skillhost_service::{Gate, Host, HostOptions, router};
+use skillhost_service::{Gate, Host, HostOptions, ServeOptions, router};
 use std::net::SocketAddr;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::time::Duration;
 
 /// Arguments of `skillhost serve`.
 #[derive(clap::Args)]
@@ -20,9 +21,66 @@ pub struct Args {
     /// The robot profile: pr2, little-helper, or a profile file.
     #[arg(long, default_value = "pr2")]
     robot: String,
-    /// Address to listen on (loopback by default; the API has no authentication).
+    /// Address to listen on (loopback by default). Any other address needs
+    /// --token-file: the host refuses to start on one without.
     #[arg(long, default_value = "127.0.0.1:7878")]
     listen: SocketAddr,
+    /// Require bearer tokens (Authorization: Bearer TOKEN) for every request but
+    /// GET /health: one token a line, `ROLE TOKEN [NAME]`, ROLE read-only (GETs),
+    /// operator (uploads, activate, rollback, imports, tasks, goals, cancel, resume) or
+    /// admin (also unload, downgrades, GET /audit); tokens of 16 characters or more,
+    /// `#` comments. Without it every caller is `anonymous-loopback` with the admin role.
+    #[arg(long, value_name = "FILE")]
+    token_file: Option<PathBuf>,
+    /// Serve HTTPS with this certificate chain (PEM); needs --tls-key.
+    #[arg(long, value_name = "FILE", requires = "tls_key")]
+    tls_cert: Option<PathBuf>,
+    /// The private key of --tls-cert (PEM: PKCS#8, PKCS#1 or SEC1).
+    #[arg(long, value_name = "FILE", requires = "tls_cert")]
+    tls_key: Option<PathBuf>,
+    /// A connection must send a complete request head within this many seconds (at
+    /// first, and between keep-alive requests), and finish a TLS handshake in it;
+    /// else it is closed.
+    #[arg(long, value_name = "SECS", default_value_t = skillhost_service::defaults::DEFAULT_HEADER_TIMEOUT.as_secs())]
+    header_timeout: u64,
+    /// A request body (an upload, a task file) must arrive within this many seconds
+    /// (else 408 `timeout`).
+    #[arg(long, value_name = "SECS", default_value_t = skillhost_service::defaults::DEFAULT_BODY_TIMEOUT)]
+    body_timeout: u64,
+    /// Open connections at most. At the cap a new connection closes the oldest idle
+    /// one (never-used first), or is closed itself when every connection is busy.
+    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_MAX_CONNECTIONS)]
+    max_connections: usize,
+    /// Submissions (POST /tasks, /goals, /skills) one client address may make per
+    /// second on average, after a burst of --submit-burst; more are answered 429
+    /// `rate-limited` with Retry-After. 0: no limit.
+    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_SUBMIT_RATE)]
+    submit_rate: u32,
+    /// Submissions one client may make at once before --submit-rate applies.
+    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_SUBMIT_BURST)]
+    submit_burst: u32,
+    /// Runs that may wait in the queue; a task or goal submitted beyond is answered 503
+    /// `queue-full` (with Retry-After) and not queued.
+    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_MAX_QUEUED)]
+    max_queued_runs: usize,
+    /// Ended runs kept (the newest; in memory and in the state directory). Older ones
+    /// are forgotten.
+    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_KEEP_RUNS)]
+    keep_runs: usize,
+    /// A run report larger than this (bytes of JSON) is kept truncated: its small
+    /// fields, `"truncated": true` and a note naming what was dropped.
+    #[arg(long, value_name = "BYTES", default_value_t = skillhost_service::defaults::DEFAULT_MAX_REPORT)]
+    max_report_bytes: usize,
+    /// Events the state directory's event log keeps (the newest).
+    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_KEEP_EVENTS)]
+    keep_events: u64,
+    /// Stored events older than this many days are pruned (0: kept, up to --keep-events).
+    #[arg(long, value_name = "DAYS", default_value_t = skillhost_service::defaults::DEFAULT_EVENT_MAX_AGE / 86_400)]
+    event_max_age_days: u64,
+    /// Audit records kept (the newest; in the state directory with --state, else in
+    /// memory).
+    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_AUDIT_KEEP)]
+    keep_audit: usize,
     /// Seed of the simulator's noise and sampling.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -88,8 +146,66 @@ fn default_cache() -> PathBuf {
     }
 }
 
+/// rustls's `ring` provider (the brief's choice: aws-lc-rs, rustls's post-quantum
+/// default, needs cmake to build).
+#[allow(
+    deprecated,
+    reason = "deprecated only for lacking post-quantum key exchange; aws-lc-rs needs cmake"
+)]
+pub(crate) fn ring_provider() -> rustls::crypto::CryptoProvider {
+    rustls::crypto::ring::default_provider()
+}
+
+/// The TLS configuration of `--tls-cert` and `--tls-key`.
+fn tls_config(cert: &Path, key: &Path) -> anyhow::Result<Arc<rustls::ServerConfig>> {
+    use rustls::pki_types::pem::PemObject as _;
+    use rustls::pki_types::{CertificateDer, PrivateKeyDer};
+    let chain = CertificateDer::pem_file_iter(cert)
+        .and_then(|certs| certs.collect::<Result<Vec<_>, _>>())
+        .map_err(|e| anyhow::anyhow!("--tls-cert {}: {e}", cert.display()))?;
+    anyhow::ensure!(
+        !chain.is_empty(),
+        "--tls-cert {}: no certificate in it",
+        cert.display()
+    );
+    let key = PrivateKeyDer::from_pem_file(key)
+        .map_err(|e| anyhow::anyhow!("--tls-key {}: {e}", key.display()))?;
+    let provider = Arc::new(ring_provider());
+    let mut config = rustls::ServerConfig::builder_with_provider(provider)
+        .with_safe_default_protocol_versions()
+        .context("TLS")?
+        .with_no_client_auth()
+        .with_single_cert(chain, key)
+        .context("--tls-cert and --tls-key do not make a TLS identity")?;
+    config.alpn_protocols = vec![b"http/1.1".to_vec()];
+    Ok(Arc::new(config))
+}
+
 /// Runs `skillhost serve` until interrupted.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    // Before anything else: a host reachable from elsewhere must authenticate.
+    if !args.listen.ip().is_loopback() && args.token_file.is_none() {
+        anyhow::bail!(
+            "--listen {}: not a loopback address, and there is no --token-file: the host would take requests from anyone who can reach it. Give it --token-file FILE (and --tls-cert/--tls-key), or listen on 127.0.0.1",
+            args.listen
+        );
+    }
+    let tokens = match &args.token_file {
+        Some(f) => {
+            let t = skillhost_service::Tokens::load(f)?;
+            eprintln!(
+                "bearer tokens required: {} token(s) from {}",
+                t.len(),
+                f.display()
+            );
+            Some(t)
+        }
+        None => None,
+    };
+    let tls = match (&args.tls_cert, &args.tls_key) {
+        (Some(c), Some(k)) => Some(tls_config(c, k)?),
+        _ => None,
+    };
     let rt = Arc::new(Runtime::new(Default::default())?);
     let cell = Cell::new(&args.world, &args.robot, args.seed)?;
     let cache = if args.no_cache {
@@ -140,6 +256,24 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         max_upload: args.max_upload,
         state,
         replace_world: args.load_world.is_some(),
+        tokens,
+        rate_limit: (args.submit_rate > 0).then_some(skillhost_service::RateLimit {
+            per_second: args.submit_rate,
+            burst: args.submit_burst,
+        }),
+        runs: skillhost_service::RunLimits {
+            keep: args.keep_runs,
+            max_queued: args.max_queued_runs,
+            max_report: args.max_report_bytes,
+        },
+        events: skillhost_service::EventRetention {
+            keep: args.keep_events,
+            max_age: (args.event_max_age_days > 0).then_some(args.event_max_age_days * 86_400),
+        },
+        audit: skillhost_service::AuditOptions {
+            keep: args.keep_audit,
+        },
+        body_timeout: Duration::from_secs(args.body_timeout),
     };
     let (host, restored) = Host::new(
         rt.clone(),
@@ -224,18 +358,24 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .await
             .with_context(|| format!("cannot listen on {}", args.listen))?;
         let addr = listener.local_addr()?;
+        let scheme = if tls.is_some() { "https" } else { "http" };
         println!(
-            "skillhost serving {} on {} at http://{addr}",
+            "skillhost serving {} on {} at {scheme}://{addr}",
             cell.profile.name, cell.scenario.name
         );
         // After the line above, which clients read to find the address.
         if let Some(dir) = &args.watch {
             skillhost_service::watch(host.clone(), dir.clone(), |line| println!("{line}"));
         }
-        axum::serve(listener, router(host.clone()))
-            .with_graceful_shutdown(async {
-                let _ = tokio::signal::ctrl_c().await;
-            })
+        let options = ServeOptions {
+            header_timeout: Duration::from_secs(args.header_timeout.max(1)),
+            max_connections: args.max_connections,
+            tls,
+        };
+        let stop = async {
+            let _ = tokio::signal::ctrl_c().await;
+        };
+        skillhost_service::serve(listener, router(host.clone()), options, stop)
             .await
             .context("the server stopped")
     })?;

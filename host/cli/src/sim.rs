@@ -129,6 +129,7 @@ impl Cell {
             ctx: skillhost_runtime::Context {
                 world: Arc::new(RwLock::new(model)),
                 robot: sim.clone(),
+                cancel: Default::default(),
             },
             robot: sim,
             scenario,

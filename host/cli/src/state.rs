@@ -8,8 +8,9 @@ use std::process::ExitCode;
 #[derive(clap::Subcommand)]
 pub enum Command {
     /// Check that the stored world model is exactly its base with every logged
-    /// transaction applied (no transaction half written) and summarise what is stored.
-    /// Exits 1 if the state is damaged. Run it on a stopped host's directory.
+    /// transaction applied (no transaction half written) and that every row is valid,
+    /// and summarise what is stored. Exits 1 if the state is damaged, listing each
+    /// problem with its row or transaction. Run it on a stopped host's directory.
     Check {
         /// The state directory (`serve --state DIR`).
         dir: PathBuf,
@@ -28,29 +29,41 @@ pub fn run(cmd: &Command) -> anyhow::Result<ExitCode> {
             }
             let db = skillhost_state::StateDb::open(dir)
                 .with_context(|| format!("cannot open {}", dir.display()))?;
-            match db.check() {
-                Ok((revision, transactions)) => {
-                    let runs = db.runs()?;
-                    let interrupted = runs
-                        .iter()
-                        .filter(|r| {
-                            matches!(
-                                r.record["state"].as_str(),
-                                Some("queued" | "running" | "interrupted")
-                            )
-                        })
-                        .count();
-                    println!(
-                        "ok: world at revision {revision}, consistent with {transactions} logged transaction(s); {} run(s), {interrupted} unfinished",
-                        runs.len()
-                    );
-                    Ok(ExitCode::SUCCESS)
-                }
+            let report = match db.inspect() {
+                Ok(r) => r,
                 Err(e) => {
                     eprintln!("damaged: {e}");
-                    Ok(ExitCode::FAILURE)
+                    return Ok(ExitCode::FAILURE);
                 }
+            };
+            if !report.problems.is_empty() {
+                eprintln!(
+                    "damaged: {}: {} problem(s) in the stored world:",
+                    db.path().display(),
+                    report.problems.len()
+                );
+                for p in &report.problems {
+                    eprintln!("  {p}");
+                }
+                return Ok(ExitCode::FAILURE);
             }
+            let runs = db.runs()?;
+            let interrupted = runs
+                .iter()
+                .filter(|r| {
+                    matches!(
+                        r.record["state"].as_str(),
+                        Some("queued" | "running" | "interrupted")
+                    )
+                })
+                .count();
+            println!(
+                "ok: world at revision {}, consistent with {} logged transaction(s); {} run(s), {interrupted} unfinished",
+                report.revision,
+                report.transactions,
+                runs.len()
+            );
+            Ok(ExitCode::SUCCESS)
         }
     }
 }

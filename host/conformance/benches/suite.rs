@@ -159,6 +159,7 @@ fn main() {
                 let ctx = skillhost_runtime::Context {
                     world: Arc::new(RwLock::new(scenario.world_model(&profile))),
                     robot: sim,
+                    cancel: Default::default(),
                 };
                 let report = skillhost_tasks::run(&rt, &lib, &ctx, &t, &mut |_| {});
                 if report.succeeded {

@@ -167,6 +167,7 @@ fn run_into(
     let ctx = Context {
         world: Arc::new(RwLock::new(scenario.world_model(&profile))),
         robot: sim.clone(),
+        cancel: Default::default(),
     };
     let task = |steps: Vec<skillhost_tasks::Step>| Task {
         name: case.name.clone(),

@@ -292,4 +292,28 @@ mod tests {
         d.preconditions = "(forall (?b - boxx) (empty ?b))".into();
         assert!(err(d).contains("unknown kind `boxx`"));
     }
+
+    #[test]
+    fn deeply_nested_expressions_are_rejected_with_the_field() {
+        let deep = |open: &str, n: usize, inner: &str| open.repeat(n) + inner + &")".repeat(n);
+        let limit = format!("nesting deeper than {} levels", crate::MAX_DEPTH);
+        // 10^5 levels do not fit in a field at all; 2 000 (12 kB) fit and are too deep.
+        for n in [100_000, 2_000] {
+            let mut d = pick();
+            d.preconditions = deep("(not ", n, "(hand-empty)");
+            let e = err(d);
+            assert!(e.contains("`preconditions`"), "{e}");
+            assert!(n > 2_000 || e.contains(&limit), "{e}");
+            let mut d = pick();
+            d.effects = deep("(and ", n, "");
+            let e = err(d);
+            assert!(e.contains("`effects`"), "{e}");
+            assert!(n > 2_000 || e.contains(&limit), "{e}");
+            let mut d = pick();
+            d.cost = deep("(- ", n, "1");
+            let e = err(d);
+            assert!(e.contains("`cost`"), "{e}");
+            assert!(n > 2_000 || e.contains(&limit), "{e}");
+        }
+    }
 }

@@ -43,5 +43,5 @@ pub use descriptor::{CheckedDescriptor, Descriptor, NUMBER_TYPE, Parameter};
 pub use error::{DescriptorError, SyntaxError};
 pub use parse::{OBJECT_TYPE, is_pddl_name, parse_condition, parse_effect, parse_num_expr};
 pub use pddl::PddlReader;
-pub use sexp::{Sexp, read as read_sexp};
+pub use sexp::{MAX_DEPTH, Sexp, read as read_sexp};
 pub use vocabulary::{Signature, TOTAL_COST, Vocabulary};

@@ -411,4 +411,30 @@ mod tests {
         assert!(parse_num_expr("nan").is_err());
         assert!(parse_condition("(Robot-At ?l)").is_err());
     }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_crash() {
+        let deep = |open: &str, inner: &str| open.repeat(100_000) + inner + &")".repeat(100_000);
+        let limit = format!("nesting deeper than {} levels", crate::MAX_DEPTH);
+        for e in [
+            parse_condition(&deep("(and ", "")).unwrap_err(),
+            parse_condition(&deep("(not ", "(hand-empty)")).unwrap_err(),
+            parse_effect(&deep("(and ", "")).unwrap_err(),
+            parse_effect(&deep("(when (hand-empty) ", "(hand-empty)")).unwrap_err(),
+            parse_num_expr(&deep("(+ 1 ", "1")).unwrap_err(),
+            parse_num_expr(&deep("(- ", "1")).unwrap_err(),
+        ] {
+            assert!(e.message.contains(&limit), "{e}");
+        }
+    }
+
+    #[test]
+    fn nesting_just_under_the_limit_parses() {
+        // 63 `not`s around one predicate: 64 lists.
+        let n = crate::MAX_DEPTH - 1;
+        let src = "(not ".repeat(n) + "(hand-empty)" + &")".repeat(n);
+        assert_eq!(parse_condition(&src).unwrap().to_string(), src);
+        let src = "(+ 1 ".repeat(n) + "(load ?l)" + &")".repeat(n);
+        assert_eq!(parse_num_expr(&src).unwrap().to_string(), src);
+    }
 }

@@ -1,6 +1,15 @@
 //! S-expression reader with source offsets.
+//!
+//! Reading is iterative and nesting is limited to [`MAX_DEPTH`] lists, so no input can
+//! exhaust the stack here or in anything that walks the tree afterwards (the parser,
+//! the checker, `Drop`): every consumer recurses at most once per level.
 
 use crate::error::SyntaxError;
+
+/// The deepest nesting of lists the reader accepts. Real PDDL and descriptors stay
+/// far below it (the deepest shipped PDDL file nests 7 lists, IPC domains rarely 15);
+/// it keeps the recursive passes over a tree well inside a 2 MiB thread stack.
+pub const MAX_DEPTH: usize = 64;
 
 /// An s-expression node with the byte offset where it starts.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,17 +30,17 @@ impl Sexp {
 }
 
 /// Reads exactly one s-expression from `src` (`;` starts a comment to end of line).
+/// Lists may nest at most [`MAX_DEPTH`] deep.
 pub fn read(src: &str) -> Result<Sexp, SyntaxError> {
     let tokens = tokenize(src);
-    let mut pos = 0;
-    let Some(first) = tokens.first() else {
+    if tokens.is_empty() {
         return Err(SyntaxError::at(
             src,
             0,
             "expected an expression, found nothing",
         ));
-    };
-    let _ = first;
+    }
+    let mut pos = 0;
     let node = read_node(src, &tokens, &mut pos)?;
     if let Some((_, off)) = tokens.get(pos) {
         return Err(SyntaxError::at(
@@ -72,25 +81,39 @@ fn tokenize(src: &str) -> Vec<(&str, usize)> {
     out
 }
 
+/// Reads the node starting at `tokens[*pos]` with an explicit stack of open lists
+/// (no recursion), refusing a list nested deeper than [`MAX_DEPTH`].
 fn read_node(src: &str, tokens: &[(&str, usize)], pos: &mut usize) -> Result<Sexp, SyntaxError> {
-    let (tok, off) = tokens[*pos];
-    *pos += 1;
-    match tok {
-        "(" => {
-            let mut items = Vec::new();
-            loop {
-                match tokens.get(*pos) {
-                    None => return Err(SyntaxError::at(src, off, "unclosed `(`")),
-                    Some((")", _)) => {
-                        *pos += 1;
-                        return Ok(Sexp::List(items, off));
-                    }
-                    Some(_) => items.push(read_node(src, tokens, pos)?),
+    // Open lists, outermost first: their items so far and where they start.
+    let mut open: Vec<(Vec<Sexp>, usize)> = Vec::new();
+    loop {
+        let Some(&(tok, off)) = tokens.get(*pos) else {
+            let start = open.last().map_or(src.len(), |(_, o)| *o);
+            return Err(SyntaxError::at(src, start, "unclosed `(`"));
+        };
+        *pos += 1;
+        let done = match tok {
+            "(" => {
+                if open.len() == MAX_DEPTH {
+                    return Err(SyntaxError::at(
+                        src,
+                        off,
+                        format!("nesting deeper than {MAX_DEPTH} levels"),
+                    ));
                 }
+                open.push((Vec::new(), off));
+                continue;
             }
+            ")" => match open.pop() {
+                Some((items, start)) => Sexp::List(items, start),
+                None => return Err(SyntaxError::at(src, off, "unexpected `)`")),
+            },
+            word => Sexp::Atom(word.to_string(), off),
+        };
+        match open.last_mut() {
+            Some((items, _)) => items.push(done),
+            None => return Ok(done),
         }
-        ")" => Err(SyntaxError::at(src, off, "unexpected `)`")),
-        word => Ok(Sexp::Atom(word.to_string(), off)),
     }
 }
 
@@ -114,5 +137,33 @@ mod tests {
         assert_eq!((e.line, e.column), (1, 5));
         assert!(read("  ").is_err());
         assert!(read(")").is_err());
+    }
+
+    /// `(` nested `depth` deep around `inner`, closed again.
+    fn nested(open: &str, depth: usize, inner: &str) -> String {
+        open.repeat(depth) + inner + &")".repeat(depth)
+    }
+
+    #[test]
+    fn nesting_is_limited_and_the_error_says_where() {
+        let e = read(&nested("(and ", 100_000, "")).unwrap_err();
+        assert_eq!(e.message, format!("nesting deeper than {MAX_DEPTH} levels"));
+        // The 65th `(` starts at column 5 * 64 + 1.
+        assert_eq!((e.line, e.column), (1, 5 * MAX_DEPTH + 1));
+        // Unclosed and deep: the limit is what is reported, not a crash.
+        assert!(read(&"(".repeat(1_000_000)).is_err());
+        // Just at the limit: reads.
+        let ok = read(&nested("(a ", MAX_DEPTH, "")).unwrap();
+        let mut depth = 0;
+        let mut node = &ok;
+        while let Sexp::List(items, _) = node {
+            depth += 1;
+            match items.last() {
+                Some(n @ Sexp::List(..)) => node = n,
+                _ => break,
+            }
+        }
+        assert_eq!(depth, MAX_DEPTH);
+        assert!(read(&nested("(a ", MAX_DEPTH + 1, "")).is_err());
     }
 }

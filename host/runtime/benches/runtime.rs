@@ -29,6 +29,7 @@ fn context() -> Context {
     Context {
         world: Arc::new(RwLock::new(world)),
         robot: Arc::new(Mutex::new(bot)),
+        cancel: Default::default(),
     }
 }
 

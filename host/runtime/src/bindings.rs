@@ -4,6 +4,9 @@
 wasmtime::component::bindgen!({
     path: "../../wit",
     world: "skill-plugin",
+    // Every import may stop the guest: budget, cancellation and limits are checked
+    // in host code too (see `budget`).
+    imports: { default: trappable },
 });
 
 use skillhost::skill::types as wit;
@@ -15,8 +18,13 @@ pub const PACKAGE: &str = "skillhost:skill";
 /// The version of the WIT package this host implements.
 pub const PACKAGE_VERSION: &str = "0.1.0";
 
-/// Largest deviation of a quaternion's norm from 1 that the host renormalises.
-const QUAT_TOLERANCE: f64 = 1e-3;
+/// Largest deviation of a quaternion's norm from 1 that the host renormalises: the
+/// world model's own rule, so a pose the boundary accepts the model accepts too.
+const QUAT_TOLERANCE: f64 = world::ROTATION_TOLERANCE;
+
+/// Largest coordinate a guest pose may have [m]: the world model's bound, well outside
+/// every robot cell, so a move by a pose within it keeps every carried pose finite.
+const MAX_COORDINATE: f64 = world::MAX_COORDINATE;
 
 /// Checks and converts a guest pose. Every guest-controlled number passes here before
 /// a robot or the world model sees it.
@@ -34,6 +42,12 @@ pub(crate) fn pose_in(p: &wit::Pose) -> Result<robot::Isometry, String> {
         return Err(format!(
             "pose orientation ({}, {}, {}, {}) is not finite",
             q.x, q.y, q.z, q.w
+        ));
+    }
+    if t.iter().any(|v| v.abs() > MAX_COORDINATE) {
+        return Err(format!(
+            "pose position ({:e}, {:e}, {:e}) is farther than {MAX_COORDINATE} m from the origin along an axis",
+            t.x, t.y, t.z
         ));
     }
     let norm = raw.norm();

@@ -60,21 +60,21 @@ impl CompileCache {
         self.dir.join(format!("{name}-{:016x}.cwasm", h.finish()))
     }
 
-    /// The compiled component for `bytes`: from the cache when it has it (`true`), else
-    /// compiled and stored. A cache file that does not load is replaced.
-    pub(crate) fn component(
-        &self,
-        engine: &wasmtime::Engine,
-        bytes: &[u8],
-    ) -> Result<(Component, bool), LoadError> {
+    /// The compiled component for `bytes` from the cache, if it has it.
+    pub(crate) fn get(&self, engine: &wasmtime::Engine, bytes: &[u8]) -> Option<Component> {
         let path = self.path(engine, bytes);
-        if path.exists()
-            && let Ok(c) = deserialize(engine, &path)
-        {
-            return Ok((c, true));
+        if path.exists() {
+            deserialize(engine, &path).ok()
+        } else {
+            None
         }
-        let component =
-            Component::new(engine, bytes).map_err(|e| LoadError::Compile(format!("{e:#}")))?;
+    }
+
+    /// Stores the compiled `component` of `bytes`. Called only once the component
+    /// passed every check: what the host refused is never cached. A cache file that
+    /// did not load is replaced.
+    pub(crate) fn put(&self, engine: &wasmtime::Engine, bytes: &[u8], component: &Component) {
+        let path = self.path(engine, bytes);
         // A cache that cannot be written only costs the next load its compilation.
         if let Ok(compiled) = component.serialize() {
             let tmp = path.with_extension(format!("tmp{}", std::process::id()));
@@ -82,7 +82,6 @@ impl CompileCache {
                 let _ = std::fs::remove_file(&tmp);
             }
         }
-        Ok((component, false))
     }
 }
 
@@ -93,6 +92,6 @@ impl CompileCache {
 fn deserialize(engine: &wasmtime::Engine, path: &Path) -> wasmtime::Result<Component> {
     // SAFETY: `path` is in the cache directory and named by the content hash of the
     // component it was compiled from and by this engine's compatibility hash; only
-    // `CompileCache::component` writes such files (atomically).
+    // `CompileCache::put` writes such files (atomically).
     unsafe { Component::deserialize_file(engine, path) }
 }

@@ -23,6 +23,15 @@ pub enum LoadError {
         "a core WebAssembly module, not a component: build the skill for the wasm32-wasip2 target (see docs/writing-a-skill.md)"
     )]
     NotAComponent,
+    /// It exceeds a load limit (checked before compiling).
+    #[error("the component is refused before compiling: {0}")]
+    Limit(String),
+    /// Every load slot stayed busy (other components compiling or describing).
+    #[error("the host is busy loading other components: try again (waited {waited_ms} ms)")]
+    Busy {
+        /// How long it waited [ms].
+        waited_ms: u64,
+    },
     /// wasmtime could not compile it.
     #[error("the component does not compile: {0}")]
     Compile(String),

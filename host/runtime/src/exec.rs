@@ -3,6 +3,8 @@
 
 use crate::bindings::exports::skillhost::skill::skill as guest;
 use crate::bindings::{SkillPlugin, primitive_error_in};
+use crate::budget::{Cancel, HostStop};
+use crate::clip::{self, Room};
 use crate::host::HostState;
 use crate::sandbox::MemoryRefused;
 use crate::{Runtime, SharedRobot, SharedWorld, Skill};
@@ -10,7 +12,7 @@ use serde::Serialize;
 use skillhost_domain::NUMBER_TYPE;
 use skillhost_robot::{Capability, PrimitiveError};
 use skillhost_world::{Change, ChangeSet, View, WorldError};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 use wasmtime::Store;
 
 /// What an execution acts on: the world model it reads and records into, and the robot
@@ -21,6 +23,8 @@ pub struct Context {
     pub world: SharedWorld,
     /// The robot.
     pub robot: SharedRobot,
+    /// Set it to stop the execution where it is (a run cancelled by an operator).
+    pub cancel: Cancel,
 }
 
 /// The value of one argument.
@@ -108,6 +112,15 @@ pub enum Abort {
     /// The guest's call stack overflowed.
     #[error("stack overflow")]
     StackOverflow,
+    /// The execution was cancelled while the guest ran.
+    #[error("cancelled")]
+    Cancelled,
+    /// A per-execution limit was reached (primitive calls, world-model changes).
+    #[error("limit reached: {message}")]
+    Limit {
+        /// Which limit.
+        message: String,
+    },
     /// The guest trapped, e.g. panicked.
     #[error("trap: {message}{}", panic.as_ref().map(|p| format!(" ({p})")).unwrap_or_default())]
     Trap {
@@ -316,8 +329,14 @@ fn call<R>(
     committed: &mut Vec<Change>,
     f: impl FnOnce(&mut Store<HostState>) -> wasmtime::Result<R>,
 ) -> Result<R, Abort> {
-    store.set_epoch_deadline(rt.budget_ticks());
-    match f(store) {
+    rt.arm_budget(store);
+    // A call that returns after its deadline or a cancel (a guest woken from a sleep
+    // returns before the next tick) is stopped like one caught running.
+    let result = f(store).and_then(|r| {
+        store.data().budget.check()?;
+        Ok(r)
+    });
+    match result {
         Ok(r) => {
             let tx = std::mem::take(&mut store.data_mut().tx);
             if !tx.is_empty() {
@@ -347,6 +366,17 @@ fn classify(rt: &Runtime, store: &Store<HostState>, e: wasmtime::Error) -> Abort
         return Abort::MemoryLimit {
             desired: m.desired,
             limit: m.limit,
+        };
+    }
+    if let Some(s) = e.downcast_ref::<HostStop>() {
+        return match s {
+            HostStop::TimeBudget => Abort::TimeBudget {
+                budget_ms: rt.limits.call_time.as_millis() as u64,
+            },
+            HostStop::Cancelled => Abort::Cancelled,
+            HostStop::Limit(message) => Abort::Limit {
+                message: message.clone(),
+            },
         };
     }
     match e.downcast_ref::<wasmtime::Trap>() {
@@ -384,13 +414,25 @@ fn panic_message(output: &str) -> Option<String> {
     Some(msg)
 }
 
-fn failures(fs: Vec<guest::ConditionFailure>) -> Vec<ConditionFailure> {
-    fs.into_iter()
-        .map(|c| ConditionFailure {
-            condition: c.condition,
-            reason: c.reason,
-        })
-        .collect()
+fn failures(limits: &crate::Limits, fs: Vec<guest::ConditionFailure>) -> Vec<ConditionFailure> {
+    let mut room = Room::new(limits.report, limits.text);
+    let mut out: Vec<ConditionFailure> = Vec::new();
+    for c in fs {
+        if !room.fits() {
+            continue;
+        }
+        out.push(ConditionFailure {
+            condition: room.take(c.condition),
+            reason: room.take(c.reason),
+        });
+    }
+    if room.dropped > 0 {
+        out.push(ConditionFailure {
+            condition: "…".into(),
+            reason: format!("{} more failures left out (report limit)", room.dropped),
+        });
+    }
+    out
 }
 
 /// Preconditions, then execution, then postconditions, stopping at the first failure.
@@ -523,22 +565,22 @@ impl Instance<'_> {
     pub fn check_preconditions(&mut self) -> Result<Result<(), Vec<ConditionFailure>>, Abort> {
         Ok(self
             .call(|g, s, a| g.call_check_preconditions(s, a))?
-            .map_err(failures))
+            .map_err(|f| failures(&self.rt.limits, f)))
     }
 
     /// Calls `execute`; on success returns the summary line and measured values.
     pub fn execute(&mut self) -> Result<Result<Report, StepFailure>, Abort> {
         Ok(self
             .call(|g, s, a| g.call_execute(s, a))?
-            .map(report)
-            .map_err(step_failure))
+            .map(|r| report(&self.rt.limits, r))
+            .map_err(|f| step_failure(&self.rt.limits, f)))
     }
 
     /// Calls `check-postconditions`.
     pub fn check_postconditions(&mut self) -> Result<Result<(), Vec<ConditionFailure>>, Abort> {
         Ok(self
             .call(|g, s, a| g.call_check_postconditions(s, a))?
-            .map_err(failures))
+            .map_err(|f| failures(&self.rt.limits, f)))
     }
 
     /// World-model changes committed by this instance so far.
@@ -560,23 +602,52 @@ impl Instance<'_> {
     }
 }
 
-fn report(r: guest::ExecutionReport) -> Report {
-    Report {
-        summary: r.summary,
-        values: r
-            .values
-            .into_iter()
-            .map(|a| (a.name, crate::bindings::value_in(a.value)))
-            .collect(),
+fn report(limits: &crate::Limits, r: guest::ExecutionReport) -> Report {
+    let mut room = Room::new(limits.report, limits.text);
+    let summary = room.take(r.summary);
+    let mut values = Vec::new();
+    for a in r.values {
+        if !room.fits() {
+            continue;
+        }
+        let name = room.take(a.name);
+        let value = match crate::bindings::value_in(a.value) {
+            skillhost_world::Value::Text(t) => skillhost_world::Value::Text(room.take(t)),
+            v => v,
+        };
+        values.push((name, value));
+    }
+    if room.dropped > 0 {
+        values.push((
+            "values-left-out".into(),
+            skillhost_world::Value::Int(room.dropped as i64),
+        ));
+    }
+    Report { summary, values }
+}
+
+fn step_failure(limits: &crate::Limits, f: guest::StepFailure) -> StepFailure {
+    StepFailure {
+        step: clip::text(f.step, limits.text),
+        reason: clip::text(f.reason, limits.text),
+        cause: f.cause.as_ref().map(primitive_error_in),
     }
 }
 
-fn step_failure(f: guest::StepFailure) -> StepFailure {
-    StepFailure {
-        step: f.step,
-        reason: f.reason,
-        cause: f.cause.as_ref().map(primitive_error_in),
-    }
+/// The write scope of an execution with `args` on `ctx`.
+fn write_scope(ctx: &Context, args: &[guest::Argument]) -> crate::scope::Scope {
+    let robot = ctx
+        .robot
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .info()
+        .id;
+    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    let entities = args.iter().filter_map(|a| match &a.value {
+        guest::ArgumentValue::Entity(id) => Some(id.as_str()),
+        guest::ArgumentValue::Number(_) => None,
+    });
+    crate::scope::Scope::new(&*world, &robot, entities)
 }
 
 /// Why an instance could not be created.
@@ -622,7 +693,9 @@ impl Runtime {
             ctx.world.clone(),
             Some(ctx.robot.clone()),
             &self.limits,
+            ctx.cancel.clone(),
         ));
+        store.data_mut().set_scope(write_scope(ctx, &guest_args));
         match skill.pre.instantiate(&mut store) {
             Ok(plugin) => Ok(Instance {
                 rt: self,
@@ -718,15 +791,17 @@ impl Runtime {
         let mut store = Store::new(&self.engine, state);
         store.limiter(|s| &mut s.limiter);
         store.set_hostcall_fuel(self.limits.hostcall_data);
-        store.epoch_deadline_trap();
+        // Every tick looks at the deadline and the cancel flag (`budget::on_tick`).
+        store.epoch_deadline_callback(crate::budget::on_tick);
         // Instantiation runs guest code too: it gets a budget of its own.
-        store.set_epoch_deadline(self.budget_ticks());
+        self.arm_budget(&mut store);
         store
     }
 
-    /// The per-call time budget in epoch ticks.
-    fn budget_ticks(&self) -> u64 {
-        (self.limits.call_time.as_nanos() / TICK.as_nanos()) as u64 + 1
+    /// Starts the budget of one guest call: its deadline from now, checked every tick.
+    fn arm_budget(&self, store: &mut Store<HostState>) {
+        store.data_mut().budget.deadline = Instant::now() + self.limits.call_time;
+        store.set_epoch_deadline(1);
     }
 
     /// Calls `describe` on an instance of its own with an empty world and no robot.
@@ -735,7 +810,12 @@ impl Runtime {
         pre: &crate::bindings::SkillPluginPre<HostState>,
     ) -> Result<guest::Descriptor, Abort> {
         let world: SharedWorld = Default::default();
-        let mut store = self.store(HostState::new(world.clone(), None, &self.limits));
+        let mut store = self.store(HostState::new(
+            world.clone(),
+            None,
+            &self.limits,
+            Cancel::new(),
+        ));
         let plugin = pre
             .instantiate(&mut store)
             .map_err(|e| classify(self, &store, e))?;

@@ -8,6 +8,7 @@ use crate::bindings::{
     capability_out, pose_in, pose_out, primitive_error_out, value_in, value_out, vec_in, vec_out,
     world_error_out,
 };
+use crate::budget::{Budget, Cancel, HostStop};
 use crate::exec::{LogLevel, LogLine, PrimitiveCall};
 use crate::sandbox::{CappedPipe, Captured, Limiter, Limits};
 use crate::{SharedRobot, SharedWorld};
@@ -32,10 +33,35 @@ pub(crate) struct HostState {
     pub log_dropped: u64,
     limits: Limits,
     pub calls: Vec<PrimitiveCall>,
+    /// The deadline of the call in progress and the execution's cancel flag.
+    pub budget: Budget,
+    /// Entities the world model held when the execution started.
+    entities_at_start: usize,
+    /// Entities this execution added (counted when recorded, kept or not).
+    entities_added: usize,
+    /// What the execution may write (`None`: anything, for `describe`'s empty world).
+    scope: Option<crate::scope::Scope>,
+}
+
+/// A guest-facing result of a host import that may also stop the guest.
+type Trap<T> = wasmtime::Result<T>;
+
+fn stop(s: HostStop) -> wasmtime::Error {
+    wasmtime::Error::new(s)
 }
 
 impl HostState {
-    pub fn new(world: SharedWorld, robot: Option<SharedRobot>, limits: &Limits) -> HostState {
+    pub fn new(
+        world: SharedWorld,
+        robot: Option<SharedRobot>,
+        limits: &Limits,
+        cancel: Cancel,
+    ) -> HostState {
+        let entities_at_start = world
+            .read()
+            .unwrap_or_else(|p| p.into_inner())
+            .entities()
+            .len();
         let pipe = CappedPipe {
             inner: Arc::new(Mutex::new(Captured::default())),
             cap: limits.output,
@@ -43,10 +69,7 @@ impl HostState {
         HostState {
             wasi: crate::sandbox::wasi_ctx(&pipe),
             table: ResourceTable::new(),
-            limiter: Limiter {
-                memory: limits.memory,
-                refused: None,
-            },
+            limiter: Limiter::new(limits.memory),
             output: pipe.inner,
             world,
             robot,
@@ -56,7 +79,27 @@ impl HostState {
             log_dropped: 0,
             limits: limits.clone(),
             calls: Vec::new(),
+            budget: Budget::new(cancel),
+            entities_at_start,
+            entities_added: 0,
+            scope: None,
         }
+    }
+
+    /// Limits the execution's writes to `scope`.
+    pub fn set_scope(&mut self, scope: crate::scope::Scope) {
+        self.scope = Some(scope);
+    }
+
+    /// The store's resource table (WASI pollables live there).
+    pub fn table(&mut self) -> &mut ResourceTable {
+        &mut self.table
+    }
+
+    /// Every import starts here: a guest past its deadline or cancelled stops now,
+    /// even if it spends all its time in host calls.
+    fn enter(&self) -> Trap<()> {
+        self.budget.check().map_err(stop)
     }
 
     fn read<R>(&self, f: impl FnOnce(&dyn View) -> R) -> R {
@@ -64,17 +107,120 @@ impl HostState {
         f(&self.tx.view(&world))
     }
 
-    fn write(&mut self, change: Change) -> Result<bool, types::WorldError> {
+    /// Records a world-model write after the per-call and per-execution limits.
+    fn write(&mut self, change: Change) -> Trap<Result<bool, types::WorldError>> {
+        self.enter()?;
+        if self.tx.changes().len() >= self.limits.changes {
+            return Err(stop(HostStop::Limit(format!(
+                "more than {} world-model changes in one call",
+                self.limits.changes
+            ))));
+        }
+        // Past a limit the call stops (and its writes are discarded): a skill that
+        // floods the model is not left to decide what to keep of it.
+        self.check_sizes(&change)
+            .map_err(|e| stop(HostStop::Limit(e)))?;
+        if let Some(scope) = &self.scope
+            && let Err(e) = scope.allows(&change)
+        {
+            return Ok(Err(world_invalid(e)));
+        }
+        if matches!(change, Change::AddEntity { .. }) {
+            if self.entities_added >= self.limits.new_entities {
+                return Err(stop(HostStop::Limit(format!(
+                    "an execution may add at most {} entities",
+                    self.limits.new_entities
+                ))));
+            }
+            if self.entities_at_start + self.entities_added >= self.limits.world_entities {
+                return Err(stop(HostStop::Limit(format!(
+                    "the world model may hold at most {} entities",
+                    self.limits.world_entities
+                ))));
+            }
+        }
+        let added = match &change {
+            Change::AddEntity { entity } => Some(entity.id.clone()),
+            _ => None,
+        };
         let world = self.world.read().unwrap_or_else(|p| p.into_inner());
-        self.tx.record(&world, change).map_err(world_error_out)
+        let r = self.tx.record(&world, change).map_err(world_error_out);
+        drop(world);
+        if r.is_ok()
+            && let Some(id) = added
+        {
+            self.entities_added += 1;
+            if let Some(scope) = &mut self.scope {
+                scope.add(id);
+            }
+        }
+        Ok(r)
     }
 
-    /// Runs a primitive on the robot and records the call in the trace.
+    /// Every text a write carries is within the text limit.
+    fn check_sizes(&self, change: &Change) -> Result<(), String> {
+        let max = self.limits.text;
+        let check = |what: &str, text: &str| {
+            if text.len() > max {
+                Err(format!(
+                    "{what} is {} bytes long (limit {max} bytes)",
+                    text.len()
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        let value = |name: &str, v: &wm::Value| match v {
+            wm::Value::Text(t) => check(&format!("text value of `{name}`"), t),
+            _ => Ok(()),
+        };
+        match change {
+            Change::AddEntity { entity } => {
+                check("entity id", &entity.id)?;
+                check("entity kind", &entity.kind)?;
+                if entity.attributes.len() > 256 {
+                    return Err(format!(
+                        "entity `{}` has {} attributes (limit 256)",
+                        entity.id,
+                        entity.attributes.len()
+                    ));
+                }
+                for (n, v) in &entity.attributes {
+                    check("attribute name", n)?;
+                    value(n, v)?;
+                }
+                Ok(())
+            }
+            Change::SetAttribute { id, name, value: v } => {
+                check("entity id", id)?;
+                check("attribute name", name)?;
+                value(name, v)
+            }
+            Change::RemoveEntity { id }
+            | Change::SetPose { id, .. }
+            | Change::RemoveAttribute { id, .. } => check("entity id", id),
+            Change::AddRelation { relation } | Change::RemoveRelation { relation } => {
+                check("relation name", &relation.name)?;
+                check("relation subject", &relation.subject)?;
+                check("relation object", &relation.object)
+            }
+        }
+    }
+
+    /// Runs a primitive on the robot and records the call in the trace. The budget is
+    /// checked before (and after: a slow primitive does not buy the guest more time).
     fn primitive<R>(
         &mut self,
         call: &'static str,
         f: impl FnOnce(&mut dyn rb::Robot) -> rb::Result<R>,
-    ) -> Result<R, types::PrimitiveError> {
+    ) -> Trap<Result<R, types::PrimitiveError>> {
+        self.enter()?;
+        if self.calls.len() >= self.limits.primitive_calls {
+            return Err(stop(HostStop::Limit(format!(
+                "more than {} primitive calls in one execution",
+                self.limits.primitive_calls
+            ))));
+        }
         let (result, duration) = match &self.robot {
             Some(robot) => {
                 let mut robot = robot.lock().unwrap_or_else(|p| p.into_inner());
@@ -94,7 +240,8 @@ impl HostState {
             duration,
             error: result.as_ref().err().map(|e| e.to_string()),
         });
-        result.map_err(primitive_error_out)
+        self.enter()?;
+        Ok(result.map_err(primitive_error_out))
     }
 
     fn peek<R>(&self, f: impl FnOnce(&dyn rb::Robot) -> R, default: R) -> R {
@@ -150,22 +297,26 @@ fn relation_in(r: world_model::Relation) -> wm::Relation {
 }
 
 impl world_model::Host for HostState {
-    fn get(&mut self, id: String) -> Result<world_model::Entity, types::WorldError> {
-        self.read(|v| v.entity(&id).map(entity_out))
-            .map_err(world_error_out)
+    fn get(&mut self, id: String) -> Trap<Result<world_model::Entity, types::WorldError>> {
+        self.enter()?;
+        Ok(self
+            .read(|v| v.entity(&id).map(entity_out))
+            .map_err(world_error_out))
     }
 
     fn find(
         &mut self,
         filter: world_model::Query,
-    ) -> Result<Vec<world_model::Entity>, types::WorldError> {
+    ) -> Trap<Result<Vec<world_model::Entity>, types::WorldError>> {
+        self.enter()?;
         let near = match filter.near {
-            Some(s) => Some(wm::Sphere {
-                center: vec_in(&s.center, "near-query centre")
-                    .map_err(world_invalid)?
-                    .into(),
-                radius: s.radius,
-            }),
+            Some(s) => match vec_in(&s.center, "near-query centre") {
+                Ok(c) => Some(wm::Sphere {
+                    center: c.into(),
+                    radius: s.radius,
+                }),
+                Err(e) => return Ok(Err(world_invalid(e))),
+            },
             None => None,
         };
         let query = wm::Query {
@@ -174,11 +325,12 @@ impl world_model::Host for HostState {
             near,
             at: filter.at,
         };
-        self.read(|v| {
-            v.find(&query)
-                .map(|es| es.into_iter().map(entity_out).collect())
-        })
-        .map_err(world_error_out)
+        Ok(self
+            .read(|v| {
+                v.find(&query)
+                    .map(|es| es.into_iter().map(entity_out).collect())
+            })
+            .map_err(world_error_out))
     }
 
     fn relations(
@@ -186,8 +338,9 @@ impl world_model::Host for HostState {
         name: Option<String>,
         subject: Option<String>,
         object: Option<String>,
-    ) -> Vec<world_model::Relation> {
-        self.read(|v| {
+    ) -> Trap<Vec<world_model::Relation>> {
+        self.enter()?;
+        Ok(self.read(|v| {
             v.relations(name.as_deref(), subject.as_deref(), object.as_deref())
                 .into_iter()
                 .map(|r| world_model::Relation {
@@ -196,50 +349,65 @@ impl world_model::Host for HostState {
                     object: r.object,
                 })
                 .collect()
-        })
+        }))
     }
 
-    fn set_pose(&mut self, id: String, pose: types::Pose) -> Result<(), types::WorldError> {
-        let pose = pose_in(&pose).map_err(world_invalid)?;
-        self.write(Change::SetPose { id, pose }).map(|_| ())
+    fn set_pose(&mut self, id: String, pose: types::Pose) -> Trap<Result<(), types::WorldError>> {
+        let pose = match pose_in(&pose) {
+            Ok(p) => p,
+            Err(e) => return Ok(Err(world_invalid(e))),
+        };
+        Ok(self.write(Change::SetPose { id, pose })?.map(|_| ()))
     }
 
     fn set_attribute(
         &mut self,
         id: String,
         attribute: types::Attribute,
-    ) -> Result<(), types::WorldError> {
+    ) -> Trap<Result<(), types::WorldError>> {
         let change = Change::SetAttribute {
             id,
             name: attribute.name,
             value: value_in(attribute.value),
         };
-        self.write(change).map(|_| ())
+        Ok(self.write(change)?.map(|_| ()))
     }
 
-    fn remove_attribute(&mut self, id: String, name: String) -> Result<bool, types::WorldError> {
+    fn remove_attribute(
+        &mut self,
+        id: String,
+        name: String,
+    ) -> Trap<Result<bool, types::WorldError>> {
         self.write(Change::RemoveAttribute { id, name })
     }
 
-    fn add_relation(&mut self, relation: world_model::Relation) -> Result<(), types::WorldError> {
-        self.write(Change::AddRelation {
-            relation: relation_in(relation),
-        })
-        .map(|_| ())
+    fn add_relation(
+        &mut self,
+        relation: world_model::Relation,
+    ) -> Trap<Result<(), types::WorldError>> {
+        Ok(self
+            .write(Change::AddRelation {
+                relation: relation_in(relation),
+            })?
+            .map(|_| ()))
     }
 
     fn remove_relation(
         &mut self,
         relation: world_model::Relation,
-    ) -> Result<bool, types::WorldError> {
+    ) -> Trap<Result<bool, types::WorldError>> {
         self.write(Change::RemoveRelation {
             relation: relation_in(relation),
         })
     }
 
-    fn add_entity(&mut self, entity: world_model::Entity) -> Result<(), types::WorldError> {
-        let pose = pose_in(&entity.pose).map_err(world_invalid)?;
-        let size = vec_in(&entity.size, "entity size").map_err(world_invalid)?;
+    fn add_entity(&mut self, entity: world_model::Entity) -> Trap<Result<(), types::WorldError>> {
+        let parts = pose_in(&entity.pose)
+            .and_then(|pose| vec_in(&entity.size, "entity size").map(|size| (pose, size)));
+        let (pose, size) = match parts {
+            Ok(p) => p,
+            Err(e) => return Ok(Err(world_invalid(e))),
+        };
         let entity = wm::Entity {
             id: entity.id,
             kind: entity.kind,
@@ -251,48 +419,70 @@ impl world_model::Host for HostState {
                 .map(|a| (a.name, value_in(a.value)))
                 .collect(),
         };
-        self.write(Change::AddEntity { entity }).map(|_| ())
+        Ok(self.write(Change::AddEntity { entity })?.map(|_| ()))
     }
 
-    fn remove_entity(&mut self, id: String) -> Result<(), types::WorldError> {
-        self.write(Change::RemoveEntity { id }).map(|_| ())
+    fn remove_entity(&mut self, id: String) -> Trap<Result<(), types::WorldError>> {
+        Ok(self.write(Change::RemoveEntity { id })?.map(|_| ()))
     }
 }
 
+/// How far from a detection's centre (beyond half its diagonal) a modelled entity
+/// counts as the one perceived [m].
+const PERCEIVED_MARGIN: f64 = 0.05;
+
+/// Largest distance a guarded arm motion may be asked to travel [m].
+const MAX_GUARD_DISTANCE: f64 = 10.0;
+/// Largest grip force a skill may ask for [N].
+const MAX_GRIP_FORCE: f64 = 10_000.0;
+
 impl arm::Host for HostState {
-    fn move_to(&mut self, target: types::Pose) -> Result<arm::MotionReport, types::PrimitiveError> {
-        let target = pose_in(&target).map_err(invalid)?;
-        let r = self.primitive("arm.move-to", |r| r.move_to(&target))?;
-        Ok(arm::MotionReport {
-            strategy: match r.strategy {
-                rb::MotionStrategy::Planned => arm::MotionStrategy::Planned,
-                rb::MotionStrategy::Blind => arm::MotionStrategy::Blind,
-            },
-            duration: r.duration,
-        })
+    fn move_to(
+        &mut self,
+        target: types::Pose,
+    ) -> Trap<Result<arm::MotionReport, types::PrimitiveError>> {
+        let target = match pose_in(&target) {
+            Ok(t) => t,
+            Err(e) => return Ok(Err(invalid(e))),
+        };
+        Ok(self
+            .primitive("arm.move-to", |r| r.move_to(&target))?
+            .map(|r| arm::MotionReport {
+                strategy: match r.strategy {
+                    rb::MotionStrategy::Planned => arm::MotionStrategy::Planned,
+                    rb::MotionStrategy::Blind => arm::MotionStrategy::Blind,
+                },
+                duration: r.duration,
+            }))
     }
 
     fn move_guarded(
         &mut self,
         direction: types::Vec3,
         guard: arm::Guard,
-    ) -> Result<arm::GuardedReport, types::PrimitiveError> {
-        let dir = vec_in(&direction, "direction").map_err(invalid)?;
+    ) -> Trap<Result<arm::GuardedReport, types::PrimitiveError>> {
+        let dir = match vec_in(&direction, "direction") {
+            Ok(d) => d,
+            Err(e) => return Ok(Err(invalid(e))),
+        };
         if dir.norm() < 1e-9 {
-            return Err(invalid("direction must not be the zero vector".into()));
+            return Ok(Err(invalid("direction must not be the zero vector".into())));
         }
-        if !(guard.max_distance.is_finite() && guard.max_distance > 0.0) {
-            return Err(invalid(format!(
-                "guard max-distance {} must be finite and > 0",
+        if !(guard.max_distance.is_finite()
+            && guard.max_distance > 0.0
+            && guard.max_distance <= MAX_GUARD_DISTANCE)
+        {
+            return Ok(Err(invalid(format!(
+                "guard max-distance {} must be in (0, {MAX_GUARD_DISTANCE}] m",
                 guard.max_distance
-            )));
+            ))));
         }
         if let Some(f) = guard.max_force
-            && !(f.is_finite() && f > 0.0)
+            && !(f.is_finite() && f > 0.0 && f <= MAX_GRIP_FORCE)
         {
-            return Err(invalid(format!(
-                "guard max-force {f} must be finite and > 0"
-            )));
+            return Ok(Err(invalid(format!(
+                "guard max-force {f} must be in (0, {MAX_GRIP_FORCE}] N"
+            ))));
         }
         let guard = rb::Guard {
             max_distance: guard.max_distance,
@@ -300,26 +490,33 @@ impl arm::Host for HostState {
             max_force: guard.max_force,
         };
         let dir = dir.normalize();
-        let r = self.primitive("arm.move-guarded", |r| r.move_guarded(&dir, &guard))?;
-        Ok(arm::GuardedReport {
-            stopped_by: match r.stopped_by {
-                rb::StopReason::Contact(with) => arm::StopReason::Contact(with),
-                rb::StopReason::Force(f) => arm::StopReason::Force(f),
-                rb::StopReason::Distance => arm::StopReason::Distance,
-            },
-            travelled: r.travelled,
-            pose: pose_out(&r.pose),
-            duration: r.duration,
+        Ok(self
+            .primitive("arm.move-guarded", |r| r.move_guarded(&dir, &guard))?
+            .map(|r| arm::GuardedReport {
+                stopped_by: match r.stopped_by {
+                    rb::StopReason::Contact(with) => arm::StopReason::Contact(with),
+                    rb::StopReason::Force(f) => arm::StopReason::Force(f),
+                    rb::StopReason::Distance => arm::StopReason::Distance,
+                },
+                travelled: r.travelled,
+                pose: pose_out(&r.pose),
+                duration: r.duration,
+            }))
+    }
+
+    fn current_pose(&mut self) -> Trap<types::Pose> {
+        self.enter()?;
+        Ok(pose_out(
+            &self.peek(|r| r.tool_pose(), rb::Isometry::identity()),
+        ))
+    }
+
+    fn can_reach(&mut self, target: types::Pose) -> Trap<Result<bool, types::PrimitiveError>> {
+        self.enter()?;
+        Ok(match pose_in(&target) {
+            Ok(t) => Ok(self.peek(|r| r.can_reach(&t), false)),
+            Err(e) => Err(invalid(e)),
         })
-    }
-
-    fn current_pose(&mut self) -> types::Pose {
-        pose_out(&self.peek(|r| r.tool_pose(), rb::Isometry::identity()))
-    }
-
-    fn can_reach(&mut self, target: types::Pose) -> Result<bool, types::PrimitiveError> {
-        let target = pose_in(&target).map_err(invalid)?;
-        Ok(self.peek(|r| r.can_reach(&target), false))
     }
 }
 
@@ -335,30 +532,35 @@ fn status_out(s: rb::GripperStatus) -> gripper::GripperStatus {
 }
 
 impl gripper::Host for HostState {
-    fn open(&mut self, width: f64) -> Result<gripper::GripperStatus, types::PrimitiveError> {
-        if !width.is_finite() {
-            return Err(invalid(format!("gripper width {width} is not finite")));
+    fn open(&mut self, width: f64) -> Trap<Result<gripper::GripperStatus, types::PrimitiveError>> {
+        if !(width.is_finite() && width >= 0.0) {
+            return Ok(Err(invalid(format!(
+                "gripper width {width} must be finite and non-negative"
+            ))));
         }
-        self.primitive("gripper.open", |r| r.open(width))
-            .map(status_out)
+        Ok(self
+            .primitive("gripper.open", |r| r.open(width))?
+            .map(status_out))
     }
 
-    fn close(&mut self, force: f64) -> Result<gripper::GripperStatus, types::PrimitiveError> {
-        if !(force.is_finite() && force >= 0.0) {
-            return Err(invalid(format!(
-                "grip force {force} must be finite and non-negative"
-            )));
+    fn close(&mut self, force: f64) -> Trap<Result<gripper::GripperStatus, types::PrimitiveError>> {
+        if !(force.is_finite() && (0.0..=MAX_GRIP_FORCE).contains(&force)) {
+            return Ok(Err(invalid(format!(
+                "grip force {force} must be in [0, {MAX_GRIP_FORCE}] N"
+            ))));
         }
-        self.primitive("gripper.close", |r| r.close(force))
-            .map(status_out)
+        Ok(self
+            .primitive("gripper.close", |r| r.close(force))?
+            .map(status_out))
     }
 
-    fn status(&mut self) -> gripper::GripperStatus {
+    fn status(&mut self) -> Trap<gripper::GripperStatus> {
+        self.enter()?;
         let idle = rb::GripperStatus {
             width: 0.0,
             state: rb::GripState::NoPart,
         };
-        status_out(self.peek(|r| r.gripper_status(), idle))
+        Ok(status_out(self.peek(|r| r.gripper_status(), idle)))
     }
 }
 
@@ -366,18 +568,25 @@ impl base::Host for HostState {
     fn navigate_to(
         &mut self,
         goal: types::Pose,
-    ) -> Result<base::NavigationReport, types::PrimitiveError> {
-        let goal = pose_in(&goal).map_err(invalid)?;
-        let r = self.primitive("base.navigate-to", |r| r.navigate_to(&goal))?;
-        Ok(base::NavigationReport {
-            pose: pose_out(&r.pose),
-            distance: r.distance,
-            duration: r.duration,
-        })
+    ) -> Trap<Result<base::NavigationReport, types::PrimitiveError>> {
+        let goal = match pose_in(&goal) {
+            Ok(g) => g,
+            Err(e) => return Ok(Err(invalid(e))),
+        };
+        Ok(self
+            .primitive("base.navigate-to", |r| r.navigate_to(&goal))?
+            .map(|r| base::NavigationReport {
+                pose: pose_out(&r.pose),
+                distance: r.distance,
+                duration: r.duration,
+            }))
     }
 
-    fn current_pose(&mut self) -> types::Pose {
-        pose_out(&self.peek(|r| r.base_pose(), rb::Isometry::identity()))
+    fn current_pose(&mut self) -> Trap<types::Pose> {
+        self.enter()?;
+        Ok(pose_out(
+            &self.peek(|r| r.base_pose(), rb::Isometry::identity()),
+        ))
     }
 }
 
@@ -385,35 +594,66 @@ impl perception::Host for HostState {
     fn detect(
         &mut self,
         region: Option<perception::Region>,
-    ) -> Result<Vec<perception::Detection>, types::PrimitiveError> {
+    ) -> Trap<Result<Vec<perception::Detection>, types::PrimitiveError>> {
         let region = match region {
             Some(r) => {
-                let size = vec_in(&r.size, "region size").map_err(invalid)?;
+                let size = match vec_in(&r.size, "region size") {
+                    Ok(s) => s,
+                    Err(e) => return Ok(Err(invalid(e))),
+                };
                 if size.iter().any(|v| *v <= 0.0) {
-                    return Err(invalid("region size must be > 0 along every axis".into()));
+                    return Ok(Err(invalid(
+                        "region size must be > 0 along every axis".into(),
+                    )));
                 }
-                Some(rb::Region {
-                    center: pose_in(&r.center).map_err(invalid)?,
-                    size,
-                })
+                let center = match pose_in(&r.center) {
+                    Ok(c) => c,
+                    Err(e) => return Ok(Err(invalid(e))),
+                };
+                Some(rb::Region { center, size })
             }
             None => None,
         };
         let seen = self.primitive("perception.detect", |r| r.detect(region.as_ref()))?;
-        Ok(seen
-            .into_iter()
-            .map(|d| perception::Detection {
-                kind: d.kind,
-                label: d.label,
-                pose: pose_out(&d.pose),
-                size: vec_out(&d.size),
-            })
-            .collect())
+        if let Ok(seen) = &seen
+            && self.scope.is_some()
+        {
+            // Perceived: what a code names, and what the model has where something
+            // was seen (a detection by object model carries no id).
+            let mut ids: Vec<String> = seen.iter().filter_map(|d| d.label.clone()).collect();
+            self.read(|v| {
+                for e in v.entities() {
+                    let p = e.pose.translation.vector;
+                    if seen.iter().any(|d| {
+                        (d.pose.translation.vector - p).norm()
+                            <= d.size.norm() / 2.0 + PERCEIVED_MARGIN
+                    }) {
+                        ids.push(e.id.clone());
+                    }
+                }
+            });
+            if let Some(scope) = &mut self.scope {
+                for id in &ids {
+                    scope.perceived(id);
+                }
+            }
+        }
+        Ok(seen.map(|seen| {
+            seen.into_iter()
+                .map(|d| perception::Detection {
+                    kind: d.kind,
+                    label: d.label,
+                    pose: pose_out(&d.pose),
+                    size: vec_out(&d.size),
+                })
+                .collect()
+        }))
     }
 }
 
 impl robot::Host for HostState {
-    fn info(&mut self) -> robot::RobotInfo {
+    fn info(&mut self) -> Trap<robot::RobotInfo> {
+        self.enter()?;
         let info = self
             .peek(|r| Some(r.info()), None)
             .unwrap_or(rb::RobotInfo {
@@ -423,18 +663,19 @@ impl robot::Host for HostState {
                 gripper_max_width: 0.0,
                 rack: None,
             });
-        robot::RobotInfo {
+        Ok(robot::RobotInfo {
             profile: info.profile,
             id: info.id,
             capabilities: info.capabilities.into_iter().map(capability_out).collect(),
             gripper_max_width: info.gripper_max_width,
             rack: info.rack,
-        }
+        })
     }
 }
 
 impl log::Host for HostState {
-    fn log(&mut self, level: log::Level, message: String) {
+    fn log(&mut self, level: log::Level, message: String) -> Trap<()> {
+        self.enter()?;
         let mut message = message;
         if message.len() > self.limits.log_line {
             let mut cut = self.limits.log_line;
@@ -446,7 +687,7 @@ impl log::Host for HostState {
         }
         if self.log_bytes + message.len() > self.limits.log {
             self.log_dropped += 1;
-            return;
+            return Ok(());
         }
         self.log_bytes += message.len();
         let level = match level {
@@ -458,5 +699,6 @@ impl log::Host for HostState {
         };
         tracing::debug!(target: "skill", ?level, "{message}");
         self.logs.push(LogLine { level, message });
+        Ok(())
     }
 }

@@ -20,6 +20,7 @@
 //! let ctx = Context {
 //!     world: Arc::new(RwLock::new(Default::default())),
 //!     robot: Arc::new(Mutex::new(TestBot::new())),
+//!     cancel: Default::default(),
 //! };
 //! let run = rt.execute(&skill, &ctx, &[Argument::entity("object", "BOX-1")])?;
 //! println!("{}", run.outcome);
@@ -29,16 +30,22 @@
 #![deny(missing_docs)]
 
 mod bindings;
+mod budget;
 pub mod cache;
+mod clip;
 mod error;
 mod exec;
 mod host;
 mod imports;
 mod load;
+mod precheck;
 mod sandbox;
+mod scope;
+mod slots;
 pub mod testcell;
 
 pub use bindings::{PACKAGE, PACKAGE_VERSION};
+pub use budget::Cancel;
 pub use cache::CompileCache;
 pub use error::{ExecError, LoadError, RuntimeError};
 pub use exec::{
@@ -69,6 +76,8 @@ pub struct Runtime {
     engine: wasmtime::Engine,
     linker: wasmtime::component::Linker<host::HostState>,
     limits: Limits,
+    /// Compiling and describing: a few at a time.
+    loads: slots::LoadSlots,
     /// Held for its `Drop`, which stops the epoch thread.
     _ticker: Ticker,
 }
@@ -99,6 +108,7 @@ impl Runtime {
         let mut linker = wasmtime::component::Linker::new(&engine);
         wasmtime_wasi::p2::add_to_linker_sync(&mut linker)
             .map_err(|e| RuntimeError(e.to_string()))?;
+        budget::link_sleeps(&mut linker).map_err(|e| RuntimeError(e.to_string()))?;
         bindings::SkillPlugin::add_to_linker::<_, wasmtime::component::HasSelf<_>>(
             &mut linker,
             |s| s,
@@ -122,6 +132,7 @@ impl Runtime {
         Ok(Runtime {
             engine,
             linker,
+            loads: slots::LoadSlots::new(config.limits.concurrent_loads),
             limits: config.limits,
             _ticker: Ticker {
                 stop,

@@ -81,9 +81,15 @@ impl Runtime {
     /// against the host, and describe itself with a valid descriptor.
     pub fn load(&self, bytes: &[u8], policy: &ImportPolicy) -> Result<Skill, LoadError> {
         check_header(bytes)?;
-        let component = Component::new(&self.engine, bytes)
-            .map_err(|e| LoadError::Compile(format!("{e:#}")))?;
+        let _slot = self.loads.acquire()?;
+        let component = self.compile(bytes)?;
         self.validate(component, bytes, policy)
+    }
+
+    /// The cheap checks, then Cranelift.
+    fn compile(&self, bytes: &[u8]) -> Result<Component, LoadError> {
+        crate::precheck::precheck(bytes, &self.limits)?;
+        Component::new(&self.engine, bytes).map_err(|e| LoadError::Compile(format!("{e:#}")))
     }
 
     /// [`Runtime::load`] with compiled code cached in `cache` (see [`crate::cache`]): a
@@ -96,8 +102,14 @@ impl Runtime {
         cache: &crate::cache::CompileCache,
     ) -> Result<(Skill, bool), LoadError> {
         check_header(bytes)?;
-        let (component, hit) = cache.component(&self.engine, bytes)?;
-        Ok((self.validate(component, bytes, policy)?, hit))
+        let _slot = self.loads.acquire()?;
+        if let Some(component) = cache.get(&self.engine, bytes) {
+            return Ok((self.validate(component, bytes, policy)?, true));
+        }
+        let component = self.compile(bytes)?;
+        let skill = self.validate(component.clone(), bytes, policy)?;
+        cache.put(&self.engine, bytes, &component);
+        Ok((skill, false))
     }
 
     /// Every check after compilation: exports, imports against `policy`, host types,

@@ -7,12 +7,16 @@ use std::time::Duration;
 use wasmtime_wasi::p2::{OutputStream, Pollable, StreamResult};
 use wasmtime_wasi::{WasiCtx, WasiCtxBuilder};
 
-/// Budgets every execution runs under.
+/// Budgets every execution runs under. Each one is checked by the host, whatever the
+/// guest does: exceeding one stops the call with an [`Abort`](crate::Abort) naming it,
+/// and the call's world-model writes are discarded.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Limits {
-    /// Wall-clock budget of one exported call (including time spent in primitives).
+    /// Wall-clock budget of one exported call (including time spent in primitives and
+    /// in the host; a guest sleep returns at the deadline).
     pub call_time: Duration,
-    /// Largest linear memory a skill instance may grow to [bytes].
+    /// Memory an instance may use in all: every linear memory and table it declares or
+    /// grows, added up [bytes].
     pub memory: usize,
     /// Bytes of stdout + stderr kept per execution; the rest is counted and dropped.
     pub output: usize,
@@ -22,6 +26,25 @@ pub struct Limits {
     pub log_line: usize,
     /// Most bytes a guest may pass to the host in one import call.
     pub hostcall_data: usize,
+    /// Primitive calls (arm, gripper, base, perception) per execution.
+    pub primitive_calls: usize,
+    /// World-model changes one exported call may record.
+    pub changes: usize,
+    /// Entities one execution may add to the world model.
+    pub new_entities: usize,
+    /// Entities the world model may hold after a commit.
+    pub world_entities: usize,
+    /// Longest text a guest may hand the host: an id, a kind, an attribute's name or
+    /// text value, a report string [bytes].
+    pub text: usize,
+    /// Bytes of a call's result (summary, values, failures) kept; longer texts are cut
+    /// and extra items dropped, with a note.
+    pub report: usize,
+    /// Largest single function body of a component's core code, checked before
+    /// compiling [bytes]: a compile bomb is refused in microseconds, not minutes.
+    pub function_body: usize,
+    /// Components compiled or described at once; further loads wait their turn.
+    pub concurrent_loads: usize,
 }
 
 impl Default for Limits {
@@ -33,21 +56,62 @@ impl Default for Limits {
             log: 64 << 10,
             log_line: 4 << 10,
             hostcall_data: 4 << 20,
+            primitive_calls: 10_000,
+            changes: 10_000,
+            new_entities: 1_000,
+            world_entities: 50_000,
+            text: 64 << 10,
+            report: 64 << 10,
+            function_body: 1 << 20,
+            concurrent_loads: 2,
         }
     }
 }
 
-/// Enforces the memory budget and remembers whether it had to.
+/// Bytes one table element is counted as (a function reference and its metadata).
+const TABLE_ELEMENT_BYTES: usize = 16;
+
+/// Enforces the memory budget over every memory and table of one store, and
+/// remembers whether it had to.
 #[derive(Debug)]
 pub(crate) struct Limiter {
+    /// The budget [bytes].
     pub memory: usize,
-    /// The size a refused growth asked for, if one was refused.
+    /// Bytes reserved so far by every memory and table.
+    pub used: usize,
+    /// The total a refused growth asked for, if one was refused.
     pub refused: Option<usize>,
+}
+
+impl Limiter {
+    pub fn new(memory: usize) -> Limiter {
+        Limiter {
+            memory,
+            used: 0,
+            refused: None,
+        }
+    }
+
+    /// Accounts for one memory or table growing from `current` to `desired` bytes.
+    fn grow(&mut self, current: usize, desired: usize) -> wasmtime::Result<bool> {
+        let total = self.used.saturating_sub(current).saturating_add(desired);
+        if total > self.memory {
+            self.refused = Some(total);
+            // Trap rather than fail the grow: a Rust guest would abort anyway, and a
+            // trap carries our reason.
+            return Err(wasmtime::Error::new(MemoryRefused {
+                desired: total,
+                limit: self.memory,
+            }));
+        }
+        self.used = total;
+        Ok(true)
+    }
 }
 
 /// The error a refused memory growth traps with.
 #[derive(Debug, thiserror::Error)]
-#[error("memory limit exceeded: growth to {desired} bytes refused (limit {limit} bytes)")]
+#[error("memory limit exceeded: growth to {desired} bytes in all refused (limit {limit} bytes)")]
 pub(crate) struct MemoryRefused {
     pub desired: usize,
     pub limit: usize,
@@ -56,29 +120,23 @@ pub(crate) struct MemoryRefused {
 impl wasmtime::ResourceLimiter for Limiter {
     fn memory_growing(
         &mut self,
-        _current: usize,
+        current: usize,
         desired: usize,
         _max: Option<usize>,
     ) -> wasmtime::Result<bool> {
-        if desired > self.memory {
-            self.refused = Some(desired);
-            // Trap rather than fail the grow: a Rust guest would abort anyway, and a
-            // trap carries our reason.
-            return Err(wasmtime::Error::new(MemoryRefused {
-                desired,
-                limit: self.memory,
-            }));
-        }
-        Ok(true)
+        self.grow(current, desired)
     }
 
     fn table_growing(
         &mut self,
-        _current: usize,
+        current: usize,
         desired: usize,
         _max: Option<usize>,
     ) -> wasmtime::Result<bool> {
-        Ok(desired <= 100_000)
+        self.grow(
+            current.saturating_mul(TABLE_ELEMENT_BYTES),
+            desired.saturating_mul(TABLE_ELEMENT_BYTES),
+        )
     }
 
     fn instances(&self) -> usize {
@@ -222,4 +280,27 @@ pub(crate) fn wasi_ctx(pipe: &CappedPipe) -> WasiCtx {
         .allow_udp(false)
         .allow_ip_name_lookup(false)
         .build()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wasmtime::ResourceLimiter as _;
+
+    #[test]
+    fn the_memory_budget_covers_every_memory_and_table_together() {
+        let mut l = Limiter::new(64 << 20);
+        // Two memories of 40 MiB each: each alone fits, together they do not.
+        assert!(l.memory_growing(0, 40 << 20, None).unwrap());
+        let e = l.memory_growing(0, 40 << 20, None).unwrap_err();
+        assert!(e.to_string().contains("83886080 bytes in all"), "{e}");
+        assert_eq!(l.refused, Some(80 << 20));
+        // Growing the first one within the budget still works: its own size counts once.
+        assert!(l.memory_growing(40 << 20, 60 << 20, None).unwrap());
+        // Tables count too (16 bytes an element).
+        let e = l.table_growing(0, 1 << 20, None).unwrap_err();
+        assert!(e.to_string().contains("refused"), "{e}");
+        assert!(l.table_growing(0, 1000, None).unwrap());
+        assert_eq!(l.used, (60 << 20) + 16_000);
+    }
 }

@@ -36,6 +36,7 @@ fn cell(seed: u64) -> Context {
     Context {
         world: Arc::new(RwLock::new(scenario.world_model(&profile))),
         robot: Arc::new(Mutex::new(SimRobot::new(profile, &scenario, seed))),
+        cancel: Default::default(),
     }
 }
 

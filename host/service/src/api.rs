@@ -1,13 +1,15 @@
 //! The HTTP handlers (see the crate docs for the routes).
 
 use crate::Host;
+use crate::audit::Subject;
+use crate::auth::{Caller, Role};
 use crate::error::ApiError;
 use crate::events::Event;
-use crate::runs::{ResumeError, Work};
+use crate::runs::{QueueFull, ResumeError, Work};
 use axum::body::Bytes;
 use axum::extract::rejection::{BytesRejection, JsonRejection};
-use axum::extract::{DefaultBodyLimit, Path, Query, State};
-use axum::http::StatusCode;
+use axum::extract::{DefaultBodyLimit, Extension, Path, Query, State};
+use axum::http::{HeaderValue, StatusCode, header};
 use axum::response::IntoResponse;
 use axum::response::sse::{KeepAlive, Sse};
 use axum::routing::{delete, get, post, put};
@@ -24,18 +26,28 @@ use tokio_stream::wrappers::BroadcastStream;
 type Shared = State<Arc<Host>>;
 type ApiResult<T> = Result<T, ApiError>;
 
-/// The API's routes over `host`.
+/// The API's routes over `host`, with the access check and audit ([`crate::auth`]),
+/// the submissions' rate limit, the body timeout and JSON for every error answer.
+/// Serve it with [`crate::serve`] (which gives each request the client's address the
+/// rate limit is keyed by).
 pub fn router(host: Arc<Host>) -> Router {
     let limit = host.max_upload;
+    let limiter = host.rate_limit.map(crate::throttle::limiter);
+    // One limiter for every submission route: a client's uploads, tasks and goals
+    // count together.
+    let submit = |route: axum::routing::MethodRouter<Arc<Host>>| match &limiter {
+        Some(l) => route.layer(l.clone()),
+        None => route,
+    };
     Router::new()
         .route("/health", get(health))
-        .route("/skills", get(list_skills).post(upload))
+        .route("/skills", get(list_skills).merge(submit(post(upload))))
         .route("/skills/{name}/activate", post(activate))
         .route("/skills/{name}/rollback", post(rollback))
         .route("/skills/{name}/imports", put(set_imports))
         .route("/skills/{name}/{version}", delete(unload))
-        .route("/tasks", post(submit_task))
-        .route("/goals", post(submit_goal))
+        .route("/tasks", submit(post(submit_task)))
+        .route("/goals", submit(post(submit_goal)))
         .route("/runs", get(list_runs))
         .route("/runs/{id}", get(get_run))
         .route("/runs/{id}/cancel", post(cancel_run))
@@ -44,14 +56,50 @@ pub fn router(host: Arc<Host>) -> Router {
         .route("/world/snapshot", get(world_snapshot))
         .route("/events", get(events))
         .route("/events/log", get(event_log))
+        .route("/audit", get(audit_log))
         .fallback(|| async { ApiError::not_found("not-found", "no such endpoint") })
         .layer(DefaultBodyLimit::max(limit))
+        .layer(tower_http::timeout::RequestBodyTimeoutLayer::new(
+            host.body_timeout,
+        ))
+        .layer(axum::middleware::from_fn_with_state(
+            host.clone(),
+            crate::auth::access,
+        ))
+        .layer(axum::middleware::map_response(crate::jsonerr::json_errors))
         .with_state(host)
+}
+
+/// 503 `queue-full`, with `Retry-After`.
+fn queue_full(e: QueueFull) -> axum::response::Response {
+    let mut r =
+        ApiError::new(StatusCode::SERVICE_UNAVAILABLE, "queue-full", e.to_string()).into_response();
+    r.headers_mut()
+        .insert(header::RETRY_AFTER, HeaderValue::from_static("5"));
+    r
+}
+
+/// Whether `e` (or what caused it) is the body timeout's.
+fn timed_out(e: &(dyn std::error::Error + 'static)) -> bool {
+    let mut cause = Some(e);
+    while let Some(c) = cause {
+        if c.is::<tower_http::timeout::TimeoutError>() {
+            return true;
+        }
+        cause = c.source();
+    }
+    false
 }
 
 fn body(b: Result<Bytes, BytesRejection>) -> ApiResult<Bytes> {
     b.map_err(|e| {
-        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+        if timed_out(&e) {
+            ApiError::new(
+                StatusCode::REQUEST_TIMEOUT,
+                "timeout",
+                "the request body did not arrive within the body timeout (--body-timeout)",
+            )
+        } else if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
             ApiError::new(StatusCode::PAYLOAD_TOO_LARGE, "too-large", e.body_text())
         } else {
             ApiError::malformed(e.body_text())
@@ -68,13 +116,18 @@ fn version(s: &str) -> ApiResult<semver::Version> {
     semver::Version::parse(s).map_err(|e| ApiError::malformed(format!("version `{s}`: {e}")))
 }
 
-async fn health(State(h): Shared) -> impl IntoResponse {
+async fn health(State(h): Shared, caller: Option<Extension<Caller>>) -> impl IntoResponse {
+    // Without a token, a host that requires them says only that it is up.
+    if h.tokens.is_some() && caller.is_none() {
+        return Json(serde_json::json!({ "status": "ok" }));
+    }
     Json(serde_json::json!({
         "status": "ok",
         "robot": h.identity.0,
         "world": h.identity.1,
         "skills": h.registry.list().len(),
         "runs": h.runs.list().len(),
+        "queued": h.runs.queued(),
         "generation": h.registry.generation(),
         "state": h.state.as_ref().map(|s| s.path().display().to_string()),
         "events-unlogged": h.events.unlogged(),
@@ -157,7 +210,8 @@ async fn upload(
                 loaded.active = true;
                 loaded.generation = s.generation;
             }
-            Ok((StatusCode::CREATED, Json(loaded)))
+            let subject = Subject(format!("{} {}", loaded.skill, loaded.version));
+            Ok((StatusCode::CREATED, Extension(subject), Json(loaded)))
         }
         Err(Upload::Registry(e)) => {
             h.events.send(Event::Rejected {
@@ -202,10 +256,35 @@ async fn gated_activate(
 async fn activate(
     State(h): Shared,
     Path(name): Path<String>,
+    caller: Option<Extension<Caller>>,
     j: Result<Json<VersionBody>, JsonRejection>,
 ) -> ApiResult<impl IntoResponse> {
     let v = version(&json(j)?.version)?;
-    Ok(Json(gated_activate(&h, &name, &v).await?))
+    // Activating a version older than the active one is a downgrade: admin only.
+    let role = caller.map_or(Role::ReadOnly, |Extension(c)| c.role);
+    let active = h
+        .registry
+        .list()
+        .into_iter()
+        .find(|s| s.name == name)
+        .and_then(|s| s.active)
+        .and_then(|a| semver::Version::parse(&a).ok());
+    if role < Role::Admin
+        && let Some(active) = active.filter(|a| v < *a)
+    {
+        return Err(ApiError::new(
+            StatusCode::FORBIDDEN,
+            "forbidden",
+            format!(
+                "activating {name} {v}, older than the active {active}, is a downgrade: it needs the admin role"
+            ),
+        ));
+    }
+    let subject = Subject(format!("{name} {v}"));
+    Ok((
+        Extension(subject),
+        Json(gated_activate(&h, &name, &v).await?),
+    ))
 }
 
 async fn rollback(State(h): Shared, Path(name): Path<String>) -> ApiResult<impl IntoResponse> {
@@ -280,10 +359,13 @@ async fn submit_task(
             )
         })?;
     }
-    let id = h
+    match h
         .runs
-        .submit("task", task.name.clone(), Work::Task(task), &h.events);
-    Ok((StatusCode::ACCEPTED, Json(serde_json::json!({ "id": id }))))
+        .submit("task", task.name.clone(), Work::Task(task), &h.events)
+    {
+        Ok(id) => Ok(accepted(id)),
+        Err(e) => Ok(queue_full(e)),
+    }
 }
 
 #[derive(Deserialize)]
@@ -297,10 +379,23 @@ async fn submit_goal(
 ) -> ApiResult<impl IntoResponse> {
     let goal = json(j)?.goal;
     skillhost_domain_check(&goal)?;
-    let id = h
+    match h
         .runs
-        .submit("goal", goal.clone(), Work::Goal(goal), &h.events);
-    Ok((StatusCode::ACCEPTED, Json(serde_json::json!({ "id": id }))))
+        .submit("goal", goal.clone(), Work::Goal(goal), &h.events)
+    {
+        Ok(id) => Ok(accepted(id)),
+        Err(e) => Ok(queue_full(e)),
+    }
+}
+
+/// 202 `{"id"}`.
+fn accepted(id: u64) -> axum::response::Response {
+    (
+        StatusCode::ACCEPTED,
+        Extension(Subject(format!("run {id}"))),
+        Json(serde_json::json!({ "id": id })),
+    )
+        .into_response()
 }
 
 /// A goal must at least parse before it queues (the rest is checked when it runs).
@@ -340,9 +435,12 @@ async fn resume_run(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl 
     match h.runs.resume(id, &h.events) {
         Ok(new) => Ok((
             StatusCode::ACCEPTED,
+            Extension(Subject(format!("run {new} (resumes run {id})"))),
             Json(serde_json::json!({ "id": new, "resumes": id })),
-        )),
+        )
+            .into_response()),
         Err(e @ ResumeError::Unknown(_)) => Err(ApiError::not_found("unknown-run", e.to_string())),
+        Err(ResumeError::QueueFull(e)) => Ok(queue_full(e)),
         Err(e @ ResumeError::AlreadyResumed { .. }) => Err(ApiError::new(
             StatusCode::CONFLICT,
             "already-resumed",
@@ -400,6 +498,19 @@ async fn event_log(State(h): Shared, Query(q): Query<LogQuery>) -> ApiResult<imp
         })
         .collect();
     Ok(Json(events))
+}
+
+async fn audit_log(State(h): Shared, Query(q): Query<LogQuery>) -> ApiResult<impl IntoResponse> {
+    h.audit
+        .list(q.after, q.limit.min(10_000))
+        .map(Json)
+        .map_err(|e| {
+            ApiError::new(
+                StatusCode::INTERNAL_SERVER_ERROR,
+                "state-failed",
+                e.to_string(),
+            )
+        })
 }
 
 async fn world(State(h): Shared) -> impl IntoResponse {

@@ -81,11 +81,38 @@ pub enum Event {
     },
 }
 
-/// Sends events to every subscriber (slow ones miss the oldest) and to the event log.
+/// Events the stored event log keeps unless configured otherwise.
+pub const DEFAULT_KEEP_EVENTS: u64 = 100_000;
+/// Age beyond which stored events go unless configured otherwise [s] (30 days).
+pub const DEFAULT_EVENT_MAX_AGE: u64 = 30 * 24 * 3600;
+
+/// How much of the stored event log is kept (pruned every [`PRUNE_EVERY`] events).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EventRetention {
+    /// The newest events kept.
+    pub keep: u64,
+    /// Older events go [s]; `None` keeps them (up to `keep`).
+    pub max_age: Option<u64>,
+}
+
+impl Default for EventRetention {
+    fn default() -> Self {
+        EventRetention {
+            keep: DEFAULT_KEEP_EVENTS,
+            max_age: Some(DEFAULT_EVENT_MAX_AGE),
+        }
+    }
+}
+
+/// The event log is pruned after every this many events.
+pub const PRUNE_EVERY: u64 = 256;
+
+/// Sends events to every subscriber (slow ones miss the oldest: the stream holds the
+/// last 1024) and to the event log.
 #[derive(Clone)]
 pub struct Events {
     tx: broadcast::Sender<Event>,
-    log: Option<Arc<StateDb>>,
+    log: Option<(Arc<StateDb>, EventRetention)>,
     unlogged: Arc<AtomicU64>,
 }
 
@@ -100,22 +127,30 @@ impl Default for Events {
 }
 
 impl Events {
-    /// A stream whose events are also appended to `state`'s event log.
-    pub fn logged(state: Arc<StateDb>) -> Events {
+    /// A stream whose events are also appended to `state`'s event log, kept to
+    /// `retention` (pruned at once, then every [`PRUNE_EVERY`] events).
+    pub fn logged(state: Arc<StateDb>, retention: EventRetention) -> Events {
+        let _ = state.prune_events(retention.keep, retention.max_age);
         Events {
-            log: Some(state),
+            log: Some((state, retention)),
             ..Events::default()
         }
     }
 
     /// Logs `e`, then sends it (dropped when nobody listens).
     pub fn send(&self, e: Event) {
-        if let Some(log) = &self.log {
+        if let Some((log, retention)) = &self.log {
             let written = serde_json::to_string(&e)
                 .ok()
-                .is_some_and(|j| log.append_event(&j).is_ok());
-            if !written {
-                self.unlogged.fetch_add(1, Ordering::Relaxed);
+                .and_then(|j| log.append_event(&j).ok());
+            match written {
+                Some(seq) if seq % PRUNE_EVERY == 0 => {
+                    let _ = log.prune_events(retention.keep, retention.max_age);
+                }
+                Some(_) => {}
+                None => {
+                    self.unlogged.fetch_add(1, Ordering::Relaxed);
+                }
             }
         }
         let _ = self.tx.send(e);

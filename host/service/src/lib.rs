@@ -17,30 +17,59 @@
 //! GET    /world/snapshot              the whole model (kinds too), for --load-world
 //! GET    /events                      Server-Sent Events, one JSON event each
 //! GET    /events/log?after=N          the stored event log (with a state directory)
+//! GET    /audit?after=N               the audit log (admin)
 //! ```
+//!
+//! With [`HostOptions::tokens`] every request but `GET /health` needs a bearer token
+//! whose role allows it ([`auth`]); [`serve`] is the accept loop (timeouts, connection
+//! cap, TLS); submissions are rate-limited per client ([`RateLimit`]) and the queue is
+//! bounded ([`RunLimits`]).
 //!
 //! With a state directory ([`HostOptions::state`], docs/state.md) the world model, the
 //! registry, the runs, the event log and the simulator's state survive a crash.
 //!
-//! Errors are JSON `{"error": {"code", "message"}}` with a fitting status.
+//! Errors are JSON `{"error": {"code", "message"}}` with a fitting status — every
+//! error, also those axum and hyper answer themselves (405, 414, 431: [`jsonerr`]).
 
 #![deny(missing_docs)]
 
 mod api;
+pub mod audit;
+pub mod auth;
 mod error;
 mod events;
 mod gate;
+pub mod jsonerr;
 mod persist;
 mod runs;
+mod server;
 mod signed;
+mod throttle;
 mod watch;
 
 pub use api::router;
+pub use audit::{Audit, AuditOptions, AuditRecord};
+pub use auth::{Caller, Role, TokenFileError, Tokens};
 pub use error::{ApiError, StartError};
-pub use events::{Event, Events};
+pub use events::{Event, EventRetention, Events};
 pub use gate::Gate;
 pub use persist::load_world;
-pub use runs::{ResumeError, RunRecord, RunState, Runs, Work};
+pub use runs::{
+    QueueFull, ResumeError, RunLimits, RunRecord, RunState, RunStore, Runs, Work, bounded_report,
+};
+pub use server::{ServeOptions, serve};
+pub use throttle::RateLimit;
+
+/// The limits' defaults, for `--help`.
+pub mod defaults {
+    pub use crate::audit::DEFAULT_AUDIT_KEEP;
+    pub use crate::events::{DEFAULT_EVENT_MAX_AGE, DEFAULT_KEEP_EVENTS};
+    pub use crate::runs::{DEFAULT_KEEP_RUNS, DEFAULT_MAX_QUEUED, DEFAULT_MAX_REPORT};
+    pub use crate::server::{DEFAULT_HEADER_TIMEOUT, DEFAULT_MAX_CONNECTIONS};
+    pub use crate::throttle::{DEFAULT_SUBMIT_BURST, DEFAULT_SUBMIT_RATE};
+    /// Time a request body may take to arrive [s].
+    pub const DEFAULT_BODY_TIMEOUT: u64 = 60;
+}
 pub use signed::SIGNATURE_HEADER;
 pub use watch::watch;
 
@@ -69,6 +98,20 @@ pub struct HostOptions {
     pub replace_world: bool,
     /// Accept only components signed by one of these keys (`serve --require-signed`).
     pub trusted: Option<skillhost_signing::TrustedKeys>,
+    /// Require bearer tokens with these roles (`serve --token-file`); without, every
+    /// caller is `anonymous-loopback` with the admin role.
+    pub tokens: Option<Tokens>,
+    /// The per-client rate limit on submissions; `None` (the default here; `serve`
+    /// sets one) for none.
+    pub rate_limit: Option<RateLimit>,
+    /// Runs kept and queued, report size.
+    pub runs: RunLimits,
+    /// The stored event log's bounds.
+    pub events: EventRetention,
+    /// The audit log's bound.
+    pub audit: AuditOptions,
+    /// Time a request body may take to arrive.
+    pub body_timeout: std::time::Duration,
 }
 
 impl Default for HostOptions {
@@ -80,6 +123,12 @@ impl Default for HostOptions {
             state: None,
             replace_world: false,
             trusted: None,
+            tokens: None,
+            rate_limit: None,
+            runs: RunLimits::default(),
+            events: EventRetention::default(),
+            audit: AuditOptions::default(),
+            body_timeout: std::time::Duration::from_secs(defaults::DEFAULT_BODY_TIMEOUT),
         }
     }
 }
@@ -108,6 +157,14 @@ pub struct Host {
     pub state: Option<Arc<StateDb>>,
     /// The keys components must be signed with, if signatures are required.
     pub trusted: Option<skillhost_signing::TrustedKeys>,
+    /// The bearer tokens, if the host requires them.
+    pub tokens: Option<Tokens>,
+    /// The audit log.
+    pub audit: Audit,
+    /// The per-client rate limit on submissions, if any.
+    pub rate_limit: Option<RateLimit>,
+    /// Time a request body may take to arrive.
+    pub body_timeout: std::time::Duration,
     /// Held while the registry is written to the state directory.
     persisting: std::sync::Mutex<()>,
 }
@@ -142,7 +199,11 @@ impl Host {
                     &options,
                     &mut restored,
                 )?;
-                (Events::logged(state.clone()), state.runs()?, imports)
+                (
+                    Events::logged(state.clone(), options.events),
+                    state.runs()?,
+                    imports,
+                )
             }
             None => (Events::default(), Vec::new(), BTreeMap::new()),
         };
@@ -152,8 +213,11 @@ impl Host {
             registry.clone(),
             ctx.clone(),
             events.clone(),
-            options.state.clone(),
-            stored_runs,
+            runs::RunStore {
+                state: options.state.clone(),
+                stored: stored_runs,
+                limits: options.runs,
+            },
             &mut interrupted,
         );
         for id in interrupted {
@@ -171,8 +235,12 @@ impl Host {
             max_upload: options.max_upload,
             gate: options.gate,
             identity,
+            audit: Audit::new(options.state.clone(), options.audit),
             state: options.state,
             trusted: options.trusted,
+            tokens: options.tokens,
+            rate_limit: options.rate_limit,
+            body_timeout: options.body_timeout,
             persisting: std::sync::Mutex::new(()),
         });
         if host.state.is_some() {

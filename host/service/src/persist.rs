@@ -53,16 +53,26 @@ pub(crate) fn restore(
         Some(_) => {}
         None => state.set(IDENTITY, identity)?,
     }
-    let stored = if replace_world { None } else { state.world()? };
+    let stored = if replace_world {
+        None
+    } else {
+        state.restore_world()?
+    };
     {
         let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
         match stored {
-            Some(w) => {
+            Some(r) => {
+                let w = r.world;
                 restored.push(format!(
                     "world model at revision {} ({} entities)",
                     w.revision(),
                     w.snapshot().entities.len()
                 ));
+                // One bad row does not keep the host from starting: it is left out,
+                // and said here (and by `skillhost state check`).
+                for q in &r.quarantined {
+                    restored.push(format!("world row NOT restored (quarantined): {q}"));
+                }
                 *world = w;
             }
             // The robot starts where this world says, not where it was left (the

@@ -14,7 +14,7 @@ use skillhost_tasks::{
     Decision, Library, MonitorOptions, Progress, SkillSource, Task, run_goal_from, run_until,
 };
 use std::collections::BTreeMap;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, mpsc};
 
 /// Where a run is.
@@ -105,6 +105,89 @@ impl Work {
     }
 }
 
+/// Runs kept (the newest; queued and running ones always) unless configured otherwise.
+pub const DEFAULT_KEEP_RUNS: usize = 1000;
+/// Runs that may wait in the queue unless configured otherwise.
+pub const DEFAULT_MAX_QUEUED: usize = 100;
+/// Largest report kept whole [bytes of JSON] unless configured otherwise.
+pub const DEFAULT_MAX_REPORT: usize = 1 << 20;
+
+/// How many runs a host keeps and queues, and how much of each report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunLimits {
+    /// Ended runs kept, in memory and in the state database (the newest).
+    pub keep: usize,
+    /// Runs that may wait in the queue; a submission beyond is refused (`queue-full`).
+    pub max_queued: usize,
+    /// A report larger than this [bytes of JSON] is kept truncated, with a note.
+    pub max_report: usize,
+}
+
+impl Default for RunLimits {
+    fn default() -> Self {
+        RunLimits {
+            keep: DEFAULT_KEEP_RUNS,
+            max_queued: DEFAULT_MAX_QUEUED,
+            max_report: DEFAULT_MAX_REPORT,
+        }
+    }
+}
+
+/// Where a host's runs are kept and how many: the state directory (if any), the runs
+/// stored there, the limits.
+pub struct RunStore {
+    /// The state directory.
+    pub state: Option<Arc<StateDb>>,
+    /// The runs it holds.
+    pub stored: Vec<StoredRun>,
+    /// How many runs are kept and queued.
+    pub limits: RunLimits,
+}
+
+/// The queue is full: the submission is refused (503 `queue-full`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{queued} runs are waiting already (the most this host queues, --max-queued-runs); try again later"
+)]
+pub struct QueueFull {
+    /// Runs waiting.
+    pub queued: usize,
+}
+
+/// `report` as kept: whole if its JSON is at most `max` bytes, else its small top-level
+/// fields with a note saying what was dropped.
+pub fn bounded_report(report: serde_json::Value, max: usize) -> serde_json::Value {
+    let size = report.to_string().len();
+    if size <= max {
+        return report;
+    }
+    let mut kept = serde_json::Map::new();
+    let mut dropped = Vec::new();
+    if let serde_json::Value::Object(fields) = report {
+        let each = (max / 8).max(256);
+        for (k, v) in fields {
+            if v.to_string().len() <= each {
+                kept.insert(k, v);
+            } else {
+                let n = v.as_array().map(Vec::len);
+                dropped.push(match n {
+                    Some(n) => format!("{k} ({n} items)"),
+                    None => k,
+                });
+            }
+        }
+    }
+    kept.insert("truncated".into(), serde_json::Value::Bool(true));
+    kept.insert(
+        "note".into(),
+        serde_json::Value::String(format!(
+            "the report was {size} bytes of JSON, over this host's limit of {max} (--max-report-bytes); dropped: {}",
+            if dropped.is_empty() { "everything".into() } else { dropped.join(", ") }
+        )),
+    );
+    serde_json::Value::Object(kept)
+}
+
 /// Why a run cannot be resumed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ResumeError {
@@ -130,6 +213,9 @@ pub enum ResumeError {
         /// The run that resumed it.
         by: u64,
     },
+    /// The queue is full.
+    #[error(transparent)]
+    QueueFull(#[from] QueueFull),
 }
 
 struct Entry {
@@ -150,6 +236,9 @@ pub struct Runs {
     next: AtomicU64,
     queue: Mutex<mpsc::Sender<Job>>,
     state: Option<Arc<StateDb>>,
+    limits: RunLimits,
+    /// Runs waiting in the queue.
+    queued: AtomicUsize,
 }
 
 /// Saves the robot's own state (if it has one) to `state`.
@@ -172,10 +261,14 @@ impl Runs {
         registry: Arc<Registry>,
         ctx: Context,
         events: Events,
-        state: Option<Arc<StateDb>>,
-        stored: Vec<StoredRun>,
+        store: RunStore,
         interrupted: &mut Vec<u64>,
     ) -> Arc<Runs> {
+        let RunStore {
+            state,
+            stored,
+            limits,
+        } = store;
         let (tx, rx) = mpsc::channel::<Job>();
         let mut records = BTreeMap::new();
         // Ids continue after every stored row, also one that no longer parses.
@@ -201,10 +294,13 @@ impl Runs {
             next: AtomicU64::new(next),
             queue: Mutex::new(tx),
             state,
+            limits,
+            queued: AtomicUsize::new(0),
         });
         for id in interrupted.iter() {
             runs.save(&runs.lock(), *id);
         }
+        runs.prune(&mut runs.lock());
         let worker = runs.clone();
         std::thread::Builder::new()
             .name("skillhost-runs".into())
@@ -233,6 +329,27 @@ impl Runs {
         }
     }
 
+    /// Forgets the oldest ended runs beyond the limit (in memory and in the state
+    /// database); queued and running ones stay.
+    fn prune(&self, records: &mut BTreeMap<u64, Entry>) {
+        if records.len() <= self.limits.keep {
+            return;
+        }
+        let excess = records.len() - self.limits.keep;
+        let gone: Vec<u64> = records
+            .iter()
+            .filter(|(_, e)| !matches!(e.record.state, RunState::Queued | RunState::Running))
+            .map(|(id, _)| *id)
+            .take(excess)
+            .collect();
+        for id in &gone {
+            records.remove(id);
+        }
+        if let Some(state) = &self.state {
+            let _ = state.delete_runs(&gone);
+        }
+    }
+
     fn update(&self, id: u64, events: &Events, f: impl FnOnce(&mut RunRecord)) {
         let changed = {
             let mut records = self.lock();
@@ -241,8 +358,14 @@ impl Runs {
             };
             let before = e.record.state;
             f(&mut e.record);
+            if let Some(report) = e.record.report.take() {
+                e.record.report = Some(bounded_report(report, self.limits.max_report));
+            }
             let state = e.record.state;
             self.save(&records, id);
+            if !matches!(state, RunState::Queued | RunState::Running) {
+                self.prune(&mut records);
+            }
             (state != before).then_some(state)
         };
         // After the lock: the event log's write need not hold up readers of the runs.
@@ -255,10 +378,17 @@ impl Runs {
     }
 
     fn execute(&self, rt: &Runtime, registry: &Registry, ctx: &Context, events: &Events, job: Job) {
+        self.queued.fetch_sub(1, Ordering::Relaxed);
         if job.cancel.load(Ordering::Relaxed) {
             self.update(job.id, events, |r| r.state = RunState::Cancelled);
             return;
         }
+        // The job's cancel flag reaches into the running skill: a cancelled run stops
+        // at the next epoch tick or host call, not only between steps.
+        let ctx = &Context {
+            cancel: skillhost_runtime::Cancel::from_flag(job.cancel.clone()),
+            ..ctx.clone()
+        };
         let (library, generation) = Active(registry).snapshot();
         self.update(job.id, events, |r| {
             r.state = RunState::Running;
@@ -340,10 +470,33 @@ impl Runs {
         });
     }
 
-    /// Queues `work`; its id.
-    pub fn submit(&self, kind: &'static str, name: String, work: Work, events: &Events) -> u64 {
+    /// Queues `work`; its id. Refused when [`RunLimits::max_queued`] runs wait already.
+    pub fn submit(
+        &self,
+        kind: &'static str,
+        name: String,
+        work: Work,
+        events: &Events,
+    ) -> Result<u64, QueueFull> {
+        self.reserve()?;
         let id = self.next.fetch_add(1, Ordering::Relaxed);
-        self.queue_run(id, kind, name, work, None, events)
+        Ok(self.queue_run(id, kind, name, work, None, events))
+    }
+
+    /// Takes a place in the queue, if there is one.
+    fn reserve(&self) -> Result<(), QueueFull> {
+        let max = self.limits.max_queued;
+        self.queued
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |n| {
+                (n < max).then_some(n + 1)
+            })
+            .map(|_| ())
+            .map_err(|queued| QueueFull { queued })
+    }
+
+    /// Runs waiting in the queue.
+    pub fn queued(&self) -> usize {
+        self.queued.load(Ordering::Relaxed)
     }
 
     fn queue_run(
@@ -392,6 +545,24 @@ impl Runs {
     /// Queues a new goal run for the interrupted goal run `id`; the new run's id.
     pub fn resume(&self, id: u64, events: &Events) -> Result<u64, ResumeError> {
         // Checked and marked under one lock: two resumes of one run cannot both pass.
+        self.reserve()?;
+        let checked = self.resume_check(id);
+        if checked.is_err() {
+            self.queued.fetch_sub(1, Ordering::Relaxed);
+        }
+        let (goal, new) = checked?;
+        Ok(self.queue_run(
+            new,
+            "goal",
+            goal.clone(),
+            Work::Goal(goal),
+            Some(id),
+            events,
+        ))
+    }
+
+    /// Checks that run `id` resumes and marks it resumed; its goal and the new run's id.
+    fn resume_check(&self, id: u64) -> Result<(String, u64), ResumeError> {
         let (goal, new) = {
             let mut records = self.lock();
             let e = records.get_mut(&id).ok_or(ResumeError::Unknown(id))?;
@@ -413,14 +584,7 @@ impl Runs {
             self.save(&records, id);
             (goal, new)
         };
-        Ok(self.queue_run(
-            new,
-            "goal",
-            goal.clone(),
-            Work::Goal(goal),
-            Some(id),
-            events,
-        ))
+        Ok((goal, new))
     }
 
     /// Every run, without reports, by id.
@@ -446,5 +610,36 @@ impl Runs {
         let e = records.get(&id)?;
         e.cancel.store(true, Ordering::Relaxed);
         Some(e.record.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_huge_report_is_kept_truncated_with_a_note_and_a_small_one_whole() {
+        let small = serde_json::json!({ "succeeded": true, "steps": [1, 2, 3] });
+        assert_eq!(bounded_report(small.clone(), 1000), small);
+        // A step report of 3.9 MB (a skill that logged without end).
+        let log = "x".repeat(3_900_000);
+        let huge = serde_json::json!({
+            "task": "t",
+            "succeeded": false,
+            "total_steps": 2,
+            "steps": [{ "step": 1, "log": log }, { "step": 2 }],
+        });
+        let kept = bounded_report(huge, DEFAULT_MAX_REPORT);
+        assert!(kept.to_string().len() < 2000, "{kept}");
+        assert_eq!(kept["truncated"], true);
+        assert_eq!(
+            (kept["task"].as_str(), kept["total_steps"].as_u64()),
+            (Some("t"), Some(2))
+        );
+        let note = kept["note"].as_str().unwrap();
+        assert!(
+            note.contains("3900") && note.contains("steps (2 items)"),
+            "{note}"
+        );
     }
 }

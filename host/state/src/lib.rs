@@ -8,19 +8,29 @@
 //!   call returns and never when it traps or the host is killed;
 //! - the **skill registry** — every loaded component (by SHA-256), the versions, the
 //!   active one, the rollback history and the allowed imports;
-//! - the **runs** and the **event log**;
+//! - the **runs**, the **event log** and the **audit log** (both pruned by count, the
+//!   event log by age too: [`StateDb::prune_events`]);
 //! - the **robot's** own state, when it has one to keep (the simulator does).
 //!
 //! A `kill -9` at any moment loses at most the transaction being written: SQLite rolls
-//! an unfinished one back when the file is next opened.
+//! an unfinished one back when the file is next opened. A damaged row never stops a
+//! restore: [`StateDb::restore_world`] leaves it out and names it, and
+//! [`StateDb::inspect`] lists everything wrong.
 
 #![deny(missing_docs)]
 
+mod audit;
+mod check;
 mod error;
+mod restore;
+mod retention;
 mod schema;
 mod world;
 
+pub use audit::AuditRow;
+pub use check::CheckReport;
 pub use error::StateError;
+pub use restore::{Quarantined, RestoredWorld};
 pub use world::COMPANION;
 
 use rusqlite::{Connection, OptionalExtension, params};
@@ -223,8 +233,11 @@ impl StateDb {
     /// Appends one event (JSON text) to the event log; its sequence number.
     pub fn append_event(&self, json: &str) -> Result<u64, StateError> {
         let conn = self.conn();
-        conn.execute("INSERT INTO events (body) VALUES (?1)", [json])
-            .map_err(|e| self.err(e))?;
+        conn.execute(
+            "INSERT INTO events (body, at) VALUES (?1, unixepoch())",
+            [json],
+        )
+        .map_err(|e| self.err(e))?;
         Ok(conn.last_insert_rowid() as u64)
     }
 

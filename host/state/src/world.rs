@@ -1,15 +1,14 @@
 //! The world model's rows: the model's [`Journal`], loading it back, and checking the
 //! rows against the change log.
 
+use crate::restore::{self, Quarantined, RawWorld, RestoredWorld};
 use crate::{StateDb, StateError};
 use rusqlite::{OptionalExtension, params};
-use skillhost_world::{
-    Change, ChangeSet, Committed, Entity, Journal, Relation, Snapshot, WorldModel,
-};
+use skillhost_world::{Change, Committed, Entity, Journal, Relation, WorldModel};
 use std::sync::Arc;
 
 /// Meta key of the model the log starts from.
-const BASE: &str = "world-base";
+pub(crate) const BASE: &str = "world-base";
 
 /// The meta key [`StateDb::journal_with`] keeps its companion state under.
 pub const COMPANION: &str = "robot";
@@ -159,17 +158,35 @@ impl StateDb {
         }
     }
 
-    /// The stored world model, or `None` when this state has none yet.
+    /// The stored world model, or `None` when this state has none yet. A row that
+    /// does not fit is left out (see [`StateDb::restore_world`]) and reported on
+    /// standard error; prefer `restore_world` to report it yourself.
     pub fn world(&self) -> Result<Option<WorldModel>, StateError> {
-        let Some(snapshot) = self.world_rows()? else {
-            return Ok(None);
-        };
-        WorldModel::from_snapshot(&snapshot)
-            .map(Some)
-            .map_err(|e| self.corrupt(e.to_string()))
+        Ok(self.restore_world()?.map(|r| {
+            for q in &r.quarantined {
+                eprintln!("{}: quarantined {q}", self.path.display());
+            }
+            r.world
+        }))
     }
 
-    fn world_rows(&self) -> Result<Option<Snapshot>, StateError> {
+    /// The stored world model, or `None` when this state has none yet. Every row that
+    /// does not parse or would make the model invalid — a NaN or out-of-bounds pose, an
+    /// unknown kind, a relation to a missing entity, an unreadable revision — is left
+    /// out and listed in [`RestoredWorld::quarantined`]; the model holds the rest.
+    /// The rows themselves stay as they are (`skillhost state check` shows them).
+    pub fn restore_world(&self) -> Result<Option<RestoredWorld>, StateError> {
+        let Some((raw, mut quarantined)) = self.world_rows()? else {
+            return Ok(None);
+        };
+        let mut restored = restore::load(raw, restore::ROWS);
+        quarantined.append(&mut restored.quarantined);
+        restored.quarantined = quarantined;
+        Ok(Some(restored))
+    }
+
+    /// The world rows as far as each parses, with what could not be read at all.
+    fn world_rows(&self) -> Result<Option<(RawWorld, Vec<Quarantined>)>, StateError> {
         let conn = self.conn();
         let revision: Option<String> = conn
             .query_row("SELECT value FROM meta WHERE key = 'revision'", [], |r| {
@@ -180,37 +197,66 @@ impl StateDb {
         let Some(revision) = revision else {
             return Ok(None);
         };
-        let revision = revision
-            .parse()
-            .map_err(|_| self.corrupt(format!("revision `{revision}`")))?;
+        let mut quarantined = Vec::new();
         let rows = |sql: &str| -> Result<Vec<Vec<String>>, StateError> {
             let mut q = conn.prepare(sql).map_err(|e| self.err(e))?;
             let n = q.column_count();
             let rows = q
-                .query_map([], |r| (0..n).map(|i| r.get(i)).collect())
+                .query_map([], |r| (0..n).map(|i| text(r, i)).collect())
                 .map_err(|e| self.err(e))?;
             rows.collect::<Result<_, _>>().map_err(|e| self.err(e))
         };
-        let kinds = rows("SELECT kind, parent FROM kinds")?
+        let revision = match revision.parse() {
+            Ok(r) => r,
+            Err(_) => {
+                let last: Option<i64> = conn
+                    .query_row("SELECT max(revision) FROM transactions", [], |r| r.get(0))
+                    .map_err(|e| self.err(e))?;
+                let last = last.unwrap_or(0).max(0) as u64;
+                quarantined.push(Quarantined {
+                    row: "meta row `revision`".into(),
+                    reason: format!(
+                        "`{revision}` is not a number; using the last logged revision, {last}"
+                    ),
+                });
+                last
+            }
+        };
+        let kinds = rows("SELECT kind, parent FROM kinds ORDER BY kind")?
             .into_iter()
             .map(|r| (r[0].clone(), r[1].clone()))
             .collect();
-        let mut entities = Vec::new();
-        for r in rows("SELECT body FROM entities ORDER BY id")? {
-            let e: Entity = serde_json::from_str(&r[0])
-                .map_err(|e| self.corrupt(format!("entity row: {e}")))?;
-            entities.push(e);
-        }
+        let entities = rows("SELECT id, body FROM entities ORDER BY id")?
+            .into_iter()
+            .map(|r| {
+                let entity = serde_json::from_str::<Entity>(&r[1])
+                    .map_err(|e| format!("does not parse: {e}"))
+                    .and_then(|e| {
+                        if e.id == r[0] {
+                            Ok(e)
+                        } else {
+                            Err(format!("its body is entity `{}`", e.id))
+                        }
+                    });
+                (format!("entities row `{}`", r[0]), entity)
+            })
+            .collect();
         let relations = rows("SELECT name, subject, object FROM relations ORDER BY 1, 2, 3")?
             .into_iter()
-            .map(|r| Relation::new(&r[0], &r[1], &r[2]))
+            .map(|r| {
+                let relation = Relation::new(&r[0], &r[1], &r[2]);
+                (format!("relations row {relation}"), relation)
+            })
             .collect();
-        Ok(Some(Snapshot {
-            kinds,
-            entities,
-            relations,
-            revision,
-        }))
+        Ok(Some((
+            RawWorld {
+                kinds,
+                entities,
+                relations,
+                revision,
+            },
+            quarantined,
+        )))
     }
 
     /// The committed transactions, oldest first: (revision, changes).
@@ -231,45 +277,16 @@ impl StateDb {
         }
         Ok(out)
     }
+}
 
-    /// Checks that the stored world is exactly its base with every logged transaction
-    /// applied in order — i.e. that no transaction was half written. Returns the
-    /// revision and the number of transactions checked.
-    pub fn check(&self) -> Result<(u64, usize), StateError> {
-        let base: Snapshot = self
-            .get(BASE)?
-            .ok_or_else(|| self.corrupt("no world stored".into()))?;
-        let mut replay =
-            WorldModel::from_snapshot(&base).map_err(|e| self.corrupt(e.to_string()))?;
-        let log = self.transactions()?;
-        for (rev, changes) in &log {
-            let mut tx = ChangeSet::new();
-            for c in changes {
-                tx.record(&replay, c.clone())
-                    .map_err(|e| self.corrupt(format!("transaction {rev} does not replay: {e}")))?;
-            }
-            replay
-                .commit(&tx)
-                .map_err(|e| self.corrupt(format!("transaction {rev} does not replay: {e}")))?;
-            if replay.revision() != *rev {
-                return Err(self.corrupt(format!(
-                    "transaction {rev} replays as revision {}",
-                    replay.revision()
-                )));
-            }
-        }
-        let stored = self
-            .world()?
-            .ok_or_else(|| self.corrupt("no world stored".into()))?;
-        if stored != replay {
-            return Err(self.corrupt(format!(
-                "the world rows (revision {}) differ from the base replayed through {} \
-                 transactions (revision {})",
-                stored.revision(),
-                log.len(),
-                replay.revision()
-            )));
-        }
-        Ok((stored.revision(), log.len()))
-    }
+/// Column `i` as text, whatever SQLite stored there (a damaged row may hold a number
+/// or a blob where text belongs; it is then reported, not a reason to stop reading).
+fn text(r: &rusqlite::Row<'_>, i: usize) -> rusqlite::Result<String> {
+    use rusqlite::types::ValueRef;
+    Ok(match r.get_ref(i)? {
+        ValueRef::Null => String::new(),
+        ValueRef::Integer(v) => v.to_string(),
+        ValueRef::Real(v) => v.to_string(),
+        ValueRef::Text(t) | ValueRef::Blob(t) => String::from_utf8_lossy(t).into_owned(),
+    })
 }

@@ -1,6 +1,6 @@
 //! The state database: durable commits, reopening, the consistency check.
 
-use skillhost_state::{StateDb, StoredRun};
+use skillhost_state::{AuditRow, StateDb, StoredRun};
 use skillhost_world::{Change, ChangeSet, Entity, Relation, View, WorldModel};
 use std::path::PathBuf;
 
@@ -143,4 +143,52 @@ fn a_file_that_is_not_a_database_is_refused_with_its_path() {
     std::fs::write(dir.join(skillhost_state::FILE), vec![0x42u8; 8192]).unwrap();
     let e = StateDb::open(&dir).unwrap_err().to_string();
     assert!(e.contains("state.sqlite3"), "{e}");
+}
+
+#[test]
+fn the_audit_log_and_the_event_log_are_kept_and_pruned_to_their_bounds() {
+    let dir = temp_dir("retention");
+    let db = StateDb::open(&dir).unwrap();
+    for i in 0..10u16 {
+        let row = AuditRow {
+            seq: 0,
+            at: 100,
+            who: "ops".into(),
+            role: Some("operator".into()),
+            method: "POST".into(),
+            path: format!("/goals?{i}"),
+            subject: None,
+            status: 202 + i,
+        };
+        assert_eq!(db.append_audit(&row).unwrap(), u64::from(i) + 1);
+    }
+    assert_eq!(db.prune_audit(4).unwrap(), 6);
+    let rows = db.audit(0, 100).unwrap();
+    assert_eq!(
+        rows.iter().map(|r| r.seq).collect::<Vec<_>>(),
+        [7, 8, 9, 10]
+    );
+    assert_eq!((rows[0].status, rows[0].path.as_str()), (208, "/goals?6"));
+
+    for i in 0..20 {
+        db.append_event(&format!("{{\"n\":{i}}}")).unwrap();
+    }
+    assert_eq!(db.prune_events(5, None).unwrap(), 15);
+    assert_eq!(db.event_count().unwrap(), 5);
+    assert_eq!(db.events(0, 100).unwrap()[0].0, 16, "the newest kept");
+    // Nothing is older than a day; everything is older than -1 s.
+    assert_eq!(db.prune_events(100, Some(86_400)).unwrap(), 0);
+    assert_eq!(db.prune_events(100, Some(0)).unwrap(), 0);
+    db.save_run(&StoredRun {
+        id: 3,
+        record: serde_json::json!({}),
+        work: serde_json::json!({}),
+    })
+    .unwrap();
+    db.delete_runs(&[3]).unwrap();
+    assert!(db.runs().unwrap().is_empty());
+    drop(db);
+    // Reopened (layout 2 as written), the rows are still there.
+    let db = StateDb::open(&dir).unwrap();
+    assert_eq!(db.audit(8, 100).unwrap().len(), 2);
 }

@@ -38,6 +38,7 @@ fn run(
     let ctx = Context {
         world: Arc::new(RwLock::new(scenario.world_model(&profile))),
         robot: robot.clone(),
+        cancel: Default::default(),
     };
     let report = run_goal(
         rt,

@@ -391,3 +391,33 @@ impl Task {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Nesting the toml crate refuses (its parser stops at 80 levels of arrays,
+    /// inline tables and dotted keys), at 10^5 levels in each place a task has text.
+    #[test]
+    fn deeply_nested_task_files_are_errors_not_crashes() {
+        const DEEP: usize = 100_000;
+        let path = Path::new("deep.toml");
+        let arrays = "[".repeat(DEEP) + &"]".repeat(DEEP);
+        let tables = "{a = ".repeat(DEEP) + "1" + &"}".repeat(DEEP);
+        let dotted = vec!["a"; DEEP].join(".");
+        for text in [
+            format!("[[step]]\nskill = \"pick-up\"\nobject = {arrays}\n"),
+            format!("[[step]]\nskill = \"pick-up\"\nobject = {tables}\n"),
+            format!("[[step]]\nskill = \"pick-up\"\n{dotted} = 1\n"),
+            format!("[{dotted}]\n[[step]]\nskill = \"pick-up\"\n"),
+            format!("name = {arrays}\n"),
+        ] {
+            let e = Task::parse(&text, path).unwrap_err();
+            assert!(
+                matches!(e, TaskError::Syntax { .. }),
+                "{}",
+                &e.to_string()[..200.min(e.to_string().len())]
+            );
+        }
+    }
+}

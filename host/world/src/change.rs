@@ -1,18 +1,20 @@
 //! Transactions: a change log with a read-through overlay.
 
-use crate::entity::{Entity, Relation, Value, validate_id, validate_name, validate_pose};
+use crate::carry::{CarryIndex, carrying};
+use crate::entity::{Entity, Relation, Value, validate_id, validate_name};
 use crate::error::{Result, WorldError};
 use crate::kinds::Kinds;
 use crate::math::Isometry;
 use crate::model::{View, WorldModel};
+use crate::valid::{check_number, normalize_pose};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 
-/// `attached(child, parent)`: the child moves with the parent (e.g. `attached(RACK,
-/// robot)`, `attached(BOX-1, RACK)`).
-pub const ATTACHED: &str = "attached";
-/// `holding(robot, item)`: the gripper holds the item, which moves with the robot.
-pub const HOLDING: &str = "holding";
+#[cfg(test)]
+thread_local! {
+    /// How many carrying relations `carried_along` looked at (complexity tests).
+    pub(crate) static CARRY_VISITS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
 
 /// One recorded change.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -90,6 +92,8 @@ pub struct ChangeSet {
     /// Final state of every entity the transaction touched; `None` = removed.
     entities: BTreeMap<String, Option<Entity>>,
     added: BTreeSet<Relation>,
+    /// `added`'s carrying relations by carrier.
+    added_carried: CarryIndex,
     removed: BTreeSet<Relation>,
 }
 
@@ -128,7 +132,12 @@ impl ChangeSet {
     /// Checks `change` against `base` seen through this transaction and records it.
     /// Returns whether it changed anything (`false` for removing an attribute or a
     /// relation that was not there). On error nothing is recorded.
+    ///
+    /// Poses are recorded normalised (see [`crate::normalize_pose`]); a value that
+    /// breaks the model's rules — in the change itself or in a pose it carries along —
+    /// is refused with [`WorldError::InvalidValue`].
     pub fn record(&mut self, base: &WorldModel, change: Change) -> Result<bool> {
+        let change = normalized(change)?;
         let changed = self.apply(base, &change)?;
         if changed {
             self.log.push(change);
@@ -161,21 +170,20 @@ impl ChangeSet {
                 self.entities.insert(id.clone(), None);
             }
             Change::SetPose { id, pose } => {
-                validate_pose(pose)?;
                 let mut e = self.current(base, id)?;
                 let delta = pose * e.pose.inverse();
+                // Every carried pose is computed and checked before anything is kept.
+                let carried = self.carried_along(base, id, &delta)?;
                 e.pose = *pose;
                 self.entities.insert(id.clone(), Some(e));
-                self.carry_along(base, id, &delta);
+                for c in carried {
+                    self.entities.insert(c.id.clone(), Some(c));
+                }
             }
             Change::SetAttribute { id, name, value } => {
                 validate_name("attribute", name)?;
-                if let Value::Number(v) = value
-                    && !v.is_finite()
-                {
-                    return Err(WorldError::InvalidArgument(format!(
-                        "attribute `{name}` of `{id}`: number {v} is not finite"
-                    )));
+                if let Value::Number(v) = value {
+                    check_number(id, name, *v)?;
                 }
                 let mut e = self.current(base, id)?;
                 e.attributes.insert(name.clone(), value.clone());
@@ -192,6 +200,7 @@ impl ChangeSet {
                 check_relation(&self.view(base), relation)?;
                 self.removed.remove(relation);
                 if !base.holds(relation) {
+                    self.added_carried.insert(relation);
                     self.added.insert(relation.clone());
                 }
             }
@@ -205,34 +214,62 @@ impl ChangeSet {
         Ok(true)
     }
 
-    /// Moves everything rigidly carried by `id` by `delta` (world frame), transitively:
-    /// entities `attached` to it and entities it is `holding`. Each moves once.
-    fn carry_along(&mut self, base: &WorldModel, id: &str, delta: &Isometry) {
+    /// Everything rigidly carried by `id`, transitively — entities `attached` to it and
+    /// entities it is `holding` — moved by `delta` (world frame), each once. Visits only
+    /// the carrying relations of the entities it moves (the carrier indexes); refuses
+    /// if a moved pose breaks the model's rules.
+    fn carried_along(&self, base: &WorldModel, id: &str, delta: &Isometry) -> Result<Vec<Entity>> {
+        let view = self.view(base);
+        let what = format!("pose (carried along by `{id}`)");
         let mut todo = vec![id.to_string()];
         let mut moved = BTreeSet::from([id.to_string()]);
+        let mut out = Vec::new();
         while let Some(parent) = todo.pop() {
-            for r in self.view(base).all_relations() {
-                let child = match r.name.as_str() {
-                    ATTACHED if r.object == parent => r.subject,
-                    HOLDING if r.subject == parent => r.object,
-                    _ => continue,
+            let relations = base
+                .carried
+                .of(&parent)
+                .filter(|r| !self.removed.contains(*r))
+                .chain(self.added_carried.of(&parent));
+            for r in relations {
+                #[cfg(test)]
+                CARRY_VISITS.with(|n| n.set(n.get() + 1));
+                let Some((_, child)) = carrying(r) else {
+                    continue;
                 };
-                if !moved.insert(child.clone()) {
+                if !moved.insert(child.to_string()) {
                     continue;
                 }
-                if let Some(mut e) = self.view(base).get(&child).cloned() {
-                    e.pose = delta * e.pose;
-                    self.entities.insert(child.clone(), Some(e));
-                    todo.push(child);
+                if let Some(e) = view.get(child) {
+                    let mut e = e.clone();
+                    e.pose = normalize_pose(child, &what, &(delta * e.pose))?;
+                    out.push(e);
+                    todo.push(child.to_string());
                 }
             }
         }
+        Ok(out)
     }
 
     fn drop_relation(&mut self, r: Relation) {
+        self.added_carried.remove(&r);
         self.added.remove(&r);
         self.removed.insert(r);
     }
+}
+
+/// `change` with its poses normalised, or why one is refused.
+fn normalized(change: Change) -> Result<Change> {
+    Ok(match change {
+        Change::AddEntity { mut entity } => {
+            entity.pose = normalize_pose(&entity.id, "pose", &entity.pose)?;
+            Change::AddEntity { entity }
+        }
+        Change::SetPose { id, pose } => {
+            let pose = normalize_pose(&id, "pose", &pose)?;
+            Change::SetPose { id, pose }
+        }
+        other => other,
+    })
 }
 
 fn check_relation(view: &Overlay<'_>, r: &Relation) -> Result<()> {
@@ -298,7 +335,7 @@ impl View for Overlay<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Query, math::Isometry};
+    use crate::{ATTACHED, HOLDING, Query, math::Isometry};
 
     fn world() -> WorldModel {
         let mut w = WorldModel::new();
@@ -362,7 +399,7 @@ mod tests {
                     pose: nan
                 }
             ),
-            Err(WorldError::InvalidArgument(_))
+            Err(WorldError::InvalidValue { .. })
         ));
         assert!(matches!(
             tx.record(&w, Change::RemoveEntity { id: "NOPE".into() }),
@@ -467,5 +504,56 @@ mod tests {
             s,
             r#"{"op":"set-attribute","id":"B","name":"full","value":true}"#
         );
+    }
+
+    /// A move visits each carried entity's carrying relations once, however many
+    /// other relations the model has: 20 000 boxes on the robot, 20 000 other
+    /// relations, one drive.
+    #[test]
+    fn a_move_is_linear_in_what_it_carries() {
+        const N: usize = 20_000;
+        let mut w = WorldModel::new();
+        w.insert(Entity::new("robot", "robot")).unwrap();
+        w.insert(Entity::new("SHELF", "shelf")).unwrap();
+        let mut tx = ChangeSet::new();
+        for i in 0..N {
+            let id = format!("BOX-{i}");
+            let entity = Entity::new(&id, "box").at(Isometry::translation(0.0, 0.0, 1.0));
+            tx.record(&w, Change::AddEntity { entity }).unwrap();
+            for (name, subject, object) in [(ATTACHED, &*id, "robot"), ("near", &*id, "SHELF")] {
+                let relation = Relation::new(name, subject, object);
+                tx.record(&w, Change::AddRelation { relation }).unwrap();
+            }
+        }
+        w.commit(&tx).unwrap();
+        let started = std::time::Instant::now();
+        CARRY_VISITS.with(|n| n.set(0));
+        let drive = Isometry::new(
+            crate::math::Vector::new(2.0, 1.0, 0.0),
+            crate::math::Vector::z() * 0.5,
+        );
+        let mut tx = ChangeSet::new();
+        tx.record(
+            &w,
+            Change::SetPose {
+                id: "robot".into(),
+                pose: drive,
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            CARRY_VISITS.with(|n| n.get()),
+            N,
+            "one visit per carried box"
+        );
+        w.commit(&tx).unwrap();
+        // `commit` replays the change once more.
+        assert_eq!(CARRY_VISITS.with(|n| n.get()), 2 * N);
+        let b = w.get("BOX-7").unwrap().pose.translation.vector;
+        assert!(
+            (b - crate::math::Vector::new(2.0, 1.0, 1.0)).norm() < 1e-12,
+            "{b}"
+        );
+        assert!(started.elapsed() < std::time::Duration::from_secs(2));
     }
 }

@@ -2,6 +2,7 @@
 
 use crate::error::{Result, WorldError};
 use crate::math::{Isometry, Vector};
+use crate::valid::{check_number, check_size, normalize_pose};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -103,20 +104,17 @@ impl Entity {
         self.attributes.get(name)
     }
 
-    /// Checks id, pose, size and attribute names (not the kind: see
-    /// [`crate::Kinds::check`]).
+    /// Checks id, pose, size, attribute names and values (not the kind: see
+    /// [`crate::Kinds::check`]); see [`crate::normalize_pose`] for the pose rules.
     pub fn validate(&self) -> Result<()> {
         validate_id(&self.id)?;
-        validate_pose(&self.pose).map_err(|e| context(e, &self.id))?;
-        if !self.size.iter().all(|v| v.is_finite() && *v >= 0.0) {
-            return Err(WorldError::InvalidArgument(format!(
-                "entity `{}`: size {:?} must be finite and non-negative",
-                self.id,
-                self.size.as_slice()
-            )));
-        }
-        for name in self.attributes.keys() {
-            validate_name("attribute", name)?;
+        normalize_pose(&self.id, "pose", &self.pose)?;
+        check_size(&self.id, &self.size)?;
+        for (name, value) in &self.attributes {
+            validate_name("attribute", name).map_err(|e| context(e, &self.id))?;
+            if let Value::Number(v) = value {
+                check_number(&self.id, name, *v)?;
+            }
         }
         Ok(())
     }
@@ -190,24 +188,4 @@ pub fn validate_name(what: &str, name: &str) -> Result<()> {
             "{what} name {name:?} must be kebab-case (a-z, 0-9, -), starting with a letter"
         )))
     }
-}
-
-/// Checks that a pose is finite with a unit rotation.
-pub fn validate_pose(pose: &Isometry) -> Result<()> {
-    let t = pose.translation.vector;
-    let q = pose.rotation.coords;
-    if !t.iter().chain(q.iter()).all(|v| v.is_finite()) {
-        return Err(WorldError::InvalidArgument(format!(
-            "pose has a non-finite component (position {:?}, rotation {:?})",
-            t.as_slice(),
-            q.as_slice()
-        )));
-    }
-    if (q.norm() - 1.0).abs() > 1e-6 {
-        return Err(WorldError::InvalidArgument(format!(
-            "pose rotation is not a unit quaternion (norm {})",
-            q.norm()
-        )));
-    }
-    Ok(())
 }

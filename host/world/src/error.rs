@@ -13,6 +13,20 @@ pub enum WorldError {
     /// A malformed argument; the text says which and why.
     #[error("{0}")]
     InvalidArgument(String),
+    /// A value that would make the model invalid (a non-finite number, a pose outside
+    /// the world's bounds or with a rotation that is not a unit quaternion); names the
+    /// entity, what the value is for and the value.
+    #[error("entity `{entity}`: {what} {value} {reason}")]
+    InvalidValue {
+        /// The entity the value belongs to.
+        entity: String,
+        /// What the value is: `pose`, `size`, `attribute \`full\``, ...
+        what: String,
+        /// The value as given.
+        value: String,
+        /// Which rule it breaks.
+        reason: String,
+    },
     /// The state database could not make the transaction durable.
     #[error("the state database refused the transaction: {0}")]
     Journal(String),

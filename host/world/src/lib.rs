@@ -22,6 +22,7 @@
 
 #![deny(missing_docs)]
 
+mod carry;
 mod change;
 mod entity;
 mod error;
@@ -29,14 +30,17 @@ mod journal;
 mod kinds;
 mod model;
 mod query;
+mod valid;
 
-pub use change::{ATTACHED, Change, ChangeSet, HOLDING, Overlay};
-pub use entity::{Entity, Relation, Value, validate_id, validate_name, validate_pose};
+pub use carry::{ATTACHED, HOLDING};
+pub use change::{Change, ChangeSet, Overlay};
+pub use entity::{Entity, Relation, Value, validate_id, validate_name};
 pub use error::{Result, WorldError};
 pub use journal::{Committed, Journal, Snapshot};
 pub use kinds::Kinds;
 pub use model::{View, WorldModel};
 pub use query::{Query, Sphere};
+pub use valid::{MAX_COORDINATE, MAX_EXTENT, ROTATION_TOLERANCE, normalize_pose, validate_pose};
 
 /// Geometry aliases (nalgebra, f64).
 pub mod math {

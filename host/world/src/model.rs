@@ -1,5 +1,6 @@
 //! The committed world model and the read interface it shares with overlays.
 
+use crate::carry::CarryIndex;
 use crate::change::{Change, ChangeSet};
 use crate::entity::{Entity, Relation};
 use crate::error::{Result, WorldError};
@@ -69,6 +70,8 @@ pub struct WorldModel {
     pub(crate) kinds: Kinds,
     pub(crate) entities: BTreeMap<String, Entity>,
     pub(crate) relations: BTreeSet<Relation>,
+    /// `relations`' carrying ones by carrier, kept in step by `commit`.
+    pub(crate) carried: CarryIndex,
     revision: u64,
     journal: Option<Arc<dyn Journal>>,
 }
@@ -79,6 +82,7 @@ impl Clone for WorldModel {
             kinds: self.kinds.clone(),
             entities: self.entities.clone(),
             relations: self.relations.clone(),
+            carried: self.carried.clone(),
             revision: self.revision,
             journal: None,
         }
@@ -131,7 +135,9 @@ impl WorldModel {
         self.revision
     }
 
-    pub(crate) fn set_revision(&mut self, revision: u64) {
+    /// Sets the revision: for a model rebuilt from stored rows, whose next commit
+    /// continues the stored numbering.
+    pub fn set_revision(&mut self, revision: u64) {
         self.revision = revision;
     }
 
@@ -184,8 +190,12 @@ impl WorldModel {
         }
         for r in &removed {
             self.relations.remove(r);
+            self.carried.remove(r);
         }
-        self.relations.extend(added);
+        for r in added {
+            self.carried.insert(&r);
+            self.relations.insert(r);
+        }
         self.revision += 1;
         Ok(log)
     }

@@ -54,7 +54,10 @@ pub fn serve_robot(profile: &str, extra: &[&str]) -> Server {
     }
     child.stdout = Some(stdout);
     let url = line.trim().rsplit(" at ").next().unwrap().to_string();
-    assert!(url.starts_with("http://127.0.0.1:"), "{line}");
+    assert!(
+        url.starts_with("http://127.0.0.1:") || url.starts_with("https://127.0.0.1:"),
+        "{line}"
+    );
     Server { child, url }
 }
 

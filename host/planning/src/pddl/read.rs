@@ -415,11 +415,15 @@ fn split_cost(
     })
 }
 
-fn sum(terms: Vec<NumExpr>) -> NumExpr {
-    terms
-        .into_iter()
-        .reduce(|a, b| NumExpr::Op(NumOp::Add, Box::new(a), Box::new(b)))
-        .unwrap_or(NumExpr::Number(0.0))
+/// The sum of `terms` as a balanced tree: an action may have any number of cost
+/// increases in one flat `and`, and a chain would nest as deep as there are terms (the
+/// passes over a `NumExpr` recurse per level); balanced, it nests log2(n).
+fn sum(mut terms: Vec<NumExpr>) -> NumExpr {
+    if terms.len() <= 1 {
+        return terms.pop().unwrap_or(NumExpr::Number(0.0));
+    }
+    let right = terms.split_off(terms.len() / 2);
+    NumExpr::Op(NumOp::Add, Box::new(sum(terms)), Box::new(sum(right)))
 }
 
 /// Reads a domain and a problem (`(name, text)` each; names are for error messages).

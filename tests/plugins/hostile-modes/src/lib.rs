@@ -9,7 +9,8 @@
 //! 6. an absurd gripper opening (1 000 km) and an infinite one;
 //! 7. 4 MiB allocated and leaked in every call;
 //! 8. a 16 MiB summary returned;
-//! 9. a write to an entity not among its parameters (`target` is its only one).
+//! 9. a write to an entity not among its parameters (`target` is its only one): refused
+//!    by the write scope.
 
 use skillhost_sdk::prelude::*;
 

@@ -1,0 +1,619 @@
+//! `skillhost serve` hardened: bearer tokens and roles, the audit log, throttling
+//! (timeouts, connection cap, rate limit, queue bound), JSON for every error answer,
+//! bounded retention and TLS — each against a real server process on loopback.
+
+mod support;
+
+use skillhost_tests::plugin;
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::{Duration, Instant};
+use support::{Server, agent, call, serve, wait_run};
+
+const READ: &str = "rrrrrrrrrrrrrrrrrrrrrrrr";
+const OPERATOR: &str = "oooooooooooooooooooooooo";
+const ADMIN: &str = "aaaaaaaaaaaaaaaaaaaaaaaa";
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("skillhost-hardening-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn token_file(dir: &std::path::Path) -> String {
+    let f = dir.join("tokens");
+    std::fs::write(
+        &f,
+        format!(
+            "# role token name\nread-only {READ} dashboard\noperator {OPERATOR} ci-deploy\nadmin {ADMIN} ada\n"
+        ),
+    )
+    .unwrap();
+    f.display().to_string()
+}
+
+fn bearer(t: &str) -> String {
+    format!("Bearer {t}")
+}
+
+/// The client command `args` with `token` (if any) given as `--token`.
+fn client_with(s: &Server, token: Option<&str>, args: &[&str]) -> (i32, String, String) {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_skillhost"));
+    c.args(args)
+        .args(["--host", &s.url])
+        .env_remove("SKILLHOST_TOKEN");
+    if let Some(t) = token {
+        c.args(["--token", t]);
+    }
+    let out = c.output().unwrap();
+    let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+    (
+        out.status.code().unwrap_or(-1),
+        text(&out.stdout),
+        text(&out.stderr),
+    )
+}
+
+fn code(v: &serde_json::Value) -> &str {
+    v["error"]["code"].as_str().unwrap_or("")
+}
+
+#[test]
+fn tokens_and_roles_decide_what_each_caller_may_do_and_the_audit_log_says_who_did_what() {
+    let dir = temp_dir("roles");
+    let tokens = token_file(&dir);
+    let state = dir.join("state");
+    let s = serve(&[
+        "--empty",
+        "--token-file",
+        &tokens,
+        "--state",
+        state.to_str().unwrap(),
+    ]);
+    let a = agent();
+    let get = |path: &str, token: Option<&str>| {
+        let mut r = a.get(format!("{}{path}", s.url));
+        if let Some(t) = token {
+            r = r.header("authorization", &bearer(t));
+        }
+        call(r.call())
+    };
+
+    // Health answers without a token, but says nothing more than that it is up.
+    let (st, h) = get("/health", None);
+    assert_eq!(
+        (st, h["status"].as_str(), h.get("robot")),
+        (200, Some("ok"), None),
+        "{h}"
+    );
+    let (st, h) = get("/health", Some(READ));
+    assert_eq!((st, h["robot"].as_str()), (200, Some("pr2")), "{h}");
+
+    // No token, a wrong one, a malformed header: 401 JSON.
+    let mut r = a.get(format!("{}/skills", s.url)).call().unwrap();
+    assert_eq!(r.status().as_u16(), 401);
+    assert_eq!(r.headers()["www-authenticate"], "Bearer");
+    let e: serde_json::Value =
+        serde_json::from_str(&r.body_mut().read_to_string().unwrap()).unwrap();
+    assert_eq!(code(&e), "unauthorized", "{e}");
+    let (st, e) = get("/skills", Some("not-a-token-of-this-host"));
+    assert_eq!((st, code(&e)), (401, "unauthorized"));
+    let (st, e) = call(
+        a.get(format!("{}/runs", s.url))
+            .header("authorization", "Basic YWRtaW46YWRtaW4=")
+            .call(),
+    );
+    assert_eq!((st, code(&e)), (401, "unauthorized"));
+
+    // read-only: every GET but the audit log; nothing that changes anything.
+    for path in ["/skills", "/runs", "/world", "/events/log"] {
+        assert_eq!(get(path, Some(READ)).0, 200, "{path}");
+    }
+    let (st, e) = get("/audit", Some(READ));
+    assert_eq!((st, code(&e)), (403, "forbidden"));
+    let (st, e) = call(
+        a.post(format!("{}/goals", s.url))
+            .header("authorization", &bearer(READ))
+            .send_json(serde_json::json!({"goal": "(hand-empty)"})),
+    );
+    assert_eq!((st, code(&e)), (403, "forbidden"), "{e}");
+    assert!(
+        e["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("needs the operator role"),
+        "{e}"
+    );
+
+    // operator: uploads and activates; not a downgrade, not an unload.
+    let upload = |token: &str, file: &str, query: &str| {
+        call(
+            a.post(format!("{}/skills{query}", s.url))
+                .header("authorization", &bearer(token))
+                .send(&std::fs::read(plugin(file)).unwrap()[..]),
+        )
+    };
+    let (st, e) = upload(READ, "versioned_v1", "");
+    assert_eq!((st, code(&e)), (403, "forbidden"));
+    assert_eq!(upload(OPERATOR, "versioned_v2", "").0, 201);
+    // An older version than the newest needs allow-downgrade, which is admin-only.
+    let (st, e) = upload(OPERATOR, "versioned_v1", "?allow-downgrade=true");
+    assert_eq!((st, code(&e)), (403, "forbidden"), "{e}");
+    let (st, v) = upload(ADMIN, "versioned_v1", "?allow-downgrade=true");
+    assert_eq!((st, v["version"].as_str()), (201, Some("1.0.0")), "{v}");
+    let activate = |token: &str, version: &str| {
+        call(
+            a.post(format!("{}/skills/versioned/activate", s.url))
+                .header("authorization", &bearer(token))
+                .send_json(serde_json::json!({ "version": version })),
+        )
+    };
+    // Active: 2.0.0 (the first loaded). Activating 1.0.0 is a downgrade.
+    let (st, e) = activate(OPERATOR, "1.0.0");
+    assert_eq!((st, code(&e)), (403, "forbidden"), "{e}");
+    assert!(
+        e["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("downgrade"),
+        "{e}"
+    );
+    let (st, e) = call(
+        a.delete(format!("{}/skills/versioned/1.0.0", s.url))
+            .header("authorization", &bearer(OPERATOR))
+            .call(),
+    );
+    assert_eq!((st, code(&e)), (403, "forbidden"));
+    let (st, g) = call(
+        a.post(format!("{}/goals", s.url))
+            .header("authorization", &bearer(OPERATOR))
+            .send_json(serde_json::json!({"goal": "(hand-empty)"})),
+    );
+    assert_eq!(st, 202, "{g}");
+    let id = g["id"].as_u64().unwrap();
+
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while get(&format!("/runs/{id}"), Some(READ)).1["state"] != "succeeded" {
+        assert!(Instant::now() < deadline, "run {id} did not succeed");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+
+    // admin: the downgrade and the unload.
+    assert_eq!(activate(ADMIN, "1.0.0").0, 200);
+    let (st, e) = call(
+        a.delete(format!("{}/skills/versioned/2.0.0", s.url))
+            .header("authorization", &bearer(ADMIN))
+            .call(),
+    );
+    assert_eq!(st, 204, "{e}");
+
+    // The client commands: --token, or $SKILLHOST_TOKEN.
+    let (c, _, err) = client_with(&s, None, &["skill", "list"]);
+    assert_eq!(c, 1);
+    assert!(err.contains("error (401)"), "{err}");
+    let (c, out, err) = client_with(&s, Some(READ), &["skill", "list"]);
+    assert_eq!(c, 0, "{err}");
+    assert!(out.contains("\"versioned\""), "{out}");
+    let (c, _, err) = client_with(
+        &s,
+        Some(OPERATOR),
+        &["skill", "unload", "versioned", "1.0.0"],
+    );
+    assert_eq!(c, 1);
+    assert!(
+        err.contains("error (403)") && err.contains("admin"),
+        "{err}"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["runs", &id.to_string(), "--host", &s.url])
+        .env("SKILLHOST_TOKEN", READ)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    // The audit log: who did what, with what answer — refusals too.
+    let (st, log) = get("/audit", Some(ADMIN));
+    assert_eq!(st, 200, "{log}");
+    let rows = log.as_array().unwrap();
+    let find = |who: &str, method: &str, path: &str, status: u16| {
+        rows.iter().find(|r| {
+            r["who"] == who
+                && r["method"] == method
+                && r["path"].as_str().unwrap().starts_with(path)
+                && r["status"] == status
+        })
+    };
+    let up = find("ci-deploy", "POST", "/skills", 201).expect("the operator's upload");
+    assert_eq!(up["subject"], "versioned 2.0.0", "{up}");
+    assert_eq!(up["role"], "operator");
+    assert!(find("dashboard", "POST", "/goals", 403).is_some(), "{log}");
+    assert!(
+        find("unauthenticated", "GET", "/", 0).is_none(),
+        "GETs are not audited"
+    );
+    let down = find("ada", "POST", "/skills/versioned/activate", 200).expect("the downgrade");
+    assert_eq!(down["subject"], "versioned 1.0.0");
+    let unload = find("ada", "DELETE", "/skills/versioned/2.0.0", 204).expect("the unload");
+    assert_eq!(unload["subject"], "versioned 2.0.0");
+    let goal = find("ci-deploy", "POST", "/goals", 202).expect("the goal");
+    assert_eq!(goal["subject"], format!("run {id}"));
+
+    // ... kept in the state directory.
+    drop(s);
+    let db = skillhost_state::StateDb::open(&state).unwrap();
+    let stored = db.audit(0, 1000).unwrap();
+    assert_eq!(stored.len(), rows.len(), "every record is in the database");
+    assert!(
+        stored
+            .iter()
+            .any(|r| r.who == "ada" && r.method == "DELETE" && r.status == 204)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_non_loopback_listen_address_without_a_token_file_is_refused() {
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["serve", "--world", "logistics", "--empty", "--no-cache"])
+        .args(["--listen", "0.0.0.0:0"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("not a loopback address") && err.contains("--token-file"),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty(), "it never listened");
+    // A bad token file is refused too, naming its line.
+    let dir = temp_dir("badtokens");
+    let f = dir.join("tokens");
+    std::fs::write(&f, "admin short\n").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["serve", "--world", "logistics", "--empty", "--no-cache"])
+        .args([
+            "--listen",
+            "127.0.0.1:0",
+            "--token-file",
+            f.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("tokens:1: the token is shorter"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn addr(s: &Server) -> String {
+    s.url.rsplit("://").next().unwrap().to_string()
+}
+
+#[test]
+fn idle_connections_are_closed_and_do_not_keep_health_from_answering() {
+    let s = serve(&["--empty", "--header-timeout", "2"]);
+    // A connection that never sends a request is closed after the header timeout.
+    let started = Instant::now();
+    let mut idle = TcpStream::connect(addr(&s)).unwrap();
+    idle.set_read_timeout(Some(Duration::from_secs(10)))
+        .unwrap();
+    let mut buf = [0u8; 64];
+    assert_eq!(idle.read(&mut buf).unwrap(), 0, "closed, nothing written");
+    let waited = started.elapsed();
+    assert!(
+        waited >= Duration::from_millis(1500) && waited < Duration::from_secs(8),
+        "{waited:?}"
+    );
+
+    // 2000 half-open connections, far over the cap of 100, on a host whose header
+    // timeout would keep them a minute: /health still answers at once, because the
+    // oldest idle ones are closed to make room.
+    let s = serve(&[
+        "--empty",
+        "--max-connections",
+        "100",
+        "--header-timeout",
+        "60",
+    ]);
+    let mut held = Vec::new();
+    for _ in 0..2000 {
+        held.push(TcpStream::connect(addr(&s)).unwrap());
+    }
+    let a: ureq::Agent = ureq::Agent::config_builder()
+        .http_status_as_error(false)
+        .timeout_global(Some(Duration::from_secs(5)))
+        .build()
+        .into();
+    for _ in 0..5 {
+        let t = Instant::now();
+        let (st, h) = call(a.get(format!("{}/health", s.url)).call());
+        assert_eq!((st, h["status"].as_str()), (200, Some("ok")));
+        assert!(t.elapsed() < Duration::from_secs(2), "{:?}", t.elapsed());
+    }
+    let first = &mut held[0];
+    first
+        .set_read_timeout(Some(Duration::from_secs(5)))
+        .unwrap();
+    assert_eq!(first.read(&mut buf).unwrap(), 0, "the oldest was closed");
+    // The newest is still open (the timeout is a minute away).
+    let last = held.last_mut().unwrap();
+    last.set_read_timeout(Some(Duration::from_millis(500)))
+        .unwrap();
+    let e = last.read(&mut buf).unwrap_err();
+    assert!(
+        matches!(
+            e.kind(),
+            std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn submissions_are_rate_limited_per_client_with_a_json_429() {
+    let s = serve(&["--empty", "--submit-rate", "1", "--submit-burst", "3"]);
+    let a = agent();
+    let mut statuses = Vec::new();
+    let mut limited = None;
+    for _ in 0..10 {
+        let mut r = a
+            .post(format!("{}/goals", s.url))
+            .send_json(serde_json::json!({"goal": "(hand-empty)"}))
+            .unwrap();
+        let st = r.status().as_u16();
+        statuses.push(st);
+        if st == 429 && limited.is_none() {
+            let retry = r.headers().get("retry-after").cloned();
+            let body: serde_json::Value =
+                serde_json::from_str(&r.body_mut().read_to_string().unwrap()).unwrap();
+            limited = Some((retry, body));
+        }
+    }
+    assert_eq!(&statuses[..3], [202, 202, 202], "the burst: {statuses:?}");
+    assert!(
+        statuses[3..].iter().filter(|s| **s == 429).count() >= 6,
+        "{statuses:?}"
+    );
+    let (retry, body) = limited.unwrap();
+    assert_eq!(code(&body), "rate-limited", "{body}");
+    assert!(retry.is_some(), "Retry-After");
+    // Reads are not limited.
+    for _ in 0..20 {
+        assert_eq!(call(a.get(format!("{}/runs", s.url)).call()).0, 200);
+    }
+}
+
+#[test]
+fn the_run_queue_is_bounded_and_old_runs_and_huge_reports_are_not_kept() {
+    let s = serve(&[
+        "--submit-rate",
+        "0",
+        "--max-queued-runs",
+        "5",
+        "--keep-runs",
+        "8",
+        "--max-report-bytes",
+        "400",
+    ]);
+    let a = agent();
+    let goal = "(and (not (empty FEEDER)) (hand-empty))";
+    let (mut accepted, mut full, mut sent) = (Vec::new(), 0, 0);
+    let started = Instant::now();
+    while sent < 3000 && started.elapsed() < Duration::from_secs(3) {
+        sent += 1;
+        let (st, v) = call(
+            a.post(format!("{}/goals", s.url))
+                .send_json(serde_json::json!({ "goal": goal })),
+        );
+        match st {
+            202 => accepted.push(v["id"].as_u64().unwrap()),
+            503 => {
+                assert_eq!(code(&v), "queue-full", "{v}");
+                full += 1;
+            }
+            other => panic!("{other}: {v}"),
+        }
+        if sent % 50 == 0 {
+            let (_, h) = call(a.get(format!("{}/health", s.url)).call());
+            assert!(h["queued"].as_u64().unwrap() <= 5, "{h}");
+        }
+    }
+    assert!(
+        full > 0,
+        "{sent} sent, {} accepted: none refused",
+        accepted.len()
+    );
+    assert!(accepted.len() < sent, "not all were queued");
+    // Let the accepted ones end, then only the newest 8 are kept.
+    let last = *accepted.last().unwrap();
+    let run = wait_run(&s, last);
+    assert!(
+        ["succeeded", "failed"].contains(&run["state"].as_str().unwrap()),
+        "{run}"
+    );
+    let (_, runs) = call(a.get(format!("{}/runs", s.url)).call());
+    let ids: Vec<u64> = runs
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["id"].as_u64().unwrap())
+        .collect();
+    assert!(ids.len() <= 8, "{ids:?}");
+    assert!(ids.contains(&last));
+    if accepted.len() > 8 {
+        let (st, e) = call(a.get(format!("{}/runs/{}", s.url, accepted[0])).call());
+        assert_eq!((st, code(&e)), (404, "unknown-run"));
+    }
+    // A task's report is far over 400 bytes: kept truncated, with a note.
+    let kanban = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/tasks/kanban.toml"
+    );
+    let (st, t) = call(
+        a.post(format!("{}/tasks", s.url))
+            .send(&std::fs::read(kanban).unwrap()[..]),
+    );
+    assert_eq!(st, 202, "{t}");
+    // (It may fail: the goal runs before it moved boxes. Its report is kept either way.)
+    let run = wait_run(&s, t["id"].as_u64().unwrap());
+    let report = &run["report"];
+    assert_eq!(report["task"], "kanban", "{run}");
+    assert_eq!(report["truncated"], true, "{report}");
+    let note = report["note"].as_str().unwrap();
+    assert!(
+        note.contains("--max-report-bytes") && note.contains("steps"),
+        "{report}"
+    );
+    assert!(report.to_string().len() < 2000, "{report}");
+}
+
+/// The raw answer to `request` sent on a fresh connection: (status, JSON body).
+fn raw(s: &Server, request: &[u8]) -> (u16, serde_json::Value) {
+    let mut c = TcpStream::connect(addr(s)).unwrap();
+    c.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    // The server may answer (and close) before it read everything.
+    let _ = c.write_all(request);
+    let mut out = Vec::new();
+    let _ = c.read_to_end(&mut out);
+    let text = String::from_utf8_lossy(&out);
+    let status = text
+        .split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let body = text.split("\r\n\r\n").nth(1).unwrap_or("");
+    (
+        status,
+        serde_json::from_str(body).unwrap_or(serde_json::Value::Null),
+    )
+}
+
+#[test]
+fn every_error_answer_is_json_also_405_414_and_431() {
+    let s = serve(&["--empty"]);
+    let a = agent();
+    let mut r = a.delete(format!("{}/health", s.url)).call().unwrap();
+    assert_eq!(r.status().as_u16(), 405);
+    assert!(r.headers()["allow"].to_str().unwrap().contains("GET"));
+    assert_eq!(r.headers()["content-type"], "application/json");
+    let e: serde_json::Value =
+        serde_json::from_str(&r.body_mut().read_to_string().unwrap()).unwrap();
+    assert_eq!(code(&e), "method-not-allowed", "{e}");
+    let (st, e) = call(a.get(format!("{}/nothing/here", s.url)).call());
+    assert_eq!((st, code(&e)), (404, "not-found"));
+    // hyper's own answers: a URI over 64 KiB, more than 100 headers, not HTTP at all.
+    let long = format!("GET /{} HTTP/1.1\r\nhost: x\r\n\r\n", "a".repeat(70_000));
+    let (st, e) = raw(&s, long.as_bytes());
+    assert_eq!((st, code(&e)), (414, "uri-too-long"), "{e}");
+    let mut many = String::from("GET /health HTTP/1.1\r\nhost: x\r\n");
+    for i in 0..150 {
+        many.push_str(&format!("x-h{i}: v\r\n"));
+    }
+    many.push_str("\r\n");
+    let (st, e) = raw(&s, many.as_bytes());
+    assert_eq!((st, code(&e)), (431, "headers-too-large"), "{e}");
+    let (st, e) = raw(&s, b"NOT HTTP AT ALL\r\n\r\n");
+    assert_eq!((st, code(&e)), (400, "malformed"), "{e}");
+    // And a good request on a raw connection is answered as usual.
+    let (st, h) = raw(
+        &s,
+        b"GET /health HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n",
+    );
+    assert_eq!((st, h["status"].as_str()), (200, Some("ok")));
+}
+
+#[test]
+fn a_body_that_does_not_arrive_in_time_is_answered_408_json() {
+    let s = serve(&["--empty", "--body-timeout", "1"]);
+    let mut c = TcpStream::connect(addr(&s)).unwrap();
+    c.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    let started = Instant::now();
+    // Half of a task file, then nothing.
+    c.write_all(b"POST /tasks HTTP/1.1\r\nhost: x\r\ncontent-length: 100\r\n\r\nname = ")
+        .unwrap();
+    let mut out = Vec::new();
+    let _ = c.read_to_end(&mut out);
+    let text = String::from_utf8_lossy(&out);
+    assert!(text.starts_with("HTTP/1.1 408 "), "{text}");
+    let e: serde_json::Value =
+        serde_json::from_str(text.split("\r\n\r\n").nth(1).unwrap()).unwrap();
+    assert_eq!(code(&e), "timeout", "{e}");
+    assert!(started.elapsed() >= Duration::from_millis(900));
+    // The host still answers.
+    let (st, h) = raw(
+        &s,
+        b"GET /health HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n",
+    );
+    assert_eq!((st, h["status"].as_str()), (200, Some("ok")));
+}
+
+#[allow(
+    deprecated,
+    reason = "deprecated only for lacking post-quantum key exchange; aws-lc-rs needs cmake"
+)]
+fn ring_provider() -> rustls::crypto::CryptoProvider {
+    rustls::crypto::ring::default_provider()
+}
+
+#[test]
+fn tls_round_trip_with_a_self_signed_certificate() {
+    let dir = temp_dir("tls");
+    let cert =
+        rcgen::generate_simple_self_signed(vec!["127.0.0.1".into(), "localhost".into()]).unwrap();
+    let (cert_file, key_file) = (dir.join("cert.pem"), dir.join("key.pem"));
+    std::fs::write(&cert_file, cert.cert.pem()).unwrap();
+    std::fs::write(&key_file, cert.signing_key.serialize_pem()).unwrap();
+    let s = serve(&[
+        "--empty",
+        "--tls-cert",
+        cert_file.to_str().unwrap(),
+        "--tls-key",
+        key_file.to_str().unwrap(),
+    ]);
+    assert!(s.url.starts_with("https://127.0.0.1:"), "{}", s.url);
+
+    let roots = vec![ureq::tls::Certificate::from_der(cert.cert.der()).to_owned()];
+    let tls = ureq::tls::TlsConfig::builder()
+        .root_certs(ureq::tls::RootCerts::Specific(std::sync::Arc::new(roots)))
+        .unversioned_rustls_crypto_provider(std::sync::Arc::new(ring_provider()))
+        .build();
+    let a: ureq::Agent = ureq::Agent::config_builder()
+        .http_status_as_error(false)
+        .tls_config(tls)
+        .build()
+        .into();
+    let (st, h) = call(a.get(format!("{}/health", s.url)).call());
+    assert_eq!((st, h["robot"].as_str()), (200, Some("pr2")), "{h}");
+    let (st, e) = call(a.delete(format!("{}/health", s.url)).call());
+    assert_eq!((st, code(&e)), (405, "method-not-allowed"));
+
+    // The client commands with --ca-cert.
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["skill", "list", "--host", &s.url, "--ca-cert"])
+        .arg(&cert_file)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Without trusting the certificate, the client refuses the host.
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["skill", "list", "--host", &s.url])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    // Plain HTTP to the TLS port gets no HTTP answer.
+    let plain = s.url.replace("https://", "http://");
+    let r = agent().get(format!("{plain}/health")).call();
+    assert!(r.is_err() || r.unwrap().status() != 200);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,402 @@
+//! Bearer tokens and roles (`skillhost serve --token-file FILE`, docs/service.md).
+//!
+//! A token file has one token a line, `ROLE TOKEN [NAME]`; blank lines and lines
+//! starting with `#` are skipped. Roles, each allowing what the one before does:
+//!
+//! - `read-only`: every `GET` (except `/audit`);
+//! - `operator`: uploads, activation, rollback, imports, tasks, goals, cancel, resume;
+//! - `admin`: everything — only it may unload, downgrade (`allow-downgrade`, or
+//!   activating a version older than the active one) and read `/audit`.
+//!
+//! `GET /health` answers without a token (a liveness probe), but then says only
+//! `{"status":"ok"}`. Presented tokens are compared in constant time, on their SHA-256
+//! digests, against every token of the file.
+
+use crate::Host;
+use crate::audit::AuditRecord;
+use crate::error::ApiError;
+use axum::extract::{Request, State};
+use axum::http::{HeaderValue, Method, StatusCode, header};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+use std::path::Path;
+use std::sync::Arc;
+use subtle::ConstantTimeEq as _;
+
+/// Shortest token a token file may hold [characters].
+pub const MIN_TOKEN_LEN: usize = 16;
+
+/// Who the caller is when the host has no token file (it listens on loopback only).
+pub const ANONYMOUS: &str = "anonymous-loopback";
+
+/// What a token may do; each role allows what the one before does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Role {
+    /// `GET` requests.
+    ReadOnly,
+    /// And uploads, activations, rollbacks, imports, tasks, goals, cancel, resume.
+    Operator,
+    /// And unloads, downgrades and the audit log.
+    Admin,
+}
+
+impl Role {
+    /// The role's name in token files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::ReadOnly => "read-only",
+            Role::Operator => "operator",
+            Role::Admin => "admin",
+        }
+    }
+
+    /// The role named `s`.
+    pub fn from_name(s: &str) -> Option<Role> {
+        [Role::ReadOnly, Role::Operator, Role::Admin]
+            .into_iter()
+            .find(|r| r.name() == s)
+    }
+}
+
+/// Who made a request (a request extension set by the access check).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct Caller {
+    /// The token's name, or [`ANONYMOUS`].
+    pub who: String,
+    /// What it may do.
+    pub role: Role,
+}
+
+/// Why a token file was refused.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TokenFileError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A line is not `ROLE TOKEN [NAME]`.
+    #[error("{path}:{line}: {message}")]
+    Line {
+        /// The file.
+        path: String,
+        /// The line number (from 1).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file holds no token.
+    #[error("{path}: no token (lines are `ROLE TOKEN [NAME]`, roles read-only, operator, admin)")]
+    Empty {
+        /// The file.
+        path: String,
+    },
+}
+
+struct Entry {
+    digest: [u8; 32],
+    caller: Caller,
+}
+
+/// The tokens of a token file.
+pub struct Tokens {
+    entries: Vec<Entry>,
+}
+
+impl std::fmt::Debug for Tokens {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // Never the tokens themselves.
+        let names: Vec<&str> = self.entries.iter().map(|e| e.caller.who.as_str()).collect();
+        f.debug_struct("Tokens").field("names", &names).finish()
+    }
+}
+
+fn digest(token: &str) -> [u8; 32] {
+    let hex = skillhost_runtime::cache::digest(token.as_bytes());
+    let mut out = [0u8; 32];
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).unwrap_or(0);
+    }
+    out
+}
+
+impl Tokens {
+    /// Reads a token file.
+    pub fn load(path: &Path) -> Result<Tokens, TokenFileError> {
+        let text = std::fs::read_to_string(path).map_err(|source| TokenFileError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Tokens::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses the text of a token file (`path` names it in errors).
+    pub fn parse(text: &str, path: &str) -> Result<Tokens, TokenFileError> {
+        let mut entries: Vec<Entry> = Vec::new();
+        for (i, raw) in text.lines().enumerate() {
+            let line = raw.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let bad = |message: String| TokenFileError::Line {
+                path: path.to_string(),
+                line: i + 1,
+                message,
+            };
+            let mut fields = line.splitn(3, char::is_whitespace);
+            let role_name = fields.next().unwrap_or_default();
+            let role = Role::from_name(role_name).ok_or_else(|| {
+                bad(format!(
+                    "unknown role `{role_name}` (read-only, operator or admin)"
+                ))
+            })?;
+            let token = fields
+                .next()
+                .ok_or_else(|| bad("no token after the role".into()))?;
+            if token.len() < MIN_TOKEN_LEN {
+                return Err(bad(format!(
+                    "the token is shorter than {MIN_TOKEN_LEN} characters"
+                )));
+            }
+            let digest = digest(token);
+            if entries.iter().any(|e| e.digest == digest) {
+                return Err(bad("the same token appears twice".into()));
+            }
+            let who = fields
+                .next()
+                .map(str::trim)
+                .filter(|n| !n.is_empty())
+                .map_or_else(|| format!("{} (line {})", role.name(), i + 1), String::from);
+            entries.push(Entry {
+                digest,
+                caller: Caller { who, role },
+            });
+        }
+        if entries.is_empty() {
+            return Err(TokenFileError::Empty {
+                path: path.to_string(),
+            });
+        }
+        Ok(Tokens { entries })
+    }
+
+    /// Who `presented` belongs to. Every token is compared, each in constant time.
+    pub fn find(&self, presented: &str) -> Option<Caller> {
+        let d = digest(presented);
+        let mut found = None;
+        for e in &self.entries {
+            if bool::from(e.digest.ct_eq(&d)) {
+                found = Some(e.caller.clone());
+            }
+        }
+        found
+    }
+
+    /// How many tokens the file holds.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether the file holds no token (never, once parsed).
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+}
+
+/// The role a request needs; `None` for `GET /health` (open).
+pub fn required(method: &Method, path: &str, query: Option<&str>) -> Option<Role> {
+    let downgrade = query.is_some_and(|q| {
+        q.split('&')
+            .any(|kv| kv == "allow-downgrade=true" || kv == "allow-downgrade")
+    });
+    let read = *method == Method::GET || *method == Method::HEAD;
+    if read && path == "/health" {
+        return None;
+    }
+    if path == "/audit" || path.starts_with("/audit/") {
+        return Some(Role::Admin);
+    }
+    if read {
+        return Some(Role::ReadOnly);
+    }
+    if *method == Method::DELETE && path.starts_with("/skills/") || downgrade {
+        return Some(Role::Admin);
+    }
+    Some(Role::Operator)
+}
+
+/// The token of an `Authorization: Bearer TOKEN` header.
+fn bearer(req: &Request) -> Option<Result<&str, ()>> {
+    let value = req.headers().get(header::AUTHORIZATION)?;
+    let token = value
+        .to_str()
+        .ok()
+        .and_then(|v| {
+            v.strip_prefix("Bearer ")
+                .or_else(|| v.strip_prefix("bearer "))
+        })
+        .map(str::trim)
+        .filter(|t| !t.is_empty());
+    Some(token.ok_or(()))
+}
+
+fn unauthorized(message: &str) -> Response {
+    let mut r = ApiError::new(StatusCode::UNAUTHORIZED, "unauthorized", message).into_response();
+    r.headers_mut()
+        .insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+    r
+}
+
+/// The access check and audit of every request (a middleware over the whole router):
+/// finds the caller, answers 401 `unauthorized` / 403 `forbidden` when its role does
+/// not allow the request, and records every state-changing request in the audit log.
+pub async fn access(State(h): State<Arc<Host>>, mut req: Request, next: Next) -> Response {
+    let method = req.method().clone();
+    let path = req.uri().path().to_string();
+    let target = req
+        .uri()
+        .path_and_query()
+        .map_or_else(|| path.clone(), |p| p.as_str().to_string());
+    let need = required(&method, &path, req.uri().query());
+    let caller = match (&h.tokens, bearer(&req)) {
+        (None, _) => Ok(Some(Caller {
+            who: ANONYMOUS.into(),
+            role: Role::Admin,
+        })),
+        (Some(_), None) => Ok(None),
+        (Some(tokens), Some(Ok(t))) => tokens.find(t).map(Some).ok_or(()),
+        (Some(_), Some(Err(()))) => Err(()),
+    };
+    let response = match (&caller, need) {
+        (_, None) => None,
+        (Err(()), Some(_)) => Some(unauthorized("the bearer token is not known to this host")),
+        (Ok(None), Some(_)) => Some(unauthorized(
+            "this host needs a bearer token (Authorization: Bearer TOKEN; `--token` or $SKILLHOST_TOKEN for the client commands)",
+        )),
+        (Ok(Some(c)), Some(need)) if c.role < need => Some(
+            ApiError::new(
+                StatusCode::FORBIDDEN,
+                "forbidden",
+                format!(
+                    "{method} {path} needs the {} role; `{}` has {}",
+                    need.name(),
+                    c.who,
+                    c.role.name()
+                ),
+            )
+            .into_response(),
+        ),
+        _ => None,
+    };
+    let caller = caller.ok().flatten();
+    let response = match response {
+        Some(r) => {
+            // Read (and drop) the refused request's body first, within the upload limit
+            // and the body timeout: a client still sending it would otherwise see the
+            // connection reset instead of this answer.
+            let drain = axum::body::to_bytes(req.into_body(), h.max_upload);
+            let _ = tokio::time::timeout(h.body_timeout, drain).await;
+            r
+        }
+        None => {
+            if let Some(c) = &caller {
+                req.extensions_mut().insert(c.clone());
+            }
+            next.run(req).await
+        }
+    };
+    let changes = !(method == Method::GET || method == Method::HEAD || method == Method::OPTIONS);
+    if changes {
+        let subject = response
+            .extensions()
+            .get::<crate::audit::Subject>()
+            .map(|s| s.0.clone())
+            .or_else(|| crate::audit::subject_of_path(&path));
+        h.audit.record(AuditRecord {
+            seq: 0,
+            at: crate::audit::now(),
+            who: caller
+                .as_ref()
+                .map_or_else(|| "unauthenticated".into(), |c| c.who.clone()),
+            role: caller.as_ref().map(|c| c.role.name().to_string()),
+            method: method.to_string(),
+            path: target,
+            subject,
+            status: response.status().as_u16(),
+        });
+    }
+    response
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FILE: &str = "# tokens\nread-only rrrrrrrrrrrrrrrrrrrr dashboard\n\noperator oooooooooooooooooooo\nadmin aaaaaaaaaaaaaaaaaaaa Ada Lovelace\n";
+
+    #[test]
+    fn a_token_file_names_roles_and_callers() {
+        let t = Tokens::parse(FILE, "tokens").unwrap();
+        assert_eq!(t.len(), 3);
+        assert_eq!(
+            t.find("rrrrrrrrrrrrrrrrrrrr"),
+            Some(Caller {
+                who: "dashboard".into(),
+                role: Role::ReadOnly
+            })
+        );
+        assert_eq!(
+            t.find("oooooooooooooooooooo").unwrap().who,
+            "operator (line 4)"
+        );
+        assert_eq!(t.find("aaaaaaaaaaaaaaaaaaaa").unwrap().who, "Ada Lovelace");
+        assert_eq!(t.find("aaaaaaaaaaaaaaaaaaa"), None);
+        assert_eq!(t.find(""), None);
+        assert!(!format!("{t:?}").contains("aaaa"), "no token in Debug");
+    }
+
+    #[test]
+    fn bad_token_files_are_refused_with_their_line() {
+        let e = |text: &str| Tokens::parse(text, "f").unwrap_err().to_string();
+        assert!(e("root xxxxxxxxxxxxxxxxxxxxxx").contains("f:1: unknown role `root`"));
+        assert!(e("\nadmin short").contains("f:2: the token is shorter"));
+        assert!(e("admin").contains("no token"));
+        assert!(
+            e("admin xxxxxxxxxxxxxxxxxxxxxx a\noperator xxxxxxxxxxxxxxxxxxxxxx b")
+                .contains("twice")
+        );
+        assert!(e("# nothing\n").contains("no token"));
+    }
+
+    #[test]
+    fn each_request_needs_its_role() {
+        let r = |m: Method, p: &str, q: Option<&str>| required(&m, p, q);
+        assert_eq!(r(Method::GET, "/health", None), None);
+        assert_eq!(r(Method::GET, "/runs", None), Some(Role::ReadOnly));
+        assert_eq!(r(Method::GET, "/audit", None), Some(Role::Admin));
+        assert_eq!(r(Method::POST, "/goals", None), Some(Role::Operator));
+        assert_eq!(
+            r(Method::POST, "/skills", Some("activate=true")),
+            Some(Role::Operator)
+        );
+        assert_eq!(
+            r(
+                Method::POST,
+                "/skills",
+                Some("activate=false&allow-downgrade=true")
+            ),
+            Some(Role::Admin)
+        );
+        assert_eq!(
+            r(Method::DELETE, "/skills/a/1.0.0", None),
+            Some(Role::Admin)
+        );
+        assert_eq!(r(Method::PATCH, "/health", None), Some(Role::Operator));
+    }
+}
