@@ -712,7 +712,11 @@ on = "T"
             format!("[{dotted}]\n{MINIMAL}"),
         ] {
             let e = parse(&text).unwrap_err().to_string();
-            assert!(e.contains("test.toml"), "{}", &e[..200.min(e.len())]);
+            assert!(
+                e.contains("test.toml"),
+                "{}",
+                e.chars().take(200).collect::<String>()
+            );
         }
     }
 }

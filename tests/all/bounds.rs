@@ -120,6 +120,10 @@ fn cancel_stops_a_sleeping_and_a_spinning_guest_long_before_the_budget() {
             },
             "mode {mode}"
         );
+        eprintln!(
+            "mode {mode}: stopped {:?} after the cancel",
+            stopped.duration_since(cancelled_at)
+        );
         assert!(
             stopped.duration_since(cancelled_at) < Duration::from_secs(2),
             "mode {mode}: stopped {:?} after the cancel",
@@ -232,6 +236,7 @@ fn synthetic_component(body: usize, pages: u64) -> Vec<u8> {
 fn a_compile_bomb_is_refused_before_compiling_and_never_cached() {
     let rt = Runtime::new(RuntimeConfig::default()).unwrap();
     let dir = std::env::temp_dir().join(format!("skillhost-bomb-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
     let cache = CompileCache::open(&dir).unwrap();
     // 12 MiB of one function body: Cranelift would take a minute and gigabytes.
     let bomb = synthetic_component(12 << 20, 1);

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 #[derive(clap::Args, Clone)]
 pub struct HostArgs {
     /// The host's URL (default: $SKILLHOST_HOST, else http://127.0.0.1:7878);
-    /// https://... for a host serving TLS (with --ca-cert).
+    /// https://... for a host serving TLS, which needs --ca-cert (no system roots).
     #[arg(long, global = true)]
     host: Option<String>,
     /// The bearer token for a host started with --token-file (default:
@@ -47,6 +47,14 @@ impl HostArgs {
             );
         }
         let mut roots = Vec::new();
+        // No built-in or system roots (webpki-roots and rustls-native-certs are not
+        // dependencies): an https host is trusted only through --ca-cert.
+        if self.ca_cert.is_none() && self.base().starts_with("https://") {
+            bail!(
+                "{}: https needs --ca-cert FILE (the host's certificate, or the CA that signed it); this client trusts no built-in or system roots",
+                self.base()
+            );
+        }
         if let Some(file) = &self.ca_cert {
             let pem =
                 std::fs::read(file).with_context(|| format!("--ca-cert {}", file.display()))?;
@@ -65,18 +73,23 @@ impl HostArgs {
         }
         let tls = ureq::tls::TlsConfig::builder()
             .root_certs(ureq::tls::RootCerts::Specific(std::sync::Arc::new(roots)))
-            .unversioned_rustls_crypto_provider(std::sync::Arc::new(crate::serve::ring_provider()))
+            .unversioned_rustls_crypto_provider(std::sync::Arc::new(crate::tls::ring_provider()))
             .build();
         Ok(config.tls_config(tls).build().into())
     }
 
-    fn url(&self, path: &str) -> String {
+    /// The host's base URL, without a trailing `/`.
+    fn base(&self) -> String {
         let base = self
             .host
             .clone()
             .or_else(|| std::env::var("SKILLHOST_HOST").ok())
             .unwrap_or_else(|| "http://127.0.0.1:7878".into());
-        format!("{}{path}", base.trim_end_matches('/'))
+        base.trim_end_matches('/').to_string()
+    }
+
+    fn url(&self, path: &str) -> String {
+        format!("{}{path}", self.base())
     }
 }
 

@@ -13,6 +13,7 @@ mod serve;
 mod signing;
 mod sim;
 mod state;
+mod tls;
 
 use clap::{Parser, Subcommand};
 use skillhost_runtime::{ImportPolicy, Interface};

@@ -29,7 +29,9 @@ pub struct Args {
     /// GET /health: one token a line, `ROLE TOKEN [NAME]`, ROLE read-only (GETs),
     /// operator (uploads, activate, rollback, imports, tasks, goals, cancel, resume) or
     /// admin (also unload, downgrades, GET /audit); tokens of 16 characters or more,
-    /// `#` comments. Without it every caller is `anonymous-loopback` with the admin role.
+    /// `#` comments; the file must be owner-only (on unix one readable by group or
+    /// others is refused). Without it every caller is `anonymous-loopback` with the
+    /// admin role.
     #[arg(long, value_name = "FILE")]
     token_file: Option<PathBuf>,
     /// Serve HTTPS with this certificate chain (PEM); needs --tls-key.
@@ -44,17 +46,23 @@ pub struct Args {
     #[arg(long, value_name = "SECS", default_value_t = skillhost_service::defaults::DEFAULT_HEADER_TIMEOUT.as_secs())]
     header_timeout: u64,
     /// A request body (an upload, a task file) must arrive within this many seconds
-    /// (else 408 `timeout`).
+    /// (else 408 `timeout`); at least 1.
     #[arg(long, value_name = "SECS", default_value_t = skillhost_service::defaults::DEFAULT_BODY_TIMEOUT)]
     body_timeout: u64,
     /// Open connections at most. At the cap a new connection closes the oldest idle
     /// one (never-used first), or is closed itself when every connection is busy.
     #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_MAX_CONNECTIONS)]
     max_connections: usize,
+    /// Open connections one client address may have; at it, a new connection of that
+    /// client closes its oldest idle one, or is closed itself when all of them are
+    /// busy — so one client cannot take every slot.
+    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_MAX_CONNECTIONS_PER_CLIENT)]
+    max_connections_per_client: usize,
     /// Submissions (POST /tasks, /goals, /skills) one client address may make per
     /// second on average, after a burst of --submit-burst; more are answered 429
-    /// `rate-limited` with Retry-After. 0: no limit.
-    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_SUBMIT_RATE)]
+    /// `rate-limited` with Retry-After. 0: no limit; at most 1000000000.
+    #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_SUBMIT_RATE,
+          value_parser = clap::value_parser!(u32).range(0..=1_000_000_000))]
     submit_rate: u32,
     /// Submissions one client may make at once before --submit-rate applies.
     #[arg(long, value_name = "N", default_value_t = skillhost_service::defaults::DEFAULT_SUBMIT_BURST)]
@@ -146,16 +154,6 @@ fn default_cache() -> PathBuf {
     }
 }
 
-/// rustls's `ring` provider (the brief's choice: aws-lc-rs, rustls's post-quantum
-/// default, needs cmake to build).
-#[allow(
-    deprecated,
-    reason = "deprecated only for lacking post-quantum key exchange; aws-lc-rs needs cmake"
-)]
-pub(crate) fn ring_provider() -> rustls::crypto::CryptoProvider {
-    rustls::crypto::ring::default_provider()
-}
-
 /// The TLS configuration of `--tls-cert` and `--tls-key`.
 fn tls_config(cert: &Path, key: &Path) -> anyhow::Result<Arc<rustls::ServerConfig>> {
     use rustls::pki_types::pem::PemObject as _;
@@ -170,7 +168,7 @@ fn tls_config(cert: &Path, key: &Path) -> anyhow::Result<Arc<rustls::ServerConfi
     );
     let key = PrivateKeyDer::from_pem_file(key)
         .map_err(|e| anyhow::anyhow!("--tls-key {}: {e}", key.display()))?;
-    let provider = Arc::new(ring_provider());
+    let provider = Arc::new(crate::tls::ring_provider());
     let mut config = rustls::ServerConfig::builder_with_provider(provider)
         .with_safe_default_protocol_versions()
         .context("TLS")?
@@ -268,12 +266,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         },
         events: skillhost_service::EventRetention {
             keep: args.keep_events,
-            max_age: (args.event_max_age_days > 0).then_some(args.event_max_age_days * 86_400),
+            max_age: (args.event_max_age_days > 0)
+                .then_some(args.event_max_age_days.saturating_mul(86_400)),
         },
         audit: skillhost_service::AuditOptions {
             keep: args.keep_audit,
         },
-        body_timeout: Duration::from_secs(args.body_timeout),
+        body_timeout: Duration::from_secs(args.body_timeout.max(1)),
     };
     let (host, restored) = Host::new(
         rt.clone(),
@@ -370,6 +369,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         let options = ServeOptions {
             header_timeout: Duration::from_secs(args.header_timeout.max(1)),
             max_connections: args.max_connections,
+            max_connections_per_client: args.max_connections_per_client,
             tls,
         };
         let stop = async {

@@ -3,6 +3,8 @@
 //! bounded retention and TLS — each against a real server process on loopback.
 
 mod support;
+#[path = "../src/tls.rs"]
+mod tls;
 
 use skillhost_tests::plugin;
 use std::io::{Read, Write};
@@ -23,15 +25,24 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
+/// Writes `text` to `f`, readable by its owner only (as token files must be).
+fn write_private(f: &std::path::Path, text: &str) {
+    std::fs::write(f, text).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        std::fs::set_permissions(f, std::fs::Permissions::from_mode(0o600)).unwrap();
+    }
+}
+
 fn token_file(dir: &std::path::Path) -> String {
     let f = dir.join("tokens");
-    std::fs::write(
+    write_private(
         &f,
-        format!(
+        &format!(
             "# role token name\nread-only {READ} dashboard\noperator {OPERATOR} ci-deploy\nadmin {ADMIN} ada\n"
         ),
-    )
-    .unwrap();
+    );
     f.display().to_string()
 }
 
@@ -142,6 +153,19 @@ fn tokens_and_roles_decide_what_each_caller_may_do_and_the_audit_log_says_who_di
     // An older version than the newest needs allow-downgrade, which is admin-only.
     let (st, e) = upload(OPERATOR, "versioned_v1", "?allow-downgrade=true");
     assert_eq!((st, code(&e)), (403, "forbidden"), "{e}");
+    // ... also spelt with percent-encoding, which only the decoded query shows.
+    for query in [
+        "?allow-downgrade=%74rue",
+        "?allow%2Ddowngrade=true",
+        "?activate=false&allow%2ddowngrade=%74%72%75%65",
+    ] {
+        let (st, e) = upload(OPERATOR, "versioned_v1", query);
+        assert_eq!((st, code(&e)), (403, "forbidden"), "{query}: {e}");
+        assert!(
+            e["error"]["message"].as_str().unwrap().contains("admin"),
+            "{query}: {e}"
+        );
+    }
     let (st, v) = upload(ADMIN, "versioned_v1", "?allow-downgrade=true");
     assert_eq!((st, v["version"].as_str()), (201, Some("1.0.0")), "{v}");
     let activate = |token: &str, version: &str| {
@@ -275,7 +299,7 @@ fn a_non_loopback_listen_address_without_a_token_file_is_refused() {
     // A bad token file is refused too, naming its line.
     let dir = temp_dir("badtokens");
     let f = dir.join("tokens");
-    std::fs::write(&f, "admin short\n").unwrap();
+    write_private(&f, "admin short\n");
     let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
         .args(["serve", "--world", "logistics", "--empty", "--no-cache"])
         .args([
@@ -289,6 +313,36 @@ fn a_non_loopback_listen_address_without_a_token_file_is_refused() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("tokens:1: the token is shorter"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[cfg(unix)]
+#[test]
+fn a_token_file_readable_by_group_or_others_is_refused() {
+    use std::os::unix::fs::PermissionsExt as _;
+    let dir = temp_dir("tokenmode");
+    let f = PathBuf::from(token_file(&dir));
+    for mode in [0o644, 0o640, 0o604] {
+        std::fs::set_permissions(&f, std::fs::Permissions::from_mode(mode)).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+            .args(["serve", "--world", "logistics", "--empty", "--no-cache"])
+            .args(["--listen", "127.0.0.1:0", "--token-file"])
+            .arg(&f)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{mode:o}: {err}");
+        assert!(
+            err.contains("readable by group or others") && err.contains("chmod 600"),
+            "{mode:o}: {err}"
+        );
+        assert!(out.stdout.is_empty(), "it never listened");
+    }
+    // Owner-only (0600, 0400) is accepted.
+    std::fs::set_permissions(&f, std::fs::Permissions::from_mode(0o400)).unwrap();
+    let s = serve(&["--empty", "--token-file", f.to_str().unwrap()]);
+    assert_eq!(call(agent().get(format!("{}/health", s.url)).call()).0, 200);
+    drop(s);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -554,14 +608,6 @@ fn a_body_that_does_not_arrive_in_time_is_answered_408_json() {
     assert_eq!((st, h["status"].as_str()), (200, Some("ok")));
 }
 
-#[allow(
-    deprecated,
-    reason = "deprecated only for lacking post-quantum key exchange; aws-lc-rs needs cmake"
-)]
-fn ring_provider() -> rustls::crypto::CryptoProvider {
-    rustls::crypto::ring::default_provider()
-}
-
 #[test]
 fn tls_round_trip_with_a_self_signed_certificate() {
     let dir = temp_dir("tls");
@@ -582,7 +628,7 @@ fn tls_round_trip_with_a_self_signed_certificate() {
     let roots = vec![ureq::tls::Certificate::from_der(cert.cert.der()).to_owned()];
     let tls = ureq::tls::TlsConfig::builder()
         .root_certs(ureq::tls::RootCerts::Specific(std::sync::Arc::new(roots)))
-        .unversioned_rustls_crypto_provider(std::sync::Arc::new(ring_provider()))
+        .unversioned_rustls_crypto_provider(std::sync::Arc::new(tls::ring_provider()))
         .build();
     let a: ureq::Agent = ureq::Agent::config_builder()
         .http_status_as_error(false)
@@ -605,15 +651,179 @@ fn tls_round_trip_with_a_self_signed_certificate() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    // Without trusting the certificate, the client refuses the host.
+    // Without --ca-cert the client refuses an https host, saying what it needs (it
+    // trusts no built-in or system roots).
     let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
         .args(["skill", "list", "--host", &s.url])
         .output()
         .unwrap();
-    assert!(!out.status.success());
-    // Plain HTTP to the TLS port gets no HTTP answer.
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("https needs --ca-cert"), "{err}");
+    // Plain HTTP to the TLS port gets no HTTP answer: the handshake fails and the
+    // connection is closed.
     let plain = s.url.replace("https://", "http://");
     let r = agent().get(format!("{plain}/health")).call();
-    assert!(r.is_err() || r.unwrap().status() != 200);
+    assert!(
+        r.is_err(),
+        "an HTTP answer on the TLS port: {:?}",
+        r.map(|r| r.status())
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A connection to `to` from the local address `from` (e.g. 127.0.0.2: another
+/// client address on loopback), as a blocking std stream.
+fn connect_from(from: &str, to: &str) -> std::io::Result<TcpStream> {
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_io()
+        .build()?;
+    rt.block_on(async {
+        let socket = tokio::net::TcpSocket::new_v4()?;
+        socket.bind(from.parse().expect("an address"))?;
+        let stream = socket.connect(to.parse().expect("an address")).await?;
+        let stream = stream.into_std()?;
+        stream.set_nonblocking(false)?;
+        Ok(stream)
+    })
+}
+
+/// Opens `n` connections from `from`, each with a request whose body never comes
+/// (busy for the body timeout); the ones the host kept open.
+fn busy_connections(s: &Server, from: &str, n: usize) -> Vec<TcpStream> {
+    let mut kept = Vec::new();
+    for _ in 0..n {
+        let mut c = connect_from(from, &addr(s)).unwrap();
+        let _ = c.write_all(b"POST /tasks HTTP/1.1\r\nhost: x\r\ncontent-length: 1000\r\n\r\nname");
+        // Let the host read the head (the connection is busy from then on).
+        std::thread::sleep(Duration::from_millis(150));
+        c.set_read_timeout(Some(Duration::from_millis(300)))
+            .unwrap();
+        let mut buf = [0u8; 64];
+        match c.read(&mut buf) {
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
+                ) =>
+            {
+                kept.push(c)
+            }
+            // Closed (0 bytes) or reset: not admitted.
+            _ => {}
+        }
+    }
+    kept
+}
+
+/// `GET /health` from `from` on a fresh connection: its status (0: no answer).
+fn health_from(s: &Server, from: &str) -> u16 {
+    let Ok(mut c) = connect_from(from, &addr(s)) else {
+        return 0;
+    };
+    c.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    let _ = c.write_all(b"GET /health HTTP/1.1\r\nhost: x\r\nconnection: close\r\n\r\n");
+    let mut out = Vec::new();
+    let _ = c.read_to_end(&mut out);
+    String::from_utf8_lossy(&out)
+        .split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0)
+}
+
+#[test]
+fn one_client_cannot_take_every_connection_slot() {
+    // Client A (127.0.0.1) opens more busy connections than its cap of 4: only 4 stay,
+    // and client B (127.0.0.2) is still served, though the overall cap is 8.
+    let s = serve(&[
+        "--empty",
+        "--max-connections",
+        "8",
+        "--max-connections-per-client",
+        "4",
+        "--body-timeout",
+        "30",
+    ]);
+    let kept = busy_connections(&s, "127.0.0.1:0", 12);
+    assert_eq!(kept.len(), 4, "client A's connections kept");
+    assert_eq!(health_from(&s, "127.0.0.2:0"), 200, "client B is served");
+    drop((kept, s));
+    // Without the per-client cap A's busy connections fill every slot and B is turned
+    // away: what the cap prevents.
+    let s = serve(&[
+        "--empty",
+        "--max-connections",
+        "8",
+        "--max-connections-per-client",
+        "100",
+        "--body-timeout",
+        "30",
+    ]);
+    let kept = busy_connections(&s, "127.0.0.1:0", 12);
+    assert_eq!(kept.len(), 8);
+    assert_eq!(health_from(&s, "127.0.0.2:0"), 0, "no slot for client B");
+}
+
+#[test]
+fn a_refused_request_is_answered_within_a_second_and_its_connection_closed() {
+    let dir = temp_dir("refused");
+    let tokens = token_file(&dir);
+    let s = serve(&["--empty", "--token-file", &tokens, "--body-timeout", "60"]);
+    for auth in ["", "authorization: Bearer rrrrrrrrrrrrrrrrrrrrrrrr\r\n"] {
+        let mut c = TcpStream::connect(addr(&s)).unwrap();
+        c.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        let started = Instant::now();
+        // A 16 MB upload that trickles: the host does not wait for it.
+        let head =
+            format!("POST /skills HTTP/1.1\r\nhost: x\r\n{auth}content-length: 16000000\r\n\r\n");
+        c.write_all(head.as_bytes()).unwrap();
+        c.write_all(&[0u8; 1000]).unwrap();
+        let mut out = Vec::new();
+        let _ = c.read_to_end(&mut out);
+        let text = String::from_utf8_lossy(&out).to_lowercase();
+        let want = if auth.is_empty() { "401" } else { "403" };
+        assert!(text.starts_with(&format!("http/1.1 {want} ")), "{text}");
+        assert!(text.contains("connection: close"), "{text}");
+        assert!(
+            started.elapsed() < Duration::from_secs(4),
+            "{:?}",
+            started.elapsed()
+        );
+    }
+    // Refused unauthenticated requests are counted, the forbidden one recorded.
+    let a = agent();
+    for _ in 0..50 {
+        let (st, _) = call(
+            a.post(format!("{}/goals", s.url))
+                .send_json(serde_json::json!({"goal": "(hand-empty)"})),
+        );
+        assert_eq!(st, 401);
+    }
+    let (_, h) = call(
+        a.get(format!("{}/health", s.url))
+            .header("authorization", &bearer(READ))
+            .call(),
+    );
+    assert_eq!(h["refused-unauthenticated"], 51, "{h}");
+    let (_, log) = call(
+        a.get(format!("{}/audit", s.url))
+            .header("authorization", &bearer(ADMIN))
+            .call(),
+    );
+    let rows = log.as_array().unwrap();
+    let unauthenticated = rows
+        .iter()
+        .filter(|r| r["who"] == "unauthenticated")
+        .count();
+    assert_eq!(
+        unauthenticated, 1,
+        "one record for this client this minute: {log}"
+    );
+    assert!(
+        rows.iter()
+            .any(|r| r["who"] == "dashboard" && r["status"] == 403),
+        "{log}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -6,7 +6,7 @@ mod support;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
-use support::{Server, agent, call, serve_robot, wait_run};
+use support::{Server, agent, call, serve_logged, serve_robot, wait_run};
 
 /// Two goals the PR2-like robot can reach one after the other, for ever: BOX-1 to
 /// SHELF-1 and back to the workstation.
@@ -366,4 +366,60 @@ fn with_signatures_required_a_restart_does_not_restore_unsigned_components() {
     assert!(skills(&s).is_empty(), "the unsigned component stays out");
     drop(s);
     let _ = std::fs::remove_dir_all(&state);
+}
+
+#[test]
+fn one_damaged_row_is_quarantined_the_host_starts_and_state_check_names_it() {
+    let state = temp("state-quarantine");
+    let cache = temp("state-quarantine-cache");
+    let s = start(&state, &cache);
+    let before = get(&s, "/world");
+    assert!(before.to_string().contains("BOX-2"));
+    drop(s);
+    // What a NaN pose left in the rows before the world model refused them: `null`.
+    let db = rusqlite::Connection::open(state.join("state.sqlite3")).unwrap();
+    let body: String = db
+        .query_row("SELECT body FROM entities WHERE id = 'BOX-2'", [], |r| {
+            r.get(0)
+        })
+        .unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&body).unwrap();
+    *v.pointer_mut("/pose/translation/0").unwrap() = serde_json::Value::Null;
+    db.execute(
+        "UPDATE entities SET body = ?1 WHERE id = 'BOX-2'",
+        [v.to_string()],
+    )
+    .unwrap();
+    drop(db);
+
+    let (code, text) = check(&state);
+    assert_ne!(code, 0, "{text}");
+    assert!(text.contains("entities row `BOX-2`"), "{text}");
+
+    // The host starts anyway, says what it left out, and serves the rest.
+    let log = state.join("serve.log");
+    let s = serve_logged(
+        "pr2",
+        &[
+            "--state",
+            state.to_str().unwrap(),
+            "--cache",
+            cache.to_str().unwrap(),
+        ],
+        &log,
+    );
+    let world = get(&s, "/world");
+    let ids = world.to_string();
+    assert!(!ids.contains("\"BOX-2\""), "BOX-2 left out");
+    assert!(ids.contains("\"BOX-1\"") && ids.contains("\"SHELF-1\""));
+    let (status, _) = call(agent().get(format!("{}/health", s.url)).call());
+    assert_eq!(status, 200);
+    drop(s);
+    let log = std::fs::read_to_string(&log).unwrap();
+    assert!(
+        log.contains("world row NOT restored (quarantined): entities row `BOX-2`"),
+        "{log}"
+    );
+    let _ = std::fs::remove_dir_all(&state);
+    let _ = std::fs::remove_dir_all(&cache);
 }

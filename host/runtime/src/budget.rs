@@ -59,6 +59,7 @@ pub(crate) struct Budget {
 }
 
 impl Budget {
+    /// A budget with `cancel`; its deadline is set when a call starts.
     pub fn new(cancel: Cancel) -> Budget {
         Budget {
             deadline: Instant::now(),

@@ -26,6 +26,7 @@ pub(crate) struct Room {
 }
 
 impl Room {
+    /// `report` bytes in all, each text cut at `text` bytes.
     pub fn new(report: usize, text: usize) -> Room {
         Room {
             left: report,

@@ -353,6 +353,7 @@ impl world_model::Host for HostState {
     }
 
     fn set_pose(&mut self, id: String, pose: types::Pose) -> Trap<Result<(), types::WorldError>> {
+        self.enter()?;
         let pose = match pose_in(&pose) {
             Ok(p) => p,
             Err(e) => return Ok(Err(world_invalid(e))),
@@ -402,6 +403,7 @@ impl world_model::Host for HostState {
     }
 
     fn add_entity(&mut self, entity: world_model::Entity) -> Trap<Result<(), types::WorldError>> {
+        self.enter()?;
         let parts = pose_in(&entity.pose)
             .and_then(|pose| vec_in(&entity.size, "entity size").map(|size| (pose, size)));
         let (pose, size) = match parts {
@@ -441,6 +443,7 @@ impl arm::Host for HostState {
         &mut self,
         target: types::Pose,
     ) -> Trap<Result<arm::MotionReport, types::PrimitiveError>> {
+        self.enter()?;
         let target = match pose_in(&target) {
             Ok(t) => t,
             Err(e) => return Ok(Err(invalid(e))),
@@ -461,6 +464,7 @@ impl arm::Host for HostState {
         direction: types::Vec3,
         guard: arm::Guard,
     ) -> Trap<Result<arm::GuardedReport, types::PrimitiveError>> {
+        self.enter()?;
         let dir = match vec_in(&direction, "direction") {
             Ok(d) => d,
             Err(e) => return Ok(Err(invalid(e))),
@@ -533,6 +537,7 @@ fn status_out(s: rb::GripperStatus) -> gripper::GripperStatus {
 
 impl gripper::Host for HostState {
     fn open(&mut self, width: f64) -> Trap<Result<gripper::GripperStatus, types::PrimitiveError>> {
+        self.enter()?;
         if !(width.is_finite() && width >= 0.0) {
             return Ok(Err(invalid(format!(
                 "gripper width {width} must be finite and non-negative"
@@ -544,6 +549,7 @@ impl gripper::Host for HostState {
     }
 
     fn close(&mut self, force: f64) -> Trap<Result<gripper::GripperStatus, types::PrimitiveError>> {
+        self.enter()?;
         if !(force.is_finite() && (0.0..=MAX_GRIP_FORCE).contains(&force)) {
             return Ok(Err(invalid(format!(
                 "grip force {force} must be in [0, {MAX_GRIP_FORCE}] N"
@@ -569,6 +575,7 @@ impl base::Host for HostState {
         &mut self,
         goal: types::Pose,
     ) -> Trap<Result<base::NavigationReport, types::PrimitiveError>> {
+        self.enter()?;
         let goal = match pose_in(&goal) {
             Ok(g) => g,
             Err(e) => return Ok(Err(invalid(e))),
@@ -595,6 +602,7 @@ impl perception::Host for HostState {
         &mut self,
         region: Option<perception::Region>,
     ) -> Trap<Result<Vec<perception::Detection>, types::PrimitiveError>> {
+        self.enter()?;
         let region = match region {
             Some(r) => {
                 let size = match vec_in(&r.size, "region size") {
@@ -676,15 +684,7 @@ impl robot::Host for HostState {
 impl log::Host for HostState {
     fn log(&mut self, level: log::Level, message: String) -> Trap<()> {
         self.enter()?;
-        let mut message = message;
-        if message.len() > self.limits.log_line {
-            let mut cut = self.limits.log_line;
-            while !message.is_char_boundary(cut) {
-                cut -= 1;
-            }
-            message.truncate(cut);
-            message.push_str(" …[truncated]");
-        }
+        let message = crate::clip::text(message, self.limits.log_line);
         if self.log_bytes + message.len() > self.limits.log {
             self.log_dropped += 1;
             return Ok(());

@@ -84,6 +84,7 @@ pub(crate) struct Limiter {
 }
 
 impl Limiter {
+    /// A limiter with a budget of `memory` bytes, nothing used yet.
     pub fn new(memory: usize) -> Limiter {
         Limiter {
             memory,

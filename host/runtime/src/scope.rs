@@ -7,7 +7,7 @@
 //! names the entity.
 
 use skillhost_world::{ATTACHED, Change, HOLDING, Query, View};
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// What one execution may write.
 #[derive(Debug, Clone, Default)]
@@ -18,7 +18,8 @@ pub(crate) struct Scope {
 
 impl Scope {
     /// The scope of an execution with `arguments` (entity ids) on `robot`, seen in
-    /// `world`.
+    /// `world`: linear in the model's size (one `at` query per argument, one pass over
+    /// the relations).
     pub fn new<'a>(
         world: &dyn View,
         robot: &str,
@@ -35,23 +36,21 @@ impl Scope {
             .map(|e| e.id.clone())
             .collect();
         writable.extend(contents);
-        let relations = world.all_relations();
-        // What is rigidly connected to a member moves and changes with it.
-        let links: Vec<(String, String)> = relations
-            .into_iter()
-            .filter(|r| r.name == HOLDING || r.name == ATTACHED)
-            .map(|r| (r.subject, r.object))
-            .collect();
+        // What is rigidly connected to a member moves and changes with it: one pass
+        // over the relations builds the links both ways, then a walk over them.
+        let mut links: BTreeMap<String, Vec<String>> = BTreeMap::new();
+        for r in world.all_relations() {
+            if r.name == HOLDING || r.name == ATTACHED {
+                links
+                    .entry(r.subject.clone())
+                    .or_default()
+                    .push(r.object.clone());
+                links.entry(r.object).or_default().push(r.subject);
+            }
+        }
         let mut todo: Vec<String> = writable.iter().cloned().collect();
         while let Some(id) = todo.pop() {
-            for (a, b) in &links {
-                let other = if *a == id {
-                    b
-                } else if *b == id {
-                    a
-                } else {
-                    continue;
-                };
+            for other in links.get(&id).into_iter().flatten() {
                 if writable.insert(other.clone()) {
                     todo.push(other.clone());
                 }
@@ -96,6 +95,15 @@ impl Scope {
             Change::SetPose { id, .. }
             | Change::SetAttribute { id, .. }
             | Change::RemoveAttribute { id, .. } => self.check(id, "writing"),
+            // A carrying relation makes one end move with the other: both must be the
+            // skill's business, or `attached(SHELF-1, robot)` and a drive would move
+            // the shelf.
+            Change::AddRelation { relation } | Change::RemoveRelation { relation }
+                if relation.name == HOLDING || relation.name == ATTACHED =>
+            {
+                self.check(&relation.subject, "carrying relation on")?;
+                self.check(&relation.object, "carrying relation on")
+            }
             Change::AddRelation { relation } | Change::RemoveRelation { relation } => {
                 if self.writable.contains(&relation.subject) {
                     Ok(())
@@ -107,5 +115,79 @@ impl Scope {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use skillhost_world::math::Isometry;
+    use skillhost_world::{Entity, Relation, WorldModel};
+
+    fn world() -> WorldModel {
+        let mut w = WorldModel::new();
+        // Each entity somewhere of its own: nothing stands at anything else.
+        for (i, (id, kind)) in [
+            ("robot", "robot"),
+            ("RACK", "rack"),
+            ("BOX-1", "box"),
+            ("BOX-2", "box"),
+            ("SHELF-1", "shelf"),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let at = Isometry::translation(3.0 * i as f64, 0.0, 0.5);
+            w.insert(Entity::new(id, kind).at(at)).unwrap();
+        }
+        w.relate(Relation::new(ATTACHED, "RACK", "robot")).unwrap();
+        w.relate(Relation::new(ATTACHED, "BOX-2", "RACK")).unwrap();
+        w
+    }
+
+    fn set(id: &str) -> Change {
+        Change::SetAttribute {
+            id: id.into(),
+            name: "x".into(),
+            value: true.into(),
+        }
+    }
+
+    #[test]
+    fn the_scope_covers_arguments_the_robot_and_what_they_carry() {
+        let w = world();
+        let s = Scope::new(&w, "robot", ["BOX-1"]);
+        for id in ["BOX-1", "robot", "RACK", "BOX-2"] {
+            assert!(s.allows(&set(id)).is_ok(), "{id}");
+        }
+        let e = s.allows(&set("SHELF-1")).unwrap_err();
+        assert!(
+            e.contains("`SHELF-1` is outside this skill's write scope"),
+            "{e}"
+        );
+        assert!(
+            s.allows(&Change::RemoveEntity { id: "robot".into() })
+                .unwrap_err()
+                .contains("cannot be removed")
+        );
+    }
+
+    #[test]
+    fn a_carrying_relation_needs_both_ends_in_scope() {
+        let w = world();
+        let s = Scope::new(&w, "robot", ["BOX-1"]);
+        let attach = |subject: &str| Change::AddRelation {
+            relation: Relation::new(ATTACHED, subject, "robot"),
+        };
+        // A box it was given onto the robot: yes; the shelf onto the robot: no (a drive
+        // would carry the shelf along).
+        assert!(s.allows(&attach("BOX-1")).is_ok());
+        let e = s.allows(&attach("SHELF-1")).unwrap_err();
+        assert!(e.contains("`SHELF-1`"), "{e}");
+        // Other relations need one end in scope.
+        let near = Change::AddRelation {
+            relation: Relation::new("near", "BOX-1", "SHELF-1"),
+        };
+        assert!(s.allows(&near).is_ok());
     }
 }

@@ -20,6 +20,7 @@ pub(crate) struct LoadSlots {
 pub(crate) struct Slot<'s>(&'s LoadSlots);
 
 impl LoadSlots {
+    /// `n` slots (at least one).
     pub fn new(n: usize) -> LoadSlots {
         LoadSlots {
             free: Mutex::new(n.max(1)),

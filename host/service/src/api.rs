@@ -131,6 +131,8 @@ async fn health(State(h): Shared, caller: Option<Extension<Caller>>) -> impl Int
         "generation": h.registry.generation(),
         "state": h.state.as_ref().map(|s| s.path().display().to_string()),
         "events-unlogged": h.events.unlogged(),
+        "audit-unlogged": h.audit.unlogged(),
+        "refused-unauthenticated": h.audit.refused_unauthenticated(),
         "require-signed": h.trusted.as_ref().map(|k| k.ids()),
     }))
 }
@@ -149,9 +151,20 @@ struct UploadQuery {
 async fn upload(
     State(h): Shared,
     Query(q): Query<UploadQuery>,
+    caller: Option<Extension<Caller>>,
     headers: axum::http::HeaderMap,
     b: Result<Bytes, BytesRejection>,
 ) -> ApiResult<impl IntoResponse> {
+    // The access check saw only the raw query (`allow-downgrade=%74rue` passes it): the
+    // decoded one decides.
+    let role = caller.map_or(Role::ReadOnly, |Extension(c)| c.role);
+    if q.allow_downgrade && role < Role::Admin {
+        return Err(ApiError::new(
+            StatusCode::FORBIDDEN,
+            "forbidden",
+            "allow-downgrade needs the admin role",
+        ));
+    }
     let bytes = body(b)?;
     // Before anything else looks at the bytes.
     let signature = match h.trusted {
@@ -261,6 +274,10 @@ async fn activate(
 ) -> ApiResult<impl IntoResponse> {
     let v = version(&json(j)?.version)?;
     // Activating a version older than the active one is a downgrade: admin only.
+    // The active version is read here, before the activation: a concurrent activation
+    // or rollback in between (by a caller allowed to do it) can make the version
+    // checked against stale. Closing that would need the check inside the registry's
+    // switch, under its lock; the window is small and needs a second authorized caller.
     let role = caller.map_or(Role::ReadOnly, |Extension(c)| c.role);
     let active = h
         .registry
@@ -287,6 +304,9 @@ async fn activate(
     ))
 }
 
+/// Rollback is an operator action on purpose, though it usually returns to an older
+/// version: it is the emergency brake after a bad activation, and goes back only to the
+/// version that was active before (docs/service.md).
 async fn rollback(State(h): Shared, Path(name): Path<String>) -> ApiResult<impl IntoResponse> {
     let s = h.registry.rollback(&name)?;
     h.registry_changed(Event::Switched {
@@ -501,8 +521,11 @@ async fn event_log(State(h): Shared, Query(q): Query<LogQuery>) -> ApiResult<imp
 }
 
 async fn audit_log(State(h): Shared, Query(q): Query<LogQuery>) -> ApiResult<impl IntoResponse> {
-    h.audit
-        .list(q.after, q.limit.min(10_000))
+    // It reads the database (and waits for its writer): off the async threads.
+    let host = h.clone();
+    tokio::task::spawn_blocking(move || host.audit.list(q.after, q.limit.min(10_000)))
+        .await
+        .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?
         .map(Json)
         .map_err(|e| {
             ApiError::new(

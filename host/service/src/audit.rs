@@ -1,16 +1,35 @@
-//! The audit log: every state-changing request — who (token name or
-//! `anonymous-loopback`), what (method, path, skill and version or run), the answer's
-//! status — kept in the state database with `--state`, else in memory (the newest
-//! [`AuditOptions::keep`] records). `GET /audit` (admin only) reads it.
+//! The audit log: every state-changing request (every method but `GET`, `HEAD` and
+//! `OPTIONS`) — who (token name or `anonymous-loopback`), what (method, path cut to
+//! [`MAX_AUDIT_PATH`] bytes, skill and version or run), the answer's status — kept in the
+//! state database with `--state`, else in memory (the newest [`AuditOptions::keep`]
+//! records). `GET /audit` (admin only) reads it.
+//!
+//! Requests refused for want of a (known) token are not recorded one by one: per client
+//! address the first in a minute is, the others are counted and recorded as one
+//! `refused N` record at that client's next refusal after the minute; the total is
+//! [`Audit::refused_unauthenticated`] (`/health`). Database writes happen on a writer
+//! thread of their own (a bounded queue), never on the async threads.
 
+use crate::events::PRUNE_EVERY;
 use serde::Serialize;
 use skillhost_state::{AuditRow, StateDb};
-use std::collections::VecDeque;
+use std::collections::{HashMap, VecDeque};
+use std::net::IpAddr;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex, mpsc};
+use std::time::Duration;
 
 /// Records kept unless configured otherwise.
 pub const DEFAULT_AUDIT_KEEP: usize = 100_000;
+/// The longest path (with its query) an audit record keeps [bytes]; longer ones are cut
+/// (at a character boundary) and end in `…`.
+pub const MAX_AUDIT_PATH: usize = 1024;
+/// Records waiting for the database writer at most; beyond, they are counted unlogged.
+const WRITER_QUEUE: usize = 4096;
+/// The window of refused unauthenticated requests per client [s].
+const REFUSED_WINDOW: u64 = 60;
+/// Clients whose refusals are tracked at once; beyond, refusals are only counted.
+const REFUSED_CLIENTS: usize = 4096;
 
 /// What a request changed, when its path does not say (a response extension the
 /// handlers set: `versioned 2.0.0`, `run 5`).
@@ -28,9 +47,9 @@ pub struct AuditRecord {
     pub who: String,
     /// The caller's role, if it had a token.
     pub role: Option<String>,
-    /// The HTTP method.
+    /// The HTTP method (`*` for a `refused N` record).
     pub method: String,
-    /// The path with its query.
+    /// The path with its query, at most [`MAX_AUDIT_PATH`] bytes.
     pub path: String,
     /// The skill and version, or the run, it was about.
     pub subject: Option<String>,
@@ -53,14 +72,39 @@ impl Default for AuditOptions {
     }
 }
 
+/// Refused unauthenticated requests of one client in its current window.
+struct Window {
+    /// When it began [Unix seconds].
+    start: u64,
+    /// Refusals in it not recorded.
+    count: u64,
+}
+
+/// Records written by the database writer, and how many were handed to it.
+#[derive(Default)]
+struct Progress {
+    sent: u64,
+    done: u64,
+}
+
+/// The database writer thread's queue.
+struct Writer {
+    tx: mpsc::SyncSender<AuditRow>,
+    progress: Arc<(Mutex<Progress>, Condvar)>,
+}
+
 /// The audit log of a host.
 pub struct Audit {
     memory: Mutex<VecDeque<AuditRecord>>,
     state: Option<Arc<StateDb>>,
+    writer: Option<Writer>,
     next: AtomicU64,
     options: AuditOptions,
-    /// Records the database failed to keep.
-    unlogged: AtomicU64,
+    /// Records the database failed to keep (or its writer could not take).
+    unlogged: Arc<AtomicU64>,
+    /// Requests refused for want of a known token.
+    refused_total: AtomicU64,
+    refused: Mutex<HashMap<Option<IpAddr>, Window>>,
 }
 
 /// Now [Unix seconds].
@@ -68,6 +112,19 @@ pub(crate) fn now() -> u64 {
     std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs())
+}
+
+/// `path` cut to [`MAX_AUDIT_PATH`] bytes (at a character boundary, ending in `…`).
+pub(crate) fn cut_path(mut path: String) -> String {
+    if path.len() > MAX_AUDIT_PATH {
+        let mut end = MAX_AUDIT_PATH - '…'.len_utf8();
+        while !path.is_char_boundary(end) {
+            end -= 1;
+        }
+        path.truncate(end);
+        path.push('…');
+    }
+    path
 }
 
 /// The skill (and version) a `/skills/{name}[/...]` path names.
@@ -80,21 +137,58 @@ pub(crate) fn subject_of_path(path: &str) -> Option<String> {
     }
 }
 
+/// Starts the thread that writes the records to `state` (and prunes it now and then).
+fn writer(state: Arc<StateDb>, keep: usize, unlogged: Arc<AtomicU64>) -> Writer {
+    let (tx, rx) = mpsc::sync_channel::<AuditRow>(WRITER_QUEUE);
+    let progress: Arc<(Mutex<Progress>, Condvar)> = Arc::default();
+    let done = progress.clone();
+    // Without a thread every send fails (the receiver is gone): counted unlogged.
+    let _ = std::thread::Builder::new()
+        .name("skillhost-audit".into())
+        .spawn(move || {
+            for row in rx {
+                match state.append_audit(&row) {
+                    // Pruned now and then, not at every write.
+                    Ok(seq) if seq % PRUNE_EVERY == 0 => {
+                        let _ = state.prune_audit(keep as u64);
+                    }
+                    Ok(_) => {}
+                    Err(_) => {
+                        unlogged.fetch_add(1, Ordering::Relaxed);
+                    }
+                }
+                let (m, cv) = &*done;
+                m.lock().unwrap_or_else(|p| p.into_inner()).done += 1;
+                cv.notify_all();
+            }
+        });
+    Writer { tx, progress }
+}
+
 impl Audit {
-    /// An audit log in `state` (if any) or in memory.
+    /// An audit log in `state` (if any; written by a thread of its own) or in memory.
     pub fn new(state: Option<Arc<StateDb>>, options: AuditOptions) -> Audit {
+        let unlogged = Arc::new(AtomicU64::new(0));
+        let writer = state
+            .as_ref()
+            .map(|s| writer(s.clone(), options.keep, unlogged.clone()));
         Audit {
             memory: Mutex::default(),
             state,
+            writer,
             next: AtomicU64::new(1),
             options,
-            unlogged: AtomicU64::new(0),
+            unlogged,
+            refused_total: AtomicU64::new(0),
+            refused: Mutex::default(),
         }
     }
 
-    /// Keeps `r` (its `seq` is assigned here).
+    /// Keeps `r` (its `seq` is assigned here; its path is cut to [`MAX_AUDIT_PATH`]).
+    /// Never blocks on the database: a record its writer cannot take is counted unlogged.
     pub fn record(&self, mut r: AuditRecord) {
-        if let Some(state) = &self.state {
+        r.path = cut_path(r.path);
+        if let Some(w) = &self.writer {
             let row = AuditRow {
                 seq: 0,
                 at: r.at,
@@ -105,13 +199,10 @@ impl Audit {
                 subject: r.subject,
                 status: r.status,
             };
-            match state.append_audit(&row) {
-                Ok(seq) => {
-                    // Pruned now and then, not at every write.
-                    if seq % 256 == 0 {
-                        let _ = state.prune_audit(self.options.keep as u64);
-                    }
-                }
+            let (m, _) = &*w.progress;
+            let mut p = m.lock().unwrap_or_else(|p| p.into_inner());
+            match w.tx.try_send(row) {
+                Ok(()) => p.sent += 1,
                 Err(_) => {
                     self.unlogged.fetch_add(1, Ordering::Relaxed);
                 }
@@ -126,13 +217,97 @@ impl Audit {
         }
     }
 
-    /// Records after `after`, oldest first, at most `limit`.
+    /// Notes a request from `client` refused for want of a (known) token: recorded if it
+    /// is the client's first in its window of a minute, else only counted (and the
+    /// count recorded as `refused N` at the client's next refusal after the window).
+    pub fn refused(&self, client: Option<IpAddr>, method: &axum::http::Method, path: &str) {
+        self.refused_total.fetch_add(1, Ordering::Relaxed);
+        let now = now();
+        let summary = {
+            let mut map = self.refused.lock().unwrap_or_else(|p| p.into_inner());
+            match map.get_mut(&client) {
+                Some(w) if now < w.start.saturating_add(REFUSED_WINDOW) => {
+                    w.count += 1;
+                    return;
+                }
+                Some(w) => {
+                    let n = std::mem::replace(
+                        w,
+                        Window {
+                            start: now,
+                            count: 0,
+                        },
+                    );
+                    (n.count > 0).then_some(n)
+                }
+                None => {
+                    if map.len() >= REFUSED_CLIENTS {
+                        map.retain(|_, w| now < w.start.saturating_add(REFUSED_WINDOW));
+                    }
+                    if map.len() >= REFUSED_CLIENTS {
+                        // Too many clients at once: counted only.
+                        return;
+                    }
+                    map.insert(
+                        client,
+                        Window {
+                            start: now,
+                            count: 0,
+                        },
+                    );
+                    None
+                }
+            }
+        };
+        let from = client.map_or_else(|| "an unknown address".into(), |ip| ip.to_string());
+        let rec = |method: String, path: String, subject: String| AuditRecord {
+            seq: 0,
+            at: now,
+            who: "unauthenticated".into(),
+            role: None,
+            method,
+            path,
+            subject: Some(subject),
+            status: 401,
+        };
+        if let Some(w) = summary {
+            self.record(rec(
+                "*".into(),
+                "*".into(),
+                format!(
+                    "refused {} more from {from} in the minute from {}",
+                    w.count, w.start
+                ),
+            ));
+        }
+        self.record(rec(
+            method.to_string(),
+            path.to_string(),
+            format!("client {from}"),
+        ));
+    }
+
+    /// Requests refused for want of a (known) token, recorded or not.
+    pub fn refused_unauthenticated(&self) -> u64 {
+        self.refused_total.load(Ordering::Relaxed)
+    }
+
+    /// Records after `after`, oldest first, at most `limit` — including every record
+    /// made before the call (it waits, up to 2 s, for the database writer). Blocking:
+    /// call it off the async threads.
     pub fn list(
         &self,
         after: u64,
         limit: usize,
     ) -> Result<Vec<AuditRecord>, skillhost_state::StateError> {
-        if let Some(state) = &self.state {
+        if let (Some(state), Some(w)) = (&self.state, &self.writer) {
+            let (m, cv) = &*w.progress;
+            let p = m.lock().unwrap_or_else(|p| p.into_inner());
+            let sent = p.sent;
+            drop(
+                cv.wait_timeout_while(p, Duration::from_secs(2), |p| p.done < sent)
+                    .unwrap_or_else(|p| p.into_inner()),
+            );
             return Ok(state
                 .audit(after, limit)?
                 .into_iter()
@@ -201,5 +376,31 @@ mod tests {
         );
         assert_eq!(subject_of_path("/skills/a/activate").as_deref(), Some("a"));
         assert_eq!(subject_of_path("/goals"), None);
+    }
+
+    #[test]
+    fn long_paths_are_cut_and_refusals_are_counted_per_client() {
+        let a = Audit::new(None, AuditOptions { keep: 100 });
+        let long = format!("/skills?{}", "é".repeat(40_000));
+        a.record(rec(&long));
+        let path = &a.list(0, 10).unwrap()[0].path;
+        assert!(
+            path.len() <= MAX_AUDIT_PATH && path.ends_with('…'),
+            "{}",
+            path.len()
+        );
+        let ip = Some(IpAddr::from([10, 0, 0, 1]));
+        let other = Some(IpAddr::from([10, 0, 0, 2]));
+        for _ in 0..10_000 {
+            a.refused(ip, &axum::http::Method::POST, &long);
+        }
+        a.refused(other, &axum::http::Method::POST, "/goals");
+        assert_eq!(a.refused_unauthenticated(), 10_001);
+        // One record per client in its minute (plus the first record above).
+        let l = a.list(0, 100).unwrap();
+        assert_eq!(l.len(), 3, "{l:?}");
+        assert_eq!(l[1].subject.as_deref(), Some("client 10.0.0.1"));
+        assert!(l[1].path.len() <= MAX_AUDIT_PATH);
+        assert_eq!((l[2].path.as_str(), l[2].status), ("/goals", 401));
     }
 }

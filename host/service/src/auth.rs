@@ -8,6 +8,15 @@
 //! - `admin`: everything — only it may unload, downgrade (`allow-downgrade`, or
 //!   activating a version older than the active one) and read `/audit`.
 //!
+//! Rollback (`POST /skills/{name}/rollback`) is an operator action on purpose, although
+//! it usually returns to an older version: it is the emergency brake after a bad
+//! activation, and it only goes back to the version that was active before (one the
+//! registry already ran), never to an arbitrary old one.
+//!
+//! The middleware here is a first filter on the raw request; the handlers check again
+//! what only the decoded request says (an upload's `allow-downgrade`, an activation's
+//! version) against the [`Caller`] extension.
+//!
 //! `GET /health` answers without a token (a liveness probe), but then says only
 //! `{"status":"ok"}`. Presented tokens are compared in constant time, on their SHA-256
 //! digests, against every token of the file.
@@ -91,6 +100,16 @@ pub enum TokenFileError {
         /// What is wrong.
         message: String,
     },
+    /// The file may be read by other users (unix: group or other permission bits).
+    #[error(
+        "{path}: readable by group or others (mode {mode:o}); it holds secrets — `chmod 600 {path}`"
+    )]
+    Permissions {
+        /// The file.
+        path: String,
+        /// Its permission bits.
+        mode: u32,
+    },
     /// The file holds no token.
     #[error("{path}: no token (lines are `ROLE TOKEN [NAME]`, roles read-only, operator, admin)")]
     Empty {
@@ -118,17 +137,28 @@ impl std::fmt::Debug for Tokens {
 }
 
 fn digest(token: &str) -> [u8; 32] {
-    let hex = skillhost_runtime::cache::digest(token.as_bytes());
-    let mut out = [0u8; 32];
-    for (i, o) in out.iter_mut().enumerate() {
-        *o = u8::from_str_radix(&hex[2 * i..2 * i + 2], 16).unwrap_or(0);
-    }
-    out
+    use sha2::Digest as _;
+    sha2::Sha256::digest(token.as_bytes()).into()
 }
 
 impl Tokens {
-    /// Reads a token file.
+    /// Reads a token file; on unix one readable by group or others is refused.
     pub fn load(path: &Path) -> Result<Tokens, TokenFileError> {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt as _;
+            let meta = std::fs::metadata(path).map_err(|source| TokenFileError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+            let mode = meta.permissions().mode() & 0o777;
+            if mode & 0o077 != 0 {
+                return Err(TokenFileError::Permissions {
+                    path: path.display().to_string(),
+                    mode,
+                });
+            }
+        }
         let text = std::fs::read_to_string(path).map_err(|source| TokenFileError::Io {
             path: path.display().to_string(),
             source,
@@ -253,9 +283,20 @@ fn unauthorized(message: &str) -> Response {
     r
 }
 
+/// At most this much of a refused request's body is read before the answer [bytes].
+pub const REFUSED_DRAIN_BYTES: usize = 64 << 10;
+/// At most this long a refused request's body is read before the answer.
+pub const REFUSED_DRAIN_TIME: std::time::Duration = std::time::Duration::from_secs(1);
+
 /// The access check and audit of every request (a middleware over the whole router):
 /// finds the caller, answers 401 `unauthorized` / 403 `forbidden` when its role does
-/// not allow the request, and records every state-changing request in the audit log.
+/// not allow the request, and records every state-changing request (not `GET`, `HEAD`
+/// or `OPTIONS`) in the audit log — refused unauthenticated ones counted per client
+/// ([`crate::audit::Audit::refused_unauthenticated`]), not each recorded.
+///
+/// It is a first filter on the raw request: what only the decoded request says (an
+/// upload's `allow-downgrade`) the handlers check again against the [`Caller`]
+/// extension.
 pub async fn access(State(h): State<Arc<Host>>, mut req: Request, next: Next) -> Response {
     let method = req.method().clone();
     let path = req.uri().path().to_string();
@@ -263,6 +304,10 @@ pub async fn access(State(h): State<Arc<Host>>, mut req: Request, next: Next) ->
         .uri()
         .path_and_query()
         .map_or_else(|| path.clone(), |p| p.as_str().to_string());
+    let peer = req
+        .extensions()
+        .get::<axum::extract::ConnectInfo<std::net::SocketAddr>>()
+        .map(|c| c.0.ip());
     let need = required(&method, &path, req.uri().query());
     let caller = match (&h.tokens, bearer(&req)) {
         (None, _) => Ok(Some(Caller {
@@ -296,12 +341,17 @@ pub async fn access(State(h): State<Arc<Host>>, mut req: Request, next: Next) ->
     };
     let caller = caller.ok().flatten();
     let response = match response {
-        Some(r) => {
-            // Read (and drop) the refused request's body first, within the upload limit
-            // and the body timeout: a client still sending it would otherwise see the
-            // connection reset instead of this answer.
-            let drain = axum::body::to_bytes(req.into_body(), h.max_upload);
-            let _ = tokio::time::timeout(h.body_timeout, drain).await;
+        Some(mut r) => {
+            // Read (and drop) a little of the refused request's body first — a client
+            // still sending a small one would otherwise see the connection reset
+            // instead of this answer — but no more than 64 KiB or 1 s: a refused
+            // request must not hold its connection (and its slot) for the body timeout.
+            // Then the connection is closed.
+            let drain =
+                axum::body::to_bytes(req.into_body(), REFUSED_DRAIN_BYTES.min(h.max_upload));
+            let _ = tokio::time::timeout(REFUSED_DRAIN_TIME.min(h.body_timeout), drain).await;
+            r.headers_mut()
+                .insert(header::CONNECTION, HeaderValue::from_static("close"));
             r
         }
         None => {
@@ -313,6 +363,13 @@ pub async fn access(State(h): State<Arc<Host>>, mut req: Request, next: Next) ->
     };
     let changes = !(method == Method::GET || method == Method::HEAD || method == Method::OPTIONS);
     if changes {
+        let status = response.status().as_u16();
+        // A refused request without a (known) token is counted, not recorded: a flood of
+        // them must not push the real records out of the log.
+        if caller.is_none() && status == StatusCode::UNAUTHORIZED.as_u16() {
+            h.audit.refused(peer, &method, &target);
+            return response;
+        }
         let subject = response
             .extensions()
             .get::<crate::audit::Subject>()
@@ -326,9 +383,9 @@ pub async fn access(State(h): State<Arc<Host>>, mut req: Request, next: Next) ->
                 .map_or_else(|| "unauthenticated".into(), |c| c.who.clone()),
             role: caller.as_ref().map(|c| c.role.name().to_string()),
             method: method.to_string(),
-            path: target,
+            path: crate::audit::cut_path(target),
             subject,
-            status: response.status().as_u16(),
+            status,
         });
     }
     response

@@ -55,7 +55,8 @@ pub use events::{Event, EventRetention, Events};
 pub use gate::Gate;
 pub use persist::load_world;
 pub use runs::{
-    QueueFull, ResumeError, RunLimits, RunRecord, RunState, RunStore, Runs, Work, bounded_report,
+    MAX_REPORT_NOTE, QueueFull, ResumeError, RunLimits, RunRecord, RunState, RunStore, Runs, Work,
+    bounded_report,
 };
 pub use server::{ServeOptions, serve};
 pub use throttle::RateLimit;
@@ -65,7 +66,9 @@ pub mod defaults {
     pub use crate::audit::DEFAULT_AUDIT_KEEP;
     pub use crate::events::{DEFAULT_EVENT_MAX_AGE, DEFAULT_KEEP_EVENTS};
     pub use crate::runs::{DEFAULT_KEEP_RUNS, DEFAULT_MAX_QUEUED, DEFAULT_MAX_REPORT};
-    pub use crate::server::{DEFAULT_HEADER_TIMEOUT, DEFAULT_MAX_CONNECTIONS};
+    pub use crate::server::{
+        DEFAULT_HEADER_TIMEOUT, DEFAULT_MAX_CONNECTIONS, DEFAULT_MAX_CONNECTIONS_PER_CLIENT,
+    };
     pub use crate::throttle::{DEFAULT_SUBMIT_BURST, DEFAULT_SUBMIT_RATE};
     /// Time a request body may take to arrive [s].
     pub const DEFAULT_BODY_TIMEOUT: u64 = 60;

@@ -154,8 +154,12 @@ pub struct QueueFull {
     pub queued: usize,
 }
 
+/// The most the note of a truncated report takes [bytes of JSON, about].
+pub const MAX_REPORT_NOTE: usize = 1024;
+
 /// `report` as kept: whole if its JSON is at most `max` bytes, else its small top-level
-/// fields with a note saying what was dropped.
+/// fields — together at most `max` bytes — with `"truncated": true` and a note saying
+/// what was dropped (at most [`MAX_REPORT_NOTE`] bytes more).
 pub fn bounded_report(report: serde_json::Value, max: usize) -> serde_json::Value {
     let size = report.to_string().len();
     if size <= max {
@@ -165,8 +169,13 @@ pub fn bounded_report(report: serde_json::Value, max: usize) -> serde_json::Valu
     let mut dropped = Vec::new();
     if let serde_json::Value::Object(fields) = report {
         let each = (max / 8).max(256);
+        // `{}`, then `"key":value,` for each kept field.
+        let mut total = 2;
         for (k, v) in fields {
-            if v.to_string().len() <= each {
+            let len = v.to_string().len();
+            let cost = serde_json::Value::String(k.clone()).to_string().len() + len + 2;
+            if len <= each && total + cost <= max {
+                total += cost;
                 kept.insert(k, v);
             } else {
                 let n = v.as_array().map(Vec::len);
@@ -177,12 +186,23 @@ pub fn bounded_report(report: serde_json::Value, max: usize) -> serde_json::Valu
             }
         }
     }
+    let mut names = String::new();
+    for (i, d) in dropped.iter().enumerate() {
+        if names.len() + d.len() > MAX_REPORT_NOTE / 2 {
+            names.push_str(&format!(" and {} more", dropped.len() - i));
+            break;
+        }
+        if i > 0 {
+            names.push_str(", ");
+        }
+        names.push_str(d);
+    }
     kept.insert("truncated".into(), serde_json::Value::Bool(true));
     kept.insert(
         "note".into(),
         serde_json::Value::String(format!(
             "the report was {size} bytes of JSON, over this host's limit of {max} (--max-report-bytes); dropped: {}",
-            if dropped.is_empty() { "everything".into() } else { dropped.join(", ") }
+            if dropped.is_empty() { "everything".into() } else { names }
         )),
     );
     serde_json::Value::Object(kept)
@@ -306,7 +326,25 @@ impl Runs {
             .name("skillhost-runs".into())
             .spawn(move || {
                 for job in rx {
-                    worker.execute(&rt, &registry, &ctx, &events, job);
+                    // A panic in a run (a bug in the host code it calls) fails that run
+                    // and leaves the worker running the queue.
+                    let id = job.id;
+                    let run = std::panic::AssertUnwindSafe(|| {
+                        worker.execute(&rt, &registry, &ctx, &events, job);
+                    });
+                    if let Err(panic) = std::panic::catch_unwind(run) {
+                        let message = panic
+                            .downcast_ref::<&str>()
+                            .map(|s| (*s).to_string())
+                            .or_else(|| panic.downcast_ref::<String>().cloned())
+                            .unwrap_or_else(|| "a panic".into());
+                        worker.update(id, &events, |r| {
+                            r.state = RunState::Failed;
+                            r.report = Some(serde_json::json!({
+                                "error": format!("the run panicked: {message}")
+                            }));
+                        });
+                    }
                 }
             })
             .expect("a thread for the runs");
@@ -534,11 +572,19 @@ impl Runs {
             id,
             state: "queued".into(),
         });
-        let _ = self
+        let sent = self
             .queue
             .lock()
             .unwrap_or_else(|p| p.into_inner())
             .send(Job { id, work, cancel });
+        if sent.is_err() {
+            // No worker (it is gone): the run never starts, and frees its place.
+            self.queued.fetch_sub(1, Ordering::Relaxed);
+            self.update(id, events, |r| {
+                r.state = RunState::Failed;
+                r.report = Some(serde_json::json!({ "error": "the host's run worker is gone" }));
+            });
+        }
         id
     }
 
@@ -603,8 +649,9 @@ impl Runs {
         self.lock().get(&id).map(|e| e.record.clone())
     }
 
-    /// Asks run `id` to stop: a queued run is cancelled before it starts, a running
-    /// task stops before its next step. `None` for an unknown run.
+    /// Asks run `id` to stop: a queued run is cancelled before it starts, a running one
+    /// stops at once — its running skill at the next epoch tick or host call
+    /// (`Abort::Cancelled`) — and ends cancelled. `None` for an unknown run.
     pub fn cancel(&self, id: u64) -> Option<RunRecord> {
         let records = self.lock();
         let e = records.get(&id)?;
@@ -641,5 +688,23 @@ mod tests {
             note.contains("3900") && note.contains("steps (2 items)"),
             "{note}"
         );
+    }
+
+    #[test]
+    fn many_small_fields_do_not_take_a_report_over_its_limit() {
+        // 500 fields of ~120 bytes each, every one under the per-field size.
+        let fields: serde_json::Map<String, serde_json::Value> = (0..500)
+            .map(|i| (format!("field{i:03}"), serde_json::json!("y".repeat(100))))
+            .collect();
+        let report = serde_json::Value::Object(fields);
+        let max = 4000;
+        let kept = bounded_report(report, max);
+        let len = kept.to_string().len();
+        assert!(len <= max + MAX_REPORT_NOTE, "{len}");
+        assert_eq!(kept["truncated"], true);
+        assert!(kept["field000"].is_string(), "the first fields are kept");
+        let note = kept["note"].as_str().unwrap();
+        assert!(note.contains("field499") || note.contains("more"), "{note}");
+        assert!(note.len() < MAX_REPORT_NOTE, "{}", note.len());
     }
 }

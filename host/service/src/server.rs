@@ -3,7 +3,11 @@
 //! between keep-alive requests — is closed), a TLS handshake timeout, and a cap on
 //! open connections: at the cap, a new connection closes the oldest one that has no
 //! request under way (half-open ones first), or is itself closed when every
-//! connection is busy. So idle connections cannot keep `/health` from answering.
+//! connection is busy. So idle connections cannot keep `/health` from answering. One
+//! client address may hold at most [`ServeOptions::max_connections_per_client`] of
+//! them (at its own cap, a new connection of that client closes its oldest idle one,
+//! or is closed), so one client cannot keep every slot busy. A refused request (401,
+//! 403) holds its connection at most a second ([`crate::auth::access`]).
 
 use crate::jsonerr::ParseErrorsAsJson;
 use axum::Router;
@@ -16,7 +20,7 @@ use hyper_util::rt::{TokioIo, TokioTimer};
 use std::collections::BTreeMap;
 use std::convert::Infallible;
 use std::future::Future;
-use std::net::SocketAddr;
+use std::net::{IpAddr, SocketAddr};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -26,6 +30,8 @@ use tokio::sync::Notify;
 
 /// Open connections allowed unless configured otherwise.
 pub const DEFAULT_MAX_CONNECTIONS: usize = 512;
+/// Open connections one client address may have unless configured otherwise.
+pub const DEFAULT_MAX_CONNECTIONS_PER_CLIENT: usize = 64;
 /// Header read timeout unless configured otherwise.
 pub const DEFAULT_HEADER_TIMEOUT: Duration = Duration::from_secs(10);
 
@@ -37,6 +43,8 @@ pub struct ServeOptions {
     pub header_timeout: Duration,
     /// Open connections at most.
     pub max_connections: usize,
+    /// Open connections from one client (IP) address at most.
+    pub max_connections_per_client: usize,
     /// Serve TLS with this configuration.
     pub tls: Option<Arc<tokio_rustls::rustls::ServerConfig>>,
 }
@@ -46,6 +54,7 @@ impl Default for ServeOptions {
         ServeOptions {
             header_timeout: DEFAULT_HEADER_TIMEOUT,
             max_connections: DEFAULT_MAX_CONNECTIONS,
+            max_connections_per_client: DEFAULT_MAX_CONNECTIONS_PER_CLIENT,
             tls: None,
         }
     }
@@ -53,6 +62,8 @@ impl Default for ServeOptions {
 
 /// One open connection.
 struct Slot {
+    /// The client's address.
+    ip: IpAddr,
     /// Requests (and response bodies) under way.
     busy: AtomicUsize,
     /// Whether it has sent a request.
@@ -64,6 +75,7 @@ struct Slot {
 /// The open connections, oldest first.
 struct Connections {
     max: usize,
+    per_client: usize,
     open: Mutex<(u64, BTreeMap<u64, Arc<Slot>>)>,
 }
 
@@ -82,27 +94,36 @@ impl Drop for Admitted {
 }
 
 impl Connections {
-    /// Admits a new connection, closing an idle one at the cap; `None` when every
-    /// open connection is busy.
-    fn admit(self: &Arc<Self>) -> Option<Admitted> {
+    /// Admits a new connection from `ip`: at the client's own cap it closes that
+    /// client's oldest idle connection, at the overall cap the oldest idle one of any
+    /// client (never-used ones first); `None` when there is none to close.
+    fn admit(self: &Arc<Self>, ip: IpAddr) -> Option<Admitted> {
         let mut open = self.open.lock().unwrap_or_else(|p| p.into_inner());
-        if open.1.len() >= self.max {
-            let idle = |s: &Slot, served: bool| {
-                s.busy.load(Ordering::Relaxed) == 0 && s.served.load(Ordering::Relaxed) == served
-            };
-            let victim = open
-                .1
-                .iter()
+        let idle = |s: &Slot, served: bool| {
+            s.busy.load(Ordering::Relaxed) == 0 && s.served.load(Ordering::Relaxed) == served
+        };
+        let victim = |open: &BTreeMap<u64, Arc<Slot>>, own: bool| {
+            let candidates = || open.iter().filter(move |(_, s)| !own || s.ip == ip);
+            candidates()
                 .find(|(_, s)| idle(s, false))
-                .or_else(|| open.1.iter().find(|(_, s)| idle(s, true)))
-                .map(|(id, _)| *id)?;
-            if let Some(s) = open.1.remove(&victim) {
-                s.close.notify_one();
-            }
+                .or_else(|| candidates().find(|(_, s)| idle(s, true)))
+                .map(|(id, _)| *id)
+        };
+        let mine = open.1.values().filter(|s| s.ip == ip).count();
+        let close = if mine >= self.per_client {
+            Some(victim(&open.1, true)?)
+        } else if open.1.len() >= self.max {
+            Some(victim(&open.1, false)?)
+        } else {
+            None
+        };
+        if let Some(s) = close.and_then(|id| open.1.remove(&id)) {
+            s.close.notify_one();
         }
         open.0 += 1;
         let id = open.0;
         let slot = Arc::new(Slot {
+            ip,
             busy: AtomicUsize::new(0),
             served: AtomicBool::new(false),
             close: Notify::new(),
@@ -126,9 +147,13 @@ mod busy {
     use std::sync::atomic::Ordering;
     use std::task::{Context, Poll};
 
+    /// One request (or its response body) under way on a connection: counts the
+    /// connection busy from [`Busy::new`] until it is dropped, so the connection cap
+    /// never closes it for an idle one.
     pub(super) struct Busy(pub(super) Arc<super::Slot>);
 
     impl Busy {
+        /// Counts `slot` busy (and as having served a request).
         pub(super) fn new(slot: Arc<super::Slot>) -> Busy {
             slot.busy.fetch_add(1, Ordering::Relaxed);
             slot.served.store(true, Ordering::Relaxed);
@@ -142,8 +167,12 @@ mod busy {
         }
     }
 
+    /// A response body with the [`Busy`] of its request: the connection stays counted
+    /// busy until the body is sent (or dropped) — an event stream as long as it streams.
     pub(super) struct Guarded {
+        /// The response body itself; every frame is passed through.
         pub(super) inner: Body,
+        /// Dropped with the body.
         pub(super) _busy: Busy,
     }
 
@@ -177,6 +206,7 @@ pub async fn serve(
 ) -> std::io::Result<()> {
     let all = Arc::new(Connections {
         max: options.max_connections.max(1),
+        per_client: options.max_connections_per_client.max(1),
         open: Mutex::default(),
     });
     let tls = options.tls.clone().map(tokio_rustls::TlsAcceptor::from);
@@ -194,7 +224,7 @@ pub async fn serve(
             },
         };
         // Every connection busy: this one is closed at once.
-        let Some(admitted) = all.admit() else {
+        let Some(admitted) = all.admit(peer.ip()) else {
             drop(stream);
             continue;
         };

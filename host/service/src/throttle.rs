@@ -35,7 +35,8 @@ pub const DEFAULT_SUBMIT_BURST: u32 = 60;
 /// The per-client rate limit on submissions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RateLimit {
-    /// Submissions per second, on average (one more allowed every 1/rate s).
+    /// Submissions per second, on average (one more allowed every 1/rate s; above
+    /// 10⁹, 10⁹).
     pub per_second: u32,
     /// Submissions allowed at once.
     pub burst: u32,
@@ -58,9 +59,11 @@ pub(crate) type Limiter = tower_governor::GovernorLayer<
 >;
 
 /// The submissions' layer for `limit` (one limiter shared by every route it is on),
-/// and a task that forgets clients not seen for a while (so the map stays small).
+/// and a task that forgets clients not seen for a while (so the map stays small). The
+/// task holds the limiter weakly: it ends (at its next tick) once the layer — the
+/// router — is dropped. A rate above 10⁹ a second is taken as 10⁹ (one per ns).
 pub(crate) fn limiter(limit: RateLimit) -> Limiter {
-    let per = Duration::from_secs(1) / limit.per_second.max(1);
+    let per = (Duration::from_secs(1) / limit.per_second.max(1)).max(Duration::from_nanos(1));
     let config: GovernorConfig<PeerIp, _> = GovernorConfigBuilder::default()
         .key_extractor(PeerIp)
         .period(per)
@@ -68,12 +71,15 @@ pub(crate) fn limiter(limit: RateLimit) -> Limiter {
         .finish()
         .expect("a non-zero period and burst");
     let config = std::sync::Arc::new(config);
-    let limiter = config.limiter().clone();
+    let limiter = std::sync::Arc::downgrade(config.limiter());
     if let Ok(rt) = tokio::runtime::Handle::try_current() {
         rt.spawn(async move {
             let mut every = tokio::time::interval(Duration::from_secs(60));
             loop {
                 every.tick().await;
+                let Some(limiter) = limiter.upgrade() else {
+                    return;
+                };
                 limiter.retain_recent();
             }
         });
@@ -110,5 +116,21 @@ fn too_many(e: GovernorError) -> Response<Body> {
             msg.unwrap_or_else(|| "refused".into()),
         )
         .into_response(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[tokio::test]
+    async fn any_rate_makes_a_limiter_whose_task_ends_with_it() {
+        for per_second in [0, 1, 1_000_000_000, 1_000_000_001, u32::MAX] {
+            let l = limiter(RateLimit {
+                per_second,
+                burst: 0,
+            });
+            drop(l);
+        }
     }
 }

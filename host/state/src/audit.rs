@@ -76,11 +76,6 @@ impl StateDb {
 
     /// Deletes all but the newest `keep` audit rows; how many went.
     pub fn prune_audit(&self, keep: u64) -> Result<usize, StateError> {
-        self.conn()
-            .execute(
-                "DELETE FROM audit WHERE seq <= (SELECT max(seq) FROM audit) - ?1",
-                [keep.min(i64::MAX as u64) as i64],
-            )
-            .map_err(|e| self.err(e))
+        self.prune_newest(crate::retention::Log::Audit, keep)
     }
 }

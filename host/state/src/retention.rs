@@ -3,19 +3,35 @@
 use crate::{StateDb, StateError};
 use rusqlite::params;
 
+/// The tables pruned to their newest rows (by `seq`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Log {
+    /// The event log.
+    Events,
+    /// The audit log.
+    Audit,
+}
+
 impl StateDb {
+    /// Deletes all but the newest `keep` rows of `log`; how many went.
+    pub(crate) fn prune_newest(&self, log: Log, keep: u64) -> Result<usize, StateError> {
+        // Table names cannot be SQL parameters: one fixed statement per table.
+        let sql = match log {
+            Log::Events => "DELETE FROM events WHERE seq <= (SELECT max(seq) FROM events) - ?1",
+            Log::Audit => "DELETE FROM audit WHERE seq <= (SELECT max(seq) FROM audit) - ?1",
+        };
+        self.conn()
+            .execute(sql, [keep.min(i64::MAX as u64) as i64])
+            .map_err(|e| self.err(e))
+    }
+
     /// Deletes all but the newest `keep` events, and (with `max_age`) the events older
     /// than `max_age` seconds; how many went. Sequence numbers are never reused.
     pub fn prune_events(&self, keep: u64, max_age: Option<u64>) -> Result<usize, StateError> {
-        let conn = self.conn();
-        let mut gone = conn
-            .execute(
-                "DELETE FROM events WHERE seq <= (SELECT max(seq) FROM events) - ?1",
-                [keep.min(i64::MAX as u64) as i64],
-            )
-            .map_err(|e| self.err(e))?;
+        let mut gone = self.prune_newest(Log::Events, keep)?;
         if let Some(age) = max_age {
-            gone += conn
+            gone += self
+                .conn()
                 .execute(
                     "DELETE FROM events WHERE at < unixepoch() - ?1",
                     [age.min(i64::MAX as u64) as i64],

@@ -416,7 +416,7 @@ mod tests {
             assert!(
                 matches!(e, TaskError::Syntax { .. }),
                 "{}",
-                &e.to_string()[..200.min(e.to_string().len())]
+                e.to_string().chars().take(200).collect::<String>()
             );
         }
     }

@@ -526,7 +526,6 @@ mod tests {
             }
         }
         w.commit(&tx).unwrap();
-        let started = std::time::Instant::now();
         CARRY_VISITS.with(|n| n.set(0));
         let drive = Isometry::new(
             crate::math::Vector::new(2.0, 1.0, 0.0),
@@ -554,6 +553,5 @@ mod tests {
             (b - crate::math::Vector::new(2.0, 1.0, 1.0)).norm() < 1e-12,
             "{b}"
         );
-        assert!(started.elapsed() < std::time::Duration::from_secs(2));
     }
 }

@@ -30,6 +30,16 @@ pub fn serve(extra: &[&str]) -> Server {
 /// Starts `skillhost serve` with robot `profile` in the logistics scenario on a free
 /// port; returns when it listens.
 pub fn serve_robot(profile: &str, extra: &[&str]) -> Server {
+    serve_with_stderr(profile, extra, Stdio::null())
+}
+
+/// [`serve_robot`] with its standard error written to `log`.
+pub fn serve_logged(profile: &str, extra: &[&str], log: &std::path::Path) -> Server {
+    let file = std::fs::File::create(log).expect("a log file");
+    serve_with_stderr(profile, extra, Stdio::from(file))
+}
+
+fn serve_with_stderr(profile: &str, extra: &[&str], stderr: Stdio) -> Server {
     let mut child = Command::new(env!("CARGO_BIN_EXE_skillhost"))
         .args([
             "serve",
@@ -42,7 +52,7 @@ pub fn serve_robot(profile: &str, extra: &[&str]) -> Server {
         ])
         .args(extra)
         .stdout(Stdio::piped())
-        .stderr(Stdio::null())
+        .stderr(stderr)
         .spawn()
         .expect("starts");
     // Read the address byte by byte, leaving the rest of stdout to the test.
