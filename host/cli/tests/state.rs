@@ -423,3 +423,46 @@ fn one_damaged_row_is_quarantined_the_host_starts_and_state_check_names_it() {
     let _ = std::fs::remove_dir_all(&state);
     let _ = std::fs::remove_dir_all(&cache);
 }
+
+#[test]
+fn a_refused_upload_leaves_no_component_in_the_state_directory() {
+    let state = temp("state-refused");
+    let cache = temp("state-refused-cache");
+    let s = start(&state, &cache);
+    let components = || -> i64 {
+        rusqlite::Connection::open(state.join("state.sqlite3"))
+            .unwrap()
+            .query_row("SELECT count(*) FROM components", [], |r| r.get(0))
+            .unwrap()
+    };
+    let shipped = components();
+    let upload = |name: &str, query: &str| {
+        let bytes = std::fs::read(skillhost_tests::plugin(name)).unwrap();
+        call(
+            agent()
+                .post(format!("{}/skills{query}", s.url))
+                .send(&bytes[..]),
+        )
+    };
+    let (st, e) = upload("versioned_v2", "?activate=true");
+    assert_eq!(st, 201, "{e}");
+    assert_eq!(components(), shipped + 1);
+    // An older version, to be activated without `allow-downgrade`: refused, and its
+    // bytes are not kept.
+    let (st, e) = upload("versioned_v1", "?activate=true");
+    assert_eq!(st, 409, "{e}");
+    assert_eq!(components(), shipped + 1, "{e}");
+    // The same bytes again: refused as an existing version, but still referenced by
+    // the registry, so they stay.
+    let (st, e) = upload("versioned_v2", "");
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (409, Some("version-exists"))
+    );
+    assert_eq!(components(), shipped + 1);
+    drop(s);
+    let (code, text) = check(&state);
+    assert_eq!(code, 0, "{text}");
+    let _ = std::fs::remove_dir_all(&state);
+    let _ = std::fs::remove_dir_all(&cache);
+}

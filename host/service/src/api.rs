@@ -197,14 +197,18 @@ async fn upload(
             .map_err(Upload::State)?;
         // With a gate, nothing activates before it passed (see below).
         let gated = host.gate.is_some();
-        let mut loaded = host.registry.add(
+        let added = host.registry.add(
             skill,
             LoadOptions {
                 activate: q.activate && !gated,
                 allow_downgrade: q.allow_downgrade,
                 no_auto_activate: gated,
             },
-        )?;
+        );
+        if added.is_err() {
+            host.forget_refused_component(&bytes);
+        }
+        let mut loaded = added?;
         loaded.cached = cached;
         Ok::<_, Upload>(loaded)
     })

@@ -164,6 +164,27 @@ impl Host {
         }
     }
 
+    /// Forgets a component kept by [`Host::keep_component`] whose version the
+    /// registry then refused, unless a registered version has the same bytes: only
+    /// accepted components stay in the state directory.
+    pub fn forget_refused_component(&self, bytes: &[u8]) {
+        let Some(state) = &self.state else {
+            return;
+        };
+        let digest = skillhost_runtime::cache::digest(bytes);
+        let referenced = self
+            .registry
+            .record()
+            .skills
+            .iter()
+            .flat_map(|s| &s.versions)
+            .any(|v| v.digest == digest);
+        if !referenced {
+            // A row left behind only costs space; the next refused upload retries.
+            let _ = state.remove_component(&digest);
+        }
+    }
+
     /// Stores the registry and the allowed imports, then sends `event` (a registry
     /// change).
     pub fn registry_changed(&self, event: Event) -> Result<(), ApiError> {

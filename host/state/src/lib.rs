@@ -160,6 +160,15 @@ impl StateDb {
             .map_err(|e| self.err(e))
     }
 
+    /// Removes a stored component (one the registry does not refer to: an upload
+    /// the registry refused). Returns whether it was there.
+    pub fn remove_component(&self, digest: &str) -> Result<bool, StateError> {
+        self.conn()
+            .execute("DELETE FROM components WHERE digest = ?1", [digest])
+            .map(|n| n > 0)
+            .map_err(|e| self.err(e))
+    }
+
     /// The signature a stored component came with, if any.
     pub fn component_signature(&self, digest: &str) -> Result<Option<String>, StateError> {
         self.conn()
