@@ -4,7 +4,7 @@
 
 use crate::host::HostState;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 use wasmtime::component::{Resource, ResourceTable};
 use wasmtime::{StoreContextMut, UpdateDeadline};
@@ -49,20 +49,40 @@ pub(crate) enum HostStop {
     Limit(String),
 }
 
+/// The host's coarse clock: the epoch thread's ticks (one every [`crate::exec::TICK`]),
+/// read with one atomic load, so checking a deadline at every host call costs nothing
+/// next to the call (`Instant::now` can be a system call in a VM).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Ticks(Arc<AtomicU64>);
+
+impl Ticks {
+    /// Ticks so far.
+    pub fn now(&self) -> u64 {
+        self.0.load(Ordering::Relaxed)
+    }
+    /// One more tick (the epoch thread).
+    pub fn advance(&self) {
+        self.0.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 /// The deadline of the exported call in progress and the execution's cancel flag.
 #[derive(Debug, Clone)]
 pub(crate) struct Budget {
-    /// When the call in progress must have returned.
-    pub deadline: Instant,
+    /// The tick at which the call in progress must have returned.
+    pub deadline: u64,
+    /// The clock the deadline is on.
+    pub clock: Ticks,
     /// The execution's cancel flag.
     pub cancel: Cancel,
 }
 
 impl Budget {
-    /// A budget with `cancel`; its deadline is set when a call starts.
-    pub fn new(cancel: Cancel) -> Budget {
+    /// A budget with `cancel` on `clock`; its deadline is set when a call starts.
+    pub fn new(clock: Ticks, cancel: Cancel) -> Budget {
         Budget {
-            deadline: Instant::now(),
+            deadline: 0,
+            clock,
             cancel,
         }
     }
@@ -71,7 +91,7 @@ impl Budget {
     pub fn check(&self) -> Result<(), HostStop> {
         if self.cancel.is_cancelled() {
             Err(HostStop::Cancelled)
-        } else if Instant::now() >= self.deadline {
+        } else if self.clock.now() >= self.deadline {
             Err(HostStop::TimeBudget)
         } else {
             Ok(())
@@ -101,11 +121,10 @@ impl Pollable for Sleep {
     async fn ready(&mut self) {
         loop {
             let now = Instant::now();
-            let end = self.until.min(self.budget.deadline);
-            if now >= end || self.budget.cancel.is_cancelled() {
+            if now >= self.until || self.budget.check().is_err() {
                 return;
             }
-            tokio::time::sleep((end - now).min(SLEEP_SLICE)).await;
+            tokio::time::sleep((self.until - now).min(SLEEP_SLICE)).await;
         }
     }
 }
@@ -116,11 +135,10 @@ pub(crate) fn sleep(
     budget: &Budget,
     nanos: u64,
 ) -> wasmtime::Result<Resource<DynPollable>> {
-    let until = Instant::now()
-        .checked_add(Duration::from_nanos(nanos))
-        .unwrap_or(budget.deadline);
+    // Past the budget anyway: a sleep "for ever" ends at the deadline.
+    let nanos = nanos.min(u64::from(u32::MAX) * 1_000);
     let sleep = table.push(Sleep {
-        until,
+        until: Instant::now() + Duration::from_nanos(nanos),
         budget: budget.clone(),
     })?;
     subscribe(table, sleep)

@@ -12,7 +12,7 @@ use serde::Serialize;
 use skillhost_domain::NUMBER_TYPE;
 use skillhost_robot::{Capability, PrimitiveError};
 use skillhost_world::{Change, ChangeSet, View, WorldError};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use wasmtime::Store;
 
 /// What an execution acts on: the world model it reads and records into, and the robot
@@ -634,20 +634,14 @@ fn step_failure(limits: &crate::Limits, f: guest::StepFailure) -> StepFailure {
     }
 }
 
-/// The write scope of an execution with `args` on `ctx`.
-fn write_scope(ctx: &Context, args: &[guest::Argument]) -> crate::scope::Scope {
-    let robot = ctx
-        .robot
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .info()
-        .id;
-    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
-    let entities = args.iter().filter_map(|a| match &a.value {
-        guest::ArgumentValue::Entity(id) => Some(id.as_str()),
-        guest::ArgumentValue::Number(_) => None,
-    });
-    crate::scope::Scope::new(&*world, &robot, entities)
+/// The entity arguments, which the write scope starts from.
+fn entity_arguments(args: &[guest::Argument]) -> Vec<String> {
+    args.iter()
+        .filter_map(|a| match &a.value {
+            guest::ArgumentValue::Entity(id) => Some(id.clone()),
+            guest::ArgumentValue::Number(_) => None,
+        })
+        .collect()
 }
 
 /// Why an instance could not be created.
@@ -693,9 +687,10 @@ impl Runtime {
             ctx.world.clone(),
             Some(ctx.robot.clone()),
             &self.limits,
+            self.ticks.clone(),
             ctx.cancel.clone(),
         ));
-        store.data_mut().set_scope(write_scope(ctx, &guest_args));
+        store.data_mut().limit_writes(entity_arguments(&guest_args));
         match skill.pre.instantiate(&mut store) {
             Ok(plugin) => Ok(Instance {
                 rt: self,
@@ -800,7 +795,8 @@ impl Runtime {
 
     /// Starts the budget of one guest call: its deadline from now, checked every tick.
     fn arm_budget(&self, store: &mut Store<HostState>) {
-        store.data_mut().budget.deadline = Instant::now() + self.limits.call_time;
+        let ticks = (self.limits.call_time.as_nanos() / TICK.as_nanos()) as u64 + 1;
+        store.data_mut().budget.deadline = self.ticks.now() + ticks;
         store.set_epoch_deadline(1);
     }
 
@@ -814,6 +810,7 @@ impl Runtime {
             world.clone(),
             None,
             &self.limits,
+            self.ticks.clone(),
             Cancel::new(),
         ));
         let plugin = pre

@@ -8,9 +8,10 @@ use crate::bindings::{
     capability_out, pose_in, pose_out, primitive_error_out, value_in, value_out, vec_in, vec_out,
     world_error_out,
 };
-use crate::budget::{Budget, Cancel, HostStop};
+use crate::budget::{Budget, Cancel, HostStop, Ticks};
 use crate::exec::{LogLevel, LogLine, PrimitiveCall};
 use crate::sandbox::{CappedPipe, Captured, Limiter, Limits};
+use crate::scope::Scope;
 use crate::{SharedRobot, SharedWorld};
 use skillhost_robot::{self as rb, PrimitiveError};
 use skillhost_world::{self as wm, Change, ChangeSet, View};
@@ -39,8 +40,18 @@ pub(crate) struct HostState {
     entities_at_start: usize,
     /// Entities this execution added (counted when recorded, kept or not).
     entities_added: usize,
-    /// What the execution may write (`None`: anything, for `describe`'s empty world).
-    scope: Option<crate::scope::Scope>,
+    /// What the execution may write.
+    scope: ScopeState,
+}
+
+/// The write scope, built at the first write or detection (most calls never need it).
+enum ScopeState {
+    /// Anything (`describe`, on its empty world).
+    Unscoped,
+    /// Not built yet: the execution's entity arguments.
+    Pending(Vec<String>),
+    /// Built.
+    Built(Scope),
 }
 
 /// A guest-facing result of a host import that may also stop the guest.
@@ -55,13 +66,10 @@ impl HostState {
         world: SharedWorld,
         robot: Option<SharedRobot>,
         limits: &Limits,
+        clock: Ticks,
         cancel: Cancel,
     ) -> HostState {
-        let entities_at_start = world
-            .read()
-            .unwrap_or_else(|p| p.into_inner())
-            .entities()
-            .len();
+        let entities_at_start = world.read().unwrap_or_else(|p| p.into_inner()).len();
         let pipe = CappedPipe {
             inner: Arc::new(Mutex::new(Captured::default())),
             cap: limits.output,
@@ -79,16 +87,31 @@ impl HostState {
             log_dropped: 0,
             limits: limits.clone(),
             calls: Vec::new(),
-            budget: Budget::new(cancel),
+            budget: Budget::new(clock, cancel),
             entities_at_start,
             entities_added: 0,
-            scope: None,
+            scope: ScopeState::Unscoped,
         }
     }
 
-    /// Limits the execution's writes to `scope`.
-    pub fn set_scope(&mut self, scope: crate::scope::Scope) {
-        self.scope = Some(scope);
+    /// Limits the execution's writes to the scope of its entity `arguments`.
+    pub fn limit_writes(&mut self, arguments: Vec<String>) {
+        self.scope = ScopeState::Pending(arguments);
+    }
+
+    /// The write scope, built on first use; `None` when unscoped.
+    fn scope(&mut self) -> Option<&mut Scope> {
+        if let ScopeState::Pending(arguments) = &self.scope {
+            let robot = self.peek(|r| r.info().id, "robot".to_string());
+            let world = self.world.read().unwrap_or_else(|p| p.into_inner());
+            let built = Scope::new(&*world, &robot, arguments.iter().map(String::as_str));
+            drop(world);
+            self.scope = ScopeState::Built(built);
+        }
+        match &mut self.scope {
+            ScopeState::Built(s) => Some(s),
+            _ => None,
+        }
     }
 
     /// The store's resource table (WASI pollables live there).
@@ -120,7 +143,7 @@ impl HostState {
         // floods the model is not left to decide what to keep of it.
         self.check_sizes(&change)
             .map_err(|e| stop(HostStop::Limit(e)))?;
-        if let Some(scope) = &self.scope
+        if let Some(scope) = self.scope()
             && let Err(e) = scope.allows(&change)
         {
             return Ok(Err(world_invalid(e)));
@@ -150,7 +173,7 @@ impl HostState {
             && let Some(id) = added
         {
             self.entities_added += 1;
-            if let Some(scope) = &mut self.scope {
+            if let Some(scope) = self.scope() {
                 scope.add(id);
             }
         }
@@ -624,7 +647,7 @@ impl perception::Host for HostState {
         };
         let seen = self.primitive("perception.detect", |r| r.detect(region.as_ref()))?;
         if let Ok(seen) = &seen
-            && self.scope.is_some()
+            && self.scope().is_some()
         {
             // Perceived: what a code names, and what the model has where something
             // was seen (a detection by object model carries no id).
@@ -640,7 +663,7 @@ impl perception::Host for HostState {
                     }
                 }
             });
-            if let Some(scope) = &mut self.scope {
+            if let Some(scope) = self.scope() {
                 for id in &ids {
                     scope.perceived(id);
                 }

@@ -78,6 +78,8 @@ pub struct Runtime {
     limits: Limits,
     /// Compiling and describing: a few at a time.
     loads: slots::LoadSlots,
+    /// The epoch thread's ticks, which every deadline is on.
+    ticks: budget::Ticks,
     /// Held for its `Drop`, which stops the epoch thread.
     _ticker: Ticker,
 }
@@ -117,13 +119,18 @@ impl Runtime {
         let stop = Arc::new(AtomicBool::new(false));
         let weak = engine.weak();
         let flag = stop.clone();
+        let ticks = budget::Ticks::default();
+        let clock = ticks.clone();
         let thread = std::thread::Builder::new()
             .name("skillhost-epoch".into())
             .spawn(move || {
                 while !flag.load(Ordering::Relaxed) {
                     std::thread::sleep(exec::TICK);
                     match weak.upgrade() {
-                        Some(engine) => engine.increment_epoch(),
+                        Some(engine) => {
+                            clock.advance();
+                            engine.increment_epoch();
+                        }
                         None => break,
                     }
                 }
@@ -133,6 +140,7 @@ impl Runtime {
             engine,
             linker,
             loads: slots::LoadSlots::new(config.limits.concurrent_loads),
+            ticks,
             limits: config.limits,
             _ticker: Ticker {
                 stop,

@@ -130,6 +130,16 @@ impl WorldModel {
         &mut self.kinds
     }
 
+    /// How many entities the model holds.
+    pub fn len(&self) -> usize {
+        self.entities.len()
+    }
+
+    /// Whether the model holds no entity.
+    pub fn is_empty(&self) -> bool {
+        self.entities.is_empty()
+    }
+
     /// How many transactions have been committed.
     pub fn revision(&self) -> u64 {
         self.revision
