@@ -1,4 +1,4 @@
-//! Picking, after the published pick skill (DESIGN.md §2): grasp choice, the pick
+//! Picking, after the published pick skill: grasp choice, the pick
 //! procedure and its checks, for skills that pick (`pick-up`, `pick-from`, your own).
 //!
 //! Grasps: across the object's narrow side, top-down, when that fits the gripper;

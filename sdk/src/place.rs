@@ -1,4 +1,4 @@
-//! Placing, after the published place skill (DESIGN.md §2): free places on a location,
+//! Placing, after the published place skill: free places on a location,
 //! the place procedure and its checks, for skills that put a held object down
 //! (`place-at`, `place-on`, your own).
 //!

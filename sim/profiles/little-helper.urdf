@@ -3,7 +3,7 @@
      lwr_description/model/kuka_lwr.urdf.xacro (joint origins, axes, limits; velocities
      from the MoveIt joint_limits.yaml), mounted on a Neobotix-like deck, with a
      WSG-50-like gripper (ipa320/ipa325_wsg50@64c4e98f: 0.0725 m flange to jaw base).
-     See ../shared/ROBOT-PROFILES.md §2. The mount pose on the deck is a guess (G).
+     Tags and sources: docs/simulator.md, "Robot profiles". The mount pose on the deck is a guess (G).
      The tool frame's x axis points out of the gripper, as the skill WIT expects. -->
 <robot name="little-helper">
   <link name="base_footprint"/>

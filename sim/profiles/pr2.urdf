@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- PR2 right arm kinematic chain, from pr2_description 1.13.1 (PR2/pr2_common@c36a5c9c):
      base.urdf.xacro, torso.urdf.xacro, shoulder/upper_arm/forearm/gripper .urdf.xacro.
-     Velocities include VELOCITY_LIMIT_SCALE = 0.6. See ../shared/ROBOT-PROFILES.md §1.1.
+     Velocities include VELOCITY_LIMIT_SCALE = 0.6. Tags and sources: docs/simulator.md, "Robot profiles".
      Only the joints and frames the simulator needs: no visuals, inertias or the left arm. -->
 <robot name="pr2">
   <link name="base_footprint"/>

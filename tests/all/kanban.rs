@@ -1,4 +1,4 @@
-//! The kanban box exchange (DESIGN.md §4, scenario 2): the shipped task file, seven
+//! The kanban box exchange (the published kanban scenario): the shipped task file, seven
 //! executions of the real skill components, the same binaries on both simulated robots.
 
 use skillhost_runtime::Context;

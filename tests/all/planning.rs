@@ -1,5 +1,5 @@
 //! Goal-driven tasks, first part: the domain from the loaded skills, the problem from
-//! the world model, plans for the reference goals of DESIGN.md §4 — executed by the real
+//! the world model, plans for the reference goals — executed by the real
 //! skills on the simulated robots, the goal checked afterwards.
 
 use skillhost_planning::{Domain, Goal, Options, Plan, PlanError, Problem, Unsolvable, plan};

@@ -1,8 +1,7 @@
 //! Random logistics problems for benchmarks and tests: N boxes spread at random over S
 //! shelves and W workstations, F feeders to fill, and one of two goals —
 //!
-//! - [`LogisticsGoal::Sort`], as in the published scale experiment (DESIGN.md §4,
-//!   scenario 3): half the boxes full; every box on a shelf that takes its kind (odd
+//! - [`LogisticsGoal::Sort`], as in the published scale experiment (the logistics planning scenario): half the boxes full; every box on a shelf that takes its kind (odd
 //!   shelves take empty boxes, even ones full boxes);
 //! - [`LogisticsGoal::Targets`]: every box at a location drawn for it at random.
 //!

@@ -1,4 +1,4 @@
-//! Benchmark: the planner. First the reference goals of DESIGN.md §4 scenario 3 on the
+//! Benchmark: the planner. First the reference goals of the logistics planning scenario on the
 //! shipped logistics scenario (both robots); then random logistics problems
 //! ([`Logistics::scaled`], N boxes with shelves, workstations and feeders scaled like
 //! 100/15/3/3, both goal kinds) over seeds: how many were solved within the budget,

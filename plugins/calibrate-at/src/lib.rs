@@ -1,5 +1,5 @@
 //! Skill `calibrate-at ‹station›`: measure where a station really is and correct it in
-//! the world model. Two of the published methods (DESIGN.md §2), chosen from the robot's
+//! the world model. Two of the published methods, chosen from the robot's
 //! capabilities:
 //!
 //! - **QR code** (< 1 s, ±4 mm) on robots that read codes: the station's marker.

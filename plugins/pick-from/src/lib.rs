@@ -1,4 +1,4 @@
-//! Skill `pick-from ‹location›`: find what is there, then pick it (DESIGN.md §2).
+//! Skill `pick-from ‹location›`: find what is there, then pick it.
 //!
 //! Preconditions: the location is known, the gripper is empty, and fresh sensing finds
 //! an item there that the gripper can take from where the robot stands. Execution: look

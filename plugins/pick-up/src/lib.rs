@@ -1,4 +1,4 @@
-//! Skill `pick-up ‹object›`, after the published pick skill (DESIGN.md §2).
+//! Skill `pick-up ‹object›`, after the published pick skill.
 //!
 //! Preconditions: the object is known in the world model, the gripper is empty, there is
 //! a grasp the gripper can make, and its poses are within reach. Execution: re-detect the

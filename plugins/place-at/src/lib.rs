@@ -1,4 +1,4 @@
-//! Skill `place-at ‹object› ‹location›`, after the published place skill (DESIGN.md §2).
+//! Skill `place-at ‹object› ‹location›`, after the published place skill.
 //!
 //! Preconditions: the object is held, the location is known, it has a free slot, and the
 //! place poses are within reach. Execution: compute pre-place and place poses for the

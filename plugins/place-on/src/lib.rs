@@ -1,5 +1,5 @@
 //! Skill `place-on ‹object› ‹surface› at (x, y)`, the published place skill with an
-//! explicit place (DESIGN.md §2): the operator says where on the surface.
+//! explicit place: the operator says where on the surface.
 //!
 //! (x, y) is measured from the surface's front-left corner, x along its width and y
 //! along its depth (the front is the side a robot approaches from). Preconditions: the

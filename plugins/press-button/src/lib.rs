@@ -1,5 +1,4 @@
-//! Skill `press-button ‹machine›`: start a machine by pushing its button (DESIGN.md §2,
-//! "press button / activate ‹machine›").
+//! Skill `press-button ‹machine›`: start a machine by pushing its button ("press button / activate ‹machine›").
 //!
 //! The machine's button and status light are in the world model (attributes
 //! `button-x/y/z` and `lamp-x/y/z`, in the machine's frame). Preconditions: the machine

@@ -1,4 +1,4 @@
-//! The kanban box exchange (DESIGN.md §4, scenario 2) written directly against the
+//! The kanban box exchange (the published kanban scenario) written directly against the
 //! primitives, the way the skills will do it: drive to the workstation, pick a full box,
 //! drive to the warehouse shelf, place it, pick up an empty box, drive back, place it on
 //! the workstation. Boxes are taken by the rim of a long side wall, which both grippers
