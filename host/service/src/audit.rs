@@ -11,7 +11,6 @@
 //! thread of their own (a bounded queue), never on the async threads.
 
 use crate::events::PRUNE_EVERY;
-use serde::Serialize;
 use skillhost_state::{AuditRow, StateDb};
 use std::collections::{HashMap, VecDeque};
 use std::net::IpAddr;
@@ -36,26 +35,9 @@ const REFUSED_CLIENTS: usize = 4096;
 #[derive(Debug, Clone)]
 pub struct Subject(pub String);
 
-/// One audited request.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct AuditRecord {
-    /// Its sequence number.
-    pub seq: u64,
-    /// When [Unix seconds].
-    pub at: u64,
-    /// The token's name, `anonymous-loopback`, or `unauthenticated` (refused).
-    pub who: String,
-    /// The caller's role, if it had a token.
-    pub role: Option<String>,
-    /// The HTTP method (`*` for a `refused N` record).
-    pub method: String,
-    /// The path with its query, at most [`MAX_AUDIT_PATH`] bytes.
-    pub path: String,
-    /// The skill and version, or the run, it was about.
-    pub subject: Option<String>,
-    /// The answer's status.
-    pub status: u16,
-}
+/// One audited request (the state database's row type: one shape in memory, on disk
+/// and in `GET /audit`; its path is cut to [`MAX_AUDIT_PATH`] bytes when recorded).
+pub type AuditRecord = AuditRow;
 
 /// How much of the audit log is kept.
 #[derive(Debug, Clone, Copy)]
@@ -189,16 +171,8 @@ impl Audit {
     pub fn record(&self, mut r: AuditRecord) {
         r.path = cut_path(r.path);
         if let Some(w) = &self.writer {
-            let row = AuditRow {
-                seq: 0,
-                at: r.at,
-                who: r.who,
-                role: r.role,
-                method: r.method,
-                path: r.path,
-                subject: r.subject,
-                status: r.status,
-            };
+            // The database assigns the sequence number.
+            let row = AuditRow { seq: 0, ..r };
             let (m, _) = &*w.progress;
             let mut p = m.lock().unwrap_or_else(|p| p.into_inner());
             match w.tx.try_send(row) {
@@ -308,20 +282,7 @@ impl Audit {
                 cv.wait_timeout_while(p, Duration::from_secs(2), |p| p.done < sent)
                     .unwrap_or_else(|p| p.into_inner()),
             );
-            return Ok(state
-                .audit(after, limit)?
-                .into_iter()
-                .map(|r| AuditRecord {
-                    seq: r.seq,
-                    at: r.at,
-                    who: r.who,
-                    role: r.role,
-                    method: r.method,
-                    path: r.path,
-                    subject: r.subject,
-                    status: r.status,
-                })
-                .collect());
+            return state.audit(after, limit);
         }
         let m = self.memory.lock().unwrap_or_else(|p| p.into_inner());
         Ok(m.iter()

@@ -3,8 +3,8 @@
 use crate::{StateDb, StateError};
 use rusqlite::params;
 
-/// One audited request as stored.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// One audited request, as stored and as `GET /audit` shows it.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
 pub struct AuditRow {
     /// Its sequence number (assigned when appended).
     pub seq: u64,
