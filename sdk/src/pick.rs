@@ -10,7 +10,7 @@
 use crate::arm::{self, Guard, StopReason};
 use crate::gripper::{self, GripState};
 use crate::math::{Isometry, Point, Pose, Vector, distance, shifted, top_down, yaw};
-use crate::perception::{self, Detection, Region};
+use crate::perception::{self, Detection, Region, Visibility};
 use crate::world::{self, Entity, Query, Value, WorldError};
 use crate::{Capability, ConditionFailure, StepFailure, base, log, robot};
 
@@ -261,23 +261,38 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
         size: modelled.size + Vector::repeat(2.0 * REDETECT_RADIUS),
     };
     // Detectors miss things now and then: look again before concluding it is gone.
-    let mut found = None;
+    // Only a look that covered the modelled place says anything about it.
+    let probe = [modelled.pose.translation.vector];
+    let (mut found, mut covered) = (None, 0);
     for _ in 0..REDETECT_LOOKS {
-        let seen =
-            perception::detect(Some(&region)).map_err(StepFailure::at("re-detect object"))?;
-        if let Some(f) = find(&seen, &modelled) {
+        let look = perception::observe(Some(&region), &probe)
+            .map_err(StepFailure::at("re-detect object"))?;
+        if let Some(f) = find(&look.detections, &modelled) {
             found = Some(f.clone());
             break;
         }
+        if look.probes.first() == Some(&Visibility::Visible) {
+            covered += 1;
+        }
     }
     let Some(found) = found else {
+        if covered < REDETECT_LOOKS {
+            // Not in view (out of range, outside the field of view or hidden): nothing
+            // is known about it, so the model keeps it.
+            return Err(StepFailure::new(
+                "re-detect object",
+                format!(
+                    "`{id}` not seen: its modelled place was in view in {covered} of {REDETECT_LOOKS} looks, so it stays in the world model"
+                ),
+            ));
+        }
         // Sensed: it is not where the model has it. The model forgets it, so that a
         // planner does not send the robot for it again.
         let forgotten = world::remove(id).is_ok();
         return Err(StepFailure::new(
             "re-detect object",
             format!(
-                "`{id}` not seen within {REDETECT_RADIUS} m of its modelled pose in {REDETECT_LOOKS} looks{}",
+                "`{id}` not seen within {REDETECT_RADIUS} m of its modelled pose in {REDETECT_LOOKS} looks that covered it{}",
                 if forgotten {
                     "; removed from the world model"
                 } else {

@@ -43,6 +43,10 @@ const GOAL_ATTEMPTS: usize = 12;
 /// robot, in the base frame [m].
 const LOOK_AT: Point = Point::new(0.9, 0.0, 0.85);
 
+/// A solid this close to a point seen does not hide it: the surface an item stands on,
+/// the panel a marker is printed on [m].
+const OCCLUSION_MARGIN: Real = 0.03;
+
 /// Inverse-kinematics seeds tried near the current joints before random ones.
 const NEAR_SEEDS: usize = 6;
 /// Spread of those seeds around the current joints [rad].
@@ -1124,7 +1128,22 @@ impl Base for SimRobot {
 }
 
 impl Perception for SimRobot {
-    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>> {
+    fn observe(&mut self, region: Option<&Region>, probes: &[Point]) -> Result<Observation> {
+        if probes.len() > MAX_PROBES {
+            return Err(PrimitiveError::InvalidArgument(format!(
+                "{} probe points; at most {MAX_PROBES}",
+                probes.len()
+            )));
+        }
+        if let Some(p) = probes
+            .iter()
+            .find(|p| !p.coords.iter().all(|v| v.is_finite()))
+        {
+            return Err(PrimitiveError::InvalidArgument(format!(
+                "probe point ({}, {}, {}) is not finite",
+                p.x, p.y, p.z
+            )));
+        }
         self.advance(0.0);
         let s = self.profile.sensor.clone();
         let err = self.err();
@@ -1140,21 +1159,58 @@ impl Perception for SimRobot {
         };
         let yaw = aim.y.atan2(aim.x);
         let pitch = aim.z.asin();
-        let view = Isometry::from_parts(
-            camera.coords.into(),
-            Rotation::from_euler_angles(0.0, -pitch, yaw),
-        );
-        let visible = |p: &Point| -> Option<Real> {
-            let l = view.inverse_transform_point(p);
-            let d = l.coords.norm();
-            let (az, el) = (l.y.atan2(l.x), l.z.atan2(l.x));
-            (l.x > 0.0
-                && d >= s.min_range
-                && d <= s.max_range
-                && az.abs() <= s.hfov_deg.to_radians() / 2.0
-                && el.abs() <= s.vfov_deg.to_radians() / 2.0)
-                .then_some(d)
+        let view_true = SensorView {
+            pose: Isometry::from_parts(
+                camera.coords.into(),
+                Rotation::from_euler_angles(0.0, -pitch, yaw),
+            ),
+            horizontal_fov: s.hfov_deg.to_radians(),
+            vertical_fov: s.vfov_deg.to_radians(),
+            min_range: s.min_range,
+            max_range: s.max_range,
         };
+        // Fixtures block the line of sight (shelf boards, back panels, machine bodies);
+        // items do not, in this simulator.
+        let solids: Vec<(Isometry, parry3d_f64::shape::SharedShape)> = self
+            .world
+            .fixtures
+            .iter()
+            .map(|f| (f.pose, f.shape()))
+            .collect();
+        let occluded = |p: &Point| -> bool {
+            let to = p - camera;
+            let d = to.norm();
+            if d <= OCCLUSION_MARGIN {
+                return false;
+            }
+            let ray = parry3d_f64::query::Ray::new(camera, to / d);
+            solids.iter().any(|(pose, shape)| {
+                shape
+                    .cast_ray(pose, &ray, d - OCCLUSION_MARGIN, true)
+                    .is_some()
+            })
+        };
+        let visible = |p: &Point| -> Option<Real> {
+            (view_true.in_view(p) && !occluded(p)).then(|| (p - camera).norm())
+        };
+        let coverage = region_true.as_ref().map_or(1.0, |r| {
+            let samples = coverage_samples(r);
+            samples.iter().filter(|p| visible(p).is_some()).count() as Real / samples.len() as Real
+        });
+        // Probes are asked in the robot's belief frame, like the region.
+        let probe_visibility: Vec<Visibility> = probes
+            .iter()
+            .map(|p| {
+                let t = err * p;
+                if region_true.as_ref().is_some_and(|r| !r.contains(&t)) || !view_true.in_view(&t) {
+                    Visibility::OutOfView
+                } else if occluded(&t) {
+                    Visibility::Occluded
+                } else {
+                    Visibility::Visible
+                }
+            })
+            .collect();
         let mut seen: Vec<(Real, String, Option<String>, Isometry, Vector)> = Vec::new();
         let mut missed = Vec::new();
         let held = self.held.map(|(i, _)| i);
@@ -1280,7 +1336,16 @@ impl Perception for SimRobot {
                 .map(|d| d.label.clone().unwrap_or_else(|| d.kind.clone()))
                 .collect(),
         });
-        Ok(out)
+        let inverse = err.inverse();
+        Ok(Observation {
+            detections: out,
+            coverage,
+            view: SensorView {
+                pose: inverse * view_true.pose,
+                ..view_true
+            },
+            probes: probe_visibility,
+        })
     }
 }
 

@@ -415,3 +415,63 @@ fn a_disturbance_while_driving_takes_the_held_item() {
     .unwrap_err();
     assert!(bad.to_string().contains("d.toml"), "{bad}");
 }
+
+#[test]
+fn an_observation_says_what_it_covered_and_what_solid_parts_hide() {
+    let scenario = Scenario::shipped("logistics").unwrap();
+    for name in ["little-helper", "pr2"] {
+        let profile = Arc::new(Profile::shipped(name).unwrap());
+        let mut r = SimRobot::new(profile.clone(), &scenario, 5);
+        let ws = scenario.world.fixture("WORKSTATION").unwrap();
+        let box2 = scenario
+            .world
+            .item("BOX-2")
+            .unwrap()
+            .pose
+            .translation
+            .vector;
+        let region = Region {
+            center: ws.surface() * Isometry::translation(0.0, 0.0, 0.15),
+            size: Vector::new(0.5, 0.4, 0.3),
+        };
+        // The workstation in front: fully covered, BOX-2's place visible.
+        let shelf = scenario.world.fixture("SHELF-2").unwrap().surface();
+        let far = Point::from(shelf.translation.vector + Vector::z() * 0.1);
+        let o = r.observe(Some(&region), &[box2.into(), far]).unwrap();
+        assert!(o.coverage > 0.9, "{name}: {}", o.coverage);
+        assert_eq!(
+            o.probes,
+            [Visibility::Visible, Visibility::OutOfView],
+            "{name}: SHELF-2 is outside the asked region"
+        );
+        assert!(o.view.in_view(&box2.into()), "{name}");
+        assert_eq!(o.detections.len(), 2, "{name}");
+        // SHELF-2, 4+ m away: beyond both cameras' range, nothing covered.
+        let o = r
+            .observe(
+                Some(&Region {
+                    center: shelf,
+                    size: Vector::new(0.8, 0.5, 0.3),
+                }),
+                &[far],
+            )
+            .unwrap();
+        assert_eq!(o.coverage, 0.0, "{name}");
+        assert_eq!(o.probes, [Visibility::OutOfView], "{name}");
+        assert!(o.detections.is_empty(), "{name}");
+        // A point behind the workstation's body, seen from in front of it: hidden.
+        let behind = ws.pose * Point::new(0.0, ws.size.y / 2.0 + 0.05, 0.4);
+        let o = r.observe(None, &[behind]).unwrap();
+        let all_around = Region {
+            center: Isometry::translation(behind.x, behind.y, behind.z),
+            size: Vector::repeat(0.2),
+        };
+        let aimed = r.observe(Some(&all_around), &[behind]).unwrap();
+        assert_eq!(aimed.probes, [Visibility::Occluded], "{name}");
+        assert!(aimed.coverage < 0.5, "{name}: {}", aimed.coverage);
+        assert_ne!(o.probes, [Visibility::Visible], "{name}");
+        // Bounded and checked input.
+        assert!(r.observe(None, &vec![behind; MAX_PROBES + 1]).is_err());
+        assert!(r.observe(None, &[Point::new(f64::NAN, 0.0, 0.0)]).is_err());
+    }
+}

@@ -77,7 +77,10 @@ fn a_component_of_another_world_is_rejected() {
         .unwrap_err();
     match &err {
         LoadError::WrongWorld { expected, found } => {
-            assert_eq!(expected, "skillhost:skill/skill@0.1.0");
+            assert!(
+                expected.starts_with("skillhost:skill/skill@0.1.1"),
+                "{expected}"
+            );
             assert!(found.contains("wasi:cli/run"), "{found}");
         }
         other => panic!("expected WrongWorld, got {other}"),

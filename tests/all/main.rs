@@ -16,3 +16,5 @@ mod skills;
 mod tasks;
 mod transactions;
 mod unload;
+mod verify;
+mod wit_versions;

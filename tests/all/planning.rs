@@ -258,20 +258,7 @@ fn disturbed(
     Context,
     std::sync::Arc<std::sync::Mutex<skillhost_sim::SimRobot>>,
 ) {
-    use std::sync::{Arc, Mutex, RwLock};
-    let scenario = skillhost_sim::Scenario::shipped("logistics").unwrap();
-    let profile = Arc::new(skillhost_sim::Profile::shipped(profile).unwrap());
-    let d =
-        skillhost_sim::disturbance::parse(disturbances, std::path::Path::new("d.toml")).unwrap();
-    let robot = Arc::new(Mutex::new(
-        skillhost_sim::SimRobot::new(profile.clone(), &scenario, 1).with_disturbances(d),
-    ));
-    let ctx = Context {
-        world: Arc::new(RwLock::new(scenario.world_model(&profile))),
-        robot: robot.clone(),
-        cancel: Default::default(),
-    };
-    (ctx, robot)
+    skillhost_tests::disturbed_cell("logistics", profile, disturbances)
 }
 
 fn reach(ctx: &Context, goal: &str) -> GoalReport {
@@ -445,6 +432,7 @@ fn a_box_elsewhere_than_the_model_says_is_caught_by_the_goal_check_found_and_mov
         );
         let r = reach(&ctx, goal);
         assert!(r.succeeded, "{profile}: {:#?}", r.decisions);
+        assert!(r.unconfirmed.is_empty(), "{profile}");
         let corrected: Vec<&str> = r
             .decisions
             .iter()
@@ -471,7 +459,13 @@ fn a_box_elsewhere_than_the_model_says_is_caught_by_the_goal_check_found_and_mov
                 _ => None,
             })
             .collect();
-        assert_eq!(causes, ["start", "found BOX-3 again"], "{profile}");
+        // One goal check both sees it missing and finds it: one replan.
+        assert_eq!(causes.len(), 2, "{profile}: {causes:?}");
+        assert!(
+            causes[1].starts_with("the goal check found: `BOX-3` is not on WORKSTATION")
+                && causes[1].ends_with("found `BOX-3` again"),
+            "{profile}: {causes:?}"
+        );
         // In truth: BOX-3 stands on the workstation, the feeder is full.
         let robot = robot.lock().unwrap();
         let i = robot.world().item_index("BOX-3").unwrap();

@@ -129,6 +129,28 @@ pub fn sim_cell(scenario: &str, profile: &str, seed: u64) -> (Context, Arc<Mutex
     (ctx, robot)
 }
 
+/// [`sim_cell`] (seed 1) with the disturbances of `disturbances` (TOML, as in a
+/// `--disturb` file).
+pub fn disturbed_cell(
+    scenario: &str,
+    profile: &str,
+    disturbances: &str,
+) -> (Context, Arc<Mutex<SimRobot>>) {
+    let scenario = Scenario::named(scenario).unwrap_or_else(|e| panic!("{e}"));
+    let profile = Arc::new(Profile::named(profile).unwrap_or_else(|e| panic!("{e}")));
+    let d = skillhost_sim::disturbance::parse(disturbances, std::path::Path::new("d.toml"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let robot = Arc::new(Mutex::new(
+        SimRobot::new(profile.clone(), &scenario, 1).with_disturbances(d),
+    ));
+    let ctx = Context {
+        world: Arc::new(RwLock::new(scenario.world_model(&profile))),
+        robot: robot.clone(),
+        cancel: Default::default(),
+    };
+    (ctx, robot)
+}
+
 /// The shipped task `name` (examples/tasks/<name>.toml).
 pub fn shipped_task(name: &str) -> Task {
     let path =

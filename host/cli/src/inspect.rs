@@ -24,6 +24,8 @@ struct Report<'a> {
     size: usize,
     descriptor: &'a skillhost_domain::Descriptor,
     capabilities: Vec<&'static str>,
+    /// The WIT package version the component was built against.
+    wit: String,
     imports: &'a [Import],
 }
 
@@ -38,6 +40,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             size: skill.size(),
             descriptor: &skill.descriptor().descriptor,
             capabilities: skill.capabilities().iter().map(|c| c.name()).collect(),
+            wit: format!("{}@{}", skillhost_runtime::PACKAGE, skill.wit_version()),
             imports: skill.imports(),
         };
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -60,6 +63,12 @@ fn text(skill: &Skill, file: &str) -> String {
         s,
         "file:          {file} ({:.1} KiB)",
         skill.size() as f64 / 1024.0
+    );
+    let _ = writeln!(
+        s,
+        "built against: {}@{}",
+        skillhost_runtime::PACKAGE,
+        skill.wit_version()
     );
     let _ = writeln!(s, "parameters:");
     for p in &d.descriptor.parameters {
@@ -85,7 +94,7 @@ fn text(skill: &Skill, file: &str) -> String {
                 format!(
                     "{}/{interface}@{}",
                     skillhost_runtime::PACKAGE,
-                    skillhost_runtime::PACKAGE_VERSION
+                    skill.wit_version()
                 ),
                 "host interface",
             ),
@@ -93,7 +102,7 @@ fn text(skill: &Skill, file: &str) -> String {
                 format!(
                     "{}/types@{}",
                     skillhost_runtime::PACKAGE,
-                    skillhost_runtime::PACKAGE_VERSION
+                    skill.wit_version()
                 ),
                 "type definitions",
             ),

@@ -54,7 +54,10 @@ enum Command {
     /// Plan a goal from the world model with the loaded skills and print the plan in IPC
     /// format (`(skill arg ...)` lines, `; cost = N` last); with `--execute`, reach it on
     /// the simulated robot, replanning when a step fails or the goal does not hold.
-    /// Exits 1 if there is no plan or the goal was not reached.
+    /// "Reached" only when every fact the goal depends on was seen by a look that
+    /// covered it (or is the robot's own state). Exits 0 when reached, 1 if there is no
+    /// plan or the goal was not reached, 3 if the model says it holds but facts could
+    /// not be confirmed (unverified), 2 for bad arguments.
     Plan(plan::Args),
     /// PDDL: the planning domain and problem as files for other planners.
     #[command(subcommand)]

@@ -101,10 +101,20 @@ fn print_decision(d: &Decision) {
         ),
         Decision::Corrected { what } => println!("  world model corrected: {what}"),
         Decision::Excluded { skill, reason } => println!("  excluded {skill}: {reason}"),
-        Decision::SkillsChanged { .. } | Decision::EffectsMissing { .. } => {
+        Decision::SkillsChanged { .. }
+        | Decision::EffectsMissing { .. }
+        | Decision::LookAgain { .. } => {
             println!("  {}", d.summary())
         }
         Decision::GoalReached => println!("goal reached"),
+        Decision::Unverified { unconfirmed } => {
+            println!(
+                "goal unverified: the world model says it holds, but these were not confirmed:"
+            );
+            for u in unconfirmed {
+                println!("  - {u}");
+            }
+        }
         Decision::GaveUp { reason } => println!("gave up: {reason}"),
     }
 }
@@ -223,6 +233,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             "{}: {} skills executed, {} replans, {:.1} s simulated, cost {}",
             if report.succeeded {
                 "succeeded"
+            } else if !report.unconfirmed.is_empty() {
+                "UNVERIFIED"
             } else {
                 "FAILED"
             },
@@ -234,7 +246,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     }
     Ok(if report.succeeded {
         ExitCode::SUCCESS
+    } else if !report.unconfirmed.is_empty() {
+        ExitCode::from(UNVERIFIED)
     } else {
         ExitCode::FAILURE
     })
 }
+
+/// Exit code of a run whose goal holds in the model but was not confirmed.
+pub const UNVERIFIED: u8 = 3;

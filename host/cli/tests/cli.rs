@@ -26,10 +26,24 @@ fn inspect_prints_descriptor_capabilities_imports_and_size() {
     );
     assert!(stdout.contains("requires:      arm, gripper"), "{stdout}");
     assert!(
-        stdout.contains("skillhost:skill/perception@0.1.0"),
+        stdout.contains("skillhost:skill/perception@0.1.1"),
         "{stdout}"
     );
     assert!(stdout.contains("KiB"), "{stdout}");
+    assert!(
+        stdout.contains("built against: skillhost:skill@0.1.1"),
+        "{stdout}"
+    );
+    // A skill built against the frozen 0.1.0 says so, and its imports carry 0.1.0.
+    let frozen = plugin("wit_0_1_0");
+    let out = skillhost(&["inspect", frozen.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("built against: skillhost:skill@0.1.0")
+            && stdout.contains("skillhost:skill/perception@0.1.0"),
+        "{stdout}"
+    );
 }
 
 #[test]
@@ -355,6 +369,38 @@ fn conformance_prints_a_table_and_fails_when_a_case_fails() {
     assert_eq!(v["total"], 2);
     assert_eq!(v["passed"], 0);
     assert_eq!(v["results"][0]["verdict"]["verdict"], "fail");
+}
+
+#[test]
+fn plan_execute_exits_3_with_the_facts_when_the_goal_cannot_be_verified() {
+    let cabinet =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/scenarios/cabinet.toml");
+    let out = skillhost(&[
+        "plan",
+        "--world",
+        cabinet.to_str().unwrap(),
+        "--robot",
+        "little-helper",
+        "--goal",
+        "(at BOX-1 CABINET)",
+        "--execute",
+    ]);
+    let stdout = text(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{stdout}\n{}",
+        text(&out.stderr)
+    );
+    assert!(
+        stdout.contains(
+            "goal unverified: the world model says it holds, but these were not confirmed:"
+        ) && stdout.contains("- `BOX-1` on CABINET: not in view from any pose tried"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("looking at CABINET again from"), "{stdout}");
+    assert!(stdout.contains("UNVERIFIED: "), "{stdout}");
+    assert!(!stdout.contains("goal reached"), "{stdout}");
 }
 
 #[test]

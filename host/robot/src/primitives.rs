@@ -251,10 +251,105 @@ pub trait Base {
     fn base_pose(&self) -> Isometry;
 }
 
+/// How a point asked about appeared to the sensor during one observation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Visibility {
+    /// In the asked region, the field of view and the range, with a clear line of
+    /// sight: a detectable thing there would have been detected.
+    Visible,
+    /// Outside the asked region, the field of view or the range.
+    OutOfView,
+    /// In view and range but behind something solid.
+    Occluded,
+}
+
+/// Where a sensor was and what it could see when it looked.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SensorView {
+    /// Sensor pose in the world frame, looking along its +x axis.
+    pub pose: Isometry,
+    /// Full horizontal field of view [rad]; 2π for a sensor that sees all around.
+    pub horizontal_fov: Real,
+    /// Full vertical field of view [rad] (ignored when the horizontal one is 2π).
+    pub vertical_fov: Real,
+    /// Nearest detection distance [m].
+    pub min_range: Real,
+    /// Farthest detection distance [m].
+    pub max_range: Real,
+}
+
+impl SensorView {
+    /// Whether `p` lies inside the field of view and range (occlusion aside). The field
+    /// of view is a pinhole camera's image rectangle: angles measured in the sensor's
+    /// x–y and x–z planes.
+    pub fn in_view(&self, p: &crate::Point) -> bool {
+        let l = self.pose.inverse_transform_point(p);
+        let d = l.coords.norm();
+        let in_range = d >= self.min_range && d <= self.max_range;
+        if self.horizontal_fov >= std::f64::consts::TAU {
+            return in_range;
+        }
+        in_range
+            && l.x > 0.0
+            && l.y.atan2(l.x).abs() <= self.horizontal_fov / 2.0
+            && l.z.atan2(l.x).abs() <= self.vertical_fov / 2.0
+    }
+}
+
+/// One look: what was detected and what the look covered.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    /// What was detected, nearest first.
+    pub detections: Vec<Detection>,
+    /// Fraction of the asked region's volume that was visible (0 to 1); 1 without a
+    /// region.
+    pub coverage: Real,
+    /// Where the sensor looked from.
+    pub view: SensorView,
+    /// One visibility per probe point, in order.
+    pub probes: Vec<Visibility>,
+}
+
+/// Most probe points one observation answers for (bounded work per call).
+pub const MAX_PROBES: usize = 256;
+
+/// Points per axis of the grid on which [`Observation::coverage`] is sampled.
+pub const COVERAGE_GRID: usize = 5;
+
+/// The sample points of `region` on which coverage is computed: a
+/// [`COVERAGE_GRID`]³ grid of cell centres.
+pub fn coverage_samples(region: &Region) -> Vec<crate::Point> {
+    let n = COVERAGE_GRID;
+    let mut out = Vec::with_capacity(n * n * n);
+    let at = |k: usize, size: Real| ((k as Real + 0.5) / n as Real - 0.5) * size;
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let local = crate::Point::new(
+                    at(i, region.size.x),
+                    at(j, region.size.y),
+                    at(k, region.size.z),
+                );
+                out.push(region.center * local);
+            }
+        }
+    }
+    out
+}
+
 /// The sensors.
 pub trait Perception {
-    /// Detects things in `region` (or the whole field of view).
-    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>>;
+    /// Looks at `region` (or the whole field of view): what was detected, the fraction
+    /// of the region covered, the view, and the visibility of each of `probes`
+    /// (at most [`MAX_PROBES`]; probes outside the region are out of view).
+    fn observe(&mut self, region: Option<&Region>, probes: &[crate::Point]) -> Result<Observation>;
+
+    /// Detects things in `region` (or the whole field of view): [`Perception::observe`]
+    /// without the coverage.
+    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>> {
+        self.observe(region, &[]).map(|o| o.detections)
+    }
 }
 
 /// A whole robot: every primitive family plus facts about itself.

@@ -348,16 +348,27 @@ impl Base for TestBot {
 }
 
 impl Perception for TestBot {
-    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>> {
+    fn observe(&mut self, region: Option<&Region>, probes: &[Point]) -> Result<Observation> {
+        if probes.len() > MAX_PROBES {
+            return Err(PrimitiveError::InvalidArgument(format!(
+                "{} probe points; at most {MAX_PROBES}",
+                probes.len()
+            )));
+        }
         let eye = self.shoulder_world();
+        // A sensor at the shoulder that sees all around, up to 3 m, through everything.
+        let view = SensorView {
+            pose: Isometry::translation(eye.x, eye.y, eye.z),
+            horizontal_fov: std::f64::consts::TAU,
+            vertical_fov: std::f64::consts::PI,
+            min_range: 0.0,
+            max_range: 3.0,
+        };
+        let visible = |p: &Point| view.in_view(p) && region.is_none_or(|r| r.contains(p));
         let mut seen: Vec<(Real, Detection)> = self
             .bodies
             .iter()
-            .filter(|b| b.movable)
-            .filter(|b| {
-                let p = Point::from(b.pose.translation.vector);
-                (p - eye).norm() <= 3.0 && region.is_none_or(|r| r.contains(&p))
-            })
+            .filter(|b| b.movable && visible(&Point::from(b.pose.translation.vector)))
             .map(|b| {
                 let d = (Point::from(b.pose.translation.vector) - eye).norm();
                 let det = Detection {
@@ -370,8 +381,27 @@ impl Perception for TestBot {
             })
             .collect();
         seen.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let coverage = region.map_or(1.0, |r| {
+            let samples = coverage_samples(r);
+            samples.iter().filter(|p| view.in_view(p)).count() as Real / samples.len() as Real
+        });
+        let probes = probes
+            .iter()
+            .map(|p| {
+                if visible(p) {
+                    Visibility::Visible
+                } else {
+                    Visibility::OutOfView
+                }
+            })
+            .collect();
         self.clock += 0.5;
-        Ok(seen.into_iter().map(|(_, d)| d).collect())
+        Ok(Observation {
+            detections: seen.into_iter().map(|(_, d)| d).collect(),
+            coverage,
+            view,
+            probes,
+        })
     }
 }
 

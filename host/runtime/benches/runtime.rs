@@ -3,6 +3,13 @@
 //!
 //! Run with `cargo xtask bench` (builds the plugins first; release profile). Prints a
 //! Markdown table; docs/benchmarks.md records the numbers with machine and date.
+//!
+//! `-- --count instantiate|round-trip|pick-up N` runs only that operation N times,
+//! untimed, for instruction counting: wall time on a shared machine varies by tens of
+//! per cent, instruction counts by far less. Run it twice under
+//! `valgrind --tool=callgrind` with two values of N; the difference divided by the
+//! difference in N is the cost of one operation, with set-up cancelled out
+//! (docs/reliability.md).
 
 use skillhost_runtime::{Argument, Context, ImportPolicy, Runtime, testcell};
 use std::path::PathBuf;
@@ -62,9 +69,65 @@ fn row(what: &str, s: &Stats) {
     println!("| {what} | {:.3?} | {:.3?} | {} |", s.median, s.p95, s.n);
 }
 
+/// `--count OPERATION N`: run one operation N times without timing it.
+fn count(rt: &Runtime, operation: &str, n: usize) {
+    let ctx = context();
+    match operation {
+        "instantiate" => {
+            let probe = rt
+                .load(
+                    &std::fs::read(plugin("probe")).unwrap(),
+                    &ImportPolicy::default(),
+                )
+                .unwrap();
+            for _ in 0..n {
+                std::hint::black_box(rt.instantiate(&probe, &ctx, &[]).unwrap());
+            }
+        }
+        "round-trip" => {
+            let probe = rt
+                .load(
+                    &std::fs::read(plugin("probe")).unwrap(),
+                    &ImportPolicy::default(),
+                )
+                .unwrap();
+            let mut instance = rt.instantiate(&probe, &ctx, &[]).unwrap();
+            for _ in 0..n {
+                std::hint::black_box(instance.execute().unwrap().unwrap());
+            }
+        }
+        "pick-up" => {
+            let pick = rt
+                .load(
+                    &std::fs::read(plugin("pick_up")).unwrap(),
+                    &ImportPolicy::default(),
+                )
+                .unwrap();
+            for _ in 0..n {
+                let ctx = context();
+                let run = rt
+                    .execute(&pick, &ctx, &[Argument::entity("object", "BOX-1")])
+                    .unwrap();
+                assert!(run.outcome.succeeded());
+            }
+        }
+        other => panic!("--count: unknown operation `{other}` (instantiate, round-trip, pick-up)"),
+    }
+}
+
 fn main() {
-    // `cargo bench` passes `--bench`; nothing to parse.
     let rt = Runtime::new(Default::default()).expect("runtime");
+    // `cargo bench` passes `--bench`; the only option of ours is `--count`.
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--count") {
+        let operation = args.get(i + 1).expect("--count OPERATION N");
+        let n = args
+            .get(i + 2)
+            .and_then(|n| n.parse().ok())
+            .expect("--count OPERATION N: N is a number");
+        count(&rt, operation, n);
+        return;
+    }
     let pick_bytes = std::fs::read(plugin("pick_up")).unwrap();
     let probe_bytes = std::fs::read(plugin("probe")).unwrap();
     println!("| measurement | median | p95 | samples |");

@@ -1,4 +1,4 @@
-//! Generated bindings for the `skillhost:skill@0.1.0` WIT package, and conversions
+//! Generated bindings for the `skillhost:skill@0.1.1` WIT package, and conversions
 //! between its types and the host's own. Generated types stop at this module.
 
 wasmtime::component::bindgen!({
@@ -15,8 +15,29 @@ use skillhost_world as world;
 
 /// The WIT package version every name below carries.
 pub const PACKAGE: &str = "skillhost:skill";
-/// The version of the WIT package this host implements.
-pub const PACKAGE_VERSION: &str = "0.1.0";
+/// The version of the WIT package this host implements. Components built against an
+/// earlier version with the same major and minor (0.1.0) load unchanged: the linker
+/// matches names by semver, and minor versions only add (docs/wit-versions.md).
+pub const PACKAGE_VERSION: &str = "0.1.1";
+
+/// Whether a component built against `version` of the WIT package can run on this
+/// host: the same `0.MINOR` (or `MAJOR` from 1.0) and not newer than this host.
+pub fn compatible_version(version: &str) -> bool {
+    let parse = |v: &str| -> Option<(u64, u64, u64)> {
+        let mut it = v.split('.').map(|p| p.parse::<u64>().ok());
+        let t = (it.next()??, it.next()??, it.next()??);
+        it.next().is_none().then_some(t)
+    };
+    let (Some(c), Some(h)) = (parse(version), parse(PACKAGE_VERSION)) else {
+        return false;
+    };
+    let same_line = if h.0 == 0 {
+        c.0 == 0 && c.1 == h.1
+    } else {
+        c.0 == h.0
+    };
+    same_line && c <= h
+}
 
 /// Largest deviation of a quaternion's norm from 1 that the host renormalises: the
 /// world model's own rule, so a pose the boundary accepts the model accepts too.

@@ -43,6 +43,17 @@ pub enum LoadError {
         /// What it exports instead, comma-separated.
         found: String,
     },
+    /// It is a skill built against a version of the WIT package this host cannot run
+    /// (newer, or another major line).
+    #[error(
+        "built against skillhost:skill@{found}; this host implements skillhost:skill@{host} and runs components built against 0.1.0 up to it: rebuild the skill against a version in that range"
+    )]
+    WitVersion {
+        /// The version the component was built against.
+        found: String,
+        /// The version this host implements.
+        host: String,
+    },
     /// It imports something the host does not provide.
     #[error("the component imports `{name}`, which the host cannot provide: {reason}")]
     UnknownImport {

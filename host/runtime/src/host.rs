@@ -620,64 +620,122 @@ impl base::Host for HostState {
     }
 }
 
+/// Checks and converts a guest region.
+fn region_in(r: &perception::Region) -> Result<rb::Region, String> {
+    let size = vec_in(&r.size, "region size")?;
+    if size.iter().any(|v| *v <= 0.0) {
+        return Err("region size must be > 0 along every axis".into());
+    }
+    Ok(rb::Region {
+        center: pose_in(&r.center)?,
+        size,
+    })
+}
+
+fn detections_out(seen: Vec<rb::Detection>) -> Vec<perception::Detection> {
+    seen.into_iter()
+        .map(|d| perception::Detection {
+            kind: d.kind,
+            label: d.label,
+            pose: pose_out(&d.pose),
+            size: vec_out(&d.size),
+        })
+        .collect()
+}
+
+impl HostState {
+    /// Adds what a look perceived to the write scope: what a code names, and what the
+    /// model has where something was seen (a detection by object model carries no id).
+    fn perceived(&mut self, seen: &[rb::Detection]) {
+        if self.scope().is_none() {
+            return;
+        }
+        let mut ids: Vec<String> = seen.iter().filter_map(|d| d.label.clone()).collect();
+        self.read(|v| {
+            for e in v.entities() {
+                let p = e.pose.translation.vector;
+                if seen.iter().any(|d| {
+                    (d.pose.translation.vector - p).norm() <= d.size.norm() / 2.0 + PERCEIVED_MARGIN
+                }) {
+                    ids.push(e.id.clone());
+                }
+            }
+        });
+        if let Some(scope) = self.scope() {
+            for id in &ids {
+                scope.perceived(id);
+            }
+        }
+    }
+}
+
 impl perception::Host for HostState {
     fn detect(
         &mut self,
         region: Option<perception::Region>,
     ) -> Trap<Result<Vec<perception::Detection>, types::PrimitiveError>> {
         self.enter()?;
-        let region = match region {
-            Some(r) => {
-                let size = match vec_in(&r.size, "region size") {
-                    Ok(s) => s,
-                    Err(e) => return Ok(Err(invalid(e))),
-                };
-                if size.iter().any(|v| *v <= 0.0) {
-                    return Ok(Err(invalid(
-                        "region size must be > 0 along every axis".into(),
-                    )));
-                }
-                let center = match pose_in(&r.center) {
-                    Ok(c) => c,
-                    Err(e) => return Ok(Err(invalid(e))),
-                };
-                Some(rb::Region { center, size })
-            }
-            None => None,
+        let region = match region.as_ref().map(region_in).transpose() {
+            Ok(r) => r,
+            Err(e) => return Ok(Err(invalid(e))),
         };
         let seen = self.primitive("perception.detect", |r| r.detect(region.as_ref()))?;
-        if let Ok(seen) = &seen
-            && self.scope().is_some()
-        {
-            // Perceived: what a code names, and what the model has where something
-            // was seen (a detection by object model carries no id).
-            let mut ids: Vec<String> = seen.iter().filter_map(|d| d.label.clone()).collect();
-            self.read(|v| {
-                for e in v.entities() {
-                    let p = e.pose.translation.vector;
-                    if seen.iter().any(|d| {
-                        (d.pose.translation.vector - p).norm()
-                            <= d.size.norm() / 2.0 + PERCEIVED_MARGIN
-                    }) {
-                        ids.push(e.id.clone());
-                    }
-                }
-            });
-            if let Some(scope) = self.scope() {
-                for id in &ids {
-                    scope.perceived(id);
-                }
-            }
+        if let Ok(seen) = &seen {
+            self.perceived(seen);
         }
-        Ok(seen.map(|seen| {
-            seen.into_iter()
-                .map(|d| perception::Detection {
-                    kind: d.kind,
-                    label: d.label,
-                    pose: pose_out(&d.pose),
-                    size: vec_out(&d.size),
+        Ok(seen.map(detections_out))
+    }
+
+    fn observe(
+        &mut self,
+        region: Option<perception::Region>,
+        probes: Vec<types::Vec3>,
+    ) -> Trap<Result<perception::Observation, types::PrimitiveError>> {
+        self.enter()?;
+        let region = match region.as_ref().map(region_in).transpose() {
+            Ok(r) => r,
+            Err(e) => return Ok(Err(invalid(e))),
+        };
+        if probes.len() > rb::MAX_PROBES {
+            return Ok(Err(invalid(format!(
+                "{} probe points; at most {}",
+                probes.len(),
+                rb::MAX_PROBES
+            ))));
+        }
+        let probes = match probes
+            .iter()
+            .map(|p| vec_in(p, "probe point").map(rb::Point::from))
+            .collect::<Result<Vec<_>, _>>()
+        {
+            Ok(p) => p,
+            Err(e) => return Ok(Err(invalid(e))),
+        };
+        let seen = self.primitive("perception.observe", |r| {
+            r.observe(region.as_ref(), &probes)
+        })?;
+        if let Ok(o) = &seen {
+            self.perceived(&o.detections);
+        }
+        Ok(seen.map(|o| perception::Observation {
+            detections: detections_out(o.detections),
+            coverage: o.coverage,
+            view: perception::SensorView {
+                pose: pose_out(&o.view.pose),
+                horizontal_fov: o.view.horizontal_fov,
+                vertical_fov: o.view.vertical_fov,
+                min_range: o.view.min_range,
+                max_range: o.view.max_range,
+            },
+            probes: o
+                .probes
+                .into_iter()
+                .map(|v| match v {
+                    rb::Visibility::Visible => perception::Visibility::Visible,
+                    rb::Visibility::OutOfView => perception::Visibility::OutOfView,
+                    rb::Visibility::Occluded => perception::Visibility::Occluded,
                 })
-                .collect()
+                .collect(),
         }))
     }
 }

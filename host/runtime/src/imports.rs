@@ -4,7 +4,7 @@
 //! instantiated: wit-bindgen drops interfaces a guest never calls, so the imports are
 //! exactly the host interfaces the skill's code can reach.
 
-use crate::bindings::{PACKAGE, PACKAGE_VERSION};
+use crate::bindings::{PACKAGE, PACKAGE_VERSION, compatible_version};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 
@@ -103,7 +103,7 @@ impl ImportPolicy {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(tag = "class", rename_all = "kebab-case")]
 pub enum Import {
-    /// One of ours (`skillhost:skill/<interface>@0.1.0`).
+    /// One of ours (`skillhost:skill/<interface>@0.1.x`).
     Host {
         /// The interface.
         interface: Interface,
@@ -153,11 +153,11 @@ const WASI_BASELINE: &[&str] = &[
 pub fn classify(name: &str) -> Import {
     let (path, version) = name.split_once('@').unwrap_or((name, ""));
     if let Some(iface) = path.strip_prefix(PACKAGE).and_then(|r| r.strip_prefix('/')) {
-        if version != PACKAGE_VERSION {
+        if !compatible_version(version) {
             return Import::Other {
                 name: name.into(),
                 reason: format!(
-                    "built against {PACKAGE}@{version}; this host implements {PACKAGE}@{PACKAGE_VERSION}"
+                    "built against {PACKAGE}@{version}; this host implements {PACKAGE}@{PACKAGE_VERSION}; components built against 0.1.0 up to it run unchanged"
                 ),
             };
         }
@@ -203,9 +203,19 @@ mod tests {
             classify("wasi:cli/stdout@0.2.6"),
             Import::Wasi { .. }
         ));
-        assert!(
-            matches!(classify("skillhost:skill/arm@0.2.0"), Import::Other { reason, .. } if reason.contains("built against"))
+        // Earlier 0.1 versions load unchanged; later or other lines do not.
+        assert_eq!(
+            classify("skillhost:skill/perception@0.1.1"),
+            Import::Host {
+                interface: Interface::Perception
+            }
         );
+        for refused in ["0.2.0", "0.1.2", "0.0.9", "1.1.0", "0.1", "x"] {
+            assert!(
+                matches!(classify(&format!("skillhost:skill/arm@{refused}")), Import::Other { reason, .. } if reason.contains("built against")),
+                "{refused}"
+            );
+        }
         assert!(
             matches!(classify("wasi:sockets/tcp@0.2.6"), Import::Other { reason, .. } if reason.contains("network"))
         );

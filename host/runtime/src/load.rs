@@ -1,7 +1,9 @@
 //! Loading a component: every check runs before anything is registered.
 
 use crate::Runtime;
-use crate::bindings::{PACKAGE, PACKAGE_VERSION, SkillPluginPre, capability_in};
+use crate::bindings::{
+    PACKAGE, PACKAGE_VERSION, SkillPluginPre, capability_in, compatible_version,
+};
 use crate::error::LoadError;
 use crate::host::HostState;
 use crate::imports::{Import, ImportPolicy, classify};
@@ -18,6 +20,7 @@ pub struct Skill {
     descriptor: CheckedDescriptor,
     capabilities: Vec<Capability>,
     imports: Vec<Import>,
+    wit_version: String,
     size: usize,
     digest: String,
 }
@@ -52,6 +55,11 @@ impl Skill {
     /// The component's imports, classified.
     pub fn imports(&self) -> &[Import] {
         &self.imports
+    }
+    /// The version of the WIT package the component was built against (0.1.0 up to
+    /// [`crate::PACKAGE_VERSION`]).
+    pub fn wit_version(&self) -> &str {
+        &self.wit_version
     }
     /// Size of the component [bytes].
     pub fn size(&self) -> usize {
@@ -121,21 +129,33 @@ impl Runtime {
         policy: &ImportPolicy,
     ) -> Result<Skill, LoadError> {
         let ty = component.component_type();
-        let wanted = format!("{PACKAGE}/skill@{PACKAGE_VERSION}");
         let exports: Vec<String> = ty
             .exports(&self.engine)
             .map(|(n, _)| n.to_string())
             .collect();
-        if !exports.contains(&wanted) {
+        // The skill interface of any compatible version (the generated bindings find
+        // it by semver, as the linker finds the imports).
+        let wit_version = exports.iter().find_map(|n| {
+            let v = n.strip_prefix(&format!("{PACKAGE}/skill@"))?;
+            compatible_version(v).then(|| v.to_string())
+        });
+        let prefix = format!("{PACKAGE}/skill@");
+        let Some(wit_version) = wit_version else {
+            if let Some(found) = exports.iter().find_map(|n| n.strip_prefix(&prefix)) {
+                return Err(LoadError::WitVersion {
+                    found: found.to_string(),
+                    host: PACKAGE_VERSION.to_string(),
+                });
+            }
             return Err(LoadError::WrongWorld {
-                expected: wanted,
+                expected: format!("{PACKAGE}/skill@{PACKAGE_VERSION} (or an earlier 0.1)"),
                 found: if exports.is_empty() {
                     "nothing".into()
                 } else {
                     exports.join(", ")
                 },
             });
-        }
+        };
         let mut imports = Vec::new();
         for (name, _) in ty.imports(&self.engine) {
             let import = classify(name);
@@ -193,6 +213,7 @@ impl Runtime {
             descriptor,
             capabilities,
             imports,
+            wit_version,
             size: bytes.len(),
             digest: crate::cache::digest(bytes),
         })

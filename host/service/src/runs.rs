@@ -29,6 +29,9 @@ pub enum RunState {
     Succeeded,
     /// Ended with a failure.
     Failed,
+    /// A goal run that ended with the goal holding in the world model but facts it
+    /// depends on not confirmed by any observation (the report lists them).
+    Unverified,
     /// Cancelled before it ended.
     Cancelled,
     /// The host stopped (crashed or was killed) before it ended.
@@ -42,6 +45,7 @@ impl RunState {
             RunState::Running => "running",
             RunState::Succeeded => "succeeded",
             RunState::Failed => "failed",
+            RunState::Unverified => "unverified",
             RunState::Cancelled => "cancelled",
             RunState::Interrupted => "interrupted",
         }
@@ -456,7 +460,7 @@ impl Runs {
                     .revision(),
             }
         };
-        let (succeeded, report) = match job.work {
+        let (succeeded, unverified, report) = match job.work {
             Work::Task(task) => {
                 let cancel = job.cancel.clone();
                 let report = run_until(
@@ -471,7 +475,7 @@ impl Runs {
                     },
                     &move || cancel.load(Ordering::Relaxed),
                 );
-                (report.succeeded, serde_json::to_value(&report))
+                (report.succeeded, false, serde_json::to_value(&report))
             }
             Work::Goal(goal) => {
                 // A goal run follows the active skills (and replans when the planning
@@ -489,8 +493,16 @@ impl Runs {
                     },
                 );
                 match result {
-                    Ok(report) => (report.succeeded, serde_json::to_value(&report)),
-                    Err(e) => (false, Ok(serde_json::json!({ "error": e.to_string() }))),
+                    Ok(report) => (
+                        report.succeeded,
+                        !report.unconfirmed.is_empty(),
+                        serde_json::to_value(&report),
+                    ),
+                    Err(e) => (
+                        false,
+                        false,
+                        Ok(serde_json::json!({ "error": e.to_string() })),
+                    ),
                 }
             }
         };
@@ -500,10 +512,11 @@ impl Runs {
         let cancelled = job.cancel.load(Ordering::Relaxed) && !succeeded;
         self.update(id, events, |r| {
             r.report = report.ok();
-            r.state = match (succeeded, cancelled) {
-                (true, _) => RunState::Succeeded,
-                (false, true) => RunState::Cancelled,
-                (false, false) => RunState::Failed,
+            r.state = match (succeeded, cancelled, unverified) {
+                (true, ..) => RunState::Succeeded,
+                (false, true, _) => RunState::Cancelled,
+                (false, false, true) => RunState::Unverified,
+                (false, false, false) => RunState::Failed,
             };
         });
     }

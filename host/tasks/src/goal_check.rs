@@ -1,17 +1,43 @@
-//! Checking a goal against the world itself, not only the model: before the monitor
-//! calls a goal reached it looks at every location the goal's `at` facts name (driving
-//! there with the `drive-to` skill), and corrects the model by what it sees; and when
-//! the goal names an item the model has lost, it searches the locations for it.
+//! Checking a goal against the world itself, not only the model. Before the monitor
+//! calls a goal reached, every item the goal depends on must be confirmed: seen where
+//! the model has it by a look that covered its place, or held or carried by the robot
+//! (its own state). The check drives to each location with the `drive-to` skill, looks
+//! (aiming at items the first look did not cover), tries other viewpoints around the
+//! location for what is still unseen, searches for items the model lost, and corrects
+//! the model by what it sees. What it cannot confirm is returned, so the run ends
+//! unverified instead of reached.
 
 use crate::library::Library;
-use crate::look::look_at;
+use crate::look::{Look, look_at};
 use crate::monitor::{Decision, GoalReport};
 use crate::run::execute_step;
 use skillhost_domain::{Condition, Term};
 use skillhost_planning::{ROBOT_AT_TOLERANCE, approach_offset};
+use skillhost_robot::GripState;
 use skillhost_runtime::{Argument, Context, Runtime};
-use skillhost_world::{ATTACHED, Entity, View};
+use skillhost_world::math::{Isometry, Point, Vector};
+use skillhost_world::{ATTACHED, Change, ChangeSet, Entity, HOLDING, Query, Value, View};
 use std::collections::BTreeMap;
+
+/// What a goal check found.
+#[derive(Debug, Default)]
+pub(crate) struct GoalCheck {
+    /// Corrections made to the world model: the goal must be planned for again.
+    pub corrections: Vec<String>,
+    /// Facts the goal depends on that no observation confirmed, as sentences.
+    pub unconfirmed: Vec<String>,
+}
+
+/// Offsets of the extra viewpoints from a location's approach pose, in its frame
+/// (x towards the location, y to the left) [m]: back off, then step aside.
+const VIEWPOINTS: [(f64, f64); 6] = [
+    (-0.3, 0.0),
+    (0.0, 0.35),
+    (0.0, -0.35),
+    (-0.3, 0.35),
+    (-0.3, -0.35),
+    (-0.6, 0.0),
+];
 
 /// Records a decision in the report (and wherever else the monitor sends them).
 pub(crate) type Decide<'a> = dyn FnMut(&mut GoalReport, Decision) + 'a;
@@ -93,8 +119,8 @@ fn reachable_locations(ctx: &Context) -> Vec<(String, f64, bool)> {
     out
 }
 
-/// Drives to `location` unless the robot is there, then looks; the corrections made.
-/// `None` when the robot could not get there.
+/// Drives to `location` unless the robot is there, then looks; what the look found.
+/// `None` when the robot could not get there or look.
 #[allow(
     clippy::too_many_arguments,
     reason = "the monitor's state, spelled out"
@@ -108,7 +134,7 @@ fn visit(
     lost: &mut BTreeMap<String, Entity>,
     report: &mut GoalReport,
     decide: &mut Decide,
-) -> Option<Vec<String>> {
+) -> Option<Look> {
     if !here {
         let n = report.skills_executed + 1;
         let r = execute_step(
@@ -134,7 +160,7 @@ fn visit(
             for what in &look.corrections {
                 decide(report, Decision::Corrected { what: what.clone() });
             }
-            Some(look.corrections)
+            Some(look)
         }
         Err(why) => {
             decide(
@@ -148,8 +174,162 @@ fn visit(
     }
 }
 
-/// Looks at every location of the goal's `at` facts (the robot's own first); the
-/// corrections made (none: the world agrees with the model there).
+/// Whether the goal quantifies (`forall` / `exists`): then every item counts.
+fn quantified(c: &Condition) -> bool {
+    match c {
+        Condition::Forall(..) | Condition::Exists(..) => true,
+        Condition::And(cs) | Condition::Or(cs) => cs.iter().any(quantified),
+        Condition::Imply(a, b) => quantified(a) || quantified(b),
+        Condition::Not(c) => quantified(c),
+        Condition::Atom(_) | Condition::Same(..) | Condition::Compare(..) => false,
+    }
+}
+
+/// Where an item the goal depends on is, in the model.
+enum Whereabouts {
+    /// Held in the gripper.
+    Held,
+    /// Carried by the robot (attached to it or to its rack).
+    Carried,
+    /// At this location.
+    At(String),
+    /// At no location the robot can look at.
+    Nowhere,
+}
+
+/// The items the goal depends on and where the model has them: the ones it names, or
+/// every item when it quantifies.
+fn relevant_items(ctx: &Context, goal: &Condition) -> Vec<(String, Whereabouts)> {
+    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    let mut ids = Vec::new();
+    goal_ids(goal, &mut ids);
+    let everything = quantified(goal);
+    let robot = world
+        .entities()
+        .into_iter()
+        .find(|e| world.kinds().is_a(&e.kind, "robot"))
+        .map(|e| e.id.clone());
+    let location_ids: Vec<String> = world
+        .entities()
+        .into_iter()
+        .filter(|e| world.kinds().is_a(&e.kind, "location"))
+        .map(|e| e.id.clone())
+        .collect();
+    let mut at: BTreeMap<String, String> = BTreeMap::new();
+    for l in &location_ids {
+        for e in world.find(&Query::kind("item").at(l)).unwrap_or_default() {
+            at.entry(e.id.clone()).or_insert_with(|| l.clone());
+        }
+    }
+    // What is attached to the robot, directly or through its rack.
+    let carried = |id: &str| -> bool {
+        let mut cur = id.to_string();
+        for _ in 0..8 {
+            let Some(r) = world
+                .relations(Some(ATTACHED), Some(&cur), None)
+                .into_iter()
+                .next()
+            else {
+                return false;
+            };
+            if Some(&r.object) == robot.as_ref() {
+                return true;
+            }
+            cur = r.object;
+        }
+        false
+    };
+    let mut out = Vec::new();
+    for e in world.entities() {
+        if !world.kinds().is_a(&e.kind, "item") {
+            continue;
+        }
+        let located = at.get(&e.id);
+        if !everything && !ids.contains(&e.id) {
+            continue;
+        }
+        let held = !world.relations(Some(HOLDING), None, Some(&e.id)).is_empty();
+        let w = if held {
+            Whereabouts::Held
+        } else if carried(&e.id) {
+            Whereabouts::Carried
+        } else if let Some(l) = located {
+            if location_ids.contains(l) && carried(l) {
+                Whereabouts::Carried
+            } else {
+                Whereabouts::At(l.clone())
+            }
+        } else {
+            Whereabouts::Nowhere
+        };
+        out.push((e.id.clone(), w));
+    }
+    out
+}
+
+fn number(v: Option<&Value>) -> Option<f64> {
+    match v {
+        Some(Value::Number(n)) => Some(*n),
+        _ => None,
+    }
+}
+
+/// Base poses around a location's approach pose to look from, facing the location.
+fn viewpoints(place: &Entity) -> Vec<Isometry> {
+    let (Some(x), Some(y), Some(yaw)) = (
+        number(place.attribute("approach-x")),
+        number(place.attribute("approach-y")),
+        number(place.attribute("approach-yaw")),
+    ) else {
+        return Vec::new();
+    };
+    let approach = Isometry::new(Vector::new(x, y, 0.0), Vector::z() * yaw);
+    let c = place.pose.translation.vector;
+    VIEWPOINTS
+        .iter()
+        .map(|&(dx, dy)| {
+            let p = approach * Point::new(dx, dy, 0.0);
+            let face = (c.y - p.y).atan2(c.x - p.x);
+            Isometry::new(Vector::new(p.x, p.y, 0.0), Vector::z() * face)
+        })
+        .collect()
+}
+
+/// Drives the base to `pose` (the monitor's own move, not a skill) and records the
+/// robot's new pose in the model; false when the robot could not get there.
+fn move_base(ctx: &Context, pose: &Isometry, report: &mut GoalReport) -> bool {
+    let (id, arrived) = {
+        let mut robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+        let before = robot.clock();
+        let arrived = robot.navigate_to(pose);
+        report.sim_time += robot.clock() - before;
+        (robot.info().id, arrived)
+    };
+    let Ok(arrived) = arrived else {
+        return false;
+    };
+    let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
+    let mut tx = ChangeSet::new();
+    tx.record(
+        &world,
+        Change::SetPose {
+            id,
+            pose: arrived.pose,
+        },
+    )
+    .is_ok()
+        && world.commit(&tx).is_ok()
+}
+
+/// Checks the goal against what the robot senses: visits the location of every item
+/// the goal depends on (nearest first; more viewpoints where a look did not cover an
+/// item), confirms held and carried items by the robot's own state, and searches for
+/// items the goal depends on that the model lost. Returns the corrections made and the
+/// facts no observation confirmed.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the monitor's state, spelled out"
+)]
 pub(crate) fn check_goal(
     rt: &Runtime,
     library: &Library,
@@ -158,21 +338,136 @@ pub(crate) fn check_goal(
     lost: &mut BTreeMap<String, Entity>,
     report: &mut GoalReport,
     decide: &mut Decide,
-) -> Vec<String> {
-    let mut wanted = Vec::new();
+) -> GoalCheck {
+    let mut out = GoalCheck::default();
+    let items = relevant_items(ctx, goal);
+    let gripping = {
+        let robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+        robot.gripper_status().state == GripState::Holding
+    };
+    let mut wanted: Vec<String> = Vec::new();
     goal_locations(goal, &mut wanted);
-    let mut found = Vec::new();
+    for (id, w) in &items {
+        match w {
+            Whereabouts::Held if !gripping => out.unconfirmed.push(format!(
+                "`{id}` held: the model says so, the gripper holds nothing"
+            )),
+            Whereabouts::Held | Whereabouts::Carried => {}
+            Whereabouts::At(l) => {
+                if !wanted.contains(l) {
+                    wanted.push(l.clone());
+                }
+            }
+            Whereabouts::Nowhere => out
+                .unconfirmed
+                .push(format!("`{id}`: at no location the robot can look at")),
+        }
+    }
+    let expected_at = |l: &str| -> Vec<String> {
+        items
+            .iter()
+            .filter(|(_, w)| matches!(w, Whereabouts::At(x) if x == l))
+            .map(|(id, _)| id.clone())
+            .collect()
+    };
     loop {
         // Nearest first, from wherever the last visit left the robot.
         let next = reachable_locations(ctx)
             .into_iter()
             .find(|(id, ..)| wanted.contains(id));
-        let Some((id, _, here)) = next else {
-            return found;
+        let Some((location, _, here)) = next else {
+            break;
         };
-        wanted.retain(|w| *w != id);
-        found.extend(visit(rt, library, ctx, &id, here, lost, report, decide).unwrap_or_default());
+        wanted.retain(|w| *w != location);
+        let Some(look) = visit(rt, library, ctx, &location, here, lost, report, decide) else {
+            for id in expected_at(&location) {
+                out.unconfirmed.push(format!(
+                    "`{id}` on {location}: the robot could not look there"
+                ));
+            }
+            continue;
+        };
+        out.corrections.extend(look.corrections);
+        let relevant = expected_at(&location);
+        let mut unseen: Vec<(String, String)> = look
+            .unseen
+            .into_iter()
+            .filter(|(id, _)| relevant.contains(id))
+            .collect();
+        if !unseen.is_empty() {
+            let place = ctx
+                .world
+                .read()
+                .unwrap_or_else(|p| p.into_inner())
+                .get(&location)
+                .cloned();
+            for pose in place.as_ref().map(viewpoints).unwrap_or_default() {
+                if unseen.is_empty() {
+                    break;
+                }
+                if !move_base(ctx, &pose, report) {
+                    continue;
+                }
+                let t = pose.translation.vector;
+                decide(
+                    report,
+                    Decision::LookAgain {
+                        location: location.clone(),
+                        from: [t.x, t.y],
+                        unseen: unseen.iter().map(|(id, _)| id.clone()).collect(),
+                    },
+                );
+                match look_at(ctx, &location, lost) {
+                    Ok(again) => {
+                        report.sim_time += again.sim_time;
+                        for what in &again.corrections {
+                            decide(report, Decision::Corrected { what: what.clone() });
+                        }
+                        out.corrections.extend(again.corrections);
+                        unseen.retain(|(id, _)| {
+                            !again.confirmed.contains(id)
+                                && again.unseen.iter().any(|(u, _)| u == id)
+                        });
+                    }
+                    Err(_) => continue,
+                }
+            }
+        }
+        for (id, why) in unseen {
+            out.unconfirmed.push(format!(
+                "`{id}` on {location}: not in view from any pose tried ({why})"
+            ));
+        }
     }
+    // Items the goal depends on that the model lost (taken, or not where it had them)
+    // are searched for, not assumed gone: a `forall` must not hold because its items
+    // vanished from the model.
+    let everything = quantified(goal);
+    let mut named = Vec::new();
+    goal_ids(goal, &mut named);
+    let missing: Vec<String> = lost
+        .keys()
+        .filter(|id| everything || named.contains(id))
+        .cloned()
+        .collect();
+    if !missing.is_empty() {
+        let still = search(rt, library, ctx, &missing, lost, report, decide);
+        let found: Vec<String> = missing
+            .iter()
+            .filter(|id| !still.contains(id))
+            .map(|id| format!("`{id}`"))
+            .collect();
+        if !found.is_empty() {
+            out.corrections
+                .push(format!("found {} again", found.join(", ")));
+        }
+        for id in still {
+            out.unconfirmed.push(format!(
+                "`{id}`: lost from the world model and not found at any location"
+            ));
+        }
+    }
+    out
 }
 
 /// Searches the locations (nearest first) until every one of `missing` is seen again;

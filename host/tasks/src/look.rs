@@ -5,8 +5,13 @@
 //!
 //! Matching follows the skills' (`skillhost_sdk::pick::find`): by code where the robot
 //! reads codes, else by model name within [`LOOK_RADIUS`] of the modelled pose.
+//!
+//! The coverage rule: an item is forgotten only when the place the model has it was
+//! visible (inside the field of view and range, not hidden) in [`LOOKS`] looks and it
+//! was not seen. An item whose place no look covered is neither confirmed nor
+//! forgotten: it is reported as unseen, and the goal check tries other viewpoints.
 
-use skillhost_robot::{Capability, Detection, Region};
+use skillhost_robot::{Capability, Detection, Point, Region, Visibility};
 use skillhost_runtime::Context;
 use skillhost_world::math::{Isometry, Vector};
 use skillhost_world::{Change, ChangeSet, Entity, HOLDING, Query, Value, View};
@@ -24,8 +29,30 @@ pub const LOOKS: usize = 3;
 pub(crate) struct Look {
     /// Corrections made to the world model, as sentences.
     pub corrections: Vec<String>,
+    /// Items seen where the model has them.
+    pub confirmed: Vec<String>,
+    /// Items the model has there whose place no look covered often enough to say
+    /// either way, with what the looks reported.
+    pub unseen: Vec<(String, String)>,
     /// Simulated time the look took [s].
     pub sim_time: f64,
+}
+
+/// Per item the model has at the location: how its looks went.
+#[derive(Debug, Default, Clone)]
+struct Tally {
+    seen: bool,
+    /// Looks in which its place was visible.
+    visible: usize,
+    /// Looks in which it was out of view or occluded.
+    out_of_view: usize,
+    occluded: usize,
+}
+
+impl Tally {
+    fn settled(&self) -> bool {
+        self.seen || self.visible >= LOOKS
+    }
 }
 
 fn model_of(e: &Entity) -> Option<&str> {
@@ -99,16 +126,25 @@ pub(crate) fn look_at(
         }
     };
     let expected: Vec<&Entity> = here.iter().filter(|i| !held.contains(&i.id)).collect();
-    // Look again (up to LOOKS times) while an item the model has here is unseen; later
-    // looks add only what the earlier ones did not see.
+    let mut tally = vec![Tally::default(); expected.len()];
     let (mut seen, mut sim_time) = (Vec::<Detection>::new(), 0.0);
-    for _ in 0..LOOKS {
+    let mut look_once = |region: &Region,
+                         which: &[usize],
+                         tally: &mut [Tally],
+                         seen: &mut Vec<Detection>|
+     -> Result<(), String> {
+        let probes: Vec<Point> = which
+            .iter()
+            .map(|&i| Point::from(expected[i].pose.translation.vector))
+            .collect();
         let mut robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
         let before = robot.clock();
-        let now = robot.detect(Some(&region)).map_err(|e| format!("{e}"))?;
+        let now = robot
+            .observe(Some(region), &probes)
+            .map_err(|e| format!("{e}"))?;
         sim_time += robot.clock() - before;
         drop(robot);
-        for d in now {
+        for d in now.detections {
             let known = seen
                 .iter()
                 .any(|s| s.label == d.label && distance(&s.pose, &d.pose) <= LOOK_RADIUS);
@@ -116,12 +152,46 @@ pub(crate) fn look_at(
                 seen.push(d);
             }
         }
-        let all_seen = expected.iter().all(|e| {
-            seen.iter()
-                .any(|d| matches(d, e) && (codes || distance(&d.pose, &e.pose) <= LOOK_RADIUS))
-        });
-        if all_seen {
+        for (&i, v) in which.iter().zip(&now.probes) {
+            match v {
+                Visibility::Visible => tally[i].visible += 1,
+                Visibility::OutOfView => tally[i].out_of_view += 1,
+                Visibility::Occluded => tally[i].occluded += 1,
+            }
+        }
+        for (i, t) in tally.iter_mut().enumerate() {
+            t.seen |= seen.iter().any(|d| {
+                matches(d, expected[i])
+                    && (codes || distance(&d.pose, &expected[i].pose) <= LOOK_RADIUS)
+            });
+        }
+        Ok(())
+    };
+    // Look at the whole location (up to LOOKS times) while an item the model has here
+    // is neither seen nor covered often enough; then aim at each such item in turn.
+    for _ in 0..LOOKS {
+        let open: Vec<usize> = (0..expected.len())
+            .filter(|&i| !tally[i].settled())
+            .collect();
+        if open.is_empty() && !expected.is_empty() {
             break;
+        }
+        look_once(&region, &open, &mut tally, &mut seen)?;
+        if expected.is_empty() {
+            break;
+        }
+    }
+    for i in 0..expected.len() {
+        let item = expected[i];
+        let aimed = Region {
+            center: item.pose,
+            size: item.size + Vector::repeat(0.2),
+        };
+        for _ in 0..LOOKS {
+            if tally[i].settled() {
+                break;
+            }
+            look_once(&aimed, &[i], &mut tally, &mut seen)?;
         }
     }
     let mut used = vec![false; seen.len()];
@@ -129,7 +199,7 @@ pub(crate) fn look_at(
         sim_time,
         ..Look::default()
     };
-    for item in expected {
+    for (item, t) in expected.iter().zip(&tally) {
         let found = seen
             .iter()
             .enumerate()
@@ -139,21 +209,31 @@ pub(crate) fn look_at(
                 distance(&a.1.pose, &item.pose).total_cmp(&distance(&b.1.pose, &item.pose))
             });
         match found {
-            Some((k, _)) => used[k] = true,
-            None => {
+            Some((k, _)) => {
+                used[k] = true;
+                look.confirmed.push(item.id.clone());
+            }
+            None if t.visible >= LOOKS => {
                 if commit(
                     ctx,
                     Change::RemoveEntity {
                         id: item.id.clone(),
                     },
                 ) {
-                    lost.insert(item.id.clone(), item.clone());
+                    lost.insert(item.id.clone(), (*item).clone());
                     look.corrections.push(format!(
-                        "`{}` is not on {location} where the world model had it: removed until seen again",
-                        item.id
+                        "`{}` is not on {location} where the world model had it (its place was in view in {} looks): removed until seen again",
+                        item.id, t.visible
                     ));
                 }
             }
+            None => look.unseen.push((
+                item.id.clone(),
+                format!(
+                    "its place on {location} was in view in {} looks, out of view in {}, hidden in {}",
+                    t.visible, t.out_of_view, t.occluded
+                ),
+            )),
         }
     }
     for (k, d) in seen.iter().enumerate() {

@@ -69,6 +69,16 @@ pub enum Decision {
         /// What changed and why.
         what: String,
     },
+    /// The goal check moved the robot to look at a location again, because items the
+    /// goal depends on were not in view from where it looked.
+    LookAgain {
+        /// The location.
+        location: String,
+        /// The base position it looks from now (x, y) [m].
+        from: [f64; 2],
+        /// The items not yet in view.
+        unseen: Vec<String>,
+    },
     /// A step succeeded, but effects its descriptor declares do not show in the world
     /// model (by the derivation rules): counted like failed postconditions.
     EffectsMissing {
@@ -92,8 +102,15 @@ pub enum Decision {
         /// Whether the rest of the plan is planned again.
         replan: bool,
     },
-    /// The goal holds in the world model.
+    /// The goal holds in the world model and every fact it depends on was confirmed by
+    /// an observation that covered it or by the robot's own state.
     GoalReached,
+    /// The goal holds in the world model, but facts it depends on could not be
+    /// confirmed: the run ends without claiming the goal.
+    Unverified {
+        /// The facts no observation confirmed, with why.
+        unconfirmed: Vec<String>,
+    },
     /// The monitor stopped without reaching the goal.
     GaveUp {
         /// Why.
@@ -127,6 +144,20 @@ impl Decision {
             }
             Decision::Step(r) => failure_text(r),
             Decision::Corrected { what } => format!("world model corrected: {what}"),
+            Decision::LookAgain {
+                location,
+                from,
+                unseen,
+            } => format!(
+                "looking at {location} again from ({:.2}, {:.2}): {} not in view yet",
+                from[0],
+                from[1],
+                unseen
+                    .iter()
+                    .map(|id| format!("`{id}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
             Decision::EffectsMissing { step, missing } => format!(
                 "{step} succeeded, but its declared effects do not show: {}",
                 missing.join(" ")
@@ -140,6 +171,15 @@ impl Decision {
                 (false, false) => format!("the skills changed ({})", changes.join("; ")),
             },
             Decision::GoalReached => "goal reached".into(),
+            Decision::Unverified { unconfirmed } => format!(
+                "goal unverified: the model says it holds, but {} could not be confirmed: {}",
+                if unconfirmed.len() == 1 {
+                    "one fact".to_string()
+                } else {
+                    format!("{} facts", unconfirmed.len())
+                },
+                unconfirmed.join("; ")
+            ),
             Decision::GaveUp { reason } => format!("gave up: {reason}"),
         }
     }
@@ -150,8 +190,11 @@ impl Decision {
 pub struct GoalReport {
     /// The goal.
     pub goal: String,
-    /// Whether it holds at the end.
+    /// Whether it was reached and verified: it holds in the model and every fact it
+    /// depends on was confirmed by observation or by the robot's own state.
     pub succeeded: bool,
+    /// When the run ended unverified: the facts that could not be confirmed.
+    pub unconfirmed: Vec<String>,
     /// Every decision, in order.
     pub decisions: Vec<Decision>,
     /// Skill executions started.
@@ -252,6 +295,7 @@ pub fn run_goal_from(
     let mut report = GoalReport {
         goal: goal.trim().to_string(),
         succeeded: false,
+        unconfirmed: Vec::new(),
         decisions: Vec::new(),
         skills_executed: 0,
         replans: 0,
@@ -387,22 +431,41 @@ pub fn run_goal_from(
         };
         if p.steps.is_empty() {
             // The model says the goal holds: look before believing it.
-            if checks < opts.max_plans {
-                checks += 1;
-                let mut lost = lost_items(ctx, &known);
-                let found = check_goal(
-                    rt,
-                    library,
-                    ctx,
-                    &syntax,
-                    &mut lost,
+            if checks >= opts.max_plans {
+                decide(
                     &mut report,
-                    &mut decide,
+                    Decision::GaveUp {
+                        reason: format!(
+                            "{checks} goal checks each corrected the world model; the goal is not verified"
+                        ),
+                    },
                 );
-                if !found.is_empty() {
-                    cause = format!("the goal check found: {}", found.join("; "));
-                    continue;
-                }
+                return Ok(report);
+            }
+            checks += 1;
+            let mut lost = lost_items(ctx, &known);
+            let check = check_goal(
+                rt,
+                library,
+                ctx,
+                &syntax,
+                &mut lost,
+                &mut report,
+                &mut decide,
+            );
+            if !check.corrections.is_empty() {
+                cause = format!("the goal check found: {}", check.corrections.join("; "));
+                continue;
+            }
+            if !check.unconfirmed.is_empty() {
+                report.unconfirmed = check.unconfirmed.clone();
+                decide(
+                    &mut report,
+                    Decision::Unverified {
+                        unconfirmed: check.unconfirmed,
+                    },
+                );
+                return Ok(report);
             }
             report.succeeded = true;
             decide(&mut report, Decision::GoalReached);

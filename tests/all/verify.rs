@@ -1,0 +1,164 @@
+//! Truthful goal checks: a goal is "reached" only when every fact it depends on was
+//! seen by a look that covered it, an item is forgotten only when its place was in
+//! view, and what cannot be confirmed ends the run unverified, with the facts listed.
+
+use skillhost_runtime::Context;
+use skillhost_tasks::{Decision, GoalReport, MonitorOptions, run_goal};
+use skillhost_tests::{library, runtime, sim_cell};
+use skillhost_world::View;
+use std::sync::{Arc, Mutex, RwLock};
+
+fn cabinet(profile: &str) -> Context {
+    // A closed cabinet (walled in front, behind and above) with BOX-1 inside.
+    let scenario = skillhost_sim::Scenario::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/cabinet.toml"),
+    )
+    .unwrap();
+    let profile = Arc::new(skillhost_sim::Profile::shipped(profile).unwrap());
+    Context {
+        world: Arc::new(RwLock::new(scenario.world_model(&profile))),
+        robot: Arc::new(Mutex::new(skillhost_sim::SimRobot::new(
+            profile.clone(),
+            &scenario,
+            1,
+        ))),
+        cancel: Default::default(),
+    }
+}
+
+fn reach(ctx: &Context, goal: &str) -> GoalReport {
+    run_goal(
+        runtime(),
+        library(),
+        ctx,
+        goal,
+        &MonitorOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
+fn corrections(r: &GoalReport) -> Vec<&str> {
+    r.decisions
+        .iter()
+        .filter_map(|d| match d {
+            Decision::Corrected { what } => Some(what.as_str()),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_box_no_viewpoint_can_see_ends_the_run_unverified_and_stays_in_the_model() {
+    for profile in ["pr2", "little-helper"] {
+        let ctx = cabinet(profile);
+        // The model already says the goal holds: only the check stands between it and
+        // "reached".
+        let r = reach(&ctx, "(at BOX-1 CABINET)");
+        assert!(!r.succeeded, "{profile}: {:#?}", r.decisions);
+        assert!(
+            matches!(r.decisions.last(), Some(Decision::Unverified { .. })),
+            "{profile}: {:#?}",
+            r.decisions
+        );
+        assert!(
+            !r.decisions
+                .iter()
+                .any(|d| matches!(d, Decision::GoalReached)),
+            "{profile}"
+        );
+        assert_eq!(r.unconfirmed.len(), 1, "{profile}: {:?}", r.unconfirmed);
+        let fact = &r.unconfirmed[0];
+        assert!(
+            fact.starts_with("`BOX-1` on CABINET: not in view from any pose tried"),
+            "{profile}: {fact}"
+        );
+        assert!(fact.contains("hidden in"), "{profile}: {fact}");
+        // Other viewpoints were tried before giving up.
+        let looks = r
+            .decisions
+            .iter()
+            .filter(|d| matches!(d, Decision::LookAgain { location, unseen, .. } if location == "CABINET" && unseen == &["BOX-1"]))
+            .count();
+        assert!(looks >= 3, "{profile}: {:#?}", r.decisions);
+        // Not seen is not gone: the model keeps the box where it had it.
+        let world = ctx.world.read().unwrap();
+        assert!(world.get("BOX-1").is_some(), "{profile}: forgotten");
+        assert!(
+            !corrections(&r).iter().any(|c| c.contains("removed")),
+            "{profile}"
+        );
+    }
+}
+
+#[test]
+fn the_decision_text_lists_the_facts_not_confirmed() {
+    let d = Decision::Unverified {
+        unconfirmed: vec!["`BOX-1` on CABINET: not in view".into()],
+    };
+    assert_eq!(
+        d.summary(),
+        "goal unverified: the model says it holds, but one fact could not be confirmed: `BOX-1` on CABINET: not in view"
+    );
+}
+
+/// Holds in the initial logistics model: no box is in the feeder.
+const NONE_IN_FEEDER: &str = "(forall (?b - box) (not (at ?b FEEDER)))";
+
+#[test]
+fn a_quantified_goal_is_reached_only_after_every_box_was_seen_where_the_model_has_it() {
+    let (ctx, robot) = sim_cell("logistics", "little-helper", 3);
+    let r = reach(&ctx, NONE_IN_FEEDER);
+    assert!(r.succeeded, "{:#?}", r.decisions);
+    assert!(r.unconfirmed.is_empty());
+    // The boxes stand at the workstation (where the robot starts) and on both shelves:
+    // the check drove to each shelf to see them.
+    let drives: Vec<String> = r
+        .decisions
+        .iter()
+        .filter_map(|d| match d {
+            Decision::Step(s) if s.skill == "drive-to" => Some(s.arguments_text()),
+            _ => None,
+        })
+        .collect();
+    for shelf in ["SHELF-1", "SHELF-2"] {
+        assert!(drives.iter().any(|d| d.contains(shelf)), "{drives:?}");
+    }
+    assert!(corrections(&r).is_empty(), "{:?}", corrections(&r));
+    let robot = robot.lock().unwrap();
+    for id in ["BOX-1", "BOX-2", "BOX-3", "BOX-4"] {
+        assert!(robot.world().item(id).is_some_and(|i| i.present), "{id}");
+    }
+}
+
+#[test]
+fn a_box_gone_from_the_cell_is_searched_for_and_the_quantified_goal_is_not_claimed() {
+    // Someone takes BOX-4 off SHELF-1 before anything runs. The model still has it
+    // there; the forall would hold trivially once the model forgot it. The check sees
+    // SHELF-1 without it (its place in view), forgets it, searches every location,
+    // and ends unverified naming it.
+    let (ctx, _) = skillhost_tests::disturbed_cell(
+        "logistics",
+        "little-helper",
+        "[[disturbance]]\nwhen = { at = 0.0 }\naction = \"remove-item\"\nitem = \"BOX-4\"\n",
+    );
+    let r = reach(&ctx, NONE_IN_FEEDER);
+    assert!(!r.succeeded, "{:#?}", r.decisions);
+    assert!(
+        corrections(&r)
+            .iter()
+            .any(|c| c.starts_with("`BOX-4` is not on SHELF-1") && c.contains("in view")),
+        "{:?}",
+        corrections(&r)
+    );
+    assert_eq!(
+        r.unconfirmed,
+        ["`BOX-4`: lost from the world model and not found at any location"],
+        "{:#?}",
+        r.decisions
+    );
+    assert!(matches!(
+        r.decisions.last(),
+        Some(Decision::Unverified { .. })
+    ));
+}
