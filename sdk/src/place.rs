@@ -158,6 +158,46 @@ pub fn tool_for(object: &Entity, spot: &Pose, lift: f64) -> Pose {
     Isometry::from_parts(centre.into(), spot.rotation) * offset.inverse()
 }
 
+/// How far outside a location's footprint a blind arm's swing from the robot's deck
+/// ends [m] (with the held load's own extent it measured worse: the arm rarely reaches
+/// that far back).
+pub const STAGING_MARGIN: f64 = 0.08;
+
+/// A reachable tool pose at `over`'s height and orientation, pulled back from `over`
+/// towards the robot's base until it is [`STAGING_MARGIN`] outside `location`'s
+/// footprint — or, where the arm does not reach that far back, the
+/// reachable pose farthest outside it; `None` when no reachable pose within 1 m is
+/// outside the footprint at all.
+fn staging(over: &Pose, location: &Entity) -> Option<Pose> {
+    let base = base::current_pose().translation.vector;
+    let p = over.translation.vector;
+    let towards = Vector::new(base.x - p.x, base.y - p.y, 0.0).try_normalize(1e-9)?;
+    // How far outside the footprint a point is (negative inside) [m].
+    let clearance = |q: &Vector| {
+        let l = location.pose.inverse_transform_point(&(*q).into());
+        (l.x.abs() - location.size.x / 2.0).max(l.y.abs() - location.size.y / 2.0)
+    };
+    let mut best: Option<(f64, Pose)> = None;
+    for k in 0..=50 {
+        let q = p + towards * (k as f64 * 0.02);
+        let c = clearance(&q);
+        if c <= 0.0 {
+            continue;
+        }
+        let pose = Isometry::from_parts(q.into(), over.rotation);
+        if arm::can_reach(&pose) != Ok(true) {
+            continue;
+        }
+        if c >= STAGING_MARGIN {
+            return Some(pose);
+        }
+        if best.as_ref().is_none_or(|(b, _)| c > *b) {
+            best = Some((c, pose));
+        }
+    }
+    best.map(|(_, pose)| pose)
+}
+
 /// The "object in gripper" condition for `id`.
 pub fn held(id: &str) -> Option<ConditionFailure> {
     let robot = robot::info();
@@ -252,8 +292,15 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
             // has to change its configuration.
             let over = at(height).1;
             if over_robot {
-                arm::move_to(&over).map_err(StepFailure::at("swing over the place"))?;
-                from = over;
+                // The joint swing ends in front of the location, outside its footprint,
+                // so that its arc stays clear of what is above the place (a shelf's upper
+                // board); the short steps below then carry the load in under it.
+                let staging = world::get(to)
+                    .ok()
+                    .and_then(|l| staging(&over, &l))
+                    .unwrap_or(over);
+                arm::move_to(&staging).map_err(StepFailure::at("swing over the place"))?;
+                from = staging;
             }
             // Carry the load across at that height in short steps, turning the wrist on
             // the way, close to the straight line, so that it does not swing through what

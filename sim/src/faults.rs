@@ -40,6 +40,10 @@ pub struct Faults {
     /// A station moved after calibration.
     #[serde(default)]
     pub moved_station: Option<MovedStation>,
+    /// Items every grasp of which slips (screwed down, or too heavy for the fingers): a
+    /// persistent failure of one binding, where the random faults above come and go.
+    #[serde(default)]
+    pub unliftable: Vec<String>,
 }
 
 impl Faults {
@@ -52,6 +56,7 @@ impl Faults {
             navigation_failure: 0.0,
             navigation_deviation: 0.0,
             moved_station: None,
+            unliftable: Vec::new(),
         }
     }
 
@@ -76,6 +81,7 @@ impl Faults {
             navigation_failure: 0.05,
             navigation_deviation: 0.02,
             moved_station,
+            unliftable: Vec::new(),
         }
     }
 

@@ -952,8 +952,12 @@ impl Gripper for SimRobot {
         let slipped = match best {
             Some((i, _)) => {
                 let id = self.world.items[i].id.clone();
+                let stuck = self
+                    .faults
+                    .as_ref()
+                    .is_some_and(|(f, _)| f.unliftable.contains(&id));
                 self.fault(
-                    |f| f.gripper_slip,
+                    |f| if stuck { 1.0 } else { f.gripper_slip },
                     || format!("{id} slipped out of the closing fingers"),
                 )
             }

@@ -563,7 +563,7 @@ fn a_goal_run_replans_when_a_hot_swap_changes_the_planning_domain() {
 }
 
 #[test]
-fn a_skill_whose_declared_effects_do_not_show_is_caught_and_left_out() {
+fn a_skill_whose_declared_effects_do_not_show_is_caught_and_not_called_again() {
     // `versioned` 1.0.0 declares (calibrated ?at) but does nothing of the kind.
     let liar: skillhost_tasks::Library = [skillhost_tests::skill("versioned_v1")]
         .into_iter()
@@ -589,10 +589,10 @@ fn a_skill_whose_declared_effects_do_not_show_is_caught_and_left_out() {
         .collect();
     assert!(!missing.is_empty(), "{:?}", r.decisions);
     assert_eq!(missing[0], &vec!["(calibrated WORKSTATION)".to_string()]);
+    // Left out: the call is not tried again (the only one there is), so the monitor
+    // stops with it named.
     assert!(
-        r.decisions
-            .iter()
-            .any(|d| matches!(d, Decision::Excluded { skill, .. } if skill == "versioned")),
+        r.decisions.iter().any(|d| matches!(d, Decision::Avoided { call, causes } if call == "(versioned WORKSTATION)" && causes[0].contains("declared effects do not show"))),
         "{:?}",
         r.decisions
             .iter()
@@ -635,4 +635,94 @@ fn a_big_problem_gets_a_valid_first_plan_from_the_goal_agenda() {
             plan.cost
         );
     }
+}
+
+/// The logistics cell with these items impossible to lift (every grasp slips).
+fn unliftable(
+    profile: &str,
+    items: &[&str],
+) -> (
+    Context,
+    std::sync::Arc<std::sync::Mutex<skillhost_sim::SimRobot>>,
+) {
+    let faults = skillhost_sim::Faults {
+        unliftable: items.iter().map(|s| s.to_string()).collect(),
+        ..skillhost_sim::Faults::none(1)
+    };
+    skillhost_tests::sim_cell_with("logistics", profile, 1, |r| r.with_faults(faults))
+}
+
+/// The skill calls of a report, in order, as `(skill arg ...)`.
+fn calls(r: &GoalReport) -> Vec<String> {
+    r.decisions
+        .iter()
+        .filter_map(|d| match d {
+            Decision::Step(s) => Some(format!("({} {})", s.skill, s.arguments_text())),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_call_that_fails_persistently_is_not_retried_and_another_binding_is_chosen() {
+    for profile in ["pr2", "little-helper"] {
+        let (ctx, robot) = unliftable(profile, &["BOX-2"]);
+        let r = reach(&ctx, FEEDER);
+        assert!(r.succeeded, "{profile}: {:#?}", r.decisions);
+        let calls = calls(&r);
+        let tries = calls
+            .iter()
+            .filter(|c| c.contains("pick-up") && c.contains("BOX-2"))
+            .count();
+        assert_eq!(tries, 1, "{profile}: {calls:?}");
+        assert!(
+            r.decisions.iter().any(|d| matches!(d, Decision::Avoided { call, causes } if call == "(pick-up BOX-2)" && causes[0].contains("closed on nothing"))),
+            "{profile}: {:#?}",
+            r.decisions
+        );
+        assert!(
+            calls
+                .iter()
+                .any(|c| c.contains("pick-up") && (c.contains("BOX-3") || c.contains("BOX-4"))),
+            "{profile}: {calls:?}"
+        );
+        assert_eq!(
+            robot.lock().unwrap().fixture_full("FEEDER"),
+            Some(true),
+            "{profile}: truth"
+        );
+    }
+}
+
+#[test]
+fn with_no_alternative_the_monitor_stops_after_at_most_two_tries_of_a_call_and_says_why() {
+    let (ctx, robot) = unliftable("little-helper", &["BOX-2", "BOX-3", "BOX-4"]);
+    let r = reach(&ctx, FEEDER);
+    assert!(!r.succeeded, "{:#?}", r.decisions);
+    let calls = calls(&r);
+    for c in &calls {
+        let n = calls.iter().filter(|d| *d == c).count();
+        assert!(
+            n <= skillhost_tasks::MAX_TRIES,
+            "{c} tried {n} times: {calls:?}"
+        );
+    }
+    let Some(Decision::GaveUp { reason }) = r.decisions.last() else {
+        panic!("{:#?}", r.decisions)
+    };
+    assert!(
+        reason.starts_with("no alternative to the calls that failed: "),
+        "{reason}"
+    );
+    for id in ["BOX-2", "BOX-3", "BOX-4"] {
+        assert!(
+            reason.contains(&format!("(pick-up {id}) failed")),
+            "{reason}"
+        );
+    }
+    assert_eq!(
+        robot.lock().unwrap().fixture_full("FEEDER"),
+        Some(false),
+        "truth"
+    );
 }

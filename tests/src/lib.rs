@@ -118,9 +118,23 @@ pub fn library() -> &'static Library {
 /// A simulated robot of shipped `profile` in shipped (or file) `scenario`, seeded, with
 /// the world model it starts from.
 pub fn sim_cell(scenario: &str, profile: &str, seed: u64) -> (Context, Arc<Mutex<SimRobot>>) {
+    sim_cell_with(scenario, profile, seed, |r| r)
+}
+
+/// [`sim_cell`] with the simulated robot set up by `setup` (faults, disturbances).
+pub fn sim_cell_with(
+    scenario: &str,
+    profile: &str,
+    seed: u64,
+    setup: impl FnOnce(SimRobot) -> SimRobot,
+) -> (Context, Arc<Mutex<SimRobot>>) {
     let scenario = Scenario::named(scenario).unwrap_or_else(|e| panic!("{e}"));
     let profile = Arc::new(Profile::named(profile).unwrap_or_else(|e| panic!("{e}")));
-    let robot = Arc::new(Mutex::new(SimRobot::new(profile.clone(), &scenario, seed)));
+    let robot = Arc::new(Mutex::new(setup(SimRobot::new(
+        profile.clone(),
+        &scenario,
+        seed,
+    ))));
     let ctx = Context {
         world: Arc::new(RwLock::new(scenario.world_model(&profile))),
         robot: robot.clone(),
@@ -136,19 +150,9 @@ pub fn disturbed_cell(
     profile: &str,
     disturbances: &str,
 ) -> (Context, Arc<Mutex<SimRobot>>) {
-    let scenario = Scenario::named(scenario).unwrap_or_else(|e| panic!("{e}"));
-    let profile = Arc::new(Profile::named(profile).unwrap_or_else(|e| panic!("{e}")));
     let d = skillhost_sim::disturbance::parse(disturbances, std::path::Path::new("d.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
-    let robot = Arc::new(Mutex::new(
-        SimRobot::new(profile.clone(), &scenario, 1).with_disturbances(d),
-    ));
-    let ctx = Context {
-        world: Arc::new(RwLock::new(scenario.world_model(&profile))),
-        robot: robot.clone(),
-        cancel: Default::default(),
-    };
-    (ctx, robot)
+    sim_cell_with(scenario, profile, 1, |r| r.with_disturbances(d))
 }
 
 /// The shipped task `name` (examples/tasks/<name>.toml).

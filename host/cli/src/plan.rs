@@ -103,7 +103,8 @@ fn print_decision(d: &Decision) {
         Decision::Excluded { skill, reason } => println!("  excluded {skill}: {reason}"),
         Decision::SkillsChanged { .. }
         | Decision::EffectsMissing { .. }
-        | Decision::LookAgain { .. } => {
+        | Decision::LookAgain { .. }
+        | Decision::Avoided { .. } => {
             println!("  {}", d.summary())
         }
         Decision::GoalReached => println!("goal reached"),

@@ -43,6 +43,9 @@ pub struct Options {
     /// Problems with more items than this get their first plan from the goal agenda
     /// (`usize::MAX`: never).
     pub agenda_items: usize,
+    /// Skill calls not to plan with, as (skill, argument ids in parameter order): calls
+    /// that failed in this world state (the execution monitor's memory of failures).
+    pub avoid: Vec<(String, Vec<String>)>,
 }
 
 impl Default for Options {
@@ -53,6 +56,7 @@ impl Default for Options {
             max_memory: 2 << 30,
             first_only: false,
             agenda_items: crate::agenda::AGENDA_ITEMS,
+            avoid: Vec::new(),
         }
     }
 }
@@ -257,11 +261,24 @@ pub(crate) fn plan_with(
     watched.extend(negated_in_preconditions(domain, problem));
     watched.sort_unstable();
     watched.dedup();
-    let variants = match cache {
+    let mut variants = match cache {
         // The agenda's projections share the variants of the actions that take no item.
         Some(cache) => cache.variants(problem, &compiler, &watched),
         None => ground(domain, problem, &compiler, &watched),
     };
+    if !opts.avoid.is_empty() {
+        variants.retain(|v| {
+            let name = &domain.actions[v.action].name;
+            !opts.avoid.iter().any(|(skill, args)| {
+                skill == name
+                    && args.len() == v.args.len()
+                    && args
+                        .iter()
+                        .zip(&v.args)
+                        .all(|(a, o)| problem.objects[*o as usize].id == *a)
+            })
+        });
+    }
     let state_bytes = 64 + problem.init.facts.len() * 16 + problem.init.nums.len() * 24;
     let mut search = Search {
         domain,

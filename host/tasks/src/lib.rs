@@ -30,5 +30,5 @@ pub use error::TaskError;
 pub use file::{ArgSpec, EntityQuery, Step, StepTable, Task, line_of, parse_step};
 pub use library::{Library, Rejected, SkillSource};
 pub use look::LOOK_RADIUS;
-pub use monitor::{Decision, GoalReport, MonitorOptions, run_goal, run_goal_from};
+pub use monitor::{Decision, GoalReport, MAX_TRIES, MonitorOptions, run_goal, run_goal_from};
 pub use run::{Progress, StepReport, StepResult, TaskReport, run, run_until};

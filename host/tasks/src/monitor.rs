@@ -87,6 +87,15 @@ pub enum Decision {
         /// The declared facts that do not hold, in PDDL syntax.
         missing: Vec<String>,
     },
+    /// A skill call is left out of the next plans: it failed with the state of its
+    /// arguments as it is now, or twice in any (the monitor does not retry a failure
+    /// blindly).
+    Avoided {
+        /// The call, as `(skill arg ...)`.
+        call: String,
+        /// Why it failed, each time.
+        causes: Vec<String>,
+    },
     /// A skill is left out of later plans.
     Excluded {
         /// The skill.
@@ -165,6 +174,14 @@ impl Decision {
             Decision::Excluded { skill, reason } => {
                 format!("{skill} left out of later plans: {reason}")
             }
+            Decision::Avoided { call, causes } => format!(
+                "{call} left out of the next plans: it failed {} ({})",
+                match causes.len() {
+                    1 => "with its arguments as they are now".to_string(),
+                    n => format!("{n} times"),
+                },
+                causes.join("; ")
+            ),
             Decision::SkillsChanged { changes, replan } => match (changes.is_empty(), replan) {
                 (true, _) => "the skills changed; nothing the planner uses did".into(),
                 (false, true) => format!("the skills changed ({}): replanning", changes.join("; ")),
@@ -205,6 +222,46 @@ pub struct GoalReport {
     pub sim_time: f64,
     /// Cost of the steps that succeeded.
     pub cost: f64,
+}
+
+/// Tries of one skill call that failed: the planning state before each try, and why.
+#[derive(Debug, Default)]
+struct Failures {
+    states: Vec<u64>,
+    causes: Vec<String>,
+}
+
+/// Tries of a failed call after which it is left out for the rest of the run.
+pub const MAX_TRIES: usize = 2;
+
+/// The part of the planning state that concerns a call: the facts and fluents that
+/// name one of its arguments, hashed. Driving elsewhere and back does not change it; a
+/// box put beside the place, a load raised, a slot filled do.
+fn state_key(p: &Problem, step: &PlanStep) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for fact in p.describe(&p.init) {
+        let names = step.args.iter().any(|(_, id)| {
+            fact.split(|c: char| c == ' ' || c == '(' || c == ')')
+                .any(|w| w == id)
+        });
+        if names {
+            fact.hash(&mut h);
+        }
+    }
+    h.finish()
+}
+
+/// The calls to leave out of the next plan: those that failed with the state of their
+/// arguments as it is now, and those tried [`MAX_TRIES`] times.
+fn avoided<'f>(failed: &'f BTreeMap<String, (PlanStep, Failures)>, now: &Problem) -> Vec<&'f str> {
+    failed
+        .iter()
+        .filter(|(_, (step, f))| {
+            f.causes.len() >= MAX_TRIES || f.states.contains(&state_key(now, step))
+        })
+        .map(|(call, _)| call.as_str())
+        .collect()
 }
 
 /// The items of `known` the world model no longer has.
@@ -314,6 +371,9 @@ pub fn run_goal_from(
     let mut imported = opts.initial_plan.clone();
     let mut excluded: Vec<String> = Vec::new();
     let mut post_failures: BTreeMap<String, usize> = BTreeMap::new();
+    // Every call that failed: it is not retried blindly (see `avoided`).
+    let mut failed: BTreeMap<String, (PlanStep, Failures)> = BTreeMap::new();
+    let mut announced: Vec<String> = Vec::new();
     let mut cause = "start".to_string();
     let mut plans = 0;
     // Every item the model has had, to search for one the goal names if it goes
@@ -406,6 +466,32 @@ pub fn run_goal_from(
                 })
             })
         });
+        let avoid = avoided(&failed, &problem);
+        for call in &avoid {
+            if !announced.iter().any(|a| a == call) {
+                announced.push(call.to_string());
+                decide(
+                    &mut report,
+                    Decision::Avoided {
+                        call: call.to_string(),
+                        causes: failed[*call].1.causes.clone(),
+                    },
+                );
+            }
+        }
+        let planner = Options {
+            avoid: avoid
+                .iter()
+                .map(|c| {
+                    let step = &failed[*c].0;
+                    (
+                        step.skill.clone(),
+                        step.args.iter().map(|(_, v)| v.clone()).collect(),
+                    )
+                })
+                .collect(),
+            ..opts.planner.clone()
+        };
         let p = match given {
             Some(Ok(p)) => {
                 cause = "imported plan".into();
@@ -413,19 +499,26 @@ pub fn run_goal_from(
             }
             Some(Err(why)) => {
                 cause = format!("the imported plan does not apply ({why})");
-                plan(&domain, &problem, &g, &opts.planner)
+                plan(&domain, &problem, &g, &planner)
             }
-            None => plan(&domain, &problem, &g, &opts.planner),
+            None => plan(&domain, &problem, &g, &planner),
         };
         let p = match p {
             Ok(p) => p,
             Err(why) => {
-                decide(
-                    &mut report,
-                    Decision::GaveUp {
-                        reason: format!("no plan ({cause}): {why}"),
-                    },
-                );
+                let reason = if avoid.is_empty() {
+                    format!("no plan ({cause}): {why}")
+                } else {
+                    format!(
+                        "no alternative to the calls that failed: {} ({why})",
+                        avoid
+                            .iter()
+                            .map(|c| format!("{c} failed: {}", failed[*c].1.causes.join("; ")))
+                            .collect::<Vec<_>>()
+                            .join("; ")
+                    )
+                };
+                decide(&mut report, Decision::GaveUp { reason });
                 return Ok(report);
             }
         };
@@ -555,6 +648,14 @@ pub fn run_goal_from(
             for what in reconcile(ctx) {
                 decide(&mut report, Decision::Corrected { what });
             }
+            let entry = failed
+                .entry(s.to_string())
+                .or_insert_with(|| (s.clone(), Failures::default()));
+            entry
+                .1
+                .states
+                .extend(before.as_ref().map(|b| state_key(b, s)));
+            entry.1.causes.push(text.clone());
             if post_failed || ok {
                 let count = post_failures.entry(s.skill.clone()).or_default();
                 *count += 1;
