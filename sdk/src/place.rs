@@ -5,7 +5,9 @@
 //! A place is the pose of the object's bottom centre, turned as the object is to stand.
 //! Going down is guarded until contact where the robot can; otherwise the object is let
 //! go [`DROP`] above the surface. A blind arm (no planned motion) first moves over the
-//! place in short steps, so that the load does not swing through what stands beside it.
+//! place in short steps, so that the load does not swing through what stands beside it;
+//! coming from the robot's own deck, its one joint swing ends in front of the location
+//! (outside its footprint), so that the arc stays clear of what is above the place.
 
 use crate::arm::{self, Guard, StopReason};
 use crate::gripper::{self, GripState};

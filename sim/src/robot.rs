@@ -1133,6 +1133,24 @@ impl Base for SimRobot {
 
 impl Perception for SimRobot {
     fn observe(&mut self, region: Option<&Region>, probes: &[Point]) -> Result<Observation> {
+        self.look(region, probes, true)
+    }
+
+    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>> {
+        self.look(region, &[], false).map(|o| o.detections)
+    }
+}
+
+impl SimRobot {
+    /// One look: detections, the view, the probes' visibility, and the coverage of
+    /// `region` only when `coverage` (else 1: sampling it costs a ray cast per sample
+    /// and fixture).
+    fn look(
+        &mut self,
+        region: Option<&Region>,
+        probes: &[Point],
+        coverage: bool,
+    ) -> Result<Observation> {
         if probes.len() > MAX_PROBES {
             return Err(PrimitiveError::InvalidArgument(format!(
                 "{} probe points; at most {MAX_PROBES}",
@@ -1175,12 +1193,8 @@ impl Perception for SimRobot {
         };
         // Fixtures block the line of sight (shelf boards, back panels, machine bodies);
         // items do not, in this simulator.
-        let solids: Vec<(Isometry, parry3d_f64::shape::SharedShape)> = self
-            .world
-            .fixtures
-            .iter()
-            .map(|f| (f.pose, f.shape()))
-            .collect();
+        // The fixed obstacles (rebuilt when a fixture moves), not the items.
+        let solids = &self.fixtures;
         let occluded = |p: &Point| -> bool {
             let to = p - camera;
             let d = to.norm();
@@ -1188,16 +1202,16 @@ impl Perception for SimRobot {
                 return false;
             }
             let ray = parry3d_f64::query::Ray::new(camera, to / d);
-            solids.iter().any(|(pose, shape)| {
-                shape
-                    .cast_ray(pose, &ray, d - OCCLUSION_MARGIN, true)
+            solids.iter().any(|o| {
+                o.shape
+                    .cast_ray(&o.pose, &ray, d - OCCLUSION_MARGIN, true)
                     .is_some()
             })
         };
         let visible = |p: &Point| -> Option<Real> {
             (view_true.in_view(p) && !occluded(p)).then(|| (p - camera).norm())
         };
-        let coverage = region_true.as_ref().map_or(1.0, |r| {
+        let coverage = region_true.as_ref().filter(|_| coverage).map_or(1.0, |r| {
             let samples = coverage_samples(r);
             samples.iter().filter(|p| visible(p).is_some()).count() as Real / samples.len() as Real
         });

@@ -162,3 +162,34 @@ fn a_box_gone_from_the_cell_is_searched_for_and_the_quantified_goal_is_not_claim
         Some(Decision::Unverified { .. })
     ));
 }
+
+/// The published sorting goal: every box on its right shelf, the robot carries nothing.
+const SORTED: &str = "(and (hand-empty)
+    (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1))
+                            (imply (not (empty ?b)) (at ?b SHELF-2)))))";
+
+#[test]
+fn the_little_helper_sorts_the_boxes_via_its_rack_verified_in_the_simulators_truth() {
+    // The blind arm's swing from the rack onto SHELF-2 once arced into the shelf's
+    // upper board, and the monitor then retried the same place five times.
+    for seed in [1, 3] {
+        let (ctx, robot) = sim_cell("logistics", "little-helper", seed);
+        let r = reach(&ctx, SORTED);
+        assert!(r.succeeded, "seed {seed}: {:#?}", r.decisions);
+        let racked = r.decisions.iter().any(|d| {
+            matches!(d, Decision::Step(s) if s.skill == "place-at" && s.arguments_text().contains("RACK"))
+        });
+        assert!(racked, "seed {seed}: the rack is used");
+        let robot = robot.lock().unwrap();
+        let w = robot.world();
+        assert!(robot.held().is_none(), "seed {seed}");
+        for item in w.items.iter().filter(|i| i.kind == "box") {
+            let on = w
+                .item_index(&item.id)
+                .and_then(|i| w.resting_on(i))
+                .map(|f| f.id.as_str());
+            let want = if item.full { "SHELF-2" } else { "SHELF-1" };
+            assert_eq!(on, Some(want), "seed {seed}: {} in truth", item.id);
+        }
+    }
+}

@@ -345,11 +345,9 @@ pub trait Perception {
     /// (at most [`MAX_PROBES`]; probes outside the region are out of view).
     fn observe(&mut self, region: Option<&Region>, probes: &[crate::Point]) -> Result<Observation>;
 
-    /// Detects things in `region` (or the whole field of view): [`Perception::observe`]
-    /// without the coverage.
-    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>> {
-        self.observe(region, &[]).map(|o| o.detections)
-    }
+    /// Detects things in `region` (or the whole field of view): what
+    /// [`Perception::observe`] detects, without computing what the look covered.
+    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>>;
 }
 
 /// A whole robot: every primitive family plus facts about itself.

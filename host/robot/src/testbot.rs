@@ -349,6 +349,22 @@ impl Base for TestBot {
 
 impl Perception for TestBot {
     fn observe(&mut self, region: Option<&Region>, probes: &[Point]) -> Result<Observation> {
+        self.look(region, probes, true)
+    }
+
+    fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>> {
+        self.look(region, &[], false).map(|o| o.detections)
+    }
+}
+
+impl TestBot {
+    /// One look; the coverage of `region` only when `coverage` (else 1).
+    fn look(
+        &mut self,
+        region: Option<&Region>,
+        probes: &[Point],
+        coverage: bool,
+    ) -> Result<Observation> {
         if probes.len() > MAX_PROBES {
             return Err(PrimitiveError::InvalidArgument(format!(
                 "{} probe points; at most {MAX_PROBES}",
@@ -381,7 +397,7 @@ impl Perception for TestBot {
             })
             .collect();
         seen.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let coverage = region.map_or(1.0, |r| {
+        let coverage = region.filter(|_| coverage).map_or(1.0, |r| {
             let samples = coverage_samples(r);
             samples.iter().filter(|p| view.in_view(p)).count() as Real / samples.len() as Real
         });

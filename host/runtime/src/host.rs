@@ -42,6 +42,8 @@ pub(crate) struct HostState {
     entities_added: usize,
     /// What the execution may write.
     scope: ScopeState,
+    /// What its perception reported, for the write scope (see `scope::Seen`).
+    seen: Vec<crate::scope::Seen>,
 }
 
 /// The write scope, built at the first write or detection (most calls never need it).
@@ -91,6 +93,7 @@ impl HostState {
             entities_at_start,
             entities_added: 0,
             scope: ScopeState::Unscoped,
+            seen: Vec::new(),
         }
     }
 
@@ -143,10 +146,22 @@ impl HostState {
         // floods the model is not left to decide what to keep of it.
         self.check_sizes(&change)
             .map_err(|e| stop(HostStop::Limit(e)))?;
-        if let Some(scope) = self.scope()
-            && let Err(e) = scope.allows(&change)
-        {
-            return Ok(Err(world_invalid(e)));
+        let plain = match &self.scope {
+            ScopeState::Pending(arguments) => {
+                crate::scope::plainly_allowed(&change, arguments, || {
+                    self.peek(|r| r.info().id, "robot".to_string())
+                })
+            }
+            _ => false,
+        };
+        if !plain {
+            self.scope();
+        }
+        if let ScopeState::Built(scope) = &mut self.scope {
+            let world = self.world.read().unwrap_or_else(|p| p.into_inner());
+            if let Err(e) = scope.allows(&change, &self.seen, &self.tx.view(&world)) {
+                return Ok(Err(world_invalid(e)));
+            }
         }
         if matches!(change, Change::AddEntity { .. }) {
             if self.entities_added >= self.limits.new_entities {
@@ -644,28 +659,18 @@ fn detections_out(seen: Vec<rb::Detection>) -> Vec<perception::Detection> {
 }
 
 impl HostState {
-    /// Adds what a look perceived to the write scope: what a code names, and what the
+    /// Keeps what a look perceived for the write scope: what a code names, and what the
     /// model has where something was seen (a detection by object model carries no id).
+    /// Resolved against the model only when a write needs it.
     fn perceived(&mut self, seen: &[rb::Detection]) {
-        if self.scope().is_none() {
+        if matches!(self.scope, ScopeState::Unscoped) {
             return;
         }
-        let mut ids: Vec<String> = seen.iter().filter_map(|d| d.label.clone()).collect();
-        self.read(|v| {
-            for e in v.entities() {
-                let p = e.pose.translation.vector;
-                if seen.iter().any(|d| {
-                    (d.pose.translation.vector - p).norm() <= d.size.norm() / 2.0 + PERCEIVED_MARGIN
-                }) {
-                    ids.push(e.id.clone());
-                }
-            }
-        });
-        if let Some(scope) = self.scope() {
-            for id in &ids {
-                scope.perceived(id);
-            }
-        }
+        self.seen.extend(seen.iter().map(|d| crate::scope::Seen {
+            label: d.label.clone(),
+            at: d.pose.translation.vector,
+            reach: d.size.norm() / 2.0 + PERCEIVED_MARGIN,
+        }));
     }
 }
 

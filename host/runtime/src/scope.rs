@@ -6,14 +6,64 @@
 //! `SHELF-1` from a `pick-up BOX-1`, removing `FEEDER`) is refused with an error that
 //! names the entity.
 
+use skillhost_world::math::Vector;
 use skillhost_world::{ATTACHED, Change, HOLDING, Query, View};
 use std::collections::{BTreeMap, BTreeSet};
+
+/// Something the execution's perception reported: an entity it names (a code's
+/// payload) or, for a detection by object model, the model's entity within `reach` of
+/// where it was seen. Resolved only when a write needs it, so looking costs nothing.
+#[derive(Debug, Clone)]
+pub(crate) struct Seen {
+    /// The code's payload or the object database's label.
+    pub label: Option<String>,
+    /// Where it was seen (world frame).
+    pub at: Vector,
+    /// How far from there an entity counts as the one seen [m].
+    pub reach: f64,
+}
+
+impl Seen {
+    fn is(&self, id: &str, world: &dyn View) -> bool {
+        self.label.as_deref() == Some(id)
+            || world
+                .get(id)
+                .is_some_and(|e| (e.pose.translation.vector - self.at).norm() <= self.reach)
+    }
+}
 
 /// What one execution may write.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Scope {
     writable: BTreeSet<String>,
     robot: String,
+}
+
+/// Whether `change` touches only `arguments` (and, for a relation, the robot), so that
+/// it is in the scope without building it: the common case (a pick writes its object
+/// and `holding(robot, object)`), which then costs no query of the model. `robot` is
+/// asked only for relations.
+pub(crate) fn plainly_allowed(
+    change: &Change,
+    arguments: &[String],
+    robot: impl FnOnce() -> String,
+) -> bool {
+    let given = |id: &str| arguments.iter().any(|a| a == id);
+    match change {
+        Change::AddEntity { .. } => true,
+        Change::RemoveEntity { id }
+        | Change::SetPose { id, .. }
+        | Change::SetAttribute { id, .. }
+        | Change::RemoveAttribute { id, .. } => given(id),
+        Change::AddRelation { relation } | Change::RemoveRelation { relation } => {
+            let (s, o) = (given(&relation.subject), given(&relation.object));
+            (s && o)
+                || ((s || o) && {
+                    let robot = robot();
+                    relation.subject == robot || relation.object == robot
+                })
+        }
+    }
 }
 
 impl Scope {
@@ -67,13 +117,19 @@ impl Scope {
         self.writable.insert(id);
     }
 
-    /// An entity the execution's perception reported (by its label).
-    pub fn perceived(&mut self, label: &str) {
-        self.writable.insert(label.to_string());
-    }
-
-    fn check(&self, id: &str, what: &str) -> Result<(), String> {
+    /// Whether `id` is writable: in the scope, or perceived (then it joins the scope,
+    /// so that moving it away keeps it writable).
+    fn check(
+        &mut self,
+        id: &str,
+        what: &str,
+        seen: &[Seen],
+        world: &dyn View,
+    ) -> Result<(), String> {
         if self.writable.contains(id) {
+            Ok(())
+        } else if seen.iter().any(|s| s.is(id, world)) {
+            self.writable.insert(id.to_string());
             Ok(())
         } else {
             Err(format!(
@@ -84,33 +140,44 @@ impl Scope {
         }
     }
 
-    /// `Err` with the reason when `change` is outside the scope.
-    pub fn allows(&self, change: &Change) -> Result<(), String> {
+    /// `Err` with the reason when `change` is outside the scope; `seen` is what the
+    /// execution perceived so far, `world` the model as the execution sees it.
+    pub fn allows(
+        &mut self,
+        change: &Change,
+        seen: &[Seen],
+        world: &dyn View,
+    ) -> Result<(), String> {
         match change {
             Change::AddEntity { .. } => Ok(()),
             Change::RemoveEntity { id } if *id == self.robot => {
                 Err(format!("the robot `{id}` cannot be removed by a skill"))
             }
-            Change::RemoveEntity { id } => self.check(id, "removing"),
+            Change::RemoveEntity { id } => self.check(id, "removing", seen, world),
             Change::SetPose { id, .. }
             | Change::SetAttribute { id, .. }
-            | Change::RemoveAttribute { id, .. } => self.check(id, "writing"),
+            | Change::RemoveAttribute { id, .. } => self.check(id, "writing", seen, world),
             // A carrying relation makes one end move with the other: both must be the
             // skill's business, or `attached(SHELF-1, robot)` and a drive would move
             // the shelf.
             Change::AddRelation { relation } | Change::RemoveRelation { relation }
                 if relation.name == HOLDING || relation.name == ATTACHED =>
             {
-                self.check(&relation.subject, "carrying relation on")?;
-                self.check(&relation.object, "carrying relation on")
+                self.check(&relation.subject, "carrying relation on", seen, world)?;
+                self.check(&relation.object, "carrying relation on", seen, world)
             }
             Change::AddRelation { relation } | Change::RemoveRelation { relation } => {
-                if self.writable.contains(&relation.subject) {
+                if self
+                    .check(&relation.subject, "relating", seen, world)
+                    .is_ok()
+                {
                     Ok(())
                 } else {
                     self.check(
                         &relation.object,
                         &format!("relating `{}` to", relation.subject),
+                        seen,
+                        world,
                     )
                 }
             }
@@ -156,17 +223,17 @@ mod tests {
     #[test]
     fn the_scope_covers_arguments_the_robot_and_what_they_carry() {
         let w = world();
-        let s = Scope::new(&w, "robot", ["BOX-1"]);
+        let mut s = Scope::new(&w, "robot", ["BOX-1"]);
         for id in ["BOX-1", "robot", "RACK", "BOX-2"] {
-            assert!(s.allows(&set(id)).is_ok(), "{id}");
+            assert!(s.allows(&set(id), &[], &w).is_ok(), "{id}");
         }
-        let e = s.allows(&set("SHELF-1")).unwrap_err();
+        let e = s.allows(&set("SHELF-1"), &[], &w).unwrap_err();
         assert!(
             e.contains("`SHELF-1` is outside this skill's write scope"),
             "{e}"
         );
         assert!(
-            s.allows(&Change::RemoveEntity { id: "robot".into() })
+            s.allows(&Change::RemoveEntity { id: "robot".into() }, &[], &w)
                 .unwrap_err()
                 .contains("cannot be removed")
         );
@@ -175,19 +242,62 @@ mod tests {
     #[test]
     fn a_carrying_relation_needs_both_ends_in_scope() {
         let w = world();
-        let s = Scope::new(&w, "robot", ["BOX-1"]);
+        let mut s = Scope::new(&w, "robot", ["BOX-1"]);
         let attach = |subject: &str| Change::AddRelation {
             relation: Relation::new(ATTACHED, subject, "robot"),
         };
         // A box it was given onto the robot: yes; the shelf onto the robot: no (a drive
         // would carry the shelf along).
-        assert!(s.allows(&attach("BOX-1")).is_ok());
-        let e = s.allows(&attach("SHELF-1")).unwrap_err();
+        assert!(s.allows(&attach("BOX-1"), &[], &w).is_ok());
+        let e = s.allows(&attach("SHELF-1"), &[], &w).unwrap_err();
         assert!(e.contains("`SHELF-1`"), "{e}");
         // Other relations need one end in scope.
         let near = Change::AddRelation {
             relation: Relation::new("near", "BOX-1", "SHELF-1"),
         };
-        assert!(s.allows(&near).is_ok());
+        assert!(s.allows(&near, &[], &w).is_ok());
+    }
+
+    #[test]
+    fn what_perception_reported_joins_the_scope_when_written() {
+        let w = world();
+        let mut s = Scope::new(&w, "robot", ["BOX-1"]);
+        assert!(s.allows(&set("SHELF-1"), &[], &w).is_err());
+        // A code names it, or a detection by model saw something where it stands.
+        let by_code = Seen {
+            label: Some("SHELF-1".into()),
+            at: Vector::zeros(),
+            reach: 0.1,
+        };
+        assert!(s.allows(&set("SHELF-1"), &[by_code], &w).is_ok());
+        // Once written it stays writable, wherever it is now.
+        assert!(s.allows(&set("SHELF-1"), &[], &w).is_ok());
+        let mut s = Scope::new(&w, "robot", ["BOX-1"]);
+        let shelf = w.get("SHELF-1").unwrap().pose.translation.vector;
+        let near = |d: f64| Seen {
+            label: None,
+            at: shelf + Vector::new(d, 0.0, 0.0),
+            reach: 0.1,
+        };
+        assert!(s.allows(&set("SHELF-1"), &[near(0.5)], &w).is_err());
+        assert!(s.allows(&set("SHELF-1"), &[near(0.05)], &w).is_ok());
+    }
+
+    #[test]
+    fn writes_to_the_arguments_alone_need_no_scope() {
+        let args = vec!["BOX-1".to_string()];
+        let robot = || "robot".to_string();
+        assert!(plainly_allowed(&set("BOX-1"), &args, robot));
+        assert!(!plainly_allowed(&set("SHELF-1"), &args, robot));
+        let holding = |s: &str, o: &str| Change::AddRelation {
+            relation: Relation::new(HOLDING, s, o),
+        };
+        assert!(plainly_allowed(&holding("robot", "BOX-1"), &args, robot));
+        assert!(!plainly_allowed(&holding("robot", "BOX-2"), &args, robot));
+        assert!(!plainly_allowed(
+            &Change::RemoveEntity { id: "robot".into() },
+            &args,
+            robot
+        ));
     }
 }

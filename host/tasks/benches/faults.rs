@@ -1,12 +1,15 @@
-//! Benchmark: goal runs under random faults (issue 7). The reference goals of the
-//! planning issue on the shipped logistics scenario, each over N seeds with the
-//! simulator's typical fault mix ([`Faults::typical`]: missed detections, slipping
-//! grasps, failed and deviating drives, a station moved after calibration): how many
-//! reach the goal, and what the faults cost in extra skills and simulated time against
-//! the same seeds without faults. Every run that does not reach the goal is listed with
-//! the monitor's last decision and the faults the event log recorded.
+//! Benchmark: goal runs under random faults, judged by the simulator's truth. The
+//! reference goals (the feeder goal, one box to its shelf, and the sorting goal) on the
+//! shipped logistics scenario, on both robots, each over N seeds without faults and
+//! with the simulator's typical fault mix ([`Faults::typical`]: missed detections,
+//! slipping grasps, failed and deviating drives, a station moved after calibration) and
+//! with every rate doubled. Each run is checked against the simulator's truth, not the
+//! world model: a run the monitor calls reached whose goal the truth contradicts is a
+//! **false reached**, the worst outcome there is (target: none). Every run that does not
+//! reach the goal is listed with the monitor's last decision and the faults the event
+//! log recorded.
 //!
-//! Needs the skill library: run through `cargo xtask bench`. `FAULT_SEEDS=100` sets the
+//! Needs the skill library: run through `cargo xtask bench`. `FAULT_SEEDS=20` sets the
 //! number of seeds.
 
 use skillhost_runtime::{Context, ImportPolicy, Runtime};
@@ -18,8 +21,50 @@ use std::sync::{Arc, Mutex, RwLock};
 
 const FEEDER: &str = "(and (not (empty FEEDER)) (hand-empty))";
 const SHELF: &str = "(and (at BOX-1 SHELF-1) (hand-empty))";
+const SORTED: &str = "(and (hand-empty)
+    (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1))
+                            (imply (not (empty ?b)) (at ?b SHELF-2)))))";
 
-/// One goal run: (reached, skills, simulated time, faults logged, last decision).
+/// Whether the goal holds in the simulator's truth.
+fn holds_in_truth(robot: &SimRobot, goal: &str) -> bool {
+    let w = robot.world();
+    let on = |id: &str| {
+        w.item_index(id)
+            .and_then(|i| w.resting_on(i))
+            .map(|f| f.id.clone())
+    };
+    let empty_hand = robot.held().is_none();
+    match goal {
+        FEEDER => empty_hand && robot.fixture_full("FEEDER") == Some(true),
+        SHELF => empty_hand && on("BOX-1").as_deref() == Some("SHELF-1"),
+        SORTED => {
+            empty_hand
+                && w.items
+                    .iter()
+                    .filter(|i| i.present && i.kind == "box")
+                    .all(|i| {
+                        on(&i.id).as_deref() == Some(if i.full { "SHELF-2" } else { "SHELF-1" })
+                    })
+        }
+        other => panic!("no truth check for {other}"),
+    }
+}
+
+/// One goal run.
+struct Run {
+    /// The monitor said reached (and verified).
+    reached: bool,
+    /// The monitor ended it unverified.
+    unverified: bool,
+    /// The goal holds in the simulator's truth at the end.
+    truth: bool,
+    skills: usize,
+    replans: usize,
+    sim_time: f64,
+    faults: Vec<String>,
+    last: String,
+}
+
 fn run(
     rt: &Runtime,
     library: &Library,
@@ -27,7 +72,7 @@ fn run(
     goal: &str,
     seed: u64,
     faults: Option<Faults>,
-) -> (bool, usize, f64, Vec<String>, String) {
+) -> Run {
     let scenario = Scenario::shipped("logistics").unwrap();
     let profile = Arc::new(Profile::shipped(profile).unwrap());
     let mut robot = SimRobot::new(profile.clone(), &scenario, seed);
@@ -59,9 +104,8 @@ fn run(
             eprintln!("  {}", d.summary());
         }
     }
+    let robot = robot.lock().unwrap();
     let faults = robot
-        .lock()
-        .unwrap()
         .events()
         .iter()
         .filter_map(|e| match e {
@@ -69,18 +113,20 @@ fn run(
             _ => None,
         })
         .collect();
-    let last = report
-        .decisions
-        .last()
-        .map(Decision::summary)
-        .unwrap_or_default();
-    (
-        report.succeeded,
-        report.skills_executed,
-        report.sim_time,
+    Run {
+        reached: report.succeeded,
+        unverified: !report.unconfirmed.is_empty(),
+        truth: holds_in_truth(&robot, goal),
+        skills: report.skills_executed,
+        replans: report.replans,
+        sim_time: report.sim_time,
         faults,
-        last,
-    )
+        last: report
+            .decisions
+            .last()
+            .map(Decision::summary)
+            .unwrap_or_default(),
+    }
 }
 
 fn mean(v: &[f64]) -> f64 {
@@ -91,80 +137,75 @@ fn main() {
     let seeds: u64 = std::env::var("FAULT_SEEDS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(100);
+        .unwrap_or(20);
     let rt = Runtime::new(Default::default()).expect("runtime");
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/skills");
     let (library, rejected) =
         Library::load_dir(&rt, &dir, &ImportPolicy::default()).expect("the skill library");
     assert!(rejected.is_empty(), "{rejected:?}");
     let stations = ["WORKSTATION", "FEEDER", "SHELF-1", "SHELF-2"];
-    println!("## Goal runs under random faults ({seeds} seeds each)\n");
+    println!("## Goal runs judged by the simulator's truth ({seeds} seeds each)\n");
     println!(
-        "| fault mix | robot | goal | reached | skills (no faults → faults) | simulated time | faults per run |"
+        "| fault mix | robot | goal | reached | unverified | failed | false reached | replans per run | simulated time (reached) | faults per run |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut failures = Vec::new();
-    let mut total = (0, 0);
-    // The typical mix, and the same with every rate doubled.
-    for (mix, scale) in [("typical", 1.0), ("doubled", 2.0)] {
+    let (mut all, mut false_reached) = (0, 0);
+    for (mix, scale) in [("none", 0.0), ("typical", 1.0), ("doubled", 2.0)] {
         for (profile, goal, label) in [
             ("pr2", FEEDER, "feeder"),
             ("little-helper", FEEDER, "feeder"),
             ("pr2", SHELF, "BOX-1 to SHELF-1"),
+            ("little-helper", SHELF, "BOX-1 to SHELF-1"),
+            ("pr2", SORTED, "sorting"),
+            ("little-helper", SORTED, "sorting"),
         ] {
-            let (mut reached, mut base_skills, mut skills, mut base_time, mut time, mut injected) = (
-                0,
-                Vec::new(),
-                Vec::new(),
-                Vec::new(),
-                Vec::new(),
-                Vec::new(),
-            );
+            let (mut reached, mut unverified, mut wrong) = (0, 0, 0);
+            let (mut replans, mut time, mut injected) = (Vec::new(), Vec::new(), Vec::new());
             for seed in 0..seeds {
-                let (ok, s, t, _, _) = run(&rt, &library, profile, goal, seed, None);
-                assert!(ok, "{profile} {label} seed {seed} fails without faults");
-                base_skills.push(s as f64);
-                base_time.push(t);
-                let mut faults = Faults::typical(seed, &stations);
-                faults.missed_detection *= scale;
-                faults.gripper_slip *= scale;
-                faults.navigation_failure *= scale;
-                faults.navigation_deviation *= scale;
-                let (ok, s, t, logged, last) =
-                    run(&rt, &library, profile, goal, seed, Some(faults));
-                injected.push(logged.len() as f64);
-                if ok {
+                let faults = (scale > 0.0).then(|| {
+                    let mut f = Faults::typical(seed, &stations);
+                    f.missed_detection *= scale;
+                    f.gripper_slip *= scale;
+                    f.navigation_failure *= scale;
+                    f.navigation_deviation *= scale;
+                    f
+                });
+                let r = run(&rt, &library, profile, goal, seed, faults);
+                all += 1;
+                injected.push(r.faults.len() as f64);
+                replans.push(r.replans as f64);
+                if r.reached && !r.truth {
+                    wrong += 1;
+                    false_reached += 1;
+                }
+                if r.reached {
                     reached += 1;
-                    skills.push(s as f64);
-                    time.push(t);
+                    time.push(r.sim_time);
                 } else {
+                    unverified += usize::from(r.unverified);
                     failures.push(format!(
-                        "{mix} mix, {profile} {label} seed {seed}: {last} — faults: {}",
-                        logged.join("; ")
+                        "{mix} mix, {profile} {label} seed {seed} ({} skills): {} — faults: {}",
+                        r.skills,
+                        r.last,
+                        if r.faults.is_empty() {
+                            "none".to_string()
+                        } else {
+                            r.faults.join("; ")
+                        }
                     ));
                 }
             }
-            if scale == 1.0 {
-                total.0 += reached;
-                total.1 += seeds;
-            }
             println!(
-                "| {mix} | {profile} | {label} | {reached}/{seeds} ({:.0} %) | {:.1} → {:.1} | {:.0} s → {:.0} s | {:.1} |",
-                100.0 * reached as f64 / seeds as f64,
-                mean(&base_skills),
-                mean(&skills),
-                mean(&base_time),
+                "| {mix} | {profile} | {label} | {reached}/{seeds} | {unverified} | {} | {wrong} | {:.1} | {:.0} s | {:.1} |",
+                seeds as usize - reached - unverified,
+                mean(&replans),
                 mean(&time),
                 mean(&injected),
             );
         }
     }
-    println!(
-        "\nTypical mix overall: {}/{} runs reached the goal ({:.1} %).",
-        total.0,
-        total.1,
-        100.0 * total.0 as f64 / total.1 as f64
-    );
+    println!("\nFalse reached over all {all} runs: {false_reached}.");
     if !failures.is_empty() {
         println!("\nRuns that did not reach the goal:\n");
         for f in &failures {
