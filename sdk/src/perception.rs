@@ -36,6 +36,17 @@ pub fn detect(region: Option<&Region>) -> Result<Vec<Detection>, PrimitiveError>
     Ok(wit::detect(region)?.into_iter().map(detection_in).collect())
 }
 
+/// Kinds of detection that are signs on fixtures, not things standing there: a
+/// station's QR `marker`, a machine's `status-light`, a feeder's `fill-level`.
+pub const FIXTURE_SIGNS: [&str; 3] = ["marker", "status-light", "fill-level"];
+
+impl Detection {
+    /// Whether this is a sign on a fixture ([`FIXTURE_SIGNS`]) rather than an item.
+    pub fn is_fixture_sign(&self) -> bool {
+        FIXTURE_SIGNS.contains(&self.kind.as_str())
+    }
+}
+
 fn detection_in(d: wit::Detection) -> Detection {
     Detection {
         kind: d.kind,

@@ -43,6 +43,14 @@ const GOAL_ATTEMPTS: usize = 12;
 /// robot, in the base frame [m].
 const LOOK_AT: Point = Point::new(0.9, 0.0, 0.85);
 
+/// A probe counts as visible only when everything this close to it is in view [m]: the
+/// place the robot asks about is where it believes something is, off by its
+/// localisation error, and an item at the edge of the view may be just outside it.
+const PROBE_MARGIN: Real = 0.1;
+
+/// Height above a feeder's surface at which its fill level is seen [m].
+const FILL_HEIGHT: Real = 0.05;
+
 /// A solid this close to a point seen does not hide it: the surface an item stands on,
 /// the panel a marker is printed on [m].
 const OCCLUSION_MARGIN: Real = 0.03;
@@ -1220,7 +1228,9 @@ impl SimRobot {
             .iter()
             .map(|p| {
                 let t = err * p;
-                if region_true.as_ref().is_some_and(|r| !r.contains(&t)) || !view_true.in_view(&t) {
+                if region_true.as_ref().is_some_and(|r| !r.contains(&t))
+                    || !view_true.in_view_by(&t, PROBE_MARGIN)
+                {
                     Visibility::OutOfView
                 } else if occluded(&t) {
                     Visibility::Occluded
@@ -1305,6 +1315,25 @@ impl SimRobot {
                     Some(format!("{}:{state}", f.id)),
                     lamp,
                     Vector::new(0.04, 0.04, 0.04),
+                ));
+            }
+        }
+        // A feeder's fill level, seen into its opening: either camera sees whether
+        // anything was poured in.
+        for f in self.world.fixtures.iter().filter(|f| f.kind == "feeder") {
+            let opening = f.surface() * Isometry::translation(0.0, 0.0, FILL_HEIGHT);
+            let p = Point::from(opening.translation.vector);
+            if region_true.as_ref().is_some_and(|r| !r.contains(&p)) {
+                continue;
+            }
+            if let Some(d) = visible(&p) {
+                let state = if f.full { "full" } else { "empty" };
+                seen.push((
+                    d,
+                    "fill-level".into(),
+                    Some(format!("{}:{state}", f.id)),
+                    opening,
+                    Vector::new(f.size.x, f.size.y, 0.02),
                 ));
             }
         }

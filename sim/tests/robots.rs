@@ -440,12 +440,19 @@ fn an_observation_says_what_it_covered_and_what_solid_parts_hide() {
         let o = r.observe(Some(&region), &[box2.into(), far]).unwrap();
         assert!(o.coverage > 0.9, "{name}: {}", o.coverage);
         assert_eq!(
-            o.probes,
-            [Visibility::Visible, Visibility::OutOfView],
-            "{name}: SHELF-2 is outside the asked region"
+            o.probes[1],
+            Visibility::OutOfView,
+            "{name}: outside the region"
         );
         assert!(o.view.in_view(&box2.into()), "{name}");
         assert_eq!(o.detections.len(), 2, "{name}");
+        // Aimed at BOX-2: its place is visible with room for the localisation error.
+        let aimed = Region {
+            center: Isometry::translation(box2.x, box2.y, box2.z),
+            size: Vector::repeat(0.4),
+        };
+        let o = r.observe(Some(&aimed), &[box2.into()]).unwrap();
+        assert_eq!(o.probes, [Visibility::Visible], "{name}");
         // SHELF-2, 4+ m away: beyond both cameras' range, nothing covered.
         let o = r
             .observe(

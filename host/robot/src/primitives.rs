@@ -284,16 +284,28 @@ impl SensorView {
     /// of view is a pinhole camera's image rectangle: angles measured in the sensor's
     /// x–y and x–z planes.
     pub fn in_view(&self, p: &crate::Point) -> bool {
+        self.in_view_by(p, 0.0)
+    }
+
+    /// Whether everything within `margin` [m] of `p` lies inside the field of view and
+    /// range: a place the robot knows only up to its localisation error is in view
+    /// when the whole neighbourhood is.
+    pub fn in_view_by(&self, p: &crate::Point, margin: Real) -> bool {
         let l = self.pose.inverse_transform_point(p);
         let d = l.coords.norm();
-        let in_range = d >= self.min_range && d <= self.max_range;
+        let in_range = d >= self.min_range + margin && d <= self.max_range - margin;
         if self.horizontal_fov >= std::f64::consts::TAU {
             return in_range;
         }
+        let slack = if d > margin {
+            (margin / d).asin()
+        } else {
+            Real::MAX
+        };
         in_range
             && l.x > 0.0
-            && l.y.atan2(l.x).abs() <= self.horizontal_fov / 2.0
-            && l.z.atan2(l.x).abs() <= self.vertical_fov / 2.0
+            && l.y.atan2(l.x).abs() + slack <= self.horizontal_fov / 2.0
+            && l.z.atan2(l.x).abs() + slack <= self.vertical_fov / 2.0
     }
 }
 

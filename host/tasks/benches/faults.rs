@@ -10,7 +10,8 @@
 //! log recorded.
 //!
 //! Needs the skill library: run through `cargo xtask bench`. `FAULT_SEEDS=20` sets the
-//! number of seeds.
+//! number of seeds, `FAULT_ONLY=doubled` runs one fault mix, `FAULT_TRACE=SEED` prints
+//! every decision of that seed's runs.
 
 use skillhost_runtime::{Context, ImportPolicy, Runtime};
 use skillhost_sim::events::Event;
@@ -151,7 +152,12 @@ fn main() {
     println!("|---|---|---|---|---|---|---|---|---|---|");
     let mut failures = Vec::new();
     let (mut all, mut false_reached) = (0, 0);
+    // FAULT_ONLY=MIX (none, typical, doubled) runs one mix.
+    let only = std::env::var("FAULT_ONLY").ok();
     for (mix, scale) in [("none", 0.0), ("typical", 1.0), ("doubled", 2.0)] {
+        if only.as_deref().is_some_and(|o| o != mix) {
+            continue;
+        }
         for (profile, goal, label) in [
             ("pr2", FEEDER, "feeder"),
             ("little-helper", FEEDER, "feeder"),
@@ -178,6 +184,11 @@ fn main() {
                 if r.reached && !r.truth {
                     wrong += 1;
                     false_reached += 1;
+                    failures.push(format!(
+                        "FALSE REACHED: {mix} mix, {profile} {label} seed {seed} ({} skills) — faults: {}",
+                        r.skills,
+                        r.faults.join("; ")
+                    ));
                 }
                 if r.reached {
                     reached += 1;

@@ -234,6 +234,10 @@ struct Failures {
 /// Tries of a failed call after which it is left out for the rest of the run.
 pub const MAX_TRIES: usize = 2;
 
+/// A plan around a call that failed once is taken unless it costs more than this times
+/// a plan that tries the call again.
+pub const ALTERNATIVE_COST_FACTOR: f64 = 1.25;
+
 /// The part of the planning state that concerns a call: the facts and fluents that
 /// name one of its arguments, hashed. Driving elsewhere and back does not change it; a
 /// box put beside the place, a load raised, a slot filled do.
@@ -241,10 +245,10 @@ fn state_key(p: &Problem, step: &PlanStep) -> u64 {
     use std::hash::{Hash, Hasher};
     let mut h = std::collections::hash_map::DefaultHasher::new();
     for fact in p.describe(&p.init) {
-        let names = step.args.iter().any(|(_, id)| {
-            fact.split(|c: char| c == ' ' || c == '(' || c == ')')
-                .any(|w| w == id)
-        });
+        let names = step
+            .args
+            .iter()
+            .any(|(_, id)| fact.split([' ', '(', ')']).any(|w| w == id));
         if names {
             fact.hash(&mut h);
         }
@@ -252,16 +256,32 @@ fn state_key(p: &Problem, step: &PlanStep) -> u64 {
     h.finish()
 }
 
-/// The calls to leave out of the next plan: those that failed with the state of their
-/// arguments as it is now, and those tried [`MAX_TRIES`] times.
-fn avoided<'f>(failed: &'f BTreeMap<String, (PlanStep, Failures)>, now: &Problem) -> Vec<&'f str> {
+/// The calls to leave out of the next plan: those tried [`MAX_TRIES`] times, and
+/// unless `last_tries`, also those that failed with the state of their arguments as it
+/// is now.
+fn avoided<'f>(
+    failed: &'f BTreeMap<String, (PlanStep, Failures)>,
+    now: &Problem,
+    last_tries: bool,
+) -> Vec<&'f str> {
     failed
         .iter()
         .filter(|(_, (step, f))| {
-            f.causes.len() >= MAX_TRIES || f.states.contains(&state_key(now, step))
+            f.causes.len() >= MAX_TRIES || (!last_tries && f.states.contains(&state_key(now, step)))
         })
         .map(|(call, _)| call.as_str())
         .collect()
+}
+
+/// "(pick-up BOX-2) failed: …; (pick-up BOX-3) failed: …" for the calls in `only`
+/// (every failed call when `None`).
+fn failures_text(failed: &BTreeMap<String, (PlanStep, Failures)>, only: Option<&[&str]>) -> String {
+    failed
+        .iter()
+        .filter(|(c, _)| only.is_none_or(|o| o.contains(&c.as_str())))
+        .map(|(c, (_, f))| format!("{c} failed: {}", f.causes.join("; ")))
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// The items of `known` the world model no longer has.
@@ -444,7 +464,14 @@ pub fn run_goal_from(
             decide(
                 &mut report,
                 Decision::GaveUp {
-                    reason: format!("{plans} plans made, the goal still does not hold ({cause})"),
+                    reason: format!(
+                        "{plans} plans made, the goal still does not hold ({cause}){}",
+                        if failed.is_empty() {
+                            String::new()
+                        } else {
+                            format!("; the calls that failed: {}", failures_text(&failed, None))
+                        }
+                    ),
                 },
             );
             return Ok(report);
@@ -466,20 +493,10 @@ pub fn run_goal_from(
                 })
             })
         });
-        let avoid = avoided(&failed, &problem);
-        for call in &avoid {
-            if !announced.iter().any(|a| a == call) {
-                announced.push(call.to_string());
-                decide(
-                    &mut report,
-                    Decision::Avoided {
-                        call: call.to_string(),
-                        causes: failed[*call].1.causes.clone(),
-                    },
-                );
-            }
-        }
-        let planner = Options {
+        // Without the calls that failed as things stand (another binding, skill or
+        // order); if that leaves no plan, or only a much dearer one, a call that failed
+        // once may have one more try (a slip comes and goes), never a third.
+        let planner_avoiding = |avoid: &[&str]| Options {
             avoid: avoid
                 .iter()
                 .map(|c| {
@@ -492,17 +509,45 @@ pub fn run_goal_from(
                 .collect(),
             ..opts.planner.clone()
         };
-        let p = match given {
+        let mut avoid = avoided(&failed, &problem, false);
+        let mut p = match given {
             Some(Ok(p)) => {
                 cause = "imported plan".into();
                 Ok(p)
             }
             Some(Err(why)) => {
                 cause = format!("the imported plan does not apply ({why})");
-                plan(&domain, &problem, &g, &planner)
+                plan(&domain, &problem, &g, &planner_avoiding(&avoid))
             }
-            None => plan(&domain, &problem, &g, &planner),
+            None => plan(&domain, &problem, &g, &planner_avoiding(&avoid)),
         };
+        let last_tries = avoided(&failed, &problem, true);
+        if last_tries.len() < avoid.len() {
+            // One more try of a call that failed once, when the way around it is much
+            // dearer than trying again (or there is none).
+            let again = plan(&domain, &problem, &g, &planner_avoiding(&last_tries));
+            let dearer = match (&p, &again) {
+                (Ok(around), Ok(again)) => around.cost > again.cost * ALTERNATIVE_COST_FACTOR,
+                (Err(_), _) => true,
+                (Ok(_), Err(_)) => false,
+            };
+            if dearer {
+                p = again;
+                avoid = last_tries;
+            }
+        }
+        for call in &avoid {
+            if !announced.iter().any(|a| a == call) {
+                announced.push(call.to_string());
+                decide(
+                    &mut report,
+                    Decision::Avoided {
+                        call: call.to_string(),
+                        causes: failed[*call].1.causes.clone(),
+                    },
+                );
+            }
+        }
         let p = match p {
             Ok(p) => p,
             Err(why) => {
@@ -511,11 +556,7 @@ pub fn run_goal_from(
                 } else {
                     format!(
                         "no alternative to the calls that failed: {} ({why})",
-                        avoid
-                            .iter()
-                            .map(|c| format!("{c} failed: {}", failed[*c].1.causes.join("; ")))
-                            .collect::<Vec<_>>()
-                            .join("; ")
+                        failures_text(&failed, Some(&avoid))
                     )
                 };
                 decide(&mut report, Decision::GaveUp { reason });

@@ -61,7 +61,7 @@ fn survey(location: &Entity) -> Result<Vec<(Entity, bool)>, String> {
         .collect();
     let mut out: Vec<(Entity, bool)> = Vec::new();
     let mut counter = 0;
-    for d in seen.iter().filter(|d| d.kind != "marker") {
+    for d in seen.iter().filter(|d| !d.is_fixture_sign()) {
         if let Some(e) = modelled.iter().find(|e| same(d, e)) {
             if out.iter().all(|(o, _)| o.id != e.id) {
                 out.push((

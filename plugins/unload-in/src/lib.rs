@@ -18,6 +18,10 @@ const TIP: f64 = 2.0;
 const CLEAR_RIM: f64 = 0.08;
 /// Offset of the pouring point towards the robot from the feeder's centre [m].
 const TOWARD_ROBOT: f64 = 0.05;
+/// Height above the feeder's surface at which its fill level shows [m].
+const FILL_HEIGHT: f64 = 0.05;
+/// Looks into the feeder before its fill level counts as not seen.
+const LOOKS: usize = 2;
 
 #[derive(Default)]
 struct UnloadIn {
@@ -138,14 +142,60 @@ impl Skill for UnloadIn {
     }
 
     fn check_postconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
+        let feeder = args.entity("feeder");
+        let mut failed = Vec::new();
         if gripper::status().state != GripState::Holding {
-            return Err(vec![ConditionFailure::new(
+            failed.push(ConditionFailure::new(
                 "box still in gripper",
                 format!("`{}` was lost while pouring", args.entity("object")),
-            )]);
+            ));
         }
-        Ok(())
+        // The feeder filled: its fill level is seen, not assumed (a pour that missed
+        // the opening, e.g. at a feeder moved since calibration, leaves it empty).
+        if let Some(why) = fill_not_seen(feeder) {
+            failed.push(ConditionFailure::new("feeder filled", why));
+        }
+        ConditionFailure::all(failed)
     }
+}
+
+/// Looks into `feeder` (up to [`LOOKS`] times): `None` when its fill level shows full;
+/// otherwise why not, after recording it empty in the model when it was seen empty.
+fn fill_not_seen(feeder: &str) -> Option<String> {
+    let f = match world::get(feeder) {
+        Ok(f) => f,
+        Err(e) => return Some(e.to_string()),
+    };
+    let opening = f.position().coords + Vector::z() * FILL_HEIGHT;
+    let region = perception::Region {
+        center: Isometry::translation(opening.x, opening.y, opening.z),
+        size: Vector::new(f.size.x + 0.2, f.size.y + 0.2, 0.2),
+    };
+    let mut why = format!("the opening of `{feeder}` was not in view");
+    for _ in 0..LOOKS {
+        let look = match perception::observe(Some(&region), &[opening]) {
+            Ok(l) => l,
+            Err(e) => return Some(format!("cannot look: {e}")),
+        };
+        let level = look
+            .detections
+            .iter()
+            .filter(|d| d.kind == "fill-level")
+            .find_map(|d| d.label.as_deref()?.strip_prefix(&format!("{feeder}:")));
+        match level {
+            Some("full") => return None,
+            Some(other) => {
+                let _ = world::set_attribute(feeder, "full", false);
+                return Some(format!("`{feeder}` is seen {other} after pouring"));
+            }
+            None => {
+                if look.probes.first() == Some(&perception::Visibility::Occluded) {
+                    why = format!("the opening of `{feeder}` was hidden");
+                }
+            }
+        }
+    }
+    Some(why)
 }
 
 export_skill!(UnloadIn);
