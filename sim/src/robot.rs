@@ -1159,21 +1159,7 @@ impl SimRobot {
         probes: &[Point],
         coverage: bool,
     ) -> Result<Observation> {
-        if probes.len() > MAX_PROBES {
-            return Err(PrimitiveError::InvalidArgument(format!(
-                "{} probe points; at most {MAX_PROBES}",
-                probes.len()
-            )));
-        }
-        if let Some(p) = probes
-            .iter()
-            .find(|p| !p.coords.iter().all(|v| v.is_finite()))
-        {
-            return Err(PrimitiveError::InvalidArgument(format!(
-                "probe point ({}, {}, {}) is not finite",
-                p.x, p.y, p.z
-            )));
-        }
+        check_probes(probes)?;
         self.advance(0.0);
         let s = self.profile.sensor.clone();
         let err = self.err();

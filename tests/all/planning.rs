@@ -5,7 +5,7 @@
 use skillhost_planning::{Domain, Goal, Options, Plan, PlanError, Problem, Unsolvable, plan};
 use skillhost_runtime::{Argument, Context};
 use skillhost_tasks::{Decision, GoalReport, MonitorOptions, run_goal};
-use skillhost_tests::{library, runtime, sim_cell};
+use skillhost_tests::{library, reach, runtime, sim_cell};
 use skillhost_world::View;
 
 const FEEDER: &str = "(and (not (empty FEEDER)) (hand-empty))";
@@ -259,18 +259,6 @@ fn disturbed(
     std::sync::Arc<std::sync::Mutex<skillhost_sim::SimRobot>>,
 ) {
     skillhost_tests::disturbed_cell("logistics", profile, disturbances)
-}
-
-fn reach(ctx: &Context, goal: &str) -> GoalReport {
-    run_goal(
-        runtime(),
-        library(),
-        ctx,
-        goal,
-        &MonitorOptions::default(),
-        &mut |_| {},
-    )
-    .unwrap()
 }
 
 #[test]

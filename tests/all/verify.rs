@@ -3,8 +3,8 @@
 //! view, and what cannot be confirmed ends the run unverified, with the facts listed.
 
 use skillhost_runtime::Context;
-use skillhost_tasks::{Decision, GoalReport, MonitorOptions, run_goal};
-use skillhost_tests::{library, runtime, sim_cell};
+use skillhost_tasks::{Decision, GoalReport};
+use skillhost_tests::{reach, sim_cell};
 use skillhost_world::View;
 use std::sync::{Arc, Mutex, RwLock};
 
@@ -24,18 +24,6 @@ fn cabinet(profile: &str) -> Context {
         ))),
         cancel: Default::default(),
     }
-}
-
-fn reach(ctx: &Context, goal: &str) -> GoalReport {
-    run_goal(
-        runtime(),
-        library(),
-        ctx,
-        goal,
-        &MonitorOptions::default(),
-        &mut |_| {},
-    )
-    .unwrap()
 }
 
 fn corrections(r: &GoalReport) -> Vec<&str> {

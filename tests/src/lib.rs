@@ -12,7 +12,7 @@ use skillhost_runtime::{
     Argument, Context, Execution, ImportPolicy, Runtime, RuntimeConfig, Skill,
 };
 use skillhost_sim::{Profile, Scenario, SimRobot};
-use skillhost_tasks::{Library, Task, TaskReport};
+use skillhost_tasks::{GoalReport, Library, MonitorOptions, Task, TaskReport, run_goal};
 use skillhost_world::WorldModel;
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -153,6 +153,19 @@ pub fn disturbed_cell(
     let d = skillhost_sim::disturbance::parse(disturbances, std::path::Path::new("d.toml"))
         .unwrap_or_else(|e| panic!("{e}"));
     sim_cell_with(scenario, profile, 1, |r| r.with_disturbances(d))
+}
+
+/// Reaches `goal` on `ctx` with the shipped library and the monitor's default options.
+pub fn reach(ctx: &Context, goal: &str) -> GoalReport {
+    run_goal(
+        runtime(),
+        library(),
+        ctx,
+        goal,
+        &MonitorOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap_or_else(|e| panic!("{goal}: {e}"))
 }
 
 /// The shipped task `name` (examples/tasks/<name>.toml).

@@ -326,6 +326,26 @@ pub struct Observation {
 /// Most probe points one observation answers for (bounded work per call).
 pub const MAX_PROBES: usize = 256;
 
+/// Checks the probe points of an observation: at most [`MAX_PROBES`], each finite.
+pub fn check_probes(probes: &[crate::Point]) -> Result<()> {
+    if probes.len() > MAX_PROBES {
+        return Err(PrimitiveError::InvalidArgument(format!(
+            "{} probe points; at most {MAX_PROBES}",
+            probes.len()
+        )));
+    }
+    match probes
+        .iter()
+        .find(|p| !p.coords.iter().all(|v| v.is_finite()))
+    {
+        Some(p) => Err(PrimitiveError::InvalidArgument(format!(
+            "probe point ({}, {}, {}) is not finite",
+            p.x, p.y, p.z
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Points per axis of the grid on which [`Observation::coverage`] is sampled.
 pub const COVERAGE_GRID: usize = 5;
 

@@ -365,12 +365,7 @@ impl TestBot {
         probes: &[Point],
         coverage: bool,
     ) -> Result<Observation> {
-        if probes.len() > MAX_PROBES {
-            return Err(PrimitiveError::InvalidArgument(format!(
-                "{} probe points; at most {MAX_PROBES}",
-                probes.len()
-            )));
-        }
+        check_probes(probes)?;
         let eye = self.shoulder_world();
         // A sensor at the shoulder that sees all around, up to 3 m, through everything.
         let view = SensorView {
