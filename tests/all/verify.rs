@@ -181,3 +181,61 @@ fn the_little_helper_sorts_the_boxes_via_its_rack_verified_in_the_simulators_tru
         }
     }
 }
+
+/// The values of a successful execution's report.
+fn values(run: &skillhost_runtime::Execution) -> std::collections::BTreeMap<String, i64> {
+    let skillhost_runtime::Outcome::Succeeded { values, .. } = &run.outcome else {
+        panic!("{:?}", run.outcome)
+    };
+    values
+        .iter()
+        .filter_map(|(n, v)| match v {
+            skillhost_world::Value::Int(i) => Some((n.clone(), *i)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_sensing_skill_forgets_only_what_it_saw_to_be_gone_on_both_robots() {
+    use skillhost_runtime::Argument;
+    use skillhost_tests::execute;
+    let count =
+        |ctx: &Context| execute(ctx, "count_at", &[Argument::entity("location", "SHELF-2")]);
+    let drive = |ctx: &Context| {
+        let run = execute(ctx, "drive_to", &[Argument::entity("to", "SHELF-2")]);
+        assert!(run.outcome.succeeded(), "{:?}", run.outcome);
+    };
+    for profile in ["pr2", "little-helper"] {
+        // From the workstation SHELF-2 is beyond the camera's range: BOX-1 is not seen,
+        // and not forgotten either.
+        let (ctx, _) = sim_cell("logistics", profile, 1);
+        let v = values(&count(&ctx));
+        assert_eq!(
+            (v["seen"], v["not-in-view"], v["gone"]),
+            (0, 1, 0),
+            "{profile}: {v:?}"
+        );
+        assert!(
+            ctx.world.read().unwrap().get("BOX-1").is_some(),
+            "{profile}"
+        );
+        // In front of it: seen.
+        drive(&ctx);
+        let v = values(&count(&ctx));
+        assert_eq!((v["seen"], v["gone"]), (1, 0), "{profile}: {v:?}");
+        // Someone took BOX-1: its place is in view and empty, so it is forgotten.
+        let (ctx, _) = skillhost_tests::disturbed_cell(
+            "logistics",
+            profile,
+            "[[disturbance]]\nwhen = { at = 0.0 }\naction = \"remove-item\"\nitem = \"BOX-1\"\n",
+        );
+        drive(&ctx);
+        let v = values(&count(&ctx));
+        assert_eq!((v["seen"], v["gone"]), (0, 1), "{profile}: {v:?}");
+        assert!(
+            ctx.world.read().unwrap().get("BOX-1").is_none(),
+            "{profile}"
+        );
+    }
+}
