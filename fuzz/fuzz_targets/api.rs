@@ -28,7 +28,11 @@ fn fixture() -> &'static Fixture {
             skillhost_service::Host::new(rt, ctx, "pr2", "logistics", Default::default())
                 .unwrap();
         Fixture {
-            tokio: tokio::runtime::Builder::new_current_thread().build().unwrap(),
+            // The router times request bodies out (tower-http), so the runtime needs timers.
+            tokio: tokio::runtime::Builder::new_current_thread()
+                .enable_time()
+                .build()
+                .unwrap(),
             router: skillhost_service::router(host),
         }
     })
