@@ -72,37 +72,28 @@ fn row(what: &str, s: &Stats) {
 /// `--count OPERATION N`: run one operation N times without timing it.
 fn count(rt: &Runtime, operation: &str, n: usize) {
     let ctx = context();
+    let load = |name: &str| {
+        rt.load(
+            &std::fs::read(plugin(name)).unwrap(),
+            &ImportPolicy::default(),
+        )
+        .unwrap()
+    };
     match operation {
         "instantiate" => {
-            let probe = rt
-                .load(
-                    &std::fs::read(plugin("probe")).unwrap(),
-                    &ImportPolicy::default(),
-                )
-                .unwrap();
+            let probe = load("probe");
             for _ in 0..n {
                 std::hint::black_box(rt.instantiate(&probe, &ctx, &[]).unwrap());
             }
         }
         "round-trip" => {
-            let probe = rt
-                .load(
-                    &std::fs::read(plugin("probe")).unwrap(),
-                    &ImportPolicy::default(),
-                )
-                .unwrap();
-            let mut instance = rt.instantiate(&probe, &ctx, &[]).unwrap();
+            let mut instance = rt.instantiate(&load("probe"), &ctx, &[]).unwrap();
             for _ in 0..n {
                 std::hint::black_box(instance.execute().unwrap().unwrap());
             }
         }
         "pick-up" => {
-            let pick = rt
-                .load(
-                    &std::fs::read(plugin("pick_up")).unwrap(),
-                    &ImportPolicy::default(),
-                )
-                .unwrap();
+            let pick = load("pick_up");
             for _ in 0..n {
                 let ctx = context();
                 let run = rt
