@@ -3,6 +3,7 @@
 
 mod bounds;
 mod conformance;
+mod control_flow;
 mod docs;
 mod hostile;
 mod kanban;

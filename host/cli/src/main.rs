@@ -40,8 +40,9 @@ enum Command {
     /// built-in test cell (a table with BOX-1 in front of the in-memory test robot).
     /// Exits 1 if the skill did not succeed.
     Exec(exec::Args),
-    /// Run a programmed task (a TOML list of skill calls) on a simulated robot: a
-    /// progress line per step, then a report of each step's result, simulated time and
+    /// Run a programmed task (a TOML list of skill calls, with `foreach`, `if` and
+    /// `repeat-until` around them if needed) on a simulated robot: a progress line per
+    /// skill call, then a report of each step's result, simulated time and
     /// world-model changes, and an event log for `skillhost sim render`. The task is
     /// checked against the skills and the world model before anything runs. Exits 1 if
     /// a step fails, 2 if the task cannot start.

@@ -12,7 +12,7 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 pub struct Args {
     /// The task file (TOML, see docs/tasks.md), or a shipped task's name (kanban,
-    /// rotor-caps-little-helper, rotor-caps-pr2).
+    /// clear-workstation, rotor-caps-little-helper, rotor-caps-pr2).
     task: String,
     /// The robot profile: pr2, little-helper, or a profile file.
     #[arg(long, default_value = "pr2")]
@@ -75,8 +75,13 @@ fn print_report(report: &TaskReport) {
     println!("report:");
     for r in &report.steps {
         println!(
-            "  {:>2}. {} {} ({})",
+            "  {:>2}. {}{} {} ({})",
             r.step,
+            if report.total_steps.is_some() {
+                String::new()
+            } else {
+                format!("[step {}] ", r.number)
+            },
             r.skill,
             r.arguments_text(),
             if r.version.is_empty() {
@@ -85,6 +90,9 @@ fn print_report(report: &TaskReport) {
                 &r.version
             }
         );
+        if !r.within.is_empty() {
+            println!("      in {}", r.within.join(", "));
+        }
         for b in &r.bindings {
             println!("      chose {b}");
         }
@@ -99,17 +107,21 @@ fn print_report(report: &TaskReport) {
             println!("        {c}");
         }
     }
+    if !report.flow.is_empty() {
+        println!("control flow:");
+        for f in &report.flow {
+            println!("  {f}");
+        }
+    }
+    let ran = report.steps.iter().filter(|s| s.succeeded()).count();
+    let of = match report.total_steps {
+        Some(n) => format!("{ran}/{n} steps"),
+        None => format!("{ran} skill calls"),
+    };
     match &report.failure {
-        None => println!(
-            "succeeded: {}/{} steps, {:.1} s simulated",
-            report.steps.len(),
-            report.total_steps,
-            report.sim_time
-        ),
+        None => println!("succeeded: {of}, {:.1} s simulated", report.sim_time),
         Some(f) => println!(
-            "FAILED at {f}\n{} of {} steps succeeded, {:.1} s simulated",
-            report.steps.iter().filter(|s| s.succeeded()).count(),
-            report.total_steps,
+            "FAILED at {f}\n{of} succeeded, {:.1} s simulated",
             report.sim_time
         ),
     }
@@ -134,17 +146,33 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         task.check(&library, &*model)?;
     }
     let mut err = std::io::stderr();
-    let _ = writeln!(
-        err,
-        "{}: {} steps {}",
-        task.name,
-        task.steps.len(),
-        cell.place
-    );
+    let shape = if task.is_linear() {
+        format!("{} steps", task.steps.len())
+    } else {
+        "with control flow".to_string()
+    };
+    let _ = writeln!(err, "{}: {shape} {}", task.name, cell.place);
     let report = skillhost_tasks::run(&rt, &library, &cell.ctx, &task, &mut |p| match p {
-        Progress::Starting { step, total, skill } => {
+        Progress::Starting {
+            step,
+            total: Some(total),
+            skill,
+            ..
+        } => {
             let _ = write!(err, "[{step}/{total}] {skill} ... ");
             let _ = err.flush();
+        }
+        Progress::Starting {
+            step,
+            total: None,
+            number,
+            skill,
+        } => {
+            let _ = write!(err, "[{step}] step {number}: {skill} ... ");
+            let _ = err.flush();
+        }
+        Progress::Flow(text) => {
+            let _ = writeln!(err, "{text}");
         }
         Progress::Finished(r) => {
             let _ = writeln!(

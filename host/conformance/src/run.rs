@@ -173,7 +173,7 @@ fn run_into(
         name: case.name.clone(),
         description: String::new(),
         world: None,
-        steps,
+        steps: steps.into_iter().map(skillhost_tasks::Node::Step).collect(),
         path: suite.path.clone(),
     };
     if !case.setup.is_empty() {

@@ -147,21 +147,58 @@ impl Eval<'_> {
             Condition::Atom(a) => format!("{} is false", text(a, env)),
             Condition::Not(inner) => match &**inner {
                 Condition::Atom(a) => format!("{} is true", text(a, env)),
+                // The first binding that makes the existential true.
+                Condition::Exists(vars, c) if self.witness(env, vars, c, true) => {
+                    let r = match &**c {
+                        Condition::Atom(a) => format!("{} is true", text(a, env)),
+                        other => format!("{other} holds ({})", self.bound(env)),
+                    };
+                    (0..vars.len()).for_each(|_| env.pop());
+                    r
+                }
                 other => format!("(not {other}) does not hold"),
             },
-            other => {
-                let bound: Vec<String> = env
-                    .vars
-                    .iter()
-                    .map(|(n, o)| format!("?{n} = {}", self.p.objects[*o as usize].id))
-                    .collect();
-                if bound.is_empty() {
-                    format!("{other} does not hold")
-                } else {
-                    format!("{other} does not hold (with {})", bound.join(", "))
-                }
+            // The first binding for which the body fails.
+            Condition::Forall(vars, c) if self.witness(env, vars, c, false) => {
+                let r = self.why_not(env, c);
+                (0..vars.len()).for_each(|_| env.pop());
+                r
             }
+            other if env.vars.is_empty() => format!("{other} does not hold"),
+            other => format!("{other} does not hold ({})", self.bound(env)),
         }
+    }
+
+    /// "with ?b = BOX-1, ?l = SHELF-2".
+    fn bound(&self, env: &Env) -> String {
+        let bound: Vec<String> = env
+            .vars
+            .iter()
+            .map(|(n, o)| format!("?{n} = {}", self.p.objects[*o as usize].id))
+            .collect();
+        format!("with {}", bound.join(", "))
+    }
+
+    /// Binds `vars` (pushed on `env`) to the first objects of their kinds with which `c`
+    /// holds (`want`) or does not; false, with nothing pushed, when there are none.
+    fn witness<'n>(
+        &self,
+        env: &mut Env<'n>,
+        vars: &'n [TypedVar],
+        c: &'n Condition,
+        want: bool,
+    ) -> bool {
+        let Some((first, rest)) = vars.split_first() else {
+            return self.holds(env, c) == want;
+        };
+        for &o in self.p.members(&first.type_name) {
+            env.push(&first.name, o);
+            if self.witness(env, rest, c, want) {
+                return true;
+            }
+            env.pop();
+        }
+        false
     }
 
     pub(crate) fn num<'n>(&self, env: &mut Env<'n>, n: &'n NumExpr) -> f64 {

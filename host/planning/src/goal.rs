@@ -162,12 +162,28 @@ impl Goal {
         Goal::check(condition, source, problem)
     }
 
-    /// Checks an already parsed goal against `problem` (see [`Goal::parse`]).
-    pub(crate) fn check(
-        condition: Condition,
-        source: &str,
-        problem: &Problem,
-    ) -> Result<Goal, PlanError> {
+    /// Whether the goal holds in `problem`'s initial state.
+    pub fn holds(&self, problem: &Problem) -> bool {
+        let e = crate::eval::Eval {
+            p: problem,
+            s: &problem.init,
+        };
+        e.holds(&mut crate::eval::Env::default(), &self.condition)
+    }
+
+    /// Why the goal does not hold in `problem`'s initial state: the first failing part,
+    /// as ground text, e.g. "(at BOX-1 SHELF-2) is false".
+    pub fn why_not(&self, problem: &Problem) -> String {
+        let e = crate::eval::Eval {
+            p: problem,
+            s: &problem.init,
+        };
+        e.why_not(&mut crate::eval::Env::default(), &self.condition)
+    }
+
+    /// Checks an already parsed goal against `problem` (see [`Goal::parse`]); `source`
+    /// is the text it is reported as.
+    pub fn check(condition: Condition, source: &str, problem: &Problem) -> Result<Goal, PlanError> {
         let mut check = Check {
             p: problem,
             scope: Vec::new(),

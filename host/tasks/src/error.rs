@@ -22,16 +22,18 @@ pub enum TaskError {
         /// What is wrong, with line and column.
         message: String,
     },
-    /// A step that parses but cannot run: unknown skill, parameter or entity, wrong type.
+    /// A step that does not read or cannot run: unknown skill, parameter or entity, wrong
+    /// type, a malformed or unbounded loop.
     #[error("{}:{line}: step {step} (`{skill}`): {message}", path.display())]
     Step {
         /// The file.
         path: PathBuf,
         /// Line of the step's value or table.
         line: usize,
-        /// Step number, from 1.
-        step: usize,
-        /// The step's skill.
+        /// The step's place in the file: "2", or "2.1" for the first step in step 2's
+        /// body.
+        step: String,
+        /// The step's skill, or `foreach` / `if` / `repeat-until`.
         skill: String,
         /// What is wrong.
         message: String,

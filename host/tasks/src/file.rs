@@ -1,11 +1,13 @@
-//! The task file format (TOML): a name, a description, and `[[step]]` tables, each a
-//! skill name plus one key per parameter.
+//! The task file format (TOML): a name, a description, and `[[step]]` tables. A step is
+//! a skill call (a skill name plus one key per parameter) or control flow: `foreach`
+//! over a query, `if`/`else` on a condition, `repeat-until` a condition, each with
+//! nested steps.
 
+use crate::entry::{Entry, Table};
 use crate::error::TaskError;
-use crate::library::Library;
+use crate::query::EntityQuery;
 use serde::{Deserialize, Serialize};
-use skillhost_domain::NUMBER_TYPE;
-use skillhost_world::{HOLDING, Query, Value, View};
+use skillhost_domain::{Condition, is_pddl_name, parse_condition};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
@@ -19,10 +21,13 @@ struct File {
     #[serde(default)]
     world: Option<String>,
     #[serde(rename = "step")]
-    steps: Vec<StepTable>,
+    steps: Vec<Table>,
 }
 
-/// A task: skill calls in order.
+/// The most passes a `repeat-until` may ask for.
+pub const MAX_REPEAT: u64 = 10_000;
+
+/// A task: steps in order.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Task {
     /// Name.
@@ -32,9 +37,23 @@ pub struct Task {
     /// The scenario it is written for (a shipped name or a path), if it names one.
     pub world: Option<String>,
     /// The steps, in order.
-    pub steps: Vec<Step>,
+    pub steps: Vec<Node>,
     /// The file it came from (for messages).
     pub path: PathBuf,
+}
+
+/// One entry of a step list.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Node {
+    /// A skill call.
+    Step(Step),
+    /// `foreach`: the body once per entity a query matches.
+    Foreach(Foreach),
+    /// `if` / `then` / `else`.
+    If(If),
+    /// `repeat-until`: the body until a condition holds, at most `max` times.
+    Repeat(Repeat),
 }
 
 /// One skill call.
@@ -46,6 +65,68 @@ pub struct Step {
     pub args: Vec<(String, ArgSpec)>,
     /// Line of the step in the file.
     pub line: usize,
+    /// Its place in the file: "3" for the third `[[step]]`, "3.2" for the second step
+    /// in the body of step 3, "4.else.1" in an `else`.
+    pub number: String,
+}
+
+/// `foreach = { kind = "box", at = "SHELF-1" }`, `as = "box"`, `[[step.do]]`: the
+/// body once per matching entity, in id order, with `?box` bound to it. The matches are
+/// taken when the loop starts.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Foreach {
+    /// The loop variable's name (without `?`).
+    pub var: String,
+    /// What it runs over.
+    pub query: EntityQuery,
+    /// The steps of one pass.
+    pub body: Vec<Node>,
+    /// Line in the file.
+    pub line: usize,
+    /// Place in the file (see [`Step::number`]).
+    pub number: String,
+}
+
+/// `if = "(empty ?box)"`, `[[step.then]]`, `[[step.else]]`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct If {
+    /// The condition, read in the world model when the step is reached.
+    pub condition: TaskCondition,
+    /// Steps when it holds.
+    pub then: Vec<Node>,
+    /// Steps when it does not (may be empty).
+    pub otherwise: Vec<Node>,
+    /// Line in the file.
+    pub line: usize,
+    /// Place in the file (see [`Step::number`]).
+    pub number: String,
+}
+
+/// `repeat-until = "(at BOX-1 SHELF-2)"`, `max = 5`, `[[step.do]]`: the condition is
+/// read before every pass; the body runs while it does not hold, at most `max` times.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Repeat {
+    /// Ends the loop when it holds.
+    pub until: TaskCondition,
+    /// The most passes; the task fails if the condition still does not hold after them.
+    pub max: u64,
+    /// The steps of one pass.
+    pub body: Vec<Node>,
+    /// Line in the file.
+    pub line: usize,
+    /// Place in the file (see [`Step::number`]).
+    pub number: String,
+}
+
+/// A condition of the descriptor language over entity ids and the loop variables in
+/// scope, e.g. `(and (empty ?box) (robot-at SHELF-1))`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TaskCondition {
+    /// The text as written.
+    pub source: String,
+    /// Parsed.
+    #[serde(skip)]
+    pub condition: Condition,
 }
 
 /// How a task gives one argument.
@@ -58,100 +139,17 @@ pub enum ArgSpec {
     Number(f64),
     /// The first entity (by id) that matches, looked up when the step starts.
     Query(EntityQuery),
+    /// `"?box"`: the entity the enclosing `foreach` bound to `box`.
+    Var(String),
     /// Left open (`"?"`): the host binds it when the step starts, to an entity for
     /// which the skill's declarative preconditions hold, preferring one that lets the
     /// rest of the task go through.
     Open,
 }
 
-/// "The full box at WAREHOUSE": `{ kind = "box", at = "WAREHOUSE", full = true }`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct EntityQuery {
-    /// Kind or a sub-kind of it.
-    pub kind: Option<String>,
-    /// At this location (position inside its footprint).
-    pub at: Option<String>,
-    /// Held by a robot (`holding(robot, it)`), or not.
-    pub held: Option<bool>,
-    /// Attributes with exactly these values (every other key of the table).
-    pub attributes: Vec<(String, Value)>,
-}
-
-impl std::fmt::Display for EntityQuery {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "the")?;
-        for (name, value) in &self.attributes {
-            match value {
-                Value::Bool(true) => write!(f, " {name}")?,
-                Value::Bool(false) => write!(f, " not-{name}")?,
-                v => write!(f, " {name}={v}")?,
-            }
-        }
-        write!(f, " {}", self.kind.as_deref().unwrap_or("entity"))?;
-        match self.held {
-            Some(true) => write!(f, " held")?,
-            Some(false) => write!(f, " not held")?,
-            None => {}
-        }
-        if let Some(at) = &self.at {
-            write!(f, " at {at}")?;
-        }
-        Ok(())
-    }
-}
-
-impl EntityQuery {
-    /// The ids of the matching entities, in id order.
-    pub fn matches(&self, world: &dyn View) -> Result<Vec<String>, String> {
-        let q = Query {
-            kind: self.kind.clone(),
-            at: self.at.clone(),
-            ..Query::default()
-        };
-        let found = world.find(&q).map_err(|e| e.to_string())?;
-        let mut ids: Vec<String> = found
-            .into_iter()
-            .filter(|e| {
-                self.attributes
-                    .iter()
-                    .all(|(n, v)| e.attribute(n).is_some_and(|a| same(a, v)))
-                    && self.held.is_none_or(|h| {
-                        h != world.relations(Some(HOLDING), None, Some(&e.id)).is_empty()
-                    })
-            })
-            .map(|e| e.id.clone())
-            .collect();
-        ids.sort();
-        Ok(ids)
-    }
-}
-
-/// Attribute equality, numbers compared by value (`1` matches `1.0`).
-fn same(a: &Value, b: &Value) -> bool {
-    let num = |v: &Value| match v {
-        Value::Int(i) => Some(*i as f64),
-        Value::Number(x) => Some(*x),
-        _ => None,
-    };
-    match (num(a), num(b)) {
-        (Some(x), Some(y)) => x == y,
-        _ => a == b,
-    }
-}
-
 /// The 1-based line of byte `offset` in `text`.
 pub fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
-}
-
-fn attribute_value(v: &toml::Value) -> Option<Value> {
-    Some(match v {
-        toml::Value::Boolean(b) => Value::Bool(*b),
-        toml::Value::Integer(i) => Value::Int(*i),
-        toml::Value::Float(x) => Value::Number(*x),
-        toml::Value::String(s) => Value::Text(s.clone()),
-        _ => return None,
-    })
 }
 
 /// A `[[step]]` table as toml reads it, with spans for line numbers.
@@ -165,12 +163,21 @@ pub fn parse_step(
     index: usize,
     table: &StepTable,
 ) -> Result<Step, TaskError> {
-    let i = index;
+    parse_call(text, path, (index + 1).to_string(), table)
+}
+
+/// Reads a skill call whose place in the file is `number`.
+fn parse_call(
+    text: &str,
+    path: &Path,
+    number: String,
+    table: &StepTable,
+) -> Result<Step, TaskError> {
     let line = line_of(text, table.span().start);
     let err = |line: usize, skill: &str, message: String| TaskError::Step {
         path: path.to_path_buf(),
         line,
-        step: i + 1,
+        step: number.clone(),
         skill: skill.to_string(),
         message,
     };
@@ -178,7 +185,11 @@ pub fn parse_step(
         Some(toml::Value::String(s)) => s.clone(),
         Some(_) => return Err(err(line, "?", "`skill` must be a skill name".into())),
         None => {
-            return Err(err(line, "?", "missing `skill = \"name\"`".into()));
+            return Err(err(
+                line,
+                "?",
+                "missing `skill = \"name\"` (or `foreach`, `if`, `repeat-until`)".into(),
+            ));
         }
     };
     let mut args = Vec::new();
@@ -189,50 +200,22 @@ pub fn parse_step(
         let vline = line_of(text, value.span().start);
         let spec = match value.get_ref() {
             toml::Value::String(id) if id == "?" => ArgSpec::Open,
+            toml::Value::String(v) if v.starts_with('?') => {
+                let var = &v[1..];
+                if !is_pddl_name(var) {
+                    return Err(err(
+                        vline,
+                        &skill,
+                        format!("`{name}` = \"{v}\": a loop variable is `?` and a name"),
+                    ));
+                }
+                ArgSpec::Var(var.to_string())
+            }
             toml::Value::String(id) => ArgSpec::Entity(id.clone()),
             toml::Value::Float(x) => ArgSpec::Number(*x),
             toml::Value::Integer(n) => ArgSpec::Number(*n as f64),
             toml::Value::Table(t) => {
-                let mut q = EntityQuery {
-                    kind: None,
-                    at: None,
-                    held: None,
-                    attributes: Vec::new(),
-                };
-                for (k, v) in t {
-                    match (k.as_str(), v) {
-                        ("kind", toml::Value::String(s)) => q.kind = Some(s.clone()),
-                        ("at", toml::Value::String(s)) => q.at = Some(s.clone()),
-                        ("held", toml::Value::Boolean(b)) => q.held = Some(*b),
-                        ("held", _) => {
-                            return Err(err(
-                                vline,
-                                &skill,
-                                format!("`{name}.held` must be true or false"),
-                            ));
-                        }
-                        ("kind" | "at", _) => {
-                            return Err(err(
-                                vline,
-                                &skill,
-                                format!("`{name}.{k}` must be a string"),
-                            ));
-                        }
-                        _ => match attribute_value(v) {
-                            Some(a) => q.attributes.push((k.clone(), a)),
-                            None => {
-                                return Err(err(
-                                    vline,
-                                    &skill,
-                                    format!(
-                                        "`{name}.{k}`: an attribute must be a boolean, number or string"
-                                    ),
-                                ));
-                            }
-                        },
-                    }
-                }
-                ArgSpec::Query(q)
+                ArgSpec::Query(EntityQuery::from_table(name, t).map_err(|m| err(vline, &skill, m))?)
             }
             other => {
                 return Err(err(
@@ -247,7 +230,270 @@ pub fn parse_step(
         };
         args.push((name.clone(), spec));
     }
-    Ok(Step { skill, args, line })
+    Ok(Step {
+        skill,
+        args,
+        line,
+        number,
+    })
+}
+
+/// The keys of control-flow steps.
+const FLOW_KEYS: [&str; 3] = ["foreach", "if", "repeat-until"];
+
+/// Reads the tables of one step list; `prefix` is the list's place ("" at the top,
+/// "3." in step 3's body).
+fn parse_nodes(
+    text: &str,
+    path: &Path,
+    tables: &[Table],
+    prefix: &str,
+) -> Result<Vec<Node>, TaskError> {
+    tables
+        .iter()
+        .enumerate()
+        .map(|(i, t)| parse_node(text, path, t, format!("{prefix}{}", i + 1)))
+        .collect()
+}
+
+fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<Node, TaskError> {
+    let line = line_of(text, table.span().start);
+    let map = table.get_ref();
+    let flow: Vec<&str> = FLOW_KEYS
+        .into_iter()
+        .filter(|k| map.contains_key(*k))
+        .collect();
+    let keyword = match (flow.as_slice(), map.contains_key("skill")) {
+        ([], _) => {
+            // A skill call: its own keys keep their spans; nested values need none.
+            let plain: BTreeMap<String, Spanned<toml::Value>> = map
+                .iter()
+                .map(|(k, v)| (k.clone(), Spanned::new(v.span(), v.get_ref().to_value())))
+                .collect();
+            if let Some(k) = ["do", "then", "else", "as", "max"]
+                .into_iter()
+                .find(|k| map.contains_key(*k))
+            {
+                return Err(TaskError::Step {
+                    path: path.to_path_buf(),
+                    line,
+                    step: number,
+                    skill: match map.get("skill").map(|v| v.get_ref()) {
+                        Some(Entry::Scalar(toml::Value::String(s))) => s.clone(),
+                        _ => "?".into(),
+                    },
+                    message: format!(
+                        "`{k}` belongs to a `foreach`, `if` or `repeat-until` step, and this step has none"
+                    ),
+                });
+            }
+            let call = Spanned::new(table.span(), plain);
+            return Ok(Node::Step(parse_call(text, path, number, &call)?));
+        }
+        ([k], false) => *k,
+        _ => {
+            return Err(TaskError::Step {
+                path: path.to_path_buf(),
+                line,
+                step: number,
+                skill: flow.first().copied().unwrap_or("skill").into(),
+                message: format!(
+                    "this step has {}: a step is one of a skill call (`skill`), `foreach`, `if` or `repeat-until`",
+                    flow.iter()
+                        .copied()
+                        .chain(map.contains_key("skill").then_some("skill"))
+                        .map(|k| format!("`{k}`"))
+                        .collect::<Vec<_>>()
+                        .join(" and ")
+                ),
+            });
+        }
+    };
+    let err = |line: usize, message: String| TaskError::Step {
+        path: path.to_path_buf(),
+        line,
+        step: number.clone(),
+        skill: keyword.to_string(),
+        message,
+    };
+    let allowed: &[&str] = match keyword {
+        "foreach" => &["foreach", "as", "do"],
+        "if" => &["if", "then", "else"],
+        _ => &["repeat-until", "max", "do"],
+    };
+    if let Some(k) = map.keys().find(|k| !allowed.contains(&k.as_str())) {
+        return Err(err(
+            line_of(text, map[k].span().start),
+            format!(
+                "unknown key `{k}` in a `{keyword}` step (it takes {})",
+                allowed
+                    .iter()
+                    .map(|a| format!("`{a}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ));
+    }
+    // A nested step list: `[[step.do]]` tables.
+    let body = |key: &str, required: bool| -> Result<Vec<Node>, TaskError> {
+        let Some(v) = map.get(key) else {
+            if required {
+                return Err(err(
+                    line,
+                    format!("missing its steps: add `[[step.{key}]]` tables after it"),
+                ));
+            }
+            return Ok(Vec::new());
+        };
+        let vline = line_of(text, v.span().start);
+        let Entry::Array(items) = v.get_ref() else {
+            return Err(err(
+                vline,
+                format!(
+                    "`{key}` must be `[[step.{key}]]` tables, not a {}",
+                    v.get_ref().type_str()
+                ),
+            ));
+        };
+        if items.is_empty() && required {
+            return Err(err(vline, format!("`{key}` has no steps")));
+        }
+        let tables = items
+            .iter()
+            .map(|i| match i.get_ref() {
+                Entry::Table(t) => Ok(Spanned::new(i.span(), t.clone())),
+                other => Err(err(
+                    line_of(text, i.span().start),
+                    format!(
+                        "`{key}` must be `[[step.{key}]]` tables, not a list of {}s",
+                        other.type_str()
+                    ),
+                )),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let prefix = match key {
+            "do" => format!("{number}."),
+            other => format!("{number}.{other}."),
+        };
+        parse_nodes(text, path, &tables, &prefix)
+    };
+    let condition = |key: &str| -> Result<TaskCondition, TaskError> {
+        let v = &map[key];
+        let vline = line_of(text, v.span().start);
+        let Entry::Scalar(toml::Value::String(source)) = v.get_ref() else {
+            return Err(err(
+                vline,
+                format!(
+                    "`{key}` is a {}: give a condition, e.g. \"(empty BOX-1)\"",
+                    v.get_ref().type_str()
+                ),
+            ));
+        };
+        let condition = parse_condition(source).map_err(|e| err(vline, format!("`{key}`: {e}")))?;
+        Ok(TaskCondition {
+            source: source.trim().to_string(),
+            condition,
+        })
+    };
+    Ok(match keyword {
+        "foreach" => {
+            let q = &map["foreach"];
+            let qline = line_of(text, q.span().start);
+            let query = match q.get_ref().to_value() {
+                toml::Value::Table(t) => {
+                    EntityQuery::from_table("foreach", &t).map_err(|m| err(qline, m))?
+                }
+                other => {
+                    return Err(err(
+                        qline,
+                        format!(
+                            "`foreach` is a {}: give a query table, e.g. {{ kind = \"box\", at = \"SHELF-1\" }}",
+                            other.type_str()
+                        ),
+                    ));
+                }
+            };
+            let var = match map.get("as").map(|v| v.get_ref()) {
+                Some(Entry::Scalar(toml::Value::String(s))) => {
+                    let name = s.strip_prefix('?').unwrap_or(s);
+                    if !is_pddl_name(name) {
+                        return Err(err(
+                            line_of(text, map["as"].span().start),
+                            format!("`as` = \"{s}\" is not a name (letters, digits, `-`)"),
+                        ));
+                    }
+                    name.to_string()
+                }
+                Some(_) => {
+                    return Err(err(
+                        line_of(text, map["as"].span().start),
+                        "`as` must be a name, e.g. \"box\"".into(),
+                    ));
+                }
+                None => {
+                    return Err(err(
+                        line,
+                        "missing `as = \"name\"`: the variable its steps use as \"?name\"".into(),
+                    ));
+                }
+            };
+            Node::Foreach(Foreach {
+                var,
+                query,
+                body: body("do", true)?,
+                line,
+                number,
+            })
+        }
+        "if" => Node::If(If {
+            condition: condition("if")?,
+            then: body("then", true)?,
+            otherwise: body("else", false)?,
+            line,
+            number,
+        }),
+        _ => {
+            let max = match map.get("max").map(|v| (v.span(), v.get_ref())) {
+                Some((_, Entry::Scalar(toml::Value::Integer(n))))
+                    if (1..=MAX_REPEAT as i64).contains(n) =>
+                {
+                    *n as u64
+                }
+                Some((span, _)) => {
+                    return Err(err(
+                        line_of(text, span.start),
+                        format!("`max` must be a whole number from 1 to {MAX_REPEAT}"),
+                    ));
+                }
+                None => {
+                    return Err(err(
+                        line,
+                        "missing `max = N`, the most passes: a loop without a bound might never end"
+                            .into(),
+                    ));
+                }
+            };
+            Node::Repeat(Repeat {
+                until: condition("repeat-until")?,
+                max,
+                body: body("do", true)?,
+                line,
+                number,
+            })
+        }
+    })
+}
+
+impl Node {
+    /// Its place in the file (see [`Step::number`]).
+    pub fn number(&self) -> &str {
+        match self {
+            Node::Step(s) => &s.number,
+            Node::Foreach(f) => &f.number,
+            Node::If(i) => &i.number,
+            Node::Repeat(r) => &r.number,
+        }
+    }
 }
 
 impl Task {
@@ -261,8 +507,8 @@ impl Task {
     }
 
     /// Parses task text; `path` names it in errors. Checks the form of every step (a
-    /// skill name, values of a usable type); [`Task::check`] checks them against skills
-    /// and the world.
+    /// skill name, values of a usable type, well-formed control flow); [`Task::check`]
+    /// checks them against skills and the world.
     pub fn parse(text: &str, path: &Path) -> Result<Task, TaskError> {
         let file: File = toml::from_str(text).map_err(|e| TaskError::Syntax {
             path: path.to_path_buf(),
@@ -274,121 +520,19 @@ impl Task {
                 message: "the task has no `[[step]]`".into(),
             });
         }
-        let steps = file
-            .steps
-            .iter()
-            .enumerate()
-            .map(|(i, table)| parse_step(text, path, i, table))
-            .collect::<Result<Vec<_>, _>>()?;
         Ok(Task {
             name: file.name,
             description: file.description,
             world: file.world,
-            steps,
+            steps: parse_nodes(text, path, &file.steps, "")?,
             path: path.to_path_buf(),
         })
     }
 
-    /// Checks every step against the skill library and the world model the task starts
-    /// from: the skill is loaded, every parameter is given exactly once with a value of
-    /// its type, entity ids exist with a fitting kind, queries name known kinds and
-    /// locations.
-    pub fn check(&self, library: &Library, world: &dyn View) -> Result<(), TaskError> {
-        for (i, step) in self.steps.iter().enumerate() {
-            let err = |message: String| TaskError::Step {
-                path: self.path.clone(),
-                line: step.line,
-                step: i + 1,
-                skill: step.skill.clone(),
-                message,
-            };
-            let Some(skill) = library.get(&step.skill) else {
-                return Err(err(format!(
-                    "no skill `{}` is loaded (loaded: {})",
-                    step.skill,
-                    library.names().join(", ")
-                )));
-            };
-            let params = &skill.descriptor().descriptor.parameters;
-            for (name, _) in &step.args {
-                if !params.iter().any(|p| &p.name == name) {
-                    let names: Vec<_> = params.iter().map(|p| p.name.as_str()).collect();
-                    return Err(err(format!(
-                        "`{}` has no parameter `{name}` (parameters: {})",
-                        step.skill,
-                        names.join(", ")
-                    )));
-                }
-            }
-            for p in params {
-                let Some((_, spec)) = step.args.iter().find(|(n, _)| n == &p.name) else {
-                    return Err(err(format!(
-                        "missing `{}` ({}: {})",
-                        p.name, p.type_name, p.description
-                    )));
-                };
-                let number = p.type_name == NUMBER_TYPE;
-                match spec {
-                    ArgSpec::Open if number => {
-                        return Err(err(format!(
-                            "`{}` is a number and cannot be left open",
-                            p.name
-                        )));
-                    }
-                    ArgSpec::Open => {}
-                    ArgSpec::Number(x) if number && x.is_finite() => {}
-                    ArgSpec::Number(x) if number => {
-                        return Err(err(format!("`{}` = {x} is not finite", p.name)));
-                    }
-                    _ if number => {
-                        return Err(err(format!("`{}` must be a number", p.name)));
-                    }
-                    ArgSpec::Number(_) => {
-                        return Err(err(format!(
-                            "`{}` must be an entity of kind `{}`, not a number",
-                            p.name, p.type_name
-                        )));
-                    }
-                    ArgSpec::Entity(id) => match world.get(id) {
-                        None => {
-                            return Err(err(format!(
-                                "`{}`: no entity `{id}` in the world model",
-                                p.name
-                            )));
-                        }
-                        Some(e) if !world.kinds().is_a(&e.kind, &p.type_name) => {
-                            return Err(err(format!(
-                                "`{}`: `{id}` is a `{}`, not a `{}`",
-                                p.name, e.kind, p.type_name
-                            )));
-                        }
-                        Some(_) => {}
-                    },
-                    ArgSpec::Query(q) => {
-                        if let Some(k) = &q.kind {
-                            if !world.kinds().contains(k) {
-                                return Err(err(format!("`{}`: unknown kind `{k}`", p.name)));
-                            }
-                            if !world.kinds().is_a(k, &p.type_name) {
-                                return Err(err(format!(
-                                    "`{}`: a `{k}` is not a `{}`",
-                                    p.name, p.type_name
-                                )));
-                            }
-                        }
-                        if let Some(at) = &q.at
-                            && world.get(at).is_none()
-                        {
-                            return Err(err(format!(
-                                "`{}`: no location `{at}` in the world model",
-                                p.name
-                            )));
-                        }
-                    }
-                }
-            }
-        }
-        Ok(())
+    /// Whether every step is a plain skill call (no control flow): then the steps run
+    /// exactly once each, in order.
+    pub fn is_linear(&self) -> bool {
+        self.steps.iter().all(|n| matches!(n, Node::Step(_)))
     }
 }
 

@@ -1,6 +1,7 @@
-//! Programmed tasks: an ordered list of skill calls, written by a person in a TOML task
-//! file, checked against the skill library and the world model before anything runs,
-//! then executed skill by skill with a report of every step.
+//! Programmed tasks: skill calls written by a person in a TOML task file, in order or
+//! under control flow (`foreach` over a query, `if`/`else`, `repeat-until` with a bound),
+//! checked against the skill library and the world model before anything runs, then
+//! executed skill by skill with a report of every step and every pass.
 //!
 //! ```toml
 //! name = "kanban"
@@ -17,6 +18,9 @@
 
 #![deny(missing_docs)]
 
+mod check;
+mod condition;
+mod entry;
 mod error;
 mod file;
 mod goal_check;
@@ -24,11 +28,16 @@ mod library;
 mod look;
 mod monitor;
 mod open;
+mod query;
 mod run;
 
 pub use error::TaskError;
-pub use file::{ArgSpec, EntityQuery, Step, StepTable, Task, line_of, parse_step};
+pub use file::{
+    ArgSpec, Foreach, If, MAX_REPEAT, Node, Repeat, Step, StepTable, Task, TaskCondition, line_of,
+    parse_step,
+};
 pub use library::{Library, Rejected, SkillSource};
 pub use look::LOOK_RADIUS;
 pub use monitor::{Decision, GoalReport, MAX_TRIES, MonitorOptions, run_goal, run_goal_from};
+pub use query::EntityQuery;
 pub use run::{Progress, StepReport, StepResult, TaskReport, run, run_until};

@@ -3,22 +3,28 @@
 //! the one with which most of the following steps replay in the planning model wins (the
 //! first in id order on ties).
 
-use crate::file::{ArgSpec, Task};
+use crate::condition::Env;
+use crate::file::{ArgSpec, Node, Step};
 use crate::library::Library;
 use skillhost_planning::{Domain, PlanStep, Problem, bindings, replay};
 use skillhost_runtime::{ArgValue, Argument, Context};
 
-/// The following steps that can be replayed in the model: those whose arguments are all
-/// entity ids, up to the first that is not.
-fn lookahead(task: &Task, after: usize) -> Vec<PlanStep> {
-    task.steps[after + 1..]
-        .iter()
-        .map_while(|s| {
+/// The following steps that can be replayed in the model: skill calls whose arguments
+/// are all entity ids (or loop variables bound in `env`), up to the first that is not.
+fn lookahead(rest: &[Node], env: &Env) -> Vec<PlanStep> {
+    rest.iter()
+        .map_while(|n| {
+            let Node::Step(s) = n else { return None };
             let args: Option<Vec<(String, String)>> = s
                 .args
                 .iter()
                 .map(|(n, a)| match a {
                     ArgSpec::Entity(id) => Some((n.clone(), id.clone())),
+                    ArgSpec::Var(v) => env
+                        .iter()
+                        .rev()
+                        .find(|(name, _)| name == v)
+                        .map(|(_, id)| (n.clone(), id.clone())),
                     _ => None,
                 })
                 .collect();
@@ -31,16 +37,17 @@ fn lookahead(task: &Task, after: usize) -> Vec<PlanStep> {
         .collect()
 }
 
-/// Binds the open parameters of step `index` of `task` (its other arguments resolved to
-/// `given`); the complete arguments and a line saying what was chosen and why.
+/// Binds the open parameters of `step` (its other arguments resolved to `given`; `rest`
+/// are the steps after it in its list, `env` the loop variables bound now); the complete
+/// arguments and a line saying what was chosen and why.
 pub(crate) fn bind(
     library: &Library,
     ctx: &Context,
-    task: &Task,
-    index: usize,
+    step: &Step,
+    rest: &[Node],
+    env: &Env,
     given: &[Argument],
 ) -> Result<(Vec<Argument>, String), String> {
-    let step = &task.steps[index];
     let problem = {
         let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
         Problem::from_world(&*world).map_err(|e| e.to_string())?
@@ -80,7 +87,7 @@ pub(crate) fn bind(
             step.skill
         ));
     }
-    let rest = lookahead(task, index);
+    let rest = lookahead(rest, env);
     let mut scored: Vec<(usize, Vec<(String, String)>)> = candidates
         .into_iter()
         .map(|c| {
