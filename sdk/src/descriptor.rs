@@ -23,6 +23,7 @@ pub struct Descriptor {
     summary: String,
     params: Vec<Param>,
     preconditions: String,
+    holds: Vec<String>,
     effects: String,
     cost: String,
     capabilities: Vec<Capability>,
@@ -37,6 +38,7 @@ impl Descriptor {
             summary: summary.into(),
             params: Vec::new(),
             preconditions: "(and)".into(),
+            holds: Vec::new(),
             effects: "(and)".into(),
             cost: "1".into(),
             capabilities: Vec::new(),
@@ -56,6 +58,16 @@ impl Descriptor {
     /// Sets the declarative preconditions (a condition expression).
     pub fn preconditions(mut self, condition: &str) -> Descriptor {
         self.preconditions = condition.into();
+        self
+    }
+
+    /// Adds a hold condition: a condition that must stay true while the skill runs,
+    /// e.g. `(imply (holding ?object) (grasping))` ("what it holds stays in the
+    /// gripper"). The host checks it before `execute` and after every arm and base
+    /// motion, and ends the skill with "hold condition failed" where it breaks. It goes
+    /// into the descriptor's preconditions as `(over all CONDITION)`.
+    pub fn holds(mut self, condition: &str) -> Descriptor {
+        self.holds.push(condition.into());
         self
     }
 
@@ -91,7 +103,16 @@ impl Descriptor {
                     description: p.description,
                 })
                 .collect(),
-            preconditions: self.preconditions,
+            preconditions: if self.holds.is_empty() {
+                self.preconditions
+            } else {
+                let holds: Vec<String> = self
+                    .holds
+                    .iter()
+                    .map(|h| format!("(over all {h})"))
+                    .collect();
+                format!("(and {} {})", self.preconditions, holds.join(" "))
+            },
             effects: self.effects,
             cost: self.cost,
             capabilities: self.capabilities,

@@ -78,7 +78,7 @@ fn a_component_of_another_world_is_rejected() {
     match &err {
         LoadError::WrongWorld { expected, found } => {
             assert!(
-                expected.starts_with("skillhost:skill/skill@0.1.1"),
+                expected.starts_with("skillhost:skill/skill@0.1.2"),
                 "{expected}"
             );
             assert!(found.contains("wasi:cli/run"), "{found}");

@@ -5,6 +5,7 @@ mod bounds;
 mod conformance;
 mod control_flow;
 mod docs;
+mod holds;
 mod hostile;
 mod kanban;
 mod loading;

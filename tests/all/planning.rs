@@ -277,10 +277,24 @@ fn the_monitor_replans_when_the_box_is_taken_from_the_gripper_while_driving() {
                 .any(|d| matches!(d, Decision::Corrected { what } if what.contains("not held"))),
             "{profile}"
         );
-        // Published (PR2-like domain): 9 skills.
+        // The drive's hold condition ("what it carries stays in the gripper") catches
+        // the loss where it happens, during the drive, not at the feeder afterwards.
+        let failed = r.decisions.iter().find_map(|d| match d {
+            Decision::Step(s) if !s.succeeded() => Some(s.summary()),
+            _ => None,
+        });
+        let failed = failed.unwrap_or_default();
+        assert!(
+            failed.contains("hold condition failed")
+                && failed.contains("(grasping) is false")
+                && failed.contains("after base.navigate-to"),
+            "{profile}: {failed}"
+        );
+        // Published (PR2-like domain): 9 skills, one of them the unload that found the
+        // gripper empty; here the drive stops instead and that unload never starts.
         assert_eq!(
             r.skills_executed,
-            if profile == "pr2" { 9 } else { 8 },
+            if profile == "pr2" { 8 } else { 7 },
             "{profile}"
         );
         assert_eq!(

@@ -38,6 +38,11 @@ fn released_wit_versions_are_frozen() {
         "7e86eb51723279b86f095f8f7eea894857976c9244bdbcced4efe0ee2c5eed4a",
         "wit/released/0.1.0 changed"
     );
+    assert_eq!(
+        digest_of("0.1.1"),
+        "b3e67c1b759d380b580400f8fe2e8f8df6e0746b081f5ecbb4fce7d25c80cc67",
+        "wit/released/0.1.1 changed"
+    );
 }
 
 #[test]

@@ -26,12 +26,12 @@ fn inspect_prints_descriptor_capabilities_imports_and_size() {
     );
     assert!(stdout.contains("requires:      arm, gripper"), "{stdout}");
     assert!(
-        stdout.contains("skillhost:skill/perception@0.1.1"),
+        stdout.contains("skillhost:skill/perception@0.1.2"),
         "{stdout}"
     );
     assert!(stdout.contains("KiB"), "{stdout}");
     assert!(
-        stdout.contains("built against: skillhost:skill@0.1.1"),
+        stdout.contains("built against: skillhost:skill@0.1.2"),
         "{stdout}"
     );
     // A skill built against the frozen 0.1.0 says so, and its imports carry 0.1.0.
@@ -454,7 +454,8 @@ fn plan_prints_an_ipc_plan_and_executes_it_with_replanning() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["succeeded"], true);
     assert_eq!(v["replans"], 1);
-    assert_eq!(v["skills_executed"], 9);
+    // The drive's hold condition stops it when the box is taken (docs/skills.md).
+    assert_eq!(v["skills_executed"], 8);
     // Random faults from a file: every drive fails once in a while, every grasp slips
     // sometimes; the monitor still reaches the goal, and a bad file is named.
     let faults = dir.join("faults.toml");

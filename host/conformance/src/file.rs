@@ -34,6 +34,8 @@ struct CaseSpec {
     held: Option<toml::Value>,
     #[serde(default)]
     at: BTreeMap<String, String>,
+    #[serde(default)]
+    disturbance: Vec<skillhost_sim::disturbance::Disturbance>,
 }
 
 fn one() -> u64 {
@@ -65,6 +67,8 @@ pub enum Expect {
     Precondition,
     /// A step of execution fails.
     Execution,
+    /// A hold condition breaks while the skill runs.
+    Hold,
     /// A postcondition fails.
     Postcondition,
     /// The host stops the guest (time, memory, trap).
@@ -73,12 +77,13 @@ pub enum Expect {
 
 impl Expect {
     /// All, with their file names.
-    pub const ALL: [(&'static str, Expect); 7] = [
+    pub const ALL: [(&'static str, Expect); 8] = [
         ("success", Expect::Success),
         ("rejected", Expect::Rejected),
         ("missing-capabilities", Expect::MissingCapabilities),
         ("precondition", Expect::Precondition),
         ("execution", Expect::Execution),
+        ("hold", Expect::Hold),
         ("postcondition", Expect::Postcondition),
         ("aborted", Expect::Aborted),
     ];
@@ -130,6 +135,9 @@ pub struct Case {
     pub reason: Option<String>,
     /// What must hold afterwards.
     pub checks: Vec<Check>,
+    /// What happens to the simulated world during the case (as in a `--disturb` file).
+    #[serde(skip)]
+    pub disturbances: Vec<skillhost_sim::disturbance::Disturbance>,
     /// Line of the case in the file.
     pub line: usize,
 }
@@ -228,6 +236,7 @@ impl Suite {
                 expect,
                 reason: c.reason.clone(),
                 checks,
+                disturbances: c.disturbance.clone(),
                 line,
             });
         }

@@ -56,6 +56,7 @@ fn kind_of(outcome: &Outcome) -> Expect {
         Outcome::MissingCapabilities { .. } => Expect::MissingCapabilities,
         Outcome::PreconditionsFailed { .. } => Expect::Precondition,
         Outcome::StepFailed { .. } => Expect::Execution,
+        Outcome::HoldFailed { .. } => Expect::Hold,
         Outcome::PostconditionsFailed { .. } => Expect::Postcondition,
         Outcome::Aborted { .. } => Expect::Aborted,
     }
@@ -159,11 +160,10 @@ fn run_into(
         (Ok(s), Ok(p)) => (s, Arc::new(p)),
         (Err(e), _) | (_, Err(e)) => return Verdict::Error(e),
     };
-    let sim = Arc::new(Mutex::new(SimRobot::new(
-        profile.clone(),
-        &scenario,
-        case.seed,
-    )));
+    let sim = Arc::new(Mutex::new(
+        SimRobot::new(profile.clone(), &scenario, case.seed)
+            .with_disturbances(case.disturbances.clone()),
+    ));
     let ctx = Context {
         world: Arc::new(RwLock::new(scenario.world_model(&profile))),
         robot: sim.clone(),

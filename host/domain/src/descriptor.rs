@@ -3,7 +3,7 @@
 use crate::ast::{Condition, Effect, NumExpr};
 use crate::check::{Checker, Scope};
 use crate::error::DescriptorError;
-use crate::parse::{is_kebab, parse_condition, parse_effect, parse_num_expr};
+use crate::parse::{is_kebab, parse_effect, parse_num_expr, parse_preconditions};
 use crate::vocabulary::Vocabulary;
 use serde::{Deserialize, Serialize};
 use skillhost_world::Kinds;
@@ -61,8 +61,12 @@ pub struct CheckedDescriptor {
     pub descriptor: Descriptor,
     /// The parsed version.
     pub version: semver::Version,
-    /// Parsed preconditions.
+    /// Parsed preconditions, checked before the skill runs (without the hold
+    /// conditions).
     pub preconditions: Condition,
+    /// Hold conditions, `(over all C)` in the preconditions: what must stay true while
+    /// the skill runs; the host checks them before execution and after every motion.
+    pub holds: Vec<Condition>,
     /// Parsed effects.
     pub effects: Effect,
     /// Parsed cost.
@@ -79,6 +83,17 @@ fn field(field: impl Into<String>, message: impl Into<String>) -> DescriptorErro
         field: field.into(),
         message: message.into(),
     }
+}
+
+/// The predicate the host senses for hold conditions instead of reading the model.
+const SENSED: &str = "grasping";
+
+/// Whether `name` is read or changed by any of `conditions` or `effect`.
+fn mentions(name: &str, conditions: &[&Condition], effect: &Effect) -> bool {
+    let mut used = std::collections::BTreeSet::new();
+    conditions.iter().for_each(|c| c.symbols(&mut used));
+    effect.symbols(&mut used);
+    used.contains(name)
 }
 
 impl Descriptor {
@@ -166,14 +181,18 @@ impl Descriptor {
             }
         }
         let expr = |f: &'static str| move |error| DescriptorError::Expression { field: f, error };
-        let pre = parse_condition(&self.preconditions).map_err(expr("preconditions"))?;
-        Checker {
+        let (pre, holds) =
+            parse_preconditions(&self.preconditions).map_err(expr("preconditions"))?;
+        let checker = Checker {
             vocab,
             kinds,
             src: &self.preconditions,
+        };
+        for c in std::iter::once(&pre).chain(&holds) {
+            checker
+                .condition(c, &mut scope)
+                .map_err(expr("preconditions"))?;
         }
-        .condition(&pre, &mut scope)
-        .map_err(expr("preconditions"))?;
         let eff = parse_effect(&self.effects).map_err(expr("effects"))?;
         Checker {
             vocab,
@@ -182,6 +201,15 @@ impl Descriptor {
         }
         .effect(&eff, &mut scope)
         .map_err(expr("effects"))?;
+        if mentions(SENSED, &[&pre], &eff) {
+            return Err(field(
+                "preconditions",
+                format!(
+                    "`({SENSED})` is read from the gripper while the skill runs: use it only \
+                     in a hold condition, `(over all …)`"
+                ),
+            ));
+        }
         let cost = parse_num_expr(&self.cost).map_err(expr("cost"))?;
         Checker {
             vocab,
@@ -199,6 +227,7 @@ impl Descriptor {
             descriptor: self.clone(),
             version,
             preconditions: pre,
+            holds,
             effects: eff,
             cost,
         })
@@ -291,6 +320,30 @@ mod tests {
         assert!(err(d.clone()).contains("`?b` is not a parameter"));
         d.preconditions = "(forall (?b - boxx) (empty ?b))".into();
         assert!(err(d).contains("unknown kind `boxx`"));
+    }
+
+    #[test]
+    fn hold_conditions_are_split_from_the_preconditions_and_checked() {
+        let mut d = pick();
+        d.preconditions =
+            "(and (robot-at ?from) (over all (imply (holding ?object) (grasping))))".into();
+        let c = d
+            .validate(&Vocabulary::default(), &Kinds::default())
+            .unwrap();
+        assert_eq!(c.preconditions.to_string(), "(and (robot-at ?from))");
+        assert_eq!(c.holds.len(), 1);
+        assert_eq!(
+            c.holds[0].to_string(),
+            "(imply (holding ?object) (grasping))"
+        );
+        d.preconditions = "(over all (holding ?thing))".into();
+        assert!(err(d.clone()).contains("`?thing` is not a parameter"));
+        d.preconditions = "(over (holding ?object))".into();
+        assert!(err(d.clone()).contains("`(over all CONDITION)`"));
+        d.preconditions = "(not (over all (holding ?object)))".into();
+        assert!(err(d.clone()).contains("only be a top-level part"));
+        d.preconditions = "(and (grasping))".into();
+        assert!(err(d).contains("only in a hold condition"));
     }
 
     #[test]

@@ -30,18 +30,23 @@
 #![deny(missing_docs)]
 
 mod ast;
+mod bind;
 mod check;
 mod descriptor;
 mod error;
 mod parse;
 mod pddl;
 mod sexp;
+mod symbols;
 mod vocabulary;
 
 pub use ast::{Atom, CmpOp, Condition, Effect, NumExpr, NumOp, Term, TypedVar, UpdateOp};
+pub use bind::Bindings;
 pub use descriptor::{CheckedDescriptor, Descriptor, NUMBER_TYPE, Parameter};
 pub use error::{DescriptorError, SyntaxError};
-pub use parse::{OBJECT_TYPE, is_pddl_name, parse_condition, parse_effect, parse_num_expr};
+pub use parse::{
+    OBJECT_TYPE, is_pddl_name, parse_condition, parse_effect, parse_num_expr, parse_preconditions,
+};
 pub use pddl::PddlReader;
 pub use sexp::{MAX_DEPTH, Sexp, read as read_sexp};
 pub use vocabulary::{Signature, TOTAL_COST, Vocabulary};

@@ -9,6 +9,38 @@ pub fn parse_condition(src: &str) -> Result<Condition, SyntaxError> {
     Parser { src, pddl: false }.condition(&read(src)?)
 }
 
+/// Parses a skill's preconditions: a condition whose top-level parts may include hold
+/// conditions, `(over all C)` (PDDL 2.1's notation for what must hold while an action
+/// runs). Returns the condition checked before the skill runs, without the hold
+/// conditions, and the hold conditions.
+///
+/// ```
+/// let (pre, holds) = skillhost_domain::parse_preconditions(
+///     "(and (robot-at ?l) (over all (imply (holding ?o) (grasping))))").unwrap();
+/// assert_eq!(pre.to_string(), "(and (robot-at ?l))");
+/// assert_eq!(holds[0].to_string(), "(imply (holding ?o) (grasping))");
+/// ```
+pub fn parse_preconditions(src: &str) -> Result<(Condition, Vec<Condition>), SyntaxError> {
+    let p = Parser { src, pddl: false };
+    let root = read(src)?;
+    let parts: Vec<&Sexp> = match p.head(&root) {
+        Some(("and", rest)) => rest.iter().collect(),
+        Some(("over", _)) => vec![&root],
+        _ => return Ok((p.condition(&root)?, Vec::new())),
+    };
+    let (mut pre, mut holds) = (Vec::new(), Vec::new());
+    for part in parts {
+        match p.head(part) {
+            Some(("over", rest)) => match rest {
+                [Sexp::Atom(all, _), body] if all == "all" => holds.push(p.condition(body)?),
+                _ => return Err(p.err(part, "write a hold condition as `(over all CONDITION)`")),
+            },
+            _ => pre.push(p.condition(part)?),
+        }
+    }
+    Ok((Condition::And(pre), holds))
+}
+
 /// Parses an effect, e.g. `(and (holding ?o) (decrease (load ?l) 1))`.
 pub fn parse_effect(src: &str) -> Result<Effect, SyntaxError> {
     Parser { src, pddl: false }.effect(&read(src)?)
@@ -100,6 +132,13 @@ impl Parser<'_> {
                     _ => CmpOp::Eq,
                 };
                 Condition::Compare(op, self.num(&rest[0])?, self.num(&rest[1])?)
+            }
+            "over" => {
+                return Err(self.err(
+                    node,
+                    "`(over all …)`, a hold condition, may only be a top-level part of a \
+                     skill's preconditions",
+                ));
             }
             "when" | "increase" | "decrease" | "assign" | "if" => {
                 return Err(self.err(node, format!("`{head}` is not allowed in a condition")));

@@ -55,6 +55,14 @@ impl Default for Vocabulary {
                 sig(&[], "no holding(robot, _) relation"),
             ),
             (
+                "grasping".into(),
+                sig(
+                    &[],
+                    "the gripper feels an object between its fingers, as the gripper reports \
+                     it while the skill runs; only in hold conditions",
+                ),
+            ),
+            (
                 "empty".into(),
                 sig(&["entity"], "attribute full = false (boxes, feeders)"),
             ),

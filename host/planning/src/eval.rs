@@ -158,6 +158,18 @@ impl Eval<'_> {
                 }
                 other => format!("(not {other}) does not hold"),
             },
+            // The antecedent holds, so the consequent is why.
+            Condition::Imply(a, b) => {
+                let given = match &**a {
+                    Condition::Atom(x) => format!("{} is true", text(x, env)),
+                    Condition::Not(inner) => match &**inner {
+                        Condition::Atom(x) => format!("{} is false", text(x, env)),
+                        other => format!("(not {other}) holds"),
+                    },
+                    other => format!("{other} holds"),
+                };
+                format!("{given}, but {}", self.why_not(env, b))
+            }
             // The first binding for which the body fails.
             Condition::Forall(vars, c) if self.witness(env, vars, c, false) => {
                 let r = self.why_not(env, c);

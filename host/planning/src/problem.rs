@@ -241,6 +241,18 @@ impl Problem {
         Ok(p)
     }
 
+    /// This problem with `(grasping)` as the gripper reports it (the world model has no
+    /// such fact: it is sensed, for hold conditions).
+    pub fn with_grasping(mut self, grasping: bool) -> Problem {
+        let k = key(self.pred("grasping").expect("vocabulary"), &[]);
+        if grasping {
+            self.init.add(k);
+        } else {
+            self.init.delete(k);
+        }
+        self
+    }
+
     /// The index of object `id`.
     pub(crate) fn object(&self, id: &str) -> Option<u16> {
         self.index.get(id).copied()

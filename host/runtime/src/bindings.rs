@@ -1,4 +1,4 @@
-//! Generated bindings for the `skillhost:skill@0.1.1` WIT package, and conversions
+//! Generated bindings for the `skillhost:skill@0.1.2` WIT package, and conversions
 //! between its types and the host's own. Generated types stop at this module.
 
 wasmtime::component::bindgen!({
@@ -18,7 +18,7 @@ pub const PACKAGE: &str = "skillhost:skill";
 /// The version of the WIT package this host implements. Components built against an
 /// earlier version with the same major and minor (0.1.0) load unchanged: the linker
 /// matches names by semver, and minor versions only add (docs/wit-versions.md).
-pub const PACKAGE_VERSION: &str = "0.1.1";
+pub const PACKAGE_VERSION: &str = "0.1.2";
 
 /// Whether a component built against `version` of the WIT package can run on this
 /// host: the same `0.MINOR` (or `MAJOR` from 1.0) and not newer than this host.

@@ -47,6 +47,16 @@ pub(crate) enum HostStop {
     /// A per-execution limit was reached.
     #[error("{0}")]
     Limit(String),
+    /// A hold condition broke during a primitive call.
+    #[error("hold condition failed: {condition}: {reason}")]
+    Hold {
+        /// The bound condition.
+        condition: String,
+        /// Why it does not hold.
+        reason: String,
+        /// The call after which it was found broken.
+        after: String,
+    },
 }
 
 /// The host's coarse clock: the epoch thread's ticks (one every [`crate::exec::TICK`]),

@@ -129,6 +129,17 @@ pub enum Abort {
         /// The guest's panic message, if it printed one.
         panic: Option<String>,
     },
+    /// A hold condition of the skill stopped holding during execution.
+    #[error("hold condition failed: {condition}: {reason} (after {after})")]
+    HoldFailed {
+        /// The condition, bound to the arguments, e.g. `(imply (holding BOX-2) (grasping))`.
+        condition: String,
+        /// Why it does not hold, e.g. `(grasping) is false`.
+        reason: String,
+        /// The primitive call after which it was found broken, e.g.
+        /// `base.navigate-to (primitive call 1)`, or `the start of execution`.
+        after: String,
+    },
     /// The call returned but its changes no longer applied to the world model.
     #[error("world-model changes rejected at commit: {0}")]
     CommitRejected(String),
@@ -194,6 +205,15 @@ pub enum Outcome {
         /// The step and the reason.
         failure: StepFailure,
     },
+    /// A hold condition stopped holding while the skill ran: the host ended it there.
+    HoldFailed {
+        /// The condition, bound to the arguments.
+        condition: String,
+        /// Why it does not hold.
+        reason: String,
+        /// The primitive call after which it broke, or `the start of execution`.
+        after: String,
+    },
     /// Some predicted effects did not hold after execution.
     PostconditionsFailed {
         /// Each failed prediction.
@@ -238,6 +258,14 @@ impl std::fmt::Display for Outcome {
                 write!(f, "preconditions failed: {}", list(failures))
             }
             Outcome::StepFailed { failure } => write!(f, "execution failed at {failure}"),
+            Outcome::HoldFailed {
+                condition,
+                reason,
+                after,
+            } => write!(
+                f,
+                "hold condition failed: {condition}: {reason} (after {after})"
+            ),
             Outcome::PostconditionsFailed { failures } => {
                 write!(f, "postconditions failed: {}", list(failures))
             }
@@ -377,6 +405,15 @@ fn classify(rt: &Runtime, store: &Store<HostState>, e: wasmtime::Error) -> Abort
             HostStop::Limit(message) => Abort::Limit {
                 message: message.clone(),
             },
+            HostStop::Hold {
+                condition,
+                reason,
+                after,
+            } => Abort::HoldFailed {
+                condition: condition.clone(),
+                reason: reason.clone(),
+                after: after.clone(),
+            },
         };
     }
     match e.downcast_ref::<wasmtime::Trap>() {
@@ -444,6 +481,17 @@ fn run_phases(i: &mut Instance<'_>) -> Outcome {
         Ok(Ok(())) => {}
     }
     let Report { summary, values } = match i.execute() {
+        Err(Abort::HoldFailed {
+            condition,
+            reason,
+            after,
+        }) => {
+            return Outcome::HoldFailed {
+                condition,
+                reason,
+                after,
+            };
+        }
         Err(r) => return aborted(Phase::Execute)(r),
         Ok(Err(failure)) => return Outcome::StepFailed { failure },
         Ok(Ok(report)) => report,
@@ -537,6 +585,8 @@ pub struct Instance<'r> {
     args: Vec<guest::Argument>,
     committed: Vec<Change>,
     poisoned: Option<Abort>,
+    /// The skill's hold conditions bound to the arguments, armed while `execute` runs.
+    holds: Option<crate::holds::Holds>,
 }
 
 impl Instance<'_> {
@@ -568,10 +618,25 @@ impl Instance<'_> {
             .map_err(|f| failures(&self.rt.limits, f)))
     }
 
-    /// Calls `execute`; on success returns the summary line and measured values.
+    /// Calls `execute`; on success returns the summary line and measured values. The
+    /// skill's hold conditions are checked first and after every motion it makes; one
+    /// that breaks ends it with [`Abort::HoldFailed`].
     pub fn execute(&mut self) -> Result<Result<Report, StepFailure>, Abort> {
-        Ok(self
-            .call(|g, s, a| g.call_execute(s, a))?
+        if let Some(a) = &self.poisoned {
+            return Err(a.clone());
+        }
+        self.store.data_mut().holds = self.holds.clone();
+        if let Some(b) = self.store.data().broken_hold() {
+            self.store.data_mut().holds = None;
+            return Err(Abort::HoldFailed {
+                condition: b.condition,
+                reason: b.reason,
+                after: "the start of execution".into(),
+            });
+        }
+        let r = self.call(|g, s, a| g.call_execute(s, a));
+        self.store.data_mut().holds = None;
+        Ok(r?
             .map(|r| report(&self.rt.limits, r))
             .map_err(|f| step_failure(&self.rt.limits, f)))
     }
@@ -697,6 +762,7 @@ impl Runtime {
                 store,
                 plugin,
                 world: ctx.world.clone(),
+                holds: crate::holds::Holds::new(skill.descriptor(), &guest_args),
                 args: guest_args,
                 committed: Vec::new(),
                 poisoned: None,

@@ -10,6 +10,7 @@ use crate::bindings::{
 };
 use crate::budget::{Budget, Cancel, HostStop, Ticks};
 use crate::exec::{LogLevel, LogLine, PrimitiveCall};
+use crate::holds::{Broken, Holds};
 use crate::sandbox::{CappedPipe, Captured, Limiter, Limits};
 use crate::scope::Scope;
 use crate::{SharedRobot, SharedWorld};
@@ -44,6 +45,8 @@ pub(crate) struct HostState {
     scope: ScopeState,
     /// What its perception reported, for the write scope (see `scope::Seen`).
     seen: Vec<crate::scope::Seen>,
+    /// The hold conditions checked after motions, while `execute` runs.
+    pub holds: Option<Holds>,
 }
 
 /// The write scope, built at the first write or detection (most calls never need it).
@@ -94,6 +97,7 @@ impl HostState {
             entities_added: 0,
             scope: ScopeState::Unscoped,
             seen: Vec::new(),
+            holds: None,
         }
     }
 
@@ -278,8 +282,28 @@ impl HostState {
             duration,
             error: result.as_ref().err().map(|e| e.to_string()),
         });
+        if crate::holds::can_break(call)
+            && let Some(b) = self.broken_hold()
+        {
+            return Err(stop(HostStop::Hold {
+                condition: b.condition,
+                reason: b.reason,
+                after: format!("{call} (primitive call {})", self.calls.len()),
+            }));
+        }
         self.enter()?;
         Ok(result.map_err(primitive_error_out))
+    }
+
+    /// The first hold condition that no longer holds, if any are being checked.
+    pub fn broken_hold(&self) -> Option<Broken> {
+        let holds = self.holds.as_ref()?;
+        let grasping = self.peek(
+            |r| r.gripper_status().state == rb::GripState::Holding,
+            false,
+        );
+        let world = self.world.read().unwrap_or_else(|p| p.into_inner());
+        holds.broken(&self.tx.view(&world), grasping)
     }
 
     fn peek<R>(&self, f: impl FnOnce(&dyn rb::Robot) -> R, default: R) -> R {

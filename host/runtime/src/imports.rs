@@ -205,12 +205,12 @@ mod tests {
         ));
         // Earlier 0.1 versions load unchanged; later or other lines do not.
         assert_eq!(
-            classify("skillhost:skill/perception@0.1.1"),
+            classify("skillhost:skill/perception@0.1.2"),
             Import::Host {
                 interface: Interface::Perception
             }
         );
-        for refused in ["0.2.0", "0.1.2", "0.0.9", "1.1.0", "0.1", "x"] {
+        for refused in ["0.2.0", "0.1.3", "0.0.9", "1.1.0", "0.1", "x"] {
             assert!(
                 matches!(classify(&format!("skillhost:skill/arm@{refused}")), Import::Other { reason, .. } if reason.contains("built against")),
                 "{refused}"

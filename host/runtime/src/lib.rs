@@ -35,6 +35,7 @@ pub mod cache;
 mod clip;
 mod error;
 mod exec;
+mod holds;
 mod host;
 mod imports;
 mod load;

@@ -2,7 +2,6 @@
 //! anything moves: skills, parameters, entities, kinds, queries, loop variables, the
 //! conditions of `if` and `repeat-until`, and that every `repeat-until` can end.
 
-use crate::condition::{condition_symbols, effect_symbols};
 use crate::error::TaskError;
 use crate::file::{ArgSpec, Foreach, If, Node, Repeat, Step, Task, TaskCondition};
 use crate::library::Library;
@@ -88,7 +87,7 @@ impl Checker<'_> {
         // A body whose skills all declare effects, none of which touches the
         // condition, can never make it hold: the loop would only run into `max`.
         let mut read = BTreeSet::new();
-        condition_symbols(&r.until.condition, &mut read);
+        r.until.condition.symbols(&mut read);
         let mut skills = Vec::new();
         skills_in(&r.body, &mut skills);
         let mut written = BTreeSet::new();
@@ -96,7 +95,7 @@ impl Checker<'_> {
         for s in &skills {
             match self.library.get(s) {
                 Some(skill) if skill.descriptor().effects != Effect::And(Vec::new()) => {
-                    effect_symbols(&skill.descriptor().effects, &mut written);
+                    skill.descriptor().effects.symbols(&mut written);
                 }
                 // A skill without declared effects (a sensing skill) may correct the
                 // model in any way; a missing one is reported below.

@@ -294,19 +294,42 @@ fn lost_items(ctx: &Context, known: &BTreeMap<String, Entity>) -> BTreeMap<Strin
         .collect()
 }
 
-/// Corrects the world model where the robot's own state contradicts it: the model says
-/// the robot holds an item but the gripper holds nothing (it was taken or dropped).
+/// Corrects the world model where the robot's own state contradicts it: the base is
+/// elsewhere than the model has it (a skill stopped after driving, before it recorded
+/// the arrival), or the model says the robot holds an item but the gripper holds
+/// nothing (it was taken or dropped).
 fn reconcile(ctx: &Context) -> Vec<String> {
-    let gripping = {
+    let (gripping, id, base) = {
         let robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
-        robot.gripper_status().state == GripState::Holding
+        (
+            robot.gripper_status().state == GripState::Holding,
+            robot.info().id,
+            robot.base_pose(),
+        )
     };
-    if gripping {
-        return Vec::new();
-    }
-    let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
-    let held: Vec<Relation> = world.relations(Some(HOLDING), None, None);
     let mut out = Vec::new();
+    let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
+    if let Some(modelled) = world.get(&id).map(|e| e.pose) {
+        let off = (modelled.translation.vector - base.translation.vector).norm();
+        let turn = (modelled.rotation.inverse() * base.rotation).angle();
+        let mut tx = ChangeSet::new();
+        if (off > POSE_SLACK.0 || turn > POSE_SLACK.1)
+            && tx
+                .record(&world, Change::SetPose { id, pose: base })
+                .is_ok()
+            && world.commit(&tx).is_ok()
+        {
+            let t = base.translation.vector;
+            out.push(format!(
+                "the base is at ({:.2}, {:.2}) by its localisation, {off:.2} m from where the model had it: pose updated",
+                t.x, t.y
+            ));
+        }
+    }
+    if gripping {
+        return out;
+    }
+    let held: Vec<Relation> = world.relations(Some(HOLDING), None, None);
     for r in held {
         // Taken or dropped: where it is now nobody knows, so the model forgets it.
         let mut tx = ChangeSet::new();
@@ -329,6 +352,10 @@ fn reconcile(ctx: &Context) -> Vec<String> {
     }
     out
 }
+
+/// How far [m] and how much turned [rad] the base may be from its modelled pose before
+/// `reconcile` corrects the model (well inside `robot-at`'s tolerance).
+const POSE_SLACK: (f64, f64) = (0.02, 0.02);
 
 fn failure_text(r: &StepReport) -> String {
     format!(

@@ -200,6 +200,8 @@ impl Skill for CalibrateAt {
             "the station to calibrate; it carries a QR marker",
         )
         .preconditions("(robot-at ?station)")
+        // Whatever it carries in the gripper stays there while it calibrates.
+        .holds("(imply (not (hand-empty)) (grasping))")
         .effects("(calibrated ?station)")
         .cost("1")
         .requires(Capability::Arm)

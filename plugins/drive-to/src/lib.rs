@@ -46,6 +46,8 @@ impl Skill for DriveTo {
             "where to go; it must have an approach pose",
         )
         .preconditions("(not (robot-at ?to))")
+        // Whatever it carries in the gripper stays there while it drives.
+        .holds("(imply (not (hand-empty)) (grasping))")
         // Away from everywhere else, except what travels along (the rack).
         .effects(
             "(and (robot-at ?to)

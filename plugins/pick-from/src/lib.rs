@@ -151,6 +151,8 @@ impl Skill for PickFrom {
             "where to look: a shelf, table, workstation or the rack",
         )
         .preconditions("(and (hand-empty) (robot-at ?from) (exists (?o - item) (at ?o ?from)))")
+        // Once grasped (and recorded), the item stays in the gripper while it lifts.
+        .holds("(imply (not (hand-empty)) (grasping))")
         .effects("(and (not (hand-empty)) (decrease (load ?from) 1))")
         .cost("(if (on-robot ?from) 1 2)")
         .requires(Capability::Arm)

@@ -27,6 +27,8 @@ impl Skill for PickUp {
                 "(and (hand-empty)
                       (exists (?l - location) (and (at ?object ?l) (robot-at ?l))))",
             )
+            // Once grasped (and recorded), the object stays in the gripper while it lifts.
+            .holds("(imply (holding ?object) (grasping))")
             .effects(
                 "(and (holding ?object) (not (hand-empty))
                       (forall (?l - location)

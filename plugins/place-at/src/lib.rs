@@ -37,6 +37,8 @@ impl Skill for PlaceAt {
                              (and (imply (accepts-empty ?to) (empty ?object))
                                   (imply (accepts-full ?to) (not (empty ?object))))))",
         )
+        // The object stays in the gripper until the skill lets go of it.
+        .holds("(imply (holding ?object) (grasping))")
         .effects(
             "(and (at ?object ?to) (hand-empty) (not (holding ?object)) (increase (load ?to) 1))",
         )

@@ -41,6 +41,8 @@ impl Skill for PlaceOn {
         .preconditions(
             "(and (robot-at ?surface) (holding ?object) (< (load ?surface) (load-limit ?surface)))",
         )
+        // The object stays in the gripper until the skill lets go of it.
+        .holds("(imply (holding ?object) (grasping))")
         .effects(
             "(and (at ?object ?surface) (hand-empty) (not (holding ?object))
                   (increase (load ?surface) 1))",

@@ -68,6 +68,8 @@ impl Skill for UnloadIn {
         .param("object", "box", "the full box in the gripper")
         .param("feeder", "feeder", "the feeder to fill")
         .preconditions("(and (robot-at ?feeder) (holding ?object) (not (empty ?object)))")
+        // The box stays in the gripper while it is tipped out.
+        .holds("(imply (holding ?object) (grasping))")
         .effects("(and (empty ?object) (not (empty ?feeder)))")
         .cost("2")
         .requires(Capability::Arm)
