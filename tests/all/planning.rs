@@ -751,3 +751,63 @@ fn with_no_alternative_the_monitor_stops_after_at_most_two_tries_of_a_call_and_s
         "truth"
     );
 }
+
+#[test]
+fn the_sorting_goal_under_disturbances_is_reached_or_honestly_unverified() {
+    // The PR2-like robot, the sorting scenario, seed 1, judged against the truth.
+    let truth_sorted = |r: &skillhost_sim::SimRobot, boxes: &[&str]| {
+        let w = r.world();
+        boxes.iter().all(|b| {
+            let i = w.item_index(b).unwrap();
+            let want = if w.items[i].full {
+                "SHELF-2"
+            } else {
+                "SHELF-1"
+            };
+            w.items[i].present && w.resting_on(i).map(|f| f.id.as_str()) == Some(want)
+        })
+    };
+    let pr2_sorted = "(and (hand-empty)
+        (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1))
+                                (imply (not (empty ?b)) (at ?b SHELF-2)))))";
+    // A box is taken from the gripper while driving: the drive's hold condition stops
+    // it; the box is gone from the cell, so the goal cannot be confirmed for it.
+    let (ctx, robot) = disturbed(
+        "pr2",
+        "[[disturbance]]\nwhen = { while-driving = 1 }\naction = \"remove-held\"\n",
+    );
+    let r = reach(&ctx, pr2_sorted);
+    assert!(!r.succeeded, "never reached with a box missing");
+    assert!(
+        r.decisions.iter().any(|d| matches!(d, Decision::Step(s)
+            if s.summary().contains("hold condition failed"))),
+        "{:#?}",
+        r.decisions
+    );
+    assert_eq!(r.unconfirmed.len(), 1, "{:?}", r.unconfirmed);
+    assert!(
+        r.unconfirmed[0].contains("not found"),
+        "{:?}",
+        r.unconfirmed
+    );
+    let lost: Vec<&str> = ["BOX-1", "BOX-2", "BOX-3", "BOX-4"]
+        .into_iter()
+        .filter(|b| !r.unconfirmed[0].contains(b))
+        .collect();
+    assert_eq!(lost.len(), 3);
+    assert!(
+        truth_sorted(&robot.lock().unwrap(), &lost),
+        "the others are sorted"
+    );
+    // (c) a box is elsewhere than the model says: found, sorted, verified in the truth.
+    let (ctx, robot) = disturbed(
+        "pr2",
+        "[[disturbance]]\nwhen = { at = 0.0 }\naction = \"move-item\"\nitem = \"BOX-3\"\nto = \"SHELF-1\"\n",
+    );
+    let r = reach(&ctx, pr2_sorted);
+    assert!(r.succeeded, "{:#?}", r.decisions);
+    assert!(truth_sorted(
+        &robot.lock().unwrap(),
+        &["BOX-1", "BOX-2", "BOX-3", "BOX-4"]
+    ));
+}
