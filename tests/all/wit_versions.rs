@@ -73,6 +73,28 @@ fn a_component_built_against_wit_0_1_0_loads_and_runs_unchanged() {
 }
 
 #[test]
+fn a_component_built_against_wit_0_1_1_loads_and_runs_unchanged() {
+    // Its `observe` import is `perception@0.1.1`; the host serves it with its own.
+    let frozen = skill("wit_0_1_1");
+    assert_eq!(frozen.wit_version(), "0.1.1");
+    let (ctx, _) = test_context();
+    let run = runtime().execute(&frozen, &ctx, &[]).unwrap();
+    let Outcome::Succeeded { values, .. } = &run.outcome else {
+        panic!("{}", run.outcome)
+    };
+    let value = |name: &str| values.iter().find(|(n, _)| n == name).map(|(_, v)| v);
+    assert!(
+        matches!(value("detected"), Some(Value::Int(n)) if *n >= 1),
+        "{values:?}"
+    );
+    assert_eq!(
+        value("coverage"),
+        Some(&Value::Number(1.0)),
+        "no region asked"
+    );
+}
+
+#[test]
 fn a_component_built_against_a_newer_or_other_line_is_refused_with_the_versions() {
     // The frozen component with its version strings rewritten to 0.1.9 (same length):
     // newer than this host.
