@@ -135,7 +135,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 "{}: skill `{}` is not in the library {} (pass its .wasm)",
                 s.path.display(),
                 s.skill,
-                args.library.dir().display()
+                args.library.dirs_text()
             );
         }
         for c in &s.cases {

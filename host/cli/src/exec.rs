@@ -114,6 +114,14 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             println!("event log: {}", p.display());
         }
         println!("result: {}", run.outcome);
+        if let Outcome::Succeeded { values, .. } = &run.outcome
+            && !values.is_empty()
+        {
+            println!("values:");
+            for (name, value) in values {
+                println!("  {name} = {value}");
+            }
+        }
     }
     Ok(if matches!(run.outcome, Outcome::Succeeded { .. }) {
         ExitCode::SUCCESS

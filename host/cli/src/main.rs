@@ -15,7 +15,7 @@ mod sim;
 mod state;
 mod tls;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use skillhost_runtime::{ImportPolicy, Interface};
 use std::process::ExitCode;
 
@@ -38,7 +38,8 @@ enum Command {
     /// Execute a skill once and report every phase, primitive call and world-model
     /// change: on a simulated robot in a scenario (`--world`, `--robot`), or in the
     /// built-in test cell (a table with BOX-1 in front of the in-memory test robot).
-    /// Exits 1 if the skill did not succeed.
+    /// Exits 1 if the skill did not succeed, 2 if it could not start (a component that
+    /// does not load, arguments the host refuses: an unknown entity, a wrong kind).
     Exec(exec::Args),
     /// Run a programmed task (a TOML list of skill calls, with `foreach`, `if` and
     /// `repeat-until` around them if needed) on a simulated robot: a progress line per
@@ -189,8 +190,25 @@ fn parse_interface(s: &str) -> Result<Interface, String> {
     })
 }
 
+/// Shown under every command's `--help`: one meaning for each status in every command.
+const EXIT_STATUS: &str = "Exit status: 0 done; 1 it ran and did not succeed (a skill, \
+    step, case or goal failed); 2 it could not start (bad arguments or files, a component \
+    or host that refuses); 3 `plan --execute` only: the model says the goal holds but \
+    facts could not be confirmed (unverified).";
+
+/// `command` and all its subcommands, with [`EXIT_STATUS`] under their help.
+fn with_exit_status(command: clap::Command) -> clap::Command {
+    command
+        .after_help(EXIT_STATUS)
+        .mut_subcommands(with_exit_status)
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let matches = with_exit_status(Cli::command()).get_matches();
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     let result = match &cli.command {
         Command::Inspect(a) => inspect::run(a),
         Command::Exec(a) => exec::run(a),

@@ -286,14 +286,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         eprintln!("restored: {line}");
     }
     if !args.empty && !host.registry_was_stored() {
-        let dir = args.library.dir();
-        let mut files: Vec<_> = std::fs::read_dir(&dir)
-            .with_context(|| format!("cannot list the skill library {}", dir.display()))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "wasm"))
-            .collect();
-        files.sort();
-        for f in files {
+        for f in args.library.files()? {
             let bytes =
                 std::fs::read(&f).with_context(|| format!("cannot read {}", f.display()))?;
             let signature = std::fs::read_to_string(skillhost_signing::signature_path(&f)).ok();

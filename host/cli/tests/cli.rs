@@ -117,6 +117,15 @@ fn exec_runs_pick_up_and_reports_the_changes() {
 }
 
 #[test]
+fn exec_prints_the_values_a_skill_reports() {
+    let out = skillhost(&["exec", plugin("wit_0_1_0").to_str().unwrap()]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", text(&out.stderr));
+    let values = stdout.split("values:\n").nth(1).unwrap_or_default();
+    assert!(values.trim_start().starts_with("detected = "), "{stdout}");
+}
+
+#[test]
 fn exec_failures_have_distinct_exit_codes() {
     let wasm = plugin("pick_up");
     // A bad argument: nothing ran, usage-level error.
@@ -159,7 +168,13 @@ fn every_subcommand_has_help() {
         let out = skillhost(sub);
         assert!(out.status.success());
         assert!(text(&out.stdout).contains("Usage: skillhost"), "{sub:?}");
+        assert!(
+            text(&out.stdout).contains("Exit status: 0 done; 1 it ran"),
+            "{sub:?}: every help says what the exit status means"
+        );
     }
+    // A usage error is status 2, as the help says.
+    assert_eq!(skillhost(&["exec"]).status.code(), Some(2));
 }
 
 #[test]
@@ -682,5 +697,63 @@ fn pddl_solve_and_validate_work_on_the_exported_files_and_plans_import_for_execu
     assert!(
         monitor.last().is_some_and(|l| l.contains("goal reached")),
         "{log}"
+    );
+}
+
+#[test]
+fn skills_from_several_directories_make_one_library() {
+    // A developer's own skill (count-at) next to the shipped library: `--skills` twice,
+    // or a path list in SKILLHOST_SKILLS.
+    let own = temp_dir("own-skills");
+    std::fs::copy(plugin("count_at"), own.join("count_at.wasm")).unwrap();
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/skills");
+    let task = own.join("count.toml");
+    std::fs::write(
+        &task,
+        "name = \"count\"\nworld = \"logistics\"\n[[step]]\nskill = \"drive-to\"\nto = \"SHELF-2\"\n\
+         [[step]]\nskill = \"count-at\"\nlocation = \"SHELF-2\"\n",
+    )
+    .unwrap();
+    let events = own.join("e.jsonl");
+    let run = |args: &[&str], env: Option<std::ffi::OsString>| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_skillhost"));
+        c.args([
+            "run",
+            task.to_str().unwrap(),
+            "--events",
+            events.to_str().unwrap(),
+        ])
+        .args(args);
+        match env {
+            Some(v) => c.env("SKILLHOST_SKILLS", v),
+            None => c.env_remove("SKILLHOST_SKILLS"),
+        };
+        c.output().unwrap()
+    };
+    let out = run(
+        &[
+            "--skills",
+            shipped.to_str().unwrap(),
+            "--skills",
+            own.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("count-at"),
+        "{}",
+        text(&out.stdout)
+    );
+    let list = std::env::join_paths([&shipped, &own]).unwrap();
+    let out = run(&[], Some(list));
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // Only one of them: the task is refused before anything runs, naming the skill.
+    let out = run(&["--skills", own.to_str().unwrap()], None);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("no skill `drive-to`"),
+        "{}",
+        text(&out.stderr)
     );
 }
