@@ -14,6 +14,7 @@ mod signing;
 mod sim;
 mod state;
 mod tls;
+mod world;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use skillhost_runtime::{ImportPolicy, Interface};
@@ -116,7 +117,8 @@ enum Command {
         #[command(flatten)]
         host: client::HostArgs,
     },
-    /// The world model of a running host, as a snapshot file.
+    /// World models: a scenario's as a robot starts in it (`show`, offline), or a
+    /// running host's as a snapshot file (`export`).
     World {
         #[command(subcommand)]
         command: WorldCommand,
@@ -136,6 +138,10 @@ enum Command {
 /// `skillhost world ...`.
 #[derive(Subcommand)]
 enum WorldCommand {
+    /// Print the world model a robot starts from in a scenario, offline: every entity's
+    /// id, kind, pose, size and attributes (approach poses, `accepts`, `full`, ...),
+    /// what each location holds, and the relations.
+    Show(world::ShowArgs),
     /// Write the whole world model (kinds, entities, relations, revision) as JSON, for
     /// `skillhost serve --load-world`.
     Export {
@@ -234,6 +240,10 @@ fn main() -> ExitCode {
             host,
         } => client::runs(*id, *cancel, *resume, host),
         Command::Events { host } => client::events(host),
+        Command::World {
+            command: WorldCommand::Show(a),
+            ..
+        } => world::show(a),
         Command::World {
             command: WorldCommand::Export { output },
             host,

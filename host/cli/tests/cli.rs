@@ -757,3 +757,39 @@ fn skills_from_several_directories_make_one_library() {
         text(&out.stderr)
     );
 }
+
+#[test]
+fn world_show_prints_what_a_robot_starts_from() {
+    let out = skillhost(&[
+        "world",
+        "show",
+        "--world",
+        "logistics",
+        "--robot",
+        "little-helper",
+    ]);
+    let stdout = text(&out.stdout);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    for want in [
+        "WORKSTATION  workstation at (1.500, 4.600, 0.850)",
+        "approach-y = 3.725",
+        "holds: BOX-2, BOX-3",
+        "accepts = \"full\"",
+        "attached(RACK, robot)",
+    ] {
+        assert!(stdout.contains(want), "{want:?} in {stdout}");
+    }
+    // The PR2-like robot has no rack; JSON is the snapshot format.
+    let out = skillhost(&["world", "show", "--world", "logistics", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ids: Vec<&str> = v["entities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["id"].as_str().unwrap())
+        .collect();
+    assert!(ids.contains(&"BOX-1") && !ids.contains(&"RACK"), "{ids:?}");
+    let out = skillhost(&["world", "show", "--world", "nope"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("`nope` is neither a scenario file"));
+}
