@@ -193,7 +193,7 @@ pub fn find<'d>(seen: &'d [Detection], object: &Entity) -> Option<&'d Detection>
 pub fn missing(e: WorldError) -> String {
     match e {
         WorldError::NotFound(id) => format!("`{id}` is not in the world model"),
-        other => format!("{other:?}"),
+        other => other.to_string(),
     }
 }
 

@@ -83,7 +83,7 @@ pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
         -FRONT_OFFSET
     };
     let others: Vec<Entity> = world::find(&Query::kind("item").at(&location.id))
-        .map_err(|e| format!("{e:?}"))?
+        .map_err(|e| format!("{e}"))?
         .into_iter()
         .filter(|e| e.id != object.id && !world::holds("holding", &robot::info().id, &e.id))
         .collect();
@@ -430,8 +430,7 @@ pub fn spot_at(object: &Entity, location: &Entity, x: f64, y: f64) -> Result<Pos
     }
     let spot = location.pose * Point::from(local);
     let robot = robot::info().id;
-    let others =
-        world::find(&Query::kind("item").at(&location.id)).map_err(|e| format!("{e:?}"))?;
+    let others = world::find(&Query::kind("item").at(&location.id)).map_err(|e| format!("{e}"))?;
     for o in others
         .iter()
         .filter(|o| o.id != object.id && !world::holds("holding", &robot, &o.id))
@@ -472,7 +471,7 @@ pub fn preconditions(
         },
         (Err(e), _) | (_, Err(e)) => failed.push(ConditionFailure::new(
             "object and location known",
-            format!("{e:?}"),
+            format!("{e}"),
         )),
     }
     match place {

@@ -100,7 +100,7 @@ impl StepFailure {
     /// A closure for `map_err`: `step` failed because the world model refused a read or
     /// a write.
     pub fn world(step: &str) -> impl FnOnce(crate::world::WorldError) -> StepFailure + '_ {
-        move |e| StepFailure::new(step, format!("world model: {e:?}"))
+        move |e| StepFailure::new(step, e.to_string())
     }
 }
 

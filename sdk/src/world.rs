@@ -63,8 +63,43 @@ pub(crate) fn value_out(v: &Value) -> wit::Value {
     }
 }
 
-/// Why a world-model operation was refused.
-pub type WorldError = wit::WorldError;
+/// Why a world-model operation was refused. Its `Display` is a sentence for a failure
+/// reason, e.g. "no entity `BOX-9` in the world model".
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum WorldError {
+    /// No entity has this id (as this execution sees the model, its own changes
+    /// included).
+    NotFound(String),
+    /// An entity with this id exists already.
+    AlreadyExists(String),
+    /// An argument was not acceptable (bad id, NaN pose, unknown kind, a write outside
+    /// the execution's scope, ...); the text says which and why.
+    InvalidArgument(String),
+}
+
+impl std::fmt::Display for WorldError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WorldError::NotFound(id) => write!(f, "no entity `{id}` in the world model"),
+            WorldError::AlreadyExists(id) => {
+                write!(f, "an entity `{id}` is in the world model already")
+            }
+            WorldError::InvalidArgument(m) => write!(f, "refused by the world model: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for WorldError {}
+
+impl From<wit::WorldError> for WorldError {
+    fn from(e: wit::WorldError) -> Self {
+        match e {
+            wit::WorldError::NotFound(id) => WorldError::NotFound(id),
+            wit::WorldError::AlreadyExists(id) => WorldError::AlreadyExists(id),
+            wit::WorldError::InvalidArgument(m) => WorldError::InvalidArgument(m),
+        }
+    }
+}
 
 /// An entity as the world model knows it.
 #[derive(Debug, Clone, PartialEq)]
@@ -156,7 +191,7 @@ impl Query {
 
 /// The entity with this id.
 pub fn get(id: &str) -> Result<Entity, WorldError> {
-    wm::get(id).map(entity_in)
+    wm::get(id).map(entity_in).map_err(WorldError::from)
 }
 
 /// Every entity matching `query`, sorted by id.
@@ -173,7 +208,9 @@ pub fn find(query: &Query) -> Result<Vec<Entity>, WorldError> {
         }),
         at: query.at.clone(),
     };
-    wm::find(&q).map(|es| es.into_iter().map(entity_in).collect())
+    wm::find(&q)
+        .map(|es| es.into_iter().map(entity_in).collect())
+        .map_err(WorldError::from)
 }
 
 /// Relations matching each given part.
@@ -188,7 +225,7 @@ pub fn holds(name: &str, subject: &str, object: &str) -> bool {
 
 /// Records a new pose.
 pub fn set_pose(id: &str, pose: &Pose) -> Result<(), WorldError> {
-    wm::set_pose(id, pose_out(pose))
+    wm::set_pose(id, pose_out(pose)).map_err(WorldError::from)
 }
 
 /// Records an attribute value.
@@ -200,11 +237,12 @@ pub fn set_attribute(id: &str, name: &str, value: impl Into<Value>) -> Result<()
             value: value_out(&value.into()),
         },
     )
+    .map_err(WorldError::from)
 }
 
 /// Removes an attribute; returns whether it was set.
 pub fn remove_attribute(id: &str, name: &str) -> Result<bool, WorldError> {
-    wm::remove_attribute(id, name)
+    wm::remove_attribute(id, name).map_err(WorldError::from)
 }
 
 /// Records `name(subject, object)`.
@@ -214,6 +252,7 @@ pub fn relate(name: &str, subject: &str, object: &str) -> Result<(), WorldError>
         subject: subject.into(),
         object: object.into(),
     })
+    .map_err(WorldError::from)
 }
 
 /// Removes `name(subject, object)`; returns whether it held.
@@ -223,6 +262,7 @@ pub fn unrelate(name: &str, subject: &str, object: &str) -> Result<bool, WorldEr
         subject: subject.into(),
         object: object.into(),
     })
+    .map_err(WorldError::from)
 }
 
 /// Records a newly discovered entity.
@@ -241,9 +281,10 @@ pub fn add(entity: &Entity) -> Result<(), WorldError> {
             })
             .collect(),
     })
+    .map_err(WorldError::from)
 }
 
 /// Records that an entity is gone (with its relations).
 pub fn remove(id: &str) -> Result<(), WorldError> {
-    wm::remove_entity(id)
+    wm::remove_entity(id).map_err(WorldError::from)
 }

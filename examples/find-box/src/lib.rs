@@ -18,16 +18,13 @@ impl Skill for FindBox {
     fn check_preconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
         match world::get(args.entity("object")) {
             Ok(_) => Ok(()),
-            Err(e) => Err(vec![ConditionFailure::new(
-                "object known",
-                format!("{e:?}"),
-            )]),
+            Err(e) => Err(vec![ConditionFailure::new("object known", format!("{e}"))]),
         }
     }
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
         let id = args.entity("object");
-        let known = world::get(id).map_err(|e| StepFailure::new("read model", format!("{e:?}")))?;
+        let known = world::get(id).map_err(|e| StepFailure::new("read model", format!("{e}")))?;
         let region = Region {
             center: known.pose,
             size: known.size + Vector::repeat(0.2),
@@ -38,7 +35,7 @@ impl Skill for FindBox {
             .find(|d| d.label.as_deref() == Some(id))
             .ok_or_else(|| StepFailure::new("detect", format!("{id} not seen")))?;
         world::set_pose(id, &hit.pose)
-            .map_err(|e| StepFailure::new("record pose", format!("{e:?}")))?;
+            .map_err(|e| StepFailure::new("record pose", format!("{e}")))?;
         log::info(&format!(
             "{id} seen at {:?}",
             hit.pose.translation.vector.as_slice()

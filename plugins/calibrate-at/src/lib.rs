@@ -210,7 +210,7 @@ impl Skill for CalibrateAt {
     fn check_preconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
         let id = args.entity("station");
         let station = world::get(id)
-            .map_err(|e| vec![ConditionFailure::new("station known", format!("{e:?}"))])?;
+            .map_err(|e| vec![ConditionFailure::new("station known", format!("{e}"))])?;
         let m = method(&station)
             .map_err(|why| vec![ConditionFailure::new("a calibration method", why)])?;
         self.method = Some(m);
@@ -286,7 +286,7 @@ impl Skill for CalibrateAt {
                 why,
             )]
         };
-        let station = world::get(id).map_err(|e| fail(format!("{e:?}")))?;
+        let station = world::get(id).map_err(|e| fail(format!("{e}")))?;
         if self.method == Some(Method::Haptic) {
             // One more touch, between the two that measured the face.
             let (start, dir) = touch_plan(&station)[0];

@@ -22,7 +22,7 @@ struct DriveTo {
 }
 
 fn approach(id: &str) -> Result<Pose, String> {
-    let e = world::get(id).map_err(|e| format!("{e:?}"))?;
+    let e = world::get(id).map_err(|e| format!("{e}"))?;
     let num = |n: &str| match e.attribute(n) {
         Some(Value::Number(v)) => Ok(*v),
         _ => Err(format!("`{id}` has no `{n}` attribute (no approach pose)")),
@@ -94,15 +94,15 @@ impl Skill for DriveTo {
                 let moved = arm::current_pose() * tool.inverse();
                 for h in world::relations(Some("holding"), Some(&robot), None) {
                     let item = world::get(&h.object)
-                        .map_err(|e| StepFailure::new("record load", format!("{e:?}")))?;
+                        .map_err(|e| StepFailure::new("record load", format!("{e}")))?;
                     world::set_pose(&h.object, &(moved * item.pose))
-                        .map_err(|e| StepFailure::new("record load", format!("{e:?}")))?;
+                        .map_err(|e| StepFailure::new("record load", format!("{e}")))?;
                 }
             }
         }
         let r = base::navigate_to(&goal).map_err(StepFailure::at("navigate"))?;
         world::set_pose(&robot, &r.pose)
-            .map_err(|e| StepFailure::new("record robot pose", format!("{e:?}")))?;
+            .map_err(|e| StepFailure::new("record robot pose", format!("{e}")))?;
         log::info(&format!(
             "at {to} after {:.2} m in {:.1} s",
             r.distance, r.duration

@@ -55,7 +55,7 @@ fn survey(location: &Entity) -> Result<Vec<(Entity, bool)>, String> {
     let seen = perception::detect(Some(&region)).map_err(|e| e.to_string())?;
     let robot = robot::info();
     let modelled: Vec<Entity> = world::find(&Query::kind("item").near(location.position(), 2.0))
-        .map_err(|e| format!("{e:?}"))?
+        .map_err(|e| format!("{e}"))?
         .into_iter()
         .filter(|e| !world::holds("holding", &robot.id, &e.id))
         .collect();

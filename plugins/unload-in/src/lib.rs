@@ -92,10 +92,10 @@ impl Skill for UnloadIn {
                 "box full",
                 format!("`{id}` is empty"),
             )),
-            Err(e) => failed.push(ConditionFailure::new("box known", format!("{e:?}"))),
+            Err(e) => failed.push(ConditionFailure::new("box known", format!("{e}"))),
         }
         match world::get(feeder)
-            .map_err(|e| format!("{e:?}"))
+            .map_err(|e| format!("{e}"))
             .and_then(|f| pour_poses(&f))
         {
             Ok((upright, tipped)) => {
