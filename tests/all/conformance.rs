@@ -121,6 +121,54 @@ expect = "success"
 }
 
 #[test]
+fn added_removed_attribute_and_relation_checks_fail_when_the_model_disagrees() {
+    let s = suite(
+        r#"skill = "pick-up"
+[[case]]
+name = "claims a box was added and another removed"
+scenario = "logistics"
+call = { object = "BOX-3" }
+expect = "success"
+added = ["BOX-3"]
+removed = ["BOX-9"]
+
+[[case]]
+name = "claims a value and relations"
+scenario = "logistics"
+call = { object = "BOX-3" }
+expect = "success"
+attributes = { "BOX-3.full" = false, "BOX-2.colour" = "red" }
+relations = ["holding(robot, BOX-2)"]
+no-relations = ["holding(robot, BOX-3)"]
+"#,
+    );
+    let verdict = |i: usize| run_case(runtime(), library(), &s, &s.cases[i], "pr2").verdict;
+    let Verdict::Fail(w) = verdict(0) else {
+        panic!("{:?}", verdict(0))
+    };
+    assert!(w.contains("`BOX-3` was there before the call"), "{w}");
+    assert!(w.contains("`BOX-9` was not there before the call"), "{w}");
+    let Verdict::Fail(w) = verdict(1) else {
+        panic!("{:?}", verdict(1))
+    };
+    for want in [
+        "BOX-3.full = true, not false",
+        "BOX-2 has no `colour`",
+        "holding(robot, BOX-2) does not hold",
+        "holding(robot, BOX-3) holds",
+    ] {
+        assert!(w.contains(want), "{want:?} in {w}");
+    }
+    let err = Suite::parse(
+        "skill = \"pick-up\"\n[[case]]\nname = \"x\"\nscenario = \"logistics\"\ncall = { object = \"BOX-3\" }\nexpect = \"success\"\nrelations = [\"holding robot\"]\n",
+        Path::new("c.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("write it as name(subject, object)"), "{err}");
+}
+
+#[test]
 fn malformed_conformance_files_name_the_file_line_and_case() {
     let err = |text: &str| {
         Suite::parse(text, Path::new("c.toml"))

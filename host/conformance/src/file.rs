@@ -36,6 +36,16 @@ struct CaseSpec {
     at: BTreeMap<String, String>,
     #[serde(default)]
     disturbance: Vec<skillhost_sim::disturbance::Disturbance>,
+    #[serde(default)]
+    added: Vec<String>,
+    #[serde(default)]
+    removed: Vec<String>,
+    #[serde(default)]
+    attributes: BTreeMap<String, toml::Value>,
+    #[serde(default)]
+    relations: Vec<String>,
+    #[serde(default, rename = "no-relations")]
+    no_relations: Vec<String>,
 }
 
 fn one() -> u64 {
@@ -112,6 +122,50 @@ pub enum Check {
         /// The location.
         location: String,
     },
+    /// The entity was not in the world model before the call and is after it.
+    Added(String),
+    /// The entity was in the world model before the call and is not after it.
+    Removed(String),
+    /// The entity's attribute has this value in the world model.
+    Attribute {
+        /// The entity.
+        id: String,
+        /// The attribute.
+        name: String,
+        /// Its value.
+        value: skillhost_world::Value,
+    },
+    /// The relation holds (`holds`) or does not hold in the world model.
+    Relation {
+        /// `name(subject, object)`.
+        relation: skillhost_world::Relation,
+        /// Whether it must hold.
+        holds: bool,
+    },
+}
+
+/// `name(subject, object)`, as a case writes a relation.
+fn relation(text: &str) -> Option<skillhost_world::Relation> {
+    let (name, rest) = text.trim().split_once('(')?;
+    let (subject, object) = rest.strip_suffix(')')?.split_once(',')?;
+    let r = skillhost_world::Relation {
+        name: name.trim().into(),
+        subject: subject.trim().into(),
+        object: object.trim().into(),
+    };
+    (!r.name.is_empty() && !r.subject.is_empty() && !r.object.is_empty()).then_some(r)
+}
+
+/// A TOML attribute value as a world-model value.
+fn attribute_value(v: &toml::Value) -> Option<skillhost_world::Value> {
+    use skillhost_world::Value;
+    Some(match v {
+        toml::Value::Boolean(b) => Value::Bool(*b),
+        toml::Value::Integer(i) => Value::Int(*i),
+        toml::Value::Float(x) => Value::Number(*x),
+        toml::Value::String(t) => Value::Text(t.clone()),
+        _ => return None,
+    })
 }
 
 /// One case.
@@ -216,6 +270,31 @@ impl Suite {
                     item: item.clone(),
                     location: location.clone(),
                 });
+            }
+            checks.extend(c.added.iter().cloned().map(Check::Added));
+            checks.extend(c.removed.iter().cloned().map(Check::Removed));
+            for (key, v) in &c.attributes {
+                let (Some((id, name)), Some(value)) = (key.split_once('.'), attribute_value(v))
+                else {
+                    return Err(err(format!(
+                        "`attributes`: `{key}` must be \"ENTITY.attribute\" = a boolean, number or text"
+                    )));
+                };
+                checks.push(Check::Attribute {
+                    id: id.into(),
+                    name: name.into(),
+                    value,
+                });
+            }
+            for (list, holds) in [(&c.relations, true), (&c.no_relations, false)] {
+                for text in list {
+                    let relation = relation(text).ok_or_else(|| {
+                        err(format!(
+                            "`{text}` is not a relation: write it as name(subject, object)"
+                        ))
+                    })?;
+                    checks.push(Check::Relation { relation, holds });
+                }
             }
             let scenario = if c.scenario.ends_with(".toml") {
                 path.parent()

@@ -63,7 +63,12 @@ fn kind_of(outcome: &Outcome) -> Expect {
 }
 
 /// The checks that do not hold, in the world model or in the simulator's truth.
-fn failed_checks(checks: &[Check], ctx: &Context, sim: &SimRobot) -> Vec<String> {
+fn failed_checks(
+    checks: &[Check],
+    ctx: &Context,
+    sim: &SimRobot,
+    before: &std::collections::BTreeSet<String>,
+) -> Vec<String> {
     let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
     let held: Vec<String> = world
         .relations(Some(HOLDING), None, None)
@@ -112,6 +117,44 @@ fn failed_checks(checks: &[Check], ctx: &Context, sim: &SimRobot) -> Vec<String>
                     if on.as_deref() != Some(location.as_str()) {
                         out.push(format!("truth: `{item}` rests on {on:?}, not `{location}`"));
                     }
+                }
+            }
+            Check::Added(id) => {
+                if before.contains(id) {
+                    out.push(format!("world model: `{id}` was there before the call"));
+                } else if world.get(id).is_none() {
+                    out.push(format!("world model: `{id}` was not added"));
+                }
+            }
+            Check::Removed(id) => {
+                if !before.contains(id) {
+                    out.push(format!("world model: `{id}` was not there before the call"));
+                } else if world.get(id).is_some() {
+                    out.push(format!("world model: `{id}` is still there"));
+                }
+            }
+            Check::Attribute { id, name, value } => {
+                match world.get(id).map(|e| e.attribute(name)) {
+                    None => out.push(format!("world model: no entity `{id}`")),
+                    Some(v) if v == Some(value) => {}
+                    Some(Some(v)) => {
+                        out.push(format!("world model: {id}.{name} = {v}, not {value}"))
+                    }
+                    Some(None) => out.push(format!("world model: {id} has no `{name}`")),
+                }
+            }
+            Check::Relation { relation: r, holds } => {
+                let found = !world
+                    .relations(Some(&r.name), Some(&r.subject), Some(&r.object))
+                    .is_empty();
+                if found != *holds {
+                    out.push(format!(
+                        "world model: {}({}, {}) {}",
+                        r.name,
+                        r.subject,
+                        r.object,
+                        if *holds { "does not hold" } else { "holds" }
+                    ));
                 }
             }
         }
@@ -193,6 +236,14 @@ fn run_into(
     if library.get(&suite.skill).is_none() {
         return Verdict::Error(format!("the skill `{}` is not loaded", suite.skill));
     }
+    let before: std::collections::BTreeSet<String> = ctx
+        .world
+        .read()
+        .unwrap_or_else(|p| p.into_inner())
+        .entities()
+        .iter()
+        .map(|e| e.id.clone())
+        .collect();
     // The call is not checked like a task step: refusing bad arguments is the host's
     // job, and some cases test exactly that.
     let report = skillhost_tasks::run(
@@ -235,6 +286,7 @@ fn run_into(
         &case.checks,
         &ctx,
         &sim.lock().unwrap_or_else(|p| p.into_inner()),
+        &before,
     );
     if !failed.is_empty() {
         return Verdict::Fail(failed.join("; "));
