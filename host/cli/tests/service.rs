@@ -293,8 +293,36 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
                 .send(&std::fs::read(plugin(v)).unwrap()[..]),
         )
     };
+    // A first version that fails the gate is refused and not left loaded, so that the
+    // fixed build can come back under the same version.
+    let (st, e) = upload("versioned_v2");
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (409, Some("conformance-failed")),
+        "{e}"
+    );
+    let message = e["error"]["message"].as_str().unwrap();
+    assert!(
+        message.contains("`stays at version 1` (expects success)")
+            && message.contains("without \"version 1\"")
+            && message.contains("versioned 2.0.0 was unloaded"),
+        "{message}"
+    );
+    assert_eq!(
+        active(&s, "versioned"),
+        serde_json::Value::Null,
+        "not loaded"
+    );
+    let (st, e) = upload("versioned_v2");
+    assert_eq!(
+        e["error"]["code"].as_str(),
+        Some("conformance-failed"),
+        "{st} {e}"
+    );
+    // The one that passes says that the gate ran.
     let (st, l) = upload("versioned_v1");
     assert_eq!((st, l["active"].as_bool()), (201, Some(true)), "{l}");
+    assert_eq!(l["gate"], "passed 1 conformance case(s) on pr2", "{l}");
     let (st, l) = upload("versioned_v2");
     assert_eq!((st, l["active"].as_bool()), (201, Some(false)), "{l}");
     let (st, e) = call(
@@ -308,8 +336,19 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
     );
     let message = e["error"]["message"].as_str().unwrap();
     assert!(
-        message.contains("versioned 2.0.0 failed 1 of 1") && message.contains("stays at version 1"),
+        message.contains("versioned 2.0.0 failed 1 of 1")
+            && message.contains("`stays at version 1` (expects success)"),
         "{message}"
+    );
+    // An activation of a loaded version leaves it loaded (inactive), as asked.
+    let (st, e) = call(
+        a.post(format!("{}/skills/versioned/activate", s.url))
+            .send_json(serde_json::json!({"version": "1.0.0"})),
+    );
+    assert_eq!(
+        (st, e["gate"].as_str()),
+        (200, Some("passed 1 conformance case(s) on pr2")),
+        "{e}"
     );
     assert_eq!(
         active(&s, "versioned"),

@@ -221,14 +221,38 @@ async fn upload(
                 version: loaded.version.clone(),
                 active: loaded.active,
             })?;
+            let mut gate = None;
             if h.gate.is_some() && (q.activate || !h.registry.has_active(&loaded.skill)) {
                 let v = version(&loaded.version)?;
-                let s = gated_activate(&h, &loaded.skill, &v).await?;
-                loaded.active = true;
-                loaded.generation = s.generation;
+                match gated_activate(&h, &loaded.skill, &v).await {
+                    Ok(g) => {
+                        loaded.active = true;
+                        loaded.generation = g.switch.generation;
+                        gate = g.gate;
+                    }
+                    Err(mut e) => {
+                        // Not left loaded: the fixed build can come back under the same
+                        // version.
+                        if h.registry.unload(&loaded.skill, &v).is_ok() {
+                            h.registry_changed(Event::Unloaded {
+                                skill: loaded.skill.clone(),
+                                version: loaded.version.clone(),
+                            })?;
+                            e.message.push_str(&format!(
+                                " — {} {} was unloaded: upload the fixed build under the same version",
+                                loaded.skill, loaded.version
+                            ));
+                        }
+                        return Err(e);
+                    }
+                }
             }
             let subject = Subject(format!("{} {}", loaded.skill, loaded.version));
-            Ok((StatusCode::CREATED, Extension(subject), Json(loaded)))
+            Ok((
+                StatusCode::CREATED,
+                Extension(subject),
+                Json(Uploaded { loaded, gate }),
+            ))
         }
         Err(Upload::Registry(e)) => {
             h.events.send(Event::Rejected {
@@ -238,6 +262,16 @@ async fn upload(
         }
         Err(Upload::State(e)) => Err(e),
     }
+}
+
+/// An upload's answer: what was loaded, and with a gate what it said.
+#[derive(serde::Serialize)]
+struct Uploaded {
+    #[serde(flatten)]
+    loaded: skillhost_registry::Loaded,
+    /// "passed N conformance case(s) on PROFILE" when the gate ran and passed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gate: Option<String>,
 }
 
 /// Why an upload failed: refused, or the state directory failed.
@@ -259,11 +293,7 @@ struct VersionBody {
 
 /// Activates `name` `v` if the conformance gate (if any) passes it (the cases run off
 /// the async threads).
-async fn gated_activate(
-    h: &Arc<Host>,
-    name: &str,
-    v: &semver::Version,
-) -> ApiResult<skillhost_registry::Switch> {
+async fn gated_activate(h: &Arc<Host>, name: &str, v: &semver::Version) -> ApiResult<crate::Gated> {
     let (host, name, v) = (h.clone(), name.to_string(), v.clone());
     tokio::task::spawn_blocking(move || host.activate_checked(&name, &v))
         .await

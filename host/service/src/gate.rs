@@ -4,7 +4,7 @@
 //! versions. A skill without cases passes; a failing case leaves the active version as
 //! it was and says which case failed and why.
 
-use skillhost_conformance::{Suite, run_case};
+use skillhost_conformance::{Suite, Verdict, run_case};
 use skillhost_registry::Registry;
 use skillhost_runtime::{Runtime, Skill};
 use skillhost_tasks::Library;
@@ -70,8 +70,17 @@ impl Gate {
                 }
                 ran += 1;
                 let r = run_case(rt, &library, suite, case, &self.profile);
-                if !r.passed() {
-                    failed.push(format!("{}: {}", r.case, r.observed));
+                // The case, what it expects and what happened instead.
+                match &r.verdict {
+                    Verdict::Pass => {}
+                    Verdict::Fail(why) => failed.push(format!(
+                        "`{}` (expects {}): {why}",
+                        r.case,
+                        case.expect.name()
+                    )),
+                    Verdict::Error(why) => {
+                        failed.push(format!("`{}`: could not run: {why}", r.case))
+                    }
                 }
             }
         }
@@ -90,6 +99,16 @@ impl Gate {
     }
 }
 
+/// An activation and what the conformance gate said.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Gated {
+    /// The switch.
+    #[serde(flatten)]
+    pub switch: skillhost_registry::Switch,
+    /// With a gate: "passed N conformance case(s) on PROFILE"; `None` without one.
+    pub gate: Option<String>,
+}
+
 impl crate::Host {
     /// Makes `skill` `version` active if the conformance gate (if any) passes it, on
     /// this thread (the cases run here); the switch is stored and sent as an event. A
@@ -98,23 +117,32 @@ impl crate::Host {
         &self,
         skill: &str,
         version: &semver::Version,
-    ) -> Result<skillhost_registry::Switch, crate::ApiError> {
+    ) -> Result<Gated, crate::ApiError> {
         use crate::Event;
+        let mut passed = None;
         if let Some(gate) = &self.gate {
             let candidate = self.registry.get(skill, version).ok_or_else(|| {
                 crate::ApiError::from(skillhost_registry::RegistryError::UnknownSkill(format!(
                     "{skill} {version}"
                 )))
             })?;
-            if let Err(why) = gate.check(&self.rt, &self.registry, &candidate) {
-                self.events.send(Event::Rejected {
-                    reason: why.clone(),
-                });
-                return Err(crate::ApiError::new(
-                    axum::http::StatusCode::CONFLICT,
-                    "conformance-failed",
-                    why,
-                ));
+            match gate.check(&self.rt, &self.registry, &candidate) {
+                Ok(n) => {
+                    passed = Some(format!(
+                        "passed {n} conformance case(s) on {}",
+                        gate.profile
+                    ))
+                }
+                Err(why) => {
+                    self.events.send(Event::Rejected {
+                        reason: why.clone(),
+                    });
+                    return Err(crate::ApiError::new(
+                        axum::http::StatusCode::CONFLICT,
+                        "conformance-failed",
+                        why,
+                    ));
+                }
             }
         }
         let s = self.registry.activate(skill, version)?;
@@ -123,6 +151,9 @@ impl crate::Host {
             from: s.from.clone(),
             to: s.to.clone(),
         })?;
-        Ok(s)
+        Ok(Gated {
+            switch: s,
+            gate: passed,
+        })
     }
 }

@@ -52,7 +52,7 @@ pub use audit::{Audit, AuditOptions, AuditRecord};
 pub use auth::{Caller, Role, TokenFileError, Tokens};
 pub use error::{ApiError, StartError};
 pub use events::{Event, EventRetention, Events};
-pub use gate::Gate;
+pub use gate::{Gate, Gated};
 pub use persist::load_world;
 pub use runs::{
     MAX_REPORT_NOTE, QueueFull, ResumeError, RunLimits, RunRecord, RunState, RunStore, Runs, Work,
