@@ -2,7 +2,7 @@
 
 use crate::error::ConformanceError;
 use serde::{Deserialize, Serialize};
-use skillhost_tasks::{Step, StepTable, line_of, parse_step};
+use skillhost_tasks::{Step, StepTable, attribute_value, line_of, parse_step};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
@@ -154,18 +154,6 @@ fn relation(text: &str) -> Option<skillhost_world::Relation> {
         object: object.trim().into(),
     };
     (!r.name.is_empty() && !r.subject.is_empty() && !r.object.is_empty()).then_some(r)
-}
-
-/// A TOML attribute value as a world-model value.
-fn attribute_value(v: &toml::Value) -> Option<skillhost_world::Value> {
-    use skillhost_world::Value;
-    Some(match v {
-        toml::Value::Boolean(b) => Value::Bool(*b),
-        toml::Value::Integer(i) => Value::Int(*i),
-        toml::Value::Float(x) => Value::Number(*x),
-        toml::Value::String(t) => Value::Text(t.clone()),
-        _ => return None,
-    })
 }
 
 /// One case.

@@ -122,7 +122,9 @@ impl EntityQuery {
     }
 }
 
-fn attribute_value(v: &toml::Value) -> Option<Value> {
+/// A TOML value as a world-model attribute value (boolean, integer, float, string);
+/// `None` for tables, arrays and dates. Task queries and conformance cases share it.
+pub fn attribute_value(v: &toml::Value) -> Option<Value> {
     Some(match v {
         toml::Value::Boolean(b) => Value::Bool(*b),
         toml::Value::Integer(i) => Value::Int(*i),
