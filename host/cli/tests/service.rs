@@ -257,6 +257,15 @@ fn watch_loads_rebuilt_components_as_new_versions_and_reports_rejections() {
     std::fs::write(&file, rebuilt).unwrap();
     assert!(next().starts_with("watch: loaded versioned 1.0.0+dev.1 from"));
     assert_eq!(active(&s, "versioned"), "1.0.0+dev.1");
+    // A run records the development build it ran, not the descriptor's version.
+    let (st, r) =
+        call(agent().post(format!("{}/tasks", s.url)).send(
+            "name = \"t\"\n[[step]]\nskill = \"versioned\"\nat = \"WORKSTATION\"\n".as_bytes(),
+        ));
+    assert_eq!(st, 202, "{r}");
+    let run = wait_run(&s, r["id"].as_u64().unwrap());
+    assert_eq!(run["versions"]["versioned"], "1.0.0+dev.1", "{run}");
+    assert_eq!(run["report"]["steps"][0]["version"], "1.0.0+dev.1", "{run}");
     std::fs::copy(plugin("versioned_v2"), dir.join("versioned-2.wasm")).unwrap();
     assert!(next().starts_with("watch: loaded versioned 2.0.0 from"));
     std::fs::write(dir.join("broken.wasm"), b"\0asm broken").unwrap();

@@ -193,6 +193,7 @@ impl Registry {
         version: Version,
         opts: LoadOptions,
     ) -> Result<Loaded, RegistryError> {
+        let skill = skill.registered_as(version.clone());
         let name = skill.name().to_string();
         let mut state = self.write();
         let entry = state.skills.entry(name.clone()).or_default();

@@ -23,6 +23,9 @@ pub struct Skill {
     wit_version: String,
     size: usize,
     digest: String,
+    /// The version a registry holds it under when that is not the descriptor's (a
+    /// development build, `0.1.0+dev.3`).
+    registered: Option<semver::Version>,
 }
 
 impl std::fmt::Debug for Skill {
@@ -40,9 +43,17 @@ impl Skill {
     pub fn name(&self) -> &str {
         &self.descriptor.descriptor.name
     }
-    /// The skill's version.
+    /// The skill's version: its descriptor's, or the one a registry holds it under
+    /// ([`Skill::registered_as`]).
     pub fn version(&self) -> &semver::Version {
-        &self.descriptor.version
+        self.registered.as_ref().unwrap_or(&self.descriptor.version)
+    }
+
+    /// This skill held under `version` rather than its descriptor's (a development
+    /// build of it): [`Skill::version`], and so every run record, says `version`.
+    pub fn registered_as(mut self, version: semver::Version) -> Skill {
+        self.registered = (version != self.descriptor.version).then_some(version);
+        self
     }
     /// The validated descriptor with parsed expressions.
     pub fn descriptor(&self) -> &CheckedDescriptor {
@@ -216,6 +227,7 @@ impl Runtime {
             wit_version,
             size: bytes.len(),
             digest: crate::cache::digest(bytes),
+            registered: None,
         })
     }
 }
