@@ -3,6 +3,7 @@
 //! simulator's truth; and the control-flow errors the checker reports before anything
 //! moves.
 
+use skillhost_runtime::Outcome;
 use skillhost_tasks::{StepResult, Task, TaskError};
 use skillhost_tests::{library, run_task, shipped_task, sim_cell};
 use std::path::{Path, PathBuf};
@@ -237,10 +238,16 @@ fn a_failing_call_inside_a_loop_ends_the_task_with_its_place() {
     let report = run_task(&ctx, &task);
     assert!(!report.succeeded);
     assert_eq!(report.steps.len(), 1, "the second pass never ran");
-    assert!(matches!(
-        report.steps[0].result,
-        StepResult::Ran { .. } | StepResult::NotStarted { .. }
-    ));
+    assert!(
+        matches!(
+            &report.steps[0].result,
+            StepResult::Ran {
+                outcome: Outcome::PreconditionsFailed { .. }
+            }
+        ),
+        "nothing was held: {:?}",
+        report.steps[0].result
+    );
     let f = report.failure.unwrap();
     assert!(
         f.starts_with("step 1.1 (`place-at`, ?box = BOX-2 (1 of 2))"),
