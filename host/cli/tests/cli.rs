@@ -551,8 +551,8 @@ fn pddl_export_writes_the_domain_of_the_loaded_skills_and_the_problem() {
         "(at ?a0 - item ?a1 - location)",
         "(:action pick-up",
         "(:action unload-in",
-        // `(if (on-robot ?to) 1 2)` as conditional cost effects.
-        "(when (on-robot ?to) (increase (total-cost) 1)) (when (not (on-robot ?to)) (increase (total-cost) 2))",
+        // `(if (on-robot ?to) 1 2)` as conditional cost effects, in one flat `and`.
+        "(increase (load ?to) 1) (when (on-robot ?to) (increase (total-cost) 1)) (when (not (on-robot ?to)) (increase (total-cost) 2))",
         "; left out: place-on",
     ] {
         assert!(domain.contains(want), "{want:?} not in\n{domain}");
@@ -586,6 +586,64 @@ fn pddl_export_writes_the_domain_of_the_loaded_skills_and_the_problem() {
             .unwrap()
             .contains("RACK")
     );
+}
+
+/// Parses a domain and a problem with the independent `pddl` crate; panics naming the file.
+/// PDDL is case-insensitive and that parser is not, so both go in lower case.
+fn independent_parse(domain: &std::path::Path, problem: &std::path::Path) {
+    use pddl::Parser as _;
+    let d = std::fs::read_to_string(domain).unwrap().to_lowercase();
+    pddl::Domain::from_str(&d)
+        .unwrap_or_else(|e| panic!("{}: refused by the pddl crate: {e:?}", domain.display()));
+    let p = std::fs::read_to_string(problem).unwrap().to_lowercase();
+    pddl::Problem::from_str(&p)
+        .unwrap_or_else(|e| panic!("{}: refused by the pddl crate: {e:?}", problem.display()));
+}
+
+#[test]
+fn every_shipped_goal_and_example_exports_pddl_an_independent_parser_reads() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut goals: Vec<_> = std::fs::read_dir(root.join("examples/goals"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    goals.sort();
+    assert!(goals.len() >= 3, "{goals:?}");
+    let dir = temp_dir("pddl-independent");
+    for goal in &goals {
+        // The goal file names its scenario: rotor-caps.goal, the rest logistics.
+        let stem = goal.file_stem().unwrap().to_str().unwrap();
+        let world = if stem == "rotor-caps" {
+            "rotor-caps"
+        } else {
+            "logistics"
+        };
+        for robot in ["pr2", "little-helper"] {
+            let out_dir = dir.join(format!("{stem}-{robot}"));
+            let out = skillhost(&[
+                "pddl",
+                "export",
+                "--world",
+                world,
+                "--robot",
+                robot,
+                "--goal",
+                &format!("@{}", goal.display()),
+                "-o",
+                out_dir.to_str().unwrap(),
+            ]);
+            assert!(
+                out.status.success(),
+                "{stem} {robot}: {}",
+                text(&out.stderr)
+            );
+            independent_parse(&out_dir.join("domain.pddl"), &out_dir.join("problem.pddl"));
+        }
+    }
+    for example in ["gripper", "refuel"] {
+        let d = root.join("examples/pddl").join(example);
+        independent_parse(&d.join("domain.pddl"), &d.join("problem.pddl"));
+    }
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! reading any domain and problem in the supported fragment (see `read`); reading plans
 //! in the IPC plan format.
 
+mod effect_form;
 mod plan_file;
 mod read;
 mod write;

@@ -1,39 +1,18 @@
 //! Writing the domain and the problem as PDDL 2.1 (numeric fluents, conditional effects,
 //! action costs via `total-cost`), for Metric-FF, ENHSP and other planners.
 
+use super::effect_form;
 use crate::domain::Domain;
 use crate::goal::Goal;
 use crate::problem::Problem;
 use crate::types::Types;
-use skillhost_domain::{NumExpr, Vocabulary};
+use skillhost_domain::Vocabulary;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 /// The requirements our descriptors use.
 const REQUIREMENTS: &str = ":typing :equality :negative-preconditions :disjunctive-preconditions \
 :universal-preconditions :existential-preconditions :conditional-effects :numeric-fluents";
-
-/// `(increase (total-cost) ..)` for a cost, `(if c a b)` turned into conditional effects.
-fn cost_effects(cost: &NumExpr, guards: &mut Vec<String>, out: &mut Vec<String>) {
-    match cost {
-        NumExpr::If(c, a, b) => {
-            guards.push(c.to_string());
-            cost_effects(a, guards, out);
-            guards.pop();
-            guards.push(format!("(not {c})"));
-            cost_effects(b, guards, out);
-            guards.pop();
-        }
-        other => {
-            let inc = format!("(increase (total-cost) {other})");
-            out.push(match guards.len() {
-                0 => inc,
-                1 => format!("(when {} {inc})", guards[0]),
-                _ => format!("(when (and {}) {inc})", guards.join(" ")),
-            });
-        }
-    }
-}
 
 /// The domain as a PDDL 2.1 `define (domain skillhost)`.
 pub fn domain_pddl(domain: &Domain, types: &Types) -> String {
@@ -48,7 +27,8 @@ pub fn domain_pddl(domain: &Domain, types: &Types) -> String {
     }
     let _ = writeln!(s, "(define (domain skillhost)");
     let _ = writeln!(s, "  (:requirements {REQUIREMENTS})");
-    // Types, grouped by parent.
+    // Types, grouped by parent, parents before their children (breadth first from
+    // `object`): PDDL does not require the order, but some parsers do.
     let mut by_parent: BTreeMap<String, Vec<String>> = BTreeMap::new();
     if types.root() != "object" {
         by_parent.insert("object".into(), vec![types.root().to_string()]);
@@ -61,9 +41,17 @@ pub fn domain_pddl(domain: &Domain, types: &Types) -> String {
                 .push(k.to_string());
         }
     }
+    let mut order = vec!["object".to_string()];
+    let mut i = 0;
+    while i < order.len() {
+        order.extend(by_parent.get(&order[i]).into_iter().flatten().cloned());
+        i += 1;
+    }
     let _ = writeln!(s, "  (:types");
-    for (p, ks) in &by_parent {
-        let _ = writeln!(s, "    {} - {p}", ks.join(" "));
+    for p in &order {
+        if let Some(ks) = by_parent.get(p) {
+            let _ = writeln!(s, "    {} - {p}", ks.join(" "));
+        }
     }
     let _ = writeln!(s, "  )");
     let sig = |params: &[String]| {
@@ -90,12 +78,14 @@ pub fn domain_pddl(domain: &Domain, types: &Types) -> String {
             .map(|(n, t)| format!("?{n} - {t}"))
             .collect::<Vec<_>>()
             .join(" ");
-        let mut costs = Vec::new();
-        cost_effects(&a.cost, &mut Vec::new(), &mut costs);
         let _ = writeln!(s, "  (:action {}", a.name);
         let _ = writeln!(s, "    :parameters ({params})");
         let _ = writeln!(s, "    :precondition {}", a.pre);
-        let _ = writeln!(s, "    :effect (and {} {}))", a.effect, costs.join(" "));
+        let _ = writeln!(
+            s,
+            "    :effect {})",
+            effect_form::action_effect(&a.effect, &a.cost)
+        );
     }
     let _ = writeln!(s, ")");
     s
