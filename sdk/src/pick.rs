@@ -28,8 +28,9 @@ pub const RIM_OPENING: f64 = 0.05;
 pub const FINGER_CLEARANCE: f64 = 0.04;
 /// Lift after a rim grasp, clear of the boxes beside it [m].
 pub const RIM_LIFT: f64 = 0.18;
-/// Grip force [N].
-pub const GRIP_FORCE: f64 = 20.0;
+/// Grip force [N]. Two pads with friction 0.5 hold 4 kg with it: any full KLT 3147 or
+/// 4147; the host clamps it to the gripper's range.
+pub const GRIP_FORCE: f64 = 40.0;
 /// Largest accepted difference between grasp width and expected width [m].
 pub const WIDTH_TOLERANCE: f64 = 0.01;
 /// How far from its modelled pose re-detection still accepts the object [m]: sensor

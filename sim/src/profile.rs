@@ -190,6 +190,102 @@ pub fn shipped_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles")
 }
 
+impl ProfileFile {
+    /// The first number that is not finite or outside the range its field allows.
+    fn out_of_range(&self) -> Option<(&'static str, &'static str)> {
+        const POSITIVE: &str = "must be finite and > 0";
+        const NON_NEGATIVE: &str = "must be finite and >= 0";
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let non_negative = |v: f64| v.is_finite() && v >= 0.0;
+        let (a, g, b, s) = (&self.arm, &self.gripper, &self.base, &self.sensor);
+        let checks: [(&'static str, bool, &'static str); 22] = [
+            (
+                "arm.guarded_speed",
+                a.guarded_speed.is_none_or(positive),
+                POSITIVE,
+            ),
+            (
+                "arm.link_radius",
+                a.link_radius.iter().all(|r| non_negative(*r)),
+                NON_NEGATIVE,
+            ),
+            ("gripper.max_width", positive(g.max_width), POSITIVE),
+            ("gripper.speed", positive(g.speed), POSITIVE),
+            ("gripper.min_force", non_negative(g.min_force), NON_NEGATIVE),
+            (
+                "gripper.max_force",
+                g.max_force.is_finite() && g.max_force >= g.min_force && g.max_force > 0.0,
+                "must be finite, > 0 and >= min_force",
+            ),
+            ("gripper.finger_length", positive(g.finger_length), POSITIVE),
+            (
+                "gripper.palm",
+                g.palm.iter().all(|v| positive(*v)),
+                POSITIVE,
+            ),
+            (
+                "base.footprint",
+                b.footprint.iter().all(|v| positive(*v)),
+                POSITIVE,
+            ),
+            ("base.max_lin_vel", positive(b.max_lin_vel), POSITIVE),
+            (
+                "base.max_lat_vel",
+                non_negative(b.max_lat_vel),
+                NON_NEGATIVE,
+            ),
+            ("base.max_ang_vel", positive(b.max_ang_vel), POSITIVE),
+            ("base.max_lin_acc", positive(b.max_lin_acc), POSITIVE),
+            ("base.max_ang_acc", positive(b.max_ang_acc), POSITIVE),
+            ("base.goal_tol_xy", positive(b.goal_tol_xy), POSITIVE),
+            ("base.goal_tol_yaw", positive(b.goal_tol_yaw), POSITIVE),
+            (
+                "base.pose_noise_xy_sigma",
+                non_negative(b.pose_noise_xy_sigma) && non_negative(b.pose_noise_yaw_sigma),
+                NON_NEGATIVE,
+            ),
+            (
+                "sensor.mount",
+                s.mount.iter().all(|v| v.is_finite()),
+                "must be finite",
+            ),
+            (
+                "sensor.hfov_deg",
+                [s.hfov_deg, s.vfov_deg]
+                    .iter()
+                    .all(|v| positive(*v) && *v < 180.0),
+                "fields of view must be in (0, 180) degrees",
+            ),
+            (
+                "sensor.max_range",
+                non_negative(s.min_range) && s.max_range.is_finite() && s.max_range > s.min_range,
+                "ranges must be finite, min_range >= 0 and max_range > min_range",
+            ),
+            (
+                "sensor.duration",
+                positive(s.duration)
+                    && [s.depth_sigma_k, s.lateral_sigma, s.qr_sigma]
+                        .iter()
+                        .all(|v| non_negative(*v)),
+                "duration must be > 0 and the noise sigmas >= 0, all finite",
+            ),
+            (
+                "rack",
+                self.rack.as_ref().is_none_or(|r| {
+                    r.slots > 0
+                        && r.pose.iter().all(|v| v.is_finite())
+                        && r.size.iter().all(|v| positive(*v))
+                }),
+                "needs at least one slot, a finite pose and sizes > 0",
+            ),
+        ];
+        checks
+            .into_iter()
+            .find(|(_, ok, _)| !ok)
+            .map(|(field, _, message)| (field, message))
+    }
+}
+
 impl Profile {
     /// A profile file (a name with an extension, or an existing path), else a shipped
     /// profile by name.
@@ -270,6 +366,9 @@ impl Profile {
         }
         if !(file.arm.velocity_scale > 0.0 && file.arm.velocity_scale <= 1.0) {
             return Err(bad("arm.velocity_scale", "must be in (0, 1]".into()));
+        }
+        if let Some((field, message)) = file.out_of_range() {
+            return Err(bad(field, message.into()));
         }
         Ok(Profile {
             name: file.name,

@@ -28,6 +28,10 @@ mod snapshot;
 
 pub use snapshot::{FixtureState, ItemState, SimSnapshot};
 
+/// Friction coefficient between the finger pads and an item. G: rubber on plastic.
+const PAD_FRICTION: Real = 0.5;
+/// Standard gravity [m/s²].
+const GRAVITY: Real = 9.81;
 /// Contact stiffness used when a guarded motion pushes on until a force limit [N/m]. G.
 const CONTACT_STIFFNESS: Real = 2000.0;
 /// Cartesian sampling step when following a straight line [m].
@@ -465,6 +469,7 @@ impl SimRobot {
                         &size,
                     ),
                     full: *full,
+                    mass: crate::scenario::default_mass("KLT3147", &size, *full),
                     code: Some(id.clone()),
                     present: true,
                 });
@@ -928,9 +933,15 @@ impl Gripper for SimRobot {
         Ok(self.gripper_status())
     }
 
-    fn close(&mut self, _force: Real) -> Result<GripperStatus> {
+    fn close(&mut self, force: Real) -> Result<GripperStatus> {
+        if !force.is_finite() {
+            return Err(PrimitiveError::InvalidArgument(format!(
+                "grip force {force} N is not a number"
+            )));
+        }
         self.advance(0.0);
         let g = self.profile.gripper.clone();
+        let force = force.clamp(g.min_force, g.max_force);
         let tool = self.true_tool();
         // The feature between the fingers: centred between them along the closing axis,
         // within the finger length, narrower than the opening. Prefer the widest (the
@@ -957,20 +968,38 @@ impl Gripper for SimRobot {
                 }
             }
         }
-        let slipped = match best {
-            Some((i, _)) => {
-                let id = self.world.items[i].id.clone();
-                let stuck = self
-                    .faults
-                    .as_ref()
-                    .is_some_and(|(f, _)| f.unliftable.contains(&id));
-                self.fault(
-                    |f| if stuck { 1.0 } else { f.gripper_slip },
-                    || format!("{id} slipped out of the closing fingers"),
-                )
-            }
-            None => false,
-        };
+        // Friction between two pads and the item must carry its weight.
+        let too_heavy = best.is_some_and(|(i, _)| {
+            let it = &self.world.items[i];
+            it.mass * GRAVITY > 2.0 * PAD_FRICTION * force
+        });
+        if let (true, Some((i, _))) = (too_heavy, best) {
+            let it = &self.world.items[i];
+            self.events.push(Event::Disturbance {
+                t: r(self.clock),
+                what: format!(
+                    "{} ({:.2} kg) slipped out of the fingers: a grip of {force} N holds at most {:.2} kg",
+                    it.id,
+                    it.mass,
+                    2.0 * PAD_FRICTION * force / GRAVITY
+                ),
+            });
+        }
+        let slipped = too_heavy
+            || match best {
+                Some((i, _)) => {
+                    let id = self.world.items[i].id.clone();
+                    let stuck = self
+                        .faults
+                        .as_ref()
+                        .is_some_and(|(f, _)| f.unliftable.contains(&id));
+                    self.fault(
+                        |f| if stuck { 1.0 } else { f.gripper_slip },
+                        || format!("{id} slipped out of the closing fingers"),
+                    )
+                }
+                None => false,
+            };
         let target = match best.filter(|_| !slipped) {
             Some((i, w)) => {
                 self.held = Some((i, tool.inverse() * self.world.items[i].pose));

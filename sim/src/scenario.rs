@@ -115,6 +115,9 @@ struct ItemSpec {
     yaw_deg: Real,
     #[serde(default)]
     full: bool,
+    /// Overrides the model's mass (with contents, if full) [kg].
+    #[serde(default)]
+    mass: Option<Real>,
     /// QR payload; defaults to the id for boxes.
     #[serde(default)]
     code: Option<String>,
@@ -137,6 +140,32 @@ fn default_item_kind() -> String {
 struct RobotSpec {
     /// Fixture whose approach pose the robot starts at.
     start_at: Spanned<String>,
+}
+
+/// Empty mass of each model [kg]: VDA KLT small load carriers (G, after manufacturers'
+/// data sheets: 0.4 / 0.7 / 1.4 kg), household objects (G).
+fn tare(model: &str) -> Real {
+    match model {
+        "KLT4147" => 0.7,
+        "KLT6147" => 1.4,
+        "cylinder" => 0.25,
+        "block" => 0.1,
+        _ => 0.4,
+    }
+}
+
+/// Mass of a full box's contents per square metre of its footprint [kg/m²]. G: about
+/// 1.2 kg of small parts in a KLT 3147 (0.297 × 0.198 m).
+const CONTENTS_PER_AREA: Real = 20.0;
+
+/// The default mass of an item of `model` and `size` [kg].
+pub fn default_mass(model: &str, size: &Vector, full: bool) -> Real {
+    let contents = if full {
+        CONTENTS_PER_AREA * size.x * size.y
+    } else {
+        0.0
+    };
+    tare(model) + contents
 }
 
 /// The models the object database knows: shape and size (VDA KLT sizes, S).
@@ -403,6 +432,17 @@ impl Scenario {
                     ),
                 ));
             }
+            let mass = match it.mass {
+                Some(m) if m.is_finite() && m > 0.0 && m <= 1.0e3 => m,
+                Some(m) => {
+                    return Err(invalid(
+                        field("mass"),
+                        None,
+                        format!("{m} kg: must be finite and in (0, 1000]"),
+                    ));
+                }
+                None => default_mass(it.model.get_ref(), &size, it.full),
+            };
             let pose = standing(
                 bottom,
                 skillhost_robot::math::yaw(&on.pose) + it.yaw_deg.to_radians(),
@@ -416,6 +456,7 @@ impl Scenario {
                 size,
                 pose,
                 full: it.full,
+                mass,
                 code: it
                     .code
                     .clone()

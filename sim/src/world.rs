@@ -154,6 +154,8 @@ pub struct Item {
     pub pose: Isometry,
     /// Whether it has contents.
     pub full: bool,
+    /// Mass with its contents [kg]: what the grip must hold.
+    pub mass: Real,
     /// QR code payload, if it carries one.
     pub code: Option<String>,
     /// Whether it is still in the world (a disturbance can take it away).

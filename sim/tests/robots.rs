@@ -262,6 +262,48 @@ fn a_box_too_wide_for_the_gripper_is_taken_by_its_rim() {
 }
 
 #[test]
+fn the_grip_force_must_carry_the_weight_and_is_clamped_to_the_grippers_range() {
+    // BOX-1 full of parts weighing 4 kg: two pads with friction 0.5 need 39.2 N.
+    let text = CELL
+        .replace("start_at = \"SHELF\"", "start_at = \"TABLE\"")
+        .replace("yaw_deg = 90.0", "yaw_deg = 90.0\nfull = true\nmass = 4.0");
+    let scenario = Scenario::parse(&text, Path::new("cell.toml")).unwrap();
+    let grip = |force: Real| {
+        let mut pr2 = SimRobot::new(Arc::new(Profile::shipped("pr2").unwrap()), &scenario, 4);
+        let b = pr2.world().item("BOX-1").unwrap().clone();
+        let rim = b.pose * Point::new(b.size.x / 2.0 - 0.006, 0.0, b.size.z / 2.0 - 0.02);
+        pr2.open(0.05).unwrap();
+        place_tool(&mut pr2, &Isometry::from_parts(rim.coords.into(), down()));
+        let state = pr2.close(force).unwrap().state;
+        let log = to_json_lines(&pr2.events());
+        (state, pr2.held().map(str::to_string), log)
+    };
+    let (state, held, log) = grip(30.0);
+    assert_eq!((state, held), (GripState::NoPart, None));
+    assert!(
+        log.contains(
+            "BOX-1 (4.00 kg) slipped out of the fingers: a grip of 30 N holds at most 3.06 kg"
+        ),
+        "{log}"
+    );
+    let (state, held, _) = grip(45.0);
+    assert_eq!(
+        (state, held.as_deref()),
+        (GripState::Holding, Some("BOX-1"))
+    );
+    // Asking for more than the PR2's 100 N gives 100 N: enough for 4 kg.
+    assert_eq!(grip(1.0e6).0, GripState::Holding);
+    // Asking for less than its 10 N minimum gives 10 N, which 4 kg is too heavy for.
+    let (_, _, log) = grip(0.0);
+    assert!(log.contains("a grip of 10 N"), "{log}");
+    let mut pr2 = SimRobot::new(Arc::new(Profile::shipped("pr2").unwrap()), &scenario, 4);
+    assert!(matches!(
+        pr2.close(Real::NAN),
+        Err(PrimitiveError::InvalidArgument(_))
+    ));
+}
+
+#[test]
 fn detection_sees_only_what_is_in_view_and_range_with_bounded_seeded_noise() {
     let scenario = Scenario::shipped("logistics").unwrap();
     let lh = Arc::new(Profile::shipped("little-helper").unwrap());
