@@ -36,7 +36,7 @@
 pub mod bindings {
     #![allow(missing_docs, reason = "generated code")]
     wit_bindgen::generate!({
-        path: "../wit",
+        path: "wit",
         world: "skill-plugin",
         pub_export_macro: true,
         export_macro_name: "__export_skill_world",
@@ -51,13 +51,16 @@ mod skill;
 
 pub mod arm;
 pub mod base;
+pub mod contract;
 pub mod gripper;
 pub mod log;
 pub mod math;
+pub mod mobile;
 pub mod perception;
 pub mod pick;
 pub mod place;
 pub mod robot;
+pub mod survey;
 pub mod world;
 
 pub use descriptor::{Descriptor, Param};
@@ -76,7 +79,8 @@ pub mod prelude {
     pub use crate::math::{Isometry, Point, Pose, Rotation, Vector};
     pub use crate::{
         Args, Capability, ConditionFailure, Descriptor, Param, PrimitiveError, Report, Skill,
-        StepFailure, Value, arm, base, export_skill, gripper, log, perception, robot, world,
+        StepFailure, Value, arm, base, contract, export_skill, gripper, log, mobile, perception,
+        robot, world,
     };
 }
 

@@ -12,7 +12,7 @@ use crate::gripper::{self, GripState};
 use crate::math::{Isometry, Point, Pose, Vector, distance, shifted, top_down, yaw};
 use crate::perception::{self, Detection, Region, Visibility};
 use crate::world::{self, Entity, Query, Value, WorldError};
-use crate::{Capability, ConditionFailure, StepFailure, base, log, robot};
+use crate::{Capability, ConditionFailure, StepFailure, base, contract, log, robot};
 
 /// Height of the pre-grasp pose above the grasp [m].
 pub const CLEARANCE: f64 = 0.10;
@@ -202,7 +202,7 @@ pub fn missing(e: WorldError) -> String {
 /// fingers.
 pub fn gripper_empty() -> Option<ConditionFailure> {
     let robot = robot::info();
-    let held = world::relations(Some("holding"), Some(&robot.id), None);
+    let held = world::relations(Some(contract::HOLDING), Some(&robot.id), None);
     if let Some(h) = held.first() {
         Some(ConditionFailure::new(
             "gripper empty",
@@ -246,6 +246,32 @@ pub struct Picked {
     pub width: f64,
     /// `across` or `rim`.
     pub grasp: &'static str,
+}
+
+/// The last straight stretch into `target`, from `clearance` above it (where the arm
+/// must be): a guarded move down that fails on a contact more than
+/// [`WIDTH_TOLERANCE`] short of the target where the robot has guarded motion, a plain
+/// (planned or blind, as the robot moves) motion to `target` otherwise.
+pub fn approach(target: &Pose, clearance: f64) -> Result<(), StepFailure> {
+    if !robot::has(Capability::GuardedMotion) {
+        arm::move_to(target).map_err(StepFailure::at("approach grasp"))?;
+        return Ok(());
+    }
+    let r = arm::move_guarded(&-Vector::z(), &Guard::contact_within(clearance))
+        .map_err(StepFailure::at("guarded approach"))?;
+    if let StopReason::Contact(with) = &r.stopped_by
+        && clearance - r.travelled > WIDTH_TOLERANCE
+    {
+        return Err(StepFailure::new(
+            "guarded approach",
+            format!(
+                "contact with {with} after {:.3} m, {:.3} m short of the grasp",
+                r.travelled,
+                clearance - r.travelled
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Picks `modelled` (an entity of the world model): re-detect it near its modelled
@@ -319,24 +345,7 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
     arm::move_to(&pre).map_err(StepFailure::at("move to pre-grasp"))?;
 
     // 4. Straight approach into the grasp: guarded where the robot has it.
-    if robot::has(Capability::GuardedMotion) {
-        let r = arm::move_guarded(&-Vector::z(), &Guard::contact_within(CLEARANCE))
-            .map_err(StepFailure::at("guarded approach"))?;
-        if let StopReason::Contact(with) = &r.stopped_by
-            && CLEARANCE - r.travelled > WIDTH_TOLERANCE
-        {
-            return Err(StepFailure::new(
-                "guarded approach",
-                format!(
-                    "contact with {with} after {:.3} m, {:.3} m short of the grasp",
-                    r.travelled,
-                    CLEARANCE - r.travelled
-                ),
-            ));
-        }
-    } else {
-        arm::move_to(&grasp.pose).map_err(StepFailure::at("approach grasp"))?;
-    }
+    approach(&grasp.pose, CLEARANCE)?;
 
     // 5. Close and check the grasp width.
     let status = gripper::close(GRIP_FORCE).map_err(StepFailure::at("close gripper"))?;
@@ -362,7 +371,7 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
     for r in world::relations(Some("attached"), Some(id), None) {
         world::unrelate("attached", id, &r.object).map_err(StepFailure::world("record grasp"))?;
     }
-    world::relate("holding", &robot.id, id).map_err(StepFailure::world("record grasp"))?;
+    world::relate(contract::HOLDING, &robot.id, id).map_err(StepFailure::world("record grasp"))?;
 
     // 6. Lift away from the surface; the object travels with the tool.
     let lift = shifted(&grasp_tool, Vector::z() * grasp.lift);
@@ -428,7 +437,7 @@ pub fn verify(picked: &Picked) -> Vec<ConditionFailure> {
         )),
         _ => {}
     }
-    if !world::holds("holding", &robot::info().id, id) {
+    if !world::holds(contract::HOLDING, &robot::info().id, id) {
         failed.push(ConditionFailure::new(
             "holding recorded",
             format!("no holding(robot, {id}) in the world model"),

@@ -14,7 +14,7 @@ use crate::gripper::{self, GripState};
 use crate::math::{Isometry, Point, Pose, Vector, distance, shifted};
 use crate::perception::{self, Region};
 use crate::world::{self, Entity, Query, Value};
-use crate::{Capability, ConditionFailure, StepFailure, base, robot};
+use crate::{Capability, ConditionFailure, StepFailure, base, contract, robot};
 
 /// Resolution of the search for a free place along a fixture [m].
 pub const SCAN_STEP: f64 = 0.002;
@@ -85,7 +85,7 @@ pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
     let others: Vec<Entity> = world::find(&Query::kind("item").at(&location.id))
         .map_err(|e| format!("{e}"))?
         .into_iter()
-        .filter(|e| e.id != object.id && !world::holds("holding", &robot::info().id, &e.id))
+        .filter(|e| e.id != object.id && !world::holds(contract::HOLDING, &robot::info().id, &e.id))
         .collect();
     let at = |along: f64| {
         let p = location.pose * Point::from(axis_local * along + across_local * offset);
@@ -203,7 +203,7 @@ fn staging(over: &Pose, location: &Entity) -> Option<Pose> {
 /// The "object in gripper" condition for `id`.
 pub fn held(id: &str) -> Option<ConditionFailure> {
     let robot = robot::info();
-    if !world::holds("holding", &robot.id, id) {
+    if !world::holds(contract::HOLDING, &robot.id, id) {
         Some(ConditionFailure::new(
             "object in gripper",
             format!("the world model has no holding({}, {id})", robot.id),
@@ -433,7 +433,7 @@ pub fn spot_at(object: &Entity, location: &Entity, x: f64, y: f64) -> Result<Pos
     let others = world::find(&Query::kind("item").at(&location.id)).map_err(|e| format!("{e}"))?;
     for o in others
         .iter()
-        .filter(|o| o.id != object.id && !world::holds("holding", &robot, &o.id))
+        .filter(|o| o.id != object.id && !world::holds(contract::HOLDING, &robot, &o.id))
     {
         let d = o.position() - spot;
         let gap_x = d.dot(&ax).abs() - (wx + extent(o, &ax)) / 2.0;

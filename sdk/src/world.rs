@@ -213,6 +213,26 @@ pub fn find(query: &Query) -> Result<Vec<Entity>, WorldError> {
         .map_err(WorldError::from)
 }
 
+/// Where `item` is: the location whose footprint holds it
+/// ([`crate::contract`], "Where an item is"), `None` when it is held or at no location.
+/// Where footprints overlap (the rack above the deck), the innermost — the smallest —
+/// wins.
+pub fn location_of(item: &str) -> Result<Option<String>, WorldError> {
+    get(item)?;
+    if !relations(Some(crate::contract::HOLDING), None, Some(item)).is_empty() {
+        return Ok(None);
+    }
+    let mut best: Option<(f64, String)> = None;
+    for l in find(&Query::kind("location"))? {
+        let here = find(&Query::kind("item").at(&l.id))?;
+        let volume = l.size.x * l.size.y * l.size.z;
+        if here.iter().any(|e| e.id == item) && best.as_ref().is_none_or(|(v, _)| volume < *v) {
+            best = Some((volume, l.id));
+        }
+    }
+    Ok(best.map(|(_, id)| id))
+}
+
 /// Relations matching each given part.
 pub fn relations(name: Option<&str>, subject: Option<&str>, object: Option<&str>) -> Vec<Relation> {
     wm::relations(name, subject, object)

@@ -33,9 +33,12 @@ fn the_shipped_profiles_load_by_name_and_by_path() {
     }
 }
 
+/// A change to a profile file's text.
+type Edit = fn(String) -> String;
+
 #[test]
 fn a_broken_profile_names_the_file_the_field_and_what_is_wrong() {
-    let cases: [(&str, fn(String) -> String, &str); 8] = [
+    let cases: [(&str, Edit, &str); 8] = [
         (
             "nan",
             |t| t.replace("max_lin_vel = 0.55", "max_lin_vel = nan"),

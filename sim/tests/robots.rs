@@ -275,7 +275,7 @@ fn the_grip_force_must_carry_the_weight_and_is_clamped_to_the_grippers_range() {
         pr2.open(0.05).unwrap();
         place_tool(&mut pr2, &Isometry::from_parts(rim.coords.into(), down()));
         let state = pr2.close(force).unwrap().state;
-        let log = to_json_lines(&pr2.events());
+        let log = to_json_lines(pr2.events());
         (state, pr2.held().map(str::to_string), log)
     };
     let (state, held, log) = grip(30.0);

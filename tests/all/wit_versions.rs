@@ -132,3 +132,24 @@ fn replace_all(bytes: &[u8], prefix: &[u8], from: &[u8], to: &[u8]) -> Vec<u8> {
     }
     out
 }
+
+#[test]
+fn the_sdk_is_versioned_with_the_wit_package_it_binds() {
+    let manifest =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../sdk/Cargo.toml")).unwrap();
+    let version = manifest
+        .lines()
+        .find_map(|l| l.strip_prefix("version = \""))
+        .and_then(|v| v.strip_suffix('"'))
+        .expect("a version line in sdk/Cargo.toml");
+    assert_eq!(version, skillhost_runtime::PACKAGE_VERSION);
+    // The package carries the contract it binds (wit/ is a link to the repository's).
+    for file in ["wit/skill.wit", "wit/worlds.wit", "README.md"] {
+        assert!(
+            std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../sdk"))
+                .join(file)
+                .exists(),
+            "sdk/{file}"
+        );
+    }
+}

@@ -26,6 +26,10 @@ pub struct Args {
     /// Cases run in parallel (default: the machine's cores).
     #[arg(long)]
     jobs: Option<usize>,
+    /// The conformance file for the .wasm components given, instead of the one beside
+    /// each (a project's `conformance.toml` next to its `target/`).
+    #[arg(long, value_name = "FILE")]
+    cases: Option<PathBuf>,
     #[command(flatten)]
     library: LibraryArgs,
 }
@@ -107,13 +111,25 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             bail!("no plugins/*/conformance.toml found");
         }
     }
+    if args.cases.is_some()
+        && !args
+            .targets
+            .iter()
+            .any(|t| t.extension().is_some_and(|x| x == "wasm"))
+    {
+        bail!("--cases is for the .wasm components given: name at least one");
+    }
     for t in &args.targets {
         if t.extension().is_some_and(|x| x == "wasm") {
             let skill = rt
                 .load_file(t, &ImportPolicy::default())
                 .with_context(|| format!("{} was rejected", t.display()))?;
             library.replace(Arc::new(skill));
-            files.push(cases_of(t)?);
+            match &args.cases {
+                Some(c) if !files.contains(c) => files.push(c.clone()),
+                Some(_) => {}
+                None => files.push(cases_of(t)?),
+            }
         } else if t.is_dir() {
             let f = t.join("conformance.toml");
             if !f.exists() {

@@ -6,6 +6,7 @@ mod conformance;
 mod exec;
 mod inspect;
 mod library;
+mod new;
 mod pddl;
 mod plan;
 mod run;
@@ -30,6 +31,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Create a skill project: a working skill (`--kind manipulation|mobile|sensing`),
+    /// its conformance cases and scenario, a README and `test.sh`, which builds it with
+    /// `cargo build --release --target wasm32-wasip2` and runs the cases on both
+    /// simulated robots. The project stands alone (outside any workspace) and depends
+    /// on the SDK of this checkout (or `--sdk PATH`).
+    New(new::Args),
     /// Show a skill component's descriptor, imports, required capabilities and size.
     ///
     /// The component is fully validated as the host would load it (a component of the
@@ -216,6 +223,7 @@ fn main() -> ExitCode {
         Err(e) => e.exit(),
     };
     let result = match &cli.command {
+        Command::New(a) => new::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Exec(a) => exec::run(a),
         Command::Run(a) => run::run(a),

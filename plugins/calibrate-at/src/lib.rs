@@ -390,13 +390,16 @@ fn record(station: &Entity, corrected: &Pose, method: &str) -> Result<Report, St
         Some(Value::Number(v)) => Some(*v),
         _ => None,
     };
-    if let (Some(x), Some(y), Some(a)) = (num("approach-x"), num("approach-y"), num("approach-yaw"))
-    {
+    if let (Some(x), Some(y), Some(a)) = (
+        num(contract::APPROACH_X),
+        num(contract::APPROACH_Y),
+        num(contract::APPROACH_YAW),
+    ) {
         let approach = correction * Isometry::new(Vector::new(x, y, 0.0), Vector::z() * a);
         for (n, v) in [
-            ("approach-x", approach.translation.x),
-            ("approach-y", approach.translation.y),
-            ("approach-yaw", yaw(&approach)),
+            (contract::APPROACH_X, approach.translation.x),
+            (contract::APPROACH_Y, approach.translation.y),
+            (contract::APPROACH_YAW, yaw(&approach)),
         ] {
             world::set_attribute(id, n, v).map_err(StepFailure::world("move the approach pose"))?;
         }

@@ -7,30 +7,12 @@
 //! its contents and the held item along in the world model). Postcondition: the base
 //! stands within tolerance of the approach pose.
 
-use skillhost_sdk::math::{shifted, yaw};
+use skillhost_sdk::mobile::{self, approach_pose, offset_from, within_robot_at};
 use skillhost_sdk::prelude::*;
-
-/// Tool height while carrying [m].
-const CARRY_HEIGHT: f64 = 1.2;
-/// How close to the approach pose counts as arrived [m], [rad].
-const ARRIVED_XY: f64 = 0.10;
-const ARRIVED_YAW: f64 = 0.10;
 
 #[derive(Default)]
 struct DriveTo {
     goal: Option<Pose>,
-}
-
-fn approach(id: &str) -> Result<Pose, String> {
-    let e = world::get(id).map_err(|e| format!("{e}"))?;
-    let num = |n: &str| match e.attribute(n) {
-        Some(Value::Number(v)) => Ok(*v),
-        _ => Err(format!("`{id}` has no `{n}` attribute (no approach pose)")),
-    };
-    Ok(Isometry::new(
-        Vector::new(num("approach-x")?, num("approach-y")?, 0.0),
-        Vector::z() * num("approach-yaw")?,
-    ))
 }
 
 impl Skill for DriveTo {
@@ -60,7 +42,7 @@ impl Skill for DriveTo {
     }
 
     fn check_preconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
-        match approach(args.entity("to")) {
+        match approach_pose(args.entity("to")) {
             Ok(goal) => {
                 self.goal = Some(goal);
                 Ok(())
@@ -74,35 +56,7 @@ impl Skill for DriveTo {
 
     fn execute(&mut self, args: &Args) -> Result<Report, StepFailure> {
         let to = args.entity("to");
-        let goal = self
-            .goal
-            .ok_or_else(|| StepFailure::new("plan", "no approach pose"))?;
-        let robot = robot::info().id;
-        if gripper::is_holding() {
-            let tool = arm::current_pose();
-            // The carry height, or as near it as the arm reaches straight up.
-            let lift = (0..=10)
-                .map(|k| CARRY_HEIGHT - k as f64 * 0.02 - tool.translation.z)
-                .find(|l| {
-                    *l <= 0.0 || arm::can_reach(&shifted(&tool, Vector::z() * *l)) == Ok(true)
-                })
-                .unwrap_or(0.0);
-            if lift > 0.0 {
-                arm::move_to(&shifted(&tool, Vector::z() * lift))
-                    .map_err(StepFailure::at("raise load to carry height"))?;
-                // The held item went up with the tool.
-                let moved = arm::current_pose() * tool.inverse();
-                for h in world::relations(Some("holding"), Some(&robot), None) {
-                    let item = world::get(&h.object)
-                        .map_err(|e| StepFailure::new("record load", format!("{e}")))?;
-                    world::set_pose(&h.object, &(moved * item.pose))
-                        .map_err(|e| StepFailure::new("record load", format!("{e}")))?;
-                }
-            }
-        }
-        let r = base::navigate_to(&goal).map_err(StepFailure::at("navigate"))?;
-        world::set_pose(&robot, &r.pose)
-            .map_err(|e| StepFailure::new("record robot pose", format!("{e}")))?;
+        let r = mobile::drive_to(to)?;
         log::info(&format!(
             "at {to} after {:.2} m in {:.1} s",
             r.distance, r.duration
@@ -113,20 +67,12 @@ impl Skill for DriveTo {
 
     fn check_postconditions(&mut self, args: &Args) -> Result<(), Vec<ConditionFailure>> {
         let Some(goal) = self.goal else { return Ok(()) };
-        let at = base::current_pose();
-        let d = (at.translation.vector - goal.translation.vector)
-            .xy()
-            .norm();
-        let dyaw = (yaw(&at) - yaw(&goal) + std::f64::consts::PI)
-            .rem_euclid(2.0 * std::f64::consts::PI)
-            - std::f64::consts::PI;
-        if d > ARRIVED_XY || dyaw.abs() > ARRIVED_YAW {
+        if !within_robot_at(&goal) {
+            let (d, dyaw) = offset_from(&goal);
             return Err(vec![ConditionFailure::new(
                 "robot at the approach pose",
                 format!(
-                    "{:.3} m and {:.3} rad from the approach pose of `{}`",
-                    d,
-                    dyaw.abs(),
+                    "{d:.3} m and {dyaw:.3} rad from the approach pose of `{}`",
                     args.entity("to")
                 ),
             )]);

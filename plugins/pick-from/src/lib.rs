@@ -57,7 +57,7 @@ fn survey(location: &Entity) -> Result<Vec<(Entity, bool)>, String> {
     let modelled: Vec<Entity> = world::find(&Query::kind("item").near(location.position(), 2.0))
         .map_err(|e| format!("{e}"))?
         .into_iter()
-        .filter(|e| !world::holds("holding", &robot.id, &e.id))
+        .filter(|e| !world::holds(contract::HOLDING, &robot.id, &e.id))
         .collect();
     let mut out: Vec<(Entity, bool)> = Vec::new();
     let mut counter = 0;

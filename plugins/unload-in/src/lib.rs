@@ -80,7 +80,7 @@ impl Skill for UnloadIn {
         let (id, feeder) = (args.entity("object"), args.entity("feeder"));
         let robot = robot::info();
         let mut failed = Vec::new();
-        if !world::holds("holding", &robot.id, id) || !gripper::is_holding() {
+        if !world::holds(contract::HOLDING, &robot.id, id) || !gripper::is_holding() {
             failed.push(ConditionFailure::new(
                 "box in gripper",
                 format!("the robot is not holding `{id}`"),
