@@ -18,7 +18,11 @@ fn quick_runtime(budget_ms: u64) -> Runtime {
         call_time: Duration::from_millis(budget_ms),
         ..Limits::default()
     };
-    Runtime::new(RuntimeConfig { limits }).unwrap()
+    Runtime::new(RuntimeConfig {
+        limits,
+        ..Default::default()
+    })
+    .unwrap()
 }
 
 fn bounds(rt: &Runtime) -> Skill {

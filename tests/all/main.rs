@@ -12,6 +12,7 @@ mod loading;
 mod pick_up;
 mod planning;
 mod registry;
+mod replay;
 mod sandbox;
 mod sim;
 mod skills;

@@ -19,7 +19,11 @@ fn an_endless_loop_is_stopped_by_the_time_budget() {
         call_time: Duration::from_millis(200),
         ..Limits::default()
     };
-    let rt = Runtime::new(RuntimeConfig { limits }).unwrap();
+    let rt = Runtime::new(RuntimeConfig {
+        limits,
+        ..Default::default()
+    })
+    .unwrap();
     let looping = rt
         .load_file(&plugin("hostile_loop"), &ImportPolicy::default())
         .unwrap();

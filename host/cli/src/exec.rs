@@ -1,7 +1,7 @@
 //! `skillhost exec`: one execution in the built-in test cell.
 
 use anyhow::{Context as _, bail};
-use skillhost_runtime::{Argument, Context, Outcome, Runtime, testcell};
+use skillhost_runtime::{Argument, Context, Outcome, Runtime, RuntimeConfig, testcell};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::{Arc, Mutex, RwLock};
@@ -31,6 +31,11 @@ pub struct Args {
     /// Write the simulator's event log (JSON lines) here, for `skillhost sim render --run`.
     #[arg(long, requires = "world")]
     events: Option<PathBuf>,
+    /// Record the execution's trace to this file (JSON: every import call with its
+    /// arguments and result, every export's result, the component's SHA-256), to
+    /// re-run it offline with `skillhost replay`.
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
     #[command(flatten)]
     policy: crate::PolicyArgs,
 }
@@ -46,7 +51,10 @@ fn parse_arg(s: &str) -> anyhow::Result<Argument> {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let rt = Runtime::new(Default::default())?;
+    let rt = Runtime::new(RuntimeConfig {
+        record_traces: args.trace.is_some(),
+        ..Default::default()
+    })?;
     let skill = rt
         .load_file(&args.skill, &args.policy.policy())
         .with_context(|| format!("{} was rejected", args.skill.display()))?;
@@ -72,6 +80,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
     };
     let run = rt.execute(&skill, &ctx, &arguments)?;
+    if let (Some(path), Some(trace)) = (&args.trace, &run.trace) {
+        crate::replay::write_trace(path, trace)?;
+    }
     if let (Some(path), Some(cell)) = (&args.events, &cell) {
         std::fs::write(path, cell.event_log())
             .with_context(|| format!("cannot write {}", path.display()))?;
@@ -112,6 +123,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         println!("simulated time: {:.2} s", run.sim_time);
         if let Some(p) = &args.events {
             println!("event log: {}", p.display());
+        }
+        if let (Some(p), Some(t)) = (&args.trace, &run.trace) {
+            println!("trace: {} ({} calls)", p.display(), t.events.len());
         }
         println!("result: {}", run.outcome);
         if let Outcome::Succeeded { values, .. } = &run.outcome

@@ -9,6 +9,7 @@ mod library;
 mod new;
 mod pddl;
 mod plan;
+mod replay;
 mod run;
 mod serve;
 mod signing;
@@ -69,6 +70,13 @@ enum Command {
     /// plan or the goal was not reached, 3 if the model says it holds but facts could
     /// not be confirmed (unverified), 2 for bad arguments.
     Plan(plan::Args),
+    /// Re-run a recorded execution offline, with no robot, simulator or world model:
+    /// every import is answered from the trace (`exec --trace`, `run --traces`,
+    /// `runs trace`), and every call the component makes and every result it returns
+    /// is compared with it. The recorded component reproduces it exactly; a new build
+    /// (`--wasm`) is reported with the first call where it behaves differently. Exits
+    /// 0 when identical, 1 when it diverged.
+    Replay(replay::Args),
     /// PDDL: the planning domain and problem as files for other planners.
     #[command(subcommand)]
     Pddl(pddl::Command),
@@ -228,6 +236,7 @@ fn main() -> ExitCode {
         Command::Exec(a) => exec::run(a),
         Command::Run(a) => run::run(a),
         Command::Plan(a) => plan::run(a),
+        Command::Replay(a) => replay::run(a),
         Command::Pddl(c) => pddl::run(c),
         Command::Conformance(a) => conformance::run(a),
         Command::Sim(c) => sim::run(c),

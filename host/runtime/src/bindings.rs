@@ -7,6 +7,8 @@ wasmtime::component::bindgen!({
     // Every import may stop the guest: budget, cancellation and limits are checked
     // in host code too (see `budget`).
     imports: { default: trappable },
+    // Traces record every value crossing the boundary (`trace`).
+    additional_derives: [serde::Serialize, serde::Deserialize],
 });
 
 use skillhost::skill::types as wit;

@@ -36,8 +36,9 @@ impl Cancel {
 
 /// Why the host stopped a guest from the host side: carried as the trap's error and
 /// turned into an [`crate::Abort`] by the classifier.
-#[derive(Debug, Clone, thiserror::Error)]
-pub(crate) enum HostStop {
+#[derive(Debug, Clone, PartialEq, thiserror::Error, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HostStop {
     /// The call's wall-clock deadline passed.
     #[error("time budget exceeded")]
     TimeBudget,
@@ -57,6 +58,10 @@ pub(crate) enum HostStop {
         /// The call after which it was found broken.
         after: String,
     },
+    /// A replayed component called something other than its trace has
+    /// ([`crate::trace`]).
+    #[error("replay diverged from the trace")]
+    Diverged,
 }
 
 /// The host's coarse clock: the epoch thread's ticks (one every [`crate::exec::TICK`]),

@@ -7,6 +7,7 @@ use crate::budget::{Cancel, HostStop};
 use crate::clip::{self, Room};
 use crate::host::HostState;
 use crate::sandbox::MemoryRefused;
+use crate::trace::{Answer, Event, Tape};
 use crate::{Runtime, SharedRobot, SharedWorld, Skill};
 use serde::Serialize;
 use skillhost_domain::NUMBER_TYPE;
@@ -344,6 +345,10 @@ pub struct Execution {
     pub output: String,
     /// Output bytes dropped at the cap.
     pub output_dropped: u64,
+    /// Every call across the component boundary, when the runtime records traces
+    /// ([`crate::RuntimeConfig::record_traces`]); not part of the JSON record.
+    #[serde(skip)]
+    pub trace: Option<crate::trace::Trace>,
 }
 
 /// Tick of the epoch clock that enforces time budgets.
@@ -413,6 +418,10 @@ fn classify(rt: &Runtime, store: &Store<HostState>, e: wasmtime::Error) -> Abort
                 condition: condition.clone(),
                 reason: reason.clone(),
                 after: after.clone(),
+            },
+            HostStop::Diverged => Abort::Trap {
+                message: s.to_string(),
+                panic: None,
             },
         };
     }
@@ -587,15 +596,22 @@ pub struct Instance<'r> {
     poisoned: Option<Abort>,
     /// The skill's hold conditions bound to the arguments, armed while `execute` runs.
     holds: Option<crate::holds::Holds>,
+    /// The component's SHA-256 and the robot's profile, for the trace.
+    digest: String,
+    robot: String,
 }
 
 impl Instance<'_> {
-    fn call<R>(
+    fn call<R: serde::Serialize>(
         &mut self,
+        export: &'static str,
         f: impl FnOnce(&guest::Guest, &mut Store<HostState>, &[guest::Argument]) -> wasmtime::Result<R>,
     ) -> Result<R, Abort> {
         if let Some(a) = &self.poisoned {
             return Err(a.clone());
+        }
+        if let Tape::Replay(rp) = &mut self.store.data_mut().tape {
+            rp.during = export.into();
         }
         let (plugin, args) = (&self.plugin, &self.args);
         let r = call(
@@ -605,6 +621,38 @@ impl Instance<'_> {
             &mut self.committed,
             |s| f(plugin.skillhost_skill_skill(), s, args),
         );
+        let answer = || match &r {
+            Ok(v) => Answer::Ok(serde_json::to_value(v).unwrap_or(serde_json::Value::Null)),
+            Err(a) => Answer::Aborted(a.to_string()),
+        };
+        match &mut self.store.data_mut().tape {
+            Tape::Off => {}
+            Tape::Record(events) => events.push(Event::Export {
+                name: export.into(),
+                result: answer(),
+            }),
+            Tape::Replay(rp) => {
+                let result = answer();
+                let agrees = matches!(
+                    rp.events.get(rp.next),
+                    Some(Event::Export { name, result: want }) if name == export && *want == result
+                );
+                if agrees {
+                    rp.next += 1;
+                } else if rp.diverged.is_none() {
+                    let expected = rp.expected();
+                    let actual = format!(
+                        "the return of {}",
+                        crate::trace::describe_call(
+                            export,
+                            &serde_json::Value::Null,
+                            Some(&result)
+                        )
+                    );
+                    rp.diverge(expected, actual);
+                }
+            }
+        }
         if let Err(a) = &r {
             self.poisoned = Some(a.clone());
         }
@@ -614,7 +662,9 @@ impl Instance<'_> {
     /// Calls `check-preconditions`.
     pub fn check_preconditions(&mut self) -> Result<Result<(), Vec<ConditionFailure>>, Abort> {
         Ok(self
-            .call(|g, s, a| g.call_check_preconditions(s, a))?
+            .call("check-preconditions", |g, s, a| {
+                g.call_check_preconditions(s, a)
+            })?
             .map_err(|f| failures(&self.rt.limits, f)))
     }
 
@@ -634,7 +684,7 @@ impl Instance<'_> {
                 after: "the start of execution".into(),
             });
         }
-        let r = self.call(|g, s, a| g.call_execute(s, a));
+        let r = self.call("execute", |g, s, a| g.call_execute(s, a));
         self.store.data_mut().holds = None;
         Ok(r?
             .map(|r| report(&self.rt.limits, r))
@@ -644,7 +694,9 @@ impl Instance<'_> {
     /// Calls `check-postconditions`.
     pub fn check_postconditions(&mut self) -> Result<Result<(), Vec<ConditionFailure>>, Abort> {
         Ok(self
-            .call(|g, s, a| g.call_check_postconditions(s, a))?
+            .call("check-postconditions", |g, s, a| {
+                g.call_check_postconditions(s, a)
+            })?
             .map_err(|f| failures(&self.rt.limits, f)))
     }
 
@@ -655,7 +707,20 @@ impl Instance<'_> {
 
     fn finish(self, record: &mut Execution) {
         record.committed = self.committed;
-        let state = self.store.into_data();
+        let mut state = self.store.into_data();
+        if let Tape::Record(events) = std::mem::take(&mut state.tape) {
+            record.trace = Some(crate::trace::Trace {
+                format: crate::trace::TRACE_FORMAT,
+                skill: record.skill.clone(),
+                version: record.version.clone(),
+                component_sha256: self.digest,
+                wit: crate::PACKAGE_VERSION.into(),
+                robot: self.robot,
+                arguments: serde_json::to_value(&self.args).unwrap_or(serde_json::Value::Null),
+                events,
+                outcome: record.outcome.to_string(),
+            });
+        }
         // A fold, not `sum()`: an empty float sum is -0.0.
         record.sim_time = state.calls.iter().fold(0.0, |t, c| t + c.duration);
         record.calls = state.calls;
@@ -756,6 +821,15 @@ impl Runtime {
             ctx.cancel.clone(),
         ));
         store.data_mut().limit_writes(entity_arguments(&guest_args));
+        if self.record_traces {
+            store.data_mut().tape = Tape::Record(Vec::new());
+        }
+        let robot = ctx
+            .robot
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .info()
+            .profile;
         match skill.pre.instantiate(&mut store) {
             Ok(plugin) => Ok(Instance {
                 rt: self,
@@ -766,6 +840,8 @@ impl Runtime {
                 args: guest_args,
                 committed: Vec::new(),
                 poisoned: None,
+                digest: skill.digest().into(),
+                robot,
             }),
             Err(e) => match classify(self, &store, e) {
                 Abort::Trap { message, .. } => {
@@ -804,6 +880,7 @@ impl Runtime {
             logs_dropped: 0,
             output: String::new(),
             output_dropped: 0,
+            trace: None,
         };
         let have = ctx
             .robot
@@ -845,6 +922,105 @@ impl Runtime {
             .unwrap_or_else(|p| p.into_inner())
             .execution_finished();
         Ok(record)
+    }
+
+    /// Re-runs `skill` against `trace` offline: no robot and no world model; every
+    /// import is answered from the trace, and every call and export result is compared
+    /// with it. With the recorded component the replay is exact; with another build the
+    /// report names the first call where it behaves differently.
+    pub fn replay(
+        &self,
+        skill: &Skill,
+        trace: &crate::trace::Trace,
+    ) -> Result<crate::trace::ReplayReport, crate::ExecError> {
+        let started = std::time::Instant::now();
+        let args: Vec<guest::Argument> =
+            serde_json::from_value(trace.arguments.clone()).map_err(|e| {
+                crate::ExecError::Arguments {
+                    skill: skill.name().into(),
+                    message: format!("the trace's arguments cannot be read: {e}"),
+                }
+            })?;
+        let world: SharedWorld = Default::default();
+        let mut state = HostState::new(
+            world.clone(),
+            None,
+            &self.limits,
+            self.ticks.clone(),
+            Cancel::default(),
+        );
+        state.tape = Tape::Replay(crate::trace::Replayer {
+            events: trace.events.clone(),
+            next: 0,
+            during: "instantiation".into(),
+            diverged: None,
+        });
+        let mut store = self.store(state);
+        let plugin =
+            skill
+                .pre
+                .instantiate(&mut store)
+                .map_err(|e| crate::ExecError::Instantiate {
+                    skill: skill.name().into(),
+                    message: format!("{e:#}"),
+                })?;
+        let mut instance = Instance {
+            rt: self,
+            store,
+            plugin,
+            world,
+            holds: None,
+            args,
+            committed: Vec::new(),
+            poisoned: None,
+            digest: skill.digest().into(),
+            robot: trace.robot.clone(),
+        };
+        // The exports the trace has, in its order; the host decided that order from the
+        // recorded results, so a diverging build is still asked the same questions.
+        let exports: Vec<String> = trace
+            .events
+            .iter()
+            .filter_map(|e| match e {
+                Event::Export { name, .. } => Some(name.clone()),
+                Event::Import { .. } => None,
+            })
+            .collect();
+        for export in &exports {
+            let _ = match export.as_str() {
+                "check-preconditions" => instance.check_preconditions().map(|_| ()),
+                "execute" => instance.execute().map(|_| ()),
+                "check-postconditions" => instance.check_postconditions().map(|_| ()),
+                other => {
+                    return Err(crate::ExecError::Arguments {
+                        skill: skill.name().into(),
+                        message: format!("the trace names an unknown export `{other}`"),
+                    });
+                }
+            };
+            let Tape::Replay(rp) = &instance.store.data().tape else {
+                unreachable!("a replay store")
+            };
+            if rp.diverged.is_some() {
+                break;
+            }
+        }
+        let Tape::Replay(mut rp) = std::mem::take(&mut instance.store.data_mut().tape) else {
+            unreachable!("a replay store")
+        };
+        if rp.diverged.is_none() && rp.next < rp.events.len() {
+            rp.during = "the end".into();
+            let expected = rp.expected();
+            rp.diverge(expected, "nothing more".into());
+        }
+        Ok(crate::trace::ReplayReport {
+            skill: skill.name().into(),
+            same_component: skill.digest() == trace.component_sha256,
+            agreed: rp.diverged.as_ref().map_or(rp.next, |d| d.event),
+            events: rp.events.len(),
+            divergence: rp.diverged,
+            wall_time: started.elapsed().as_secs_f64(),
+        })
     }
 
     /// A store with this runtime's sandbox settings.

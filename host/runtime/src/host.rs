@@ -47,6 +47,8 @@ pub(crate) struct HostState {
     seen: Vec<crate::scope::Seen>,
     /// The hold conditions checked after motions, while `execute` runs.
     pub holds: Option<Holds>,
+    /// Recording or replaying the import calls ([`crate::trace`]).
+    pub tape: crate::trace::Tape,
 }
 
 /// The write scope, built at the first write or detection (most calls never need it).
@@ -98,6 +100,7 @@ impl HostState {
             scope: ScopeState::Unscoped,
             seen: Vec::new(),
             holds: None,
+            tape: crate::trace::Tape::Off,
         }
     }
 

@@ -43,10 +43,12 @@ mod precheck;
 mod sandbox;
 mod scope;
 mod slots;
+mod taped;
 pub mod testcell;
+pub mod trace;
 
 pub use bindings::{PACKAGE, PACKAGE_VERSION};
-pub use budget::Cancel;
+pub use budget::{Cancel, HostStop};
 pub use cache::CompileCache;
 pub use error::{ExecError, LoadError, RuntimeError};
 pub use exec::{
@@ -70,6 +72,9 @@ pub type SharedRobot = Arc<Mutex<dyn skillhost_robot::Robot>>;
 pub struct RuntimeConfig {
     /// Sandbox budgets of every execution.
     pub limits: Limits,
+    /// Record every execution's trace ([`Execution::trace`], [`trace`]), for offline
+    /// replay. Off by default: a trace costs a JSON value per import call.
+    pub record_traces: bool,
 }
 
 /// The engine, linker and epoch clock shared by every loaded skill.
@@ -77,6 +82,8 @@ pub struct Runtime {
     engine: wasmtime::Engine,
     linker: wasmtime::component::Linker<host::HostState>,
     limits: Limits,
+    /// Whether executions record their traces.
+    record_traces: bool,
     /// Compiling and describing: a few at a time.
     loads: slots::LoadSlots,
     /// The epoch thread's ticks, which every deadline is on.
@@ -112,10 +119,9 @@ impl Runtime {
         wasmtime_wasi::p2::add_to_linker_sync(&mut linker)
             .map_err(|e| RuntimeError(e.to_string()))?;
         budget::link_sleeps(&mut linker).map_err(|e| RuntimeError(e.to_string()))?;
-        bindings::SkillPlugin::add_to_linker::<_, wasmtime::component::HasSelf<_>>(
-            &mut linker,
-            |s| s,
-        )
+        bindings::SkillPlugin::add_to_linker::<_, taped::Taped>(&mut linker, |s| {
+            taped::TapedHost(s)
+        })
         .map_err(|e| RuntimeError(e.to_string()))?;
         let stop = Arc::new(AtomicBool::new(false));
         let weak = engine.weak();
@@ -143,6 +149,7 @@ impl Runtime {
             loads: slots::LoadSlots::new(config.limits.concurrent_loads),
             ticks,
             limits: config.limits,
+            record_traces: config.record_traces,
             _ticker: Ticker {
                 stop,
                 thread: Some(thread),
