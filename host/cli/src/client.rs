@@ -268,6 +268,46 @@ pub fn runs(
     }
 }
 
+/// `skillhost runs ID --traces`: the kept traces of a run's failed executions.
+pub fn traces(id: Option<u64>, host: &HostArgs) -> anyhow::Result<ExitCode> {
+    let Some(id) = id else {
+        bail!("--traces needs a run id");
+    };
+    let url = host.url(&format!("/runs/{id}/traces"));
+    finish(host.agent()?.get(&url).call(), &url)
+}
+
+/// `skillhost runs ID --trace STEP`: fetches one trace to a file for `skillhost replay`.
+pub fn trace(
+    id: Option<u64>,
+    step: usize,
+    output: Option<&std::path::Path>,
+    host: &HostArgs,
+) -> anyhow::Result<ExitCode> {
+    let Some(id) = id else {
+        bail!("--trace needs a run id");
+    };
+    let url = host.url(&format!("/runs/{id}/traces/{step}"));
+    let mut resp = host
+        .agent()?
+        .get(&url)
+        .call()
+        .with_context(|| format!("cannot reach {url} (is `skillhost serve` running?)"))?;
+    if !resp.status().is_success() {
+        return finish(Ok(resp), &url);
+    }
+    let body = resp.body_mut().read_to_string()?;
+    let default = std::path::PathBuf::from(format!("run-{id}-step-{step}.trace.json"));
+    let path = output.unwrap_or(&default);
+    std::fs::write(path, body).with_context(|| format!("cannot write {}", path.display()))?;
+    println!(
+        "{} (replay it: skillhost replay {})",
+        path.display(),
+        path.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 /// `skillhost events`: follows the event stream, one JSON event per line.
 pub fn events(host: &HostArgs) -> anyhow::Result<ExitCode> {
     let url = host.url("/events");

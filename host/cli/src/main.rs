@@ -123,6 +123,16 @@ enum Command {
         /// again as a new run, which replans from the world as it is now.
         #[arg(long)]
         resume: bool,
+        /// List the traces the host kept of that run's failed executions (step, skill,
+        /// outcome); a host keeps the last 32.
+        #[arg(long, conflicts_with_all = ["cancel", "resume", "trace"])]
+        traces: bool,
+        /// Fetch the trace of that run's failed step STEP, for `skillhost replay`.
+        #[arg(long, value_name = "STEP", conflicts_with_all = ["cancel", "resume"])]
+        trace: Option<usize>,
+        /// Where `--trace` writes it [default: run-ID-step-STEP.trace.json].
+        #[arg(long, short = 'o', requires = "trace")]
+        output: Option<std::path::PathBuf>,
         #[command(flatten)]
         host: client::HostArgs,
     },
@@ -252,9 +262,23 @@ fn main() -> ExitCode {
         } => client::submit_goal(goal, host),
         Command::Runs {
             id,
+            traces: true,
+            host,
+            ..
+        } => client::traces(*id, host),
+        Command::Runs {
+            id,
+            trace: Some(step),
+            output,
+            host,
+            ..
+        } => client::trace(*id, *step, output.as_deref(), host),
+        Command::Runs {
+            id,
             cancel,
             resume,
             host,
+            ..
         } => client::runs(*id, *cancel, *resume, host),
         Command::Events { host } => client::events(host),
         Command::World {

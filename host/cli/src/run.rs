@@ -31,6 +31,10 @@ pub struct Args {
     /// --run`; default: <task>-<robot>-<seed>.events.jsonl in the current directory.
     #[arg(long)]
     events: Option<PathBuf>,
+    /// Write the trace of every skill execution to this directory
+    /// (`step-N-SKILL.trace.json`), to re-run one offline with `skillhost replay`.
+    #[arg(long, value_name = "DIR")]
+    traces: Option<PathBuf>,
     /// Also render the run as an SVG picture to this file.
     #[arg(long)]
     svg: Option<PathBuf>,
@@ -138,7 +142,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             task.path.display()
         ),
     };
-    let rt = Runtime::new(Default::default())?;
+    let rt = Runtime::new(skillhost_runtime::RuntimeConfig {
+        record_traces: args.traces.is_some(),
+        ..Default::default()
+    })?;
     let library = args.library.load(&rt)?;
     let cell = Cell::new(&world, &args.robot, args.seed)?;
     {
@@ -190,6 +197,17 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             task.name, cell.profile.name, args.seed
         ))
     });
+    if let Some(dir) = &args.traces {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
+        for s in &report.steps {
+            if let Some(t) = &s.trace {
+                let file = dir.join(format!("step-{}-{}.trace.json", s.step, s.skill));
+                crate::replay::write_trace(&file, t)?;
+            }
+        }
+        let _ = writeln!(err, "traces: {}", dir.display());
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -204,7 +204,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         (Some(c), Some(k)) => Some(tls_config(c, k)?),
         _ => None,
     };
-    let rt = Arc::new(Runtime::new(Default::default())?);
+    // Failed executions keep their traces, for `skillhost runs ID --trace STEP` and
+    // `skillhost replay`.
+    let rt = Arc::new(Runtime::new(skillhost_runtime::RuntimeConfig {
+        record_traces: true,
+        ..Default::default()
+    })?);
     let cell = Cell::new(&args.world, &args.robot, args.seed)?;
     let cache = if args.no_cache {
         None

@@ -523,3 +523,67 @@ fn with_signatures_required_only_components_signed_by_a_trusted_key_load() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--trusted-key"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_failed_runs_trace_is_kept_fetched_and_replayed_offline() {
+    let s = serve(&[]);
+    // BOX-3 is taken by the first pick; the second pick of it starts with the gripper
+    // full and fails its preconditions.
+    let task = "name = \"twice\"\nworld = \"logistics\"\n\
+        [[step]]\nskill = \"pick-up\"\nobject = \"BOX-3\"\n\
+        [[step]]\nskill = \"pick-up\"\nobject = \"BOX-2\"\n";
+    let (st, r) = call(agent().post(format!("{}/tasks", s.url)).send(task));
+    assert_eq!(st, 202, "{r}");
+    let id = r["id"].as_u64().unwrap();
+    assert_eq!(wait_run(&s, id)["state"], "failed");
+    let id_text = id.to_string();
+    let (code, out, err) = client(&s, &["runs", &id_text, "--traces"]);
+    assert_eq!(code, 0, "{err}");
+    let list: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // Only the failed step is kept.
+    assert_eq!(list.as_array().unwrap().len(), 1, "{list}");
+    assert_eq!(
+        (list[0]["step"].as_u64(), list[0]["skill"].as_str()),
+        (Some(2), Some("pick-up"))
+    );
+    assert!(
+        list[0]["outcome"]
+            .as_str()
+            .unwrap()
+            .contains("gripper empty"),
+        "{list}"
+    );
+    let dir = std::env::temp_dir().join(format!("skillhost-trace-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("step-2.json");
+    let (code, _, err) = client(
+        &s,
+        &[
+            "runs",
+            &id_text,
+            "--trace",
+            "2",
+            "-o",
+            file.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    // A step that did not fail has no trace kept.
+    let (code, _, err) = client(&s, &["runs", &id_text, "--trace", "1"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("no trace of step 1"), "{err}");
+    drop(s);
+    // Offline, with the shipped library's pick-up: the very same component.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["replay", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("component: the recorded one"), "{text}");
+    assert!(text.contains("identical: all"), "{text}");
+}

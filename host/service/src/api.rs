@@ -52,6 +52,8 @@ pub fn router(host: Arc<Host>) -> Router {
         .route("/runs/{id}", get(get_run))
         .route("/runs/{id}/cancel", post(cancel_run))
         .route("/runs/{id}/resume", post(resume_run))
+        .route("/runs/{id}/traces", get(list_traces))
+        .route("/runs/{id}/traces/{step}", get(get_trace))
         .route("/world", get(world))
         .route("/world/snapshot", get(world_snapshot))
         .route("/events", get(events))
@@ -474,6 +476,55 @@ async fn get_run(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl Int
         .get(id)
         .map(Json)
         .ok_or_else(|| ApiError::not_found("unknown-run", format!("no run {id}")))
+}
+
+/// The kept traces of a run's failed executions: step, skill, version, outcome, size.
+async fn list_traces(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl IntoResponse> {
+    let id = run_id(&id)?;
+    if h.runs.get(id).is_none() {
+        return Err(ApiError::not_found("unknown-run", format!("no run {id}")));
+    }
+    let list: Vec<serde_json::Value> = h
+        .runs
+        .traces(id)
+        .iter()
+        .map(|t| {
+            serde_json::json!({
+                "step": t.step,
+                "skill": t.trace.skill,
+                "version": t.trace.version,
+                "outcome": t.trace.outcome,
+                "events": t.trace.events.len(),
+                "component_sha256": t.trace.component_sha256,
+            })
+        })
+        .collect();
+    Ok(Json(list))
+}
+
+/// One failed execution's trace, for `skillhost replay`.
+async fn get_trace(
+    State(h): Shared,
+    Path((id, step)): Path<(String, String)>,
+) -> ApiResult<impl IntoResponse> {
+    let id = run_id(&id)?;
+    let step: usize = step
+        .parse()
+        .map_err(|_| ApiError::malformed(format!("step `{step}` is not a number")))?;
+    h.runs
+        .traces(id)
+        .into_iter()
+        .find(|t| t.step == step)
+        .map(|t| Json((*t.trace).clone()))
+        .ok_or_else(|| {
+            ApiError::not_found(
+                "unknown-trace",
+                format!(
+                    "no trace of step {step} of run {id}: a host keeps the traces of the last {} failed executions",
+                    crate::runs::KEPT_TRACES
+                ),
+            )
+        })
 }
 
 async fn cancel_run(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl IntoResponse> {

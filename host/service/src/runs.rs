@@ -263,6 +263,22 @@ pub struct Runs {
     limits: RunLimits,
     /// Runs waiting in the queue.
     queued: AtomicUsize,
+    /// Traces of the newest failed executions, for `skillhost replay`.
+    traces: Mutex<std::collections::VecDeque<KeptTrace>>,
+}
+
+/// How many traces of failed executions a host keeps (the newest; older ones go).
+pub const KEPT_TRACES: usize = 32;
+
+/// The trace of one failed execution in a run.
+#[derive(Debug, Clone)]
+pub struct KeptTrace {
+    /// The run.
+    pub run: u64,
+    /// The step (call number) in it.
+    pub step: usize,
+    /// The trace.
+    pub trace: Arc<skillhost_runtime::trace::Trace>,
 }
 
 /// Saves the robot's own state (if it has one) to `state`.
@@ -320,6 +336,7 @@ impl Runs {
             state,
             limits,
             queued: AtomicUsize::new(0),
+            traces: Mutex::new(Default::default()),
         });
         for id in interrupted.iter() {
             runs.save(&runs.lock(), *id);
@@ -444,6 +461,15 @@ impl Runs {
         let step_event = |s: &skillhost_tasks::StepReport| {
             if let Some(state) = &self.state {
                 save_robot(state, ctx);
+            }
+            if !s.succeeded()
+                && let Some(trace) = &s.trace
+            {
+                self.keep_trace(KeptTrace {
+                    run: id,
+                    step: s.step,
+                    trace: trace.clone(),
+                });
             }
             Event::Step {
                 id,
@@ -644,6 +670,26 @@ impl Runs {
             (goal, new)
         };
         Ok((goal, new))
+    }
+
+    /// Keeps `t`, dropping the oldest beyond [`KEPT_TRACES`].
+    fn keep_trace(&self, t: KeptTrace) {
+        let mut traces = self.traces.lock().unwrap_or_else(|p| p.into_inner());
+        traces.push_back(t);
+        while traces.len() > KEPT_TRACES {
+            traces.pop_front();
+        }
+    }
+
+    /// The kept traces of run `id`'s failed executions, in step order.
+    pub fn traces(&self, id: u64) -> Vec<KeptTrace> {
+        self.traces
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .iter()
+            .filter(|t| t.run == id)
+            .cloned()
+            .collect()
     }
 
     /// Every run, without reports, by id.

@@ -54,6 +54,10 @@ pub struct StepReport {
     pub changes: Vec<String>,
     /// Primitive calls made.
     pub primitive_calls: usize,
+    /// The execution's trace, when the runtime records them (for `skillhost replay`);
+    /// not part of the JSON report.
+    #[serde(skip)]
+    pub trace: Option<std::sync::Arc<skillhost_runtime::trace::Trace>>,
 }
 
 impl StepReport {
@@ -446,6 +450,7 @@ fn not_started(
         changes: Vec::new(),
         primitive_calls: 0,
         result: StepResult::NotStarted { reason },
+        trace: None,
     }
 }
 
@@ -478,6 +483,7 @@ pub(crate) fn execute_step(
             result: StepResult::Ran {
                 outcome: run.outcome,
             },
+            trace: run.trace.map(std::sync::Arc::new),
         },
         Err(reason) => not_started(step, skill, arguments, bindings, reason),
     }
