@@ -6,11 +6,15 @@
 //! - `cargo xtask test`          — build the plugins, then run the whole test suite
 //! - `cargo xtask build-plugins` — install the wasm32-wasip2 target if missing and build
 //!   every guest crate (plugins/*, tests/plugins/*, examples/*) into target/wasm32-wasip2/guest/,
-//!   and the shipped skills (plugins/*) into the library target/skills/
+//!   and the shipped skills (plugins/*) into the library target/skills/; the Python
+//!   skills (plugins/python/*) with componentize-py (installed into target/python/ if
+//!   missing) into target/python-skills/
 //! - `cargo xtask bench`         — build the plugins and run the benchmarks (release)
 //! - `cargo xtask lint`          — rustfmt check and clippy with warnings denied
 //! - `cargo xtask fuzz [SECONDS] [TARGET...]` — run the fuzz targets (fuzz/) for a
 //!   bounded time each, installing cargo-fuzz if missing; prints executions and crashes
+
+mod python;
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -367,7 +371,8 @@ fn build_plugins() -> Result<()> {
         &packages,
     )?;
     eprintln!("    components in target/{TARGET}/{GUEST_PROFILE}/");
-    skill_library()
+    skill_library()?;
+    python::build_skills(&root())
 }
 
 /// Copies the shipped skills (plugins/*) into target/skills/ as `<dir name>.wasm`: the

@@ -17,15 +17,31 @@ pub enum Kind {
     Sensing,
 }
 
+/// The language the skill is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Lang {
+    /// Rust, with the skillhost SDK (`cargo build --release --target wasm32-wasip2`).
+    Rust,
+    /// Python, with skillhost's Python SDK, built by componentize-py.
+    Python,
+}
+
+/// The componentize-py release the Python template is built and tested with.
+pub const COMPONENTIZE_PY: &str = "0.25.1";
+
 /// Arguments of `skillhost new`.
 #[derive(clap::Args)]
 pub struct Args {
     /// The skill's name, kebab-case (`fetch-tray`): the directory, the crate and the
     /// name in its descriptor.
     name: String,
-    /// Which kind of skill to start from.
-    #[arg(long, value_enum, default_value = "manipulation")]
-    kind: Kind,
+    /// Which kind of skill to start from [default: manipulation in Rust, sensing in
+    /// Python, the only kind the Python SDK has the procedures for].
+    #[arg(long, value_enum)]
+    kind: Option<Kind>,
+    /// The language.
+    #[arg(long, value_enum, default_value = "rust")]
+    lang: Lang,
     /// Where to create the project [default: ./NAME]; it must not exist yet.
     #[arg(long)]
     dir: Option<PathBuf>,
@@ -38,13 +54,30 @@ pub struct Args {
 /// The SDK's version: the WIT package's, which the SDK follows.
 const SDK_VERSION: &str = skillhost_runtime::PACKAGE_VERSION;
 
-/// Files every project gets: (path in the project, template).
+/// Files every Rust project gets: (path in the project, template).
 const COMMON: [(&str, &str); 5] = [
     ("Cargo.toml", include_str!("../templates/Cargo.toml.tmpl")),
     ("README.md", include_str!("../templates/README.md.tmpl")),
     (".gitignore", include_str!("../templates/gitignore")),
     ("test.sh", include_str!("../templates/test.sh")),
     ("scenario.toml", include_str!("../templates/scenario.toml")),
+];
+
+/// A Python project's files: the sensing skill, its cases (the Rust template's) and
+/// the common scenario.
+const PYTHON: [(&str, &str); 6] = [
+    ("app.py", include_str!("../templates/python/app.py")),
+    (
+        "README.md",
+        include_str!("../templates/python/README.md.tmpl"),
+    ),
+    (".gitignore", include_str!("../templates/python/gitignore")),
+    ("test.sh", include_str!("../templates/python/test.sh")),
+    ("scenario.toml", include_str!("../templates/scenario.toml")),
+    (
+        "conformance.toml",
+        include_str!("../templates/sensing/conformance.toml"),
+    ),
 ];
 
 /// The skill and its cases, per kind.
@@ -170,7 +203,26 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             dir.display()
         );
     }
-    let (summary, exec_args, notes) = kind_text(args.kind);
+    let kind = match (args.lang, args.kind) {
+        (Lang::Rust, k) => k.unwrap_or(Kind::Manipulation),
+        (Lang::Python, None | Some(Kind::Sensing)) => Kind::Sensing,
+        (Lang::Python, Some(k)) => bail!(
+            "--lang python has a sensing template only (the Python SDK has the survey procedure, not yet the pick or drive ones); --kind {} is for Rust",
+            format!("{k:?}").to_lowercase()
+        ),
+    };
+    let (summary, exec_args, notes) = kind_text(kind);
+    let notes = match args.lang {
+        Lang::Rust => notes.to_string(),
+        Lang::Python => {
+            "`app.py` uses `skillhost_sdk.survey.survey`; to look for something else, call \
+`skillhost_sdk.perception.observe(region, probes)` with probe points where the model has things: \
+each probe says whether it was visible, out of view or occluded, and only what was visible and \
+not detected may be forgotten."
+                .to_string()
+        }
+    };
+    let project = format!("{:?}", args.lang).to_lowercase();
     let crate_name = args.name.replace('-', "_");
     let fill = |t: &str| {
         t.replace("{{name}}", &args.name)
@@ -179,14 +231,34 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .replace("{{summary}}", summary)
             .replace("{{summary_lower}}", &summary.to_lowercase())
             .replace("{{exec_args}}", exec_args)
-            .replace("{{kind_notes}}", notes)
+            .replace("{{kind_notes}}", &notes)
             .replace("{{sdk_version}}", SDK_VERSION)
             .replace(
                 "{{sdk_path}}",
                 &sdk.display().to_string().replace('\\', "/"),
             )
+            .replace(
+                "{{sdk_python_path}}",
+                &sdk.join("python").display().to_string(),
+            )
+            .replace("{{wit_path}}", &sdk.join("wit").display().to_string())
+            .replace("{{componentize_py}}", COMPONENTIZE_PY)
     };
-    for (path, template) in COMMON.iter().chain(kind_files(args.kind).iter()) {
+    let files: Vec<(&str, &str)> = match args.lang {
+        Lang::Rust => COMMON
+            .iter()
+            .chain(kind_files(kind).iter())
+            .copied()
+            .collect(),
+        Lang::Python => PYTHON.to_vec(),
+    };
+    if args.lang == Lang::Python && !sdk.join("python/skillhost_sdk/__init__.py").exists() {
+        bail!(
+            "{}: no python/skillhost_sdk in it (the Python SDK)",
+            sdk.display()
+        );
+    }
+    for (path, template) in files {
         let out = dir.join(path);
         if let Some(parent) = out.parent() {
             std::fs::create_dir_all(parent)
@@ -197,9 +269,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     }
     make_executable(&dir.join("test.sh"))?;
     println!(
-        "created {} ({} skill `{}`, SDK {SDK_VERSION} from {})",
+        "created {} ({} {project} skill `{}`, SDK {SDK_VERSION} from {})",
         dir.display(),
-        format!("{:?}", args.kind).to_lowercase(),
+        format!("{kind:?}").to_lowercase(),
         args.name,
         sdk.display()
     );

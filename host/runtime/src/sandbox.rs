@@ -140,11 +140,14 @@ impl wasmtime::ResourceLimiter for Limiter {
         )
     }
 
+    // Counts, not bytes: the memory budget above bounds what they hold. A Rust
+    // component has a handful of core instances; a Python one (componentize-py: the
+    // interpreter, libc and their adapters linked at run time) about 20.
     fn instances(&self) -> usize {
-        16
+        64
     }
     fn tables(&self) -> usize {
-        32
+        64
     }
     fn memories(&self) -> usize {
         16
