@@ -167,7 +167,7 @@ pub fn build_skills(root: &Path) -> Result<()> {
         crate::step(&format!(
             "building the Python skill {name} (componentize-py)"
         ));
-        run(Command::new(&*exe)
+        run(Command::new(exe)
             .current_dir(root)
             .args([
                 "-d",
