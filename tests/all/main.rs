@@ -14,6 +14,7 @@ mod planning;
 mod registry;
 mod replay;
 mod sandbox;
+mod sdk_helpers;
 mod sim;
 mod skills;
 mod tasks;

@@ -54,7 +54,10 @@ pub fn runtime() -> &'static Runtime {
 /// `name` loaded with the default policy, compiled once per test binary.
 pub fn skill(name: &str) -> Arc<Skill> {
     static CACHE: OnceLock<Mutex<HashMap<String, Arc<Skill>>>> = OnceLock::new();
-    let mut cache = CACHE.get_or_init(Default::default).lock().unwrap();
+    let mut cache = CACHE
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|p| p.into_inner());
     cache
         .entry(name.into())
         .or_insert_with(|| {

@@ -48,7 +48,10 @@ fn new_to_conformance(dir: &Path, name: &str, target: &Path) -> f64 {
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success() && text.contains("10 of 10 cases passed"), "{text}");
+    assert!(
+        out.status.success() && text.contains("10 of 10 cases passed"),
+        "{text}"
+    );
     t.elapsed().as_secs_f64()
 }
 
@@ -95,7 +98,10 @@ fn replay() {
         "replay: kanban on the Little-Helper-like robot, {} steps, {events} events",
         report.steps.len()
     );
-    println!("  original run (skills + simulator): {:.1} ms", original * 1e3);
+    println!(
+        "  original run (skills + simulator): {:.1} ms",
+        original * 1e3
+    );
     println!(
         "  replay of every step (no simulator): {:.1} ms  ({:.0}× faster)",
         replayed * 1e3,
@@ -113,11 +119,15 @@ fn compare(label: &str, wasm: &Path) {
     let t = Instant::now();
     let skill = rt.load(&bytes, &ImportPolicy::default()).unwrap();
     let compile = t.elapsed().as_secs_f64();
-    let cache_dir = std::env::temp_dir().join(format!("skillhost-bench-cache-{}", std::process::id()));
+    let cache_dir =
+        std::env::temp_dir().join(format!("skillhost-bench-cache-{}", std::process::id()));
     let cache = CompileCache::open(&cache_dir).unwrap();
-    rt.load_cached(&bytes, &ImportPolicy::default(), &cache).unwrap();
+    rt.load_cached(&bytes, &ImportPolicy::default(), &cache)
+        .unwrap();
     let t = Instant::now();
-    let (_, hit) = rt.load_cached(&bytes, &ImportPolicy::default(), &cache).unwrap();
+    let (_, hit) = rt
+        .load_cached(&bytes, &ImportPolicy::default(), &cache)
+        .unwrap();
     let cached = t.elapsed().as_secs_f64();
     assert!(hit);
     let _ = std::fs::remove_dir_all(&cache_dir);
@@ -154,7 +164,9 @@ fn python_vs_rust() {
         "Python (survey-at)",
         &root().join("target/python-skills/survey-at.wasm"),
     );
-    println!("  (per call: one execution's wall time over its import calls; the simulator's work included)");
+    println!(
+        "  (per call: one execution's wall time over its import calls; the simulator's work included)"
+    );
 }
 
 fn main() {
