@@ -87,9 +87,10 @@ fn solve(a: &SolveArgs) -> anyhow::Result<ExitCode> {
         t.problem_name,
         t.domain.actions.len(),
         t.problem.objects.len(),
-        match t.metric {
-            Metric::TotalCost => "total-cost",
-            Metric::PlanLength => "plan length (no metric)",
+        match &t.metric {
+            Metric::TotalCost => "total-cost".to_string(),
+            Metric::PlanLength => "plan length (no metric)".to_string(),
+            Metric::Expression(e) => format!("the metric, {e}"),
         }
     );
     let opts = Options {

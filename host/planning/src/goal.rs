@@ -65,6 +65,10 @@ impl Check<'_> {
                 Term::Var(v) if self.scope.contains(v) => {}
                 Term::Var(v) => return Err(format!("`?{v}` is not bound by forall or exists")),
                 Term::Const(c) => match self.p.object(c) {
+                    // A PDDL problem's objects are under `object`, a world's under `entity`.
+                    None if self.p.types.root() == skillhost_domain::OBJECT_TYPE => {
+                        return Err(format!("unknown object `{c}` in the problem"));
+                    }
                     None => return Err(format!("no entity `{c}` in the world model")),
                     Some(i) => {
                         let kind = &self.p.objects[i as usize].kind;

@@ -3,6 +3,7 @@
 //! in the IPC plan format.
 
 mod effect_form;
+mod metric;
 mod plan_file;
 mod read;
 mod write;

@@ -6,9 +6,12 @@
 //! `:universal-preconditions` (`:quantified-preconditions`), `:conditional-effects`
 //! (`forall`/`when` in effects), `:adl`, numeric fluents (`:numeric-fluents`,
 //! `:fluents`) with `increase`/`decrease`/`assign` and comparisons, `:action-costs`,
-//! `:constants`, and `(:metric minimize (total-cost))`. Predicates and functions take at
-//! most [`MAX_ARITY`](crate::MAX_ARITY) arguments. PDDL is case-insensitive: names are
-//! read in lower case. Without a metric every action costs 1 (the plan's length).
+//! `:constants`, and any linear `:metric` (`minimize`/`maximize` a linear combination of
+//! fluents and `(total-time)`; `(total-cost)` the common case). Types may be declared in
+//! any order. Predicates and functions take at most [`MAX_ARITY`](crate::MAX_ARITY)
+//! arguments. PDDL is case-insensitive: names are read in lower case. Without a metric
+//! every action costs 1 (the plan's length). Durative actions, derived predicates,
+//! timed initial literals, preferences and constraints are refused by name.
 
 use crate::domain::{Action, Domain};
 use crate::goal::{Goal, check_action};
@@ -21,12 +24,15 @@ use skillhost_domain::{
 };
 
 /// What a plan's cost is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Metric {
     /// `(:metric minimize (total-cost))`: the actions' `(increase (total-cost) ..)`.
     TotalCost,
     /// No metric: the number of actions.
     PlanLength,
+    /// Another linear metric, e.g. `minimize (+ (* 4 (total-time)) (fuel-used))`: each
+    /// action costs what its numeric effects add to it.
+    Expression(String),
 }
 
 /// A domain and problem read from PDDL.
@@ -75,6 +81,18 @@ const SUPPORTED: &[&str] = &[
     ":numeric-fluents",
     ":fluents",
     ":action-costs",
+];
+
+/// Requirements of features the planner does not have, with what to call them.
+const UNSUPPORTED: &[(&str, &str)] = &[
+    (":durative-actions", "durative actions"),
+    (":duration-inequalities", "duration inequalities"),
+    (":continuous-effects", "continuous effects"),
+    (":derived-predicates", "derived predicates"),
+    (":timed-initial-literals", "timed initial literals"),
+    (":preferences", "preferences"),
+    (":constraints", "state-trajectory constraints"),
+    (":object-fluents", "object fluents"),
 ];
 
 /// One file being read: its name, its (lower-cased) text and a formula reader on it.
@@ -224,6 +242,12 @@ fn read_domain(f: &File, root: &Sexp) -> Result<DomainFile, PddlError> {
                     let Sexp::Atom(w, _) = r else {
                         return Err(f.err(r, "expected a requirement like `:typing`"));
                     };
+                    if let Some((_, what)) = UNSUPPORTED.iter().find(|(r, _)| r == w) {
+                        return Err(f.err(
+                            r,
+                            format!("{what} (`{w}`) are not supported: the planner plans instantaneous actions over predicates and numeric fluents"),
+                        ));
+                    }
                     if !SUPPORTED.contains(&w.as_str()) {
                         return Err(f.err(
                             r,
@@ -235,20 +259,7 @@ fn read_domain(f: &File, root: &Sexp) -> Result<DomainFile, PddlError> {
                     }
                 }
             }
-            ":types" => {
-                for (kind, parent, off) in f.typed_names(items)? {
-                    let at = Sexp::Atom(kind.clone(), off);
-                    if kind == OBJECT_TYPE {
-                        continue;
-                    }
-                    if !d.types.contains(&parent) {
-                        d.types
-                            .define(&parent, OBJECT_TYPE)
-                            .map_err(|e| f.err(&at, e))?;
-                    }
-                    d.types.define(&kind, &parent).map_err(|e| f.err(&at, e))?;
-                }
-            }
+            ":types" => declare_types(f, &mut d.types, f.typed_names(items)?)?,
             ":constants" => d.constants.extend(f.typed_names(items)?),
             ":predicates" => {
                 for p in items {
@@ -278,6 +289,12 @@ fn read_domain(f: &File, root: &Sexp) -> Result<DomainFile, PddlError> {
                 }
             }
             ":action" => d.actions.push(read_action(f, s, items)?),
+            ":durative-action" => {
+                return Err(f.err(s, "durative actions (`:durative-action`) are not supported: the planner plans instantaneous actions"));
+            }
+            ":derived" => {
+                return Err(f.err(s, "derived predicates (`:derived`) are not supported"));
+            }
             other => {
                 return Err(f.err(
                     s,
@@ -300,6 +317,67 @@ fn read_domain(f: &File, root: &Sexp) -> Result<DomainFile, PddlError> {
         }
     }
     Ok(d)
+}
+
+/// Declares `(kind, parent)` pairs in any order: a type may be used as a parent before
+/// (or without) its own declaration, which puts it under `object`.
+fn declare_types(
+    f: &File,
+    types: &mut Types,
+    pairs: Vec<(String, String, usize)>,
+) -> Result<(), PddlError> {
+    let mut parent_of: Vec<(String, String, usize)> = Vec::new();
+    for (kind, parent, off) in pairs {
+        if kind == OBJECT_TYPE {
+            continue;
+        }
+        match parent_of.iter().find(|(k, ..)| *k == kind) {
+            Some((_, p, _)) if *p == parent => {}
+            Some((_, p, _)) => {
+                return Err(f.err(
+                    &Sexp::Atom(kind.clone(), off),
+                    format!("type `{kind}` is declared under `{p}` and under `{parent}`"),
+                ));
+            }
+            None => parent_of.push((kind, parent, off)),
+        }
+    }
+    // Parents only used as such are objects.
+    let implicit: Vec<(String, String, usize)> = parent_of
+        .iter()
+        .filter(|(_, p, _)| {
+            p != OBJECT_TYPE && !types.contains(p) && !parent_of.iter().any(|(k, ..)| k == p)
+        })
+        .map(|(_, p, off)| (p.clone(), OBJECT_TYPE.to_string(), *off))
+        .collect();
+    for i in implicit {
+        if !parent_of.iter().any(|(k, ..)| *k == i.0) {
+            parent_of.push(i);
+        }
+    }
+    // Parents first; what is left when nothing more can be placed is a cycle.
+    while !parent_of.is_empty() {
+        let before = parent_of.len();
+        let mut rest = Vec::new();
+        for (kind, parent, off) in parent_of {
+            if types.contains(&parent) {
+                types
+                    .define(&kind, &parent)
+                    .map_err(|e| f.err(&Sexp::Atom(kind.clone(), off), e))?;
+            } else {
+                rest.push((kind, parent, off));
+            }
+        }
+        if rest.len() == before {
+            let (kind, parent, off) = &rest[0];
+            return Err(f.err(
+                &Sexp::Atom(kind.clone(), *off),
+                format!("type `{kind}` is below itself (through `{parent}`)"),
+            ));
+        }
+        parent_of = rest;
+    }
+    Ok(())
 }
 
 fn read_action(
@@ -445,6 +523,7 @@ pub fn read_pddl(domain: (&str, &str), problem: (&str, &str)) -> Result<PddlTask
 
     let mut objects: Vec<(String, String, usize)> = d.constants.clone();
     let (mut init, mut goal, mut metric) = (None, None, Metric::PlanLength);
+    let mut weights = None;
     for s in sections {
         let (keyword, items) = pf.section(s)?;
         match keyword {
@@ -481,8 +560,27 @@ pub fn read_pddl(domain: (&str, &str), problem: (&str, &str)) -> Result<PddlTask
                 {
                     metric = Metric::TotalCost;
                 }
-                _ => return Err(pf.err(s, "only `(:metric minimize (total-cost))` is supported")),
+                [Sexp::Atom(m, _), e] if m == "minimize" || m == "maximize" => {
+                    let expr = pf.reader.num(e).map_err(|e| pf.wrap(e))?;
+                    let w = super::metric::Weights::new(&expr, m == "minimize")
+                        .map_err(|why| pf.err(e, why))?;
+                    metric = Metric::Expression(format!("{m} {expr}"));
+                    weights = Some((w, s));
+                }
+                _ => {
+                    return Err(pf.err(
+                        s,
+                        "expected `(:metric minimize EXPRESSION)` or `(:metric maximize EXPRESSION)`",
+                    ));
+                }
             },
+            ":length" => {}
+            ":constraints" => {
+                return Err(pf.err(
+                    s,
+                    "state-trajectory constraints (`:constraints`) are not supported",
+                ));
+            }
             other => return Err(pf.err(s, format!("section `{other}` is not supported"))),
         }
     }
@@ -509,9 +607,12 @@ pub fn read_pddl(domain: (&str, &str), problem: (&str, &str)) -> Result<PddlTask
     .map_err(|e| pf.err(&proot, e.to_string()))?;
     let mut actions = Vec::new();
     for (mut a, costs, off) in d.actions {
-        a.cost = match metric {
-            Metric::TotalCost => sum(costs),
-            Metric::PlanLength => NumExpr::Number(1.0),
+        a.cost = match (&metric, &weights) {
+            (Metric::TotalCost, _) => sum(costs),
+            (Metric::Expression(_), Some((w, node))) => w
+                .cost(&a.name, &a.effect, &costs)
+                .map_err(|why| pf.err(node, why))?,
+            _ => NumExpr::Number(1.0),
         };
         check_action(&p, &a).map_err(|e| {
             df.err(

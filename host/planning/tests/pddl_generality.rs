@@ -1,0 +1,149 @@
+//! PDDL as other generators write it: types declared in any order, any linear metric,
+//! and errors that speak PDDL — unknown objects, unsupported features by name.
+
+use skillhost_planning::{Metric, Options, plan, read_pddl};
+
+/// Typed logistics as IPC-2000 writes it: `vehicle` and `place` are used as parents
+/// before they are declared.
+const LOGISTICS: &str = "(define (domain logistics) (:requirements :strips :typing)
+  (:types truck airplane - vehicle package vehicle - physobj airport location - place
+          city place physobj - object)
+  (:predicates (in-city ?loc - place ?city - city) (at ?obj - physobj ?loc - place)
+               (in ?pkg - package ?veh - vehicle))
+  (:action load-truck :parameters (?pkg - package ?truck - truck ?loc - place)
+    :precondition (and (at ?truck ?loc) (at ?pkg ?loc))
+    :effect (and (not (at ?pkg ?loc)) (in ?pkg ?truck)))
+  (:action unload-truck :parameters (?pkg - package ?truck - truck ?loc - place)
+    :precondition (and (at ?truck ?loc) (in ?pkg ?truck))
+    :effect (and (not (in ?pkg ?truck)) (at ?pkg ?loc)))
+  (:action drive-truck :parameters (?truck - truck ?from ?to - place ?city - city)
+    :precondition (and (at ?truck ?from) (in-city ?from ?city) (in-city ?to ?city))
+    :effect (and (not (at ?truck ?from)) (at ?truck ?to))))";
+
+const LOGISTICS_PROBLEM: &str = "(define (problem deliver) (:domain logistics)
+  (:objects p1 - package t1 - truck c1 - city a1 - airport l1 l2 - location)
+  (:init (in-city a1 c1) (in-city l1 c1) (in-city l2 c1) (at t1 a1) (at p1 l1))
+  (:goal (at p1 l2)))";
+
+#[test]
+fn types_used_as_parents_before_they_are_declared_read_and_solve() {
+    let t = read_pddl(
+        ("logistics.pddl", LOGISTICS),
+        ("deliver.pddl", LOGISTICS_PROBLEM),
+    )
+    .unwrap();
+    assert!(t.problem.types.is_a("truck", "physobj"));
+    assert!(t.problem.types.is_a("airport", "place"));
+    let found = plan(&t.domain, &t.problem, &t.goal, &Options::default()).unwrap();
+    // drive to l1, load, drive to l2, unload.
+    assert_eq!(found.steps.len(), 4, "{found:?}");
+    // Two different parents for one type are an error that names both.
+    let twice = LOGISTICS.replace(
+        "city place physobj - object",
+        "city place physobj - object physobj - place",
+    );
+    let e = read_pddl(
+        ("logistics.pddl", &twice),
+        ("deliver.pddl", LOGISTICS_PROBLEM),
+    )
+    .unwrap_err();
+    assert!(
+        e.message
+            .contains("`physobj` is declared under `object` and under `place`"),
+        "{e}"
+    );
+}
+
+/// A plane flies between cities burning fuel: direct from a to c (10 units), or via
+/// the hub b (2 + 2).
+const FLY: &str = "(define (domain fly) (:requirements :typing :numeric-fluents)
+  (:types city)
+  (:predicates (at ?c - city) (route ?a ?b - city))
+  (:functions (distance ?a ?b - city) (fuel-used))
+  (:action fly :parameters (?a ?b - city)
+    :precondition (and (at ?a) (route ?a ?b))
+    :effect (and (not (at ?a)) (at ?b) (increase (fuel-used) (distance ?a ?b)))))";
+
+fn fly_problem(metric: &str) -> String {
+    format!(
+        "(define (problem trip) (:domain fly) (:objects a b c - city)
+          (:init (at a) (route a c) (route a b) (route b c)
+                 (= (distance a c) 10) (= (distance a b) 2) (= (distance b c) 2) (= (fuel-used) 0))
+          (:goal (at c)) {metric})"
+    )
+}
+
+#[test]
+fn any_linear_metric_is_what_the_plan_minimises() {
+    let solve = |metric: &str| {
+        let p = fly_problem(metric);
+        let t = read_pddl(("fly.pddl", FLY), ("trip.pddl", &p)).unwrap_or_else(|e| panic!("{e}"));
+        let found = plan(&t.domain, &t.problem, &t.goal, &Options::default()).unwrap();
+        (t.metric, found.steps.len(), found.cost)
+    };
+    // Fuel alone: via the hub, 4 units.
+    let (metric, steps, cost) = solve("(:metric minimize (fuel-used))");
+    assert_eq!(metric, Metric::Expression("minimize (fuel-used)".into()));
+    assert_eq!((steps, cost), (2, 4.0));
+    // The same as a maximisation of its negation.
+    assert_eq!(solve("(:metric maximize (- 0 (fuel-used)))").1, 2);
+    // Time weighs 10 per action: direct, 10 + 10 = 20 (the hub would be 20 + 4).
+    let (_, steps, cost) = solve("(:metric minimize (+ (* 10 (total-time)) (fuel-used)))");
+    assert_eq!((steps, cost), (1, 20.0));
+    // No metric: the fewest actions.
+    assert_eq!(solve("").1, 1);
+}
+
+#[test]
+fn metrics_the_planner_cannot_minimise_are_refused_with_the_reason() {
+    for (metric, want) in [
+        (
+            "(:metric minimize (* (fuel-used) (fuel-used)))",
+            "multiplies two fluents",
+        ),
+        ("(:metric maximize (fuel-used))", "negative cost"),
+        (
+            "(:metric somehow (fuel-used))",
+            "expected `(:metric minimize EXPRESSION)`",
+        ),
+    ] {
+        let p = fly_problem(metric);
+        let e = read_pddl(("fly.pddl", FLY), ("trip.pddl", &p)).unwrap_err();
+        assert!(e.to_string().contains(want), "{metric}: {e}");
+        assert!(e.file == "trip.pddl", "{e}");
+    }
+}
+
+#[test]
+fn unknown_objects_and_unsupported_features_are_named_in_pddl_terms() {
+    let p = fly_problem("").replace("(:goal (at c))", "(:goal (at feeder-99))");
+    let e = read_pddl(("fly.pddl", FLY), ("trip.pddl", &p)).unwrap_err();
+    assert!(
+        e.message
+            .contains("unknown object `feeder-99` in the problem"),
+        "{e}"
+    );
+    let durative = FLY.replace(
+        "(:action fly",
+        "(:durative-action hover :parameters () :duration (= ?duration 1) :condition (and) :effect (and))\n  (:action fly",
+    );
+    let e = read_pddl(("fly.pddl", &durative), ("trip.pddl", &fly_problem(""))).unwrap_err();
+    assert!(
+        e.message
+            .contains("durative actions (`:durative-action`) are not supported"),
+        "{e}"
+    );
+    for (req, what) in [
+        (":durative-actions", "durative actions"),
+        (":derived-predicates", "derived predicates"),
+        (":timed-initial-literals", "timed initial literals"),
+    ] {
+        let d = FLY.replace(":numeric-fluents", &format!(":numeric-fluents {req}"));
+        let e = read_pddl(("fly.pddl", &d), ("trip.pddl", &fly_problem(""))).unwrap_err();
+        assert!(
+            e.message
+                .starts_with(&format!("{what} (`{req}`) are not supported")),
+            "{e}"
+        );
+    }
+}
