@@ -124,8 +124,25 @@ pub enum Unsolvable {
         /// States expanded.
         expanded: usize,
     },
-    /// The budget ended first.
-    #[error("no plan found within the budget ({expanded} states searched in {ms:.0} ms)")]
+    /// The search kept as many states as its memory budget (or state limit) allows
+    /// before it found a plan: not a proof that there is none.
+    #[error(
+        "{limit} reached after {expanded} states searched ({kept} kept, about {state_bytes} bytes each) in {ms:.0} ms, with no plan found: not a proof that there is none"
+    )]
+    Memory {
+        /// Which limit: "memory budget of 2048 MiB" or "state limit of N states".
+        limit: String,
+        /// States expanded.
+        expanded: usize,
+        /// States kept when it stopped.
+        kept: usize,
+        /// Estimated bytes per kept state.
+        state_bytes: usize,
+        /// Time spent [ms].
+        ms: f64,
+    },
+    /// The time budget ended first.
+    #[error("no plan found within the time budget ({expanded} states searched in {ms:.0} ms)")]
     Budget {
         /// States expanded.
         expanded: usize,
@@ -295,10 +312,12 @@ pub(crate) fn plan_with(
     let mut best: Option<(f64, Vec<PlanStep>)> = seeded.as_ref().map(|(c, s, _)| (*c, s.clone()));
     let mut history: Vec<(f64, f64)> = seeded.map(|(c, _, ms)| vec![(ms, c)]).unwrap_or_default();
     let mut complete = false;
+    let mut full = false;
     for weight in [f64::INFINITY, 5.0, 2.0, 1.0, 0.0] {
         let r = search.pass(weight, best.as_ref().map_or(f64::INFINITY, |b| b.0));
         expanded += r.expanded;
         kept = kept.max(r.kept);
+        full |= r.full;
         if let Some((cost, steps)) = r.plan
             && best.as_ref().is_none_or(|(c, _)| cost < *c - 1e-9)
         {
@@ -329,6 +348,17 @@ pub(crate) fn plan_with(
             total_ms,
         }),
         None if complete => Err(Unsolvable::Exhausted { expanded }),
+        None if full => Err(Unsolvable::Memory {
+            limit: if search.max_nodes == opts.max_states {
+                format!("state limit of {} states", opts.max_states)
+            } else {
+                format!("memory budget of {} MiB", opts.max_memory >> 20)
+            },
+            expanded,
+            kept,
+            state_bytes,
+            ms: total_ms,
+        }),
         None => Err(Unsolvable::Budget {
             expanded,
             ms: total_ms,
@@ -396,6 +426,8 @@ struct Pass {
     kept: usize,
     /// The pass ran to its end (not stopped by a limit).
     complete: bool,
+    /// It stopped because it kept as many states as the memory budget allows.
+    full: bool,
 }
 
 /// A state with how it was reached: (state, (parent node, variant), g).
@@ -491,6 +523,7 @@ impl Search<'_> {
                             expanded,
                             kept: nodes.len(),
                             complete: true,
+                            full: false,
                         };
                     };
                     let g = f64::from_bits(g);
@@ -503,6 +536,7 @@ impl Search<'_> {
                     expanded,
                     kept: nodes.len(),
                     complete: false,
+                    full: nodes.len() >= self.max_nodes,
                 };
             }
             let fingerprint = hasher.hash_one(&state);
@@ -524,6 +558,7 @@ impl Search<'_> {
                     expanded,
                     kept: nodes.len(),
                     complete: true,
+                    full: false,
                 };
             }
             let (h, preferred) = if weight == 0.0 {

@@ -109,7 +109,7 @@ fn malformed_or_unsupported_pddl_says_file_line_and_what() {
         (
             "domain",
             d.replace(":action-costs", ":durative-actions"),
-            "domain.pddl:3:68: requirement `:durative-actions` is not supported",
+            "domain.pddl:3:68: durative actions (`:durative-actions`) are not supported",
         ),
         (
             "domain",

@@ -147,3 +147,32 @@ fn unknown_objects_and_unsupported_features_are_named_in_pddl_terms() {
         );
     }
 }
+
+#[test]
+fn running_out_of_memory_is_reported_as_such_not_as_a_timeout_or_unsolvable() {
+    let t = read_pddl(
+        ("logistics.pddl", LOGISTICS),
+        ("deliver.pddl", LOGISTICS_PROBLEM),
+    )
+    .unwrap();
+    let opts = |max_states: usize, max_memory: usize| Options {
+        max_states,
+        max_memory,
+        agenda_items: usize::MAX,
+        ..Options::default()
+    };
+    let e = plan(&t.domain, &t.problem, &t.goal, &opts(2, 2 << 30)).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.starts_with("state limit of 2 states reached after"),
+        "{text}"
+    );
+    assert!(text.contains("not a proof that there is none"), "{text}");
+    let e = plan(&t.domain, &t.problem, &t.goal, &opts(1 << 20, 300)).unwrap_err();
+    assert!(
+        e.to_string().starts_with("memory budget of 0 MiB reached"),
+        "{e}"
+    );
+    // With room, it solves.
+    assert!(plan(&t.domain, &t.problem, &t.goal, &opts(1 << 20, 2 << 30)).is_ok());
+}
