@@ -401,7 +401,10 @@ pub fn verify(picked: &Picked) -> Vec<ConditionFailure> {
     if status.state != GripState::Holding {
         failed.push(ConditionFailure::new(
             "object in gripper",
-            format!("gripper state is {:?}", status.state),
+            match status.state {
+                GripState::Open => "the gripper is open".to_string(),
+                _ => "the gripper closed on nothing".to_string(),
+            },
         ));
     } else if (status.width - picked.grip_width).abs() > WIDTH_TOLERANCE {
         failed.push(ConditionFailure::new(

@@ -328,9 +328,35 @@ impl Parser<'_> {
         while i < items.len() {
             match &items[i] {
                 Sexp::Atom(w, _) if w == "-" => {
-                    let Some(Sexp::Atom(ty, _)) = items.get(i + 1) else {
-                        return Err(self.err(&items[i], "expected a kind after `-`"));
+                    let ty = match items.get(i + 1) {
+                        Some(Sexp::Atom(ty, _)) => ty.clone(),
+                        // PDDL's `(either t1 t2 ...)`: named by its members, which the
+                        // planner's type hierarchy reads back (`Types::is_a`).
+                        Some(Sexp::List(l, _))
+                            if self.pddl
+                                && matches!(l.first(), Some(Sexp::Atom(e, _)) if e == "either") =>
+                        {
+                            let mut members = Vec::new();
+                            for m in &l[1..] {
+                                match m {
+                                    Sexp::Atom(t, _) if is_pddl_name(t) => members.push(t.as_str()),
+                                    other => {
+                                        return Err(
+                                            self.err(other, "expected a type name in `either`")
+                                        );
+                                    }
+                                }
+                            }
+                            if members.is_empty() {
+                                return Err(
+                                    self.err(&items[i + 1], "`either` needs at least one type")
+                                );
+                            }
+                            format!("(either {})", members.join(" "))
+                        }
+                        _ => return Err(self.err(&items[i], "expected a kind after `-`")),
                     };
+                    let ty = &ty;
                     if pending.is_empty() {
                         return Err(self.err(&items[i], "`-` must follow at least one `?variable`"));
                     }

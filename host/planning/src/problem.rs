@@ -258,6 +258,20 @@ impl Problem {
         self.index.get(id).copied()
     }
 
+    /// Registers union types (`(either a b)`), so that their objects can be listed.
+    pub(crate) fn add_unions(&mut self, unions: &[String]) {
+        for u in unions {
+            let of: Vec<u16> = self
+                .objects
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| self.types.is_a(&o.kind, u))
+                .map(|(i, _)| i as u16)
+                .collect();
+            self.members.insert(u.clone(), of);
+        }
+    }
+
     /// Indices of the objects of `kind` or below.
     pub(crate) fn members(&self, kind: &str) -> &[u16] {
         self.members.get(kind).map_or(&[], |v| v.as_slice())

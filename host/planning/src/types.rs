@@ -71,13 +71,24 @@ impl Types {
         &self.root
     }
 
-    /// Whether `kind` is defined.
+    /// Whether `kind` is defined (for `(either a b)`: each of its members).
     pub fn contains(&self, kind: &str) -> bool {
-        self.parent.contains_key(kind)
+        match either(kind) {
+            Some(members) => members.into_iter().all(|m| self.parent.contains_key(m)),
+            None => self.parent.contains_key(kind),
+        }
     }
 
-    /// Whether `kind` is `ancestor` or below it.
+    /// Whether `kind` is `ancestor` or below it. A union `(either a b)` is below
+    /// `ancestor` when all its members are; `kind` is below a union when it is below
+    /// one of its members.
     pub fn is_a(&self, kind: &str, ancestor: &str) -> bool {
+        if let Some(members) = either(kind) {
+            return members.into_iter().all(|m| self.is_a(m, ancestor));
+        }
+        if let Some(members) = either(ancestor) {
+            return members.into_iter().any(|m| self.is_a(kind, m));
+        }
         let mut k = Some(kind);
         while let Some(now) = k {
             if now == ancestor {
@@ -93,8 +104,26 @@ impl Types {
         self.parent.get(kind).and_then(|p| p.as_deref())
     }
 
+    /// The unions (`(either …)` names) `kinds` mention, for their member lists.
+    pub fn unions<'k>(kinds: impl IntoIterator<Item = &'k str>) -> Vec<String> {
+        let mut out: Vec<String> = kinds
+            .into_iter()
+            .filter(|k| either(k).is_some())
+            .map(str::to_string)
+            .collect();
+        out.sort();
+        out.dedup();
+        out
+    }
+
     /// Every type, in name order.
     pub fn all(&self) -> impl Iterator<Item = &str> {
         self.parent.keys().map(String::as_str)
     }
+}
+
+/// The members of a union type name `(either a b …)`, or `None` for a plain type.
+fn either(kind: &str) -> Option<Vec<&str>> {
+    let inner = kind.strip_prefix("(either ")?.strip_suffix(')')?;
+    Some(inner.split_whitespace().collect())
 }

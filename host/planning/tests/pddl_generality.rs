@@ -176,3 +176,36 @@ fn running_out_of_memory_is_reported_as_such_not_as_a_timeout_or_unsolvable() {
     // With room, it solves.
     assert!(plan(&t.domain, &t.problem, &t.goal, &opts(1 << 20, 2 << 30)).is_ok());
 }
+
+#[test]
+fn either_types_in_parameters_predicates_and_quantifiers() {
+    let d = "(define (domain move) (:requirements :typing :universal-preconditions)
+      (:types truck plane - vehicle parcel place)
+      (:predicates (at ?x - (either vehicle parcel) ?p - place) (ready ?v - (either truck plane)))
+      (:action go :parameters (?v - (either truck plane) ?from ?to - place)
+        :precondition (and (at ?v ?from) (ready ?v))
+        :effect (and (not (at ?v ?from)) (at ?v ?to)))
+      (:action check :parameters ()
+        :precondition (forall (?v - (either truck plane)) (not (ready ?v)))
+        :effect (and)))";
+    let p =
+        "(define (problem p) (:domain move) (:objects t - truck a - plane x - parcel h g - place)
+      (:init (at t h) (at a h) (ready a) (at x h))
+      (:goal (and (at a g))))";
+    let t = read_pddl(("move.pddl", d), ("p.pddl", p)).unwrap_or_else(|e| panic!("{e}"));
+    let found = plan(&t.domain, &t.problem, &t.goal, &Options::default()).unwrap();
+    assert_eq!(found.steps.len(), 1);
+    assert_eq!(found.steps[0].args[0].1, "a");
+    // The parcel is not a `(either truck plane)`: `go` cannot move it.
+    let p2 = p.replace("(at a g)", "(at x g)");
+    let t = read_pddl(("move.pddl", d), ("p.pddl", &p2)).unwrap();
+    assert!(plan(&t.domain, &t.problem, &t.goal, &Options::default()).is_err());
+    // An object of a union type is refused with the reason.
+    let p3 = p.replace("x - parcel", "x - (either parcel truck)");
+    let e = read_pddl(("move.pddl", d), ("p.pddl", &p3)).unwrap_err();
+    assert!(
+        e.message
+            .contains("a type or object under several types is not supported"),
+        "{e}"
+    );
+}

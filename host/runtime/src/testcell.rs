@@ -10,13 +10,17 @@ use skillhost_world::{Entity, WorldModel, math::Isometry};
 pub const TABLE_TOP: f64 = 0.8;
 
 /// The cell's world model and the robot's ground truth: `TABLE` (0.6 × 0.8 m, top at
-/// 0.8 m) 0.6 m in front of the robot, and `BOX-1` (0.3 × 0.2 × 0.15 m, full) on it.
+/// 0.8 m) 0.6 m in front of the robot, with its approach pose where the robot stands
+/// (the origin, facing it), and `BOX-1` (0.3 × 0.2 × 0.15 m, full) on it.
 pub fn test_cell() -> (WorldModel, TestBot) {
     let mut world = WorldModel::new();
     let entities = [
         Entity::new("TABLE", "table")
             .at(Isometry::translation(0.6, 0.0, TABLE_TOP))
-            .sized(0.6, 0.8, 0.5),
+            .sized(0.6, 0.8, 0.5)
+            .with("approach-x", 0.0)
+            .with("approach-y", 0.0)
+            .with("approach-yaw", 0.0),
         Entity::new("BOX-1", "box")
             .at(Isometry::translation(0.6, 0.0, TABLE_TOP + 0.075))
             .sized(0.3, 0.2, 0.15)

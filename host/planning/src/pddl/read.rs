@@ -1,7 +1,8 @@
 //! Reading a PDDL domain and problem into the planner's [`Domain`], [`Problem`] and
 //! [`Goal`].
 //!
-//! The fragment: `:strips`, `:typing` (no `either`), `:equality`,
+//! The fragment: `:strips`, `:typing` (with `either` for parameters, predicate arguments
+//! and quantified variables), `:equality`,
 //! `:negative-preconditions`, `:disjunctive-preconditions`, `:existential-` and
 //! `:universal-preconditions` (`:quantified-preconditions`), `:conditional-effects`
 //! (`forall`/`when` in effects), `:adl`, numeric fluents (`:numeric-fluents`,
@@ -165,7 +166,10 @@ impl File<'_> {
                     let ty = match items.get(i + 1) {
                         Some(Sexp::List(l, _)) if matches!(l.first(), Some(Sexp::Atom(e, _)) if e == "either") =>
                         {
-                            return Err(self.err(&items[i + 1], "`either` types are not supported"));
+                            return Err(self.err(
+                                &items[i + 1],
+                                "`either` is for parameters, predicates and quantified variables; a type or object under several types is not supported",
+                            ));
                         }
                         Some(n) => self.name(n)?,
                         None => return Err(self.err(&items[i], "expected a type after `-`")),
@@ -605,6 +609,7 @@ pub fn read_pddl(domain: (&str, &str), problem: (&str, &str)) -> Result<PddlTask
             .collect(),
     )
     .map_err(|e| pf.err(&proot, e.to_string()))?;
+    p.add_unions(&unions_in(&dsrc));
     let mut actions = Vec::new();
     for (mut a, costs, off) in d.actions {
         a.cost = match (&metric, &weights) {
@@ -642,6 +647,23 @@ pub fn read_pddl(domain: (&str, &str), problem: (&str, &str)) -> Result<PddlTask
         goal,
         metric,
     })
+}
+
+/// The `(either …)` types a (lower-cased) domain text uses, named as the reader names
+/// them.
+fn unions_in(src: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = src;
+    while let Some(i) = rest.find("(either") {
+        let after = &rest[i + "(either".len()..];
+        let Some(end) = after.find(')') else { break };
+        let members: Vec<&str> = after[..end].split_whitespace().collect();
+        if !members.is_empty() && !after[..end].contains('(') {
+            out.push(format!("(either {})", members.join(" ")));
+        }
+        rest = &after[end..];
+    }
+    Types::unions(out.iter().map(String::as_str))
 }
 
 /// One fact of `:init`: `(p a b)` or `(= (f a) 3)`.
