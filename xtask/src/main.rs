@@ -46,6 +46,7 @@ fn main() -> Result<()> {
                 ("skillhost-tasks", "faults"),
                 ("skillhost-service", "swap"),
                 ("skillhost-cli", "developer"),
+                ("skillhost-planning", "pddl"),
             ] {
                 cargo(
                     &["bench", "--locked", "-p", package, "--bench", bench],
@@ -95,7 +96,8 @@ commands:
   test           build the plugins, then run the whole test suite (`cargo test`)
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
   bench          build the plugins and run the benchmarks (release): runtime, simulator,
-                 conformance suite and tasks, planner, faults, hot swap, developer loop
+                 conformance suite and tasks, planner, faults, hot swap, developer loop,
+                 the planner on generated PDDL
   lint           cargo fmt --check and clippy -D warnings on host and guest crates
   fuzz [SECONDS] [TARGET...]
                  run each fuzz target (default: all) for SECONDS (default 60) with libFuzzer,

@@ -1,0 +1,123 @@
+//! The planner on PDDL files from generators that share no code with the world model
+//! (`cargo bench -p skillhost-planning --bench pddl`, part of `cargo xtask bench`):
+//! solved/total, first-plan time, cost, and peak memory of kept states per size, for
+//! the published logistics domain as a file and for classic benchmark shapes. Pass
+//! `quick` for the small sizes only.
+
+#[path = "../tests/generators/mod.rs"]
+mod generators;
+
+use skillhost_planning::{Options, plan, read_pddl, validate};
+use std::time::{Duration, Instant};
+
+/// One size's results.
+#[derive(Default)]
+struct Row {
+    solved: usize,
+    total: usize,
+    first_ms: Vec<f64>,
+    first_cost: Vec<f64>,
+    cost: Vec<f64>,
+    peak_mb: f64,
+}
+
+fn median(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+fn run(label: &str, tasks: Vec<generators::Generated>, budget: f64) {
+    let mut row = Row {
+        total: tasks.len(),
+        ..Row::default()
+    };
+    let started = Instant::now();
+    for (d, p) in tasks {
+        let t = read_pddl(("domain.pddl", &d), ("problem.pddl", &p))
+            .unwrap_or_else(|e| panic!("{label}: {e}"));
+        let opts = Options {
+            time_budget: Duration::from_secs_f64(budget),
+            ..Options::default()
+        };
+        if let Ok(found) = plan(&t.domain, &t.problem, &t.goal, &opts) {
+            validate(&t.domain, &t.problem, &t.goal, &found.steps)
+                .unwrap_or_else(|e| panic!("{label}: invalid plan: {e}"));
+            row.solved += 1;
+            row.first_ms.push(found.first_ms);
+            row.first_cost.push(found.history[0].1);
+            row.cost.push(found.cost);
+            row.peak_mb = row.peak_mb.max(found.kept_states.1 as f64 / 1e6);
+        }
+    }
+    let show =
+        |v: Option<f64>, unit: &str| v.map_or("—".to_string(), |x| format!("{x:.0}{unit}"));
+    println!(
+        "| {label} | {}/{} | {} | {} | {} | {:.0} MB | {:.1} s |",
+        row.solved,
+        row.total,
+        show(median(&mut row.first_ms), " ms"),
+        show(median(&mut row.first_cost), ""),
+        show(median(&mut row.cost), ""),
+        row.peak_mb,
+        started.elapsed().as_secs_f64()
+    );
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "quick");
+    let seeds = |n: u64| 1..=n;
+    let budget = 5.0;
+    println!(
+        "budget {budget} s per problem, 3 seeds per size; costs are medians of the first plan and of the best within the budget; memory: kept states (estimate)"
+    );
+    println!(
+        "| problems | solved | first plan (median) | first cost | cost after budget | peak memory | wall |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    let mut published = vec![(10, 3, 1, 1), (25, 5, 2, 2), (50, 8, 2, 2)];
+    if !quick {
+        published.extend([(100, 15, 3, 3), (250, 25, 4, 4)]);
+    }
+    for (b, s, w, f) in published {
+        run(
+            &format!("published {b}/{s}/{w}/{f}"),
+            seeds(3)
+                .map(|seed| generators::published(b, s, w, f, seed))
+                .collect(),
+            budget,
+        );
+    }
+    for n in [6, 10, 14] {
+        run(
+            &format!("blocksworld {n}"),
+            seeds(3).map(|s| generators::blocksworld(n, s)).collect(),
+            budget,
+        );
+    }
+    for (c, p) in [(3, 6), (5, 12)] {
+        run(
+            &format!("logistics {c} cities, {p} packages"),
+            seeds(3).map(|s| generators::logistics(c, p, s)).collect(),
+            budget,
+        );
+    }
+    for (c, a, p) in [(4, 2, 5), (6, 3, 10)] {
+        run(
+            &format!("zenotravel {c}/{a}/{p}"),
+            seeds(3)
+                .map(|s| generators::zenotravel(c, a, p, s))
+                .collect(),
+            budget,
+        );
+    }
+    for (l, o) in [(5, 5), (8, 10)] {
+        run(
+            &format!("briefcase {l}/{o}"),
+            seeds(3).map(|s| generators::briefcase(l, o, s)).collect(),
+            budget,
+        );
+    }
+}

@@ -1,0 +1,89 @@
+//! Classic benchmark shapes from generators that share no code with the world model
+//! (tests/generators): every problem is read, solved, and its plan validated against
+//! the PDDL semantics by replaying it — blocksworld, typed logistics, a numeric
+//! zenotravel-like domain with a weighted metric, briefcase with conditional effects,
+//! and the published logistics domain as a PDDL file.
+
+mod generators;
+
+use generators::Generated;
+use skillhost_planning::{Options, plan, read_pddl, validate};
+use std::time::Duration;
+
+/// Solves and validates; returns (steps, cost).
+fn solve(name: &str, (d, p): Generated) -> (usize, f64) {
+    let t = read_pddl(
+        (&format!("{name}-domain.pddl"), &d),
+        (&format!("{name}.pddl"), &p),
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}\n{d}\n{p}"));
+    let opts = Options {
+        time_budget: Duration::from_secs(5),
+        first_only: true,
+        ..Options::default()
+    };
+    let found =
+        plan(&t.domain, &t.problem, &t.goal, &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let cost = validate(&t.domain, &t.problem, &t.goal, &found.steps)
+        .unwrap_or_else(|e| panic!("{name}: the plan does not validate: {e}"));
+    assert!(
+        (cost - found.cost).abs() < 1e-6,
+        "{name}: planner says {}, replay {cost}",
+        found.cost
+    );
+    (found.steps.len(), cost)
+}
+
+#[test]
+fn blocksworld_problems_solve_with_valid_plans() {
+    for (blocks, seed) in [(4, 1), (6, 2), (8, 3)] {
+        let (steps, _) = solve(
+            &format!("bw-{blocks}-{seed}"),
+            generators::blocksworld(blocks, seed),
+        );
+        assert!(steps % 2 == 0, "pick/put pairs: {steps}");
+    }
+}
+
+#[test]
+fn typed_logistics_problems_solve_with_valid_plans() {
+    for (cities, packages, seed) in [(2, 2, 1), (3, 4, 2), (3, 6, 3)] {
+        solve(
+            &format!("log-{cities}-{packages}-{seed}"),
+            generators::logistics(cities, packages, seed),
+        );
+    }
+}
+
+#[test]
+fn numeric_zenotravel_problems_solve_with_valid_plans_under_their_metric() {
+    for (cities, planes, people, seed) in [(3, 1, 2, 1), (3, 2, 4, 2), (4, 2, 5, 3)] {
+        let (steps, cost) = solve(
+            &format!("zeno-{cities}-{planes}-{people}-{seed}"),
+            generators::zenotravel(cities, planes, people, seed),
+        );
+        // 4 per action plus the fuel burnt: more than 4 per action unless nothing flew.
+        assert!(cost >= 4.0 * steps as f64, "{steps} steps, cost {cost}");
+    }
+}
+
+#[test]
+fn briefcase_problems_with_conditional_effects_solve_with_valid_plans() {
+    for (places, objects, seed) in [(3, 2, 1), (4, 4, 2), (5, 5, 3)] {
+        solve(
+            &format!("bc-{places}-{objects}-{seed}"),
+            generators::briefcase(places, objects, seed),
+        );
+    }
+}
+
+#[test]
+fn the_published_logistics_domain_as_a_file_solves_with_valid_plans() {
+    for (boxes, shelves, ws, feeders, seed) in [(4, 2, 1, 1, 1), (10, 3, 1, 1, 2), (25, 5, 2, 2, 3)]
+    {
+        solve(
+            &format!("sort-{boxes}-{seed}"),
+            generators::published(boxes, shelves, ws, feeders, seed),
+        );
+    }
+}
