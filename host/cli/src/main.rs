@@ -36,7 +36,8 @@ enum Command {
     /// its conformance cases and scenario, a README and `test.sh`, which builds it with
     /// `cargo build --release --target wasm32-wasip2` and runs the cases on both
     /// simulated robots. The project stands alone (outside any workspace) and depends
-    /// on the SDK of this checkout (or `--sdk PATH`).
+    /// on the SDK of this checkout (or `--sdk PATH`). `--lang python`: the same with
+    /// the Python SDK, built by componentize-py.
     New(new::Args),
     /// Show a skill component's descriptor, imports, required capabilities and size.
     ///
@@ -72,7 +73,7 @@ enum Command {
     Plan(plan::Args),
     /// Re-run a recorded execution offline, with no robot, simulator or world model:
     /// every import is answered from the trace (`exec --trace`, `run --traces`,
-    /// `runs trace`), and every call the component makes and every result it returns
+    /// `runs ID --trace STEP`), and every call the component makes and every result it returns
     /// is compared with it. The recorded component reproduces it exactly; a new build
     /// (`--wasm`) is reported with the first call where it behaves differently. Exits
     /// 0 when identical, 1 when it diverged.

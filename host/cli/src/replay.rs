@@ -11,7 +11,7 @@ use std::process::ExitCode;
 #[derive(clap::Args)]
 pub struct Args {
     /// The trace (JSON), written by `exec --trace`, `run --traces`, or fetched from a
-    /// running host with `skillhost runs trace`.
+    /// running host with `skillhost runs ID --trace STEP`.
     trace: PathBuf,
     /// Replay this build instead of the recorded component: the report names the first
     /// call where it behaves differently. Default: the skill of that name in the

@@ -10,7 +10,7 @@ pub enum RegistryError {
     /// The component did not validate (not a component, wrong world, forbidden or
     /// unknown import, bad descriptor, ...).
     #[error("rejected: {0}")]
-    Rejected(#[from] LoadError),
+    Rejected(LoadError),
     /// No skill of that name is loaded.
     #[error("no skill `{0}` is loaded")]
     UnknownSkill(String),
@@ -63,4 +63,12 @@ pub enum RegistryError {
     /// Rolling back with no earlier active version.
     #[error("`{0}` has no earlier active version to roll back to")]
     NothingToRollBack(String),
+}
+
+// Not `#[from]`: that would also make it the error's source, and a report that prints
+// the chain (`{:#}`) would say the message twice.
+impl From<LoadError> for RegistryError {
+    fn from(e: LoadError) -> Self {
+        RegistryError::Rejected(e)
+    }
 }

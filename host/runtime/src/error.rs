@@ -80,7 +80,7 @@ pub enum LoadError {
     Describe(crate::exec::Abort),
     /// The descriptor is not acceptable.
     #[error("invalid descriptor: {0}")]
-    Descriptor(#[from] skillhost_domain::DescriptorError),
+    Descriptor(skillhost_domain::DescriptorError),
 }
 
 /// Why an execution could not be started. The world model and the robot are untouched.
@@ -109,3 +109,11 @@ pub enum ExecError {
 #[derive(Debug, thiserror::Error)]
 #[error("cannot create the WebAssembly engine: {0}")]
 pub struct RuntimeError(pub String);
+
+// Not `#[from]`: that would also make it the error's source, and a report that prints
+// the chain (`{:#}`) would say the message twice.
+impl From<skillhost_domain::DescriptorError> for LoadError {
+    fn from(e: skillhost_domain::DescriptorError) -> Self {
+        LoadError::Descriptor(e)
+    }
+}

@@ -70,7 +70,7 @@ impl IntoResponse for ApiError {
 pub enum StartError {
     /// The state database could not be read or written.
     #[error("state directory: {0}")]
-    State(#[from] skillhost_state::StateError),
+    State(skillhost_state::StateError),
     /// The state directory belongs to another robot or world.
     #[error(
         "the state directory was made for the {robot} in `{world}`; this host is the {want_robot} in `{want_world}` (use another --state directory)"
@@ -88,4 +88,12 @@ pub enum StartError {
     /// The robot refused its stored state.
     #[error("the robot's stored state does not restore: {0}")]
     Robot(String),
+}
+
+// Not `#[from]`: that would also make it the error's source, and a report that prints
+// the chain (`{:#}`) would say the message twice.
+impl From<skillhost_state::StateError> for StartError {
+    fn from(e: skillhost_state::StateError) -> Self {
+        StartError::State(e)
+    }
 }
