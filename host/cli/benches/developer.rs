@@ -144,12 +144,26 @@ fn compare(label: &str, wasm: &Path) {
         calls += run.trace.unwrap().events.len();
     }
     let per_exec = exec / RUNS as f64;
+    // The same executions without recording traces: what recording costs.
+    let plain_rt = Runtime::new(RuntimeConfig::default()).unwrap();
+    let plain = plain_rt.load(&bytes, &ImportPolicy::default()).unwrap();
+    let mut untraced = 0.0;
+    for _ in 0..RUNS {
+        let ctx = cell("pr2");
+        let t = Instant::now();
+        let run = plain_rt
+            .execute(&plain, &ctx, &[Argument::entity("location", "WORKSTATION")])
+            .unwrap();
+        untraced += t.elapsed().as_secs_f64();
+        assert!(run.trace.is_none());
+    }
     println!(
-        "  {label:<22} {:>8.0} KiB  compile {:>6.2} s  cached load {:>6.1} ms  execution {:>6.1} ms  per call {:>5.0} µs",
+        "  {label:<22} {:>8.0} KiB  compile {:>6.2} s  cached load {:>6.1} ms  execution {:>6.1} ms ({:>5.1} ms untraced)  per call {:>5.0} µs",
         bytes.len() as f64 / 1024.0,
         compile,
         cached * 1e3,
         per_exec * 1e3,
+        untraced / RUNS as f64 * 1e3,
         exec / calls as f64 * 1e6,
     );
 }
