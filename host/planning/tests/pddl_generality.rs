@@ -3,22 +3,13 @@
 
 use skillhost_planning::{Metric, Options, plan, read_pddl};
 
-/// Typed logistics as IPC-2000 writes it: `vehicle` and `place` are used as parents
-/// before they are declared.
-const LOGISTICS: &str = "(define (domain logistics) (:requirements :strips :typing)
-  (:types truck airplane - vehicle package vehicle - physobj airport location - place
-          city place physobj - object)
-  (:predicates (in-city ?loc - place ?city - city) (at ?obj - physobj ?loc - place)
-               (in ?pkg - package ?veh - vehicle))
-  (:action load-truck :parameters (?pkg - package ?truck - truck ?loc - place)
-    :precondition (and (at ?truck ?loc) (at ?pkg ?loc))
-    :effect (and (not (at ?pkg ?loc)) (in ?pkg ?truck)))
-  (:action unload-truck :parameters (?pkg - package ?truck - truck ?loc - place)
-    :precondition (and (at ?truck ?loc) (in ?pkg ?truck))
-    :effect (and (not (in ?pkg ?truck)) (at ?pkg ?loc)))
-  (:action drive-truck :parameters (?truck - truck ?from ?to - place ?city - city)
-    :precondition (and (at ?truck ?from) (in-city ?from ?city) (in-city ?to ?city))
-    :effect (and (not (at ?truck ?from)) (at ?truck ?to))))";
+mod generators;
+
+/// Typed logistics as IPC-2000 writes it (`vehicle` and `place` are used as parents
+/// before they are declared), from the generator.
+fn logistics_domain() -> String {
+    generators::logistics(1, 1, 1).0
+}
 
 const LOGISTICS_PROBLEM: &str = "(define (problem deliver) (:domain logistics)
   (:objects p1 - package t1 - truck c1 - city a1 - airport l1 l2 - location)
@@ -28,7 +19,7 @@ const LOGISTICS_PROBLEM: &str = "(define (problem deliver) (:domain logistics)
 #[test]
 fn types_used_as_parents_before_they_are_declared_read_and_solve() {
     let t = read_pddl(
-        ("logistics.pddl", LOGISTICS),
+        ("logistics.pddl", &logistics_domain()),
         ("deliver.pddl", LOGISTICS_PROBLEM),
     )
     .unwrap();
@@ -38,7 +29,7 @@ fn types_used_as_parents_before_they_are_declared_read_and_solve() {
     // drive to l1, load, drive to l2, unload.
     assert_eq!(found.steps.len(), 4, "{found:?}");
     // Two different parents for one type are an error that names both.
-    let twice = LOGISTICS.replace(
+    let twice = logistics_domain().replace(
         "city place physobj - object",
         "city place physobj - object physobj - place",
     );
@@ -151,7 +142,7 @@ fn unknown_objects_and_unsupported_features_are_named_in_pddl_terms() {
 #[test]
 fn running_out_of_memory_is_reported_as_such_not_as_a_timeout_or_unsolvable() {
     let t = read_pddl(
-        ("logistics.pddl", LOGISTICS),
+        ("logistics.pddl", &logistics_domain()),
         ("deliver.pddl", LOGISTICS_PROBLEM),
     )
     .unwrap();
