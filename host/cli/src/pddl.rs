@@ -42,6 +42,11 @@ pub struct SolveArgs {
     /// Stop at the first plan found (no search for cheaper ones).
     #[arg(long)]
     first: bool,
+    /// Memory budget for the states the search keeps [MiB]; reaching it ends the search
+    /// with "memory budget of N MiB reached" (not a time-out, not a proof that there is
+    /// no plan).
+    #[arg(long, value_name = "MIB", default_value_t = 2048, value_parser = clap::value_parser!(u64).range(1..=1 << 20))]
+    memory: u64,
 }
 
 /// Arguments of `skillhost pddl validate`.
@@ -96,6 +101,7 @@ fn solve(a: &SolveArgs) -> anyhow::Result<ExitCode> {
     let opts = Options {
         time_budget: Duration::from_secs_f64(a.budget),
         first_only: a.first,
+        max_memory: (a.memory as usize) << 20,
         ..Options::default()
     };
     match plan(&t.domain, &t.problem, &t.goal, &opts) {
@@ -105,7 +111,7 @@ fn solve(a: &SolveArgs) -> anyhow::Result<ExitCode> {
             }
             println!("; cost = {}", p.cost);
             eprintln!(
-                "{} steps, cost {}{}; first plan after {:.1} ms, {} better ones, {:.0} ms in all; {} ground actions, {} states",
+                "{} steps, cost {}{}; first plan after {:.1} ms, {} better ones, {:.0} ms in all; {} ground actions, {} states ({:.0} states/s), {} kept × about {} bytes ({:.1} MB)",
                 p.steps.len(),
                 p.cost,
                 if p.optimal { " (optimal)" } else { "" },
@@ -113,8 +119,18 @@ fn solve(a: &SolveArgs) -> anyhow::Result<ExitCode> {
                 p.improvements.saturating_sub(1),
                 p.total_ms,
                 p.ground_actions,
-                p.expanded
+                p.expanded,
+                p.expanded as f64 / (p.total_ms / 1e3).max(1e-6),
+                p.kept_states.0,
+                p.kept_states.1 / p.kept_states.0.max(1),
+                p.kept_states.1 as f64 / 1e6
             );
+            let over_time: Vec<String> = p
+                .history
+                .iter()
+                .map(|(ms, cost)| format!("{cost} at {ms:.0} ms"))
+                .collect();
+            eprintln!("cost over time: {}", over_time.join(", "));
             Ok(ExitCode::SUCCESS)
         }
         Err(why) => {

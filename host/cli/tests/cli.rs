@@ -676,11 +676,12 @@ fn pddl_solve_and_validate_work_on_the_exported_files_and_plans_import_for_execu
             .iter()
             .all(|l| l.starts_with('(') && l.ends_with(')'))
     );
-    assert!(
-        text(&out.stderr).contains("(optimal)"),
-        "{}",
-        text(&out.stderr)
-    );
+    let diagnostics = text(&out.stderr);
+    assert!(diagnostics.contains("(optimal)"), "{diagnostics}");
+    // Search speed and memory, and each better plan as it came.
+    for want in ["states/s", "kept × about", "cost over time: "] {
+        assert!(diagnostics.contains(want), "{want:?} not in {diagnostics}");
+    }
     let plan_file = dir.join("plan.txt");
     std::fs::write(&plan_file, &plan).unwrap();
     let out = skillhost(&["pddl", "validate", d, p, plan_file.to_str().unwrap()]);
