@@ -102,6 +102,12 @@ fn solve(a: &SolveArgs) -> anyhow::Result<ExitCode> {
         time_budget: Duration::from_secs_f64(a.budget),
         first_only: a.first,
         max_memory: (a.memory as usize) << 20,
+        // Each better plan as it comes, for a long budget.
+        on_better: Some(skillhost_planning::OnBetter(std::sync::Arc::new(
+            |cost, ms| {
+                eprintln!("; plan of cost {cost} after {ms:.0} ms");
+            },
+        ))),
         ..Options::default()
     };
     match plan(&t.domain, &t.problem, &t.goal, &opts) {

@@ -39,7 +39,7 @@ pub use pddl::{
     Metric, PddlError, PddlTask, PlanFileError, domain_pddl, problem_pddl, read_pddl, read_plan,
 };
 pub use problem::{FINGER_ROOM, Object, Problem, ROBOT_AT_TOLERANCE, approach_offset};
-pub use search::{Options, Plan, PlanStep, Unsolvable, plan};
+pub use search::{OnBetter, Options, Plan, PlanStep, Unsolvable, plan};
 pub use state::{MAX_ARITY, State};
 pub use types::Types;
 pub use validate::{bindings, effects_missing, replay, validate, with_costs};

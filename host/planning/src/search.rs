@@ -46,6 +46,18 @@ pub struct Options {
     /// Skill calls not to plan with, as (skill, argument ids in parameter order): calls
     /// that failed in this world state (the execution monitor's memory of failures).
     pub avoid: Vec<(String, Vec<String>)>,
+    /// Told of each better plan as it is found: its cost and the time since the start.
+    pub on_better: Option<OnBetter>,
+}
+
+/// A callback for each better plan of an anytime search: (cost, milliseconds).
+#[derive(Clone)]
+pub struct OnBetter(pub std::sync::Arc<dyn Fn(f64, f64) + Send + Sync>);
+
+impl std::fmt::Debug for OnBetter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("OnBetter(..)")
+    }
 }
 
 impl Default for Options {
@@ -57,6 +69,7 @@ impl Default for Options {
             first_only: false,
             agenda_items: crate::agenda::AGENDA_ITEMS,
             avoid: Vec::new(),
+            on_better: None,
         }
     }
 }
@@ -247,6 +260,8 @@ pub(crate) fn plan_with(
     let items = problem.members("item").len();
     let agenda_opts = Options {
         time_budget: opts.time_budget.mul_f64(AGENDA_SHARE),
+        // Its sub-plans are not plans of this goal.
+        on_better: None,
         ..opts.clone()
     };
     let mut seeded = None;
@@ -256,6 +271,9 @@ pub(crate) fn plan_with(
         && let (_, _, cost, None) = crate::validate::replay(domain, problem, &steps)
     {
         let ms = started.elapsed().as_secs_f64() * 1e3;
+        if let Some(f) = &opts.on_better {
+            (f.0)(cost, ms);
+        }
         if opts.first_only || items > SEARCH_ITEMS || started.elapsed() >= opts.time_budget {
             return Ok(Plan {
                 steps,
@@ -321,7 +339,11 @@ pub(crate) fn plan_with(
         if let Some((cost, steps)) = r.plan
             && best.as_ref().is_none_or(|(c, _)| cost < *c - 1e-9)
         {
-            history.push((started.elapsed().as_secs_f64() * 1e3, cost));
+            let ms = started.elapsed().as_secs_f64() * 1e3;
+            if let Some(f) = &opts.on_better {
+                (f.0)(cost, ms);
+            }
+            history.push((ms, cost));
             best = Some((cost, steps));
         }
         if !r.complete || (opts.first_only && best.is_some()) {
