@@ -198,7 +198,7 @@ impl ProfileFile {
         let positive = |v: f64| v.is_finite() && v > 0.0;
         let non_negative = |v: f64| v.is_finite() && v >= 0.0;
         let (a, g, b, s) = (&self.arm, &self.gripper, &self.base, &self.sensor);
-        let checks: [(&'static str, bool, &'static str); 22] = [
+        let checks: [(&'static str, bool, &'static str); 23] = [
             (
                 "arm.guarded_speed",
                 a.guarded_speed.is_none_or(positive),
@@ -241,7 +241,12 @@ impl ProfileFile {
             ("base.goal_tol_yaw", positive(b.goal_tol_yaw), POSITIVE),
             (
                 "base.pose_noise_xy_sigma",
-                non_negative(b.pose_noise_xy_sigma) && non_negative(b.pose_noise_yaw_sigma),
+                non_negative(b.pose_noise_xy_sigma),
+                NON_NEGATIVE,
+            ),
+            (
+                "base.pose_noise_yaw_sigma",
+                non_negative(b.pose_noise_yaw_sigma),
                 NON_NEGATIVE,
             ),
             (

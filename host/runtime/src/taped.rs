@@ -56,45 +56,38 @@ impl HostState {
                 r
             }
             Tape::Replay(rp) => {
-                let matches = matches!(
-                    rp.events.get(rp.next),
-                    Some(Event::Import { name: n, args: a, .. }) if n == name && *a == args
-                );
-                if !matches {
-                    let expected = rp.expected();
-                    rp.diverge(
-                        expected,
-                        format!("import {}", describe_call(name, &args, None)),
-                    );
-                    return Err(diverged());
-                }
-                let Some(Event::Import { result, .. }) = rp.events.get(rp.next) else {
-                    unreachable!("matched above")
-                };
-                let answer = match result {
-                    Answer::Ok(v) => {
-                        serde_json::from_value::<R>(v.clone()).map_err(|e| e.to_string())
+                let result = match rp.events.get(rp.next) {
+                    Some(Event::Import {
+                        name: n,
+                        args: a,
+                        result,
+                    }) if n == name && *a == args => result.clone(),
+                    _ => {
+                        let expected = rp.expected();
+                        let actual = format!("import {}", describe_call(name, &args, None));
+                        rp.diverge(expected, actual);
+                        return Err(diverged());
                     }
+                };
+                match result {
+                    Answer::Ok(v) => match serde_json::from_value::<R>(v) {
+                        Ok(v) => {
+                            rp.next += 1;
+                            Ok(v)
+                        }
+                        Err(why) => {
+                            let expected = rp.expected();
+                            rp.diverge(expected, format!("an answer it cannot read ({why})"));
+                            Err(diverged())
+                        }
+                    },
                     Answer::Stopped(s) => {
-                        let s = s.clone();
                         rp.next += 1;
-                        return Err(wasmtime::Error::new(s));
+                        Err(wasmtime::Error::new(s))
                     }
                     Answer::Aborted(m) => {
-                        let m = m.clone();
                         rp.next += 1;
-                        return Err(wasmtime::Error::msg(m));
-                    }
-                };
-                match answer {
-                    Ok(v) => {
-                        rp.next += 1;
-                        Ok(v)
-                    }
-                    Err(why) => {
-                        let expected = rp.expected();
-                        rp.diverge(expected, format!("an answer it cannot read ({why})"));
-                        Err(diverged())
+                        Err(wasmtime::Error::msg(m))
                     }
                 }
             }

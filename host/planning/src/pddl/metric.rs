@@ -193,11 +193,7 @@ impl Weights {
                         return Err(format!(
                             "with this metric action `{action}` has a negative cost (it {} `{f}`, which the metric {}); the planner needs costs ≥ 0",
                             if sign > 0.0 { "increases" } else { "decreases" },
-                            if sign * w / sign > 0.0 {
-                                "minimises"
-                            } else {
-                                "maximises"
-                            },
+                            if *w > 0.0 { "minimises" } else { "maximises" },
                         ));
                     }
                     let mut conds: Vec<Condition> = guard.into_iter().cloned().collect();
