@@ -4,6 +4,7 @@
 mod client;
 mod conformance;
 mod exec;
+mod fleet;
 mod inspect;
 mod library;
 mod new;
@@ -154,6 +155,15 @@ enum Command {
     /// A host's state directory (serve --state), offline.
     #[command(subcommand)]
     State(state::Command),
+    /// The fleet: publish skills to a NATS JetStream fleet, roll them out to its hosts
+    /// in gated, reversible waves, watch hosts and rollouts (docs/fleet.md). Hosts join
+    /// with `serve --fleet URL --robot-id ID`.
+    Fleet {
+        #[command(subcommand)]
+        command: fleet::Command,
+        #[command(flatten)]
+        conn: fleet::ConnArgs,
+    },
     /// Make a signing key pair (minisign, Ed25519) for `skillhost sign`.
     Keygen(signing::KeygenArgs),
     /// Sign components: FILE.wasm.minisig next to each, which `skill load` uploads with
@@ -291,6 +301,7 @@ fn main() -> ExitCode {
             host,
         } => client::export_world(output.as_deref(), host),
         Command::State(c) => state::run(c),
+        Command::Fleet { command, conn } => fleet::run(command, conn),
         Command::Keygen(a) => signing::keygen(a),
         Command::Sign(a) => signing::sign(a),
     };

@@ -135,6 +135,22 @@ pub struct Args {
     /// this host accepts; repeat for several.
     #[arg(long, value_name = "KEY.pub", requires = "require_signed")]
     trusted_key: Vec<PathBuf>,
+    /// Join a fleet: the NATS JetStream server(s) at URL, comma-separated
+    /// (docs/fleet.md). The host announces itself, heartbeats its status, publishes
+    /// its events and converges to the versions the fleet's rollouts give it; without
+    /// a connection it keeps serving with the skills it has and catches up when the
+    /// connection is back. Needs --robot-id.
+    #[arg(long, value_name = "URL", requires = "robot_id")]
+    fleet: Option<String>,
+    /// This host's id in the fleet (letters, digits, `-`, `_`; unique).
+    #[arg(long, value_name = "ID", requires = "fleet")]
+    robot_id: Option<String>,
+    /// Labels for fleet selectors, `k=v,k=v` (e.g. site=hall-2).
+    #[arg(long, value_name = "K=V,...", requires = "fleet", default_value = "")]
+    labels: String,
+    /// The host's NATS credentials: a .creds file, or one line USER:PASSWORD.
+    #[arg(long, value_name = "FILE", requires = "fleet")]
+    fleet_creds: Option<PathBuf>,
     #[command(flatten)]
     library: LibraryArgs,
 }
@@ -179,6 +195,28 @@ fn tls_config(cert: &Path, key: &Path) -> anyhow::Result<Arc<rustls::ServerConfi
     Ok(Arc::new(config))
 }
 
+/// The fleet agent's options of `--fleet`, checked before anything starts.
+fn fleet_agent(args: &Args) -> anyhow::Result<Option<skillhost_fleet::agent::AgentOptions>> {
+    let (Some(url), Some(id)) = (&args.fleet, &args.robot_id) else {
+        return Ok(None);
+    };
+    anyhow::ensure!(
+        skillhost_fleet::selector::valid_id(id),
+        "--robot-id `{id}`: letters, digits, `-` and `_` only (at most 64)"
+    );
+    let labels = skillhost_fleet::selector::parse_labels(&args.labels)?;
+    let fleet = skillhost_fleet::FleetOptions {
+        creds: args.fleet_creds.clone(),
+        ..skillhost_fleet::FleetOptions::new(url, format!("skillhost-host-{id}"))
+    };
+    Ok(Some(skillhost_fleet::agent::AgentOptions {
+        fleet,
+        id: id.clone(),
+        labels,
+        url: None,
+    }))
+}
+
 /// Runs `skillhost serve` until interrupted.
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     // Before anything else: a host reachable from elsewhere must authenticate.
@@ -200,6 +238,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
         None => None,
     };
+    let agent = fleet_agent(args)?;
     let tls = match (&args.tls_cert, &args.tls_key) {
         (Some(c), Some(k)) => Some(tls_config(c, k)?),
         _ => None,
@@ -361,6 +400,14 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             cell.profile.name, cell.scenario.name
         );
         // After the line above, which clients read to find the address.
+        if let Some(mut agent) = agent {
+            agent.url = Some(format!("{scheme}://{addr}"));
+            skillhost_fleet::agent::spawn(
+                host.clone(),
+                agent,
+                Arc::new(|line: String| eprintln!("{line}")),
+            );
+        }
         if let Some(dir) = &args.watch {
             skillhost_service::watch(host.clone(), dir.clone(), |line| println!("{line}"));
         }

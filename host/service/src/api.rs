@@ -5,6 +5,7 @@ use crate::audit::Subject;
 use crate::auth::{Caller, Role};
 use crate::error::ApiError;
 use crate::events::Event;
+use crate::install::InstallError;
 use crate::runs::{QueueFull, ResumeError, Work};
 use axum::body::Bytes;
 use axum::extract::rejection::{BytesRejection, JsonRejection};
@@ -16,8 +17,8 @@ use axum::routing::{delete, get, post, put};
 use axum::{Json, Router};
 use futures_util::StreamExt as _;
 use serde::Deserialize;
-use skillhost_registry::{LoadOptions, RegistryError};
-use skillhost_runtime::{Import, Interface, LoadError};
+use skillhost_registry::LoadOptions;
+use skillhost_runtime::Interface;
 use skillhost_tasks::{Library, Task};
 use skillhost_world::View;
 use std::sync::Arc;
@@ -173,46 +174,20 @@ async fn upload(
         Some(_) => crate::signed::from_headers(&headers)?,
         None => None,
     };
-    h.check_signature(&bytes, signature.as_deref())?;
     let host = h.clone();
     // Compiling takes a while: off the async threads.
     let result = tokio::task::spawn_blocking(move || {
-        let (skill, cached) = host.registry.compile(
-            &host.rt,
-            &bytes,
-            &skillhost_runtime::ImportPolicy::default(),
-        )?;
-        let policy = host.policy_for(skill.name());
-        for i in skill.imports() {
-            if let Import::Host { interface } = i
-                && !policy.allows(*interface)
-            {
-                let allowed: Vec<&str> = policy.allowed().map(|i| i.name()).collect();
-                return Err(RegistryError::Rejected(LoadError::ForbiddenImport {
-                    interface: *interface,
-                    allowed: allowed.join(", "),
-                })
-                .into());
-            }
-        }
-        host.keep_component(&bytes, signature.as_deref())
-            .map_err(Upload::State)?;
         // With a gate, nothing activates before it passed (see below).
         let gated = host.gate.is_some();
-        let added = host.registry.add(
-            skill,
+        host.install(
+            &bytes,
+            signature.as_deref(),
             LoadOptions {
                 activate: q.activate && !gated,
                 allow_downgrade: q.allow_downgrade,
                 no_auto_activate: gated,
             },
-        );
-        if added.is_err() {
-            host.forget_refused_component(&bytes);
-        }
-        let mut loaded = added?;
-        loaded.cached = cached;
-        Ok::<_, Upload>(loaded)
+        )
     })
     .await
     .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?;
@@ -256,13 +231,13 @@ async fn upload(
                 Json(Uploaded { loaded, gate }),
             ))
         }
-        Err(Upload::Registry(e)) => {
+        Err(InstallError::Registry(e)) => {
             h.events.send(Event::Rejected {
                 reason: e.to_string(),
             });
             Err(e.into())
         }
-        Err(Upload::State(e)) => Err(e),
+        Err(InstallError::Api(e)) => Err(e),
     }
 }
 
@@ -274,18 +249,6 @@ struct Uploaded {
     /// "passed N conformance case(s) on PROFILE" when the gate ran and passed.
     #[serde(skip_serializing_if = "Option::is_none")]
     gate: Option<String>,
-}
-
-/// Why an upload failed: refused, or the state directory failed.
-enum Upload {
-    Registry(RegistryError),
-    State(ApiError),
-}
-
-impl From<RegistryError> for Upload {
-    fn from(e: RegistryError) -> Upload {
-        Upload::Registry(e)
-    }
 }
 
 #[derive(Deserialize)]

@@ -39,6 +39,7 @@ pub mod auth;
 mod error;
 mod events;
 mod gate;
+mod install;
 pub mod jsonerr;
 mod persist;
 mod runs;
@@ -53,6 +54,7 @@ pub use auth::{Caller, Role, TokenFileError, Tokens};
 pub use error::{ApiError, StartError};
 pub use events::{Event, EventRetention, Events};
 pub use gate::{Gate, Gated};
+pub use install::InstallError;
 pub use persist::load_world;
 pub use runs::{
     MAX_REPORT_NOTE, QueueFull, ResumeError, RunLimits, RunRecord, RunState, RunStore, Runs, Work,

@@ -1,0 +1,356 @@
+//! `skillhost fleet ...`: publish skills to a NATS JetStream fleet, roll them out in
+//! gated waves, roll them back, and watch the hosts (docs/fleet.md).
+
+use anyhow::Context as _;
+use clap::Subcommand;
+use skillhost_fleet::rollout::{self, OnLost, Spec, State};
+use skillhost_fleet::{Fleet, FleetOptions, catalog, view};
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// How to reach the fleet (every `fleet` subcommand).
+#[derive(clap::Args, Clone)]
+pub struct ConnArgs {
+    /// The fleet's NATS server(s), comma-separated; `nats://USER:PASS@HOST:PORT` for a
+    /// password in the URL.
+    #[arg(
+        long,
+        env = "SKILLHOST_FLEET",
+        default_value = "nats://127.0.0.1:4222",
+        global = true
+    )]
+    fleet: String,
+    /// Operator credentials: a NATS .creds file, or one line USER:PASSWORD.
+    #[arg(
+        long,
+        value_name = "FILE",
+        env = "SKILLHOST_FLEET_CREDS",
+        global = true
+    )]
+    fleet_creds: Option<PathBuf>,
+    /// Replicas of the buckets and streams when this command creates them (3 on a
+    /// 3-node cluster).
+    #[arg(long, value_name = "N", default_value_t = 1, global = true)]
+    fleet_replicas: usize,
+}
+
+impl ConnArgs {
+    fn options(&self, name: &str) -> FleetOptions {
+        FleetOptions {
+            creds: self.fleet_creds.clone(),
+            replicas: self.fleet_replicas.max(1),
+            ..FleetOptions::new(&self.fleet, name)
+        }
+    }
+}
+
+/// `skillhost fleet ...`.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Store a skill component in the fleet's object store (by SHA-256; the same bytes
+    /// twice are a no-op) with its descriptor's summary. The component is validated as
+    /// a host would load it first. Its signature (FILE.wasm.minisig, or --sig) goes
+    /// with it, for hosts that run with --require-signed.
+    Publish {
+        /// The component.
+        file: PathBuf,
+        /// Its minisign signature [default: FILE.minisig when it exists].
+        #[arg(long, value_name = "FILE.minisig")]
+        sig: Option<PathBuf>,
+    },
+    /// Roll SKILL@VERSION out in waves: each wave's hosts fetch it, run the conformance
+    /// gate on their own profile, activate it and report; the next wave starts when
+    /// this one is healthy. A failing wave rolls every switched host back. Progress is
+    /// printed as it goes; the rollout is a record in JetStream, so `fleet status`
+    /// shows it from anywhere and `fleet resume ID` carries on if this process dies.
+    /// Exits 0 when completed, 1 when rolled back.
+    Rollout(RolloutArgs),
+    /// Carry on a rollout whose controller stopped (crashed, killed, lost its
+    /// connection), from the wave its record says.
+    Resume {
+        /// The rollout's id (`fleet status`).
+        id: String,
+    },
+    /// Set every host the newest rollout of SKILL switched back to the version it had
+    /// (without the gate: the emergency brake), and forget its rule for later hosts.
+    Rollback {
+        /// The skill.
+        skill: String,
+    },
+    /// The hosts (profile, labels, active versions, last heartbeat), the lost ones,
+    /// and the rollouts with their progress.
+    Status {
+        /// Print it again every second.
+        #[arg(long)]
+        watch: bool,
+        /// As JSON.
+        #[arg(long, conflicts_with = "watch")]
+        json: bool,
+    },
+    /// Every host's events (loads, switches, runs, steps) from the fleet's event
+    /// stream, one JSON object per line, oldest first.
+    Events {
+        /// Only this host's.
+        #[arg(long, value_name = "ID")]
+        host: Option<String>,
+        /// Keep printing new events.
+        #[arg(long)]
+        follow: bool,
+    },
+}
+
+/// `skillhost fleet rollout`.
+#[derive(clap::Args)]
+pub struct RolloutArgs {
+    /// The skill and version, e.g. `pick-up@0.3.0` (published with `fleet publish`).
+    target: String,
+    /// Which hosts: `all`, `profile=little-helper`, `labels.site=hall-2`, `id=ID`, or
+    /// several joined by commas.
+    #[arg(long, default_value = "all")]
+    to: String,
+    /// Hosts in a first wave of their own, before --waves.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    canary: usize,
+    /// Cumulative share of the selected hosts after each later wave.
+    #[arg(long, value_name = "P%,...", default_value = "50%,100%", value_delimiter = ',', value_parser = percent)]
+    waves: Vec<u32>,
+    /// Successful steps of the skill at the new version each host must run before the
+    /// next wave (0: activation is enough).
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    wait_runs: u64,
+    /// Failed steps of it a host may have before its wave fails.
+    #[arg(long, value_name = "F", default_value_t = 0)]
+    max_failures: u64,
+    /// A wave fails if its hosts have not activated within this many seconds.
+    #[arg(long, value_name = "SECS", default_value_t = 120)]
+    wave_timeout: u64,
+    /// With --wait-runs: go on after this many seconds even if fewer steps ran.
+    #[arg(long, value_name = "SECS", default_value_t = 60)]
+    runs_timeout: u64,
+    /// A host lost during its wave: `continue` (reported; it converges when it
+    /// returns) or `stop` (the wave fails and is rolled back).
+    #[arg(long, value_name = "POLICY", default_value = "continue", value_parser = on_lost)]
+    on_lost: OnLost,
+}
+
+fn percent(s: &str) -> Result<u32, String> {
+    let n: u32 = s
+        .trim()
+        .trim_end_matches('%')
+        .parse()
+        .map_err(|_| format!("`{s}` is not a percentage"))?;
+    if n == 0 || n > 100 {
+        return Err(format!("`{s}`: a wave is 1% to 100%"));
+    }
+    Ok(n)
+}
+
+fn on_lost(s: &str) -> Result<OnLost, String> {
+    match s {
+        "continue" => Ok(OnLost::Continue),
+        "stop" => Ok(OnLost::Stop),
+        _ => Err(format!("`{s}`: continue or stop")),
+    }
+}
+
+/// Runs a `fleet` subcommand.
+pub fn run(command: &Command, conn: &ConnArgs) -> anyhow::Result<ExitCode> {
+    let tokio = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")?;
+    tokio.block_on(async {
+        let fleet = Fleet::connect(&conn.options("skillhost-operator")).await?;
+        match command {
+            Command::Publish { file, sig } => publish(&fleet, file, sig.as_ref()).await,
+            Command::Rollout(a) => {
+                let (skill, version) = a
+                    .target
+                    .split_once('@')
+                    .ok_or_else(|| anyhow::anyhow!("`{}`: expected SKILL@VERSION", a.target))?;
+                semver::Version::parse(version)
+                    .with_context(|| format!("`{}`: not a version", a.target))?;
+                let spec = Spec {
+                    skill: skill.to_string(),
+                    version: version.to_string(),
+                    selector: a.to.clone(),
+                    canary: a.canary,
+                    waves: a.waves.clone(),
+                    wait_runs: a.wait_runs,
+                    max_failures: a.max_failures,
+                    wave_timeout_s: a.wave_timeout,
+                    runs_timeout_s: a.runs_timeout,
+                    on_lost: a.on_lost,
+                };
+                let mut r = rollout::create(&fleet, spec).await?;
+                println!(
+                    "rollout {}: {} {} to {} host(s) in {} wave(s)",
+                    r.id,
+                    r.spec.skill,
+                    r.spec.version,
+                    r.previous.len(),
+                    r.waves.len()
+                );
+                drive(&fleet, &mut r).await
+            }
+            Command::Resume { id } => {
+                let mut r = rollout::load(&fleet, id).await?;
+                println!(
+                    "resuming rollout {} at wave {}/{} ({})",
+                    r.id,
+                    r.wave + 1,
+                    r.waves.len(),
+                    kebab(&r.state)
+                );
+                drive(&fleet, &mut r).await
+            }
+            Command::Rollback { skill } => {
+                let mut r = rollout::newest_of(&fleet, skill).await?;
+                r.reason = Some("rolled back by an operator".into());
+                println!("rolling back rollout {}", r.id);
+                r.roll_back(&fleet, &mut |l| println!("{l}")).await?;
+                Ok(ExitCode::SUCCESS)
+            }
+            Command::Status { watch, json } => loop {
+                let v = view::view(&fleet).await?;
+                if *json {
+                    println!("{}", serde_json::to_string_pretty(&v)?);
+                    return Ok(ExitCode::SUCCESS);
+                }
+                if *watch {
+                    // Clear the screen and go home, as `watch` does.
+                    print!("\x1b[2J\x1b[H");
+                }
+                print_view(&v);
+                if !*watch {
+                    return Ok(ExitCode::SUCCESS);
+                }
+                let _ = std::io::stdout().flush();
+                tokio::time::sleep(Duration::from_secs(1)).await;
+            },
+            Command::Events { host, follow } => {
+                skillhost_fleet::events::read(&fleet, host.as_deref(), *follow, |e| {
+                    println!("{e}")
+                })
+                .await?;
+                Ok(ExitCode::SUCCESS)
+            }
+        }
+    })
+}
+
+async fn publish(fleet: &Fleet, file: &PathBuf, sig: Option<&PathBuf>) -> anyhow::Result<ExitCode> {
+    let bytes = std::fs::read(file).with_context(|| format!("cannot read {}", file.display()))?;
+    let sig_file = sig
+        .cloned()
+        .unwrap_or_else(|| skillhost_signing::signature_path(file));
+    let signature = match std::fs::read_to_string(&sig_file) {
+        Ok(s) => Some(s),
+        Err(_) if sig.is_none() => None,
+        Err(e) => anyhow::bail!("--sig {}: {e}", sig_file.display()),
+    };
+    let rt = skillhost_runtime::Runtime::new(Default::default())?;
+    let published = catalog::publish(fleet, &rt, &bytes, signature.as_deref())
+        .await
+        .with_context(|| file.display().to_string())?;
+    let (entry, word) = match published {
+        catalog::Published::Stored(e) => (e, "published"),
+        catalog::Published::Unchanged(e) => (e, "already published (unchanged)"),
+    };
+    println!(
+        "{word}: {} {} sha256 {} ({} bytes{})",
+        entry.skill,
+        entry.version,
+        entry.sha256,
+        entry.size,
+        if entry.signature.is_some() {
+            ", signed"
+        } else {
+            ""
+        }
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+async fn drive(fleet: &Fleet, r: &mut rollout::Rollout) -> anyhow::Result<ExitCode> {
+    r.drive(fleet, &mut |l| {
+        println!("{l}");
+        let _ = std::io::stdout().flush();
+    })
+    .await?;
+    Ok(match r.state {
+        State::Completed => ExitCode::SUCCESS,
+        _ => {
+            println!(
+                "rollout {} {}: {}",
+                r.id,
+                match r.state {
+                    State::RolledBack => "rolled back",
+                    _ => "stopped",
+                },
+                r.reason.as_deref().unwrap_or("")
+            );
+            ExitCode::from(1)
+        }
+    })
+}
+
+fn print_view(v: &view::View) {
+    let now = skillhost_fleet::status::now_ms();
+    println!(
+        "{:<16} {:<14} {:<20} {:>6}  SKILLS",
+        "HOST", "PROFILE", "LABELS", "SEEN"
+    );
+    for h in &v.hosts {
+        let labels: Vec<String> = h.labels.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        let skills: Vec<String> = h
+            .skills
+            .iter()
+            .map(|(s, a)| format!("{s}@{}", a.as_deref().unwrap_or("-")))
+            .collect();
+        println!(
+            "{:<16} {:<14} {:<20} {:>5.1}s  {}",
+            h.id,
+            h.profile,
+            labels.join(","),
+            now.saturating_sub(h.at_ms) as f64 / 1000.0,
+            skills.join(" ")
+        );
+        for (skill, a) in h.applied.iter().filter(|(_, a)| a.reason.is_some()) {
+            println!(
+                "{:<16} {skill} {}: {}: {}",
+                "",
+                a.version,
+                kebab(&a.state),
+                a.reason.as_deref().unwrap_or("")
+            );
+        }
+    }
+    for m in &v.lost {
+        println!("{:<16} {:<14} LOST (no heartbeat)", m.id, m.profile);
+    }
+    if !v.rollouts.is_empty() {
+        println!();
+        println!("{:<40} {:<13} {:>6}  REASON", "ROLLOUT", "STATE", "WAVE");
+    }
+    for r in &v.rollouts {
+        println!(
+            "{:<40} {:<13} {:>6}  {}",
+            r.id,
+            kebab(&r.state),
+            format!("{}/{}", (r.wave + 1).min(r.waves.len()), r.waves.len()),
+            r.reason.as_deref().unwrap_or("")
+        );
+    }
+}
+
+/// A state as its JSON name (`rolled-back`).
+fn kebab(v: &impl serde::Serialize) -> String {
+    serde_json::to_value(v)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}

@@ -1,0 +1,478 @@
+//! The host's side of the fleet (`skillhost serve --fleet`): it announces itself,
+//! heartbeats its status into the hosts bucket, publishes its events, and converges its
+//! registry to the desired versions the fleet holds for it — fetching components from
+//! the object store, checking their signatures and running the conformance gate as an
+//! upload would.
+//!
+//! The robot never waits for NATS: without a connection the host keeps serving with the
+//! skills it has, retries in the background, and on reconnecting reads the desired
+//! state afresh (the watches start from each key's last value), so it catches up with
+//! whatever changed meanwhile.
+
+use crate::catalog;
+use crate::connect::{HEARTBEAT, events_subject};
+use crate::selector::Selector;
+use crate::status::{Applied, AppliedState, Desired, HostStatus, Member, Rule, now_ms};
+use crate::{Fleet, FleetError, FleetOptions};
+use futures_util::StreamExt as _;
+use skillhost_registry::LoadOptions;
+use skillhost_service::{Event, Host};
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// How a host joins the fleet.
+#[derive(Debug, Clone)]
+pub struct AgentOptions {
+    /// The NATS connection.
+    pub fleet: FleetOptions,
+    /// The host's id in the fleet (unique; letters, digits, `-`, `_`).
+    pub id: String,
+    /// Its labels, for selectors.
+    pub labels: BTreeMap<String, String>,
+    /// Its HTTP API's URL, reported in its status.
+    pub url: Option<String>,
+}
+
+/// Where each line of the agent's log goes (the CLI prints them to stderr).
+pub type Log = Arc<dyn Fn(String) + Send + Sync>;
+
+/// What the agent keeps between heartbeats.
+#[derive(Default)]
+struct Local {
+    applied: BTreeMap<String, Applied>,
+    /// Per-host desired versions, by skill.
+    desired: BTreeMap<String, Desired>,
+    /// Rules by key, with the key's revision (the newest matching rule wins).
+    rules: BTreeMap<String, (u64, Rule)>,
+    beat: u64,
+}
+
+/// Joins the fleet in the background; the task runs until the process ends.
+pub fn spawn(host: Arc<Host>, opts: AgentOptions, log: Log) -> tokio::task::JoinHandle<()> {
+    let local = Arc::new(Mutex::new(Local::default()));
+    let client: Arc<Mutex<Option<async_nats::Client>>> = Arc::new(Mutex::new(None));
+    forward_events(&host, &opts.id, local.clone(), client.clone());
+    tokio::spawn(async move {
+        let mut told = false;
+        loop {
+            match Fleet::connect(&opts.fleet).await {
+                Ok(fleet) => {
+                    told = false;
+                    *client.lock().unwrap_or_else(|p| p.into_inner()) = Some(fleet.client.clone());
+                    log(format!(
+                        "fleet: joined {} as {}",
+                        opts.fleet.shown_url(),
+                        opts.id
+                    ));
+                    if let Err(e) = session(&host, &opts, &fleet, &local, &log).await {
+                        log(format!("fleet: {e}; reconnecting"));
+                    }
+                }
+                Err(e) if !told => {
+                    told = true;
+                    log(format!(
+                        "fleet: {e}; the host keeps serving with the skills it has and retries every second"
+                    ));
+                }
+                Err(_) => {}
+            }
+            tokio::time::sleep(Duration::from_secs(1)).await;
+        }
+    })
+}
+
+/// Counts the steps each applied version ran, and publishes every event to the fleet.
+fn forward_events(
+    host: &Arc<Host>,
+    id: &str,
+    local: Arc<Mutex<Local>>,
+    client: Arc<Mutex<Option<async_nats::Client>>>,
+) {
+    let mut rx = host.events.subscribe();
+    let (subject, id) = (events_subject(id), id.to_string());
+    tokio::spawn(async move {
+        loop {
+            let event = match rx.recv().await {
+                Ok(e) => e,
+                Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => continue,
+                Err(_) => return,
+            };
+            if let Event::Step {
+                skill,
+                version,
+                succeeded,
+                ..
+            } = &event
+            {
+                let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+                if let Some(a) = l.applied.get_mut(skill)
+                    && a.version == *version
+                    && a.state == AppliedState::Active
+                {
+                    if *succeeded {
+                        a.ok_runs += 1;
+                    } else {
+                        a.failed_runs += 1;
+                    }
+                }
+            }
+            let c = client.lock().unwrap_or_else(|p| p.into_inner()).clone();
+            if let Some(c) = c {
+                let body = serde_json::json!({ "host": id, "at_ms": now_ms(), "event": event });
+                // Not waited for: a host without a connection drops what the client
+                // cannot buffer rather than stalling its robot.
+                let _ = c.publish(subject.clone(), body.to_string().into()).await;
+            }
+        }
+    });
+}
+
+/// One connected session: announce, then heartbeat and converge until a watch ends.
+async fn session(
+    host: &Arc<Host>,
+    opts: &AgentOptions,
+    fleet: &Fleet,
+    local: &Arc<Mutex<Local>>,
+    log: &Log,
+) -> Result<(), FleetError> {
+    let member = Member {
+        id: opts.id.clone(),
+        profile: host.identity.0.clone(),
+        labels: opts.labels.clone(),
+        joined_ms: now_ms(),
+    };
+    fleet
+        .members
+        .put(&opts.id, serde_json::to_vec(&member).expect("json").into())
+        .await
+        .map_err(|e| FleetError::js("announcing the host", e))?;
+    beat(host, opts, fleet, local).await?;
+    let mut mine = fleet
+        .desired
+        .watch_with_history(format!("{}.*", opts.id))
+        .await
+        .map_err(|e| FleetError::js("watching the desired state", e))?;
+    let mut rules = fleet
+        .desired
+        .watch_with_history("rule.>")
+        .await
+        .map_err(|e| FleetError::js("watching the desired state", e))?;
+    let mut tick = tokio::time::interval(HEARTBEAT);
+    let mut lost = false;
+    loop {
+        tokio::select! {
+            _ = tick.tick() => {
+                match beat(host, opts, fleet, local).await {
+                    Ok(()) if lost => {
+                        lost = false;
+                        log("fleet: connection back".into());
+                    }
+                    Ok(()) => {}
+                    Err(e) if !lost => {
+                        lost = true;
+                        log(format!("fleet: heartbeat failed ({e}); serving on"));
+                    }
+                    Err(_) => {}
+                }
+            }
+            e = mine.next() => {
+                let e = e.ok_or_else(|| FleetError::js("watching the desired state", "the watch ended"))?
+                    .map_err(|e| FleetError::js("watching the desired state", e))?;
+                let skill = e.key.split_once('.').map_or("", |(_, s)| s).to_string();
+                let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+                match serde_json::from_slice::<Desired>(&e.value) {
+                    Ok(d) if e.operation == async_nats::jetstream::kv::Operation::Put => {
+                        l.desired.insert(skill, d);
+                    }
+                    _ => {
+                        l.desired.remove(&skill);
+                    }
+                }
+            }
+            e = rules.next() => {
+                let e = e.ok_or_else(|| FleetError::js("watching the rules", "the watch ended"))?
+                    .map_err(|e| FleetError::js("watching the rules", e))?;
+                let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+                match serde_json::from_slice::<Rule>(&e.value) {
+                    Ok(r) if e.operation == async_nats::jetstream::kv::Operation::Put => {
+                        l.rules.insert(e.key.clone(), (e.revision, r));
+                    }
+                    _ => {
+                        l.rules.remove(&e.key);
+                    }
+                }
+            }
+        }
+        converge(host, opts, fleet, local, log).await;
+    }
+}
+
+/// Puts this host's status into the hosts bucket.
+async fn beat(
+    host: &Arc<Host>,
+    opts: &AgentOptions,
+    fleet: &Fleet,
+    local: &Arc<Mutex<Local>>,
+) -> Result<(), FleetError> {
+    let status = {
+        let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+        l.beat += 1;
+        status(host, opts, &l)
+    };
+    fleet
+        .hosts
+        .put(&opts.id, serde_json::to_vec(&status).expect("json").into())
+        .await
+        .map(|_| ())
+        .map_err(|e| FleetError::js("reporting the host's status", e))
+}
+
+fn status(host: &Host, opts: &AgentOptions, l: &Local) -> HostStatus {
+    let capabilities = host
+        .ctx
+        .robot
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .info()
+        .capabilities
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    HostStatus {
+        id: opts.id.clone(),
+        profile: host.identity.0.clone(),
+        world: host.identity.1.clone(),
+        labels: opts.labels.clone(),
+        skillhost: env!("CARGO_PKG_VERSION").to_string(),
+        wit: skillhost_runtime::PACKAGE_VERSION.to_string(),
+        url: opts.url.clone(),
+        capabilities,
+        skills: host
+            .registry
+            .list()
+            .into_iter()
+            .map(|s| (s.name, s.active))
+            .collect(),
+        applied: l.applied.clone(),
+        goals: Vec::new(),
+        runs: host.runs.list().len(),
+        queued: host.runs.queued(),
+        beat: l.beat,
+        at_ms: now_ms(),
+    }
+}
+
+/// The version this host should run of each skill: its own desired entry, else the
+/// newest rule whose selector matches it.
+fn targets(host: &Host, opts: &AgentOptions, l: &Local) -> BTreeMap<String, Desired> {
+    let mut out = l.desired.clone();
+    let mut newest: BTreeMap<&str, u64> = BTreeMap::new();
+    for (revision, rule) in l.rules.values() {
+        if l.desired.contains_key(&rule.skill) {
+            continue;
+        }
+        let Ok(sel) = Selector::parse(&rule.selector) else {
+            continue;
+        };
+        if !sel.matches(&opts.id, &host.identity.0, &opts.labels) {
+            continue;
+        }
+        if newest
+            .get(rule.skill.as_str())
+            .is_some_and(|r| r > revision)
+        {
+            continue;
+        }
+        newest.insert(&rule.skill, *revision);
+        out.insert(
+            rule.skill.clone(),
+            Desired {
+                version: rule.version.clone(),
+                sha256: rule.sha256.clone(),
+                rollout: rule.rollout.clone(),
+                rollback: false,
+            },
+        );
+    }
+    out
+}
+
+/// Applies every target not reached yet (one at a time: each may compile and run the
+/// gate). A target that failed is not retried until it changes.
+async fn converge(
+    host: &Arc<Host>,
+    opts: &AgentOptions,
+    fleet: &Fleet,
+    local: &Arc<Mutex<Local>>,
+    log: &Log,
+) {
+    let targets = {
+        let l = local.lock().unwrap_or_else(|p| p.into_inner());
+        targets(host, opts, &l)
+    };
+    let active: BTreeMap<String, Option<String>> = host
+        .registry
+        .list()
+        .into_iter()
+        .map(|s| (s.name, s.active))
+        .collect();
+    for (skill, target) in targets {
+        let is_active = active.get(&skill).and_then(|a| a.as_deref()) == Some(&target.version);
+        {
+            let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+            let same = l.applied.get(&skill).is_some_and(|a| {
+                a.version == target.version
+                    && a.sha256 == target.sha256
+                    && a.rollout == target.rollout
+            });
+            if is_active {
+                if !same || l.applied[&skill].state != AppliedState::Active {
+                    let reason = l.applied.get(&skill).and_then(|a| a.reason.clone());
+                    l.applied.insert(
+                        skill.clone(),
+                        applied(&target, AppliedState::Active, reason),
+                    );
+                }
+                continue;
+            }
+            if same && l.applied[&skill].state == AppliedState::Failed {
+                continue;
+            }
+            l.applied.insert(
+                skill.clone(),
+                applied(&target, AppliedState::Applying, None),
+            );
+        }
+        let outcome = apply(host, fleet, &skill, &target).await;
+        let line = {
+            let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+            match outcome {
+                Ok(said) => {
+                    let line = format!(
+                        "fleet: {skill} {} active{}{}",
+                        target.version,
+                        target
+                            .rollout
+                            .as_ref()
+                            .map_or(String::new(), |r| format!(" (rollout {r})")),
+                        said.as_ref().map_or(String::new(), |s| format!(": {s}"))
+                    );
+                    l.applied
+                        .insert(skill.clone(), applied(&target, AppliedState::Active, said));
+                    line
+                }
+                Err(why) => {
+                    let line = format!("fleet: {skill} {} refused: {why}", target.version);
+                    l.applied.insert(
+                        skill.clone(),
+                        applied(&target, AppliedState::Failed, Some(why)),
+                    );
+                    line
+                }
+            }
+        };
+        log(line);
+        // Reported at once: a rollout waits on it.
+        let _ = beat(host, opts, fleet, local).await;
+    }
+}
+
+fn applied(target: &Desired, state: AppliedState, reason: Option<String>) -> Applied {
+    Applied {
+        version: target.version.clone(),
+        sha256: target.sha256.clone(),
+        rollout: target.rollout.clone(),
+        state,
+        reason,
+        ok_runs: 0,
+        failed_runs: 0,
+    }
+}
+
+/// Fetches (if needed), checks and activates one target; `Ok` carries what the gate
+/// said, `Err` why the host kept what it had.
+async fn apply(
+    host: &Arc<Host>,
+    fleet: &Fleet,
+    skill: &str,
+    target: &Desired,
+) -> Result<Option<String>, String> {
+    let version = semver::Version::parse(&target.version).map_err(|e| e.to_string())?;
+    let mut installed = false;
+    if !host.registry.has(skill, &version) {
+        if target.sha256.is_empty() {
+            return Err(format!(
+                "{skill} {version} is not loaded here and no component was given"
+            ));
+        }
+        let entry = catalog::lookup(fleet, skill, &target.version)
+            .await
+            .map_err(|e| e.to_string())?;
+        let bytes = catalog::fetch(fleet, &target.sha256)
+            .await
+            .map_err(|e| e.to_string())?;
+        let signature = entry.and_then(|e| e.signature);
+        let h = host.clone();
+        let loaded = tokio::task::spawn_blocking(move || {
+            h.install(
+                &bytes,
+                signature.as_deref(),
+                LoadOptions {
+                    activate: false,
+                    // The operator chose this version for the fleet.
+                    allow_downgrade: true,
+                    no_auto_activate: true,
+                },
+            )
+        })
+        .await
+        .map_err(|e| e.to_string())?
+        .map_err(|e| e.to_string())?;
+        if loaded.skill != skill || loaded.version != target.version {
+            return Err(format!(
+                "component {} is {} {}, not {skill} {}",
+                target.sha256, loaded.skill, loaded.version, target.version
+            ));
+        }
+        host.registry_changed(Event::Loaded {
+            skill: loaded.skill,
+            version: loaded.version,
+            active: false,
+        })
+        .map_err(|e| e.message)?;
+        installed = true;
+    }
+    let (h, s, v, rollback) = (
+        host.clone(),
+        skill.to_string(),
+        version.clone(),
+        target.rollback,
+    );
+    let result = tokio::task::spawn_blocking(move || {
+        if rollback {
+            // The emergency brake: back to a version that passed the gate before.
+            let sw = h.registry.activate(&s, &v).map_err(|e| e.to_string())?;
+            h.registry_changed(Event::Switched {
+                skill: sw.skill,
+                from: sw.from,
+                to: sw.to,
+            })
+            .map_err(|e| e.message)?;
+            Ok(Some("rolled back".to_string()))
+        } else {
+            h.activate_checked(&s, &v)
+                .map(|g| g.gate)
+                .map_err(|e| e.message)
+        }
+    })
+    .await
+    .map_err(|e| e.to_string())?;
+    if result.is_err() && installed && host.registry.unload(skill, &version).is_ok() {
+        let _ = host.registry_changed(Event::Unloaded {
+            skill: skill.to_string(),
+            version: target.version.clone(),
+        });
+    }
+    result
+}

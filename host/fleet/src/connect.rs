@@ -1,0 +1,264 @@
+//! Connecting to the fleet's NATS servers and opening (creating on first use) its
+//! buckets and streams.
+
+use crate::FleetError;
+use async_nats::jetstream::{self, kv, object_store, stream};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// The key-value bucket of live host status; an entry expires [`HOST_TTL`] after its
+/// host's last heartbeat.
+pub const HOSTS: &str = "skillhost_hosts";
+/// Every host that ever joined (no expiry): a member without a live status is lost.
+pub const MEMBERS: &str = "skillhost_members";
+/// Desired versions: `HOST.SKILL` for one host, `rule.SKILL.SELECTOR` for hosts that
+/// join later.
+pub const DESIRED: &str = "skillhost_desired";
+/// Published components' summaries, `SKILL.VERSION`.
+pub const CATALOG: &str = "skillhost_catalog";
+/// Rollout records, by rollout id.
+pub const ROLLOUTS: &str = "skillhost_rollouts";
+/// Components' bytes, named by their SHA-256.
+pub const COMPONENTS: &str = "skillhost_components";
+/// The stream of every host's events, subjects `skillhost.events.HOST`.
+pub const EVENTS: &str = "SKILLHOST_EVENTS";
+/// How long a host's status outlives its last heartbeat.
+pub const HOST_TTL: Duration = Duration::from_secs(5);
+/// How often a host reports its status.
+pub const HEARTBEAT: Duration = Duration::from_secs(1);
+
+/// The subject a host's events are published on.
+pub fn events_subject(host: &str) -> String {
+    format!("skillhost.events.{host}")
+}
+
+/// How to reach the fleet.
+#[derive(Debug, Clone)]
+pub struct FleetOptions {
+    /// NATS server URL(s), comma-separated (`nats://127.0.0.1:4222`); a user and
+    /// password may be given in the URL (`nats://user:pass@host:port`).
+    pub url: String,
+    /// A credentials file: a NATS `.creds` file (JWT and nkey seed), or one line
+    /// `USER:PASSWORD`.
+    pub creds: Option<PathBuf>,
+    /// The connection's name, as the server's monitoring shows it.
+    pub name: String,
+    /// Replicas of each bucket and stream this connection creates (a 3-node cluster:
+    /// 3). Buckets that exist keep theirs.
+    pub replicas: usize,
+    /// Keep trying to connect in the background instead of failing when no server
+    /// answers (a host starts with its robot whether NATS is up or not).
+    pub retry: bool,
+}
+
+impl FleetOptions {
+    /// Options for `url` with one replica, failing fast.
+    pub fn new(url: impl Into<String>, name: impl Into<String>) -> FleetOptions {
+        FleetOptions {
+            url: url.into(),
+            creds: None,
+            name: name.into(),
+            replicas: 1,
+            retry: false,
+        }
+    }
+
+    /// The URL without any password in it, for messages.
+    pub fn shown_url(&self) -> String {
+        self.url
+            .split(',')
+            .map(|u| match (u.find("://"), u.rfind('@')) {
+                (Some(s), Some(at)) if at > s => format!("{}{}", &u[..s + 3], &u[at + 1..]),
+                _ => u.to_string(),
+            })
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+}
+
+/// A connection to the fleet and its buckets.
+#[derive(Clone)]
+pub struct Fleet {
+    /// The NATS connection.
+    pub client: async_nats::Client,
+    /// Its JetStream context.
+    pub js: jetstream::Context,
+    /// [`HOSTS`].
+    pub hosts: kv::Store,
+    /// [`MEMBERS`].
+    pub members: kv::Store,
+    /// [`DESIRED`].
+    pub desired: kv::Store,
+    /// [`CATALOG`].
+    pub catalog: kv::Store,
+    /// [`ROLLOUTS`].
+    pub rollouts: kv::Store,
+    /// [`COMPONENTS`].
+    pub components: object_store::ObjectStore,
+}
+
+impl Fleet {
+    /// Connects and opens the fleet's buckets, creating those that do not exist.
+    pub async fn connect(opts: &FleetOptions) -> Result<Fleet, FleetError> {
+        let client = connect_client(opts).await?;
+        Fleet::open(client, opts.replicas).await
+    }
+
+    /// Opens the buckets over an existing connection.
+    pub async fn open(client: async_nats::Client, replicas: usize) -> Result<Fleet, FleetError> {
+        let js = jetstream::new(client.clone());
+        let bucket = |name: &str, max_age: Duration, history: i64| kv::Config {
+            bucket: name.to_string(),
+            history,
+            max_age,
+            num_replicas: replicas,
+            ..Default::default()
+        };
+        let hosts = open_kv(&js, bucket(HOSTS, HOST_TTL, 1)).await?;
+        let members = open_kv(&js, bucket(MEMBERS, Duration::ZERO, 1)).await?;
+        let desired = open_kv(&js, bucket(DESIRED, Duration::ZERO, 5)).await?;
+        let catalog = open_kv(&js, bucket(CATALOG, Duration::ZERO, 1)).await?;
+        let rollouts = open_kv(&js, bucket(ROLLOUTS, Duration::ZERO, 1)).await?;
+        let components = match js.get_object_store(COMPONENTS).await {
+            Ok(s) => s,
+            Err(_) => js
+                .create_object_store(object_store::Config {
+                    bucket: COMPONENTS.to_string(),
+                    num_replicas: replicas,
+                    ..Default::default()
+                })
+                .await
+                .map_err(|e| FleetError::js(format!("creating object store {COMPONENTS}"), e))?,
+        };
+        js.get_or_create_stream(stream::Config {
+            name: EVENTS.to_string(),
+            subjects: vec!["skillhost.events.*".to_string()],
+            max_age: Duration::from_secs(24 * 3600),
+            max_bytes: 256 << 20,
+            num_replicas: replicas,
+            ..Default::default()
+        })
+        .await
+        .map_err(|e| FleetError::js(format!("opening stream {EVENTS}"), e))?;
+        Ok(Fleet {
+            client,
+            js,
+            hosts,
+            members,
+            desired,
+            catalog,
+            rollouts,
+            components,
+        })
+    }
+}
+
+/// Opens bucket `config.bucket`, creating its stream if missing. The stream is made
+/// here, with the key-value layout async-nats itself writes (`KV_NAME` over
+/// `$KV.NAME.>`, one message per key up to the history, rollups, direct gets), instead
+/// of by `create_key_value`: that first asks for the account's info, which Debian's
+/// nats-server 2.9 answers without fields this client requires.
+async fn open_kv(js: &jetstream::Context, config: kv::Config) -> Result<kv::Store, FleetError> {
+    if let Ok(store) = js.get_key_value(&config.bucket).await {
+        return Ok(store);
+    }
+    let name = config.bucket.clone();
+    js.get_or_create_stream(stream::Config {
+        name: format!("KV_{name}"),
+        subjects: vec![format!("$KV.{name}.>")],
+        max_messages_per_subject: config.history.max(1),
+        max_age: config.max_age,
+        max_bytes: -1,
+        max_message_size: -1,
+        storage: config.storage,
+        allow_rollup: true,
+        deny_delete: true,
+        allow_direct: true,
+        num_replicas: config.num_replicas.max(1),
+        discard: stream::DiscardPolicy::New,
+        ..Default::default()
+    })
+    .await
+    .map_err(|e| FleetError::js(format!("creating bucket {name}"), e))?;
+    js.get_key_value(&name)
+        .await
+        .map_err(|e| FleetError::js(format!("opening bucket {name}"), e))
+}
+
+/// The NATS connection of `opts`.
+pub async fn connect_client(opts: &FleetOptions) -> Result<async_nats::Client, FleetError> {
+    let mut options = async_nats::ConnectOptions::new()
+        .name(&opts.name)
+        .connection_timeout(Duration::from_secs(5))
+        .request_timeout(Some(Duration::from_secs(5)));
+    if let Some(path) = &opts.creds {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| FleetError::Credentials {
+            path: shown.clone(),
+            message: e.to_string(),
+        })?;
+        options = if text.contains("BEGIN NATS USER JWT") {
+            options
+                .credentials(&text)
+                .map_err(|e| FleetError::Credentials {
+                    path: shown,
+                    message: e.to_string(),
+                })?
+        } else {
+            let line = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+            let (user, pass) = line.trim().split_once(':').ok_or(FleetError::Credentials {
+                path: shown,
+                message: "expected a NATS .creds file or one line USER:PASSWORD".into(),
+            })?;
+            options.user_and_password(user.to_string(), pass.to_string())
+        };
+    }
+    if opts.retry {
+        options = options.retry_on_initial_connect();
+    }
+    let addrs: Vec<async_nats::ServerAddr> = opts
+        .url
+        .split(',')
+        .map(|u| u.trim().parse())
+        .collect::<Result<_, _>>()
+        .map_err(|e| FleetError::Connect {
+            url: opts.shown_url(),
+            message: format!("not a NATS URL: {e}"),
+        })?;
+    options
+        .connect(addrs)
+        .await
+        .map_err(|e| FleetError::Connect {
+            url: opts.shown_url(),
+            message: match e.kind() {
+                async_nats::ConnectErrorKind::AuthorizationViolation => {
+                    "the server refused these credentials (authorization violation)".into()
+                }
+                _ => e.to_string(),
+            },
+        })
+}
+
+/// Every value in `store` that parses as `T` (others are skipped: written by
+/// another version), with its key.
+pub async fn values<T: serde::de::DeserializeOwned>(
+    store: &kv::Store,
+    what: &str,
+) -> Result<Vec<(String, T)>, FleetError> {
+    use futures_util::StreamExt as _;
+    let mut keys = store
+        .keys()
+        .await
+        .map_err(|e| FleetError::js(format!("listing {what}"), e))?;
+    let mut out = Vec::new();
+    while let Some(k) = keys.next().await {
+        let k = k.map_err(|e| FleetError::js(format!("listing {what}"), e))?;
+        // A key can expire between the listing and the read.
+        if let Ok(Some(v)) = store.get(&k).await
+            && let Ok(t) = serde_json::from_slice::<T>(&v)
+        {
+            out.push((k, t));
+        }
+    }
+    Ok(out)
+}
