@@ -41,8 +41,8 @@ pub type Log = Arc<dyn Fn(String) + Send + Sync>;
 #[derive(Default)]
 struct Local {
     applied: BTreeMap<String, Applied>,
-    /// Per-host desired versions, by skill.
-    desired: BTreeMap<String, Desired>,
+    /// Per-host desired versions, by skill, with the key's revision.
+    desired: BTreeMap<String, (u64, Desired)>,
     /// Rules by key, with the key's revision (the newest matching rule wins).
     rules: BTreeMap<String, (u64, Rule)>,
     beat: u64,
@@ -165,8 +165,10 @@ async fn session(
             _ = tick.tick() => {
                 match beat(host, opts, fleet, local).await {
                     Ok(()) if lost => {
-                        lost = false;
-                        log("fleet: connection back".into());
+                        // The watches may have missed what changed meanwhile: start
+                        // them afresh, from each key's last value.
+                        log("fleet: connection back; reading the desired state afresh".into());
+                        return Ok(());
                     }
                     Ok(()) => {}
                     Err(e) if !lost => {
@@ -183,7 +185,7 @@ async fn session(
                 let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
                 match serde_json::from_slice::<Desired>(&e.value) {
                     Ok(d) if e.operation == async_nats::jetstream::kv::Operation::Put => {
-                        l.desired.insert(skill, d);
+                        l.desired.insert(skill, (e.revision, d));
                     }
                     _ => {
                         l.desired.remove(&skill);
@@ -263,39 +265,37 @@ fn status(host: &Host, opts: &AgentOptions, l: &Local) -> HostStatus {
     }
 }
 
-/// The version this host should run of each skill: its own desired entry, else the
-/// newest rule whose selector matches it.
+/// The version this host should run of each skill: the most recent decision that
+/// applies to it — its own desired entry or a rule whose selector matches it, whichever
+/// was written last (revisions are ordered across the bucket). So a rule from a later
+/// rollout overrides a host's entry from an earlier one, which a host that was away
+/// for that rollout needs.
 fn targets(host: &Host, opts: &AgentOptions, l: &Local) -> BTreeMap<String, Desired> {
-    let mut out = l.desired.clone();
-    let mut newest: BTreeMap<&str, u64> = BTreeMap::new();
+    let mut best: BTreeMap<String, (u64, Desired)> = l.desired.clone();
     for (revision, rule) in l.rules.values() {
-        if l.desired.contains_key(&rule.skill) {
-            continue;
-        }
         let Ok(sel) = Selector::parse(&rule.selector) else {
             continue;
         };
         if !sel.matches(&opts.id, &host.identity.0, &opts.labels) {
             continue;
         }
-        if newest
-            .get(rule.skill.as_str())
-            .is_some_and(|r| r > revision)
-        {
+        if best.get(&rule.skill).is_some_and(|(r, _)| r > revision) {
             continue;
         }
-        newest.insert(&rule.skill, *revision);
-        out.insert(
+        best.insert(
             rule.skill.clone(),
-            Desired {
-                version: rule.version.clone(),
-                sha256: rule.sha256.clone(),
-                rollout: rule.rollout.clone(),
-                rollback: false,
-            },
+            (
+                *revision,
+                Desired {
+                    version: rule.version.clone(),
+                    sha256: rule.sha256.clone(),
+                    rollout: rule.rollout.clone(),
+                    rollback: false,
+                },
+            ),
         );
     }
-    out
+    best.into_iter().map(|(k, (_, d))| (k, d)).collect()
 }
 
 /// Applies every target not reached yet (one at a time: each may compile and run the

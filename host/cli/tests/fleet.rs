@@ -1,0 +1,585 @@
+//! The fleet as an operator runs it: real `nats-server` processes, real `skillhost
+//! serve` hosts of both profiles joined with `--fleet`, and `skillhost fleet ...`
+//! commands — publish, staged rollouts through each host's conformance gate, automatic
+//! and manual rollback, lost hosts, a killed controller resumed from JetStream, a
+//! partitioned host catching up.
+
+mod support;
+
+use skillhost_tests::plugin;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+use support::nats::{Nats, Proxy};
+use support::{Server, active, agent, call, serve_logged, wait_run};
+
+/// A scratch directory for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("skillhost-fleet-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A gate directory with one case for `versioned`: it must report "version 1" on
+/// `robots` (none: a case every version passes, on every robot).
+fn gate(dir: &Path, robots: Option<&str>) -> PathBuf {
+    let g = dir.join("gate");
+    std::fs::create_dir_all(&g).unwrap();
+    let case = match robots {
+        Some(r) => format!(
+            "name = \"stays at version 1\"\nscenario = \"logistics\"\nrobots = [\"{r}\"]\n\
+             call = {{ at = \"WORKSTATION\" }}\nexpect = \"success\"\nreason = \"version 1\"\n"
+        ),
+        None => "name = \"runs\"\nscenario = \"logistics\"\ncall = { at = \"WORKSTATION\" }\n\
+                 expect = \"success\"\n"
+            .to_string(),
+    };
+    std::fs::write(
+        g.join("versioned.toml"),
+        format!("skill = \"versioned\"\n[[case]]\n{case}"),
+    )
+    .unwrap();
+    g
+}
+
+/// A host `id` of `profile` joined to `fleet`, gated by `gate`, its log in `dir`.
+fn host(dir: &Path, fleet: &str, id: &str, profile: &str, gate: &Path) -> Server {
+    let cache = dir.join("cache");
+    serve_logged(
+        profile,
+        &[
+            "--empty",
+            "--cache",
+            cache.to_str().unwrap(),
+            "--gate",
+            gate.to_str().unwrap(),
+            "--fleet",
+            fleet,
+            "--robot-id",
+            id,
+            "--labels",
+            &format!("site=hall-{}", if profile == "pr2" { 1 } else { 2 }),
+        ],
+        &dir.join(format!("{id}.log")),
+    )
+}
+
+/// `skillhost fleet ARGS --fleet URL`: (status, stdout, stderr).
+fn fleet(url: &str, args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .arg("fleet")
+        .args(args)
+        .args(["--fleet", url])
+        .output()
+        .unwrap();
+    let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+    (
+        out.status.code().unwrap_or(-1),
+        text(&out.stdout),
+        text(&out.stderr),
+    )
+}
+
+/// `fleet status --json`.
+fn status(url: &str) -> serde_json::Value {
+    let (code, out, err) = fleet(url, &["status", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).unwrap()
+}
+
+/// Waits until `ids` all report a live status.
+fn wait_joined(url: &str, ids: &[&str]) {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        let s = status(url);
+        let live: Vec<&str> = s["hosts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|h| h["id"].as_str())
+            .collect();
+        if ids.iter().all(|i| live.contains(i)) {
+            return;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "not all of {ids:?} joined: {live:?}"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// Waits until `cond` holds of the fleet's status.
+fn wait_status(
+    url: &str,
+    what: &str,
+    cond: impl Fn(&serde_json::Value) -> bool,
+) -> serde_json::Value {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        let s = status(url);
+        if cond(&s) {
+            return s;
+        }
+        assert!(Instant::now() < deadline, "{what}: {s:#}");
+        std::thread::sleep(Duration::from_millis(200));
+    }
+}
+
+fn publish(url: &str, name: &str) {
+    let (code, out, err) = fleet(url, &["publish", plugin(name).to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+}
+
+/// The rollout of `args`, run to its end: (status, stdout).
+fn rollout(url: &str, args: &[&str]) -> (i32, String) {
+    let mut a = vec!["rollout"];
+    a.extend(args);
+    let (code, out, err) = fleet(url, &a);
+    assert!(code == 0 || code == 1, "{out}{err}");
+    (code, out)
+}
+
+const TASK: &str = "name = \"v\"\n[[step]]\nskill = \"versioned\"\nat = \"WORKSTATION\"\n";
+
+#[test]
+fn a_staged_rollout_reaches_six_hosts_of_both_profiles_with_every_run_on_one_version() {
+    let dir = scratch("waves");
+    let nats = Nats::start("waves");
+    let g = gate(&dir, None);
+    let ids = ["lh-1", "lh-2", "lh-3", "pr2-1", "pr2-2", "pr2-3"];
+    let hosts: Vec<Server> = ids
+        .iter()
+        .map(|id| {
+            host(
+                &dir,
+                &nats.url,
+                id,
+                if id.starts_with("pr2") {
+                    "pr2"
+                } else {
+                    "little-helper"
+                },
+                &g,
+            )
+        })
+        .collect();
+    wait_joined(&nats.url, &ids);
+    publish(&nats.url, "versioned_v1");
+    // The same bytes again: a no-op.
+    let (code, out, _) = fleet(
+        &nats.url,
+        &["publish", plugin("versioned_v1").to_str().unwrap()],
+    );
+    assert!(
+        code == 0 && out.contains("already published (unchanged)"),
+        "{out}"
+    );
+    let (code, out) = rollout(
+        &nats.url,
+        &["versioned@1.0.0", "--canary", "0", "--waves", "100%"],
+    );
+    assert_eq!(code, 0, "{out}");
+    for h in &hosts {
+        assert_eq!(active(h, "versioned"), "1.0.0");
+    }
+
+    // Runs go on on every host while version 2 rolls out, one wave waiting for a
+    // successful run of the new version on each of its hosts.
+    publish(&nats.url, "versioned_v2");
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let runners: Vec<_> = hosts
+        .iter()
+        .map(|h| {
+            let (url, stop) = (h.url.clone(), stop.clone());
+            std::thread::spawn(move || {
+                let mut ids = Vec::new();
+                while !stop.load(std::sync::atomic::Ordering::SeqCst) {
+                    let (st, r) = call(agent().post(format!("{url}/tasks")).send(TASK.as_bytes()));
+                    assert_eq!(st, 202, "{r}");
+                    ids.push(r["id"].as_u64().unwrap());
+                    std::thread::sleep(Duration::from_millis(150));
+                }
+                ids
+            })
+        })
+        .collect();
+    let (code, out) = rollout(
+        &nats.url,
+        &[
+            "versioned@2.0.0",
+            "--canary",
+            "1",
+            "--waves",
+            "50%,100%",
+            "--wait-runs",
+            "1",
+            "--runs-timeout",
+            "30",
+        ],
+    );
+    stop.store(true, std::sync::atomic::Ordering::SeqCst);
+    assert_eq!(code, 0, "{out}");
+    // Canary, then to half, then to all.
+    for (wave, hosts) in [(1, "lh-1"), (2, "lh-2, lh-3"), (3, "pr2-1, pr2-2, pr2-3")] {
+        assert!(
+            out.contains(&format!("wave {wave}/3: versioned 2.0.0 to {hosts}")),
+            "{out}"
+        );
+        assert!(out.contains(&format!("wave {wave}/3: healthy")), "{out}");
+    }
+    assert!(
+        out.contains("completed: versioned 2.0.0 on 6 host(s)"),
+        "{out}"
+    );
+    for (h, ids) in hosts.iter().zip(runners) {
+        assert_eq!(active(h, "versioned"), "2.0.0");
+        let ids = ids.join().unwrap();
+        assert!(ids.len() >= 3, "runs went on during the rollout");
+        for id in ids {
+            let run = wait_run(h, id);
+            assert_eq!(run["state"], "succeeded", "{run}");
+            // One version for the whole run: the one it was pinned to.
+            let pinned = run["versions"]["versioned"].as_str().unwrap();
+            for step in run["report"]["steps"].as_array().unwrap() {
+                assert_eq!(step["version"], pinned, "{run}");
+                // The skill itself says which version ran.
+                assert!(
+                    step["result"]
+                        .to_string()
+                        .contains(&format!("version {pinned}")),
+                    "{run}"
+                );
+            }
+        }
+    }
+    // Each host says what it applied, with the steps it ran since.
+    let s = status(&nats.url);
+    for h in s["hosts"].as_array().unwrap() {
+        let a = &h["applied"]["versioned"];
+        assert_eq!(
+            (a["version"].as_str(), a["state"].as_str()),
+            (Some("2.0.0"), Some("active")),
+            "{h}"
+        );
+        assert!(
+            a["ok_runs"].as_u64().unwrap() >= 1 && a["failed_runs"] == 0,
+            "{h}"
+        );
+    }
+    // Every host's events are in the fleet's stream.
+    let (code, out, err) = fleet(&nats.url, &["events", "--host", "pr2-3"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.lines()
+            .any(|l| l.contains("\"switched\"") && l.contains("\"to\":\"2.0.0\"")),
+        "{out}"
+    );
+    assert!(
+        out.lines().all(|l| l.contains("\"host\":\"pr2-3\"")),
+        "{out}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_version_that_fails_the_gate_on_one_profile_stops_at_its_first_wave_and_rolls_back() {
+    let dir = scratch("gate");
+    let nats = Nats::start("gate");
+    let g = gate(&dir, Some("little-helper"));
+    let ids = ["a-pr2", "b-pr2", "c-lh", "d-lh"];
+    let hosts: Vec<Server> = ids
+        .iter()
+        .map(|id| {
+            host(
+                &dir,
+                &nats.url,
+                id,
+                if id.ends_with("pr2") {
+                    "pr2"
+                } else {
+                    "little-helper"
+                },
+                &g,
+            )
+        })
+        .collect();
+    wait_joined(&nats.url, &ids);
+    publish(&nats.url, "versioned_v1");
+    publish(&nats.url, "versioned_v2");
+    let (code, out) = rollout(
+        &nats.url,
+        &["versioned@1.0.0", "--canary", "0", "--waves", "100%"],
+    );
+    assert_eq!(code, 0, "{out}");
+
+    // Only to the PR2-like robots: it passes there.
+    let (code, out) = rollout(&nats.url, &["versioned@2.0.0", "--to", "profile=pr2"]);
+    assert_eq!(code, 0, "{out}");
+    let on = |v: &str| {
+        hosts
+            .iter()
+            .map(|h| active(h, "versioned") == v)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(on("2.0.0"), [true, true, false, false]);
+    // An operator's rollback sets them back.
+    let (code, out, err) = fleet(&nats.url, &["rollback", "versioned"]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("host a-pr2 back on versioned 1.0.0"), "{out}");
+    assert_eq!(on("1.0.0"), [true; 4]);
+
+    // To everyone: the canary and the next wave (PR2-like) switch, the first
+    // Little-Helper-like host's gate refuses it, and every switched host goes back.
+    let (code, out) = rollout(
+        &nats.url,
+        &["versioned@2.0.0", "--canary", "1", "--waves", "50%,100%"],
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("wave 2/3: healthy"), "{out}");
+    assert!(
+        out.contains("wave 3/3 failed: host c-lh (little-helper) refused versioned 2.0.0")
+            && out.contains("`stays at version 1`"),
+        "{out}"
+    );
+    assert!(out.contains("rolled back"), "{out}");
+    assert_eq!(on("1.0.0"), [true; 4], "{out}");
+    // The refused version was not left loaded on the host that refused it.
+    let (_, list) = call(agent().get(format!("{}/skills", hosts[2].url)).call());
+    assert_eq!(list[0]["versions"].as_array().unwrap().len(), 1, "{list}");
+    let s = status(&nats.url);
+    let last = s["rollouts"].as_array().unwrap().last().unwrap().clone();
+    assert_eq!(last["state"], "rolled-back", "{last}");
+    assert!(
+        last["reason"].as_str().unwrap().contains("little-helper"),
+        "{last}"
+    );
+    // A rollout of something never published is refused before anything changes.
+    let (code, _, err) = fleet(&nats.url, &["rollout", "versioned@9.0.0"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("versioned 9.0.0 is not published in the fleet"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Lines of a child's stdout, as they come.
+fn lines_of(child: &mut std::process::Child) -> mpsc::Receiver<String> {
+    let (tx, rx) = mpsc::channel();
+    let out = child.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for l in BufReader::new(out).lines().map_while(Result::ok) {
+            if tx.send(l).is_err() {
+                return;
+            }
+        }
+    });
+    rx
+}
+
+fn wait_line(rx: &mpsc::Receiver<String>, seen: &mut String, want: &str) -> String {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        let l = rx
+            .recv_timeout(deadline.saturating_duration_since(Instant::now()))
+            .unwrap_or_else(|_| panic!("no line with `{want}` in:\n{seen}"));
+        seen.push_str(&l);
+        seen.push('\n');
+        if l.contains(want) {
+            return l;
+        }
+    }
+}
+
+#[test]
+fn a_killed_host_is_reported_lost_a_killed_controller_is_resumed_and_both_converge() {
+    let dir = scratch("faults");
+    let nats = Nats::start("faults");
+    let g = gate(&dir, None);
+    let ids = ["h1", "h2", "h3", "h4"];
+    let profile = |id: &str| {
+        if id == "h1" || id == "h3" {
+            "pr2"
+        } else {
+            "little-helper"
+        }
+    };
+    let mut hosts: Vec<Server> = ids
+        .iter()
+        .map(|id| host(&dir, &nats.url, id, profile(id), &g))
+        .collect();
+    wait_joined(&nats.url, &ids);
+    publish(&nats.url, "versioned_v1");
+    publish(&nats.url, "versioned_v2");
+    assert_eq!(
+        rollout(
+            &nats.url,
+            &["versioned@1.0.0", "--canary", "0", "--waves", "100%"]
+        )
+        .0,
+        0
+    );
+
+    // Each wave waits 3 s for runs that never come: time to kill things.
+    let mut controller = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args([
+            "fleet",
+            "rollout",
+            "versioned@2.0.0",
+            "--canary",
+            "1",
+            "--waves",
+            "50%,100%",
+        ])
+        .args([
+            "--wait-runs",
+            "1",
+            "--runs-timeout",
+            "3",
+            "--fleet",
+            &nats.url,
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let rx = lines_of(&mut controller);
+    let mut seen = String::new();
+    let first = wait_line(&rx, &mut seen, "rollout ");
+    let id = first
+        .split_whitespace()
+        .nth(1)
+        .unwrap()
+        .trim_end_matches(':')
+        .to_string();
+    wait_line(&rx, &mut seen, "wave 2/3: versioned 2.0.0 to h2");
+    // The controller dies mid-rollout, and so does a host of the last wave.
+    controller.kill().unwrap();
+    controller.wait().unwrap();
+    let mut h4 = hosts.pop().unwrap();
+    h4.child.kill().unwrap();
+    h4.child.wait().unwrap();
+    drop(h4);
+    let s = wait_status(&nats.url, "h4 reported lost", |s| {
+        s["lost"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m["id"] == "h4")
+    });
+    let r = s["rollouts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["id"] == id.as_str())
+        .unwrap()
+        .clone();
+    assert_eq!(
+        r["state"], "running",
+        "the record outlives its controller: {r}"
+    );
+
+    // Another controller carries on from the record; the lost host does not stop it.
+    let (code, out, err) = fleet(&nats.url, &["resume", &id]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        out.contains("resuming rollout") && out.contains("wave 3/3: versioned 2.0.0 to h3, h4"),
+        "{out}"
+    );
+    assert!(out.contains("host h4 lost"), "{out}");
+    assert!(
+        out.contains("completed: versioned 2.0.0 on 3 host(s) (1 lost: h4"),
+        "{out}"
+    );
+    for h in &hosts {
+        assert_eq!(active(h, "versioned"), "2.0.0");
+    }
+    // Restarted (empty, no state), the lost host converges to its desired version.
+    hosts.push(host(&dir, &nats.url, "h4", "little-helper", &g));
+    wait_status(&nats.url, "h4 back on 2.0.0", |s| {
+        s["lost"].as_array().unwrap().is_empty()
+            && s["hosts"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|h| h["id"] == "h4" && h["skills"]["versioned"] == "2.0.0")
+    });
+    assert_eq!(active(&hosts[3], "versioned"), "2.0.0");
+    // A host that joins later gets what the completed rollout's rule says.
+    hosts.push(host(&dir, &nats.url, "h5", "pr2", &g));
+    wait_status(&nats.url, "h5 converged", |s| {
+        s["hosts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|h| h["id"] == "h5" && h["skills"]["versioned"] == "2.0.0")
+    });
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_host_cut_off_from_nats_keeps_serving_and_catches_up_when_it_is_back() {
+    let dir = scratch("partition");
+    let nats = Nats::start("partition");
+    let g = gate(&dir, None);
+    let proxy = Proxy::to(nats.port);
+    let near = host(&dir, &nats.url, "near", "pr2", &g);
+    let far = host(&dir, &proxy.url, "far", "little-helper", &g);
+    wait_joined(&nats.url, &["near", "far"]);
+    publish(&nats.url, "versioned_v1");
+    publish(&nats.url, "versioned_v2");
+    assert_eq!(
+        rollout(
+            &nats.url,
+            &["versioned@1.0.0", "--canary", "0", "--waves", "100%"]
+        )
+        .0,
+        0
+    );
+
+    proxy.cut();
+    wait_status(&nats.url, "far reported lost", |s| {
+        s["lost"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|m| m["id"] == "far")
+    });
+    // Cut off, it still runs its robot with what it has.
+    let (st, r) = call(
+        agent()
+            .post(format!("{}/tasks", far.url))
+            .send(TASK.as_bytes()),
+    );
+    assert_eq!(st, 202, "{r}");
+    let run = wait_run(&far, r["id"].as_u64().unwrap());
+    assert_eq!(run["state"], "succeeded", "{run}");
+    // The rollout goes on without it (it plans over the live hosts) ...
+    let (code, out) = rollout(
+        &nats.url,
+        &["versioned@2.0.0", "--canary", "0", "--waves", "100%"],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("completed: versioned 2.0.0 on 1 host(s)"),
+        "{out}"
+    );
+    assert_eq!(active(&near, "versioned"), "2.0.0");
+    assert_eq!(active(&far, "versioned"), "1.0.0");
+    // ... and the host catches up once the link is back: the completed rollout's rule
+    // covers it.
+    proxy.heal();
+    wait_status(&nats.url, "far caught up", |s| {
+        s["hosts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|h| h["id"] == "far" && h["skills"]["versioned"] == "2.0.0")
+    });
+    let log = std::fs::read_to_string(dir.join("far.log")).unwrap();
+    assert!(log.contains("fleet: versioned 2.0.0 active"), "{log}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
