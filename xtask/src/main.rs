@@ -15,6 +15,7 @@
 //!   bounded time each, installing cargo-fuzz if missing; prints executions and crashes
 
 mod python;
+mod system;
 
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
@@ -31,6 +32,8 @@ fn main() -> Result<()> {
         Some("build-plugins") => build_plugins(),
         Some("test") => {
             build_plugins()?;
+            // The fleet's tests run real NATS servers.
+            system::ensure_nats_server()?;
             step("running the test suite");
             cargo(&["test", "--locked"], rest)
         }

@@ -2,6 +2,7 @@
 //! target/python/ (installed there on first use), and the shipped Python skills
 //! (plugins/python/*/app.py) built into target/python-skills/.
 
+use crate::system::{apt_install, has, is_root, run};
 use anyhow::{Context, Result, bail};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -30,26 +31,7 @@ pub fn componentize_py(root: &Path) -> Result<PathBuf> {
     ));
     if !venv.join("bin/pip").exists() && !make_venv(&venv)? {
         // Debian's python3 has no venv module until python3-venv is installed.
-        if is_root() && has("apt-get") {
-            crate::step("installing python3-venv (apt-get)");
-            run(Command::new("apt-get").args([
-                "install",
-                "-y",
-                "-q",
-                "python3-venv",
-                "python3-pip",
-            ]))
-            .or_else(|_| {
-                run(Command::new("apt-get").args(["update", "-q"]))?;
-                run(Command::new("apt-get").args([
-                    "install",
-                    "-y",
-                    "-q",
-                    "python3-venv",
-                    "python3-pip",
-                ]))
-            })?;
-        }
+        apt_install(&["python3-venv", "python3-pip"])?;
         if !make_venv(&venv)? {
             bail!(
                 "cannot create a Python virtual environment in {}: install Python 3 with its venv module \
@@ -84,27 +66,6 @@ fn make_venv(venv: &Path) -> Result<bool> {
         .arg(venv)
         .output()
         .is_ok_and(|o| o.status.success()))
-}
-
-fn has(program: &str) -> bool {
-    Command::new(program).arg("--version").output().is_ok()
-}
-
-fn is_root() -> bool {
-    Command::new("id")
-        .arg("-u")
-        .output()
-        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
-}
-
-fn run(cmd: &mut Command) -> Result<()> {
-    let status = cmd
-        .status()
-        .with_context(|| format!("cannot run {:?}", cmd.get_program()))?;
-    if !status.success() {
-        bail!("{:?} failed ({status})", cmd.get_program());
-    }
-    Ok(())
 }
 
 /// The newest modification time of the files under `dir` with extension `ext`.

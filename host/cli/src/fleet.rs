@@ -89,6 +89,17 @@ pub enum Command {
         #[arg(long, conflicts_with = "watch")]
         json: bool,
     },
+    /// Goals for the fleet: `submit` puts one on the fleet's work queue, where a host
+    /// whose profile and active skills can plan it takes it and runs it under its
+    /// monitor. Each goal ends once: reached, failed (with the reason) or unassignable.
+    #[command(subcommand)]
+    Goal(GoalCommand),
+    /// Every fleet goal: state, host, run, reason.
+    Goals {
+        /// As JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Every host's events (loads, switches, runs, steps) from the fleet's event
     /// stream, one JSON object per line, oldest first.
     Events {
@@ -98,6 +109,23 @@ pub enum Command {
         /// Keep printing new events.
         #[arg(long)]
         follow: bool,
+    },
+}
+
+/// `skillhost fleet goal ...`.
+#[derive(Subcommand)]
+pub enum GoalCommand {
+    /// Queue a goal; prints its id (and with --wait, how it ended: exit 0 reached, 1
+    /// failed or unassignable).
+    Submit {
+        /// The goal, e.g. "(and (not (empty FEEDER)) (hand-empty))".
+        goal: String,
+        /// Which hosts may take it (as for `rollout --to`).
+        #[arg(long, default_value = "all")]
+        to: String,
+        /// Wait until it ends.
+        #[arg(long)]
+        wait: bool,
     },
 }
 
@@ -231,6 +259,60 @@ pub fn run(command: &Command, conn: &ConnArgs) -> anyhow::Result<ExitCode> {
                 let _ = std::io::stdout().flush();
                 tokio::time::sleep(Duration::from_secs(1)).await;
             },
+            Command::Goal(GoalCommand::Submit { goal, to, wait }) => {
+                let rec = skillhost_fleet::goals::submit(&fleet, goal, to).await?;
+                println!("goal {} {}", rec.id, kebab(&rec.state));
+                if !*wait {
+                    return Ok(ExitCode::SUCCESS);
+                }
+                loop {
+                    if let Some((_, r)) = skillhost_fleet::goals::load(&fleet, &rec.id).await?
+                        && r.state.ended()
+                    {
+                        println!(
+                            "goal {} {}{}{}",
+                            r.id,
+                            kebab(&r.state),
+                            r.host
+                                .as_ref()
+                                .map_or(String::new(), |h| format!(" on {h}")),
+                            r.reason
+                                .as_ref()
+                                .map_or(String::new(), |w| format!(": {w}"))
+                        );
+                        return Ok(if r.state == skillhost_fleet::goals::GoalState::Reached {
+                            ExitCode::SUCCESS
+                        } else {
+                            ExitCode::from(1)
+                        });
+                    }
+                    tokio::time::sleep(Duration::from_millis(200)).await;
+                }
+            }
+            Command::Goals { json } => {
+                let all = skillhost_fleet::goals::list(&fleet).await?;
+                if *json {
+                    println!("{}", serde_json::to_string_pretty(&all)?);
+                } else {
+                    println!(
+                        "{:<22} {:<13} {:<12} GOAL / REASON",
+                        "GOAL", "STATE", "HOST"
+                    );
+                    for g in &all {
+                        println!(
+                            "{:<22} {:<13} {:<12} {}{}",
+                            g.id,
+                            kebab(&g.state),
+                            g.host.as_deref().unwrap_or("-"),
+                            g.goal,
+                            g.reason
+                                .as_ref()
+                                .map_or(String::new(), |w| format!(" — {w}"))
+                        );
+                    }
+                }
+                Ok(ExitCode::SUCCESS)
+            }
             Command::Events { host, follow } => {
                 skillhost_fleet::events::read(&fleet, host.as_deref(), *follow, |e| {
                     println!("{e}")
@@ -331,6 +413,17 @@ fn print_view(v: &view::View) {
     }
     for m in &v.lost {
         println!("{:<16} {:<14} LOST (no heartbeat)", m.id, m.profile);
+    }
+    if !v.goals.is_empty() {
+        let count = |s: &str| v.goals.iter().filter(|g| kebab(&g.state) == s).count();
+        println!(
+            "\ngoals: {} queued, {} running, {} reached, {} failed, {} unassignable (`fleet goals`)",
+            count("queued"),
+            count("running"),
+            count("reached"),
+            count("failed"),
+            count("unassignable")
+        );
     }
     if !v.rollouts.is_empty() {
         println!();

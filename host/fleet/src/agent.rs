@@ -46,6 +46,8 @@ struct Local {
     /// Rules by key, with the key's revision (the newest matching rule wins).
     rules: BTreeMap<String, (u64, Rule)>,
     beat: u64,
+    /// Fleet goals running here.
+    goals: crate::taker::Running,
 }
 
 /// Joins the fleet in the background; the task runs until the process ends.
@@ -148,6 +150,29 @@ async fn session(
         .await
         .map_err(|e| FleetError::js("announcing the host", e))?;
     beat(host, opts, fleet, local).await?;
+    let running = local
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .goals
+        .clone();
+    let taker = crate::taker::take_goals(
+        host.clone(),
+        opts.id.clone(),
+        opts.labels.clone(),
+        fleet.clone(),
+        running,
+        log.clone(),
+    );
+    let taker_log = log.clone();
+    let taker = tokio::spawn(async move {
+        if let Err(e) = taker.await {
+            taker_log(format!(
+                "fleet: goal queue: {e} (goals wait until the next session)"
+            ));
+        }
+    });
+    // The taker ends with the session (a new one starts with the next).
+    let _taker = AbortOnDrop(taker);
     let mut mine = fleet
         .desired
         .watch_with_history(format!("{}.*", opts.id))
@@ -257,7 +282,7 @@ fn status(host: &Host, opts: &AgentOptions, l: &Local) -> HostStatus {
             .map(|s| (s.name, s.active))
             .collect(),
         applied: l.applied.clone(),
-        goals: Vec::new(),
+        goals: l.goals.lock().unwrap_or_else(|p| p.into_inner()).clone(),
         runs: host.runs.list().len(),
         queued: host.runs.queued(),
         beat: l.beat,
@@ -475,4 +500,13 @@ async fn apply(
         });
     }
     result
+}
+
+/// Aborts a task when dropped.
+struct AbortOnDrop(tokio::task::JoinHandle<()>);
+
+impl Drop for AbortOnDrop {
+    fn drop(&mut self) {
+        self.0.abort();
+    }
 }

@@ -22,6 +22,14 @@ pub const ROLLOUTS: &str = "skillhost_rollouts";
 pub const COMPONENTS: &str = "skillhost_components";
 /// The stream of every host's events, subjects `skillhost.events.HOST`.
 pub const EVENTS: &str = "SKILLHOST_EVENTS";
+/// Goal records, by goal id.
+pub const GOALS: &str = "skillhost_goals";
+/// The work queue of goals (subject [`GOALS_SUBJECT`], one message per goal id).
+pub const GOALS_STREAM: &str = "SKILLHOST_GOALS";
+/// The subject goals are queued on.
+pub const GOALS_SUBJECT: &str = "skillhost.goals";
+/// The durable consumer every host takes goals through.
+pub const GOAL_TAKERS: &str = "goal-takers";
 /// How long a host's status outlives its last heartbeat.
 pub const HOST_TTL: Duration = Duration::from_secs(5);
 /// How often a host reports its status.
@@ -95,6 +103,8 @@ pub struct Fleet {
     pub rollouts: kv::Store,
     /// [`COMPONENTS`].
     pub components: object_store::ObjectStore,
+    /// [`GOALS`].
+    pub goals: kv::Store,
 }
 
 impl Fleet {
@@ -119,6 +129,7 @@ impl Fleet {
         let desired = open_kv(&js, bucket(DESIRED, Duration::ZERO, 5)).await?;
         let catalog = open_kv(&js, bucket(CATALOG, Duration::ZERO, 1)).await?;
         let rollouts = open_kv(&js, bucket(ROLLOUTS, Duration::ZERO, 1)).await?;
+        let goals = open_kv(&js, bucket(GOALS, Duration::ZERO, 1)).await?;
         let components = match js.get_object_store(COMPONENTS).await {
             Ok(s) => s,
             Err(_) => js
@@ -140,7 +151,30 @@ impl Fleet {
         })
         .await
         .map_err(|e| FleetError::js(format!("opening stream {EVENTS}"), e))?;
+        let queue = js
+            .get_or_create_stream(stream::Config {
+                name: GOALS_STREAM.to_string(),
+                subjects: vec![GOALS_SUBJECT.to_string()],
+                retention: stream::RetentionPolicy::WorkQueue,
+                num_replicas: replicas,
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| FleetError::js(format!("opening stream {GOALS_STREAM}"), e))?;
+        queue
+            .get_or_create_consumer(
+                GOAL_TAKERS,
+                jetstream::consumer::pull::Config {
+                    durable_name: Some(GOAL_TAKERS.to_string()),
+                    ack_policy: jetstream::consumer::AckPolicy::Explicit,
+                    ack_wait: crate::goals::ACK_WAIT,
+                    ..Default::default()
+                },
+            )
+            .await
+            .map_err(|e| FleetError::js("opening the goal queue", e))?;
         Ok(Fleet {
+            goals,
             client,
             js,
             hosts,

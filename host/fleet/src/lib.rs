@@ -8,6 +8,8 @@
 //! KV  skillhost_desired     HOST.SKILL -> desired version; rule.SKILL.SELECTOR -> for later hosts
 //! KV  skillhost_catalog     SKILL.VERSION -> published summary (sha256, signature, ...)
 //! KV  skillhost_rollouts    ID -> rollout record (waves, previous versions, state, log)
+//! KV  skillhost_goals       ID -> goal record (queued, running on HOST, reached/failed/unassignable)
+//! STREAM SKILLHOST_GOALS    skillhost.goals -> work queue of goal ids (consumer goal-takers)
 //! OBJ skillhost_components  SHA256 -> component bytes
 //! STREAM SKILLHOST_EVENTS   skillhost.events.HOST -> every host's events
 //! ```
@@ -22,9 +24,11 @@ pub mod catalog;
 pub mod connect;
 mod error;
 pub mod events;
+pub mod goals;
 pub mod rollout;
 pub mod selector;
 pub mod status;
+mod taker;
 pub mod view;
 
 pub use connect::{Fleet, FleetOptions};

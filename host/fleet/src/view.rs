@@ -16,6 +16,8 @@ pub struct View {
     pub lost: Vec<Member>,
     /// Every rollout, oldest first.
     pub rollouts: Vec<Rollout>,
+    /// Every fleet goal, oldest first.
+    pub goals: Vec<crate::goals::GoalRecord>,
 }
 
 /// Reads the fleet's state.
@@ -32,5 +34,6 @@ pub async fn view(fleet: &Fleet) -> Result<View, FleetError> {
         hosts,
         lost,
         rollouts: rollout::list(fleet).await?,
+        goals: crate::goals::list(fleet).await?,
     })
 }
