@@ -583,3 +583,173 @@ fn a_host_cut_off_from_nats_keeps_serving_and_catches_up_when_it_is_back() {
     assert!(log.contains("fleet: versioned 2.0.0 active"), "{log}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The published sorting goal: many steps, so a host can be killed while it runs it.
+const SORTED: &str = "(and (hand-empty) (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1)) \
+                      (imply (not (empty ?b)) (at ?b SHELF-2)))))";
+
+/// A host with the skill library (for goals).
+fn library_host(dir: &Path, fleet: &str, id: &str, profile: &str) -> Server {
+    let cache = dir.join("cache");
+    serve_logged(
+        profile,
+        &[
+            "--cache",
+            cache.to_str().unwrap(),
+            "--fleet",
+            fleet,
+            "--robot-id",
+            id,
+        ],
+        &dir.join(format!("{id}.log")),
+    )
+}
+
+fn goal(url: &str, goal: &str, to: &str) -> String {
+    let (code, out, err) = fleet(url, &["goal", "submit", goal, "--to", to]);
+    assert_eq!(code, 0, "{out}{err}");
+    out.split_whitespace().nth(1).unwrap().to_string()
+}
+
+#[test]
+fn twenty_goals_over_four_hosts_end_once_each_when_a_host_dies_running_one() {
+    let dir = scratch("goals");
+    let nats = Nats::start("goals");
+    // The first host alone takes the long goal, and is killed while it runs it.
+    let mut victim = library_host(&dir, &nats.url, "victim", "pr2");
+    wait_joined(&nats.url, &["victim"]);
+    // For the PR2-like robots only: sorting is what they do reliably (docs/scenarios.md).
+    let long = goal(&nats.url, SORTED, "profile=pr2");
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        let (_, runs) = call(agent().get(format!("{}/runs", victim.url)).call());
+        if runs
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r["state"] == "running")
+        {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the victim never ran the goal: {runs}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    victim.child.kill().unwrap();
+    victim.child.wait().unwrap();
+    let others: Vec<Server> = [
+        ("p2", "pr2"),
+        ("l1", "little-helper"),
+        ("l2", "little-helper"),
+    ]
+    .iter()
+    .map(|(id, p)| library_host(&dir, &nats.url, id, p))
+    .collect();
+    wait_joined(&nats.url, &["p2", "l1", "l2"]);
+    let mut ids = vec![long.clone()];
+    // Drives for anyone; the feeder goal (which moves boxes) only for the
+    // Little-Helper-like robots, so the PR2-like one sorts the boxes as they started.
+    let feasible = [
+        ("(robot-at SHELF-1)", "all"),
+        ("(robot-at SHELF-2)", "all"),
+        ("(robot-at WORKSTATION)", "all"),
+        (
+            "(and (not (empty FEEDER)) (hand-empty))",
+            "profile=little-helper",
+        ),
+    ];
+    for i in 0..17 {
+        let (g, to) = feasible[i % feasible.len()];
+        ids.push(goal(&nats.url, g, to));
+    }
+    // One no host can plan, one for a profile no host has.
+    let unplannable = goal(&nats.url, "(at BOX-99 SHELF-1)", "all");
+    let nobody = goal(&nats.url, "(hand-empty)", "profile=nao");
+    ids.extend([unplannable.clone(), nobody.clone()]);
+    assert_eq!(ids.len(), 20);
+
+    let deadline = Instant::now() + Duration::from_secs(120);
+    let goals =
+        loop {
+            let (code, out, err) = fleet(&nats.url, &["goals", "--json"]);
+            assert_eq!(code, 0, "{err}");
+            let goals: serde_json::Value = serde_json::from_str(&out).unwrap();
+            if goals.as_array().unwrap().iter().all(|g| {
+                ["reached", "failed", "unassignable"].contains(&g["state"].as_str().unwrap())
+            }) {
+                break goals;
+            }
+            assert!(
+                Instant::now() < deadline,
+                "goals did not all end: {goals:#}"
+            );
+            std::thread::sleep(Duration::from_millis(300));
+        };
+    let by_id = |id: &str| {
+        goals
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|g| g["id"] == id)
+            .unwrap()
+            .clone()
+    };
+    // The long goal was taken over from the dead host and reached by another.
+    let g = by_id(&long);
+    assert_eq!(g["state"], "reached", "{g}");
+    assert_ne!(g["host"], "victim", "{g}");
+    assert_eq!(g["taken_over_from"], serde_json::json!(["victim"]), "{g}");
+    let g = by_id(&unplannable);
+    assert_eq!(g["state"], "unassignable", "{g}");
+    assert!(
+        g["reason"].as_str().unwrap().contains("no entity `BOX-99`"),
+        "{g}"
+    );
+    let g = by_id(&nobody);
+    assert_eq!(
+        (g["state"].as_str(), g["reason"].as_str()),
+        (
+            Some("unassignable"),
+            Some("no live host matches `profile=nao`")
+        )
+    );
+    let reached: Vec<_> = goals
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|g| g["state"] == "reached")
+        .collect();
+    assert_eq!(reached.len(), 18, "{goals:#}");
+    let lh = by_id(&ids[4]);
+    assert!(lh["host"] == "l1" || lh["host"] == "l2", "{lh}");
+    // Each goal ran once on the hosts that lived: one goal run per reached goal, and
+    // the run each record names is that host's, reached.
+    let mut runs = 0;
+    for h in &others {
+        let (_, list) = call(agent().get(format!("{}/runs", h.url)).call());
+        runs += list
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|r| r["kind"] == "goal")
+            .count();
+    }
+    assert_eq!(runs, 18, "no goal ran twice");
+    for g in reached {
+        let host = others
+            .iter()
+            .zip(["p2", "l1", "l2"])
+            .find(|(_, id)| g["host"] == *id)
+            .unwrap()
+            .0;
+        let run = wait_run(host, g["run"].as_u64().unwrap());
+        assert_eq!(
+            (run["state"].as_str(), run["name"].as_str()),
+            (Some("succeeded"), g["goal"].as_str()),
+            "{run}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -183,7 +183,9 @@ async fn consider(
     rec: &GoalRecord,
 ) -> Result<Consider, FleetError> {
     if rec.declined_by().contains(id) {
-        return Ok(Consider::Later(Duration::from_millis(500)));
+        // Declined already; it may have become unassignable since (a host it waited
+        // for was lost).
+        return Ok(Consider::Decline(String::new()));
     }
     let sel = Selector::parse(&rec.selector)?;
     if !sel.matches(id, profile, labels) {
@@ -228,8 +230,8 @@ fn plannable(host: &Host, goal: &str) -> Result<(), String> {
         .map_err(|e| format!("no plan: {e}"))
 }
 
-/// Notes that this host cannot take the goal; when every live host it allows has
-/// declined, the goal ends unassignable.
+/// Notes that this host cannot take the goal (`why` empty: it said so before); when
+/// every live host it allows has declined, the goal ends unassignable.
 async fn decline(
     fleet: &Fleet,
     id: &str,
@@ -238,7 +240,10 @@ async fn decline(
     mut rec: GoalRecord,
     why: String,
 ) -> Result<(), FleetError> {
-    rec.declined.push((id.to_string(), why.clone()));
+    let first = !why.is_empty();
+    if first {
+        rec.declined.push((id.to_string(), why));
+    }
     let declined = rec.declined_by();
     let sel = Selector::parse(&rec.selector)?;
     let everyone = live_hosts(fleet)
