@@ -6,7 +6,7 @@ use clap::Subcommand;
 use skillhost_fleet::rollout::{self, OnLost, Spec, State};
 use skillhost_fleet::{Fleet, FleetOptions, catalog, view};
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -49,6 +49,26 @@ impl ConnArgs {
 /// `skillhost fleet ...`.
 #[derive(Subcommand)]
 pub enum Command {
+    /// Create the fleet's buckets and streams (with --fleet-replicas copies each; 3 on
+    /// a 3-node cluster). Hosts never create them; any operator command does on first
+    /// use, this one does nothing else.
+    Init,
+    /// Write NATS users for a fleet into DIR: auth.conf (an `authorization` block to
+    /// include in nats-server's configuration) and one NAME.creds per user (`USER:PASSWORD`,
+    /// owner-only) for --fleet-creds. Operators may do anything; each host only what a
+    /// host needs (its own status, events and desired state, fetching components,
+    /// taking goals). Needs no server.
+    Credentials {
+        /// Where to write them.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Host ids, comma-separated (users `host-ID`).
+        #[arg(long, value_delimiter = ',', required = true)]
+        hosts: Vec<String>,
+        /// Operator names, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "operator")]
+        operators: Vec<String>,
+    },
     /// Store a skill component in the fleet's object store (by SHA-256; the same bytes
     /// twice are a no-op) with its descriptor's summary. The component is validated as
     /// a host would load it first. Its signature (FILE.wasm.minisig, or --sig) goes
@@ -185,6 +205,14 @@ fn on_lost(s: &str) -> Result<OnLost, String> {
 
 /// Runs a `fleet` subcommand.
 pub fn run(command: &Command, conn: &ConnArgs) -> anyhow::Result<ExitCode> {
+    if let Command::Credentials {
+        out,
+        hosts,
+        operators,
+    } = command
+    {
+        return credentials(out, hosts, operators);
+    }
     let tokio = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
@@ -192,7 +220,29 @@ pub fn run(command: &Command, conn: &ConnArgs) -> anyhow::Result<ExitCode> {
         .context("cannot start the async runtime")?;
     tokio.block_on(async {
         let fleet = Fleet::connect(&conn.options("skillhost-operator")).await?;
+        let result = command_on(&fleet, command).await;
+        // A refused request only times out: say what the server reported.
+        match (result, fleet.violation()) {
+            (Err(e), Some(v)) => Err(anyhow::anyhow!(
+                "{e:#}: the NATS server refused it for these credentials ({v})"
+            )),
+            (r, _) => r,
+        }
+    })
+}
+
+async fn command_on(fleet: &Fleet, command: &Command) -> anyhow::Result<ExitCode> {
+    let fleet = fleet.clone();
+    {
         match command {
+            Command::Init => {
+                println!(
+                    "fleet buckets and streams ready on {}",
+                    fleet.client.server_info().host
+                );
+                Ok(ExitCode::SUCCESS)
+            }
+            Command::Credentials { .. } => unreachable!("handled without a connection"),
             Command::Publish { file, sig } => publish(&fleet, file, sig.as_ref()).await,
             Command::Rollout(a) => {
                 let (skill, version) = a
@@ -321,7 +371,58 @@ pub fn run(command: &Command, conn: &ConnArgs) -> anyhow::Result<ExitCode> {
                 Ok(ExitCode::SUCCESS)
             }
         }
-    })
+    }
+}
+
+/// `fleet credentials`: auth.conf and one creds file per user.
+fn credentials(out: &Path, hosts: &[String], operators: &[String]) -> anyhow::Result<ExitCode> {
+    use skillhost_fleet::auth;
+    for id in hosts {
+        anyhow::ensure!(
+            skillhost_fleet::selector::valid_id(id),
+            "--hosts: `{id}` is not a host id (letters, digits, `-`, `_`)"
+        );
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut users = Vec::new();
+    for name in operators {
+        users.push((name.clone(), auth::operator()));
+    }
+    for id in hosts {
+        users.push((format!("host-{id}"), auth::host(id)));
+    }
+    let users: Vec<auth::User> = users
+        .into_iter()
+        .map(|(name, permissions)| auth::User {
+            name,
+            password: auth::password(),
+            permissions,
+        })
+        .collect();
+    write_private(&out.join("auth.conf"), &auth::server_config(&users))?;
+    for u in &users {
+        let file = out.join(format!("{}.creds", u.name));
+        write_private(&file, &format!("{}:{}\n", u.name, u.password))?;
+        println!("{}", file.display());
+    }
+    println!(
+        "{}: include it in nats-server's configuration (`include ./auth.conf`)",
+        out.join("auth.conf").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Writes `text` to `path`, readable by its owner only (it holds passwords).
+fn write_private(path: &Path, text: &str) -> anyhow::Result<()> {
+    let mut options = std::fs::OpenOptions::new();
+    options.write(true).create(true).truncate(true);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::mode(&mut options, 0o600);
+    let mut f = options
+        .open(path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    f.write_all(text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 async fn publish(fleet: &Fleet, file: &PathBuf, sig: Option<&PathBuf>) -> anyhow::Result<ExitCode> {

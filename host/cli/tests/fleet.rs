@@ -753,3 +753,130 @@ fn twenty_goals_over_four_hosts_end_once_each_when_a_host_dies_running_one() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `skillhost fleet ARGS --fleet URL --fleet-creds CREDS`.
+fn fleet_as(url: &str, creds: &Path, args: &[&str]) -> (i32, String, String) {
+    let mut a: Vec<&str> = args.to_vec();
+    a.extend(["--fleet-creds", creds.to_str().unwrap()]);
+    fleet(url, &a)
+}
+
+#[test]
+fn host_credentials_cannot_publish_roll_out_or_read_another_hosts_events() {
+    let dir = scratch("auth");
+    let creds = dir.join("creds");
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args([
+            "fleet",
+            "credentials",
+            "--out",
+            creds.to_str().unwrap(),
+            "--hosts",
+            "h-a,h-b",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        let mode = std::fs::metadata(creds.join("host-h-a.creds"))
+            .unwrap()
+            .permissions()
+            .mode();
+        assert_eq!(mode & 0o077, 0, "credentials are owner-only");
+    }
+    let nats = Nats::start_with_auth("auth", &creds.join("auth.conf"));
+    let operator = creds.join("operator.creds");
+    let (code, _, err) = fleet_as(&nats.url, &operator, &["init"]);
+    assert_eq!(code, 0, "{err}");
+    let g = gate(&dir, None);
+    let mut hosts = Vec::new();
+    for (id, profile) in [("h-a", "pr2"), ("h-b", "little-helper")] {
+        let cache = dir.join("cache");
+        let host_creds = creds.join(format!("host-{id}.creds"));
+        hosts.push(serve_logged(
+            profile,
+            &[
+                "--empty",
+                "--cache",
+                cache.to_str().unwrap(),
+                "--gate",
+                g.to_str().unwrap(),
+                "--fleet",
+                &nats.url,
+                "--robot-id",
+                id,
+                "--fleet-creds",
+                host_creds.to_str().unwrap(),
+            ],
+            &dir.join(format!("{id}.log")),
+        ));
+    }
+    // With their own credentials the hosts do all a rollout asks of them.
+    let v1 = plugin("versioned_v1");
+    let (code, out, err) = fleet_as(&nats.url, &operator, &["publish", v1.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while status_as(&nats.url, &operator)["hosts"]
+        .as_array()
+        .unwrap()
+        .len()
+        < 2
+    {
+        assert!(Instant::now() < deadline, "hosts did not join");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let (code, out, err) = fleet_as(
+        &nats.url,
+        &operator,
+        &[
+            "rollout",
+            "versioned@1.0.0",
+            "--canary",
+            "0",
+            "--waves",
+            "100%",
+        ],
+    );
+    assert_eq!(code, 0, "{out}{err}");
+    for h in &hosts {
+        assert_eq!(active(h, "versioned"), "1.0.0");
+    }
+    // A host's credentials are refused everything an operator does.
+    let host_a = creds.join("host-h-a.creds");
+    let v2 = plugin("versioned_v2");
+    for args in [
+        vec!["publish", v2.to_str().unwrap()],
+        vec!["rollout", "versioned@1.0.0"],
+        vec!["events", "--host", "h-b"],
+    ] {
+        let (code, out, err) = fleet_as(&nats.url, &host_a, &args);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        assert!(
+            err.contains("refused it for these credentials")
+                && err.contains("Permissions Violation"),
+            "{args:?}: {err}"
+        );
+    }
+    // A wrong password is refused at once, saying so.
+    let bad = dir.join("bad.creds");
+    std::fs::write(&bad, "operator:not-the-password\n").unwrap();
+    let (code, _, err) = fleet_as(&nats.url, &bad, &["status"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("the server refused these credentials (authorization violation)"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn status_as(url: &str, creds: &Path) -> serde_json::Value {
+    let (code, out, err) = fleet_as(url, creds, &["status", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&out).unwrap()
+}

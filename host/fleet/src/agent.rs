@@ -68,7 +68,7 @@ pub fn spawn(host: Arc<Host>, opts: AgentOptions, log: Log) -> tokio::task::Join
                         opts.id
                     ));
                     if let Err(e) = session(&host, &opts, &fleet, &local, &log).await {
-                        log(format!("fleet: {e}; reconnecting"));
+                        log(format!("fleet: {}; reconnecting", fleet.explain(e)));
                     }
                 }
                 Err(e) if !told => {
@@ -173,16 +173,8 @@ async fn session(
     });
     // The taker ends with the session (a new one starts with the next).
     let _taker = AbortOnDrop(taker);
-    let mut mine = fleet
-        .desired
-        .watch_with_history(format!("{}.*", opts.id))
-        .await
-        .map_err(|e| FleetError::js("watching the desired state", e))?;
-    let mut rules = fleet
-        .desired
-        .watch_with_history("rule.>")
-        .await
-        .map_err(|e| FleetError::js("watching the desired state", e))?;
+    let mut mine = Box::pin(watch(fleet, &opts.id, "own", &format!("{}.*", opts.id)).await?);
+    let mut rules = Box::pin(watch(fleet, &opts.id, "rules", "rule.>").await?);
     let mut tick = tokio::time::interval(HEARTBEAT);
     let mut lost = false;
     loop {
@@ -198,41 +190,92 @@ async fn session(
                     Ok(()) => {}
                     Err(e) if !lost => {
                         lost = true;
-                        log(format!("fleet: heartbeat failed ({e}); serving on"));
+                        log(format!("fleet: heartbeat failed ({}); serving on", fleet.explain(e)));
                     }
                     Err(_) => {}
                 }
             }
             e = mine.next() => {
-                let e = e.ok_or_else(|| FleetError::js("watching the desired state", "the watch ended"))?
-                    .map_err(|e| FleetError::js("watching the desired state", e))?;
-                let skill = e.key.split_once('.').map_or("", |(_, s)| s).to_string();
+                let (key, revision, value) = e.ok_or_else(|| FleetError::js("watching the desired state", "the watch ended"))??;
+                let skill = key.split_once('.').map_or("", |(_, s)| s).to_string();
                 let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
-                match serde_json::from_slice::<Desired>(&e.value) {
-                    Ok(d) if e.operation == async_nats::jetstream::kv::Operation::Put => {
-                        l.desired.insert(skill, (e.revision, d));
+                match value.and_then(|v| serde_json::from_slice::<Desired>(&v).ok()) {
+                    Some(d) => {
+                        l.desired.insert(skill, (revision, d));
                     }
-                    _ => {
+                    None => {
                         l.desired.remove(&skill);
                     }
                 }
             }
             e = rules.next() => {
-                let e = e.ok_or_else(|| FleetError::js("watching the rules", "the watch ended"))?
-                    .map_err(|e| FleetError::js("watching the rules", e))?;
+                let (key, revision, value) = e.ok_or_else(|| FleetError::js("watching the rules", "the watch ended"))??;
                 let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
-                match serde_json::from_slice::<Rule>(&e.value) {
-                    Ok(r) if e.operation == async_nats::jetstream::kv::Operation::Put => {
-                        l.rules.insert(e.key.clone(), (e.revision, r));
+                match value.and_then(|v| serde_json::from_slice::<Rule>(&v).ok()) {
+                    Some(r) => {
+                        l.rules.insert(key, (revision, r));
                     }
-                    _ => {
-                        l.rules.remove(&e.key);
+                    None => {
+                        l.rules.remove(&key);
                     }
                 }
             }
         }
         converge(host, opts, fleet, local, log).await;
     }
+}
+
+/// The desired-state keys matching `keys` (`h1.*`, `rule.>`): each key's last value
+/// first, then every change — `(key, revision, None)` for a deletion. A consumer of
+/// our own rather than the client's key-value watch: a named consumer is created
+/// through an API subject that carries its filter, which the NATS permissions of a
+/// host can then limit to its own keys (see [`crate::auth`]).
+async fn watch(
+    fleet: &Fleet,
+    id: &str,
+    what: &str,
+    keys: &str,
+) -> Result<
+    impl futures_util::Stream<Item = Result<(String, u64, Option<Vec<u8>>), FleetError>> + use<>,
+    FleetError,
+> {
+    use async_nats::jetstream::consumer::{DeliverPolicy, pull};
+    let context = "watching the desired state";
+    let stream = fleet
+        .js
+        .get_stream(format!("KV_{}", crate::connect::DESIRED))
+        .await
+        .map_err(|e| FleetError::js(context, e))?;
+    let prefix = format!("$KV.{}.", crate::connect::DESIRED);
+    let consumer = stream
+        .create_consumer(pull::OrderedConfig {
+            name: Some(format!("{id}-{what}-{}", now_ms())),
+            filter_subject: format!("{prefix}{keys}"),
+            deliver_policy: DeliverPolicy::LastPerSubject,
+            ..Default::default()
+        })
+        .await
+        .map_err(|e| FleetError::js(context, e))?;
+    let messages = consumer
+        .messages()
+        .await
+        .map_err(|e| FleetError::js(context, e))?;
+    Ok(messages.map(move |m| {
+        let m = m.map_err(|e| FleetError::js(context, e))?;
+        let key = m
+            .subject
+            .as_str()
+            .strip_prefix(&prefix)
+            .unwrap_or("")
+            .to_string();
+        let revision = m.info().map_or(0, |i| i.stream_sequence);
+        let deleted = m
+            .headers
+            .as_ref()
+            .and_then(|h| h.get("KV-Operation"))
+            .is_some_and(|op| op.as_str() == "DEL" || op.as_str() == "PURGE");
+        Ok((key, revision, (!deleted).then(|| m.payload.to_vec())))
+    }))
 }
 
 /// Puts this host's status into the hosts bucket.

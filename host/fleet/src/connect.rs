@@ -105,17 +105,42 @@ pub struct Fleet {
     pub components: object_store::ObjectStore,
     /// [`GOALS`].
     pub goals: kv::Store,
+    /// The last permission violation the server reported on this connection.
+    violations: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 impl Fleet {
     /// Connects and opens the fleet's buckets, creating those that do not exist.
+    /// A server that refuses a request for these credentials answers nothing to it
+    /// (the request times out) and reports a permission violation on the side: the
+    /// error then says so.
     pub async fn connect(opts: &FleetOptions) -> Result<Fleet, FleetError> {
-        let client = connect_client(opts).await?;
-        Fleet::open(client, opts.replicas).await
+        let violations = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let client = connect_client(opts, violations.clone()).await?;
+        let fleet = Fleet::open(client, opts.replicas, violations.clone()).await;
+        fleet.map_err(|e| explain(e, &violations))
     }
 
-    /// Opens the buckets over an existing connection.
-    pub async fn open(client: async_nats::Client, replicas: usize) -> Result<Fleet, FleetError> {
+    /// The last permission violation the server reported, if any (taken: a second
+    /// call says `None` until there is another).
+    pub fn violation(&self) -> Option<String> {
+        self.violations
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take()
+    }
+
+    /// `e`, as a [`FleetError::Forbidden`] when the server reported a permission
+    /// violation meanwhile.
+    pub fn explain(&self, e: FleetError) -> FleetError {
+        explain(e, &self.violations)
+    }
+
+    async fn open(
+        client: async_nats::Client,
+        replicas: usize,
+        violations: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+    ) -> Result<Fleet, FleetError> {
         let js = jetstream::new(client.clone());
         let bucket = |name: &str, max_age: Duration, history: i64| kv::Config {
             bucket: name.to_string(),
@@ -174,6 +199,7 @@ impl Fleet {
             .await
             .map_err(|e| FleetError::js("opening the goal queue", e))?;
         Ok(Fleet {
+            violations,
             goals,
             client,
             js,
@@ -219,9 +245,34 @@ async fn open_kv(js: &jetstream::Context, config: kv::Config) -> Result<kv::Stor
         .map_err(|e| FleetError::js(format!("opening bucket {name}"), e))
 }
 
-/// The NATS connection of `opts`.
-pub async fn connect_client(opts: &FleetOptions) -> Result<async_nats::Client, FleetError> {
+fn explain(e: FleetError, violations: &std::sync::Mutex<Option<String>>) -> FleetError {
+    let seen = violations.lock().unwrap_or_else(|p| p.into_inner()).take();
+    match (e, seen) {
+        (FleetError::JetStream { what, .. } | FleetError::Forbidden { what, .. }, Some(v)) => {
+            FleetError::Forbidden { what, message: v }
+        }
+        (e, _) => e,
+    }
+}
+
+/// The NATS connection of `opts`; permission violations the server reports go to
+/// `violations`.
+async fn connect_client(
+    opts: &FleetOptions,
+    violations: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+) -> Result<async_nats::Client, FleetError> {
     let mut options = async_nats::ConnectOptions::new()
+        .event_callback(move |event| {
+            let violations = violations.clone();
+            async move {
+                if let async_nats::Event::ServerError(e) = event {
+                    let text = e.to_string();
+                    if text.to_lowercase().contains("permissions violation") {
+                        *violations.lock().unwrap_or_else(|p| p.into_inner()) = Some(text);
+                    }
+                }
+            }
+        })
         .name(&opts.name)
         .connection_timeout(Duration::from_secs(5))
         .request_timeout(Some(Duration::from_secs(5)));

@@ -20,6 +20,7 @@
 #![deny(missing_docs)]
 
 pub mod agent;
+pub mod auth;
 pub mod catalog;
 pub mod connect;
 mod error;

@@ -62,9 +62,36 @@ impl Nats {
     /// Starts a server with JetStream on `port`, its store in `dir` (kept from an
     /// earlier server: a restart).
     pub fn start_at(port: u16, dir: PathBuf) -> Nats {
-        let child = Command::new(nats_server())
-            .args(["-js", "-a", "127.0.0.1", "-p", &port.to_string(), "-sd"])
-            .arg(&dir)
+        let mut cmd = Command::new(nats_server());
+        cmd.args(["-js", "-a", "127.0.0.1", "-p", &port.to_string(), "-sd"])
+            .arg(&dir);
+        Nats::spawn(cmd, port, dir)
+    }
+
+    /// Starts a server whose configuration includes `auth` (an `authorization`
+    /// block, e.g. from `skillhost fleet credentials`), with JetStream.
+    pub fn start_with_auth(name: &str, auth: &std::path::Path) -> Nats {
+        let dir =
+            std::env::temp_dir().join(format!("skillhost-nats-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let port = free_port();
+        let conf = auth.with_file_name("nats-server.conf");
+        std::fs::write(
+            &conf,
+            format!(
+                "listen: 127.0.0.1:{port}\njetstream {{ store_dir: \"{}\" }}\ninclude ./{}\n",
+                dir.display(),
+                auth.file_name().unwrap().to_str().unwrap()
+            ),
+        )
+        .unwrap();
+        let mut cmd = Command::new(nats_server());
+        cmd.arg("-c").arg(&conf);
+        Nats::spawn(cmd, port, dir)
+    }
+
+    fn spawn(mut cmd: Command, port: u16, dir: PathBuf) -> Nats {
+        let child = cmd
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
