@@ -90,11 +90,20 @@ fn status(url: &str) -> serde_json::Value {
     serde_json::from_str(&out).unwrap()
 }
 
+/// `fleet status --json`, or `None` if it failed (a cluster electing its leaders).
+fn try_status(url: &str) -> Option<serde_json::Value> {
+    let (code, out, _) = fleet(url, &["status", "--json"]);
+    (code == 0).then(|| serde_json::from_str(&out).unwrap())
+}
+
 /// Waits until `ids` all report a live status.
 fn wait_joined(url: &str, ids: &[&str]) {
     let deadline = Instant::now() + Duration::from_secs(60);
     loop {
-        let s = status(url);
+        let Some(s) = try_status(url) else {
+            assert!(Instant::now() < deadline, "fleet status never answered");
+            continue;
+        };
         let live: Vec<&str> = s["hosts"]
             .as_array()
             .unwrap()
@@ -879,4 +888,92 @@ fn status_as(url: &str, creds: &Path) -> serde_json::Value {
     let (code, out, err) = fleet_as(url, creds, &["status", "--json"]);
     assert_eq!(code, 0, "{err}");
     serde_json::from_str(&out).unwrap()
+}
+
+#[test]
+fn a_rollout_completes_when_a_node_of_a_three_node_cluster_is_killed_during_it() {
+    let dir = scratch("cluster");
+    let mut cluster = support::nats::Cluster::start("cluster", 3);
+    // The buckets with three replicas, once JetStream has elected its leader.
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        let (code, _, err) = fleet(&cluster.urls, &["init", "--fleet-replicas", "3"]);
+        if code == 0 {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the cluster never took the buckets: {err}"
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    let g = gate(&dir, None);
+    let ids = ["c1", "c2", "c3", "c4"];
+    let hosts: Vec<Server> = ids
+        .iter()
+        .map(|id| {
+            host(
+                &dir,
+                &cluster.urls,
+                id,
+                if *id < "c3" { "pr2" } else { "little-helper" },
+                &g,
+            )
+        })
+        .collect();
+    wait_joined(&cluster.urls, &ids);
+    publish(&cluster.urls, "versioned_v1");
+    publish(&cluster.urls, "versioned_v2");
+    assert_eq!(
+        rollout(
+            &cluster.urls,
+            &["versioned@1.0.0", "--canary", "0", "--waves", "100%"]
+        )
+        .0,
+        0
+    );
+
+    let mut controller = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args([
+            "fleet",
+            "rollout",
+            "versioned@2.0.0",
+            "--canary",
+            "1",
+            "--waves",
+            "50%,100%",
+        ])
+        .args([
+            "--wait-runs",
+            "1",
+            "--runs-timeout",
+            "2",
+            "--fleet",
+            &cluster.urls,
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let rx = lines_of(&mut controller);
+    let mut seen = String::new();
+    wait_line(&rx, &mut seen, "wave 1/3: healthy");
+    // The first node (every client's first URL) dies mid-rollout.
+    cluster.kill(0);
+    let status = controller.wait().unwrap();
+    while let Ok(l) = rx.recv_timeout(Duration::from_secs(1)) {
+        seen.push_str(&l);
+        seen.push('\n');
+    }
+    assert!(status.success(), "{seen}");
+    // A host whose server died may miss heartbeats while it fails over (then it is
+    // reported lost and converges when back): every host ends on the new version.
+    assert!(seen.contains("completed: versioned 2.0.0 on "), "{seen}");
+    let deadline = Instant::now() + Duration::from_secs(30);
+    for h in &hosts {
+        while active(h, "versioned") != "2.0.0" {
+            assert!(Instant::now() < deadline, "{} not on 2.0.0: {seen}", h.url);
+            std::thread::sleep(Duration::from_millis(200));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -67,9 +67,28 @@ pub fn spawn(host: Arc<Host>, opts: AgentOptions, log: Log) -> tokio::task::Join
                         opts.fleet.shown_url(),
                         opts.id
                     ));
-                    if let Err(e) = session(&host, &opts, &fleet, &local, &log).await {
-                        log(format!("fleet: {}; reconnecting", fleet.explain(e)));
-                    }
+                    // The heartbeat goes on by itself across sessions, so that the
+                    // status stays live while watches are set up again after a
+                    // failover; it says when the connection is back after an outage.
+                    let back = Arc::new(tokio::sync::Notify::new());
+                    let heart = tokio::spawn(heartbeat(
+                        host.clone(),
+                        opts.clone(),
+                        fleet.clone(),
+                        local.clone(),
+                        log.clone(),
+                        back.clone(),
+                    ));
+                    let _heart = AbortOnDrop(heart);
+                    // A session ends Ok when the connection came back after an outage
+                    // (the client reconnected by itself): start it again at once.
+                    while session(&host, &opts, &fleet, &local, &log, &back)
+                        .await
+                        .inspect_err(|e| {
+                            log(format!("fleet: {}; reconnecting", fleet.explain_ref(e)))
+                        })
+                        .is_ok()
+                    {}
                 }
                 Err(e) if !told => {
                     told = true;
@@ -131,12 +150,45 @@ fn forward_events(
 }
 
 /// One connected session: announce, then heartbeat and converge until a watch ends.
+/// Reports the status every [`HEARTBEAT`]; after failures, logs the outage once and
+/// notifies `back` when a report gets through again.
+async fn heartbeat(
+    host: Arc<Host>,
+    opts: AgentOptions,
+    fleet: Fleet,
+    local: Arc<Mutex<Local>>,
+    log: Log,
+    back: Arc<tokio::sync::Notify>,
+) {
+    let mut tick = tokio::time::interval(HEARTBEAT);
+    let mut lost = false;
+    loop {
+        tick.tick().await;
+        match beat(&host, &opts, &fleet, &local).await {
+            Ok(()) if lost => {
+                lost = false;
+                back.notify_one();
+            }
+            Ok(()) => {}
+            Err(e) if !lost => {
+                lost = true;
+                log(format!(
+                    "fleet: heartbeat failed ({}); serving on",
+                    fleet.explain(e)
+                ));
+            }
+            Err(_) => {}
+        }
+    }
+}
+
 async fn session(
     host: &Arc<Host>,
     opts: &AgentOptions,
     fleet: &Fleet,
     local: &Arc<Mutex<Local>>,
     log: &Log,
+    back: &tokio::sync::Notify,
 ) -> Result<(), FleetError> {
     let member = Member {
         id: opts.id.clone(),
@@ -149,7 +201,6 @@ async fn session(
         .put(&opts.id, serde_json::to_vec(&member).expect("json").into())
         .await
         .map_err(|e| FleetError::js("announcing the host", e))?;
-    beat(host, opts, fleet, local).await?;
     let running = local
         .lock()
         .unwrap_or_else(|p| p.into_inner())
@@ -175,25 +226,17 @@ async fn session(
     let _taker = AbortOnDrop(taker);
     let mut mine = Box::pin(watch(fleet, &opts.id, "own", &format!("{}.*", opts.id)).await?);
     let mut rules = Box::pin(watch(fleet, &opts.id, "rules", "rule.>").await?);
+    // Convergence also runs every heartbeat: a target whose component could not be
+    // fetched is tried again.
     let mut tick = tokio::time::interval(HEARTBEAT);
-    let mut lost = false;
     loop {
         tokio::select! {
-            _ = tick.tick() => {
-                match beat(host, opts, fleet, local).await {
-                    Ok(()) if lost => {
-                        // The watches may have missed what changed meanwhile: start
-                        // them afresh, from each key's last value.
-                        log("fleet: connection back; reading the desired state afresh".into());
-                        return Ok(());
-                    }
-                    Ok(()) => {}
-                    Err(e) if !lost => {
-                        lost = true;
-                        log(format!("fleet: heartbeat failed ({}); serving on", fleet.explain(e)));
-                    }
-                    Err(_) => {}
-                }
+            _ = tick.tick() => {}
+            _ = back.notified() => {
+                // The watches may have missed what changed meanwhile: start them
+                // afresh, from each key's last value.
+                log("fleet: connection back; reading the desired state afresh".into());
+                return Ok(());
             }
             e = mine.next() => {
                 let (key, revision, value) = e.ok_or_else(|| FleetError::js("watching the desired state", "the watch ended"))??;
@@ -290,12 +333,16 @@ async fn beat(
         l.beat += 1;
         status(host, opts, &l)
     };
-    fleet
+    let what = "reporting the host's status";
+    // Not longer than a heartbeat or two: the next one must go out while the client
+    // moves to another server, or the status expires and the host counts as lost.
+    let put = fleet
         .hosts
-        .put(&opts.id, serde_json::to_vec(&status).expect("json").into())
-        .await
-        .map(|_| ())
-        .map_err(|e| FleetError::js("reporting the host's status", e))
+        .put(&opts.id, serde_json::to_vec(&status).expect("json").into());
+    match tokio::time::timeout(2 * HEARTBEAT, put).await {
+        Ok(r) => r.map(|_| ()).map_err(|e| FleetError::js(what, e)),
+        Err(_) => Err(FleetError::js(what, "no answer within two heartbeats")),
+    }
 }
 
 fn status(host: &Host, opts: &AgentOptions, l: &Local) -> HostStatus {
@@ -430,13 +477,17 @@ async fn converge(
                         .insert(skill.clone(), applied(&target, AppliedState::Active, said));
                     line
                 }
-                Err(why) => {
+                Err(Apply::Refused(why)) => {
                     let line = format!("fleet: {skill} {} refused: {why}", target.version);
                     l.applied.insert(
                         skill.clone(),
                         applied(&target, AppliedState::Failed, Some(why)),
                     );
                     line
+                }
+                // Stays `applying`: the next heartbeat's convergence tries again.
+                Err(Apply::Retry(why)) => {
+                    format!("fleet: {skill} {}: {why}; trying again", target.version)
                 }
             }
         };
@@ -458,28 +509,48 @@ fn applied(target: &Desired, state: AppliedState, reason: Option<String>) -> App
     }
 }
 
+/// Why a target was not reached.
+enum Apply {
+    /// The host refused it (signature, validation, gate, activation): it keeps what
+    /// it had until the target changes.
+    Refused(String),
+    /// The fleet could not be read (a server failing over): tried again.
+    Retry(String),
+}
+
+impl From<String> for Apply {
+    fn from(why: String) -> Apply {
+        Apply::Refused(why)
+    }
+}
+
 /// Fetches (if needed), checks and activates one target; `Ok` carries what the gate
-/// said, `Err` why the host kept what it had.
+/// said.
 async fn apply(
     host: &Arc<Host>,
     fleet: &Fleet,
     skill: &str,
     target: &Desired,
-) -> Result<Option<String>, String> {
+) -> Result<Option<String>, Apply> {
     let version = semver::Version::parse(&target.version).map_err(|e| e.to_string())?;
     let mut installed = false;
     if !host.registry.has(skill, &version) {
         if target.sha256.is_empty() {
-            return Err(format!(
-                "{skill} {version} is not loaded here and no component was given"
-            ));
+            return Err(
+                format!("{skill} {version} is not loaded here and no component was given").into(),
+            );
         }
+        // A failing server is not a refusal: try again at the next heartbeat.
+        let transient = |e: FleetError| match e {
+            FleetError::Invalid(why) => Apply::Refused(why),
+            e => Apply::Retry(e.to_string()),
+        };
         let entry = catalog::lookup(fleet, skill, &target.version)
             .await
-            .map_err(|e| e.to_string())?;
+            .map_err(transient)?;
         let bytes = catalog::fetch(fleet, &target.sha256)
             .await
-            .map_err(|e| e.to_string())?;
+            .map_err(transient)?;
         let signature = entry.and_then(|e| e.signature);
         let h = host.clone();
         let loaded = tokio::task::spawn_blocking(move || {
@@ -501,7 +572,8 @@ async fn apply(
             return Err(format!(
                 "component {} is {} {}, not {skill} {}",
                 target.sha256, loaded.skill, loaded.version, target.version
-            ));
+            )
+            .into());
         }
         host.registry_changed(Event::Loaded {
             skill: loaded.skill,
@@ -542,7 +614,7 @@ async fn apply(
             version: target.version.clone(),
         });
     }
-    result
+    result.map_err(Apply::Refused)
 }
 
 /// Aborts a task when dropped.

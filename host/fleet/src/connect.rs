@@ -105,6 +105,8 @@ pub struct Fleet {
     pub components: object_store::ObjectStore,
     /// [`GOALS`].
     pub goals: kv::Store,
+    /// The stream under [`HOSTS`], for reads its leader answers.
+    hosts_stream: stream::Stream,
     /// The last permission violation the server reported on this connection.
     violations: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
@@ -134,6 +136,43 @@ impl Fleet {
     /// violation meanwhile.
     pub fn explain(&self, e: FleetError) -> FleetError {
         explain(e, &self.violations)
+    }
+
+    /// Host `id`'s live status, read through the stream's leader: a key-value get may
+    /// be answered by a replica that lags behind, which after a node failure can show
+    /// an old status for long.
+    pub async fn host_status(
+        &self,
+        id: &str,
+    ) -> Result<Option<crate::status::HostStatus>, FleetError> {
+        use async_nats::jetstream::stream::LastRawMessageErrorKind;
+        match self
+            .hosts_stream
+            .get_last_raw_message_by_subject(&format!("$KV.{HOSTS}.{id}"))
+            .await
+        {
+            Ok(m) => {
+                let deleted = m
+                    .headers
+                    .get("KV-Operation")
+                    .is_some_and(|op| op.as_str() == "DEL" || op.as_str() == "PURGE");
+                Ok(if deleted {
+                    None
+                } else {
+                    serde_json::from_slice(&m.payload).ok()
+                })
+            }
+            Err(e) if e.kind() == LastRawMessageErrorKind::NoMessageFound => Ok(None),
+            Err(e) => Err(FleetError::js(format!("reading the status of {id}"), e)),
+        }
+    }
+
+    /// [`Fleet::explain`] for a borrowed error, as text.
+    pub fn explain_ref(&self, e: &FleetError) -> String {
+        match self.violation() {
+            Some(v) => format!("{e} (the server refused it: {v})"),
+            None => e.to_string(),
+        }
     }
 
     async fn open(
@@ -198,7 +237,12 @@ impl Fleet {
             )
             .await
             .map_err(|e| FleetError::js("opening the goal queue", e))?;
+        let hosts_stream = js
+            .get_stream(format!("KV_{HOSTS}"))
+            .await
+            .map_err(|e| FleetError::js(format!("opening bucket {HOSTS}"), e))?;
         Ok(Fleet {
+            hosts_stream,
             violations,
             goals,
             client,
@@ -331,19 +375,34 @@ pub async fn values<T: serde::de::DeserializeOwned>(
     what: &str,
 ) -> Result<Vec<(String, T)>, FleetError> {
     use futures_util::StreamExt as _;
-    let mut keys = store
-        .keys()
-        .await
-        .map_err(|e| FleetError::js(format!("listing {what}"), e))?;
-    let mut out = Vec::new();
-    while let Some(k) = keys.next().await {
-        let k = k.map_err(|e| FleetError::js(format!("listing {what}"), e))?;
-        // A key can expire between the listing and the read.
-        if let Ok(Some(v)) = store.get(&k).await
-            && let Ok(t) = serde_json::from_slice::<T>(&v)
-        {
-            out.push((k, t));
+    let list = async {
+        let mut keys = store
+            .keys()
+            .await
+            .map_err(|e| FleetError::js(format!("listing {what}"), e))?;
+        let mut out = Vec::new();
+        while let Some(k) = keys.next().await {
+            let k = k.map_err(|e| FleetError::js(format!("listing {what}"), e))?;
+            // A key can expire between the listing and the read.
+            if let Ok(Some(v)) = store.get(&k).await
+                && let Ok(t) = serde_json::from_slice::<T>(&v)
+            {
+                out.push((k, t));
+            }
         }
-    }
-    Ok(out)
+        Ok(out)
+    };
+    // A listing is a consumer the server feeds; one that stalls (a stream whose leader
+    // is being elected) must not hang the caller.
+    tokio::time::timeout(LIST_TIMEOUT, list)
+        .await
+        .unwrap_or_else(|_| {
+            Err(FleetError::js(
+                format!("listing {what}"),
+                format!("no answer within {} s", LIST_TIMEOUT.as_secs()),
+            ))
+        })
 }
+
+/// How long listing a bucket may take.
+const LIST_TIMEOUT: Duration = Duration::from_secs(10);

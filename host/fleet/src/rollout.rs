@@ -109,6 +109,29 @@ pub struct Rollout {
     pub revision: u64,
 }
 
+/// How often a write whose server failed is tried again, and the pause between.
+const RETRIES: u32 = 20;
+const RETRY_PAUSE: Duration = Duration::from_millis(500);
+
+/// Puts `value` at desired-state `key`, again while the server is failing over.
+async fn put_retrying(
+    fleet: &Fleet,
+    key: &str,
+    value: &[u8],
+) -> Result<u64, async_nats::jetstream::kv::PutError> {
+    let mut tries = 0;
+    loop {
+        match fleet.desired.put(key, value.to_vec().into()).await {
+            Ok(r) => return Ok(r),
+            Err(e) if tries >= RETRIES => return Err(e),
+            Err(_) => {
+                tries += 1;
+                tokio::time::sleep(RETRY_PAUSE).await;
+            }
+        }
+    }
+}
+
 /// The key of the rule a completed rollout writes.
 fn rule_key(skill: &str, selector: &Selector) -> String {
     format!("rule.{skill}.{}", selector.key())
@@ -242,25 +265,46 @@ pub async fn list(fleet: &Fleet) -> Result<Vec<Rollout>, FleetError> {
 }
 
 impl Rollout {
-    /// Writes the record if nobody changed it since it was read.
+    /// Writes the record if nobody changed it since it was read. A write whose
+    /// answer was lost (the server it went to failed) is retried; finding the record
+    /// already as written then is success, finding it otherwise means another
+    /// controller drives the rollout.
     async fn save(&mut self, fleet: &Fleet) -> Result<(), FleetError> {
         self.updated_ms = now_ms();
         let json = serde_json::to_vec(self).expect("json");
-        self.revision = fleet
-            .rollouts
-            .update(&self.id, json.into(), self.revision)
-            .await
-            .map_err(|e| {
-                if e.to_string().contains("wrong last sequence") {
-                    FleetError::Rollout(format!(
-                        "rollout {} was changed by another controller meanwhile (see `skillhost fleet status`): this one stops",
-                        self.id
-                    ))
-                } else {
-                    FleetError::js(format!("storing rollout {}", self.id), e)
+        let mut tries = 0;
+        loop {
+            let e = match fleet
+                .rollouts
+                .update(&self.id, json.clone().into(), self.revision)
+                .await
+            {
+                Ok(revision) => {
+                    self.revision = revision;
+                    return Ok(());
                 }
-            })?;
-        Ok(())
+                Err(e) => e,
+            };
+            if e.to_string().contains("wrong last sequence") {
+                if tries > 0
+                    && let Ok(entry) = fleet.rollouts.entry(&self.id).await
+                    && let Some(entry) = entry
+                    && entry.value.as_ref() == json.as_slice()
+                {
+                    self.revision = entry.revision;
+                    return Ok(());
+                }
+                return Err(FleetError::Rollout(format!(
+                    "rollout {} was changed by another controller meanwhile (see `skillhost fleet status`): this one stops",
+                    self.id
+                )));
+            }
+            tries += 1;
+            if tries > RETRIES {
+                return Err(FleetError::js(format!("storing rollout {}", self.id), e));
+            }
+            tokio::time::sleep(RETRY_PAUSE).await;
+        }
     }
 
     fn note(&mut self, line: String, progress: &mut dyn FnMut(&str)) {
@@ -287,9 +331,7 @@ impl Rollout {
             };
             let json = serde_json::to_vec(&desired).expect("json");
             for h in &hosts {
-                fleet
-                    .desired
-                    .put(desired_key(h, &self.spec.skill), json.clone().into())
+                put_retrying(fleet, &desired_key(h, &self.spec.skill), &json)
                     .await
                     .map_err(|e| FleetError::js(format!("setting the desired state of {h}"), e))?;
             }
@@ -335,9 +377,7 @@ impl Rollout {
                 sha256: self.sha256.clone(),
                 rollout: Some(self.id.clone()),
             };
-            fleet
-                .desired
-                .put(&key, serde_json::to_vec(&rule).expect("json").into())
+            put_retrying(fleet, &key, &serde_json::to_vec(&rule).expect("json"))
                 .await
                 .map_err(|e| FleetError::js("storing the rule for later hosts", e))?;
             self.state = State::Completed;
@@ -382,10 +422,14 @@ impl Rollout {
         loop {
             let mut waiting = Vec::new();
             for h in hosts {
-                let status: Option<HostStatus> = match fleet.hosts.get(h).await {
-                    Ok(Some(v)) => serde_json::from_slice(&v).ok(),
-                    Ok(None) => None,
-                    Err(e) => return Err(FleetError::js(format!("reading the status of {h}"), e)),
+                let status = match fleet.host_status(h).await {
+                    Ok(s) => s,
+                    // The server this controller talks to failed: the client moves to
+                    // another; look again (the wave's time-out still holds).
+                    Err(_) => {
+                        waiting.push(h.clone());
+                        continue;
+                    }
                 };
                 let Some(status) = status else {
                     if self.lost.insert(h.clone()) {
@@ -502,9 +546,7 @@ impl Rollout {
                         rollout: Some(self.id.clone()),
                         rollback: true,
                     };
-                    fleet
-                        .desired
-                        .put(&k, serde_json::to_vec(&d).expect("json").into())
+                    put_retrying(fleet, &k, &serde_json::to_vec(&d).expect("json"))
                         .await
                         .map_err(|e| FleetError::js(format!("setting {h} back"), e))?;
                 }
@@ -529,11 +571,11 @@ impl Rollout {
         let mut left: BTreeSet<String> = switched.iter().cloned().collect();
         while !left.is_empty() && tokio::time::Instant::now() < deadline {
             for h in left.clone() {
-                let back = match fleet.hosts.get(&h).await {
-                    Ok(Some(v)) => serde_json::from_slice::<HostStatus>(&v).ok().map(|s| {
+                let back = match fleet.host_status(&h).await {
+                    Ok(Some(s)) => Some(
                         s.skills.get(&self.spec.skill).cloned().flatten()
-                            == self.previous.get(&h).cloned().flatten()
-                    }),
+                            == self.previous.get(&h).cloned().flatten(),
+                    ),
                     _ => None,
                 };
                 match back {

@@ -202,3 +202,83 @@ impl Proxy {
         self.cut.store(false, Ordering::SeqCst);
     }
 }
+
+/// A cluster of JetStream servers on loopback ports; each node is killed when dropped.
+pub struct Cluster {
+    /// The nodes, in order (`None` once killed).
+    pub nodes: Vec<Option<Child>>,
+    /// Every node's client URL, comma-separated (what hosts are given).
+    pub urls: String,
+    dir: PathBuf,
+}
+
+impl Drop for Cluster {
+    fn drop(&mut self) {
+        for n in self.nodes.iter_mut().flatten() {
+            let _ = n.kill();
+            let _ = n.wait();
+        }
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+impl Cluster {
+    /// Starts `n` nodes that route to each other; returns when all listen (JetStream
+    /// elects its leader a little later: retry the first bucket creation).
+    pub fn start(name: &str, n: usize) -> Cluster {
+        let dir =
+            std::env::temp_dir().join(format!("skillhost-cluster-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let client: Vec<u16> = (0..n).map(|_| free_port()).collect();
+        let route: Vec<u16> = (0..n).map(|_| free_port()).collect();
+        let routes: Vec<String> = route
+            .iter()
+            .map(|p| format!("\"nats-route://127.0.0.1:{p}\""))
+            .collect();
+        let mut nodes = Vec::new();
+        for i in 0..n {
+            let conf = dir.join(format!("n{i}.conf"));
+            std::fs::write(
+                &conf,
+                format!(
+                    "server_name: n{i}\nlisten: 127.0.0.1:{}\njetstream {{ store_dir: \"{}\" }}\n\
+                     cluster {{ name: skillhost, listen: 127.0.0.1:{}, routes: [{}] }}\n",
+                    client[i],
+                    dir.join(format!("js{i}")).display(),
+                    route[i],
+                    routes.join(", ")
+                ),
+            )
+            .unwrap();
+            let child = Command::new(nats_server())
+                .arg("-c")
+                .arg(&conf)
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .spawn()
+                .expect("nats-server starts");
+            nodes.push(Some(child));
+        }
+        for p in &client {
+            wait_for_port(*p);
+        }
+        Cluster {
+            nodes,
+            urls: client
+                .iter()
+                .map(|p| format!("nats://127.0.0.1:{p}"))
+                .collect::<Vec<_>>()
+                .join(","),
+            dir,
+        }
+    }
+
+    /// Kills node `i` (SIGKILL).
+    pub fn kill(&mut self, i: usize) {
+        if let Some(mut n) = self.nodes[i].take() {
+            n.kill().unwrap();
+            n.wait().unwrap();
+        }
+    }
+}
