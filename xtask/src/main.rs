@@ -3,7 +3,10 @@
 //!
 //! - `cargo xtask demo`          — build everything, run the kanban exchange on both
 //!   simulated robots (pictures in target/demo/), then the conformance suite
-//! - `cargo xtask test`          — build the plugins, then run the whole test suite
+//! - `cargo xtask test`          — build the plugins, install nats-server if missing (the
+//!   fleet's tests run real ones; Debian package, as root), then run the whole test suite
+//! - `cargo xtask fleet-demo`    — a local NATS server, four hosts of both robots, a
+//!   staged rollout with a wave that fails the gate and is rolled back, a fleet goal
 //! - `cargo xtask build-plugins` — install the wasm32-wasip2 target if missing and build
 //!   every guest crate (plugins/*, tests/plugins/*, examples/*) into target/wasm32-wasip2/guest/,
 //!   and the shipped skills (plugins/*) into the library target/skills/; the Python
@@ -14,6 +17,7 @@
 //! - `cargo xtask fuzz [SECONDS] [TARGET...]` — run the fuzz targets (fuzz/) for a
 //!   bounded time each, installing cargo-fuzz if missing; prints executions and crashes
 
+mod fleet_demo;
 mod python;
 mod system;
 
@@ -38,6 +42,7 @@ fn main() -> Result<()> {
             cargo(&["test", "--locked"], rest)
         }
         Some("demo") => demo(),
+        Some("fleet-demo") => fleet_demo::run(&root()),
         Some("bench") => {
             build_plugins()?;
             step("running benchmarks (release build)");

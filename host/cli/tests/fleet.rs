@@ -328,6 +328,13 @@ fn a_version_that_fails_the_gate_on_one_profile_stops_at_its_first_wave_and_roll
     // Only to the PR2-like robots: it passes there.
     let (code, out) = rollout(&nats.url, &["versioned@2.0.0", "--to", "profile=pr2"]);
     assert_eq!(code, 0, "{out}");
+    // Every selected host, each once (hosts heartbeating while they are listed).
+    assert!(out.contains("to 2 host(s) in 2 wave(s)"), "{out}");
+    assert!(
+        out.contains("wave 1/2: versioned 2.0.0 to a-pr2\n")
+            && out.contains("wave 2/2: versioned 2.0.0 to b-pr2\n"),
+        "{out}"
+    );
     let on = |v: &str| {
         hosts
             .iter()

@@ -56,9 +56,10 @@ pub fn host(id: &str) -> Permissions {
             direct(&format!("KV_{CATALOG}")),
             direct(&format!("OBJ_{COMPONENTS}")),
             format!("$JS.API.CONSUMER.CREATE.OBJ_{COMPONENTS}"),
-            // The live hosts (a goal's host: dead or slow?).
-            direct(&format!("KV_{HOSTS}")),
-            format!("$JS.API.CONSUMER.CREATE.KV_{HOSTS}"),
+            // The live hosts (a goal's host: dead or slow?): the members, and each
+            // one's status from the stream's leader.
+            format!("$JS.API.CONSUMER.CREATE.KV_{MEMBERS}"),
+            format!("$JS.API.STREAM.MSG.GET.KV_{HOSTS}"),
             // The goal queue and the goal records.
             format!("$JS.API.CONSUMER.INFO.{GOALS_STREAM}.{GOAL_TAKERS}"),
             format!("$JS.API.CONSUMER.MSG.NEXT.{GOALS_STREAM}.{GOAL_TAKERS}"),

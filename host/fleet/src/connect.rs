@@ -381,8 +381,13 @@ pub async fn values<T: serde::de::DeserializeOwned>(
             .await
             .map_err(|e| FleetError::js(format!("listing {what}"), e))?;
         let mut out = Vec::new();
+        let mut seen = std::collections::BTreeSet::new();
         while let Some(k) = keys.next().await {
             let k = k.map_err(|e| FleetError::js(format!("listing {what}"), e))?;
+            // A key written again while the listing runs comes twice.
+            if !seen.insert(k.clone()) {
+                continue;
+            }
             // A key can expire between the listing and the read.
             if let Ok(Some(v)) = store.get(&k).await
                 && let Ok(t) = serde_json::from_slice::<T>(&v)

@@ -142,13 +142,18 @@ pub fn desired_key(host: &str, skill: &str) -> String {
     format!("{host}.{skill}")
 }
 
-/// The live hosts (status not expired).
+/// The live hosts (status not expired), by id. Listed through the members (a bucket
+/// written once per join): a listing of the status bucket itself can miss a key whose
+/// heartbeat replaced its value while the listing ran.
 pub async fn live_hosts(fleet: &Fleet) -> Result<Vec<HostStatus>, FleetError> {
-    Ok(values::<HostStatus>(&fleet.hosts, "the hosts")
-        .await?
-        .into_iter()
-        .map(|(_, s)| s)
-        .collect())
+    let members = values::<crate::status::Member>(&fleet.members, "the members").await?;
+    let mut live = Vec::new();
+    for (id, _) in members {
+        if let Some(s) = fleet.host_status(&id).await? {
+            live.push(s);
+        }
+    }
+    Ok(live)
 }
 
 /// Splits `hosts` into waves: `canary` hosts first, then up to each cumulative
@@ -551,6 +556,7 @@ impl Rollout {
                         .map_err(|e| FleetError::js(format!("setting {h} back"), e))?;
                 }
                 None => {
+                    // Nothing to go back to: the host keeps the new version.
                     fleet
                         .desired
                         .delete(&k)
@@ -568,7 +574,20 @@ impl Rollout {
             progress,
         );
         let deadline = tokio::time::Instant::now() + Duration::from_secs(30);
-        let mut left: BTreeSet<String> = switched.iter().cloned().collect();
+        let mut left = BTreeSet::new();
+        for h in &switched {
+            if self.previous.get(h).cloned().flatten().is_some() {
+                left.insert(h.clone());
+            } else {
+                self.note(
+                    format!(
+                        "host {h} had no version of {} before: it stays on the one it got",
+                        self.spec.skill
+                    ),
+                    progress,
+                );
+            }
+        }
         while !left.is_empty() && tokio::time::Instant::now() < deadline {
             for h in left.clone() {
                 let back = match fleet.host_status(&h).await {
