@@ -45,6 +45,7 @@ fn main() -> Result<()> {
         Some("fleet-demo") => fleet_demo::run(&root()),
         Some("bench") => {
             build_plugins()?;
+            system::ensure_nats_server()?;
             step("running benchmarks (release build)");
             for (package, bench) in [
                 ("skillhost-runtime", "runtime"),
@@ -54,6 +55,7 @@ fn main() -> Result<()> {
                 ("skillhost-tasks", "faults"),
                 ("skillhost-service", "swap"),
                 ("skillhost-cli", "developer"),
+                ("skillhost-cli", "fleet"),
                 ("skillhost-planning", "pddl"),
             ] {
                 cargo(

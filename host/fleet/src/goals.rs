@@ -73,6 +73,9 @@ pub struct GoalRecord {
     pub taken_over_from: Vec<String>,
     /// When it was submitted [ms since the Unix epoch].
     pub submitted_ms: u64,
+    /// When a host (last) took it.
+    #[serde(default)]
+    pub started_ms: Option<u64>,
     /// When it ended.
     pub ended_ms: Option<u64>,
 }
@@ -107,6 +110,7 @@ pub async fn submit(fleet: &Fleet, goal: &str, selector: &str) -> Result<GoalRec
         declined: Vec::new(),
         taken_over_from: Vec::new(),
         submitted_ms,
+        started_ms: None,
         ended_ms: None,
     };
     if !any {

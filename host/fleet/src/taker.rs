@@ -75,6 +75,7 @@ pub async fn take_goals(
         }
         rec.state = GoalState::Running;
         rec.host = Some(id.clone());
+        rec.started_ms = Some(now_ms());
         let Some(revision) = goals::store(&fleet, &rec, revision).await? else {
             let _ = msg
                 .ack_with(AckKind::Nak(Some(Duration::from_millis(200))))

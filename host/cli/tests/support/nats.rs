@@ -115,7 +115,8 @@ impl Nats {
     }
 }
 
-fn wait_for_port(port: u16) {
+/// Waits until something listens on loopback `port`.
+pub fn wait_for_port(port: u16) {
     let deadline = Instant::now() + Duration::from_secs(20);
     while TcpStream::connect(("127.0.0.1", port)).is_err() {
         assert!(
