@@ -984,3 +984,79 @@ fn a_rollout_completes_when_a_node_of_a_three_node_cluster_is_killed_during_it()
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `skillhost ARGS` (not a fleet command), which must succeed: its stdout.
+fn skillhost(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn hosts_that_require_signatures_refuse_an_unsigned_component_from_the_fleet() {
+    let dir = scratch("signed");
+    let nats = Nats::start("signed");
+    let key = dir.join("ops");
+    skillhost(&["keygen", key.to_str().unwrap()]);
+    let (v1, v2) = (dir.join("versioned_v1.wasm"), dir.join("versioned_v2.wasm"));
+    std::fs::copy(plugin("versioned_v1"), &v1).unwrap();
+    std::fs::copy(plugin("versioned_v2"), &v2).unwrap();
+    // Only version 1 is signed.
+    skillhost(&[
+        "sign",
+        "--key",
+        key.with_extension("key").to_str().unwrap(),
+        v1.to_str().unwrap(),
+    ]);
+    let g = gate(&dir, None);
+    let cache = dir.join("cache");
+    let pubkey = key.with_extension("pub");
+    let h = serve_logged(
+        "pr2",
+        &[
+            "--empty",
+            "--cache",
+            cache.to_str().unwrap(),
+            "--gate",
+            g.to_str().unwrap(),
+            "--require-signed",
+            "--trusted-key",
+            pubkey.to_str().unwrap(),
+            "--fleet",
+            &nats.url,
+            "--robot-id",
+            "signed-1",
+        ],
+        &dir.join("signed-1.log"),
+    );
+    wait_joined(&nats.url, &["signed-1"]);
+    let (code, out, err) = fleet(&nats.url, &["publish", v1.to_str().unwrap()]);
+    assert!(code == 0 && out.contains(", signed)"), "{out}{err}");
+    let (code, out, err) = fleet(&nats.url, &["publish", v2.to_str().unwrap()]);
+    assert!(code == 0 && !out.contains("signed"), "{out}{err}");
+    let (code, out) = rollout(
+        &nats.url,
+        &["versioned@1.0.0", "--canary", "0", "--waves", "100%"],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert_eq!(active(&h, "versioned"), "1.0.0");
+    // The unsigned version is refused before anything reads it; the host keeps 1.0.0.
+    let (code, out) = rollout(
+        &nats.url,
+        &["versioned@2.0.0", "--canary", "0", "--waves", "100%"],
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("host signed-1 (pr2) refused versioned 2.0.0") && out.contains("unsigned"),
+        "{out}"
+    );
+    assert_eq!(active(&h, "versioned"), "1.0.0");
+    let _ = std::fs::remove_dir_all(&dir);
+}
