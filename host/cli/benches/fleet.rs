@@ -10,8 +10,8 @@
 //! 3. NATS traffic per host per minute at rest (the server's /varz counters over 20 s).
 //! 4. Goal dispatch: submitted → taken by a host, for a goal that already holds.
 
+// The tests' helpers (they allow their own unused parts).
 #[path = "../tests/support/nats.rs"]
-#[allow(dead_code, reason = "the bench uses part of the test helpers")]
 mod nats;
 
 use std::io::{BufRead, BufReader};

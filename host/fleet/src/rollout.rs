@@ -466,7 +466,7 @@ impl Rollout {
                     Some((AppliedState::Active, a)) => {
                         let since = *active_since
                             .entry(h.clone())
-                            .or_insert_with(|| tokio::time::Instant::now());
+                            .or_insert_with(tokio::time::Instant::now);
                         if a.failed_runs > self.spec.max_failures {
                             return Ok(Err(format!(
                                 "host {h}: {} failed step(s) of {} {} (at most {} allowed)",

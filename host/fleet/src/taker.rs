@@ -131,10 +131,7 @@ pub async fn take_goals(
                 GoalState::Failed,
                 Some(format!(
                     "run {run} on {id} ended {}{}",
-                    serde_json::to_value(s)
-                        .ok()
-                        .and_then(|v| v.as_str().map(str::to_string))
-                        .unwrap_or_default(),
+                    name_of(&s),
                     ended
                         .as_ref()
                         .and_then(|r| r.report.as_ref())
@@ -154,16 +151,9 @@ pub async fn take_goals(
         if let Some((revision, current)) = goals::load(&fleet, &goal_id).await?
             && current.host.as_deref() == Some(id.as_str())
             && !current.state.ended()
+            && goals::store(&fleet, &rec, revision).await?.is_some()
         {
-            if goals::store(&fleet, &rec, revision).await?.is_some() {
-                log(format!(
-                    "fleet: goal {goal_id} {}",
-                    serde_json::to_value(state)
-                        .ok()
-                        .and_then(|v| v.as_str().map(str::to_string))
-                        .unwrap_or_default()
-                ));
-            }
+            log(format!("fleet: goal {goal_id} {}", name_of(&state)));
         }
         let _ = msg.double_ack().await;
     }
@@ -273,4 +263,12 @@ async fn decline(
             .await;
     }
     Ok(())
+}
+
+/// A state's JSON name (`reached`, `unverified`, ...).
+fn name_of(v: &impl serde::Serialize) -> String {
+    serde_json::to_value(v)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
 }
