@@ -152,6 +152,44 @@ fn rollout(url: &str, args: &[&str]) -> (i32, String) {
     (code, out)
 }
 
+/// Publishes both versions of `versioned` and rolls version 1 out to every host in one
+/// wave.
+fn on_version_1(url: &str) {
+    publish(url, "versioned_v1");
+    publish(url, "versioned_v2");
+    let (code, out) = rollout(
+        url,
+        &["versioned@1.0.0", "--canary", "0", "--waves", "100%"],
+    );
+    assert_eq!(code, 0, "{out}");
+}
+
+/// A controller rolling version 2 out in three waves, each waiting `runs_timeout` s
+/// for runs that never come (time to kill things); its stdout is piped.
+fn slow_rollout(url: &str, runs_timeout: &str) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args([
+            "fleet",
+            "rollout",
+            "versioned@2.0.0",
+            "--canary",
+            "1",
+            "--waves",
+            "50%,100%",
+        ])
+        .args([
+            "--wait-runs",
+            "1",
+            "--runs-timeout",
+            runs_timeout,
+            "--fleet",
+            url,
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 const TASK: &str = "name = \"v\"\n[[step]]\nskill = \"versioned\"\nat = \"WORKSTATION\"\n";
 
 #[test]
@@ -429,39 +467,10 @@ fn a_killed_host_is_reported_lost_a_killed_controller_is_resumed_and_both_conver
         .map(|id| host(&dir, &nats.url, id, profile(id), &g))
         .collect();
     wait_joined(&nats.url, &ids);
-    publish(&nats.url, "versioned_v1");
-    publish(&nats.url, "versioned_v2");
-    assert_eq!(
-        rollout(
-            &nats.url,
-            &["versioned@1.0.0", "--canary", "0", "--waves", "100%"]
-        )
-        .0,
-        0
-    );
+    on_version_1(&nats.url);
 
     // Each wave waits 3 s for runs that never come: time to kill things.
-    let mut controller = Command::new(env!("CARGO_BIN_EXE_skillhost"))
-        .args([
-            "fleet",
-            "rollout",
-            "versioned@2.0.0",
-            "--canary",
-            "1",
-            "--waves",
-            "50%,100%",
-        ])
-        .args([
-            "--wait-runs",
-            "1",
-            "--runs-timeout",
-            "3",
-            "--fleet",
-            &nats.url,
-        ])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut controller = slow_rollout(&nats.url, "3");
     let rx = lines_of(&mut controller);
     let mut seen = String::new();
     let first = wait_line(&rx, &mut seen, "rollout ");
@@ -545,16 +554,7 @@ fn a_host_cut_off_from_nats_keeps_serving_and_catches_up_when_it_is_back() {
     let near = host(&dir, &nats.url, "near", "pr2", &g);
     let far = host(&dir, &proxy.url, "far", "little-helper", &g);
     wait_joined(&nats.url, &["near", "far"]);
-    publish(&nats.url, "versioned_v1");
-    publish(&nats.url, "versioned_v2");
-    assert_eq!(
-        rollout(
-            &nats.url,
-            &["versioned@1.0.0", "--canary", "0", "--waves", "100%"]
-        )
-        .0,
-        0
-    );
+    on_version_1(&nats.url);
 
     proxy.cut();
     wait_status(&nats.url, "far reported lost", |s| {
@@ -929,38 +929,9 @@ fn a_rollout_completes_when_a_node_of_a_three_node_cluster_is_killed_during_it()
         })
         .collect();
     wait_joined(&cluster.urls, &ids);
-    publish(&cluster.urls, "versioned_v1");
-    publish(&cluster.urls, "versioned_v2");
-    assert_eq!(
-        rollout(
-            &cluster.urls,
-            &["versioned@1.0.0", "--canary", "0", "--waves", "100%"]
-        )
-        .0,
-        0
-    );
+    on_version_1(&cluster.urls);
 
-    let mut controller = Command::new(env!("CARGO_BIN_EXE_skillhost"))
-        .args([
-            "fleet",
-            "rollout",
-            "versioned@2.0.0",
-            "--canary",
-            "1",
-            "--waves",
-            "50%,100%",
-        ])
-        .args([
-            "--wait-runs",
-            "1",
-            "--runs-timeout",
-            "2",
-            "--fleet",
-            &cluster.urls,
-        ])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut controller = slow_rollout(&cluster.urls, "2");
     let rx = lines_of(&mut controller);
     let mut seen = String::new();
     wait_line(&rx, &mut seen, "wave 1/3: healthy");
