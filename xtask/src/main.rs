@@ -56,6 +56,7 @@ fn main() -> Result<()> {
                 ("skillhost-service", "swap"),
                 ("skillhost-cli", "developer"),
                 ("skillhost-cli", "fleet"),
+                ("skillhost-cli", "fleet_many"),
                 ("skillhost-planning", "pddl"),
             ] {
                 cargo(
