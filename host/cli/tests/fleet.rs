@@ -1031,3 +1031,56 @@ fn hosts_that_require_signatures_refuse_an_unsigned_component_from_the_fleet() {
     assert_eq!(active(&h, "versioned"), "1.0.0");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn with_on_lost_stop_a_host_lost_during_its_wave_rolls_the_rollout_back() {
+    let dir = scratch("onlost");
+    let nats = Nats::start("onlost");
+    let g = gate(&dir, None);
+    let a = host(&dir, &nats.url, "a", "pr2", &g);
+    let mut b = host(&dir, &nats.url, "b", "little-helper", &g);
+    wait_joined(&nats.url, &["a", "b"]);
+    on_version_1(&nats.url);
+    let mut controller = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args([
+            "fleet",
+            "rollout",
+            "versioned@2.0.0",
+            "--canary",
+            "1",
+            "--waves",
+            "100%",
+        ])
+        .args([
+            "--wait-runs",
+            "1",
+            "--runs-timeout",
+            "3",
+            "--on-lost",
+            "stop",
+            "--fleet",
+            &nats.url,
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let rx = lines_of(&mut controller);
+    let mut seen = String::new();
+    wait_line(&rx, &mut seen, "wave 1/2: versioned 2.0.0 to a");
+    // The next wave's host dies while the canary's wave waits for runs.
+    b.child.kill().unwrap();
+    b.child.wait().unwrap();
+    let status = controller.wait().unwrap();
+    while let Ok(l) = rx.recv_timeout(Duration::from_secs(1)) {
+        seen.push_str(&l);
+        seen.push('\n');
+    }
+    assert_eq!(status.code(), Some(1), "{seen}");
+    assert!(
+        seen.contains("wave 2/2 failed: host b was lost (--on-lost stop)"),
+        "{seen}"
+    );
+    assert!(seen.contains("host a back on versioned 1.0.0"), "{seen}");
+    assert_eq!(active(&a, "versioned"), "1.0.0");
+    let _ = std::fs::remove_dir_all(&dir);
+}
