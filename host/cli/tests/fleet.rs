@@ -67,6 +67,17 @@ fn host(dir: &Path, fleet: &str, id: &str, profile: &str, gate: &Path) -> Server
     )
 }
 
+/// Hosts `(id, profile)` joined to `fleet` and gated by `gate`, once all are live.
+fn join(dir: &Path, fleet: &str, ids: &[(&str, &str)], gate: &Path) -> Vec<Server> {
+    let hosts = ids
+        .iter()
+        .map(|(id, profile)| host(dir, fleet, id, profile, gate))
+        .collect();
+    let ids: Vec<&str> = ids.iter().map(|(id, _)| *id).collect();
+    wait_joined(fleet, &ids);
+    hosts
+}
+
 /// `skillhost fleet ARGS --fleet URL`: (status, stdout, stderr).
 fn fleet(url: &str, args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
@@ -197,24 +208,19 @@ fn a_staged_rollout_reaches_six_hosts_of_both_profiles_with_every_run_on_one_ver
     let dir = scratch("waves");
     let nats = Nats::start("waves");
     let g = gate(&dir, None);
-    let ids = ["lh-1", "lh-2", "lh-3", "pr2-1", "pr2-2", "pr2-3"];
-    let hosts: Vec<Server> = ids
-        .iter()
-        .map(|id| {
-            host(
-                &dir,
-                &nats.url,
-                id,
-                if id.starts_with("pr2") {
-                    "pr2"
-                } else {
-                    "little-helper"
-                },
-                &g,
-            )
-        })
-        .collect();
-    wait_joined(&nats.url, &ids);
+    let hosts = join(
+        &dir,
+        &nats.url,
+        &[
+            ("lh-1", "little-helper"),
+            ("lh-2", "little-helper"),
+            ("lh-3", "little-helper"),
+            ("pr2-1", "pr2"),
+            ("pr2-2", "pr2"),
+            ("pr2-3", "pr2"),
+        ],
+        &g,
+    );
     publish(&nats.url, "versioned_v1");
     // The same bytes again: a no-op.
     let (code, out, _) = fleet(
@@ -337,24 +343,17 @@ fn a_version_that_fails_the_gate_on_one_profile_stops_at_its_first_wave_and_roll
     let dir = scratch("gate");
     let nats = Nats::start("gate");
     let g = gate(&dir, Some("little-helper"));
-    let ids = ["a-pr2", "b-pr2", "c-lh", "d-lh"];
-    let hosts: Vec<Server> = ids
-        .iter()
-        .map(|id| {
-            host(
-                &dir,
-                &nats.url,
-                id,
-                if id.ends_with("pr2") {
-                    "pr2"
-                } else {
-                    "little-helper"
-                },
-                &g,
-            )
-        })
-        .collect();
-    wait_joined(&nats.url, &ids);
+    let hosts = join(
+        &dir,
+        &nats.url,
+        &[
+            ("a-pr2", "pr2"),
+            ("b-pr2", "pr2"),
+            ("c-lh", "little-helper"),
+            ("d-lh", "little-helper"),
+        ],
+        &g,
+    );
     publish(&nats.url, "versioned_v1");
     publish(&nats.url, "versioned_v2");
     let (code, out) = rollout(
@@ -454,19 +453,17 @@ fn a_killed_host_is_reported_lost_a_killed_controller_is_resumed_and_both_conver
     let dir = scratch("faults");
     let nats = Nats::start("faults");
     let g = gate(&dir, None);
-    let ids = ["h1", "h2", "h3", "h4"];
-    let profile = |id: &str| {
-        if id == "h1" || id == "h3" {
-            "pr2"
-        } else {
-            "little-helper"
-        }
-    };
-    let mut hosts: Vec<Server> = ids
-        .iter()
-        .map(|id| host(&dir, &nats.url, id, profile(id), &g))
-        .collect();
-    wait_joined(&nats.url, &ids);
+    let mut hosts = join(
+        &dir,
+        &nats.url,
+        &[
+            ("h1", "pr2"),
+            ("h2", "little-helper"),
+            ("h3", "pr2"),
+            ("h4", "little-helper"),
+        ],
+        &g,
+    );
     on_version_1(&nats.url);
 
     // Each wave waits 3 s for runs that never come: time to kill things.
@@ -915,20 +912,17 @@ fn a_rollout_completes_when_a_node_of_a_three_node_cluster_is_killed_during_it()
         std::thread::sleep(Duration::from_millis(500));
     }
     let g = gate(&dir, None);
-    let ids = ["c1", "c2", "c3", "c4"];
-    let hosts: Vec<Server> = ids
-        .iter()
-        .map(|id| {
-            host(
-                &dir,
-                &cluster.urls,
-                id,
-                if *id < "c3" { "pr2" } else { "little-helper" },
-                &g,
-            )
-        })
-        .collect();
-    wait_joined(&cluster.urls, &ids);
+    let hosts = join(
+        &dir,
+        &cluster.urls,
+        &[
+            ("c1", "pr2"),
+            ("c2", "pr2"),
+            ("c3", "little-helper"),
+            ("c4", "little-helper"),
+        ],
+        &g,
+    );
     on_version_1(&cluster.urls);
 
     let mut controller = slow_rollout(&cluster.urls, "2");
