@@ -50,8 +50,9 @@ impl ConnArgs {
 #[derive(Subcommand)]
 pub enum Command {
     /// Create the fleet's buckets and streams (with --fleet-replicas copies each; 3 on
-    /// a 3-node cluster). Hosts never create them; any operator command does on first
-    /// use, this one does nothing else.
+    /// a 3-node cluster). Any fleet command or host creates missing ones on first use
+    /// (with one replica), but hosts with their own credentials may not: run this one
+    /// first. It does nothing else.
     Init,
     /// Write NATS users for a fleet into DIR: auth.conf (an `authorization` block to
     /// include in nats-server's configuration) and one NAME.creds per user (`USER:PASSWORD`,
