@@ -895,8 +895,6 @@ fn status_as(url: &str, creds: &Path) -> serde_json::Value {
 }
 
 #[test]
-#[ignore = "flaky (about half the runs): after a cluster node dies, a host's desired-state \
-            watch can keep timing out and its wave never activates; run with --ignored (issue 15)"]
 fn a_rollout_completes_when_a_node_of_a_three_node_cluster_is_killed_during_it() {
     let dir = scratch("cluster");
     let mut cluster = support::nats::Cluster::start("cluster", 3);

@@ -13,8 +13,8 @@ use crate::catalog;
 use crate::connect::{HEARTBEAT, events_subject};
 use crate::selector::Selector;
 use crate::status::{Applied, AppliedState, Desired, HostStatus, Member, Rule, now_ms};
+use crate::watch::Watch;
 use crate::{Fleet, FleetError, FleetOptions};
-use futures_util::StreamExt as _;
 use skillhost_registry::LoadOptions;
 use skillhost_service::{Event, Host};
 use std::collections::BTreeMap;
@@ -206,26 +206,37 @@ async fn session(
         .unwrap_or_else(|p| p.into_inner())
         .goals
         .clone();
-    let taker = crate::taker::take_goals(
-        host.clone(),
-        opts.id.clone(),
-        opts.labels.clone(),
-        fleet.clone(),
-        running,
-        log.clone(),
-    );
-    let taker_log = log.clone();
-    let taker = tokio::spawn(async move {
-        if let Err(e) = taker.await {
-            taker_log(format!(
-                "fleet: goal queue: {e} (goals wait until the next session)"
-            ));
-        }
-    });
+    let taker = {
+        let (host, id, labels, fleet, log) = (
+            host.clone(),
+            opts.id.clone(),
+            opts.labels.clone(),
+            fleet.clone(),
+            log.clone(),
+        );
+        // A failed pull (a leader changed, a node died) does not end the session:
+        // the taker starts again and takes the goals still queued.
+        tokio::spawn(async move {
+            loop {
+                let taken = crate::taker::take_goals(
+                    host.clone(),
+                    id.clone(),
+                    labels.clone(),
+                    fleet.clone(),
+                    running.clone(),
+                    log.clone(),
+                );
+                if let Err(e) = taken.await {
+                    log(format!("fleet: goal queue: {e}; taking goals again in a second"));
+                }
+                tokio::time::sleep(Duration::from_secs(1)).await;
+            }
+        })
+    };
     // The taker ends with the session (a new one starts with the next).
     let _taker = AbortOnDrop(taker);
-    let mut mine = Box::pin(watch(fleet, &opts.id, "own", &format!("{}.*", opts.id)).await?);
-    let mut rules = Box::pin(watch(fleet, &opts.id, "rules", "rule.>").await?);
+    let mut mine = Watch::start(fleet, &opts.id, "own", &format!("{}.*", opts.id)).await?;
+    let mut rules = Watch::start(fleet, &opts.id, "rules", "rule.>").await?;
     // Convergence also runs every heartbeat: a target whose component could not be
     // fetched is tried again.
     let mut tick = tokio::time::interval(HEARTBEAT);
@@ -239,7 +250,7 @@ async fn session(
                 return Ok(());
             }
             e = mine.next() => {
-                let (key, revision, value) = e.ok_or_else(|| FleetError::js("watching the desired state", "the watch ended"))??;
+                let Some((key, revision, value)) = recovering(e, fleet, log) else { continue };
                 let skill = key.split_once('.').map_or("", |(_, s)| s).to_string();
                 let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
                 match value.and_then(|v| serde_json::from_slice::<Desired>(&v).ok()) {
@@ -252,7 +263,7 @@ async fn session(
                 }
             }
             e = rules.next() => {
-                let (key, revision, value) = e.ok_or_else(|| FleetError::js("watching the rules", "the watch ended"))??;
+                let Some((key, revision, value)) = recovering(e, fleet, log) else { continue };
                 let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
                 match value.and_then(|v| serde_json::from_slice::<Rule>(&v).ok()) {
                     Some(r) => {
@@ -268,57 +279,19 @@ async fn session(
     }
 }
 
-/// The desired-state keys matching `keys` (`h1.*`, `rule.>`): each key's last value
-/// first, then every change — `(key, revision, None)` for a deletion. A consumer of
-/// our own rather than the client's key-value watch: a named consumer is created
-/// through an API subject that carries its filter, which the NATS permissions of a
-/// host can then limit to its own keys (see [`crate::auth`]).
-async fn watch(
+/// A watch's change, or `None` after logging the failure it is recovering from.
+fn recovering(
+    e: Result<crate::watch::Change, FleetError>,
     fleet: &Fleet,
-    id: &str,
-    what: &str,
-    keys: &str,
-) -> Result<
-    impl futures_util::Stream<Item = Result<(String, u64, Option<Vec<u8>>), FleetError>> + use<>,
-    FleetError,
-> {
-    use async_nats::jetstream::consumer::{DeliverPolicy, pull};
-    let context = "watching the desired state";
-    let stream = fleet
-        .js
-        .get_stream(format!("KV_{}", crate::connect::DESIRED))
-        .await
-        .map_err(|e| FleetError::js(context, e))?;
-    let prefix = format!("$KV.{}.", crate::connect::DESIRED);
-    let consumer = stream
-        .create_consumer(pull::OrderedConfig {
-            name: Some(format!("{id}-{what}-{}", now_ms())),
-            filter_subject: format!("{prefix}{keys}"),
-            deliver_policy: DeliverPolicy::LastPerSubject,
-            ..Default::default()
-        })
-        .await
-        .map_err(|e| FleetError::js(context, e))?;
-    let messages = consumer
-        .messages()
-        .await
-        .map_err(|e| FleetError::js(context, e))?;
-    Ok(messages.map(move |m| {
-        let m = m.map_err(|e| FleetError::js(context, e))?;
-        let key = m
-            .subject
-            .as_str()
-            .strip_prefix(&prefix)
-            .unwrap_or("")
-            .to_string();
-        let revision = m.info().map_or(0, |i| i.stream_sequence);
-        let deleted = m
-            .headers
-            .as_ref()
-            .and_then(|h| h.get("KV-Operation"))
-            .is_some_and(|op| op.as_str() == "DEL" || op.as_str() == "PURGE");
-        Ok((key, revision, (!deleted).then(|| m.payload.to_vec())))
-    }))
+    log: &Log,
+) -> Option<crate::watch::Change> {
+    e.inspect_err(|e| {
+        log(format!(
+            "fleet: {}; watching afresh from a new consumer",
+            fleet.explain_ref(e)
+        ))
+    })
+    .ok()
 }
 
 /// Puts this host's status into the hosts bucket.

@@ -31,6 +31,7 @@ pub mod selector;
 pub mod status;
 mod taker;
 pub mod view;
+mod watch;
 
 pub use connect::{Fleet, FleetOptions};
 pub use error::FleetError;
