@@ -227,7 +227,9 @@ async fn session(
                     log.clone(),
                 );
                 if let Err(e) = taken.await {
-                    log(format!("fleet: goal queue: {e}; taking goals again in a second"));
+                    log(format!(
+                        "fleet: goal queue: {e}; taking goals again in a second"
+                    ));
                 }
                 tokio::time::sleep(Duration::from_secs(1)).await;
             }

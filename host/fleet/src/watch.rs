@@ -74,7 +74,10 @@ impl Watch {
         match self.changes.recv().await {
             Some(r) => r,
             // The task ends only when its receiver is gone or it panicked.
-            None => Err(FleetError::js("watching the desired state", "the watch ended")),
+            None => Err(FleetError::js(
+                "watching the desired state",
+                "the watch ended",
+            )),
         }
     }
 }

@@ -2,7 +2,9 @@
 //! (`cargo bench -p skillhost-planning --bench pddl`, part of `cargo xtask bench`):
 //! solved/total, first-plan time, cost, and peak memory of kept states per size, for
 //! the published logistics domain as a file and for classic benchmark shapes. Pass
-//! `quick` for the small sizes only.
+//! `quick` for the small sizes only, `only=PREFIX` (repeatable) for the rows whose label
+//! starts with it, `first` to stop at each problem's first plan, `budget=SECONDS` for
+//! another budget than 5 s, `verbose` for each problem's numbers.
 
 #[path = "../tests/generators/mod.rs"]
 mod generators;
@@ -30,6 +32,9 @@ fn median(v: &mut [f64]) -> Option<f64> {
 }
 
 fn run(label: &str, tasks: Vec<generators::Generated>, budget: f64) {
+    if !selected(label) {
+        return;
+    }
     let mut row = Row {
         total: tasks.len(),
         ..Row::default()
@@ -40,9 +45,26 @@ fn run(label: &str, tasks: Vec<generators::Generated>, budget: f64) {
             .unwrap_or_else(|e| panic!("{label}: {e}"));
         let opts = Options {
             time_budget: Duration::from_secs_f64(budget),
+            first_only: std::env::args().any(|a| a == "first"),
             ..Options::default()
         };
-        if let Ok(found) = plan(&t.domain, &t.problem, &t.goal, &opts) {
+        let result = plan(&t.domain, &t.problem, &t.goal, &opts);
+        if let Err(e) = &result {
+            eprintln!("{label}: {e}");
+        }
+        if let Ok(found) = &result
+            && std::env::args().any(|a| a == "verbose")
+        {
+            eprintln!(
+                "{label}: {} steps, cost {}, {} states in {:.0} ms ({} ground actions)",
+                found.steps.len(),
+                found.cost,
+                found.expanded,
+                found.first_ms,
+                found.ground_actions
+            );
+        }
+        if let Ok(found) = result {
             validate(&t.domain, &t.problem, &t.goal, &found.steps)
                 .unwrap_or_else(|e| panic!("{label}: invalid plan: {e}"));
             row.solved += 1;
@@ -66,10 +88,20 @@ fn run(label: &str, tasks: Vec<generators::Generated>, budget: f64) {
     );
 }
 
+/// Whether `label` starts with one of the `only=PREFIX` arguments (all rows if none).
+fn selected(label: &str) -> bool {
+    let only: Vec<String> = std::env::args()
+        .filter_map(|a| a.strip_prefix("only=").map(str::to_string))
+        .collect();
+    only.is_empty() || only.iter().any(|p| label.starts_with(p.as_str()))
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
     let seeds = |n: u64| 1..=n;
-    let budget = 5.0;
+    let budget = std::env::args()
+        .find_map(|a| a.strip_prefix("budget=").and_then(|b| b.parse().ok()))
+        .unwrap_or(5.0);
     println!(
         "budget {budget} s per problem, 3 seeds per size; costs are medians of the first plan and of the best within the budget; memory: kept states (estimate)"
     );
@@ -79,7 +111,12 @@ fn main() {
     println!("|---|---|---|---|---|---|---|");
     let mut published = vec![(10, 3, 1, 1), (25, 5, 2, 2), (50, 8, 2, 2)];
     if !quick {
-        published.extend([(100, 15, 3, 3), (250, 25, 4, 4)]);
+        published.extend([
+            (100, 15, 3, 3),
+            (250, 25, 4, 4),
+            (500, 35, 5, 5),
+            (1000, 50, 6, 6),
+        ]);
     }
     for (b, s, w, f) in published {
         run(

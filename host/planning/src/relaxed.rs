@@ -27,7 +27,8 @@ const UNREACHED: u32 = u32::MAX;
 /// The relaxed problem over a set of variants, and scratch space to evaluate states.
 pub(crate) struct Relaxed<'a> {
     variants: &'a [Variant],
-    goal: &'a GCond,
+    /// What the estimates aim at (see [`Relaxed::set_goal`]).
+    goal: GCond,
     /// Dense ids of the facts the variants and the goal mention.
     ids: KeyMap<Key, u32>,
     pre: Vec<Vec<u32>>,
@@ -145,12 +146,7 @@ impl<'a> Relaxed<'a> {
             }
         }
         let total = base as usize + cmps.len();
-        let mut group_of = vec![Vec::new(); total];
-        for (g, facts) in groups.iter().enumerate() {
-            for f in facts {
-                group_of[*f as usize].push(g as u32);
-            }
-        }
+        let group_of = group_index(&groups, total);
         let negated = ids
             .iter()
             .filter(|(k, _)| *k & NEGATED != 0)
@@ -169,7 +165,7 @@ impl<'a> Relaxed<'a> {
         }
         Relaxed {
             variants,
-            goal,
+            goal: goal.clone(),
             ids,
             counter: vec![0; pre.len()],
             pre_len: pre.iter().map(|p| p.len() as u32).collect(),
@@ -191,20 +187,58 @@ impl<'a> Relaxed<'a> {
         }
     }
 
+    /// Aims the estimates at `goal`, a part of the goal the relaxation was built for
+    /// (its facts have ids already; the goal agenda plans towards growing parts).
+    pub(crate) fn set_goal(&mut self, goal: GCond) {
+        let groups: Vec<Vec<u32>> = goal_groups(&goal)
+            .into_iter()
+            .map(|g| {
+                g.into_iter()
+                    .filter_map(|k| self.ids.get(&k).copied())
+                    .collect()
+            })
+            .collect();
+        self.group_of = group_index(&groups, self.level.len());
+        self.group_done = vec![false; groups.len()];
+        self.groups = groups;
+        self.goal = goal;
+    }
+
+    /// For each of `parts` (conditions over the goal's facts), the first layer from `s`
+    /// at which the relaxation has every fact the part needs, `None` if it never does.
+    /// Aims the estimates at all of `parts` on the way.
+    pub(crate) fn part_levels(&mut self, s: &State, parts: &[GCond]) -> Vec<Option<u32>> {
+        self.set_goal(GCond::And(parts.to_vec()));
+        self.ignore_cmps = false;
+        self.layers(s);
+        parts
+            .iter()
+            .map(|c| {
+                let (mut need, mut penalty) = (Vec::new(), 0.0);
+                self.need(c, s, &mut need, &mut penalty).then(|| {
+                    need.iter()
+                        .map(|f| self.level[*f as usize])
+                        .max()
+                        .unwrap_or(0)
+                })
+            })
+            .collect()
+    }
+
     /// The estimate for `s`, or `None` when the goal is unreachable from it.
     pub(crate) fn estimate(&mut self, s: &State) -> Option<Estimate> {
         self.ignore_cmps = false;
         self.layers(s);
         let mut need = Vec::new();
         let mut penalty = 0.0;
-        if !self.need(self.goal, s, &mut need, &mut penalty) {
+        if !self.need(&self.goal, s, &mut need, &mut penalty) {
             if self.cmps.is_empty() {
                 return None;
             }
             self.ignore_cmps = true;
             self.layers(s);
             (need, penalty) = (Vec::new(), 0.0);
-            if !self.need(self.goal, s, &mut need, &mut penalty) {
+            if !self.need(&self.goal, s, &mut need, &mut penalty) {
                 return None;
             }
         }
@@ -457,6 +491,17 @@ fn goal_literals(c: &GCond, out: &mut Vec<Key>) {
         GCond::And(cs) | GCond::Or(cs) => cs.iter().for_each(|c| goal_literals(c, out)),
         _ => {}
     }
+}
+
+/// By fact (dense, `n` of them): the groups it is in.
+fn group_index(groups: &[Vec<u32>], n: usize) -> Vec<Vec<u32>> {
+    let mut group_of = vec![Vec::new(); n];
+    for (g, facts) in groups.iter().enumerate() {
+        for f in facts {
+            group_of[*f as usize].push(g as u32);
+        }
+    }
+    group_of
 }
 
 /// The goal's top-level parts, each as the literals that may satisfy it (see

@@ -23,8 +23,13 @@ use std::collections::BinaryHeap;
 use std::hash::{BuildHasher, BuildHasherDefault};
 use std::time::{Duration, Instant};
 
+mod hill;
+mod serial;
+
 /// The share of the budget the goal agenda may use before the search takes over.
 const AGENDA_SHARE: f64 = 0.8;
+/// The share of the budget enforced hill-climbing may use before the best-first passes.
+const CLIMB_SHARE: f64 = 0.5;
 /// Above this many items the whole-problem search is not started after an agenda plan
 /// (its grounding alone outgrows the budget: 250 boxes never got a plan from it).
 const SEARCH_ITEMS: usize = 200;
@@ -331,7 +336,34 @@ pub(crate) fn plan_with(
     let mut history: Vec<(f64, f64)> = seeded.map(|(c, _, ms)| vec![(ms, c)]).unwrap_or_default();
     let mut complete = false;
     let mut full = false;
+    // FF's order: enforced hill-climbing first (fast where the estimate leads the way),
+    // with at most half the budget; the complete passes after it.
+    // A goal of many conjuncts is climbed towards a few conjuncts at a time first.
+    if best.is_none() {
+        let half = started + opts.time_budget.mul_f64(CLIMB_SHARE);
+        let mut c = None;
+        if serial::conjunct_count(&goal) >= serial::AGENDA_CONJUNCTS {
+            c = Some(search.agenda(half, search.max_nodes)).filter(|c| c.plan.is_some());
+        }
+        let c = c.unwrap_or_else(|| {
+            let init = problem.init.clone();
+            search.climb(init, &goal, half, search.max_nodes)
+        });
+        expanded += c.expanded;
+        kept = kept.max(c.kept);
+        if let Some((cost, steps)) = c.plan {
+            let ms = started.elapsed().as_secs_f64() * 1e3;
+            if let Some(f) = &opts.on_better {
+                (f.0)(cost, ms);
+            }
+            history.push((ms, cost));
+            best = Some((cost, steps));
+        }
+    }
     for weight in [f64::INFINITY, 5.0, 2.0, 1.0, 0.0] {
+        if opts.first_only && best.is_some() {
+            break;
+        }
         let r = search.pass(weight, best.as_ref().map_or(f64::INFINITY, |b| b.0));
         expanded += r.expanded;
         kept = kept.max(r.kept);
@@ -488,21 +520,26 @@ impl Search<'_> {
         apply(parent, &changes)
     }
 
+    /// The plan step of variant `v` at `cost`.
+    fn step(&self, v: u32, cost: f64) -> PlanStep {
+        let var = &self.variants[v as usize];
+        let a = &self.domain.actions[var.action];
+        PlanStep {
+            skill: a.name.clone(),
+            args: a
+                .params
+                .iter()
+                .zip(&var.args)
+                .map(|((n, _), o)| (n.clone(), self.problem.objects[*o as usize].id.clone()))
+                .collect(),
+            cost,
+        }
+    }
+
     fn steps(&self, nodes: &[Node], mut i: usize) -> Vec<PlanStep> {
         let mut steps = Vec::new();
         while let Some((parent, v)) = nodes[i].parent {
-            let var = &self.variants[v as usize];
-            let a = &self.domain.actions[var.action];
-            steps.push(PlanStep {
-                skill: a.name.clone(),
-                args: a
-                    .params
-                    .iter()
-                    .zip(&var.args)
-                    .map(|((n, _), o)| (n.clone(), self.problem.objects[*o as usize].id.clone()))
-                    .collect(),
-                cost: nodes[i].g - nodes[parent as usize].g,
-            });
+            steps.push(self.step(v, nodes[i].g - nodes[parent as usize].g));
             i = parent as usize;
         }
         steps.reverse();

@@ -1,7 +1,7 @@
 //! PDDL as other generators write it: types declared in any order, any linear metric,
 //! and errors that speak PDDL — unknown objects, unsupported features by name.
 
-use skillhost_planning::{Metric, Options, plan, read_pddl};
+use skillhost_planning::{Metric, Options, Unsolvable, plan, read_pddl};
 
 mod generators;
 
@@ -139,16 +139,34 @@ fn unknown_objects_and_unsupported_features_are_named_in_pddl_terms() {
     }
 }
 
+/// One key, two doors: unsolvable, though the relaxation (which ignores that opening a
+/// door uses the key up) thinks otherwise; twelve switches make the search wide.
+const KEYS_DOMAIN: &str = "(define (domain keys) (:requirements :strips :negative-preconditions)
+  (:predicates (have-key) (opened ?d) (on ?s) (door ?d) (switch ?s))
+  (:action open :parameters (?d)
+    :precondition (and (door ?d) (have-key) (not (opened ?d)))
+    :effect (and (opened ?d) (not (have-key))))
+  (:action flip-on :parameters (?s) :precondition (and (switch ?s) (not (on ?s))) :effect (on ?s))
+  (:action flip-off :parameters (?s) :precondition (and (switch ?s) (on ?s)) :effect (not (on ?s))))";
+
 #[test]
 fn running_out_of_memory_is_reported_as_such_not_as_a_timeout_or_unsolvable() {
-    let t = read_pddl(
-        ("logistics.pddl", &logistics_domain()),
-        ("deliver.pddl", LOGISTICS_PROBLEM),
-    )
-    .unwrap();
+    let switches: Vec<String> = (1..=12).map(|i| format!("s{i}")).collect();
+    let problem = format!(
+        "(define (problem two-doors) (:domain keys) (:objects d1 d2 {})
+           (:init (have-key) (door d1) (door d2) {})
+           (:goal (and (opened d1) (opened d2))))",
+        switches.join(" "),
+        switches
+            .iter()
+            .map(|s| format!("(switch {s})"))
+            .collect::<String>()
+    );
+    let t = read_pddl(("keys.pddl", KEYS_DOMAIN), ("two-doors.pddl", &problem)).unwrap();
     let opts = |max_states: usize, max_memory: usize| Options {
         max_states,
         max_memory,
+        time_budget: std::time::Duration::from_secs(60),
         agenda_items: usize::MAX,
         ..Options::default()
     };
@@ -164,8 +182,12 @@ fn running_out_of_memory_is_reported_as_such_not_as_a_timeout_or_unsolvable() {
         e.to_string().starts_with("memory budget of 0 MiB reached"),
         "{e}"
     );
-    // With room, it solves.
-    assert!(plan(&t.domain, &t.problem, &t.goal, &opts(1 << 20, 2 << 30)).is_ok());
+    // With room, the search covers every state and proves there is no plan.
+    let e = plan(&t.domain, &t.problem, &t.goal, &opts(1 << 20, 2 << 30)).unwrap_err();
+    assert!(
+        matches!(e, Unsolvable::Exhausted { expanded } if expanded >= 1 << 12),
+        "{e}"
+    );
 }
 
 #[test]
