@@ -99,7 +99,7 @@ fn selected(label: &str) -> bool {
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
     let seeds = |n: u64| 1..=n;
-    let budget = std::env::args()
+    let budget: f64 = std::env::args()
         .find_map(|a| a.strip_prefix("budget=").and_then(|b| b.parse().ok()))
         .unwrap_or(5.0);
     println!(
@@ -119,8 +119,14 @@ fn main() {
         ]);
     }
     for (b, s, w, f) in published {
+        // The biggest need more than the default budget for a first plan.
+        let budget = match b {
+            500 => budget.max(20.0),
+            1000 => budget.max(60.0),
+            _ => budget,
+        };
         run(
-            &format!("published {b}/{s}/{w}/{f}"),
+            &format!("published {b}/{s}/{w}/{f} ({budget} s)"),
             seeds(3)
                 .map(|seed| generators::published(b, s, w, f, seed))
                 .collect(),

@@ -25,11 +25,12 @@ use std::time::{Duration, Instant};
 
 mod hill;
 mod serial;
+mod window;
 
 /// The share of the budget the goal agenda may use before the search takes over.
 const AGENDA_SHARE: f64 = 0.8;
 /// The share of the budget enforced hill-climbing may use before the best-first passes.
-const CLIMB_SHARE: f64 = 0.5;
+const CLIMB_SHARE: f64 = 0.8;
 /// Above this many items the whole-problem search is not started after an agenda plan
 /// (its grounding alone outgrows the budget: 250 boxes never got a plan from it).
 const SEARCH_ITEMS: usize = 200;
@@ -336,13 +337,25 @@ pub(crate) fn plan_with(
     let mut history: Vec<(f64, f64)> = seeded.map(|(c, _, ms)| vec![(ms, c)]).unwrap_or_default();
     let mut complete = false;
     let mut full = false;
+    // Each better plan: reported, kept in the history and as the best.
+    let mut found = |cost: f64, steps: Vec<PlanStep>, best: &mut Option<(f64, Vec<PlanStep>)>| {
+        let ms = started.elapsed().as_secs_f64() * 1e3;
+        if let Some(f) = &opts.on_better {
+            (f.0)(cost, ms);
+        }
+        history.push((ms, cost));
+        *best = Some((cost, steps));
+    };
     // FF's order: enforced hill-climbing first (fast where the estimate leads the way),
-    // with at most half the budget; the complete passes after it.
-    // A goal of many conjuncts is climbed towards a few conjuncts at a time first.
+    // with at most half the budget; the complete passes after it. A goal of many
+    // conjuncts is climbed to a few conjuncts at a time (the agenda); its plan is then
+    // improved window by window for half the time left, since a search of the whole
+    // problem rarely beats it.
     if best.is_none() {
         let half = started + opts.time_budget.mul_f64(CLIMB_SHARE);
         let mut c = None;
-        if serial::conjunct_count(&goal) >= serial::AGENDA_CONJUNCTS {
+        let many = serial::conjunct_count(&goal) >= serial::AGENDA_CONJUNCTS;
+        if many {
             c = Some(search.agenda(half, search.max_nodes)).filter(|c| c.plan.is_some());
         }
         let c = c.unwrap_or_else(|| {
@@ -351,32 +364,36 @@ pub(crate) fn plan_with(
         });
         expanded += c.expanded;
         kept = kept.max(c.kept);
-        if let Some((cost, steps)) = c.plan {
-            let ms = started.elapsed().as_secs_f64() * 1e3;
-            if let Some(f) = &opts.on_better {
-                (f.0)(cost, ms);
+        if let Some((cost, path)) = c.plan {
+            found(cost, search.steps(&path), &mut best);
+            if many && !opts.first_only {
+                let now = Instant::now();
+                let until = now + search.deadline.saturating_duration_since(now) / 2;
+                let mut better = |cost: f64, path: &Path| {
+                    let steps = path
+                        .iter()
+                        .map(|&(v, c)| step_of(domain, problem, &variants[v as usize], c))
+                        .collect();
+                    found(cost, steps, &mut best)
+                };
+                search.improve(path, until, &mut better);
             }
-            history.push((ms, cost));
-            best = Some((cost, steps));
         }
     }
     for weight in [f64::INFINITY, 5.0, 2.0, 1.0, 0.0] {
         if opts.first_only && best.is_some() {
             break;
         }
-        let r = search.pass(weight, best.as_ref().map_or(f64::INFINITY, |b| b.0));
+        let init = problem.init.clone();
+        let bound = best.as_ref().map_or(f64::INFINITY, |b| b.0);
+        let r = search.pass(init, &goal, weight, bound, search.max_nodes);
         expanded += r.expanded;
         kept = kept.max(r.kept);
         full |= r.full;
-        if let Some((cost, steps)) = r.plan
+        if let Some((cost, path)) = r.plan
             && best.as_ref().is_none_or(|(c, _)| cost < *c - 1e-9)
         {
-            let ms = started.elapsed().as_secs_f64() * 1e3;
-            if let Some(f) = &opts.on_better {
-                (f.0)(cost, ms);
-            }
-            history.push((ms, cost));
-            best = Some((cost, steps));
+            found(cost, search.steps(&path), &mut best);
         }
         if !r.complete || (opts.first_only && best.is_some()) {
             break;
@@ -417,6 +434,21 @@ pub(crate) fn plan_with(
             expanded,
             ms: total_ms,
         }),
+    }
+}
+
+/// The plan step of variant `var` at `cost`.
+fn step_of(domain: &Domain, problem: &Problem, var: &Variant, cost: f64) -> PlanStep {
+    let a = &domain.actions[var.action];
+    PlanStep {
+        skill: a.name.clone(),
+        args: a
+            .params
+            .iter()
+            .zip(&var.args)
+            .map(|((n, _), o)| (n.clone(), problem.objects[*o as usize].id.clone()))
+            .collect(),
+        cost,
     }
 }
 
@@ -474,7 +506,7 @@ struct Node {
 
 /// What one search pass found.
 struct Pass {
-    plan: Option<(f64, Vec<PlanStep>)>,
+    plan: Option<(f64, Path)>,
     expanded: usize,
     /// States kept at the end.
     kept: usize,
@@ -483,6 +515,9 @@ struct Pass {
     /// It stopped because it kept as many states as the memory budget allows.
     full: bool,
 }
+
+/// A plan as the search holds it: (variant, its cost) per step.
+type Path = Vec<(u32, f64)>;
 
 /// A state with how it was reached: (state, (parent node, variant), g).
 type Reached = (State, Option<(u32, u32)>, f64);
@@ -522,28 +557,29 @@ impl Search<'_> {
 
     /// The plan step of variant `v` at `cost`.
     fn step(&self, v: u32, cost: f64) -> PlanStep {
-        let var = &self.variants[v as usize];
-        let a = &self.domain.actions[var.action];
-        PlanStep {
-            skill: a.name.clone(),
-            args: a
-                .params
-                .iter()
-                .zip(&var.args)
-                .map(|((n, _), o)| (n.clone(), self.problem.objects[*o as usize].id.clone()))
-                .collect(),
-            cost,
-        }
+        step_of(self.domain, self.problem, &self.variants[v as usize], cost)
     }
 
-    fn steps(&self, nodes: &[Node], mut i: usize) -> Vec<PlanStep> {
-        let mut steps = Vec::new();
+    /// The path to node `i`.
+    fn path(&self, nodes: &[Node], mut i: usize) -> Path {
+        let mut path = Vec::new();
         while let Some((parent, v)) = nodes[i].parent {
-            steps.push(self.step(v, nodes[i].g - nodes[parent as usize].g));
+            path.push((v, nodes[i].g - nodes[parent as usize].g));
             i = parent as usize;
         }
-        steps.reverse();
-        steps
+        path.reverse();
+        path
+    }
+
+    /// The plan steps of `path`.
+    fn steps(&self, path: &Path) -> Vec<PlanStep> {
+        path.iter().map(|&(v, c)| self.step(v, c)).collect()
+    }
+
+    /// What variant `v` costs in `s` (1 where its cost is not a number ≥ 0).
+    fn step_cost(&self, s: &State, v: u32) -> f64 {
+        let c = self.variants[v as usize].cost.value(s);
+        if c.is_finite() && c >= 0.0 { c } else { 1.0 }
     }
 
     /// One best-first pass on g + weight·h (weight ∞: h alone; weight 0: uniform
@@ -552,7 +588,14 @@ impl Search<'_> {
     /// The greedy pass also favours the heuristic's preferred actions: they go to a
     /// second queue, taken from in turn and 1000 times in a row after each new best
     /// estimate (as in Fast Downward's lazy greedy search).
-    fn pass(&mut self, weight: f64, bound: f64) -> Pass {
+    fn pass(
+        &mut self,
+        from: State,
+        goal: &GCond,
+        weight: f64,
+        bound: f64,
+        max_nodes: usize,
+    ) -> Pass {
         let greedy = weight.is_infinite();
         let priority = |g: f64, h: f64| if greedy { h } else { g + weight * h }.to_bits();
         let hasher = BuildHasherDefault::<KeyHasher>::default();
@@ -563,7 +606,7 @@ impl Search<'_> {
         let (mut boost, mut turn, mut best_h) = (0u32, false, f64::INFINITY);
         let mut expanded = 0;
         // The initial state, before anything is queued: (state, parent link, g).
-        let mut pending: Option<Reached> = Some((self.problem.init.clone(), None, 0.0));
+        let mut pending: Option<Reached> = Some((from, None, 0.0));
         loop {
             let (state, parent, g) = match pending.take() {
                 Some(p) => p,
@@ -589,13 +632,13 @@ impl Search<'_> {
                     (self.successor(&nodes[p as usize].state, v), Some((p, v)), g)
                 }
             };
-            if Instant::now() > self.deadline || nodes.len() >= self.max_nodes {
+            if Instant::now() > self.deadline || nodes.len() >= max_nodes {
                 return Pass {
                     plan: None,
                     expanded,
                     kept: nodes.len(),
                     complete: false,
-                    full: nodes.len() >= self.max_nodes,
+                    full: nodes.len() >= max_nodes,
                 };
             }
             let fingerprint = hasher.hash_one(&state);
@@ -608,12 +651,12 @@ impl Search<'_> {
             let i = nodes.len() as u32;
             seen.insert(fingerprint, i);
             expanded += 1;
-            let at_goal = self.goal.holds(&state);
+            let at_goal = goal.holds(&state);
             nodes.push(Node { state, parent, g });
             let state = &nodes[i as usize].state;
             if at_goal {
                 return Pass {
-                    plan: Some((g, self.steps(&nodes, i as usize))),
+                    plan: Some((g, self.path(&nodes, i as usize))),
                     expanded,
                     kept: nodes.len(),
                     complete: true,
@@ -633,8 +676,7 @@ impl Search<'_> {
                 boost += 1000;
             }
             for v in self.triggers.applicable(self.variants, state) {
-                let c = self.variants[v as usize].cost.value(state);
-                let gn = g + if c.is_finite() && c >= 0.0 { c } else { 1.0 };
+                let gn = g + self.step_cost(state, v);
                 if gn >= bound - 1e-9 {
                     continue;
                 }

@@ -7,7 +7,7 @@
 //! its share of the budget, the climb gives up and the planner falls back to its
 //! complete best-first passes.
 
-use super::{PlanStep, Search};
+use super::{Path, Search};
 use crate::ground::GCond;
 use crate::hash::{KeyHasher, KeyMap};
 use crate::state::State;
@@ -17,7 +17,7 @@ use std::time::Instant;
 /// What a climb found.
 pub(super) struct Climb {
     /// The plan and its cost, if it reached the goal.
-    pub plan: Option<(f64, Vec<PlanStep>)>,
+    pub plan: Option<(f64, Path)>,
     /// States evaluated.
     pub expanded: usize,
     /// Most states one breadth-first search kept.
@@ -63,7 +63,7 @@ impl Search<'_> {
             return out;
         };
         let (mut h, mut helpful) = (e.h, ordered(e.preferred));
-        let mut steps: Vec<PlanStep> = Vec::new();
+        let mut steps: Path = Vec::new();
         let mut g = 0.0;
         loop {
             if goal.holds(&state) {
@@ -94,8 +94,7 @@ impl Search<'_> {
                     if !self.variants[v as usize].pre.holds(parent) {
                         continue;
                     }
-                    let c = self.variants[v as usize].cost.value(parent);
-                    let c = if c.is_finite() && c >= 0.0 { c } else { 1.0 };
+                    let c = self.step_cost(parent, v);
                     let s = self.successor(parent, v);
                     let fingerprint = hasher.hash_one(&s);
                     if let Some(&j) = seen.get(&fingerprint)
@@ -137,7 +136,7 @@ impl Search<'_> {
             }
             for (v, c) in path.into_iter().rev() {
                 g += c;
-                steps.push(self.step(v, c));
+                steps.push((v, c));
             }
             (state, h, helpful) = (s, h2, helpful2);
         }

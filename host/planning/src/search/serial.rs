@@ -15,7 +15,7 @@ use std::time::Instant;
 /// Goals with at least this many conjuncts go through the agenda.
 pub(super) const AGENDA_CONJUNCTS: usize = 24;
 /// Conjuncts added per stage.
-const STAGE: usize = 1;
+const STAGE: usize = 4;
 
 /// The goal's conjuncts (nested conjunctions flattened).
 fn conjuncts(goal: &GCond, out: &mut Vec<GCond>) {
@@ -60,10 +60,11 @@ impl Search<'_> {
             }
             let mut next: Vec<usize> = order.into_iter().take(STAGE).collect();
             next.sort_unstable_by(|a, b| b.cmp(a));
-            for i in next {
-                reached.push(remaining.swap_remove(i));
-            }
-            let stage = GCond::And(reached.clone());
+            let added: Vec<GCond> = next.into_iter().map(|i| remaining.swap_remove(i)).collect();
+            // The new conjuncts first: checking the stage's goal in a state then
+            // usually stops at the first of them.
+            let stage = GCond::And(added.iter().chain(&reached).cloned().collect());
+            reached.extend(added);
             self.relaxed.set_goal(stage.clone());
             let c = self.climb(state.clone(), &stage, deadline, max_nodes);
             out.expanded += c.expanded;
