@@ -1,6 +1,10 @@
 //! A host's watch on its keys of the desired-state bucket, kept up across the death
 //! of the NATS server that holds it.
 //!
+//! A consumer of our own rather than the client's key-value watch: a named consumer
+//! is created through an API subject that carries its filter, which the NATS
+//! permissions of a host can then limit to its own keys (see [`crate::auth`]).
+//!
 //! The client's ordered consumer is not used: it notices a dead consumer only after
 //! two missed 15 s heartbeats and then retries its re-creation silently forever, so a
 //! host whose consumer lived on a killed cluster node could sit for a minute without

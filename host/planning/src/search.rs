@@ -1,6 +1,9 @@
-//! The planner: forward search over ground actions (see `ground`), anytime. A greedy
-//! best-first search guided by the relaxed-plan heuristic and its preferred actions
-//! (see `relaxed`) finds a first plan fast; weighted A* passes with falling weights
+//! The planner: forward search over ground actions (see `ground`), anytime. Enforced
+//! hill-climbing with the relaxed plan's helpful actions (see `relaxed` and `hill`) —
+//! for a goal of many conjuncts, a few conjuncts at a time (`serial`), its plan then
+//! improved window by window (`window`) — looks for a first plan; when it finds none,
+//! a greedy best-first search guided by the same heuristic and its preferred actions
+//! does; weighted A* passes with falling weights
 //! (5, 2, 1) look for cheaper ones, and a uniform-cost pass proves the best optimal —
 //! each pass pruned by the best cost so far, all within one time budget.
 //!
@@ -347,20 +350,20 @@ pub(crate) fn plan_with(
         *best = Some((cost, steps));
     };
     // FF's order: enforced hill-climbing first (fast where the estimate leads the way),
-    // with at most half the budget; the complete passes after it. A goal of many
+    // with most of the budget (CLIMB_SHARE); the complete passes after it. A goal of many
     // conjuncts is climbed to a few conjuncts at a time (the agenda); its plan is then
     // improved window by window for half the time left, since a search of the whole
     // problem rarely beats it.
     if best.is_none() {
-        let half = started + opts.time_budget.mul_f64(CLIMB_SHARE);
+        let climb_until = started + opts.time_budget.mul_f64(CLIMB_SHARE);
         let mut c = None;
         let many = serial::conjunct_count(&goal) >= serial::AGENDA_CONJUNCTS;
         if many {
-            c = Some(search.agenda(half, search.max_nodes)).filter(|c| c.plan.is_some());
+            c = Some(search.agenda(climb_until, search.max_nodes)).filter(|c| c.plan.is_some());
         }
         let c = c.unwrap_or_else(|| {
             let init = problem.init.clone();
-            search.climb(init, &goal, half, search.max_nodes)
+            search.climb(init, &goal, climb_until, search.max_nodes)
         });
         expanded += c.expanded;
         kept = kept.max(c.kept);
