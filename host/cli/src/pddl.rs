@@ -42,7 +42,8 @@ pub struct SolveArgs {
     /// Stop at the first plan found (no search for cheaper ones).
     #[arg(long)]
     first: bool,
-    /// Memory budget for the states the search keeps [MiB]; reaching it ends the search
+    /// Memory budget of a search pass — its packed states, queues and table of seen
+    /// states [MiB]; reaching it ends the search
     /// with "memory budget of N MiB reached" (not a time-out, not a proof that there is
     /// no plan).
     #[arg(long, value_name = "MIB", default_value_t = 2048, value_parser = clap::value_parser!(u64).range(1..=1 << 20))]

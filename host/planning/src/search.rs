@@ -27,6 +27,7 @@ use std::hash::{BuildHasher, BuildHasherDefault};
 use std::time::{Duration, Instant};
 
 mod hill;
+mod packed;
 mod serial;
 mod window;
 
@@ -45,7 +46,8 @@ pub struct Options {
     pub time_budget: Duration,
     /// Most states kept (expanded states are kept, to build their successors from).
     pub max_states: usize,
-    /// Most memory for kept states [bytes] (estimated from the initial state's size).
+    /// Most memory for a search pass [bytes]: its kept states (packed), its queues and
+    /// its table of seen states, as estimated from their sizes.
     pub max_memory: usize,
     /// Stop at the first plan (no improvement passes).
     pub first_only: bool,
@@ -119,8 +121,8 @@ pub struct Plan {
     pub history: Vec<(f64, f64)>,
     /// Ground actions (variants) the search chose from.
     pub ground_actions: usize,
-    /// Most states one search pass kept at a time, and their estimated size [bytes]
-    /// (the initial state's size times the count).
+    /// Most states one search pass kept at a time, and the most memory one pass used
+    /// [bytes], estimated as for [`Options::max_memory`].
     pub kept_states: (usize, usize),
     /// States expanded.
     pub expanded: usize,
@@ -323,7 +325,15 @@ pub(crate) fn plan_with(
             })
         });
     }
-    let state_bytes = 64 + problem.init.facts.len() * 16 + problem.init.nums.len() * 24;
+    // Kept states are packed over the facts that can hold (see `packed`).
+    let packer = packed::Packer::new(
+        &problem.init,
+        variants
+            .iter()
+            .flat_map(|v| v.adds.iter().copied())
+            .filter(|k| k & crate::ground::NEGATED == 0),
+    );
+    let state_bytes = packer.bytes_per_state();
     let mut search = Search {
         domain,
         problem,
@@ -333,9 +343,14 @@ pub(crate) fn plan_with(
         goal: &goal,
         deadline: started + opts.time_budget,
         max_nodes: opts.max_states.min(opts.max_memory / state_bytes).max(1),
+        max_memory: opts.max_memory,
+        state_bytes,
+        packer,
     };
     let mut expanded = 0;
     let mut kept = 0;
+    let mut peak_bytes = 0;
+    let mut memory_full = false;
     let mut best: Option<(f64, Vec<PlanStep>)> = seeded.as_ref().map(|(c, s, _)| (*c, s.clone()));
     let mut history: Vec<(f64, f64)> = seeded.map(|(c, _, ms)| vec![(ms, c)]).unwrap_or_default();
     let mut complete = false;
@@ -392,7 +407,9 @@ pub(crate) fn plan_with(
         let r = search.pass(init, &goal, weight, bound, search.max_nodes);
         expanded += r.expanded;
         kept = kept.max(r.kept);
+        peak_bytes = peak_bytes.max(r.bytes);
         full |= r.full;
+        memory_full |= r.memory_full;
         if let Some((cost, path)) = r.plan
             && best.as_ref().is_none_or(|(c, _)| cost < *c - 1e-9)
         {
@@ -417,13 +434,13 @@ pub(crate) fn plan_with(
             first_ms: history[0].0,
             history,
             ground_actions: variants.len(),
-            kept_states: (kept, kept * state_bytes),
+            kept_states: (kept, peak_bytes.max(kept * state_bytes)),
             expanded,
             total_ms,
         }),
         None if complete => Err(Unsolvable::Exhausted { expanded }),
         None if full => Err(Unsolvable::Memory {
-            limit: if search.max_nodes == opts.max_states {
+            limit: if !memory_full {
                 format!("state limit of {} states", opts.max_states)
             } else {
                 format!("memory budget of {} MiB", opts.max_memory >> 20)
@@ -501,7 +518,7 @@ impl Triggers {
 
 /// An expanded state.
 struct Node {
-    state: State,
+    state: packed::Packed,
     /// (parent node, variant) — `None` for the initial state.
     parent: Option<(u32, u32)>,
     g: f64,
@@ -517,6 +534,10 @@ struct Pass {
     complete: bool,
     /// It stopped because it kept as many states as the memory budget allows.
     full: bool,
+    /// ... and because of the memory budget, not of the state limit.
+    memory_full: bool,
+    /// Its estimated memory when it ended [bytes].
+    bytes: usize,
 }
 
 /// A plan as the search holds it: (variant, its cost) per step.
@@ -538,6 +559,12 @@ struct Search<'a> {
     goal: &'a GCond,
     deadline: Instant,
     max_nodes: usize,
+    /// The memory budget of a pass [bytes] (see [`Options::max_memory`]).
+    max_memory: usize,
+    /// Bytes per kept state.
+    state_bytes: usize,
+    /// The layout of kept states.
+    packer: packed::Packer,
 }
 
 impl Search<'_> {
@@ -577,6 +604,14 @@ impl Search<'_> {
     /// The plan steps of `path`.
     fn steps(&self, path: &Path) -> Vec<PlanStep> {
         path.iter().map(|&(v, c)| self.step(v, c)).collect()
+    }
+
+    /// A pass's estimated memory with `nodes` kept states, `queued` queue entries and
+    /// `seen` entries in its table of seen states.
+    fn bytes(&self, nodes: usize, queued: usize, seen: usize) -> usize {
+        nodes * self.state_bytes
+            + queued * std::mem::size_of::<Entry>()
+            + seen * (std::mem::size_of::<(u64, u32)>() + 8)
     }
 
     /// What variant `v` costs in `s` (1 where its cost is not a number ≥ 0).
@@ -629,24 +664,32 @@ impl Search<'_> {
                             kept: nodes.len(),
                             complete: true,
                             full: false,
+                            memory_full: false,
+                            bytes: self.bytes(nodes.len(), 0, seen.len()),
                         };
                     };
                     let g = f64::from_bits(g);
-                    (self.successor(&nodes[p as usize].state, v), Some((p, v)), g)
+                    let parent = self.packer.unpack(&nodes[p as usize].state);
+                    (self.successor(&parent, v), Some((p, v)), g)
                 }
             };
-            if Instant::now() > self.deadline || nodes.len() >= max_nodes {
+            let bytes = self.bytes(nodes.len(), open.len() + open_pref.len(), seen.len());
+            let memory_full = bytes >= self.max_memory;
+            if Instant::now() > self.deadline || nodes.len() >= max_nodes || memory_full {
                 return Pass {
                     plan: None,
                     expanded,
                     kept: nodes.len(),
                     complete: false,
-                    full: nodes.len() >= max_nodes,
+                    full: nodes.len() >= max_nodes || memory_full,
+                    memory_full,
+                    bytes,
                 };
             }
-            let fingerprint = hasher.hash_one(&state);
+            let packed = self.packer.pack(&state);
+            let fingerprint = hasher.hash_one(&packed);
             if let Some(&j) = seen.get(&fingerprint)
-                && nodes[j as usize].state == state
+                && nodes[j as usize].state == packed
                 && nodes[j as usize].g <= g + 1e-9
             {
                 continue;
@@ -655,8 +698,12 @@ impl Search<'_> {
             seen.insert(fingerprint, i);
             expanded += 1;
             let at_goal = goal.holds(&state);
-            nodes.push(Node { state, parent, g });
-            let state = &nodes[i as usize].state;
+            nodes.push(Node {
+                state: packed,
+                parent,
+                g,
+            });
+            let state = &state;
             if at_goal {
                 return Pass {
                     plan: Some((g, self.path(&nodes, i as usize))),
@@ -664,6 +711,8 @@ impl Search<'_> {
                     kept: nodes.len(),
                     complete: true,
                     full: false,
+                    memory_full: false,
+                    bytes: self.bytes(nodes.len(), open.len() + open_pref.len(), seen.len()),
                 };
             }
             let (h, preferred) = if weight == 0.0 {
