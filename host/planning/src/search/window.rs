@@ -1,10 +1,11 @@
 //! Plan-space improvement for the rest of the budget, where a search of the whole
 //! problem is hopeless (hundreds of conjuncts): windowed re-planning. A window of the
 //! plan (a few consecutive steps) is replaced by a cheaper way from the state before it
-//! to a state with every fact the state after it has, found by a small greedy
-//! search pruned by the window's cost; the plan with the new window is checked from the start (every precondition,
-//! then the goal) before it is kept. Windows slide over the plan and grow when a round
-//! finds nothing better; each better plan is reported as it comes.
+//! to a state with every fact the state after it has, found by a small greedy search
+//! pruned by the window's cost; the plan with the new window is checked from the start
+//! (every precondition, then the goal) before it is kept. Windows slide over the plan
+//! and grow when a round finds nothing better; each better plan is reported as it
+//! comes.
 
 use super::{Path, Search};
 use crate::ground::GCond;
