@@ -11,18 +11,17 @@
 //! 4. Goal dispatch: submitted → taken by a host, for a goal that already holds.
 
 // The tests' helpers (they allow their own unused parts).
+#[path = "../tests/support/fleet_cli.rs"]
+mod fleet_cli;
 #[path = "../tests/support/nats.rs"]
 mod nats;
 
+use fleet_cli::{fleet, live_hosts as live};
+use skillhost_tests::plugin;
+
 use std::io::{BufRead, BufReader};
-use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn plugin(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../target/wasm32-wasip2/guest/{name}.wasm"))
-}
 
 struct Hosts(Vec<Child>);
 
@@ -33,30 +32,6 @@ impl Drop for Hosts {
             let _ = c.wait();
         }
     }
-}
-
-/// `skillhost fleet ARGS`: (success, stdout, stderr).
-fn fleet(url: &str, args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
-        .arg("fleet")
-        .args(args)
-        .args(["--fleet", url])
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn live(url: &str) -> usize {
-    let (ok, out, _) = fleet(url, &["status", "--json"]);
-    if !ok {
-        return 0;
-    }
-    let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_default();
-    v["hosts"].as_array().map_or(0, Vec::len)
 }
 
 /// `fleet rollout ARGS`, with the time from its start to each line of its output.
@@ -168,8 +143,8 @@ fn main() {
             }
             let joined = started.elapsed().as_secs_f64();
             for v in ["versioned_v1", "versioned_v2"] {
-                let (ok, out, err) = fleet(&url, &["publish", plugin(v).to_str().unwrap()]);
-                assert!(ok, "{out}{err}");
+                let (code, out, err) = fleet(&url, &["publish", plugin(v).to_str().unwrap()]);
+                assert_eq!(code, 0, "{out}{err}");
             }
             let (ok, lines) = timed_rollout(
                 &url,
@@ -230,8 +205,9 @@ fn main() {
                 // Goal dispatch: a goal that already holds, so the run is empty.
                 let mut waits = Vec::new();
                 for _ in 0..10 {
-                    let (ok, out, err) = fleet(&url, &["goal", "submit", "(hand-empty)", "--wait"]);
-                    assert!(ok, "{out}{err}");
+                    let (code, out, err) =
+                        fleet(&url, &["goal", "submit", "(hand-empty)", "--wait"]);
+                    assert_eq!(code, 0, "{out}{err}");
                 }
                 let (_, out, _) = fleet(&url, &["goals", "--json"]);
                 let goals: serde_json::Value = serde_json::from_str(&out).unwrap();

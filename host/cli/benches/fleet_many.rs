@@ -5,8 +5,13 @@
 //! and one compile cache, against one nats-server. Measures the time from `skillhost
 //! fleet rollout` to every host active, gate off (`SKILLHOST_BENCH_MANY=500`).
 
+#[path = "../tests/support/fleet_cli.rs"]
+mod fleet_cli;
 #[path = "../tests/support/nats.rs"]
 mod nats;
+
+use fleet_cli::{fleet, live_hosts};
+use skillhost_tests::plugin;
 
 use skillhost_fleet::FleetOptions;
 use skillhost_fleet::agent::{AgentOptions, spawn};
@@ -14,14 +19,8 @@ use skillhost_runtime::{CompileCache, Context, ImportPolicy, Runtime, RuntimeCon
 use skillhost_service::{Host, HostOptions};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use std::path::Path;
-use std::process::Command;
 use std::sync::{Arc, Mutex, RwLock};
 use std::time::{Duration, Instant};
-
-fn plugin(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join(format!("../../target/wasm32-wasip2/guest/{name}.wasm"))
-}
 
 fn cell(profile: &Arc<Profile>, scenario: &Scenario, seed: u64) -> Context {
     Context {
@@ -29,20 +28,6 @@ fn cell(profile: &Arc<Profile>, scenario: &Scenario, seed: u64) -> Context {
         robot: Arc::new(Mutex::new(SimRobot::new(profile.clone(), scenario, seed))),
         cancel: Default::default(),
     }
-}
-
-/// `skillhost fleet ARGS`: (success, stdout + stderr).
-fn fleet(url: &str, args: &[&str]) -> (bool, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
-        .arg("fleet")
-        .args(args)
-        .args(["--fleet", url])
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr),
-    )
 }
 
 fn rss_mib() -> f64 {
@@ -130,15 +115,7 @@ fn run(n: usize, rt: &Arc<Runtime>, cache: &CompileCache, gate: Option<&Path>) {
     let created = t.elapsed().as_secs_f64();
     let deadline = Instant::now() + Duration::from_secs(600);
     loop {
-        let (ok, out) = fleet(&server.url, &["status", "--json"]);
-        let live = if ok {
-            serde_json::from_str::<serde_json::Value>(&out)
-                .ok()
-                .and_then(|v| v["hosts"].as_array().map(Vec::len))
-                .unwrap_or(0)
-        } else {
-            0
-        };
+        let live = live_hosts(&server.url);
         if live >= n {
             break;
         }
@@ -147,13 +124,13 @@ fn run(n: usize, rt: &Arc<Runtime>, cache: &CompileCache, gate: Option<&Path>) {
     }
     let joined = t.elapsed().as_secs_f64();
     for v in ["versioned_v1", "versioned_v2"] {
-        let (ok, out) = fleet(&server.url, &["publish", plugin(v).to_str().unwrap()]);
-        assert!(ok, "{out}");
+        let (code, out, err) = fleet(&server.url, &["publish", plugin(v).to_str().unwrap()]);
+        assert_eq!(code, 0, "{out}{err}");
     }
     let mut times = Vec::new();
     for v in ["1.0.0", "2.0.0"] {
         let t = Instant::now();
-        let (ok, out) = fleet(
+        let (code, out, err) = fleet(
             &server.url,
             &[
                 "rollout",
@@ -164,7 +141,7 @@ fn run(n: usize, rt: &Arc<Runtime>, cache: &CompileCache, gate: Option<&Path>) {
                 "100%",
             ],
         );
-        assert!(ok, "{out}");
+        assert_eq!(code, 0, "{out}{err}");
         times.push(t.elapsed().as_secs_f64());
         let active = hosts
             .iter()

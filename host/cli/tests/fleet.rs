@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
+use support::fleet_cli::fleet;
 use support::nats::{Nats, Proxy};
 use support::{Server, active, agent, call, serve_logged, wait_run};
 
@@ -76,22 +77,6 @@ fn join(dir: &Path, fleet: &str, ids: &[(&str, &str)], gate: &Path) -> Vec<Serve
     let ids: Vec<&str> = ids.iter().map(|(id, _)| *id).collect();
     wait_joined(fleet, &ids);
     hosts
-}
-
-/// `skillhost fleet ARGS --fleet URL`: (status, stdout, stderr).
-fn fleet(url: &str, args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
-        .arg("fleet")
-        .args(args)
-        .args(["--fleet", url])
-        .output()
-        .unwrap();
-    let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
-    (
-        out.status.code().unwrap_or(-1),
-        text(&out.stdout),
-        text(&out.stderr),
-    )
 }
 
 /// `fleet status --json`.
@@ -175,27 +160,22 @@ fn on_version_1(url: &str) {
     assert_eq!(code, 0, "{out}");
 }
 
-/// A controller rolling version 2 out in three waves, each waiting `runs_timeout` s
-/// for runs that never come (time to kill things); its stdout is piped.
-fn slow_rollout(url: &str, runs_timeout: &str) -> std::process::Child {
+/// A controller rolling version 2 out, a canary first and then `waves`, each waiting
+/// `runs_timeout` s for runs that never come (time to kill things), with `extra`
+/// options; its stdout is piped.
+fn slow_rollout(url: &str, waves: &str, runs_timeout: &str, extra: &[&str]) -> std::process::Child {
     Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["fleet", "rollout", "versioned@2.0.0", "--canary", "1"])
         .args([
-            "fleet",
-            "rollout",
-            "versioned@2.0.0",
-            "--canary",
-            "1",
             "--waves",
-            "50%,100%",
-        ])
-        .args([
+            waves,
             "--wait-runs",
             "1",
             "--runs-timeout",
             runs_timeout,
-            "--fleet",
-            url,
         ])
+        .args(extra)
+        .args(["--fleet", url])
         .stdout(Stdio::piped())
         .spawn()
         .unwrap()
@@ -467,7 +447,7 @@ fn a_killed_host_is_reported_lost_a_killed_controller_is_resumed_and_both_conver
     on_version_1(&nats.url);
 
     // Each wave waits 3 s for runs that never come: time to kill things.
-    let mut controller = slow_rollout(&nats.url, "3");
+    let mut controller = slow_rollout(&nats.url, "50%,100%", "3", &[]);
     let rx = lines_of(&mut controller);
     let mut seen = String::new();
     let first = wait_line(&rx, &mut seen, "rollout ");
@@ -925,7 +905,7 @@ fn a_rollout_completes_when_a_node_of_a_three_node_cluster_is_killed_during_it()
     );
     on_version_1(&cluster.urls);
 
-    let mut controller = slow_rollout(&cluster.urls, "2");
+    let mut controller = slow_rollout(&cluster.urls, "50%,100%", "2", &[]);
     let rx = lines_of(&mut controller);
     let mut seen = String::new();
     wait_line(&rx, &mut seen, "wave 1/3: healthy");
@@ -1035,29 +1015,7 @@ fn with_on_lost_stop_a_host_lost_during_its_wave_rolls_the_rollout_back() {
     let mut b = host(&dir, &nats.url, "b", "little-helper", &g);
     wait_joined(&nats.url, &["a", "b"]);
     on_version_1(&nats.url);
-    let mut controller = Command::new(env!("CARGO_BIN_EXE_skillhost"))
-        .args([
-            "fleet",
-            "rollout",
-            "versioned@2.0.0",
-            "--canary",
-            "1",
-            "--waves",
-            "100%",
-        ])
-        .args([
-            "--wait-runs",
-            "1",
-            "--runs-timeout",
-            "3",
-            "--on-lost",
-            "stop",
-            "--fleet",
-            &nats.url,
-        ])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut controller = slow_rollout(&nats.url, "100%", "3", &["--on-lost", "stop"]);
     let rx = lines_of(&mut controller);
     let mut seen = String::new();
     wait_line(&rx, &mut seen, "wave 1/2: versioned 2.0.0 to a");

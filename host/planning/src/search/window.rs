@@ -42,15 +42,15 @@ impl Search<'_> {
     }
 
     /// Improves `path` window by window until `deadline`; `better` is told of each
-    /// cheaper plan. Returns the cheapest plan found (the given one if none is cheaper).
+    /// cheaper plan as it is found.
     pub(super) fn improve(
         &mut self,
         mut path: Path,
         deadline: Instant,
         better: &mut dyn FnMut(f64, &Path),
-    ) -> (Path, f64) {
+    ) {
         let Some((mut states, costed, mut cost)) = self.replayed(&path) else {
-            return (path, f64::INFINITY);
+            return;
         };
         path = costed;
         'sizes: for w in WINDOWS {
@@ -88,6 +88,5 @@ impl Search<'_> {
             }
         }
         self.relaxed.set_goal(self.goal.clone());
-        (path, cost)
     }
 }
