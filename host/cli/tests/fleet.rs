@@ -24,6 +24,22 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// The hosts' logs in `dir` (`ID.log`), for a failure's message.
+fn logs(dir: &Path) -> String {
+    let mut names: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "log"))
+        .collect();
+    names.sort();
+    let mut out = String::new();
+    for p in names {
+        let text = std::fs::read_to_string(&p).unwrap_or_default();
+        out.push_str(&format!("\n--- {} ---\n{text}", p.display()));
+    }
+    out
+}
+
 /// A gate directory with one case for `versioned`: it must report "version 1" on
 /// `robots` (none: a case every version passes, on every robot).
 fn gate(dir: &Path, robots: Option<&str>) -> PathBuf {
@@ -916,14 +932,23 @@ fn a_rollout_completes_when_a_node_of_a_three_node_cluster_is_killed_during_it()
         seen.push_str(&l);
         seen.push('\n');
     }
-    assert!(status.success(), "{seen}");
+    assert!(status.success(), "{seen}{}", logs(&dir));
     // A host whose server died may miss heartbeats while it fails over (then it is
     // reported lost and converges when back): every host ends on the new version.
-    assert!(seen.contains("completed: versioned 2.0.0 on "), "{seen}");
+    assert!(
+        seen.contains("completed: versioned 2.0.0 on "),
+        "{seen}{}",
+        logs(&dir)
+    );
     let deadline = Instant::now() + Duration::from_secs(30);
     for h in &hosts {
         while active(h, "versioned") != "2.0.0" {
-            assert!(Instant::now() < deadline, "{} not on 2.0.0: {seen}", h.url);
+            assert!(
+                Instant::now() < deadline,
+                "{} not on 2.0.0: {seen}{}",
+                h.url,
+                logs(&dir)
+            );
             std::thread::sleep(Duration::from_millis(200));
         }
     }

@@ -55,7 +55,8 @@ pub fn host(id: &str) -> Permissions {
             // Components and their summaries (fleet-wide reads).
             direct(&format!("KV_{CATALOG}")),
             direct(&format!("OBJ_{COMPONENTS}")),
-            format!("$JS.API.CONSUMER.CREATE.OBJ_{COMPONENTS}"),
+            // Chunks by sequence (the request's subject carries no object name).
+            format!("$JS.API.DIRECT.GET.OBJ_{COMPONENTS}"),
             // The live hosts (a goal's host: dead or slow?): the members, and each
             // one's status from the stream's leader.
             format!("$JS.API.CONSUMER.CREATE.KV_{MEMBERS}"),

@@ -2,11 +2,12 @@
 //! (content-addressed: the same bytes twice are one object), a summary in the catalog
 //! bucket under `SKILL.VERSION`.
 
+use crate::connect::COMPONENTS;
 use crate::status::now_ms;
 use crate::{Fleet, FleetError};
 use serde::{Deserialize, Serialize};
 use skillhost_runtime::{Import, ImportPolicy, Runtime};
-use tokio::io::AsyncReadExt as _;
+use std::time::Duration;
 
 /// A published version's summary (bucket `skillhost_catalog`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -138,24 +139,57 @@ pub async fn list(fleet: &Fleet) -> Result<Vec<CatalogEntry>, FleetError> {
         .collect())
 }
 
+/// How long fetching one component may take before it is given up (the agent tries
+/// again at its next heartbeat).
+const FETCH_TIMEOUT: Duration = Duration::from_secs(20);
+
 /// The component whose SHA-256 is `sha256`, checked against it.
 pub async fn fetch(fleet: &Fleet, sha256: &str) -> Result<Vec<u8>, FleetError> {
     let what = || format!("fetching component {sha256}");
-    let mut object = fleet
-        .components
-        .get(sha256)
+    let bytes = tokio::time::timeout(FETCH_TIMEOUT, read_chunks(fleet, sha256))
         .await
-        .map_err(|e| FleetError::js(what(), e))?;
-    let mut bytes = Vec::new();
-    object
-        .read_to_end(&mut bytes)
-        .await
-        .map_err(|e| FleetError::js(what(), e))?;
+        .map_err(|_| FleetError::js(what(), "timed out"))??;
     let got = skillhost_runtime::cache::digest(&bytes);
     if got != sha256 {
         return Err(FleetError::Invalid(format!(
             "component {sha256} from the object store has SHA-256 {got}: refused"
         )));
+    }
+    Ok(bytes)
+}
+
+/// The object's chunks in order, read by direct gets, which any live replica of the
+/// stream answers. Not through the client's object reader: that reads from a consumer
+/// it creates on a random node of the stream's — one that may just have died — and
+/// panics when the creation fails.
+async fn read_chunks(fleet: &Fleet, sha256: &str) -> Result<Vec<u8>, FleetError> {
+    let what = || format!("fetching component {sha256}");
+    let info = fleet
+        .components
+        .info(sha256)
+        .await
+        .map_err(|e| FleetError::js(what(), e))?;
+    if info.deleted {
+        return Err(FleetError::js(what(), "the object was deleted"));
+    }
+    let subject = format!("$O.{COMPONENTS}.C.{}", info.nuid);
+    let mut bytes = Vec::with_capacity(info.size);
+    let mut from = None;
+    for _ in 0..info.chunks {
+        let chunk = fleet
+            .components_stream
+            .direct_get_next_for_subject(subject.clone(), from)
+            .await
+            .map_err(|e| FleetError::js(what(), e))?;
+        bytes.extend_from_slice(&chunk.payload);
+        from = Some(chunk.sequence + 1);
+    }
+    if bytes.len() != info.size {
+        // A replica behind the one that answered the object's summary.
+        return Err(FleetError::js(
+            what(),
+            format!("read {} of {} bytes", bytes.len(), info.size),
+        ));
     }
     Ok(bytes)
 }

@@ -105,6 +105,8 @@ pub struct Fleet {
     pub components: object_store::ObjectStore,
     /// [`GOALS`].
     pub goals: kv::Store,
+    /// The stream under [`COMPONENTS`], for reading objects by direct gets.
+    pub(crate) components_stream: stream::Stream,
     /// The stream under [`HOSTS`], for reads its leader answers.
     hosts_stream: stream::Stream,
     /// The last permission violation the server reported on this connection.
@@ -237,12 +239,17 @@ impl Fleet {
             )
             .await
             .map_err(|e| FleetError::js("opening the goal queue", e))?;
+        let components_stream = js
+            .get_stream(format!("OBJ_{COMPONENTS}"))
+            .await
+            .map_err(|e| FleetError::js(format!("opening object store {COMPONENTS}"), e))?;
         let hosts_stream = js
             .get_stream(format!("KV_{HOSTS}"))
             .await
             .map_err(|e| FleetError::js(format!("opening bucket {HOSTS}"), e))?;
         Ok(Fleet {
             hosts_stream,
+            components_stream,
             violations,
             goals,
             client,

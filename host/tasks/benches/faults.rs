@@ -11,7 +11,8 @@
 //!
 //! Needs the skill library: run through `cargo xtask bench`. `FAULT_SEEDS=20` sets the
 //! number of seeds, `FAULT_ONLY=doubled` runs one fault mix, `FAULT_TRACE=SEED` prints
-//! every decision of that seed's runs.
+//! every decision of that seed's runs, `FAULT_ROBOT=little-helper` and
+//! `FAULT_GOAL=sorting` run one robot's or one goal's rows, `FAULT_SEED=N` one seed.
 
 use skillhost_runtime::{Context, ImportPolicy, Runtime};
 use skillhost_sim::events::Event;
@@ -166,9 +167,18 @@ fn main() {
             ("pr2", SORTED, "sorting"),
             ("little-helper", SORTED, "sorting"),
         ] {
+            // FAULT_ROBOT=PROFILE and FAULT_GOAL=LABEL run one robot's or one goal's rows.
+            let skip = |var: &str, value: &str| std::env::var(var).is_ok_and(|v| v != value);
+            if skip("FAULT_ROBOT", profile) || skip("FAULT_GOAL", label) {
+                continue;
+            }
             let (mut reached, mut unverified, mut wrong) = (0, 0, 0);
             let (mut replans, mut time, mut injected) = (Vec::new(), Vec::new(), Vec::new());
-            for seed in 0..seeds {
+            // FAULT_SEED=N runs that seed alone.
+            let one: Option<u64> = std::env::var("FAULT_SEED")
+                .ok()
+                .and_then(|s| s.parse().ok());
+            for seed in one.map_or(0..seeds, |s| s..s + 1) {
                 let faults = (scale > 0.0).then(|| {
                     let mut f = Faults::typical(seed, &stations);
                     f.missed_detection *= scale;
