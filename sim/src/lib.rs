@@ -17,6 +17,7 @@ pub mod disturbance;
 mod error;
 pub mod events;
 pub mod faults;
+pub mod instructor;
 pub mod kinematics;
 pub mod navigation;
 pub mod planner;

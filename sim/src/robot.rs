@@ -90,6 +90,8 @@ pub struct SimRobot {
     skills: usize,
     /// Random faults and their own stream.
     faults: Option<(crate::Faults, ChaCha8Rng)>,
+    /// The base's velocity under velocity control (zero after a navigation).
+    velocity: BaseVelocity,
 }
 
 fn xyz(p: &Isometry) -> [Real; 3] {
@@ -154,6 +156,7 @@ impl SimRobot {
             drives: 0,
             skills: 0,
             faults: None,
+            velocity: BaseVelocity::default(),
         };
         robot.events.push(Event::Start {
             profile: robot.profile.name.clone(),
@@ -1030,6 +1033,8 @@ impl Gripper for SimRobot {
 impl Base for SimRobot {
     fn navigate_to(&mut self, goal: &Isometry) -> Result<NavigationReport> {
         self.advance(0.0);
+        // A navigation starts and ends at rest.
+        self.velocity = BaseVelocity::default();
         // The base localises against the map while it drives, so a navigation goal is
         // taken in the map (true) frame; the localisation error is re-drawn at arrival.
         let goal_true = math::planar(goal.translation.x, goal.translation.y, math::yaw(goal));
@@ -1165,6 +1170,75 @@ impl Base for SimRobot {
 
     fn base_pose(&self) -> Isometry {
         self.base_belief
+    }
+
+    fn drive(&mut self, velocity: &BaseVelocity, dt: Real) -> Result<Isometry> {
+        if !(dt.is_finite() && dt > 0.0 && dt <= 1.0) {
+            return Err(PrimitiveError::InvalidArgument(format!(
+                "a drive cycle of {dt} s (0 < dt ≤ 1)"
+            )));
+        }
+        self.advance(0.0);
+        let b = self.profile.base.clone();
+        // Within the speed limits, and reached within the acceleration limits.
+        let toward = |now: Real, want: Real, max: Real, acc: Real| {
+            let want = want.clamp(-max, max);
+            now + (want - now).clamp(-acc * dt, acc * dt)
+        };
+        let v = BaseVelocity {
+            forward: toward(
+                self.velocity.forward,
+                velocity.forward,
+                b.max_lin_vel,
+                b.max_lin_acc,
+            ),
+            lateral: toward(
+                self.velocity.lateral,
+                velocity.lateral,
+                b.max_lat_vel,
+                b.max_lin_acc,
+            ),
+            turn: toward(
+                self.velocity.turn,
+                velocity.turn,
+                b.max_ang_vel,
+                b.max_ang_acc,
+            ),
+        };
+        // One cycle of constant velocity, in the base's own frame.
+        let step = math::planar(v.forward * dt, v.lateral * dt, v.turn * dt);
+        let next = self.base_true * step;
+        let p = navigation::xy(&next);
+        let off_floor =
+            p[0] < 0.0 || p[1] < 0.0 || p[0] > self.world.floor[0] || p[1] > self.world.floor[1];
+        let hit = if off_floor {
+            Some("the edge of the floor".to_string())
+        } else {
+            navigation::footprint_collision(&self.world, &self.profile.base, &next)
+        };
+        if let Some(with) = hit {
+            self.velocity = BaseVelocity::default();
+            self.advance(dt);
+            return Err(PrimitiveError::Collision {
+                with,
+                at: self.base_belief,
+            });
+        }
+        let from = navigation::xy(&self.base_true);
+        self.velocity = v;
+        self.base_true = next;
+        self.base_belief *= step;
+        self.sync_held();
+        self.advance(dt);
+        let distance = ((p[0] - from[0]).powi(2) + (p[1] - from[1]).powi(2)).sqrt();
+        self.events.push(Event::Drive {
+            t: r(self.clock),
+            path: vec![[r(from[0]), r(from[1])], [r(p[0]), r(p[1])]],
+            distance: r(distance),
+            duration: r(dt),
+            arrived: planar_of(&next),
+        });
+        Ok(self.base_belief)
     }
 }
 

@@ -524,3 +524,68 @@ fn an_observation_says_what_it_covered_and_what_solid_parts_hide() {
         assert!(r.observe(None, &[Point::new(f64::NAN, 0.0, 0.0)]).is_err());
     }
 }
+
+#[test]
+fn velocity_control_keeps_to_the_base_limits_and_stops_short_of_a_fixture() {
+    for profile in ["pr2", "little-helper"] {
+        let mut r = robot(profile, "TABLE", 0);
+        let spec = r.profile().base.clone();
+        let start = r.true_base();
+        let v = BaseVelocity {
+            forward: -5.0,
+            lateral: 5.0,
+            turn: 0.0,
+        };
+        // Backing away from the table: the speed ramps up at the acceleration limit
+        // and stays at the speed limit; a differential base does not move sideways.
+        let dt = 0.1;
+        for _ in 0..12 {
+            r.drive(&v, dt).unwrap();
+        }
+        let moved = start.inverse() * r.true_base();
+        let (t, a, top) = (1.2, spec.max_lin_acc, spec.max_lin_vel);
+        let ramp = top / a;
+        let want = if t <= ramp {
+            0.5 * a * t * t
+        } else {
+            top * (t - ramp) + 0.5 * a * ramp * ramp
+        };
+        assert!(
+            (moved.translation.x + want).abs() < 0.02 + spec.max_lin_acc * dt * dt,
+            "{profile}: backed {:.3} m, want {want:.3}",
+            -moved.translation.x
+        );
+        if spec.max_lat_vel == 0.0 {
+            assert!(moved.translation.y.abs() < 1e-9, "{profile}: sideways");
+        } else {
+            assert!(moved.translation.y > 0.1, "{profile}: no sideways motion");
+        }
+        // The belief moved the same way (odometry); a cycle of dt ≤ 0 is refused.
+        assert!(
+            (r.base_pose().translation.vector - r.true_base().translation.vector).norm() < 0.05
+        );
+        assert!(matches!(
+            r.drive(&v, 0.0),
+            Err(PrimitiveError::InvalidArgument(_))
+        ));
+        // Forwards into the table: stopped where the footprint would touch it.
+        let mut r = robot(profile, "TABLE", 0);
+        let forward = BaseVelocity {
+            forward: 0.3,
+            ..Default::default()
+        };
+        let hit = (0..200).find_map(|_| r.drive(&forward, 0.05).err());
+        assert!(
+            matches!(&hit, Some(PrimitiveError::Collision { with, .. }) if with == "TABLE"),
+            "{profile}: {hit:?}"
+        );
+        let before = r.true_base();
+        // Pushing on gets no further than creeping up to the table from rest.
+        let errors = (0..50).filter(|_| r.drive(&forward, 0.05).is_err()).count();
+        let crept = (r.true_base().translation.vector - before.translation.vector).norm();
+        assert!(
+            errors > 0 && crept < 0.02,
+            "{profile}: {errors} stops, crept {crept:.3} m"
+        );
+    }
+}

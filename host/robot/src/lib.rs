@@ -21,6 +21,7 @@
 
 pub mod math;
 pub mod primitives;
+pub mod skeleton;
 pub mod testbot;
 
 pub use math::{Isometry, Point, Real, Rotation, Vector};

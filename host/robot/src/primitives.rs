@@ -249,6 +249,28 @@ pub trait Base {
     fn navigate_to(&mut self, goal: &Isometry) -> Result<NavigationReport>;
     /// Localised pose.
     fn base_pose(&self) -> Isometry;
+    /// Drives with the commanded `velocity` for `dt` [s] (a velocity controller's one
+    /// cycle, e.g. following a person), within the base's speed and acceleration
+    /// limits; a base that cannot move sideways ignores `velocity.lateral`. Stops
+    /// short, with [`PrimitiveError::Collision`], where its footprint would touch a
+    /// fixture. The localised pose afterwards.
+    fn drive(&mut self, velocity: &BaseVelocity, dt: Real) -> Result<Isometry> {
+        let _ = (velocity, dt);
+        Err(PrimitiveError::Unsupported(
+            "velocity control of the base".into(),
+        ))
+    }
+}
+
+/// A velocity command for the base, in its own frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct BaseVelocity {
+    /// Forwards [m/s].
+    pub forward: Real,
+    /// To the left [m/s].
+    pub lateral: Real,
+    /// Turning, counter-clockwise [rad/s].
+    pub turn: Real,
 }
 
 /// How a point asked about appeared to the sensor during one observation.

@@ -1,0 +1,276 @@
+//! Closed loop with the simulator: a scripted instructor in the logistics scenario,
+//! seen by the robot's camera as a noisy skeleton tracker sees people, teaching by
+//! gestures and leading the robot with follow-me.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use skillhost_robot::{Base, Point};
+use skillhost_sim::instructor::{Instructor, parse_script, track};
+use skillhost_sim::{Profile, Scenario, SimRobot};
+use skillhost_teach::fsm::{Outcome, State};
+use skillhost_teach::{Candidate, Session, Slot};
+use std::sync::Arc;
+
+const RATE: f64 = 30.0;
+/// The tracker's noise on every joint [m].
+const SIGMA: f64 = 0.01;
+
+fn robot(profile: &str, seed: u64) -> (SimRobot, Scenario) {
+    let scenario = Scenario::shipped("logistics").unwrap();
+    let profile = Arc::new(Profile::shipped(profile).unwrap());
+    (SimRobot::new(profile, &scenario, seed), scenario)
+}
+
+fn xy(p: &skillhost_robot::Isometry) -> [f64; 2] {
+    [p.translation.x, p.translation.y]
+}
+
+/// Plays `script` with the instructor starting at `start` until it ends (at most
+/// `limit` s), the robot following when follow-me is on. Returns the session, the
+/// closest the base's centre came to the person, and the distances sampled while the
+/// person walked with follow-me on.
+fn play(
+    robot: &mut SimRobot,
+    script: &str,
+    start: [f64; 2],
+    slots: Vec<Slot>,
+    seed: u64,
+    limit: f64,
+) -> (Session, f64, Vec<f64>) {
+    let steps = parse_script(script, robot.world()).unwrap();
+    let mut person = Instructor::new(1, start, 0.0, steps);
+    let mut session = Session::new(slots);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let dt = 1.0 / RATE;
+    let (mut closest, mut walking) = (f64::INFINITY, Vec::new());
+    let mut t = 0.0;
+    while !person.done() && t < limit {
+        t += dt;
+        let base = robot.true_base();
+        person.advance(dt, robot.world(), xy(&base));
+        let mount = robot.profile().sensor.mount;
+        let camera = base * Point::new(mount[0], mount[1], mount[2]);
+        if let Some(frame) = track(
+            &person,
+            t,
+            &camera,
+            &robot.profile().sensor,
+            SIGMA,
+            &mut rng,
+        ) {
+            let world = robot.world().clone();
+            if session
+                .frame(&frame, |slot| candidates(&world, &slot.kind))
+                .is_some()
+            {
+                person.acknowledge();
+            }
+        }
+        let cmd = session.drive_command(&robot.base_pose(), t, 0.5);
+        robot
+            .drive(&cmd, dt)
+            .unwrap_or_else(|e| panic!("t = {t:.2}: {e}"));
+        let p = person.position();
+        let d = (p[0] - base.translation.x).hypot(p[1] - base.translation.y);
+        closest = closest.min(d);
+        if session.teaching().following()
+            && matches!(
+                person.current(),
+                Some(skillhost_sim::instructor::Step::WalkTo(_))
+            )
+        {
+            walking.push(d);
+        }
+    }
+    assert!(person.done(), "the script did not end within {limit} s");
+    (session, closest, walking)
+}
+
+/// The entities of `kind` in the simulator's world, by their centres.
+fn candidates(world: &skillhost_sim::World, kind: &str) -> Vec<Candidate> {
+    let items = world
+        .items
+        .iter()
+        .filter(|i| i.present && i.kind == kind)
+        .map(|i| (i.id.clone(), i.pose.translation.vector.into()));
+    let fixtures = world
+        .fixtures
+        .iter()
+        .filter(|f| f.kind == kind || kind == "location")
+        .map(|f| {
+            let c = f.pose.translation.vector;
+            (f.id.clone(), Point::new(c.x, c.y, f.size.z))
+        });
+    items
+        .chain(fixtures)
+        .map(|(id, position)| Candidate { id, position })
+        .collect()
+}
+
+fn slot(step: usize, skill: &str, parameter: &str, kind: &str) -> Slot {
+    Slot {
+        step,
+        skill: skill.into(),
+        parameter: parameter.into(),
+        kind: kind.into(),
+    }
+}
+
+/// Attention, two pointings at the workstation's boxes (0.3 m apart) with a
+/// mistaken one taken back by a stop, and an abort that saves.
+const TEACH_AT_THE_WORKSTATION: &str = r#"
+[[step]]
+gesture = "attention"
+[[step]]
+point-at = "BOX-3"
+[[step]]
+wait = 0.5
+[[step]]
+gesture = "stop"
+[[step]]
+point-at = "BOX-2"
+[[step]]
+wait = 0.5
+[[step]]
+point-at = "BOX-3"
+[[step]]
+wait = 0.5
+[[step]]
+gesture = "abort"
+"#;
+
+#[test]
+fn an_instructor_teaches_two_boxes_corrects_a_pointing_and_saves_on_both_robots() {
+    for profile in ["pr2", "little-helper"] {
+        for seed in 0..10 {
+            let (mut r, _) = robot(profile, seed);
+            // Beside the robot, 1.2 m to its left, at the workstation.
+            let base = r.true_base();
+            let at = base * Point::new(0.3, 1.2, 0.0);
+            let slots = vec![
+                slot(1, "pick-up", "object", "box"),
+                slot(4, "pick-up", "object", "box"),
+            ];
+            let (s, _, _) = play(
+                &mut r,
+                TEACH_AT_THE_WORKSTATION,
+                [at.x, at.y],
+                slots,
+                seed,
+                60.0,
+            );
+            let outcomes: Vec<&Outcome> = s.log().iter().flat_map(|l| &l.outcomes).collect();
+            assert_eq!(
+                s.teaching().state(),
+                State::Saved,
+                "{profile} seed {seed}: {outcomes:#?}"
+            );
+            assert!(
+                outcomes.contains(&&Outcome::Redo {
+                    slot: 0,
+                    was: "BOX-3".into()
+                }),
+                "{profile} seed {seed}: {outcomes:#?}"
+            );
+            assert_eq!(
+                s.teaching().values(),
+                [Some("BOX-2".to_string()), Some("BOX-3".to_string())],
+                "{profile} seed {seed}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_script_with_a_bad_step_is_refused_with_the_step_and_the_reason() {
+    let (r, _) = robot("pr2", 0);
+    let w = r.world();
+    for (script, want) in [
+        (
+            "[[step]]\npoint-at = \"BOX-9\"\n",
+            "step 1: point-at `BOX-9`: no such item or fixture",
+        ),
+        (
+            "[[step]]\nwait = 1\n[[step]]\ngesture = \"wave\"\n",
+            "step 2: unknown gesture `wave`",
+        ),
+        (
+            "[[step]]\nwalk-to = [1.0, 99.0]\n",
+            "step 1: walk-to (1, 99) is off the floor",
+        ),
+        (
+            "[[step]]\nwait = 1\nhide-arm = 1\n",
+            "step 1: give exactly one of",
+        ),
+        ("[[step]]\nwait = -1\n", "step 1: wait = -1"),
+        ("[[step]]\njump = 1\n", "unknown field `jump`"),
+    ] {
+        let e = parse_script(script, w).unwrap_err().to_string();
+        assert!(e.contains(want), "{script}: {e}");
+    }
+}
+
+/// The instructor asks for attention, puts a hand on the chest, then walks slowly
+/// across the hall (the robot turns to them first) and stops.
+const LEAD: &str = r#"
+[[step]]
+gesture = "attention"
+[[step]]
+gesture = "follow"
+[[step]]
+walk-to = [3.4, 2.8]
+[[step]]
+walk-to = [4.8, 2.8]
+[[step]]
+walk-to = [5.2, 3.4]
+[[step]]
+wait = 6.0
+[[step]]
+gesture = "stop"
+"#;
+
+#[test]
+fn follow_me_keeps_the_robot_near_a_walking_instructor_without_collisions() {
+    for profile in ["pr2", "little-helper"] {
+        for seed in [0, 1, 2] {
+            let (mut r, _) = robot(profile, seed);
+            // Out in the hall, the instructor 1.4 m away, 40° to the right.
+            let start = skillhost_robot::math::planar(1.2, 3.0, 0.0);
+            r.navigate_to(&start).unwrap();
+            let base = r.true_base();
+            let at = base * Point::new(1.07, -0.9, 0.0);
+            let slots = vec![slot(0, "drive-to", "to", "location")];
+            let (s, closest, walking) = play(&mut r, LEAD, [at.x, at.y], slots, seed, 120.0);
+            let log: Vec<_> = s
+                .log()
+                .iter()
+                .map(|l| (l.recognised.gesture, l.recognised.t))
+                .collect();
+            assert!(
+                !walking.is_empty(),
+                "{profile} {seed}: never followed: {log:?}"
+            );
+            let far = walking.iter().cloned().fold(0.0, f64::max);
+            // The base's centre never came within 0.8 m of the person (its footprint
+            // stays clear of them), never fell more than 2.2 m behind (the camera
+            // keeps them in range), and every drive cycle was free of the fixtures
+            // (`play` fails on a collision).
+            assert!(
+                closest >= 0.8,
+                "{profile} {seed}: came within {closest:.2} m"
+            );
+            assert!(
+                far <= 2.2,
+                "{profile} {seed}: fell {far:.2} m behind: {log:?}"
+            );
+            // Standing still at the end, about the set distance away.
+            let end = r.true_base();
+            let d = (end.translation.x - 5.2).hypot(end.translation.y - 3.4);
+            assert!(
+                (d - 1.2).abs() < 0.3,
+                "{profile} {seed}: ended {d:.2} m away"
+            );
+            assert!(!s.teaching().following(), "the stop ended follow-me");
+        }
+    }
+}
