@@ -18,6 +18,7 @@ mod sdk_helpers;
 mod sim;
 mod skills;
 mod tasks;
+mod teaching;
 mod transactions;
 mod unload;
 mod verify;

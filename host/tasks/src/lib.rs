@@ -39,5 +39,6 @@ pub use file::{
 pub use library::{Library, Rejected, SkillSource};
 pub use look::LOOK_RADIUS;
 pub use monitor::{Decision, GoalReport, MAX_TRIES, MonitorOptions, run_goal, run_goal_from};
+pub use open::{OpenParameter, fill_open, open_parameters};
 pub use query::{EntityQuery, attribute_value};
 pub use run::{Progress, StepReport, StepResult, TaskReport, run, run_until};

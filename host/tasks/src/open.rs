@@ -129,3 +129,84 @@ pub(crate) fn bind(
         .collect();
     Ok((args, why))
 }
+
+/// A parameter a task leaves open (`"?"`), in the order the task reaches it: what a
+/// teaching (by pointing, or in the console) gives a value.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct OpenParameter {
+    /// The step's place in the file (see [`Step::number`]).
+    pub step: String,
+    /// Its skill.
+    pub skill: String,
+    /// The parameter.
+    pub parameter: String,
+    /// The parameter's kind, from the skill's descriptor (`?` for a skill the library
+    /// does not have).
+    pub kind: String,
+}
+
+/// Every open parameter of `nodes`, in file order (a loop's body once).
+pub fn open_parameters(nodes: &[Node], library: &Library) -> Vec<OpenParameter> {
+    let mut out = Vec::new();
+    for n in nodes {
+        match n {
+            Node::Step(s) => {
+                let kind = |p: &str| {
+                    library
+                        .get(&s.skill)
+                        .and_then(|k| {
+                            k.descriptor()
+                                .descriptor
+                                .parameters
+                                .iter()
+                                .find(|q| q.name == p)
+                                .map(|q| q.type_name.clone())
+                        })
+                        .unwrap_or_else(|| "?".into())
+                };
+                out.extend(
+                    s.args
+                        .iter()
+                        .filter(|(_, a)| *a == ArgSpec::Open)
+                        .map(|(p, _)| OpenParameter {
+                            step: s.number.clone(),
+                            skill: s.skill.clone(),
+                            parameter: p.clone(),
+                            kind: kind(p),
+                        }),
+                );
+            }
+            Node::Foreach(f) => out.extend(open_parameters(&f.body, library)),
+            Node::Repeat(r) => out.extend(open_parameters(&r.body, library)),
+            Node::If(i) => {
+                out.extend(open_parameters(&i.then, library));
+                out.extend(open_parameters(&i.otherwise, library));
+            }
+        }
+    }
+    out
+}
+
+/// `nodes` with their open parameters given `values` (entity ids), in the order of
+/// [`open_parameters`]; parameters beyond the values stay open. How many were given.
+pub fn fill_open(nodes: &mut [Node], values: &mut impl Iterator<Item = String>) -> usize {
+    let mut given = 0;
+    for n in nodes {
+        match n {
+            Node::Step(s) => {
+                for (_, a) in s.args.iter_mut().filter(|(_, a)| *a == ArgSpec::Open) {
+                    let Some(v) = values.next() else { return given };
+                    *a = ArgSpec::Entity(v);
+                    given += 1;
+                }
+            }
+            Node::Foreach(f) => given += fill_open(&mut f.body, values),
+            Node::Repeat(r) => given += fill_open(&mut r.body, values),
+            Node::If(i) => {
+                given += fill_open(&mut i.then, values);
+                given += fill_open(&mut i.otherwise, values);
+            }
+        }
+    }
+    given
+}

@@ -9,10 +9,9 @@
 //! - [`pointing`]: the entity a forearm ray points at, or why none;
 //! - [`fsm`]: the teaching state machine over the sequence's open parameters;
 //! - [`follow`]: the follow-me PD controller on the base;
-//! - [`session`]: the four together, fed one skeleton frame at a time.
-//!
-//! The simulated person who plays the instructor is the simulator's
-//! (`skillhost_sim::instructor`).
+//! - [`session`]: the four together, fed one skeleton frame at a time;
+//! - [`simulated`]: a session driven by the simulator's scripted instructor
+//!   (`skillhost_sim::instructor`) in front of a simulated robot.
 
 #![deny(missing_docs)]
 
@@ -21,6 +20,7 @@ pub mod fsm;
 pub mod pointing;
 pub mod recognise;
 pub mod session;
+pub mod simulated;
 
 pub use follow::{FollowSettings, Follower};
 pub use fsm::{Outcome, Slot, State, Teaching};

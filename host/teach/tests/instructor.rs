@@ -2,18 +2,13 @@
 //! seen by the robot's camera as a noisy skeleton tracker sees people, teaching by
 //! gestures and leading the robot with follow-me.
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use skillhost_robot::{Base, Point};
-use skillhost_sim::instructor::{Instructor, parse_script, track};
+use skillhost_sim::instructor::{Instructor, Step, parse_script};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use skillhost_teach::fsm::{Outcome, State};
-use skillhost_teach::{Candidate, Session, Slot};
+use skillhost_teach::simulated::{SimTeaching, candidates};
+use skillhost_teach::{Session, Slot};
 use std::sync::Arc;
-
-const RATE: f64 = 30.0;
-/// The tracker's noise on every joint [m].
-const SIGMA: f64 = 0.01;
 
 fn robot(profile: &str, seed: u64) -> (SimRobot, Scenario) {
     let scenario = Scenario::shipped("logistics").unwrap();
@@ -21,14 +16,10 @@ fn robot(profile: &str, seed: u64) -> (SimRobot, Scenario) {
     (SimRobot::new(profile, &scenario, seed), scenario)
 }
 
-fn xy(p: &skillhost_robot::Isometry) -> [f64; 2] {
-    [p.translation.x, p.translation.y]
-}
-
-/// Plays `script` with the instructor starting at `start` until it ends (at most
-/// `limit` s), the robot following when follow-me is on. Returns the session, the
-/// closest the base's centre came to the person, and the distances sampled while the
-/// person walked with follow-me on.
+/// Plays `script` with the instructor starting at `start` (at most `limit` s), the
+/// robot following when follow-me is on. Returns the session, the closest the base's
+/// centre came to the person, and the distances sampled while the person walked with
+/// follow-me on.
 fn play(
     robot: &mut SimRobot,
     script: &str,
@@ -38,73 +29,28 @@ fn play(
     limit: f64,
 ) -> (Session, f64, Vec<f64>) {
     let steps = parse_script(script, robot.world()).unwrap();
-    let mut person = Instructor::new(1, start, 0.0, steps);
-    let mut session = Session::new(slots);
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let dt = 1.0 / RATE;
+    let mut teaching = SimTeaching::new(Instructor::new(1, start, 0.0, steps), slots, seed);
     let (mut closest, mut walking) = (f64::INFINITY, Vec::new());
-    let mut t = 0.0;
-    while !person.done() && t < limit {
-        t += dt;
-        let base = robot.true_base();
-        person.advance(dt, robot.world(), xy(&base));
-        let mount = robot.profile().sensor.mount;
-        let camera = base * Point::new(mount[0], mount[1], mount[2]);
-        if let Some(frame) = track(
-            &person,
-            t,
-            &camera,
-            &robot.profile().sensor,
-            SIGMA,
-            &mut rng,
-        ) {
-            let world = robot.world().clone();
-            if session
-                .frame(&frame, |slot| candidates(&world, &slot.kind))
-                .is_some()
-            {
-                person.acknowledge();
-            }
-        }
-        let cmd = session.drive_command(&robot.base_pose(), t, 0.5);
-        robot
-            .drive(&cmd, dt)
+    while !teaching.person.done() && teaching.t < limit {
+        let t = teaching.t;
+        let world = robot.world().clone();
+        teaching
+            .tick(robot, &|slot| candidates(&world, &slot.kind))
             .unwrap_or_else(|e| panic!("t = {t:.2}: {e}"));
-        let p = person.position();
+        let (p, base) = (teaching.person.position(), robot.true_base());
         let d = (p[0] - base.translation.x).hypot(p[1] - base.translation.y);
         closest = closest.min(d);
-        if session.teaching().following()
-            && matches!(
-                person.current(),
-                Some(skillhost_sim::instructor::Step::WalkTo(_))
-            )
+        if teaching.session.teaching().following()
+            && matches!(teaching.person.current(), Some(Step::WalkTo(_)))
         {
             walking.push(d);
         }
     }
-    assert!(person.done(), "the script did not end within {limit} s");
-    (session, closest, walking)
-}
-
-/// The entities of `kind` in the simulator's world, by their centres.
-fn candidates(world: &skillhost_sim::World, kind: &str) -> Vec<Candidate> {
-    let items = world
-        .items
-        .iter()
-        .filter(|i| i.present && i.kind == kind)
-        .map(|i| (i.id.clone(), i.pose.translation.vector.into()));
-    let fixtures = world
-        .fixtures
-        .iter()
-        .filter(|f| f.kind == kind || kind == "location")
-        .map(|f| {
-            let c = f.pose.translation.vector;
-            (f.id.clone(), Point::new(c.x, c.y, f.size.z))
-        });
-    items
-        .chain(fixtures)
-        .map(|(id, position)| Candidate { id, position })
-        .collect()
+    assert!(
+        teaching.person.done(),
+        "the script did not end within {limit} s"
+    );
+    (teaching.session, closest, walking)
 }
 
 fn slot(step: usize, skill: &str, parameter: &str, kind: &str) -> Slot {

@@ -1,0 +1,148 @@
+//! The published kanban experiment by gestures: the seven steps sequenced with their
+//! places and the empty box left open, every one taught by the simulated instructor's
+//! pointing (one mistaken pointing taken back with a stop, follow-me to the warehouse
+//! and back), the task saved with an abort, then run on the robot.
+
+use skillhost_robot::{Base, math::planar};
+use skillhost_sim::instructor::{Instructor, parse_script};
+use skillhost_tasks::{fill_open, open_parameters};
+use skillhost_teach::fsm::{Outcome, State};
+use skillhost_teach::simulated::SimTeaching;
+use skillhost_teach::{Candidate, Slot};
+use skillhost_tests::{library, run_task, shipped_task, sim_cell};
+use skillhost_world::{Change, ChangeSet, Query, View};
+
+/// Where the robot waits in the hall, and the instructor steps up to it.
+const ROBOT_AT: (f64, f64, f64) = (1.2, 2.6, 0.0);
+const INSTRUCTOR_AT: [f64; 2] = [2.5, 2.9];
+
+/// The instructor's script (examples/teach/kanban.toml).
+fn kanban_script() -> String {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/teach/kanban.toml");
+    std::fs::read_to_string(path).unwrap()
+}
+
+#[test]
+fn the_kanban_task_is_taught_by_gestures_and_then_runs_on_the_little_helper() {
+    let mut task = shipped_task("kanban-teach");
+    let open = open_parameters(&task.steps, library());
+    let kinds: Vec<(&str, &str)> = open
+        .iter()
+        .map(|o| (o.skill.as_str(), o.kind.as_str()))
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            ("drive-to", "location"),
+            ("pick-from", "location"),
+            ("drive-to", "location"),
+            ("place-at", "location"),
+            ("pick-up", "item"),
+            ("drive-to", "location"),
+            ("place-at", "location"),
+        ]
+    );
+    let slots: Vec<Slot> = open
+        .iter()
+        .enumerate()
+        .map(|(k, o)| Slot {
+            step: k,
+            skill: o.skill.clone(),
+            parameter: o.parameter.clone(),
+            kind: o.kind.clone(),
+        })
+        .collect();
+    let seed = 4;
+    let (ctx, robot) = sim_cell("logistics", "little-helper", seed);
+    let mut r = robot.lock().unwrap();
+    let (x, y, yaw) = ROBOT_AT;
+    r.navigate_to(&planar(x, y, yaw)).unwrap();
+    let steps = parse_script(&kanban_script(), r.world()).unwrap();
+    let person = Instructor::new(1, INSTRUCTOR_AT, 0.0, steps);
+    let mut teaching = SimTeaching::new(person, slots, seed);
+    // What the robot may take a pointing to mean: its world model's entities of the
+    // parameter's kind, where the model has them.
+    let model = ctx.world.clone();
+    let candidates = move |slot: &Slot| -> Vec<Candidate> {
+        let w = model.read().unwrap();
+        w.find(&Query::kind(&slot.kind))
+            .unwrap()
+            .into_iter()
+            .map(|e| Candidate {
+                id: e.id.clone(),
+                position: e.pose.translation.vector.into(),
+            })
+            .collect()
+    };
+    let log = teaching.run(&mut r, &candidates, 600.0).unwrap();
+    let outcomes: Vec<&Outcome> = log.iter().flat_map(|s| &s.outcomes).collect();
+    let session = &teaching.session;
+    assert_eq!(session.teaching().state(), State::Saved, "{outcomes:#?}");
+    assert!(
+        outcomes.contains(&&Outcome::Redo {
+            slot: 2,
+            was: "SHELF-1".into()
+        }),
+        "{outcomes:#?}"
+    );
+    assert_eq!(
+        outcomes
+            .iter()
+            .filter(|o| matches!(o, Outcome::FollowStarted))
+            .count(),
+        2
+    );
+    let values: Vec<String> = session
+        .teaching()
+        .values()
+        .iter()
+        .flatten()
+        .cloned()
+        .collect();
+    assert_eq!(
+        values,
+        [
+            "WORKSTATION",
+            "WORKSTATION",
+            "SHELF-2",
+            "SHELF-2",
+            "BOX-1",
+            "WORKSTATION",
+            "WORKSTATION"
+        ]
+    );
+    let taught_in = teaching.t;
+    // The robot's model learns where following took it.
+    let pose = r.base_pose();
+    drop(r);
+    {
+        let mut w = ctx.world.write().unwrap();
+        let mut tx = ChangeSet::new();
+        tx.record(
+            &w,
+            Change::SetPose {
+                id: "robot".into(),
+                pose,
+            },
+        )
+        .unwrap();
+        w.commit(&tx).unwrap();
+    }
+    assert_eq!(fill_open(&mut task.steps, &mut values.into_iter()), 7);
+    let report = run_task(&ctx, &task);
+    assert!(report.succeeded, "{:?}", report.failure);
+    assert_eq!(report.steps.len(), 7);
+    // In the simulator's truth BOX-1 stands on the workstation now.
+    let r = robot.lock().unwrap();
+    let w = r.world();
+    let on = w
+        .resting_on(w.item_index("BOX-1").unwrap())
+        .map(|f| f.id.as_str());
+    assert_eq!(on, Some("WORKSTATION"));
+    // The published operators took 2 to 7.5 minutes; the simulated instructor is
+    // quicker than people new to the robot, but not instant.
+    assert!(
+        (30.0..450.0).contains(&taught_in),
+        "taught in {taught_in:.1} s"
+    );
+}
