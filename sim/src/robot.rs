@@ -92,6 +92,8 @@ pub struct SimRobot {
     faults: Option<(crate::Faults, ChaCha8Rng)>,
     /// The base's velocity under velocity control (zero after a navigation).
     velocity: BaseVelocity,
+    /// Simulated seconds per wall-clock second, if the robot keeps to a pace.
+    pace: Option<Real>,
 }
 
 fn xyz(p: &Isometry) -> [Real; 3] {
@@ -157,6 +159,7 @@ impl SimRobot {
             skills: 0,
             faults: None,
             velocity: BaseVelocity::default(),
+            pace: None,
         };
         robot.events.push(Event::Start {
             profile: robot.profile.name.clone(),
@@ -165,6 +168,13 @@ impl SimRobot {
             base: planar_of(&base),
         });
         robot
+    }
+
+    /// Keeps to a pace of `speed` simulated seconds per wall-clock second (1: real
+    /// time): every motion and look sleeps for its simulated duration / `speed`.
+    /// Without, the robot runs as fast as it computes.
+    pub fn set_pace(&mut self, speed: Real) {
+        self.pace = (speed.is_finite() && speed > 0.0).then_some(speed);
     }
 
     /// Injects random faults ([`crate::faults`]).
@@ -391,6 +401,12 @@ impl SimRobot {
 
     fn advance(&mut self, dt: Real) {
         self.clock += dt;
+        if let Some(pace) = self.pace
+            && dt > 0.0
+        {
+            // Motions take their time, scaled: people watch a run as it happens.
+            std::thread::sleep(std::time::Duration::from_secs_f64(dt / pace));
+        }
         self.fire(|t| matches!(t, Trigger::At(at) if *at <= 0.0));
         let now = self.clock;
         self.fire(|t| matches!(t, Trigger::At(at) if *at <= now));

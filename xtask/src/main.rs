@@ -3,8 +3,9 @@
 //!
 //! - `cargo xtask demo`          — build everything, run the kanban exchange on both
 //!   simulated robots (pictures in target/demo/), then the conformance suite
-//! - `cargo xtask test`          — build the plugins, install nats-server if missing (the
-//!   fleet's tests run real ones; Debian package, as root), then run the whole test suite
+//! - `cargo xtask test`          — build the plugins, install nats-server, chromium and
+//!   chromium-driver if missing (the fleet's tests run real NATS servers, the console's a
+//!   real browser; Debian packages, as root), then run the whole test suite
 //! - `cargo xtask fleet-demo`    — a local NATS server, four hosts of both robots, a
 //!   staged rollout with a wave that fails the gate and is rolled back, a fleet goal
 //! - `cargo xtask build-plugins` — install the wasm32-wasip2 target if missing and build
@@ -36,8 +37,9 @@ fn main() -> Result<()> {
         Some("build-plugins") => build_plugins(),
         Some("test") => {
             build_plugins()?;
-            // The fleet's tests run real NATS servers.
+            // The fleet's tests run real NATS servers; the console's a real browser.
             system::ensure_nats_server()?;
+            system::ensure_chromium()?;
             step("running the test suite");
             cargo(&["test", "--locked"], rest)
         }
@@ -46,6 +48,7 @@ fn main() -> Result<()> {
         Some("bench") => {
             build_plugins()?;
             system::ensure_nats_server()?;
+            system::ensure_chromium()?;
             step("running benchmarks (release build)");
             for (package, bench) in [
                 ("skillhost-runtime", "runtime"),

@@ -61,3 +61,22 @@ pub fn ensure_nats_server() -> Result<()> {
          the Debian package (`sudo apt-get install nats-server`) or a release from nats.io on PATH"
     )
 }
+
+/// Debian's Chromium and ChromeDriver (the console's tests drive a real browser),
+/// installed where missing.
+pub fn ensure_chromium() -> Result<()> {
+    let program = |var: &str, name: &str| std::env::var(var).unwrap_or_else(|_| name.into());
+    let ready =
+        || has(&program("CHROMIUM", "chromium")) && has(&program("CHROMEDRIVER", "chromedriver"));
+    if ready() {
+        return Ok(());
+    }
+    if apt_install(&["chromium", "chromium-driver"])? && ready() {
+        return Ok(());
+    }
+    bail!(
+        "chromium and chromedriver are missing and cannot be installed here (needs root and \
+         apt-get): install Debian's packages (`sudo apt-get install chromium chromium-driver`), \
+         or set CHROMIUM and CHROMEDRIVER to a Chromium and its matching driver"
+    )
+}

@@ -21,6 +21,11 @@ pub struct Args {
     /// The robot profile: pr2, little-helper, or a profile file.
     #[arg(long, default_value = "pr2")]
     robot: String,
+    /// Simulated seconds per wall-clock second: 1 runs the robot in real time, 10
+    /// ten times faster; without, as fast as the host computes (a task of minutes
+    /// takes a second). For watching runs in the console.
+    #[arg(long, value_name = "SPEED", value_parser = positive)]
+    pace: Option<f64>,
     /// Address to listen on (loopback by default). Any other address needs
     /// --token-file: the host refuses to start on one without.
     #[arg(long, default_value = "127.0.0.1:7878")]
@@ -250,6 +255,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         ..Default::default()
     })?);
     let cell = Cell::new(&args.world, &args.robot, args.seed)?;
+    if let Some(speed) = args.pace {
+        cell.robot
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .set_pace(speed);
+    }
     let cache = if args.no_cache {
         None
     } else {
@@ -425,4 +436,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .context("the server stopped")
     })?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// A number greater than 0.
+fn positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a number greater than 0")),
+    }
 }

@@ -43,6 +43,7 @@ pub fn router(host: Arc<Host>) -> Router {
     Router::new()
         .route("/health", get(health))
         .route("/skills", get(list_skills).merge(submit(post(upload))))
+        .route("/skills/{name}", get(skill_detail))
         .route("/skills/{name}/activate", post(activate))
         .route("/skills/{name}/rollback", post(rollback))
         .route("/skills/{name}/imports", put(set_imports))
@@ -57,9 +58,11 @@ pub fn router(host: Arc<Host>) -> Router {
         .route("/runs/{id}/traces/{step}", get(get_trace))
         .route("/world", get(world))
         .route("/world/snapshot", get(world_snapshot))
+        .route("/truth", get(truth))
         .route("/events", get(events))
         .route("/events/log", get(event_log))
         .route("/audit", get(audit_log))
+        .merge(crate::console::router())
         .fallback(|| async { ApiError::not_found("not-found", "no such endpoint") })
         .layer(DefaultBodyLimit::max(limit))
         .layer(tower_http::timeout::RequestBodyTimeoutLayer::new(
@@ -122,10 +125,14 @@ fn version(s: &str) -> ApiResult<semver::Version> {
 async fn health(State(h): Shared, caller: Option<Extension<Caller>>) -> impl IntoResponse {
     // Without a token, a host that requires them says only that it is up.
     if h.tokens.is_some() && caller.is_none() {
-        return Json(serde_json::json!({ "status": "ok" }));
+        return Json(serde_json::json!({ "status": "ok", "tokens": true }));
     }
     Json(serde_json::json!({
         "status": "ok",
+        // Who asks, and what they may do (the console hides what they may not).
+        "caller": caller.as_ref().map(|c| c.who.clone()),
+        "role": caller.as_ref().map_or("admin", |c| c.role.name()),
+        "tokens": h.tokens.is_some(),
         "robot": h.identity.0,
         "world": h.identity.1,
         "skills": h.registry.list().len(),
@@ -142,6 +149,41 @@ async fn health(State(h): Shared, caller: Option<Extension<Caller>>) -> impl Int
 
 async fn list_skills(State(h): Shared) -> impl IntoResponse {
     Json(h.registry.list())
+}
+
+/// One skill: every loaded version with its descriptor (parameters, declarative
+/// preconditions and effects, cost, required capabilities), its imports, WIT version,
+/// size and digest.
+async fn skill_detail(State(h): Shared, Path(name): Path<String>) -> ApiResult<impl IntoResponse> {
+    let Some(info) = h.registry.list().into_iter().find(|s| s.name == name) else {
+        return Err(ApiError::not_found(
+            "unknown-skill",
+            format!("no skill `{name}` is loaded"),
+        ));
+    };
+    let versions: Vec<serde_json::Value> = info
+        .versions
+        .iter()
+        .filter_map(|v| {
+            let version = semver::Version::parse(&v.version).ok()?;
+            let skill = h.registry.get(&name, &version)?;
+            Some(serde_json::json!({
+                "version": v.version,
+                "active": v.active,
+                "in_use": v.in_use,
+                "descriptor": skill.descriptor().descriptor,
+                "imports": skill.imports(),
+                "wit": skill.wit_version(),
+                "size": skill.size(),
+                "digest": skill.digest(),
+            }))
+        })
+        .collect();
+    Ok(Json(serde_json::json!({
+        "name": info.name,
+        "active": info.active,
+        "versions": versions,
+    })))
 }
 
 #[derive(Deserialize, Default)]
@@ -357,10 +399,19 @@ async fn set_imports(
     Ok(Json(serde_json::json!({ "skill": name, "allow": allow })))
 }
 
+#[derive(Deserialize, Default)]
+#[serde(default)]
+struct TaskQuery {
+    /// Only check the task (against the active skills and the world model); do not
+    /// run it.
+    check: bool,
+}
+
 async fn submit_task(
     State(h): Shared,
+    Query(q): Query<TaskQuery>,
     b: Result<Bytes, BytesRejection>,
-) -> ApiResult<impl IntoResponse> {
+) -> ApiResult<axum::response::Response> {
     let bytes = body(b)?;
     let text = std::str::from_utf8(&bytes)
         .map_err(|_| ApiError::malformed("a task file is UTF-8 text"))?;
@@ -378,12 +429,20 @@ async fn submit_task(
             )
         })?;
     }
+    if q.check {
+        return Ok(Json(serde_json::json!({
+            "ok": true,
+            "name": task.name,
+            "steps": task.steps.len(),
+        }))
+        .into_response());
+    }
     match h
         .runs
         .submit("task", task.name.clone(), Work::Task(task), &h.events)
     {
-        Ok(id) => Ok(accepted(id)),
-        Err(e) => Ok(queue_full(e)),
+        Ok(id) => Ok(accepted(id).into_response()),
+        Err(e) => Ok(queue_full(e).into_response()),
     }
 }
 
@@ -592,6 +651,31 @@ async fn world(State(h): Shared) -> impl IntoResponse {
         "entities": entities,
         "relations": world.relations(None, None, None),
     }))
+}
+
+/// The simulator's ground truth (what a real robot cannot say): 404 for a robot that
+/// keeps none.
+async fn truth(State(h): Shared) -> ApiResult<impl IntoResponse> {
+    let state = h
+        .ctx
+        .robot
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .save_state();
+    let Some(text) = state else {
+        return Err(ApiError::not_found(
+            "no-truth",
+            "this robot is not simulated: there is no ground truth to show",
+        ));
+    };
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        ApiError::new(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "bad-truth",
+            e.to_string(),
+        )
+    })?;
+    Ok(Json(value))
 }
 
 async fn events(State(h): Shared) -> impl IntoResponse {

@@ -239,14 +239,16 @@ impl Tokens {
     }
 }
 
-/// The role a request needs; `None` for `GET /health` (open).
+/// The role a request needs; `None` for `GET /health` and the console's page and
+/// assets (open).
 pub fn required(method: &Method, path: &str, query: Option<&str>) -> Option<Role> {
     let downgrade = query.is_some_and(|q| {
         q.split('&')
             .any(|kv| kv == "allow-downgrade=true" || kv == "allow-downgrade")
     });
     let read = *method == Method::GET || *method == Method::HEAD;
-    if read && path == "/health" {
+    // The console's page and assets hold no data: it asks for a token itself.
+    if read && (path == "/health" || path == "/" || path.starts_with("/console/")) {
         return None;
     }
     if path == "/audit" || path.starts_with("/audit/") {

@@ -73,6 +73,9 @@ pub enum Event {
         changes: usize,
         /// The world model's revision after it.
         revision: u64,
+        /// Where the world model has the robot after it: x, y [m], yaw [rad] (the
+        /// console draws the path from these).
+        robot: Option<[f64; 3]>,
     },
     /// The host started (again) on its state directory.
     Started {

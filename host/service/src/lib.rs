@@ -36,6 +36,7 @@
 mod api;
 pub mod audit;
 pub mod auth;
+mod console;
 mod error;
 mod events;
 mod gate;

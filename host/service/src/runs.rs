@@ -471,6 +471,8 @@ impl Runs {
                     trace: trace.clone(),
                 });
             }
+            use skillhost_world::View as _;
+            let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
             Event::Step {
                 id,
                 step: s.step,
@@ -479,11 +481,15 @@ impl Runs {
                 succeeded: s.succeeded(),
                 summary: s.summary(),
                 changes: s.changes.len(),
-                revision: ctx
-                    .world
-                    .read()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .revision(),
+                revision: world.revision(),
+                robot: world
+                    .entities()
+                    .into_iter()
+                    .find(|e| e.kind == "robot")
+                    .map(|e| {
+                        let t = e.pose.translation;
+                        [t.x, t.y, e.pose.rotation.euler_angles().2]
+                    }),
             }
         };
         let (succeeded, unverified, report) = match job.work {

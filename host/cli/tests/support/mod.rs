@@ -1,6 +1,7 @@
 //! A real `skillhost serve` process for the service tests, and calls to it.
 #![allow(dead_code, reason = "each test file uses its own part of the helpers")]
 
+pub mod browser;
 pub mod fleet_cli;
 pub mod nats;
 

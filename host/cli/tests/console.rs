@@ -1,0 +1,529 @@
+//! The web console in a real headless Chromium against a real `skillhost serve` with
+//! real skill components: uploads by drag and drop, the kanban sequence built by
+//! dragging and by clicking the map, saved, reloaded and run to 7/7, a run aborted,
+//! read-only tokens, keyboard reachability and labels. Screenshots of every view go to
+//! target/console-screenshots/.
+
+mod support;
+
+use fantoccini::Locator;
+use fantoccini::actions::{
+    InputSource, KeyAction, KeyActions, MOUSE_BUTTON_LEFT, MouseActions, PointerAction,
+};
+use skillhost_tests::plugin;
+use std::sync::Mutex;
+use support::browser::Browser;
+use support::{agent, call, serve, serve_robot};
+
+/// One browser at a time: the machine has two cores.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn browser_test<F: std::future::Future<Output = ()>>(f: impl FnOnce() -> F) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .unwrap()
+        .block_on(f());
+}
+
+/// Drops `bytes` as a file called `name` onto the element `css`, as a file dragged
+/// from the desktop arrives (a WebDriver cannot drag from outside the page).
+async fn drop_file(b: &Browser, css: &str, name: &str, bytes: &[u8]) {
+    let script = "const [css, name, bytes] = arguments;
+        const file = new File([new Uint8Array(bytes)], name, { type: 'application/wasm' });
+        const dt = new DataTransfer();
+        dt.items.add(file);
+        const zone = document.querySelector(css);
+        for (const type of ['dragenter', 'dragover', 'drop']) {
+          zone.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+        }";
+    b.eval_with(
+        script,
+        vec![css.into(), name.into(), serde_json::json!(bytes)],
+    )
+    .await;
+}
+
+/// Drags the element `from` onto the element `to` with the mouse (pointer events).
+async fn drag(b: &Browser, from: &str, to: &str, dy: f64) {
+    let source = b.client.find(Locator::Css(from)).await.unwrap();
+    let target = b.client.find(Locator::Css(to)).await.unwrap();
+    let mouse = MouseActions::new("mouse".into())
+        .then(PointerAction::MoveToElement {
+            element: source,
+            duration: None,
+            x: 0.0,
+            y: 0.0,
+        })
+        .then(PointerAction::Down {
+            button: MOUSE_BUTTON_LEFT,
+        })
+        .then(PointerAction::MoveBy {
+            duration: Some(std::time::Duration::from_millis(100)),
+            x: 20.0,
+            y: 10.0,
+        })
+        .then(PointerAction::MoveToElement {
+            element: target,
+            duration: Some(std::time::Duration::from_millis(200)),
+            x: 0.0,
+            y: dy,
+        })
+        .then(PointerAction::Up {
+            button: MOUSE_BUTTON_LEFT,
+        });
+    b.client.perform_actions(mouse).await.unwrap();
+}
+
+/// The skill names of the task's steps, in order.
+async fn steps(b: &Browser) -> Vec<String> {
+    let v = b
+        .eval(
+            "return [...document.querySelectorAll('#task-steps > li')].map(li => li.dataset.skill)",
+        )
+        .await;
+    serde_json::from_value(v).unwrap()
+}
+
+async fn select(b: &Browser, css: &str, value: &str) {
+    b.client
+        .find(Locator::Css(css))
+        .await
+        .unwrap_or_else(|e| panic!("no `{css}`: {e}"))
+        .select_by_value(value)
+        .await
+        .unwrap_or_else(|e| panic!("`{css}` = {value}: {e}"));
+}
+
+#[test]
+fn a_dropped_skill_becomes_active_and_a_rejected_upload_shows_the_apis_error() {
+    browser_test(|| async {
+        let s = serve(&["--empty"]);
+        let b = Browser::start().await;
+        b.open(&s.url).await;
+        b.click("#tab-skills").await;
+        let good = std::fs::read(plugin("versioned_v1")).unwrap();
+        drop_file(&b, "#drop-skill", "versioned_v1.wasm", &good).await;
+        b.wait_for(
+            "versioned 1.0.0 to be active",
+            "const r = document.querySelector('tr[data-skill=versioned] .active-version');
+             return !!r && r.textContent === '1.0.0'",
+        )
+        .await;
+        assert!(
+            b.text("#upload-result")
+                .await
+                .contains("loaded versioned 1.0.0 (active)")
+        );
+        b.screenshot("skills").await;
+        // Bytes that are no component: the API's own refusal, word for word.
+        let bad = b"\0asm\x0d\0\x01\0this is not a component".to_vec();
+        drop_file(&b, "#drop-skill", "broken.wasm", &bad).await;
+        b.wait_for(
+            "the refusal",
+            "return document.getElementById('upload-result').className === 'error'",
+        )
+        .await;
+        let shown = b.text("#upload-result").await;
+        let (status, direct) = call(agent().post(format!("{}/skills", s.url)).send(&bad[..]));
+        assert_eq!(status, 422, "{direct}");
+        let message = direct["error"]["message"].as_str().unwrap();
+        assert!(
+            shown.contains("broken.wasm was refused") && shown.contains(message),
+            "shown: {shown}\nthe API: {message}"
+        );
+        b.screenshot("skills-refused").await;
+    });
+}
+
+/// The kanban steps: skill and the parameters given from the lists ("?" left open:
+/// the host binds the held box itself). Step 5's object is clicked on the map.
+const KANBAN: [(&str, &[(&str, &str)]); 7] = [
+    ("drive-to", &[("to", "WORKSTATION")]),
+    ("pick-from", &[("from", "WORKSTATION")]),
+    ("drive-to", &[("to", "SHELF-2")]),
+    ("place-at", &[("object", "?"), ("to", "SHELF-2")]),
+    ("pick-up", &[]),
+    ("drive-to", &[("to", "WORKSTATION")]),
+    ("place-at", &[("object", "?"), ("to", "WORKSTATION")]),
+];
+
+#[test]
+fn the_kanban_sequence_is_dragged_together_taught_on_the_map_saved_reloaded_and_run_to_seven_of_seven()
+ {
+    browser_test(|| async {
+        let s = serve_robot("little-helper", &["--no-cache"]);
+        let b = Browser::start().await;
+        b.open(&s.url).await;
+        b.screenshot("world").await;
+        b.click("#tab-sequence").await;
+        // Each skill dragged from the palette to the end of the task.
+        for (k, (skill, _)) in KANBAN.iter().enumerate() {
+            let target = if k == 0 {
+                "#task-steps"
+            } else {
+                "#task-steps > li:last-child"
+            };
+            drag(
+                &b,
+                &format!(".palette-item[data-skill='{skill}']"),
+                target,
+                30.0,
+            )
+            .await;
+            b.wait_for(
+                &format!("step {} ({skill})", k + 1),
+                &format!(
+                    "return document.querySelectorAll('#task-steps > li').length === {}",
+                    k + 1
+                ),
+            )
+            .await;
+        }
+        let want: Vec<String> = KANBAN.iter().map(|(s, _)| s.to_string()).collect();
+        assert_eq!(steps(&b).await, want);
+        // Reordering: step 2 dragged above step 1 by its handle, then moved back with
+        // its ↓ button.
+        drag(
+            &b,
+            "#task-steps > li:nth-child(2) .handle",
+            "#task-steps > li:nth-child(1)",
+            -15.0,
+        )
+        .await;
+        b.wait_for(
+            "the reorder",
+            "return document.querySelector('#task-steps > li').dataset.skill === 'pick-from'",
+        )
+        .await;
+        b.click("#task-steps > li:nth-child(1) button[aria-label='Move step 1 down']")
+            .await;
+        b.wait_for(
+            "the move back",
+            "return document.querySelector('#task-steps > li').dataset.skill === 'drive-to'",
+        )
+        .await;
+        assert_eq!(steps(&b).await, want);
+        for (k, (_, params)) in KANBAN.iter().enumerate() {
+            for (p, v) in params.iter() {
+                select(&b, &format!("#step-{k}-{p}"), v).await;
+            }
+        }
+        // Step 5's box by clicking it on the map: the empty one on SHELF-2.
+        b.click("button[aria-label='Pick object of step 5 on the map']")
+            .await;
+        b.wait_for(
+            "the map",
+            "return !document.getElementById('view-world').hidden",
+        )
+        .await;
+        b.click("#map [data-entity='BOX-1']").await;
+        b.wait_for("the pick", "return !document.getElementById('view-sequence').hidden && document.getElementById('step-4-object').value === 'BOX-1'").await;
+        b.client
+            .find(Locator::Css("#task-name"))
+            .await
+            .unwrap()
+            .clear()
+            .await
+            .unwrap();
+        b.client
+            .find(Locator::Css("#task-name"))
+            .await
+            .unwrap()
+            .send_keys("kanban-console")
+            .await
+            .unwrap();
+        b.click("#task-check").await;
+        b.wait_for(
+            "the check",
+            "return document.getElementById('task-result').textContent.includes('checks out')",
+        )
+        .await;
+        let file = b
+            .eval("return document.getElementById('task-toml').value")
+            .await;
+        let file = file.as_str().unwrap().to_string();
+        // The console's file runs as it is with `skillhost run`'s parser.
+        skillhost_tasks::Task::parse(&file, std::path::Path::new("console.toml"))
+            .unwrap_or_else(|e| panic!("{e}\n{file}"));
+        assert!(file.contains("object = \"BOX-1\""), "{file}");
+        b.screenshot("sequence").await;
+        // Saved, the page reloaded (nothing kept but the browser's storage), loaded back.
+        b.click("#task-save").await;
+        b.client.refresh().await.unwrap();
+        b.wait_ready().await;
+        b.click("#tab-sequence").await;
+        assert!(steps(&b).await.is_empty());
+        select(&b, "#task-saved", "kanban-console").await;
+        b.click("#task-load").await;
+        b.wait_for(
+            "the loaded task",
+            "return document.querySelectorAll('#task-steps > li').length === 7",
+        )
+        .await;
+        let again = b
+            .eval("return document.getElementById('task-toml').value")
+            .await;
+        assert_eq!(again.as_str().unwrap(), file);
+        // Run it and watch the live report reach 7/7.
+        b.click("#task-run").await;
+        b.wait_for(
+            "the run to succeed",
+            "return document.getElementById('run-state').textContent.startsWith('succeeded')",
+        )
+        .await;
+        assert_eq!(b.text("#run-progress").await, "7/7 steps");
+        assert_eq!(
+            b.eval("return document.querySelectorAll('#run-steps li.ok').length")
+                .await,
+            7
+        );
+        b.screenshot("control").await;
+        // The simulator's truth agrees: BOX-1 stands on the workstation.
+        let (_, truth) = call(agent().get(format!("{}/truth", s.url)).call());
+        let box1 = truth["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|i| i["id"] == "BOX-1")
+            .unwrap();
+        let y = box1["pose"]["translation"][1].as_f64().unwrap();
+        assert!(
+            (y - 4.5).abs() < 0.2,
+            "BOX-1 is at y = {y}, not on the workstation"
+        );
+        b.click("#tab-world").await;
+        b.click("#show-truth").await;
+        // After the run the map shows the model as it is now, which agrees with the
+        // truth, and the path the robot drove.
+        b.wait_for(
+            "the model and the truth to agree",
+            "return document.getElementById('world-diff').textContent === 'the model agrees with the truth'",
+        )
+        .await;
+        let box1 = b
+            .eval("const r = document.querySelector(\"#map [data-entity='BOX-1']\"); return r.getAttribute('transform')")
+            .await;
+        assert!(
+            box1.as_str().unwrap().contains("translate(1."),
+            "BOX-1 drawn at {box1}"
+        );
+        assert_eq!(
+            b.eval("return document.querySelectorAll('#map .trail').length")
+                .await,
+            1
+        );
+        b.screenshot("world-truth").await;
+        b.click("#tab-runs").await;
+        b.wait_for(
+            "the history",
+            "return document.querySelectorAll('#runs-table tbody tr').length >= 1",
+        )
+        .await;
+        b.screenshot("runs").await;
+    });
+}
+
+/// The published sorting goal: a plan of thirteen skills, long enough to abort.
+const SORTED: &str = "(and (hand-empty) (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1)) (imply (not (empty ?b)) (at ?b SHELF-2)))))";
+
+#[test]
+fn a_goal_run_is_aborted_from_the_control_view() {
+    browser_test(|| async {
+        // Ten times real time: the 13 skills take about 8 s.
+        let s = serve_robot("pr2", &["--no-cache", "--pace", "10"]);
+        let b = Browser::start().await;
+        b.open(&s.url).await;
+        b.click("#tab-control").await;
+        b.client
+            .find(Locator::Css("#goal"))
+            .await
+            .unwrap()
+            .send_keys(SORTED)
+            .await
+            .unwrap();
+        b.click("#run-goal").await;
+        b.wait_for(
+            "the first step",
+            "return document.querySelectorAll('#run-steps li').length >= 1",
+        )
+        .await;
+        b.click("#run-abort").await;
+        b.wait_for(
+            "the run to end",
+            "const t = document.getElementById('run-state').textContent; return !!t && !t.startsWith('queued') && !t.startsWith('running')",
+        )
+        .await;
+        let state = b.text("#run-state").await;
+        assert!(state.starts_with("cancelled"), "{state}");
+        let id = b.text("#run-id").await;
+        let (_, run) = call(
+            agent()
+                .get(format!("{}/runs/{}", s.url, id.trim_start_matches('#')))
+                .call(),
+        );
+        assert_eq!(run["state"], "cancelled", "{run}");
+        let done = b
+            .eval("return document.querySelectorAll('#run-steps li').length")
+            .await;
+        assert!(done.as_u64().unwrap() < 13, "aborted after {done} steps");
+        b.screenshot("control-aborted").await;
+    });
+}
+
+#[test]
+fn a_read_only_token_shows_the_views_without_the_buttons_that_change_anything() {
+    browser_test(|| async {
+        let dir = std::env::temp_dir().join(format!("skillhost-console-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let tokens = dir.join("tokens");
+        std::fs::write(
+            &tokens,
+            "read-only rrrrrrrrrrrrrrrrrrrrrrrr dashboard\noperator oooooooooooooooooooooooo ops\n",
+        )
+        .unwrap();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt as _;
+            std::fs::set_permissions(&tokens, std::fs::Permissions::from_mode(0o600)).unwrap();
+        }
+        let s = serve(&["--token-file", tokens.to_str().unwrap()]);
+        let b = Browser::start().await;
+        b.client.goto(&s.url).await.unwrap();
+        // The page asks for a token.
+        b.wait_for(
+            "the token dialog",
+            "return document.getElementById('token-dialog').open",
+        )
+        .await;
+        b.client
+            .find(Locator::Css("#token"))
+            .await
+            .unwrap()
+            .send_keys("rrrrrrrrrrrrrrrrrrrrrrrr")
+            .await
+            .unwrap();
+        b.click("#token-form button[type=submit]").await;
+        b.wait_ready().await;
+        assert!(b.text("#identity").await.contains("read-only (dashboard)"));
+        // Every view is there, with what it shows; nothing that changes anything is.
+        b.click("#tab-skills").await;
+        b.wait_for(
+            "the skills",
+            "return document.querySelectorAll('#skills-table tbody tr').length === 8",
+        )
+        .await;
+        for css in ["#drop-skill", "#skills-table tbody button[data-changes]"] {
+            let shown = b
+                .eval(&format!("return [...document.querySelectorAll('{css}')].some(e => e.offsetParent !== null)"))
+                .await;
+            assert_eq!(shown, false, "{css} is shown to a read-only caller");
+        }
+        b.click("#tab-sequence").await;
+        for css in ["#task-run", "#task-check"] {
+            assert!(
+                !b.client
+                    .find(Locator::Css(css))
+                    .await
+                    .unwrap()
+                    .is_displayed()
+                    .await
+                    .unwrap(),
+                "{css}"
+            );
+        }
+        b.click("#tab-control").await;
+        assert!(
+            !b.client
+                .find(Locator::Css("#run-goal"))
+                .await
+                .unwrap()
+                .is_displayed()
+                .await
+                .unwrap()
+        );
+        b.screenshot("read-only").await;
+        // The operator's token brings the buttons back.
+        b.eval("sessionStorage.setItem('skillhost-token', 'oooooooooooooooooooooooo')")
+            .await;
+        b.client.refresh().await.unwrap();
+        b.wait_ready().await;
+        b.click("#tab-control").await;
+        assert!(
+            b.client
+                .find(Locator::Css("#run-goal"))
+                .await
+                .unwrap()
+                .is_displayed()
+                .await
+                .unwrap()
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    });
+}
+
+#[test]
+fn every_control_is_reachable_by_keyboard_and_every_input_has_a_label() {
+    browser_test(|| async {
+        let s = serve_robot("pr2", &["--no-cache"]);
+        let b = Browser::start().await;
+        b.open(&s.url).await;
+        // A task with a step, so that its controls exist.
+        b.click("#tab-sequence").await;
+        let first = b
+            .client
+            .find(Locator::Css(".palette-item[data-skill='drive-to']"))
+            .await
+            .unwrap();
+        first.send_keys("\u{E007}").await.unwrap(); // Enter: added without a mouse.
+        b.wait_for(
+            "the step",
+            "return document.querySelectorAll('#task-steps > li').length === 1",
+        )
+        .await;
+        for view in ["world", "skills", "sequence", "control", "runs"] {
+            b.click(&format!("#tab-{view}")).await;
+            let problems = b
+                .eval(
+                    "const out = [];
+                     const view = document.querySelector('[role=tabpanel]:not([hidden])');
+                     for (const e of view.querySelectorAll('button, input, select, textarea, [tabindex]')) {
+                       if (e.offsetParent === null) continue;
+                       const name = e.id || e.textContent.trim() || e.outerHTML.slice(0, 60);
+                       if (e.tabIndex < 0 && !e.closest('#map')) out.push('not focusable: ' + name);
+                       if (['INPUT', 'SELECT', 'TEXTAREA'].includes(e.tagName)
+                           && e.labels.length === 0 && !e.getAttribute('aria-label')) out.push('no label: ' + name);
+                       if (e.tagName === 'BUTTON' && !e.textContent.trim() && !e.getAttribute('aria-label')) out.push('no name: ' + name);
+                     }
+                     return out;",
+                )
+                .await;
+            assert_eq!(problems, serde_json::json!([]), "the {view} view");
+        }
+        // The tabs: arrow keys move between them.
+        b.click("#tab-world").await;
+        b.client
+            .find(Locator::Css("#tab-world"))
+            .await
+            .unwrap()
+            .send_keys("\u{E014}")
+            .await
+            .unwrap(); // →
+        b.wait_for("the skills tab", "return !document.getElementById('view-skills').hidden && document.activeElement.id === 'tab-skills'").await;
+        // Tab moves focus through the page's controls, away from the tabs.
+        let mut seen = std::collections::BTreeSet::new();
+        for _ in 0..12 {
+            let tab = KeyActions::new("keys".into())
+                .then(KeyAction::Down { value: '\u{E004}' })
+                .then(KeyAction::Up { value: '\u{E004}' });
+            b.client.perform_actions(tab).await.unwrap();
+            let id = b
+                .eval("return document.activeElement.id || document.activeElement.tagName")
+                .await;
+            seen.insert(id.as_str().unwrap_or("").to_string());
+        }
+        assert!(seen.len() >= 4, "Tab reached only {seen:?}");
+    });
+}
