@@ -7,7 +7,8 @@
 //!
 //! ```toml
 //! [[step]]
-//! walk-to = [2.0, 3.2]     # walks there (0.5 m/s), arms down
+//! walk-to = [2.0, 3.2]     # walks there (0.5 m/s), arms down, waiting for the robot
+//!                          # when walking away from it would leave it over 2 m behind
 //! [[step]]
 //! gesture = "attention"    # attention | stop | abort | follow | none
 //! hold = 4.0               # at most this long [s]: a person shows a gesture until the
@@ -31,6 +32,8 @@ use skillhost_robot::{Isometry, Point, Real, Vector};
 
 /// Walking speed [m/s]: a person leading a robot walks slowly.
 pub const WALK_SPEED: Real = 0.5;
+/// Walking away from the robot, a person waits while it is farther than this [m].
+pub const WAIT_FOR_ROBOT: Real = 2.0;
 /// How long a gesture or pointing is shown at most, unless the script says [s].
 pub const DEFAULT_HOLD: Real = 4.0;
 /// How long moving an arm from one gesture to the next takes [s].
@@ -265,6 +268,16 @@ impl Instructor {
         }
     }
 
+    /// Adds `steps` to the end of the script.
+    pub fn extend(&mut self, steps: Vec<Step>) {
+        self.script.extend(steps);
+    }
+
+    /// How many steps are left, the current one included.
+    pub fn remaining(&self) -> usize {
+        self.script.len()
+    }
+
     /// Whether the script is played out.
     pub fn done(&self) -> bool {
         self.script.is_empty()
@@ -285,12 +298,22 @@ impl Instructor {
                 let (dx, dy) = (to[0] - self.position[0], to[1] - self.position[1]);
                 let d = dx.hypot(dy);
                 let s = (WALK_SPEED * dt).min(d);
-                if d > 1e-9 {
+                let from_robot = |p: [Real; 2]| (p[0] - robot[0]).hypot(p[1] - robot[1]);
+                let next = if d > 1e-9 {
+                    [self.position[0] + dx / d * s, self.position[1] + dy / d * s]
+                } else {
+                    self.position
+                };
+                // Leading the robot away, a person waits when it falls behind.
+                let waits = from_robot(next) > WAIT_FOR_ROBOT
+                    && from_robot(next) > from_robot(self.position);
+                if waits {
+                    self.face(robot);
+                } else if d > 1e-9 {
                     self.yaw = dy.atan2(dx);
-                    self.position[0] += dx / d * s;
-                    self.position[1] += dy / d * s;
+                    self.position = next;
                 }
-                d - s <= 1e-9
+                !waits && d - s <= 1e-9
             }
             Step::Show(g, hold) => {
                 self.face(robot);

@@ -170,6 +170,11 @@ impl SimRobot {
         robot
     }
 
+    /// The pace kept, if any (simulated seconds per wall-clock second).
+    pub fn pace(&self) -> Option<Real> {
+        self.pace
+    }
+
     /// Keeps to a pace of `speed` simulated seconds per wall-clock second (1: real
     /// time): every motion and look sleeps for its simulated duration / `speed`.
     /// Without, the robot runs as fast as it computes.

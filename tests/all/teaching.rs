@@ -3,7 +3,7 @@
 //! pointing (one mistaken pointing taken back with a stop, follow-me to the warehouse
 //! and back), the task saved with an abort, then run on the robot.
 
-use skillhost_robot::{Base, math::planar};
+use skillhost_robot::Base;
 use skillhost_sim::instructor::{Instructor, parse_script};
 use skillhost_tasks::{fill_open, open_parameters};
 use skillhost_teach::fsm::{Outcome, State};
@@ -12,8 +12,7 @@ use skillhost_teach::{Candidate, Slot};
 use skillhost_tests::{library, run_task, shipped_task, sim_cell};
 use skillhost_world::{Change, ChangeSet, Query, View};
 
-/// Where the robot waits in the hall, and the instructor steps up to it.
-const ROBOT_AT: (f64, f64, f64) = (1.2, 2.6, 0.0);
+/// Where the instructor steps up to the robot.
 const INSTRUCTOR_AT: [f64; 2] = [2.5, 2.9];
 
 /// The instructor's script (examples/teach/kanban.toml).
@@ -54,9 +53,9 @@ fn the_kanban_task_is_taught_by_gestures_and_then_runs_on_the_little_helper() {
         .collect();
     let seed = 4;
     let (ctx, robot) = sim_cell("logistics", "little-helper", seed);
+    // The robot where the scenario starts it, facing the workstation: it backs away
+    // to turn to the instructor.
     let mut r = robot.lock().unwrap();
-    let (x, y, yaw) = ROBOT_AT;
-    r.navigate_to(&planar(x, y, yaw)).unwrap();
     let steps = parse_script(&kanban_script(), r.world()).unwrap();
     let person = Instructor::new(1, INSTRUCTOR_AT, 0.0, steps);
     let mut teaching = SimTeaching::new(person, slots, seed);

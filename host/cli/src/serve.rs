@@ -303,6 +303,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         None
     };
     let options = HostOptions {
+        simulator: Some(cell.robot.clone()),
         trusted,
         cache,
         gate,

@@ -527,3 +527,109 @@ fn every_control_is_reachable_by_keyboard_and_every_input_has_a_label() {
         assert!(seen.len() >= 4, "Tab reached only {seen:?}");
     });
 }
+
+#[test]
+fn the_kanban_task_is_taught_in_the_teach_view_by_the_simulated_instructor_and_run() {
+    browser_test(|| async {
+        // Twenty times real time: the teaching takes about 2.5 s, the run as long.
+        let s = serve_robot("little-helper", &["--no-cache", "--pace", "20"]);
+        let b = Browser::start().await;
+        b.open(&s.url).await;
+        // The sequence: the kanban task with its places and box left open.
+        b.click("#tab-sequence").await;
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let task = root.join("examples/tasks/kanban-teach.toml");
+        b.client
+            .find(Locator::Css("#task-file"))
+            .await
+            .unwrap()
+            .send_keys(task.canonicalize().unwrap().to_str().unwrap())
+            .await
+            .unwrap();
+        b.wait_for(
+            "the task",
+            "return document.querySelectorAll('#task-steps > li').length === 7",
+        )
+        .await;
+        // Teach: the instructor steps up at (2.5, 2.9) and plays the published part.
+        b.click("#tab-teach").await;
+        for (css, v) in [("#teach-x", "2.5"), ("#teach-y", "2.9")] {
+            b.client
+                .find(Locator::Css(css))
+                .await
+                .unwrap()
+                .send_keys(v)
+                .await
+                .unwrap();
+        }
+        b.click("#teach-start").await;
+        b.wait_for(
+            "the teaching",
+            "return document.getElementById('teach-expecting').textContent === 'attention'",
+        )
+        .await;
+        assert!(
+            b.text("#teach-title")
+                .await
+                .starts_with("Parameter 1 of 7: to (location) of step 1, drive-to")
+        );
+        let script = std::fs::read_to_string(root.join("examples/teach/kanban.toml")).unwrap();
+        b.eval_with(
+            "document.getElementById('teach-script').value = arguments[0]",
+            vec![script.into()],
+        )
+        .await;
+        b.click("#teach-play").await;
+        // Mid-teaching: the bars move and the last pointing's ray is on the map.
+        b.wait_for("a counter above zero", "return [...document.querySelectorAll('#teach-counters meter')].some(m => m.value > 0.2)").await;
+        b.wait_for(
+            "a pointing",
+            "return document.getElementById('teach-pointing').textContent.includes('WORKSTATION')",
+        )
+        .await;
+        b.screenshot("teach").await;
+        assert_eq!(
+            b.eval("return document.querySelectorAll('#map .ray').length")
+                .await,
+            1
+        );
+        b.wait_for(
+            "the teaching to be saved",
+            "return !document.getElementById('teach-use').hidden",
+        )
+        .await;
+        let log = b.text("#teach-log").await;
+        assert!(
+            log.contains("redo SHELF-1") || log.contains("redo"),
+            "{log}"
+        );
+        b.screenshot("teach-saved").await;
+        // The taught task goes back to the sequence and runs to 7/7.
+        b.click("#teach-use").await;
+        b.wait_for(
+            "the taught sequence",
+            "return !document.getElementById('view-sequence').hidden",
+        )
+        .await;
+        let file = b
+            .eval("return document.getElementById('task-toml').value")
+            .await;
+        let file = file.as_str().unwrap();
+        assert!(!file.contains("\"?\""), "{file}");
+        assert!(
+            file.contains("object = \"BOX-1\"") && file.contains("to = \"SHELF-2\""),
+            "{file}"
+        );
+        b.click("#task-run").await;
+        b.wait_for(
+            "the run to succeed",
+            "return document.getElementById('run-state').textContent.startsWith('succeeded')",
+        )
+        .await;
+        assert_eq!(b.text("#run-progress").await, "7/7 steps");
+        // What the teaching took, in simulated time, next to the published 2–7.5 min.
+        let (_, v) = call(agent().get(format!("{}/teach", s.url)).call());
+        let t = v["t"].as_f64().unwrap();
+        assert!((20.0..450.0).contains(&t), "taught in {t} s");
+    });
+}

@@ -6,6 +6,7 @@ import * as world from "./world.js";
 import * as skills from "./skills.js";
 import * as sequence from "./sequence.js";
 import * as control from "./control.js";
+import * as teach from "./teach.js";
 import * as runs from "./runs.js";
 
 const listeners = [];
@@ -94,7 +95,7 @@ async function start() {
   document.body.classList.toggle("read-only", !state.canChange);
   document.getElementById("identity").textContent =
     `${h.robot} in ${h.world} · ${h.role}${h.caller ? " (" + h.caller + ")" : ""}`;
-  for (const m of [world, skills, sequence, control, runs]) m.init();
+  for (const m of [world, skills, sequence, control, teach, runs]) m.init();
   await refreshModel();
   await skills.refresh();
   await runs.refresh();

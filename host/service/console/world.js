@@ -16,6 +16,14 @@ let truth = null;
 let trail = [];
 let currentStep = "";
 let picking = null;
+/** The teaching's instructor and last pointing, drawn over the map. */
+let teaching = null;
+
+/** Shows the instructor at `t.person` and the last pointing's ray `t.ray` (or nothing). */
+export function setTeaching(t) {
+  teaching = t;
+  render();
+}
 
 function el(name, attrs, parent) {
   const e = document.createElementNS(SVG, name);
@@ -142,6 +150,16 @@ export function render() {
     if (truth.base_true) {
       const [x, y] = truth.base_true.translation;
       el("circle", { cx: x, cy: y, r: 0.1, class: "truth robot-truth" }, g);
+    }
+  }
+  if (teaching && teaching.person) {
+    const [x, y] = teaching.person;
+    el("circle", { cx: x, cy: y, r: 0.18, class: "person" }, g);
+    label(g, x, y + 0.25, "instructor", "label");
+    if (teaching.ray) {
+      const o = teaching.ray.origin;
+      const d = teaching.ray.direction;
+      el("line", { x1: o[0], y1: o[1], x2: o[0] + 4 * d[0], y2: o[1] + 4 * d[1], class: "ray" }, g);
     }
   }
   if (currentStep) label(g, 0.2, h - 0.3, currentStep, "label step");

@@ -59,6 +59,11 @@ pub fn router(host: Arc<Host>) -> Router {
         .route("/world", get(world))
         .route("/world/snapshot", get(world_snapshot))
         .route("/truth", get(truth))
+        .route(
+            "/teach",
+            get(teach_view).post(teach_start).delete(teach_end),
+        )
+        .route("/teach/instructor", post(teach_direct))
         .route("/events", get(events))
         .route("/events/log", get(event_log))
         .route("/audit", get(audit_log))
@@ -417,6 +422,9 @@ async fn submit_task(
         .map_err(|_| ApiError::malformed("a task file is UTF-8 text"))?;
     let task = Task::parse(text, std::path::Path::new("task.toml"))
         .map_err(|e| ApiError::malformed(e.to_string()))?;
+    if !q.check {
+        not_teaching(&h)?;
+    }
     // Checked against the skills active now and the world model, before it queues.
     let library: Library = h.registry.pin_all().0.into_iter().collect();
     {
@@ -457,6 +465,7 @@ async fn submit_goal(
 ) -> ApiResult<impl IntoResponse> {
     let goal = json(j)?.goal;
     skillhost_domain_check(&goal)?;
+    not_teaching(&h)?;
     match h
         .runs
         .submit("goal", goal.clone(), Work::Goal(goal), &h.events)
@@ -651,6 +660,52 @@ async fn world(State(h): Shared) -> impl IntoResponse {
         "entities": entities,
         "relations": world.relations(None, None, None),
     }))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TeachBody {
+    task: String,
+    at: Option<[f64; 2]>,
+}
+
+async fn teach_start(
+    State(h): Shared,
+    j: Result<Json<TeachBody>, JsonRejection>,
+) -> ApiResult<impl IntoResponse> {
+    let b = json(j)?;
+    Ok((
+        StatusCode::CREATED,
+        Json(crate::teach::start(&h, &b.task, b.at)?),
+    ))
+}
+
+async fn teach_view(State(h): Shared) -> ApiResult<impl IntoResponse> {
+    Ok(Json(crate::teach::view(&h)?))
+}
+
+async fn teach_direct(
+    State(h): Shared,
+    j: Result<Json<crate::teach::Direction>, JsonRejection>,
+) -> ApiResult<impl IntoResponse> {
+    Ok(Json(crate::teach::direct(&h, json(j)?)?))
+}
+
+async fn teach_end(State(h): Shared) -> ApiResult<impl IntoResponse> {
+    crate::teach::end(&h)?;
+    Ok(StatusCode::NO_CONTENT)
+}
+
+/// 409 `teaching` while a teaching by gestures has the robot.
+fn not_teaching(h: &Host) -> ApiResult<()> {
+    if crate::teach::active(h) {
+        return Err(ApiError::new(
+            StatusCode::CONFLICT,
+            "teaching",
+            "a teaching by gestures has the robot: DELETE /teach ends it",
+        ));
+    }
+    Ok(())
 }
 
 /// The simulator's ground truth (what a real robot cannot say): 404 for a robot that

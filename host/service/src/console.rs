@@ -52,6 +52,11 @@ const ASSETS: &[(&str, &str, &str)] = &[
         include_str!("../console/control.js"),
     ),
     (
+        "teach.js",
+        "text/javascript",
+        include_str!("../console/teach.js"),
+    ),
+    (
         "runs.js",
         "text/javascript",
         include_str!("../console/runs.js"),

@@ -77,6 +77,13 @@ pub enum Event {
         /// console draws the path from these).
         robot: Option<[f64; 3]>,
     },
+    /// A teaching by gestures started, recognised a gesture, or ended.
+    Teach {
+        /// `started`, `ended`, `failed`, or the state machine's state after a gesture.
+        state: String,
+        /// What happened.
+        detail: String,
+    },
     /// The host started (again) on its state directory.
     Started {
         /// What it restored, one line each.

@@ -46,6 +46,7 @@ mod persist;
 mod runs;
 mod server;
 mod signed;
+pub mod teach;
 mod throttle;
 mod watch;
 
@@ -118,6 +119,9 @@ pub struct HostOptions {
     pub audit: AuditOptions,
     /// Time a request body may take to arrive.
     pub body_timeout: std::time::Duration,
+    /// The simulated robot behind the context's robot, for teaching by gestures with
+    /// its scripted instructor (`POST /teach`); `None`: no teaching.
+    pub simulator: Option<Arc<std::sync::Mutex<skillhost_sim::SimRobot>>>,
 }
 
 impl Default for HostOptions {
@@ -135,6 +139,7 @@ impl Default for HostOptions {
             events: EventRetention::default(),
             audit: AuditOptions::default(),
             body_timeout: std::time::Duration::from_secs(defaults::DEFAULT_BODY_TIMEOUT),
+            simulator: None,
         }
     }
 }
@@ -173,6 +178,10 @@ pub struct Host {
     pub body_timeout: std::time::Duration,
     /// Held while the registry is written to the state directory.
     persisting: std::sync::Mutex<()>,
+    /// The simulated robot, for teaching ([`HostOptions::simulator`]).
+    pub simulator: Option<Arc<std::sync::Mutex<skillhost_sim::SimRobot>>>,
+    /// The teaching by gestures under way or last ended.
+    pub teaching: std::sync::Mutex<Option<Arc<teach::TeachRun>>>,
 }
 
 impl Host {
@@ -248,6 +257,8 @@ impl Host {
             rate_limit: options.rate_limit,
             body_timeout: options.body_timeout,
             persisting: std::sync::Mutex::new(()),
+            simulator: options.simulator,
+            teaching: std::sync::Mutex::new(None),
         });
         if host.state.is_some() {
             host.events.send(Event::Started {

@@ -39,6 +39,11 @@ pub enum RunState {
 }
 
 impl RunState {
+    /// Queued or running.
+    pub fn is_live(self) -> bool {
+        matches!(self, RunState::Queued | RunState::Running)
+    }
+
     fn name(self) -> &'static str {
         match self {
             RunState::Queued => "queued",

@@ -6,7 +6,6 @@
 //!
 //! `cargo bench -p skillhost-teach --bench teaching` (part of `cargo xtask bench`).
 
-use skillhost_robot::{Base, math::planar};
 use skillhost_sim::instructor::{Instructor, parse_script};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use skillhost_teach::fsm::{Outcome, Slot, State};
@@ -51,8 +50,8 @@ fn main() {
         let (mut times, mut gestures, mut rejected, mut taught) = (Vec::new(), 0, 0, 0);
         let (mut frames, mut wall) = (0usize, 0.0);
         for seed in 0..10u64 {
+            // Where the scenario starts it, at the workstation.
             let mut robot = SimRobot::new(p.clone(), &scenario, seed);
-            robot.navigate_to(&planar(1.2, 2.6, 0.0)).unwrap();
             let steps = parse_script(&script, robot.world()).unwrap();
             let slots = SLOTS
                 .iter()

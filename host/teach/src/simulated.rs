@@ -8,7 +8,7 @@ use crate::pointing::Candidate;
 use crate::session::{Session, Step};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillhost_robot::{Base, Point, PrimitiveError, Real};
+use skillhost_robot::{Base, BaseVelocity, Point, PrimitiveError, Real};
 use skillhost_sim::instructor::{self, Instructor};
 use skillhost_sim::{SimRobot, World};
 
@@ -16,6 +16,10 @@ use skillhost_sim::{SimRobot, World};
 pub const RATE: Real = 30.0;
 /// The tracker's noise on every joint [m].
 pub const SIGMA: Real = 0.01;
+/// How fast the base backs away from a fixture it cannot turn beside [m/s].
+pub const BACK_OFF: Real = 0.15;
+/// For how long it backs away before it tries to turn again [s].
+pub const BACK_OFF_TIME: Real = 2.0;
 /// Follow-me stops when the instructor has not been seen this long [s].
 pub const LOST_AFTER: Real = 0.5;
 
@@ -28,6 +32,8 @@ pub struct SimTeaching {
     rng: ChaCha8Rng,
     /// Simulated time since the start [s].
     pub t: Real,
+    /// Time left backing away from a fixture [s].
+    backing: Real,
 }
 
 impl SimTeaching {
@@ -38,13 +44,15 @@ impl SimTeaching {
             session: Session::new(slots),
             rng: ChaCha8Rng::seed_from_u64(seed),
             t: 0.0,
+            backing: 0.0,
         }
     }
 
     /// One camera frame: the instructor moves, the tracker sees them (if in range),
     /// the session takes the frame, the robot drives one cycle. What a gesture
-    /// recognised now did; a drive that failed (a collision) ends follow-me's cycle
-    /// with its error.
+    /// recognised now did. While following, a turn in place that the base refuses (its
+    /// footprint would touch a fixture) makes it back away for [`BACK_OFF_TIME`]; any other
+    /// refused drive is the error.
     /// `candidates` lists what a slot's pointing may choose (e.g. the world model's
     /// entities of its kind, or [`candidates`] from the simulator's truth).
     pub fn tick(
@@ -77,8 +85,27 @@ impl SimTeaching {
         let cmd = self
             .session
             .drive_command(&robot.base_pose(), self.t, LOST_AFTER);
-        if cmd != Default::default() || self.session.teaching().following() {
-            robot.drive(&cmd, dt)?;
+        let following = self.session.teaching().following();
+        if !following {
+            self.backing = 0.0;
+        }
+        if self.backing > 0.0 {
+            self.backing -= dt;
+            let back = BaseVelocity {
+                forward: -BACK_OFF,
+                ..Default::default()
+            };
+            robot.drive(&back, dt)?;
+        } else if cmd != Default::default() || following {
+            match robot.drive(&cmd, dt) {
+                // Turning in place next to a fixture: back away from it first.
+                Err(PrimitiveError::Collision { .. }) if cmd.forward.abs() < 1e-9 => {
+                    self.backing = BACK_OFF_TIME;
+                }
+                r => {
+                    r?;
+                }
+            }
         }
         Ok(done)
     }

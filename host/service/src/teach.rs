@@ -1,0 +1,471 @@
+//! Teaching by gestures on the running host (docs/teaching.md): a task's open
+//! parameters taught by the simulator's instructor, whom the operator directs (point at
+//! an entity, show a gesture, walk somewhere, or a whole script), one session at a time,
+//! with the robot idle — no run starts while a teaching goes on.
+//!
+//! ```text
+//! POST   /teach              {"task": "<task file>", "at": [x, y]}   start
+//! GET    /teach              the session: state, slot N of M, the gestures expected,
+//!                            the counters, the last pointing's ray and choice, values
+//! POST   /teach/instructor   {"point-at": "BOX-1"} | {"gesture": "follow"} |
+//!                            {"walk-to": [x, y]} | {"script": "<instructor script>"}
+//! DELETE /teach              end it
+//! ```
+
+use crate::Host;
+use crate::error::ApiError;
+use crate::events::Event;
+use axum::http::StatusCode;
+use serde::Serialize;
+use skillhost_robot::{Base as _, Real};
+use skillhost_sim::SimRobot;
+use skillhost_sim::instructor::{Instructor, Step, parse_script};
+use skillhost_tasks::{Library, Task, open_parameters};
+use skillhost_teach::fsm::{Outcome, Slot, State};
+use skillhost_teach::simulated::{RATE, SimTeaching};
+use skillhost_teach::{Candidate, Gesture, Ray};
+use skillhost_world::{Change, ChangeSet, Query, View as _};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// A teaching under way (or ended, until the next starts).
+pub struct TeachRun {
+    inner: Mutex<Inner>,
+    /// Set to end the ticking thread.
+    stop: std::sync::atomic::AtomicBool,
+}
+
+struct Inner {
+    teaching: SimTeaching,
+    /// The task file as given.
+    text: String,
+    /// The last pointing: its ray and what it chose.
+    pointing: Option<(Ray, String)>,
+    /// Every recognised gesture and what it did, oldest first.
+    log: Vec<(Real, Gesture, Vec<Outcome>)>,
+    /// Why the session stopped on its own (a collision while following).
+    failure: Option<String>,
+}
+
+/// The session as `GET /teach` shows it.
+#[derive(Serialize)]
+pub struct View {
+    state: State,
+    ended: bool,
+    /// The slot taught next: its index, of how many, the step and parameter.
+    slot: Option<usize>,
+    slots: Vec<Slot>,
+    values: Vec<Option<String>>,
+    /// The gestures that mean something now.
+    expecting: Vec<&'static str>,
+    /// Each gesture's counter in [0, 1].
+    counters: Vec<(Gesture, Real)>,
+    instructor: Option<u32>,
+    /// The simulated person: where, what they show, the step they play.
+    person: PersonView,
+    pointing: Option<PointingView>,
+    log: Vec<LogLine>,
+    /// Simulated seconds since the start.
+    t: Real,
+    /// The task with what has been taught so far filled in (TOML).
+    task: String,
+    failure: Option<String>,
+}
+
+#[derive(Serialize)]
+struct PersonView {
+    at: [Real; 2],
+    showing: String,
+    doing: Option<String>,
+    waiting: usize,
+}
+
+#[derive(Serialize)]
+struct PointingView {
+    origin: [Real; 3],
+    direction: [Real; 3],
+    chose: String,
+}
+
+#[derive(Serialize)]
+struct LogLine {
+    t: Real,
+    gesture: Gesture,
+    outcomes: Vec<Outcome>,
+}
+
+fn conflict(code: &'static str, message: impl Into<String>) -> ApiError {
+    ApiError::new(StatusCode::CONFLICT, code, message)
+}
+
+/// The gestures that mean something in `state`.
+fn expecting(state: State, slots: usize) -> Vec<&'static str> {
+    match state {
+        State::AwaitingInstructor => vec!["attention"],
+        State::Expecting(k) if k >= slots => vec!["abort (save)", "follow"],
+        State::Expecting(_) => vec!["point", "follow", "abort (cancel)"],
+        State::Following(_) => vec!["stop", "point", "abort"],
+        State::Pointed(k) if k + 1 >= slots => vec!["abort (save)", "stop (redo)", "follow"],
+        State::Pointed(_) => vec!["point", "stop (redo)", "follow", "abort (cancel)"],
+        State::Saved | State::Cancelled => vec![],
+    }
+}
+
+impl TeachRun {
+    fn view(&self) -> View {
+        let i = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+        let session = &i.teaching.session;
+        let t = session.teaching();
+        let person = &i.teaching.person;
+        let instructor = session.recogniser().instructor();
+        View {
+            state: t.state(),
+            ended: t.ended(),
+            // Before an instructor: the first is next all the same.
+            slot: match t.state() {
+                State::AwaitingInstructor => t.slots().first().map(|s| s.step),
+                _ => t.next_slot().map(|s| s.step),
+            },
+            slots: t.slots().to_vec(),
+            values: t.values().to_vec(),
+            expecting: expecting(t.state(), t.slots().len()),
+            counters: session
+                .recogniser()
+                .counters(instructor.unwrap_or(person.id))
+                .to_vec(),
+            instructor,
+            person: PersonView {
+                at: person.position(),
+                showing: format!("{:?}", person.gesture()),
+                doing: person.current().map(|s| format!("{s:?}")),
+                waiting: person.remaining(),
+            },
+            pointing: i.pointing.as_ref().map(|(r, chose)| PointingView {
+                origin: [r.origin.x, r.origin.y, r.origin.z],
+                direction: [r.direction.x, r.direction.y, r.direction.z],
+                chose: chose.clone(),
+            }),
+            log: i
+                .log
+                .iter()
+                .map(|(t, g, o)| LogLine {
+                    t: *t,
+                    gesture: *g,
+                    outcomes: o.clone(),
+                })
+                .collect(),
+            t: i.teaching.t,
+            task: fill_text(&i.text, t.values()),
+            failure: i.failure.clone(),
+        }
+    }
+}
+
+/// Whether a teaching is under way on `h` (not ended).
+pub fn active(h: &Host) -> bool {
+    h.teaching
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .as_ref()
+        .is_some_and(|r| {
+            let i = r.inner.lock().unwrap_or_else(|p| p.into_inner());
+            !i.teaching.session.teaching().ended() && i.failure.is_none()
+        })
+}
+
+/// Starts a teaching of `task`'s open parameters with the instructor standing at `at`
+/// (default: 1.5 m in front of the robot).
+pub fn start(h: &Arc<Host>, text: &str, at: Option<[Real; 2]>) -> Result<View, ApiError> {
+    let Some(sim) = h.simulator.clone() else {
+        return Err(conflict(
+            "no-simulator",
+            "teaching by gestures needs the simulator's instructor: this robot is not simulated",
+        ));
+    };
+    if active(h) {
+        return Err(conflict(
+            "teaching",
+            "a teaching is under way: DELETE /teach ends it",
+        ));
+    }
+    if h.runs.list().iter().any(|r| r.state.is_live()) {
+        return Err(conflict(
+            "busy",
+            "a run is queued or running: teach when the robot is idle",
+        ));
+    }
+    let task = Task::parse(text, std::path::Path::new("task.toml"))
+        .map_err(|e| ApiError::malformed(e.to_string()))?;
+    let library: Library = h.registry.pin_all().0.into_iter().collect();
+    let open = open_parameters(&task.steps, &library);
+    if open.is_empty() {
+        return Err(ApiError::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "nothing-to-teach",
+            "the task leaves no parameter open: write `?` for those to teach",
+        ));
+    }
+    if let Some(o) = open.iter().find(|o| o.kind == "?") {
+        return Err(ApiError::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-task",
+            format!("step {}: no active skill `{}`", o.step, o.skill),
+        ));
+    }
+    let slots = open
+        .iter()
+        .enumerate()
+        .map(|(k, o)| Slot {
+            step: k,
+            skill: o.skill.clone(),
+            parameter: o.parameter.clone(),
+            kind: o.kind.clone(),
+        })
+        .collect();
+    let (base, pace) = {
+        let r = sim.lock().unwrap_or_else(|p| p.into_inner());
+        (r.true_base(), r.pace())
+    };
+    let start = at.unwrap_or_else(|| {
+        let p = base * skillhost_robot::Point::new(1.5, 0.0, 0.0);
+        [p.x, p.y]
+    });
+    let yaw = (base.translation.y - start[1]).atan2(base.translation.x - start[0]);
+    let run = Arc::new(TeachRun {
+        inner: Mutex::new(Inner {
+            teaching: SimTeaching::new(Instructor::new(1, start, yaw, Vec::new()), slots, 0),
+            text: text.to_string(),
+            pointing: None,
+            log: Vec::new(),
+            failure: None,
+        }),
+        stop: Default::default(),
+    });
+    if let Some(old) = h
+        .teaching
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .replace(run.clone())
+    {
+        old.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+    let host = h.clone();
+    let ticking = run.clone();
+    std::thread::spawn(move || tick(&host, &sim, &ticking, pace.unwrap_or(1.0)));
+    h.events.send(Event::Teach {
+        state: "started".into(),
+        detail: format!("{} parameter(s) to teach", open.len()),
+    });
+    Ok(run.view())
+}
+
+/// Ticks the session at the camera's rate, `pace` simulated seconds per wall second,
+/// until it ends or is stopped.
+fn tick(h: &Host, sim: &Arc<Mutex<SimRobot>>, run: &TeachRun, pace: Real) {
+    let started = Instant::now();
+    let model = h.ctx.world.clone();
+    let candidates = move |slot: &Slot| -> Vec<Candidate> {
+        let w = model.read().unwrap_or_else(|p| p.into_inner());
+        w.find(&Query::kind(&slot.kind))
+            .unwrap_or_default()
+            .into_iter()
+            .map(|e| Candidate {
+                id: e.id.clone(),
+                position: e.pose.translation.vector.into(),
+            })
+            .collect()
+    };
+    loop {
+        if run.stop.load(std::sync::atomic::Ordering::Relaxed) {
+            return;
+        }
+        let (ended, moved) = {
+            let mut i = run.inner.lock().unwrap_or_else(|p| p.into_inner());
+            let mut robot = sim.lock().unwrap_or_else(|p| p.into_inner());
+            let following = i.teaching.session.teaching().following();
+            match i.teaching.tick(&mut robot, &candidates) {
+                Ok(Some(step)) => {
+                    let g = step.recognised.gesture;
+                    if let Some(ray) = step.recognised.ray {
+                        let chose = step
+                            .outcomes
+                            .iter()
+                            .find_map(|o| match o {
+                                Outcome::Taught { entity, .. } => Some(entity.clone()),
+                                Outcome::Rejected { why, .. } => Some(why.clone()),
+                                _ => None,
+                            })
+                            .unwrap_or_default();
+                        i.pointing = Some((ray, chose));
+                    }
+                    let t = i.teaching.t;
+                    i.log.push((t, g, step.outcomes.clone()));
+                    let detail = step
+                        .outcomes
+                        .iter()
+                        .map(|o| format!("{o:?}"))
+                        .collect::<Vec<_>>()
+                        .join("; ");
+                    h.events.send(Event::Teach {
+                        state: format!("{:?}", i.teaching.session.teaching().state()),
+                        detail: format!("{g:?}: {detail}"),
+                    });
+                }
+                Ok(None) => {}
+                Err(e) => {
+                    i.failure = Some(format!("following stopped: {e}"));
+                    h.events.send(Event::Teach {
+                        state: "failed".into(),
+                        detail: format!("following stopped: {e}"),
+                    });
+                }
+            }
+            let now_following = i.teaching.session.teaching().following();
+            let ended = i.teaching.session.teaching().ended() || i.failure.is_some();
+            (
+                (ended, i.teaching.t),
+                (following && !now_following || ended).then(|| robot.base_pose()),
+            )
+        };
+        // The model learns where following took the robot.
+        if let Some(pose) = moved {
+            let mut w = h.ctx.world.write().unwrap_or_else(|p| p.into_inner());
+            let mut tx = ChangeSet::new();
+            if let Some(robot) = w
+                .find(&Query::kind("robot"))
+                .ok()
+                .and_then(|r| r.first().map(|e| e.id.clone()))
+                && tx.record(&w, Change::SetPose { id: robot, pose }).is_ok()
+            {
+                let _ = w.commit(&tx);
+            }
+        }
+        let (ended, t) = ended;
+        if ended {
+            let state = format!("{:?}", run.view().state);
+            h.events.send(Event::Teach {
+                state: "ended".into(),
+                detail: state,
+            });
+            return;
+        }
+        // Keep to the pace: simulated time t is due at t / pace of wall time.
+        let due = Duration::from_secs_f64(t / pace);
+        if let Some(wait) = due.checked_sub(started.elapsed()) {
+            std::thread::sleep(wait.min(Duration::from_secs_f64(1.0 / RATE)));
+        }
+    }
+}
+
+/// The session, if there is one.
+pub fn view(h: &Host) -> Result<View, ApiError> {
+    let run = h.teaching.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    match run {
+        Some(r) => Ok(r.view()),
+        None => Err(ApiError::not_found(
+            "no-teaching",
+            "no teaching has started: POST /teach",
+        )),
+    }
+}
+
+/// What the operator tells the instructor to do next.
+#[derive(serde::Deserialize, Default)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields, default)]
+pub struct Direction {
+    point_at: Option<String>,
+    gesture: Option<String>,
+    walk_to: Option<[Real; 2]>,
+    script: Option<String>,
+}
+
+/// Adds `d` to the instructor's script.
+pub fn direct(h: &Host, d: Direction) -> Result<View, ApiError> {
+    let run = h
+        .teaching
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .clone()
+        .ok_or_else(|| {
+            ApiError::not_found("no-teaching", "no teaching has started: POST /teach")
+        })?;
+    let text = match (d.point_at, d.gesture, d.walk_to, d.script) {
+        (Some(id), None, None, None) => format!("[[step]]\npoint-at = {}\n", toml_string(&id)),
+        (None, Some(g), None, None) => format!("[[step]]\ngesture = {}\n", toml_string(&g)),
+        (None, None, Some([x, y]), None) => format!("[[step]]\nwalk-to = [{x}, {y}]\n"),
+        (None, None, None, Some(s)) => s,
+        _ => {
+            return Err(ApiError::malformed(
+                "give one of point-at, gesture, walk-to, script",
+            ));
+        }
+    };
+    let sim = h
+        .simulator
+        .as_ref()
+        .ok_or_else(|| conflict("no-simulator", "no simulator"))?;
+    let steps: Vec<Step> = {
+        let r = sim.lock().unwrap_or_else(|p| p.into_inner());
+        parse_script(&text, r.world()).map_err(|e| {
+            ApiError::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "invalid-script",
+                e.to_string(),
+            )
+        })?
+    };
+    {
+        let mut i = run.inner.lock().unwrap_or_else(|p| p.into_inner());
+        if i.teaching.session.teaching().ended() {
+            return Err(conflict(
+                "ended",
+                "the teaching has ended: POST /teach starts another",
+            ));
+        }
+        i.teaching.person.extend(steps);
+    }
+    Ok(run.view())
+}
+
+/// `text` (a task file) with its open parameters (`= "?"`, in file order, the order
+/// of [`open_parameters`]) replaced by the values taught so far; the rest of the file,
+/// comments too, as it was.
+pub fn fill_text(text: &str, values: &[Option<String>]) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut values = values.iter();
+    let mut rest = text;
+    while let Some(at) = rest.find("\"?\"") {
+        let before = rest[..at].trim_end();
+        out.push_str(&rest[..at]);
+        let value = if before.ends_with('=') {
+            values.next().cloned().flatten()
+        } else {
+            None
+        };
+        match value {
+            Some(v) => out.push_str(&toml_string(&v)),
+            None => out.push_str("\"?\""),
+        }
+        rest = &rest[at + 3..];
+    }
+    out.push_str(rest);
+    out
+}
+
+fn toml_string(s: &str) -> String {
+    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
+}
+
+/// Ends the session.
+pub fn end(h: &Host) -> Result<(), ApiError> {
+    match h.teaching.lock().unwrap_or_else(|p| p.into_inner()).take() {
+        Some(r) => {
+            r.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+            Ok(())
+        }
+        None => Err(ApiError::not_found(
+            "no-teaching",
+            "no teaching has started",
+        )),
+    }
+}
