@@ -99,15 +99,31 @@ async function start() {
   await refreshModel();
   await skills.refresh();
   await runs.refresh();
-  let pending = null;
+  // A step or the end of a run changed the world: read it again — at once, then at
+  // most every 100 ms while steps keep coming, and once more after the last.
+  let reading = false;
+  let again = false;
+  const read = async () => {
+    if (reading) {
+      again = true;
+      return;
+    }
+    reading = true;
+    try {
+      await refreshModel();
+    } catch (x) {
+      notice(x.message, true);
+    }
+    await new Promise((res) => setTimeout(res, 100));
+    reading = false;
+    if (again) {
+      again = false;
+      read();
+    }
+  };
   api.follow((e) => {
     for (const f of listeners) f(e);
-    // A step or the end of a run changed the world: read it again, once for a burst
-    // of steps (100 ms after the last).
-    if (e.type === "step" || e.type === "run") {
-      clearTimeout(pending);
-      pending = setTimeout(() => refreshModel().catch((x) => notice(x.message, true)), 100);
-    }
+    if (e.type === "step" || e.type === "run") read();
   }, (up) => document.body.classList.toggle("offline", !up));
   document.body.dataset.ready = "true";
 }
