@@ -37,6 +37,8 @@ pub fn apt_install(packages: &[&str]) -> Result<bool> {
     crate::step(&format!("installing {} (apt-get)", packages.join(" ")));
     let install = || {
         run(Command::new("apt-get")
+            // No package may stop to ask a question.
+            .env("DEBIAN_FRONTEND", "noninteractive")
             .args(["install", "-y", "-q"])
             .args(packages))
     };
