@@ -7,10 +7,11 @@ use skillhost_robot::Base;
 use skillhost_sim::instructor::{Instructor, parse_script};
 use skillhost_tasks::{fill_open, open_parameters};
 use skillhost_teach::fsm::{Outcome, State};
+use skillhost_teach::pointing::in_model;
 use skillhost_teach::simulated::SimTeaching;
 use skillhost_teach::{Candidate, Slot};
 use skillhost_tests::{library, run_task, shipped_task, sim_cell};
-use skillhost_world::{Change, ChangeSet, Query, View};
+use skillhost_world::{Change, ChangeSet};
 
 /// Where the instructor steps up to the robot.
 const INSTRUCTOR_AT: [f64; 2] = [2.5, 2.9];
@@ -62,17 +63,8 @@ fn the_kanban_task_is_taught_by_gestures_and_then_runs_on_the_little_helper() {
     // What the robot may take a pointing to mean: its world model's entities of the
     // parameter's kind, where the model has them.
     let model = ctx.world.clone();
-    let candidates = move |slot: &Slot| -> Vec<Candidate> {
-        let w = model.read().unwrap();
-        w.find(&Query::kind(&slot.kind))
-            .unwrap()
-            .into_iter()
-            .map(|e| Candidate {
-                id: e.id.clone(),
-                position: e.pose.translation.vector.into(),
-            })
-            .collect()
-    };
+    let candidates =
+        move |slot: &Slot| -> Vec<Candidate> { in_model(&*model.read().unwrap(), &slot.kind) };
     let log = teaching.run(&mut r, &candidates, 600.0).unwrap();
     let outcomes: Vec<&Outcome> = log.iter().flat_map(|s| &s.outcomes).collect();
     let session = &teaching.session;

@@ -6,7 +6,6 @@
 
 mod support;
 
-use fantoccini::Locator;
 use fantoccini::actions::{
     InputSource, KeyAction, KeyActions, MOUSE_BUTTON_LEFT, MouseActions, PointerAction,
 };
@@ -48,8 +47,7 @@ async fn drop_file(b: &Browser, css: &str, name: &str, bytes: &[u8]) {
 
 /// Drags the element `from` onto the element `to` with the mouse (pointer events).
 async fn drag(b: &Browser, from: &str, to: &str, dy: f64) {
-    let source = b.client.find(Locator::Css(from)).await.unwrap();
-    let target = b.client.find(Locator::Css(to)).await.unwrap();
+    let (source, target) = (b.find(from).await, b.find(to).await);
     let mouse = MouseActions::new("mouse".into())
         .then(PointerAction::MoveToElement {
             element: source,
@@ -88,10 +86,8 @@ async fn steps(b: &Browser) -> Vec<String> {
 }
 
 async fn select(b: &Browser, css: &str, value: &str) {
-    b.client
-        .find(Locator::Css(css))
+    b.find(css)
         .await
-        .unwrap_or_else(|e| panic!("no `{css}`: {e}"))
         .select_by_value(value)
         .await
         .unwrap_or_else(|e| panic!("`{css}` = {value}: {e}"));
@@ -221,20 +217,8 @@ fn the_kanban_sequence_is_dragged_together_taught_on_the_map_saved_reloaded_and_
         .await;
         b.click("#map [data-entity='BOX-1']").await;
         b.wait_for("the pick", "return !document.getElementById('view-sequence').hidden && document.getElementById('step-4-object').value === 'BOX-1'").await;
-        b.client
-            .find(Locator::Css("#task-name"))
-            .await
-            .unwrap()
-            .clear()
-            .await
-            .unwrap();
-        b.client
-            .find(Locator::Css("#task-name"))
-            .await
-            .unwrap()
-            .send_keys("kanban-console")
-            .await
-            .unwrap();
+        b.find("#task-name").await.clear().await.unwrap();
+        b.type_into("#task-name", "kanban-console").await;
         b.click("#task-check").await;
         b.wait_for(
             "the check",
@@ -337,13 +321,7 @@ fn a_goal_run_is_aborted_from_the_control_view() {
         let b = Browser::start().await;
         b.open(&s.url).await;
         b.click("#tab-control").await;
-        b.client
-            .find(Locator::Css("#goal"))
-            .await
-            .unwrap()
-            .send_keys(SORTED)
-            .await
-            .unwrap();
+        b.type_into("#goal", SORTED).await;
         b.click("#run-goal").await;
         b.wait_for(
             "the first step",
@@ -398,13 +376,7 @@ fn a_read_only_token_shows_the_views_without_the_buttons_that_change_anything() 
             "return document.getElementById('token-dialog').open",
         )
         .await;
-        b.client
-            .find(Locator::Css("#token"))
-            .await
-            .unwrap()
-            .send_keys("rrrrrrrrrrrrrrrrrrrrrrrr")
-            .await
-            .unwrap();
+        b.type_into("#token", "rrrrrrrrrrrrrrrrrrrrrrrr").await;
         b.click("#token-form button[type=submit]").await;
         b.wait_ready().await;
         assert!(b.text("#identity").await.contains("read-only (dashboard)"));
@@ -423,27 +395,10 @@ fn a_read_only_token_shows_the_views_without_the_buttons_that_change_anything() 
         }
         b.click("#tab-sequence").await;
         for css in ["#task-run", "#task-check"] {
-            assert!(
-                !b.client
-                    .find(Locator::Css(css))
-                    .await
-                    .unwrap()
-                    .is_displayed()
-                    .await
-                    .unwrap(),
-                "{css}"
-            );
+            assert!(!b.shown(css).await, "{css}");
         }
         b.click("#tab-control").await;
-        assert!(
-            !b.client
-                .find(Locator::Css("#run-goal"))
-                .await
-                .unwrap()
-                .is_displayed()
-                .await
-                .unwrap()
-        );
+        assert!(!b.shown("#run-goal").await);
         b.screenshot("read-only").await;
         // The operator's token brings the buttons back.
         b.eval("sessionStorage.setItem('skillhost-token', 'oooooooooooooooooooooooo')")
@@ -451,15 +406,7 @@ fn a_read_only_token_shows_the_views_without_the_buttons_that_change_anything() 
         b.client.refresh().await.unwrap();
         b.wait_ready().await;
         b.click("#tab-control").await;
-        assert!(
-            b.client
-                .find(Locator::Css("#run-goal"))
-                .await
-                .unwrap()
-                .is_displayed()
-                .await
-                .unwrap()
-        );
+        assert!(b.shown("#run-goal").await);
         let _ = std::fs::remove_dir_all(&dir);
     });
 }
@@ -472,12 +419,9 @@ fn every_control_is_reachable_by_keyboard_and_every_input_has_a_label() {
         b.open(&s.url).await;
         // A task with a step, so that its controls exist.
         b.click("#tab-sequence").await;
-        let first = b
-            .client
-            .find(Locator::Css(".palette-item[data-skill='drive-to']"))
-            .await
-            .unwrap();
-        first.send_keys("\u{E007}").await.unwrap(); // Enter: added without a mouse.
+        // Enter: added without a mouse.
+        b.type_into(".palette-item[data-skill='drive-to']", "\u{E007}")
+            .await;
         b.wait_for(
             "the step",
             "return document.querySelectorAll('#task-steps > li').length === 1",
@@ -504,13 +448,7 @@ fn every_control_is_reachable_by_keyboard_and_every_input_has_a_label() {
         }
         // The tabs: arrow keys move between them.
         b.click("#tab-world").await;
-        b.client
-            .find(Locator::Css("#tab-world"))
-            .await
-            .unwrap()
-            .send_keys("\u{E014}")
-            .await
-            .unwrap(); // →
+        b.type_into("#tab-world", "\u{E014}").await; // →
         b.wait_for("the skills tab", "return !document.getElementById('view-skills').hidden && document.activeElement.id === 'tab-skills'").await;
         // Tab moves focus through the page's controls, away from the tabs.
         let mut seen = std::collections::BTreeSet::new();
@@ -539,13 +477,8 @@ fn the_kanban_task_is_taught_in_the_teach_view_by_the_simulated_instructor_and_r
         b.click("#tab-sequence").await;
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
         let task = root.join("examples/tasks/kanban-teach.toml");
-        b.client
-            .find(Locator::Css("#task-file"))
-            .await
-            .unwrap()
-            .send_keys(task.canonicalize().unwrap().to_str().unwrap())
-            .await
-            .unwrap();
+        b.type_into("#task-file", task.canonicalize().unwrap().to_str().unwrap())
+            .await;
         b.wait_for(
             "the task",
             "return document.querySelectorAll('#task-steps > li').length === 7",
@@ -554,13 +487,7 @@ fn the_kanban_task_is_taught_in_the_teach_view_by_the_simulated_instructor_and_r
         // Teach: the instructor steps up at (2.5, 2.9) and plays the published part.
         b.click("#tab-teach").await;
         for (css, v) in [("#teach-x", "2.5"), ("#teach-y", "2.9")] {
-            b.client
-                .find(Locator::Css(css))
-                .await
-                .unwrap()
-                .send_keys(v)
-                .await
-                .unwrap();
+            b.type_into(css, v).await;
         }
         b.click("#teach-start").await;
         b.wait_for(

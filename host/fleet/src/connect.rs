@@ -382,7 +382,7 @@ pub async fn values<T: serde::de::DeserializeOwned>(
     what: &str,
 ) -> Result<Vec<(String, T)>, FleetError> {
     use futures_util::StreamExt as _;
-    let list = async {
+    let list = || async {
         let mut keys = store
             .keys()
             .await
@@ -405,16 +405,28 @@ pub async fn values<T: serde::de::DeserializeOwned>(
         Ok(out)
     };
     // A listing is a consumer the server feeds; one that stalls (a stream whose leader
-    // is being elected) must not hang the caller.
-    tokio::time::timeout(LIST_TIMEOUT, list)
+    // is being elected, a server starved of CPU) must not hang the caller: it is given
+    // up and tried once more with a new consumer.
+    for _ in 1..LIST_ATTEMPTS {
+        if let Ok(r) = tokio::time::timeout(LIST_TIMEOUT, list()).await {
+            return r;
+        }
+    }
+    tokio::time::timeout(LIST_TIMEOUT, list())
         .await
         .unwrap_or_else(|_| {
             Err(FleetError::js(
                 format!("listing {what}"),
-                format!("no answer within {} s", LIST_TIMEOUT.as_secs()),
+                format!(
+                    "no answer within {} s, {LIST_ATTEMPTS} times",
+                    LIST_TIMEOUT.as_secs()
+                ),
             ))
         })
 }
+
+/// How many times a stalled listing is tried.
+const LIST_ATTEMPTS: u32 = 2;
 
 /// How long listing a bucket may take.
 const LIST_TIMEOUT: Duration = Duration::from_secs(10);

@@ -22,6 +22,7 @@ use skillhost_sim::SimRobot;
 use skillhost_sim::instructor::{Instructor, Step, parse_script};
 use skillhost_tasks::{Library, Task, open_parameters};
 use skillhost_teach::fsm::{Outcome, Slot, State};
+use skillhost_teach::pointing::in_model;
 use skillhost_teach::simulated::{RATE, SimTeaching};
 use skillhost_teach::{Candidate, Gesture, Ray};
 use skillhost_world::{Change, ChangeSet, Query, View as _};
@@ -265,15 +266,10 @@ fn tick(h: &Host, sim: &Arc<Mutex<SimRobot>>, run: &TeachRun, pace: Real) {
     let started = Instant::now();
     let model = h.ctx.world.clone();
     let candidates = move |slot: &Slot| -> Vec<Candidate> {
-        let w = model.read().unwrap_or_else(|p| p.into_inner());
-        w.find(&Query::kind(&slot.kind))
-            .unwrap_or_default()
-            .into_iter()
-            .map(|e| Candidate {
-                id: e.id.clone(),
-                position: e.pose.translation.vector.into(),
-            })
-            .collect()
+        in_model(
+            &*model.read().unwrap_or_else(|p| p.into_inner()),
+            &slot.kind,
+        )
     };
     loop {
         if run.stop.load(std::sync::atomic::Ordering::Relaxed) {

@@ -3,7 +3,6 @@
 //! under velocity control ([`skillhost_robot::Base::drive`]).
 
 use serde::Serialize;
-use skillhost_robot::math::yaw;
 use skillhost_robot::{BaseVelocity, Isometry, Point, Real};
 
 /// The controller's gains and set point.
@@ -86,11 +85,4 @@ impl Follower {
             turn: s.kp_turn * bearing + s.kd_turn * db,
         }
     }
-}
-
-/// The heading from `base` to `person` relative to the base's own [rad].
-pub fn bearing(base: &Isometry, person: &Point) -> Real {
-    let d = person - base.translation.vector;
-    let b = d.y.atan2(d.x) - yaw(base);
-    (b + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI
 }

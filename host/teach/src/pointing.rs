@@ -60,6 +60,20 @@ pub enum Choice {
     },
 }
 
+/// What a pointing for a parameter of `kind` may choose in a world model: its entities
+/// of that kind (or a kind below it), where the model has them.
+pub fn in_model(model: &impl skillhost_world::View, kind: &str) -> Vec<Candidate> {
+    model
+        .find(&skillhost_world::Query::kind(kind))
+        .unwrap_or_default()
+        .into_iter()
+        .map(|e| Candidate {
+            id: e.id.clone(),
+            position: e.pose.translation.vector.into(),
+        })
+        .collect()
+}
+
 /// The distance of `p` from `ray`, or `None` when `p` is behind the hand.
 pub fn distance(ray: &Ray, p: &Point) -> Option<Real> {
     let w = p - ray.origin;

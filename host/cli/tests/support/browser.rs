@@ -3,6 +3,7 @@
 
 use fantoccini::{Client, ClientBuilder, Locator};
 use std::net::TcpListener;
+use std::os::unix::process::CommandExt as _;
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -16,6 +17,11 @@ pub struct Browser {
 
 impl Drop for Browser {
     fn drop(&mut self) {
+        // ChromeDriver's browser outlives a killed driver: end the whole process group
+        // (the driver and every Chromium process it started), also after a panic.
+        let _ = Command::new("kill")
+            .args(["-KILL", "--", &format!("-{}", self.driver.id())])
+            .status();
         let _ = self.driver.kill();
         let _ = self.driver.wait();
     }
@@ -48,6 +54,8 @@ impl Browser {
         let port = free_port();
         let driver = Command::new(driver_bin)
             .arg(format!("--port={port}"))
+            // A process group of its own, which the drop ends whole.
+            .process_group(0)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
@@ -125,24 +133,38 @@ impl Browser {
 
     /// Clicks the element `css` matches.
     pub async fn click(&self, css: &str) {
-        self.client
-            .find(Locator::Css(css))
+        self.find(css)
             .await
-            .unwrap_or_else(|e| panic!("no `{css}`: {e}"))
             .click()
             .await
             .unwrap_or_else(|e| panic!("clicking `{css}`: {e}"));
     }
 
-    /// The text of the element `css` matches.
-    pub async fn text(&self, css: &str) -> String {
+    /// The element `css` matches.
+    pub async fn find(&self, css: &str) -> fantoccini::elements::Element {
         self.client
             .find(Locator::Css(css))
             .await
             .unwrap_or_else(|e| panic!("no `{css}`: {e}"))
-            .text()
+    }
+
+    /// Types `keys` into the element `css` matches (a file input takes a path).
+    pub async fn type_into(&self, css: &str, keys: &str) {
+        self.find(css)
             .await
-            .unwrap()
+            .send_keys(keys)
+            .await
+            .unwrap_or_else(|e| panic!("typing into `{css}`: {e}"));
+    }
+
+    /// Whether the element `css` matches is shown.
+    pub async fn shown(&self, css: &str) -> bool {
+        self.find(css).await.is_displayed().await.unwrap()
+    }
+
+    /// The text of the element `css` matches.
+    pub async fn text(&self, css: &str) -> String {
+        self.find(css).await.text().await.unwrap()
     }
 
     /// Writes a screenshot of the page to target/console-screenshots/NAME.png.
