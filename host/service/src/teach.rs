@@ -275,7 +275,7 @@ fn tick(h: &Host, sim: &Arc<Mutex<SimRobot>>, run: &TeachRun, pace: Real) {
         if run.stop.load(std::sync::atomic::Ordering::Relaxed) {
             return;
         }
-        let (ended, moved) = {
+        let (ended, t, moved) = {
             let mut i = run.inner.lock().unwrap_or_else(|p| p.into_inner());
             let mut robot = sim.lock().unwrap_or_else(|p| p.into_inner());
             let following = i.teaching.session.teaching().following();
@@ -318,25 +318,12 @@ fn tick(h: &Host, sim: &Arc<Mutex<SimRobot>>, run: &TeachRun, pace: Real) {
             }
             let now_following = i.teaching.session.teaching().following();
             let ended = i.teaching.session.teaching().ended() || i.failure.is_some();
-            (
-                (ended, i.teaching.t),
-                (following && !now_following || ended).then(|| robot.base_pose()),
-            )
+            let moved = (following && !now_following || ended).then(|| robot.base_pose());
+            (ended, i.teaching.t, moved)
         };
-        // The model learns where following took the robot.
         if let Some(pose) = moved {
-            let mut w = h.ctx.world.write().unwrap_or_else(|p| p.into_inner());
-            let mut tx = ChangeSet::new();
-            if let Some(robot) = w
-                .find(&Query::kind("robot"))
-                .ok()
-                .and_then(|r| r.first().map(|e| e.id.clone()))
-                && tx.record(&w, Change::SetPose { id: robot, pose }).is_ok()
-            {
-                let _ = w.commit(&tx);
-            }
+            record_robot_pose(h, pose);
         }
-        let (ended, t) = ended;
         if ended {
             let state = format!("{:?}", run.view().state);
             h.events.send(Event::Teach {
@@ -350,6 +337,20 @@ fn tick(h: &Host, sim: &Arc<Mutex<SimRobot>>, run: &TeachRun, pace: Real) {
         if let Some(wait) = due.checked_sub(started.elapsed()) {
             std::thread::sleep(wait.min(Duration::from_secs_f64(1.0 / RATE)));
         }
+    }
+}
+
+/// The model learns where following took the robot.
+fn record_robot_pose(h: &Host, pose: skillhost_robot::Isometry) {
+    let mut w = h.ctx.world.write().unwrap_or_else(|p| p.into_inner());
+    let mut tx = ChangeSet::new();
+    if let Some(robot) = w
+        .find(&Query::kind("robot"))
+        .ok()
+        .and_then(|r| r.first().map(|e| e.id.clone()))
+        && tx.record(&w, Change::SetPose { id: robot, pose }).is_ok()
+    {
+        let _ = w.commit(&tx);
     }
 }
 
