@@ -202,6 +202,28 @@ pub fn entity_position(world: &World, id: &str) -> Option<Point> {
     })
 }
 
+/// How far short of the thing they point at a person stops, walking there to point [m].
+pub const POINTING_DISTANCE: Real = 1.0;
+
+/// Where a person who is at `person` walks to point at `target` for a robot at `robot`
+/// (floor positions): on the line from the robot to the target, [`POINTING_DISTANCE`]
+/// short of the target — but no farther from the robot than [`WAIT_FOR_ROBOT`], so that
+/// the walk ends and the robot keeps seeing them. `None` when the person stands as
+/// close to the target as that already (they point from where they are).
+pub fn standpoint(person: [Real; 2], target: [Real; 2], robot: [Real; 2]) -> Option<[Real; 2]> {
+    let gap = |a: [Real; 2], b: [Real; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let d = gap(robot, target);
+    if d < 1e-9 {
+        return None;
+    }
+    let along = (d - POINTING_DISTANCE).clamp(0.0, WAIT_FOR_ROBOT - 0.1);
+    let at = [
+        robot[0] + (target[0] - robot[0]) / d * along,
+        robot[1] + (target[1] - robot[1]) / d * along,
+    ];
+    (gap(person, target) > gap(at, target) + 0.1).then_some(at)
+}
+
 /// A simulated person following a script.
 #[derive(Debug, Clone)]
 pub struct Instructor {

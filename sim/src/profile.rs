@@ -292,6 +292,29 @@ impl ProfileFile {
 }
 
 impl Profile {
+    /// Where the arm reaches, seen from above, in the base frame: its first joint's
+    /// position and the farthest the tool gets from it horizontally over 4096
+    /// configurations drawn within the joint limits (the same draw every time).
+    pub fn arm_reach(&self) -> skillhost_robot::ArmReach {
+        use rand::SeedableRng as _;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eac);
+        let mount = self.chain.frames(&self.arm.home)[0].translation.vector;
+        let radius = (0..4096)
+            .map(|_| {
+                let tool = self
+                    .chain
+                    .tool(&self.chain.random(&mut rng))
+                    .translation
+                    .vector;
+                (tool.x - mount.x).hypot(tool.y - mount.y)
+            })
+            .fold(0.0, f64::max);
+        skillhost_robot::ArmReach {
+            mount: [mount.x, mount.y],
+            radius,
+        }
+    }
+
     /// A profile file (a name with an extension, or an existing path), else a shipped
     /// profile by name.
     pub fn named(name: &str) -> Result<Profile> {

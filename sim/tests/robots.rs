@@ -589,3 +589,25 @@ fn velocity_control_keeps_to_the_base_limits_and_stops_short_of_a_fixture() {
         );
     }
 }
+
+#[test]
+fn each_arm_reaches_as_far_as_its_robot_and_no_pose_it_can_reach_lies_beyond() {
+    for profile in ["pr2", "little-helper"] {
+        let r = robot(profile, "SHELF", 1);
+        let reach = r.info().reach.expect("a simulated arm knows its reach");
+        // Sourced arm lengths: the PR2's arm reaches about 0.8–0.9 m from the
+        // shoulder, the Little-Helper's KUKA about 0.8–1.1 m.
+        assert!((0.6..1.3).contains(&reach.radius), "{profile}: {reach:?}");
+        // Every tool pose the arm can take lies within the circle.
+        let base = r.base_pose();
+        let mount = base * Point::new(reach.mount[0], reach.mount[1], 0.0);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let profile_data = Profile::shipped(profile).unwrap();
+        for _ in 0..500 {
+            let q = profile_data.chain.random(&mut rng);
+            let tool = base * Point::from(profile_data.chain.tool(&q).translation.vector);
+            let d = (tool.x - mount.x).hypot(tool.y - mount.y);
+            assert!(d <= reach.radius + 0.02, "{profile}: {d} beyond {reach:?}");
+        }
+    }
+}

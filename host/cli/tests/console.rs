@@ -10,21 +10,48 @@ use fantoccini::actions::{
     InputSource, KeyAction, KeyActions, MOUSE_BUTTON_LEFT, MouseActions, PointerAction,
 };
 use skillhost_tests::plugin;
+use std::panic::AssertUnwindSafe;
+use std::path::PathBuf;
 use std::sync::Mutex;
 use support::browser::Browser;
-use support::{agent, call, serve, serve_robot};
+use support::{Server, agent, call, serve_logged};
 
 /// One browser at a time: the machine has two cores.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
+/// Runs one browser test; when it fails, prints the end of its host's log.
 fn browser_test<F: std::future::Future<Output = ()>>(f: impl FnOnce() -> F) {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
-    tokio::runtime::Builder::new_multi_thread()
+    let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()
-        .unwrap()
-        .block_on(f());
+        .unwrap();
+    let outcome = std::panic::catch_unwind(AssertUnwindSafe(|| runtime.block_on(f())));
+    if let Err(panic) = outcome {
+        let log = std::fs::read_to_string(log_path()).unwrap_or_default();
+        let tail: Vec<&str> = log.lines().rev().take(60).collect();
+        let tail: Vec<&str> = tail.into_iter().rev().collect();
+        eprintln!("--- the end of the host's log ---\n{}", tail.join("\n"));
+        std::panic::resume_unwind(panic);
+    }
+}
+
+/// Where this test's host writes its standard error: target/console-logs/TEST.log
+/// (tests run on a thread named after them).
+fn log_path() -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/console-logs");
+    std::fs::create_dir_all(&dir).unwrap();
+    let name = std::thread::current()
+        .name()
+        .unwrap_or("test")
+        .replace("::", "-");
+    dir.join(format!("{name}.log"))
+}
+
+/// A host with robot `profile` in the logistics scenario, its log in [`log_path`].
+fn host(profile: &str, extra: &[&str]) -> Server {
+    serve_logged(profile, extra, &log_path())
 }
 
 /// Drops `bytes` as a file called `name` onto the element `css`, as a file dragged
@@ -96,7 +123,20 @@ async fn select(b: &Browser, css: &str, value: &str) {
 #[test]
 fn a_dropped_skill_becomes_active_and_a_rejected_upload_shows_the_apis_error() {
     browser_test(|| async {
-        let s = serve(&["--empty"]);
+        // A conformance gate with one case for the skill dropped.
+        let gate =
+            std::env::temp_dir().join(format!("skillhost-console-gate-{}", std::process::id()));
+        std::fs::create_dir_all(&gate).unwrap();
+        std::fs::write(
+            gate.join("versioned.toml"),
+            "skill = \"versioned\"\n[[case]]\nname = \"answers\"\nscenario = \"logistics\"\n\
+             call = { at = \"WORKSTATION\" }\nexpect = \"success\"\nreason = \"version 1\"\n",
+        )
+        .unwrap();
+        let s = host(
+            "pr2",
+            &["--no-cache", "--empty", "--gate", gate.to_str().unwrap()],
+        );
         let b = Browser::start().await;
         b.open(&s.url).await;
         b.click("#tab-skills").await;
@@ -113,7 +153,22 @@ fn a_dropped_skill_becomes_active_and_a_rejected_upload_shows_the_apis_error() {
                 .await
                 .contains("loaded versioned 1.0.0 (active)")
         );
+        // Its detail: the descriptor and the conformance result on this profile, which
+        // the button checks again.
+        b.click("tr[data-skill=versioned] button.link").await;
+        let passed = "return document.getElementById('skill-detail').textContent.includes('passed: passed 1 conformance case(s) on pr2')";
+        b.wait_for("the conformance result", passed).await;
+        b.eval("document.querySelector('#skill-detail h2').dataset.old = 'yes'")
+            .await;
+        b.click("button[aria-label='Run the conformance cases of versioned 1.0.0']")
+            .await;
+        b.wait_for(
+            "the check to be shown again",
+            "const h = document.querySelector('#skill-detail h2'); return !!h && !h.dataset.old && h.parentNode.textContent.includes('passed 1 conformance')",
+        )
+        .await;
         b.screenshot("skills").await;
+        let _ = std::fs::remove_dir_all(&gate);
         // Bytes that are no component: the API's own refusal, word for word.
         let bad = b"\0asm\x0d\0\x01\0this is not a component".to_vec();
         drop_file(&b, "#drop-skill", "broken.wasm", &bad).await;
@@ -150,9 +205,14 @@ const KANBAN: [(&str, &[(&str, &str)]); 7] = [
 fn the_kanban_sequence_is_dragged_together_taught_on_the_map_saved_reloaded_and_run_to_seven_of_seven()
  {
     browser_test(|| async {
-        let s = serve_robot("little-helper", &["--no-cache"]);
+        let s = host("little-helper", &["--no-cache"]);
         let b = Browser::start().await;
         b.open(&s.url).await;
+        // The robot and, around its arm's mount, how far the arm reaches.
+        let r = b
+            .eval("const c = document.querySelector('#map .reach'); return c ? Number(c.getAttribute('r')) : 0")
+            .await;
+        assert!((0.6..1.3).contains(&r.as_f64().unwrap()), "reach {r}");
         b.screenshot("world").await;
         b.click("#tab-sequence").await;
         // Each skill dragged from the palette to the end of the task.
@@ -317,7 +377,7 @@ const SORTED: &str = "(and (hand-empty) (forall (?b - box) (and (imply (empty ?b
 fn a_goal_run_is_aborted_from_the_control_view() {
     browser_test(|| async {
         // Ten times real time: the 13 skills take about 8 s.
-        let s = serve_robot("pr2", &["--no-cache", "--pace", "10"]);
+        let s = host("pr2", &["--no-cache", "--pace", "10"]);
         let b = Browser::start().await;
         b.open(&s.url).await;
         b.click("#tab-control").await;
@@ -367,7 +427,10 @@ fn a_read_only_token_shows_the_views_without_the_buttons_that_change_anything() 
             use std::os::unix::fs::PermissionsExt as _;
             std::fs::set_permissions(&tokens, std::fs::Permissions::from_mode(0o600)).unwrap();
         }
-        let s = serve(&["--token-file", tokens.to_str().unwrap()]);
+        let s = host(
+            "pr2",
+            &["--no-cache", "--token-file", tokens.to_str().unwrap()],
+        );
         let b = Browser::start().await;
         b.client.goto(&s.url).await.unwrap();
         // The page asks for a token.
@@ -414,7 +477,7 @@ fn a_read_only_token_shows_the_views_without_the_buttons_that_change_anything() 
 #[test]
 fn every_control_is_reachable_by_keyboard_and_every_input_has_a_label() {
     browser_test(|| async {
-        let s = serve_robot("pr2", &["--no-cache"]);
+        let s = host("pr2", &["--no-cache"]);
         let b = Browser::start().await;
         b.open(&s.url).await;
         // A task with a step, so that its controls exist.
@@ -470,7 +533,7 @@ fn every_control_is_reachable_by_keyboard_and_every_input_has_a_label() {
 fn the_kanban_task_is_taught_in_the_teach_view_by_the_simulated_instructor_and_run() {
     browser_test(|| async {
         // Twenty times real time: the teaching takes about 2.5 s, the run as long.
-        let s = serve_robot("little-helper", &["--no-cache", "--pace", "20"]);
+        let s = host("little-helper", &["--no-cache", "--pace", "20"]);
         let b = Browser::start().await;
         b.open(&s.url).await;
         // The sequence: the kanban task with its places and box left open.

@@ -364,6 +364,84 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
         "1.0.0",
         "still the version that passed"
     );
+    // Each version's last result is in the skill's detail (the console's Skills view).
+    let detail = |url: &str| call(agent().get(format!("{url}/skills/versioned")).call()).1;
+    let d = detail(&s.url);
+    assert_eq!(d["gate"], 1, "{d}");
+    let by_version = |d: &serde_json::Value, v: &str| {
+        d["versions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["version"] == v)
+            .unwrap()["conformance"]
+            .clone()
+    };
+    let c1 = by_version(&d, "1.0.0");
+    assert_eq!(
+        (
+            c1["passed"].as_bool(),
+            c1["cases"].as_u64(),
+            c1["profile"].as_str()
+        ),
+        (Some(true), Some(1), Some("pr2")),
+        "{d}"
+    );
+    let c2 = by_version(&d, "2.0.0");
+    assert_eq!(c2["passed"], false, "{d}");
+    assert!(
+        c2["summary"]
+            .as_str()
+            .unwrap()
+            .contains("`stays at version 1`"),
+        "{d}"
+    );
+    // The cases run again on demand, without activating anything.
+    let (st, c) = call(
+        a.post(format!("{}/skills/versioned/2.0.0/conformance", s.url))
+            .send_empty(),
+    );
+    assert_eq!((st, c["passed"].as_bool()), (200, Some(false)), "{c}");
+    assert_eq!(
+        active(&s, "versioned"),
+        "1.0.0",
+        "a check activates nothing"
+    );
+    let (st, e) = call(
+        a.post(format!("{}/skills/versioned/9.0.0/conformance", s.url))
+            .send_empty(),
+    );
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (404, Some("unknown-skill")),
+        "{e}"
+    );
+    drop(s);
+    // Without a gate there are no cases to run, and the API says so.
+    let s = serve(&["--empty"]);
+    let (st, _) = call(
+        a.post(format!("{}/skills", s.url))
+            .send(&std::fs::read(plugin("versioned_v1")).unwrap()[..]),
+    );
+    assert_eq!(st, 201);
+    let (st, e) = call(
+        a.post(format!("{}/skills/versioned/1.0.0/conformance", s.url))
+            .send_empty(),
+    );
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (409, Some("no-gate")),
+        "{e}"
+    );
+    let d = detail(&s.url);
+    assert_eq!(
+        (
+            d["gate"].is_null(),
+            d["versions"][0]["conformance"].is_null()
+        ),
+        (true, true),
+        "{d}"
+    );
     drop(s);
 
     // The developer loop goes through the same gate.

@@ -95,6 +95,14 @@ fn a_teaching_refuses_bad_input_keeps_the_robot_and_saves_what_it_was_shown() {
     };
     assert_eq!(v["state"]["state"], "saved", "{v}");
     assert_eq!(v["values"], serde_json::json!(["SHELF-1", "BOX-4"]), "{v}");
+    // Told to point at SHELF-1 from 4.1 m away, the person walked towards it first.
+    let at = &v["person"]["at"];
+    let (x, y) = (at[0].as_f64().unwrap(), at[1].as_f64().unwrap());
+    let to_shelf = |x: f64, y: f64| (6.2 - x).hypot(1.2 - y);
+    assert!(
+        to_shelf(x, y) < to_shelf(2.5, 3.0) - 0.3,
+        "the person stayed at ({x:.2}, {y:.2})"
+    );
     let task = v["task"].as_str().unwrap();
     assert!(
         task.contains("to = \"SHELF-1\"") && task.contains("object = \"BOX-4\""),

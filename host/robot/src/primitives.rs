@@ -105,6 +105,18 @@ pub struct RobotInfo {
     pub gripper_max_width: Real,
     /// The rack location's entity id, if any.
     pub rack: Option<String>,
+    /// Where the arm reaches, seen from above, if known (drawn on the console's map).
+    #[serde(default)]
+    pub reach: Option<ArmReach>,
+}
+
+/// Where an arm reaches, seen from above, in the base frame.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ArmReach {
+    /// The arm's mount on the base (its first joint), x and y [m].
+    pub mount: [Real; 2],
+    /// The farthest the tool gets from the mount horizontally [m].
+    pub radius: Real,
 }
 
 /// How a `move_to` was carried out.

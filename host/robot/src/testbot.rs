@@ -424,6 +424,7 @@ impl Robot for TestBot {
             capabilities: self.capabilities.clone(),
             gripper_max_width: self.max_width,
             rack: None,
+            reach: None,
         }
     }
 

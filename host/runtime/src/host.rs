@@ -783,6 +783,7 @@ impl robot::Host for HostState {
                 capabilities: Vec::new(),
                 gripper_max_width: 0.0,
                 rack: None,
+                reach: None,
             });
         Ok(robot::RobotInfo {
             profile: info.profile,

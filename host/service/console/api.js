@@ -31,8 +31,22 @@ export async function call(method, path, body, contentType) {
   for (;;) {
     const init = { method, headers: headers(contentType ? { "Content-Type": contentType } : {}) };
     if (body !== undefined) init.body = body;
-    const r = await fetch(path, init);
-    const text = await r.text();
+    let r, text;
+    for (let attempt = 1; ; attempt++) {
+      try {
+        r = await fetch(path, init);
+        text = await r.text();
+        break;
+      } catch (e) {
+        // A read that met a connection closing under it is tried once more; then the
+        // browser's bare "Failed to fetch" is said with the call it was.
+        if (method === "GET" && attempt === 1) {
+          await new Promise((res) => setTimeout(res, 250));
+          continue;
+        }
+        throw new Error(`${method} ${path}: ${e.message} (is the host running and reachable?)`);
+      }
+    }
     let json = null;
     try { json = text ? JSON.parse(text) : null; } catch (_) { json = null; }
     if (r.ok) return json;

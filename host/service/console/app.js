@@ -17,6 +17,8 @@ export const state = {
   model: { entities: [], relations: [], kinds: {} },
   /** Whether the caller may change things (not read-only). */
   canChange: true,
+  /** The arm's reach in the base frame (`mount`, `radius`), if the robot says. */
+  reach: null,
 };
 
 /** Calls `f` with every event of the stream. */
@@ -40,6 +42,7 @@ export function show(name) {
     tab.tabIndex = on ? 0 : -1;
     document.getElementById(tab.getAttribute("aria-controls")).hidden = !on;
   }
+  document.dispatchEvent(new CustomEvent("view-shown", { detail: name }));
 }
 
 /** Whether `kind` is `ancestor` or below it in the model's kind tree. */
@@ -92,6 +95,7 @@ async function start() {
   }
   const h = await api.get("/health");
   state.canChange = h.role !== "read-only";
+  state.reach = h["arm-reach"] || null;
   document.body.classList.toggle("read-only", !state.canChange);
   document.getElementById("identity").textContent =
     `${h.robot} in ${h.world} · ${h.role}${h.caller ? " (" + h.caller + ")" : ""}`;

@@ -54,6 +54,10 @@ function draw() {
 
 export function init() {
   document.getElementById("event-filter").addEventListener("change", draw);
+  // Opened, the view reads the history as it is now (also after a read that failed).
+  document.addEventListener("view-shown", (e) => {
+    if (e.detail === "runs") refresh().catch((x) => notice(x.message, true));
+  });
   let pending = null;
   onEvent((e) => {
     events.push(e);

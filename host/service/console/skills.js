@@ -99,7 +99,25 @@ async function detail(name) {
       row("imports", v.imports.map((i) => i.interface || i.name || i.class).join(", "));
       row("WIT", v.wit);
       row("size", `${(v.size / 1024).toFixed(0)} KiB, sha256 ${v.digest.slice(0, 12)}…`);
+      const c = v.conformance;
+      row("conformance", c ? `${c.passed ? "passed" : "FAILED"}: ${c.summary}`
+        : d.gate !== null ? "not run on this profile yet"
+          : "not checked: this host has no conformance cases (serve --gate DIR)");
+      dl.lastElementChild.className = c ? (c.passed ? "conformance-ok" : "conformance-failed") : "";
       sec.append(t, dl);
+      if (d.gate !== null) {
+        const check = button(`Run the conformance cases of ${v.version}`, async () => {
+          try {
+            await api.call("POST", `/skills/${encodeURIComponent(d.name)}/${v.version}/conformance`);
+            notice("");
+          } catch (e) {
+            notice(`conformance of ${d.name} ${v.version}: ${e.message} (${e.code})`, true);
+          }
+          await detail(d.name);
+        });
+        check.setAttribute("aria-label", `Run the conformance cases of ${d.name} ${v.version}`);
+        sec.appendChild(check);
+      }
       box.appendChild(sec);
     }
   } catch (e) {

@@ -136,6 +136,13 @@ export function render() {
       // Its heading.
       const a = yaw(e.pose.rotation);
       el("line", { x1: x, y1: y, x2: x + 0.5 * Math.cos(a), y2: y + 0.5 * Math.sin(a), class: "heading" }, g);
+      // Where the arm reaches from here: a circle around its mount.
+      if (state.reach) {
+        const [mx, my] = state.reach.mount;
+        const cx = x + mx * Math.cos(a) - my * Math.sin(a);
+        const cy = y + mx * Math.sin(a) + my * Math.cos(a);
+        el("circle", { cx, cy, r: state.reach.radius, class: "reach" }, g);
+      }
     }
   }
   if (trail.length > 1) {

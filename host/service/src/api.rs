@@ -48,6 +48,7 @@ pub fn router(host: Arc<Host>) -> Router {
         .route("/skills/{name}/rollback", post(rollback))
         .route("/skills/{name}/imports", put(set_imports))
         .route("/skills/{name}/{version}", delete(unload))
+        .route("/skills/{name}/{version}/conformance", post(conformance))
         .route("/tasks", submit(post(submit_task)))
         .route("/goals", submit(post(submit_goal)))
         .route("/runs", get(list_runs))
@@ -149,6 +150,8 @@ async fn health(State(h): Shared, caller: Option<Extension<Caller>>) -> impl Int
         "audit-unlogged": h.audit.unlogged(),
         "refused-unauthenticated": h.audit.refused_unauthenticated(),
         "require-signed": h.trusted.as_ref().map(|k| k.ids()),
+        // The arm's reach seen from above, in the base frame (the console's map).
+        "arm-reach": h.reach,
     }))
 }
 
@@ -181,6 +184,9 @@ async fn skill_detail(State(h): Shared, Path(name): Path<String>) -> ApiResult<i
                 "wit": skill.wit_version(),
                 "size": skill.size(),
                 "digest": skill.digest(),
+                // The last conformance result on this profile; null when the cases
+                // never ran (or the host has no gate).
+                "conformance": h.gate.as_ref().and_then(|g| g.result(&name, &v.version)),
             }))
         })
         .collect();
@@ -188,7 +194,25 @@ async fn skill_detail(State(h): Shared, Path(name): Path<String>) -> ApiResult<i
         "name": info.name,
         "active": info.active,
         "versions": versions,
+        // Whether `POST /skills/{name}/{version}/conformance` can run cases here.
+        "gate": h.gate.as_ref().map(|g| g.cases()),
     })))
+}
+
+/// Runs a version's conformance cases on this profile (off the async threads) without
+/// activating it.
+async fn conformance(
+    State(h): Shared,
+    Path((name, v)): Path<(String, String)>,
+) -> ApiResult<impl IntoResponse> {
+    let v = version(&v)?;
+    let host = h.clone();
+    let checked = tokio::task::spawn_blocking(move || host.check_conformance(&name, &v))
+        .await
+        .map_err(|e| {
+            ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string())
+        })??;
+    Ok(Json(checked))
 }
 
 #[derive(Deserialize, Default)]

@@ -2,19 +2,37 @@
 //! the conformance cases of its skill (docs/conformance.md) pass with it on this host's
 //! robot profile, each in a fresh simulated cell, with the other skills at their active
 //! versions. A skill without cases passes; a failing case leaves the active version as
-//! it was and says which case failed and why.
+//! it was and says which case failed and why. The last result of each version is kept
+//! ([`Gate::result`]): `GET /skills/{name}` shows it, and
+//! `POST /skills/{name}/{version}/conformance` runs the cases again without activating.
 
 use skillhost_conformance::{Suite, Verdict, run_case};
 use skillhost_registry::Registry;
 use skillhost_runtime::{Runtime, Skill};
 use skillhost_tasks::Library;
+use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// The conformance suites a host gates activations with.
 pub struct Gate {
     suites: Vec<Suite>,
     profile: String,
+    /// The last result of each (skill, version) checked.
+    results: Mutex<BTreeMap<(String, String), Checked>>,
+}
+
+/// What the conformance cases said of one version on this host's profile.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Checked {
+    /// The robot profile the cases ran on.
+    pub profile: String,
+    /// Whether every case passed.
+    pub passed: bool,
+    /// Cases run (those for other profiles are skipped).
+    pub cases: usize,
+    /// "passed N conformance case(s) on PROFILE", or which cases failed and why.
+    pub summary: String,
 }
 
 impl Gate {
@@ -40,6 +58,7 @@ impl Gate {
         Ok(Gate {
             suites,
             profile: profile.to_string(),
+            results: Mutex::default(),
         })
     }
 
@@ -48,13 +67,54 @@ impl Gate {
         self.suites.iter().map(|s| s.cases.len()).sum()
     }
 
-    /// Runs `candidate`'s cases; `Err` lists the failures ("case: observed").
+    /// The last result of `skill` `version`, if its cases ran.
+    pub fn result(&self, skill: &str, version: &str) -> Option<Checked> {
+        let results = self.results.lock().unwrap_or_else(|p| p.into_inner());
+        results
+            .get(&(skill.to_string(), version.to_string()))
+            .cloned()
+    }
+
+    /// Runs `candidate`'s cases and keeps the result ([`Gate::result`]); `Err` lists
+    /// the failures ("case: observed").
     pub fn check(
         &self,
         rt: &Runtime,
         registry: &Registry,
         candidate: &Arc<Skill>,
     ) -> Result<usize, String> {
+        let outcome = self.run(rt, registry, candidate);
+        let checked = Checked {
+            profile: self.profile.clone(),
+            passed: outcome.is_ok(),
+            cases: match &outcome {
+                Ok(n) => *n,
+                Err((_, n)) => *n,
+            },
+            summary: match &outcome {
+                Ok(n) => format!("passed {n} conformance case(s) on {}", self.profile),
+                Err((why, _)) => why.clone(),
+            },
+        };
+        let mut results = self.results.lock().unwrap_or_else(|p| p.into_inner());
+        results.insert(
+            (
+                candidate.name().to_string(),
+                candidate.version().to_string(),
+            ),
+            checked,
+        );
+        outcome.map_err(|(why, _)| why)
+    }
+
+    /// Runs `candidate`'s cases; `Err` has the failures ("case: observed") and the
+    /// number of cases run.
+    fn run(
+        &self,
+        rt: &Runtime,
+        registry: &Registry,
+        candidate: &Arc<Skill>,
+    ) -> Result<usize, (String, usize)> {
         let mut library: Library = registry.pin_all().0.into_iter().collect();
         library.replace(candidate.clone());
         let mut failed = Vec::new();
@@ -87,13 +147,16 @@ impl Gate {
         if failed.is_empty() {
             Ok(ran)
         } else {
-            Err(format!(
-                "{} {} failed {} of {ran} conformance case(s) on {}: {}",
-                candidate.name(),
-                candidate.version(),
-                failed.len(),
-                self.profile,
-                failed.join("; ")
+            Err((
+                format!(
+                    "{} {} failed {} of {ran} conformance case(s) on {}: {}",
+                    candidate.name(),
+                    candidate.version(),
+                    failed.len(),
+                    self.profile,
+                    failed.join("; ")
+                ),
+                ran,
             ))
         }
     }
@@ -110,6 +173,31 @@ pub struct Gated {
 }
 
 impl crate::Host {
+    /// Runs the conformance cases of `skill` `version` on this thread without
+    /// activating it; 409 `no-gate` when the host has no gate (`serve --gate DIR`).
+    pub fn check_conformance(
+        &self,
+        skill: &str,
+        version: &semver::Version,
+    ) -> Result<Checked, crate::ApiError> {
+        let gate = self.gate.as_ref().ok_or_else(|| {
+            crate::ApiError::new(
+                axum::http::StatusCode::CONFLICT,
+                "no-gate",
+                "this host has no conformance cases: start it with `serve --gate DIR`",
+            )
+        })?;
+        let candidate = self.registry.get(skill, version).ok_or_else(|| {
+            crate::ApiError::from(skillhost_registry::RegistryError::UnknownSkill(format!(
+                "{skill} {version}"
+            )))
+        })?;
+        let _ = gate.check(&self.rt, &self.registry, &candidate);
+        Ok(gate
+            .result(skill, &version.to_string())
+            .expect("the check just ran"))
+    }
+
     /// Makes `skill` `version` active if the conformance gate (if any) passes it, on
     /// this thread (the cases run here); the switch is stored and sent as an event. A
     /// refusal is sent as a `rejected` event and answered 409 `conformance-failed`.
@@ -127,12 +215,7 @@ impl crate::Host {
                 )))
             })?;
             match gate.check(&self.rt, &self.registry, &candidate) {
-                Ok(n) => {
-                    passed = Some(format!(
-                        "passed {n} conformance case(s) on {}",
-                        gate.profile
-                    ))
-                }
+                Ok(_) => passed = gate.result(skill, &version.to_string()).map(|c| c.summary),
                 Err(why) => {
                     self.events.send(Event::Rejected {
                         reason: why.clone(),

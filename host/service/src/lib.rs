@@ -55,7 +55,7 @@ pub use audit::{Audit, AuditOptions, AuditRecord};
 pub use auth::{Caller, Role, TokenFileError, Tokens};
 pub use error::{ApiError, StartError};
 pub use events::{Event, EventRetention, Events};
-pub use gate::{Gate, Gated};
+pub use gate::{Checked, Gate, Gated};
 pub use install::InstallError;
 pub use persist::load_world;
 pub use runs::{
@@ -164,6 +164,9 @@ pub struct Host {
     pub gate: Option<Gate>,
     /// What `/health` says this host is: (robot profile, world).
     pub identity: (String, String),
+    /// The arm's reach, as the robot said at start-up (`/health`: a run may hold the
+    /// robot for a while, `/health` answers without waiting for it).
+    pub reach: Option<skillhost_robot::ArmReach>,
     /// The state directory, if any.
     pub state: Option<Arc<StateDb>>,
     /// The keys components must be signed with, if signatures are required.
@@ -202,6 +205,12 @@ impl Host {
             None => Registry::new(),
         });
         let identity = (profile.to_string(), world.to_string());
+        let reach = ctx
+            .robot
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .info()
+            .reach;
         let mut restored = Vec::new();
         let (events, stored_runs, imports) = match &options.state {
             Some(state) => {
@@ -250,6 +259,7 @@ impl Host {
             max_upload: options.max_upload,
             gate: options.gate,
             identity,
+            reach,
             audit: Audit::new(options.state.clone(), options.audit),
             state: options.state,
             trusted: options.trusted,

@@ -32,8 +32,12 @@ use tokio::sync::Notify;
 pub const DEFAULT_MAX_CONNECTIONS: usize = 512;
 /// Open connections one client address may have unless configured otherwise.
 pub const DEFAULT_MAX_CONNECTIONS_PER_CLIENT: usize = 64;
-/// Header read timeout unless configured otherwise.
-pub const DEFAULT_HEADER_TIMEOUT: Duration = Duration::from_secs(10);
+/// Header read timeout unless configured otherwise. Longer than a browser keeps a
+/// connection it opened but has not used yet (Chromium: 10 s): with the same time
+/// the host could close one just as the browser sends its first request on it, which
+/// the browser does not retry (it retries only on connections that served before) —
+/// the console's fetch then fails with "Failed to fetch".
+pub const DEFAULT_HEADER_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// How connections are served.
 #[derive(Clone)]

@@ -7,7 +7,7 @@
 //! POST   /teach              {"task": "<task file>", "at": [x, y]}   start
 //! GET    /teach              the session: state, slot N of M, the gestures expected,
 //!                            the counters, the last pointing's ray and choice, values
-//! POST   /teach/instructor   {"point-at": "BOX-1"} | {"gesture": "follow"} |
+//! POST   /teach/instructor   {"point-at": "BOX-1"} (walking over first when far) | {"gesture": "follow"} |
 //!                            {"walk-to": [x, y]} | {"script": "<instructor script>"}
 //! DELETE /teach              end it
 //! ```
@@ -19,7 +19,7 @@ use axum::http::StatusCode;
 use serde::Serialize;
 use skillhost_robot::{Base as _, Real};
 use skillhost_sim::SimRobot;
-use skillhost_sim::instructor::{Instructor, Step, parse_script};
+use skillhost_sim::instructor::{Instructor, Step, entity_position, parse_script, standpoint};
 use skillhost_tasks::{Library, Task, open_parameters};
 use skillhost_teach::fsm::{Outcome, Slot, State};
 use skillhost_teach::pointing::in_model;
@@ -386,8 +386,30 @@ pub fn direct(h: &Host, d: Direction) -> Result<View, ApiError> {
         .ok_or_else(|| {
             ApiError::not_found("no-teaching", "no teaching has started: POST /teach")
         })?;
+    let sim = h
+        .simulator
+        .as_ref()
+        .ok_or_else(|| conflict("no-simulator", "no simulator"))?;
     let text = match (d.point_at, d.gesture, d.walk_to, d.script) {
-        (Some(id), None, None, None) => format!("[[step]]\npoint-at = {}\n", toml_string(&id)),
+        // The person walks over first when they stand far from what they point at.
+        (Some(id), None, None, None) => {
+            let point = format!("[[step]]\npoint-at = {}\n", toml_string(&id));
+            let r = sim.lock().unwrap_or_else(|p| p.into_inner());
+            let target = entity_position(r.world(), &id);
+            let base = r.true_base().translation;
+            drop(r);
+            let person = run
+                .inner
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .teaching
+                .person
+                .position();
+            match target.and_then(|t| standpoint(person, [t.x, t.y], [base.x, base.y])) {
+                Some([x, y]) => format!("[[step]]\nwalk-to = [{x}, {y}]\n{point}"),
+                None => point,
+            }
+        }
         (None, Some(g), None, None) => format!("[[step]]\ngesture = {}\n", toml_string(&g)),
         (None, None, Some([x, y]), None) => format!("[[step]]\nwalk-to = [{x}, {y}]\n"),
         (None, None, None, Some(s)) => s,
@@ -397,10 +419,6 @@ pub fn direct(h: &Host, d: Direction) -> Result<View, ApiError> {
             ));
         }
     };
-    let sim = h
-        .simulator
-        .as_ref()
-        .ok_or_else(|| conflict("no-simulator", "no simulator"))?;
     let steps: Vec<Step> = {
         let r = sim.lock().unwrap_or_else(|p| p.into_inner());
         parse_script(&text, r.world()).map_err(|e| {

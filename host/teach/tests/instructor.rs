@@ -220,3 +220,23 @@ fn follow_me_keeps_the_robot_near_a_walking_instructor_without_collisions() {
         }
     }
 }
+
+#[test]
+fn a_person_told_to_point_walks_towards_the_target_but_stays_near_the_robot() {
+    use skillhost_sim::instructor::{POINTING_DISTANCE, WAIT_FOR_ROBOT, standpoint};
+    let gap = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let robot = [0.0, 0.0];
+    // A near target: the person stops 1 m short of it, on the robot's side.
+    let at = standpoint([0.0, -1.0], [2.5, 0.0], robot).expect("walks");
+    assert!(
+        (gap(at, [2.5, 0.0]) - POINTING_DISTANCE).abs() < 1e-9,
+        "{at:?}"
+    );
+    assert!(at[1].abs() < 1e-9, "{at:?}");
+    // A far one: no farther than the robot waits for, so the walk ends in its view.
+    let at = standpoint([0.0, -1.0], [8.0, 0.0], robot).expect("walks");
+    assert!(gap(at, robot) < WAIT_FOR_ROBOT, "{at:?}");
+    assert!(at[0] > 1.5, "{at:?}");
+    // Already as close as that: points from where they are.
+    assert_eq!(standpoint([2.0, 0.2], [2.5, 0.0], robot), None);
+}
