@@ -139,6 +139,12 @@ fn a_dropped_skill_becomes_active_and_a_rejected_upload_shows_the_apis_error() {
         );
         let b = Browser::start().await;
         b.open(&s.url).await;
+        // Not part of a fleet: no Fleet tab.
+        assert_eq!(
+            b.eval("return document.getElementById('tab-fleet').hidden")
+                .await,
+            true
+        );
         b.click("#tab-skills").await;
         let good = std::fs::read(plugin("versioned_v1")).unwrap();
         drop_file(&b, "#drop-skill", "versioned_v1.wasm", &good).await;
@@ -621,5 +627,84 @@ fn the_kanban_task_is_taught_in_the_teach_view_by_the_simulated_instructor_and_r
         let (_, v) = call(agent().get(format!("{}/teach", s.url)).call());
         let t = v["t"].as_f64().unwrap();
         assert!((20.0..450.0).contains(&t), "taught in {t} s");
+    });
+}
+
+#[test]
+fn the_fleet_view_shows_the_hosts_their_versions_and_the_rollout() {
+    use support::fleet_cli::{fleet, live_hosts};
+    browser_test(|| async {
+        let nats = support::nats::Nats::start("console-fleet");
+        let s = host(
+            "little-helper",
+            &[
+                "--no-cache",
+                "--empty",
+                "--fleet",
+                &nats.url,
+                "--robot-id",
+                "lh-console",
+                "--labels",
+                "site=hall-2",
+            ],
+        );
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+        while live_hosts(&nats.url) < 1 {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the host did not join"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(200));
+        }
+        let v1 = plugin("versioned_v1");
+        let (code, out, err) = fleet(&nats.url, &["publish", v1.to_str().unwrap()]);
+        assert_eq!(code, 0, "{out}{err}");
+        let (code, out, err) = fleet(
+            &nats.url,
+            &[
+                "rollout",
+                "versioned@1.0.0",
+                "--canary",
+                "0",
+                "--waves",
+                "100%",
+            ],
+        );
+        assert_eq!(code, 0, "{out}{err}");
+        let b = Browser::start().await;
+        b.open(&s.url).await;
+        b.click("#tab-fleet").await;
+        b.wait_for(
+            "the host on version 1.0.0",
+            "const r = document.querySelector(\"#fleet-hosts tr[data-host='lh-console'][data-live='true']\");
+             return !!r && r.textContent.includes('versioned 1.0.0') && r.textContent.includes('site=hall-2')
+               && r.textContent.includes('little-helper')",
+        )
+        .await;
+        b.wait_for(
+            "the completed rollout",
+            "const r = document.querySelector('#fleet-rollouts tbody tr');
+             return !!r && r.dataset.state === 'completed' && r.textContent.includes('versioned@1.0.0')",
+        )
+        .await;
+        b.screenshot("fleet").await;
+        // The view keeps reading: a host that joins shows up without a reload.
+        let other = host(
+            "pr2",
+            &[
+                "--no-cache",
+                "--empty",
+                "--fleet",
+                &nats.url,
+                "--robot-id",
+                "pr2-console",
+            ],
+        );
+        b.wait_for(
+            "the second host",
+            "return !!document.querySelector(\"#fleet-hosts tr[data-host='pr2-console']\")",
+        )
+        .await;
+        drop(other);
     });
 }

@@ -856,6 +856,37 @@ fn host_credentials_cannot_publish_roll_out_or_read_another_hosts_events() {
     for h in &hosts {
         assert_eq!(active(h, "versioned"), "1.0.0");
     }
+    // Each host shows the fleet on its HTTP API (its console's Fleet view), read with
+    // its own credentials: both hosts with the version, and the rollout.
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let view = loop {
+        let (st, v) = call(agent().get(format!("{}/fleet", hosts[0].url)).call());
+        assert_eq!(st, 200, "{v}");
+        let on_v1 = v["hosts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|h| h["skills"]["versioned"] == "1.0.0")
+            .count();
+        if on_v1 == 2 {
+            break v;
+        }
+        assert!(Instant::now() < deadline, "{v}");
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    let rollouts = view["rollouts"].as_array().unwrap();
+    assert_eq!(rollouts.len(), 1, "{view}");
+    assert_eq!(
+        (
+            rollouts[0]["spec"]["skill"].as_str(),
+            rollouts[0]["state"].as_str()
+        ),
+        (Some("versioned"), Some("completed")),
+        "{view}"
+    );
+    assert!(view["goals"].as_array().unwrap().is_empty(), "{view}");
+    let (_, health) = call(agent().get(format!("{}/health", hosts[1].url)).call());
+    assert_eq!(health["fleet"], true, "{health}");
     // A host's credentials are refused everything an operator does.
     let host_a = creds.join("host-h-a.creds");
     let v2 = plugin("versioned_v2");

@@ -433,6 +433,13 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
         (409, Some("no-gate")),
         "{e}"
     );
+    // Nor is this host part of a fleet.
+    let (st, e) = call(agent().get(format!("{}/fleet", s.url)).call());
+    assert_eq!(
+        (st, e["error"]["code"].as_str()),
+        (404, Some("no-fleet")),
+        "{e}"
+    );
     let d = detail(&s.url);
     assert_eq!(
         (

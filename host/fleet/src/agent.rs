@@ -51,9 +51,12 @@ struct Local {
 }
 
 /// Joins the fleet in the background; the task runs until the process ends.
+/// It also gives the host its `GET /fleet` ([`viewer`]).
 pub fn spawn(host: Arc<Host>, opts: AgentOptions, log: Log) -> tokio::task::JoinHandle<()> {
     let local = Arc::new(Mutex::new(Local::default()));
     let client: Arc<Mutex<Option<async_nats::Client>>> = Arc::new(Mutex::new(None));
+    let joined: Arc<Mutex<Option<Fleet>>> = Arc::new(Mutex::new(None));
+    let _ = host.fleet.set(viewer(joined.clone()));
     forward_events(&host, &opts.id, local.clone(), client.clone());
     tokio::spawn(async move {
         let mut told = false;
@@ -62,6 +65,7 @@ pub fn spawn(host: Arc<Host>, opts: AgentOptions, log: Log) -> tokio::task::Join
                 Ok(fleet) => {
                     told = false;
                     *client.lock().unwrap_or_else(|p| p.into_inner()) = Some(fleet.client.clone());
+                    *joined.lock().unwrap_or_else(|p| p.into_inner()) = Some(fleet.clone());
                     log(format!(
                         "fleet: joined {} as {}",
                         opts.fleet.shown_url(),
@@ -100,6 +104,28 @@ pub fn spawn(host: Arc<Host>, opts: AgentOptions, log: Log) -> tokio::task::Join
             }
             tokio::time::sleep(Duration::from_secs(1)).await;
         }
+    })
+}
+
+/// How long `GET /fleet` waits for the fleet's answer.
+const VIEW_TIMEOUT: Duration = Duration::from_secs(20);
+
+/// The host's `GET /fleet`: the fleet's state read over the agent's connection, with
+/// this host's credentials (which may read statuses, rollouts and goals, not change
+/// them).
+pub fn viewer(joined: Arc<Mutex<Option<Fleet>>>) -> skillhost_service::FleetViewer {
+    Arc::new(move || {
+        let fleet = joined.lock().unwrap_or_else(|p| p.into_inner()).clone();
+        Box::pin(async move {
+            let fleet = fleet.ok_or_else(|| {
+                "the host has not joined its fleet yet (is NATS reachable?)".to_string()
+            })?;
+            let view = tokio::time::timeout(VIEW_TIMEOUT, crate::view::view(&fleet))
+                .await
+                .map_err(|_| format!("no answer within {} s", VIEW_TIMEOUT.as_secs()))?
+                .map_err(|e| fleet.explain_ref(&e))?;
+            serde_json::to_value(view).map_err(|e| e.to_string())
+        })
     })
 }
 

@@ -13,7 +13,7 @@
 //! (see the crate docs for the layout).
 
 use crate::connect::{
-    CATALOG, COMPONENTS, DESIRED, GOAL_TAKERS, GOALS, GOALS_STREAM, HOSTS, MEMBERS,
+    CATALOG, COMPONENTS, DESIRED, GOAL_TAKERS, GOALS, GOALS_STREAM, HOSTS, MEMBERS, ROLLOUTS,
 };
 
 /// The subjects one user may publish to and subscribe to.
@@ -60,7 +60,13 @@ pub fn host(id: &str) -> Permissions {
             // The live hosts (a goal's host: dead or slow?): the members, and each
             // one's status from the stream's leader.
             format!("$JS.API.CONSUMER.CREATE.KV_{MEMBERS}"),
+            direct(&format!("KV_{MEMBERS}")),
             format!("$JS.API.STREAM.MSG.GET.KV_{HOSTS}"),
+            // Reading the rollouts and the goals (its console's Fleet view): listings
+            // are consumers; reads, direct gets.
+            format!("$JS.API.CONSUMER.CREATE.KV_{ROLLOUTS}"),
+            direct(&format!("KV_{ROLLOUTS}")),
+            format!("$JS.API.CONSUMER.CREATE.KV_{GOALS}"),
             // The goal queue and the goal records.
             format!("$JS.API.CONSUMER.INFO.{GOALS_STREAM}.{GOAL_TAKERS}"),
             format!("$JS.API.CONSUMER.MSG.NEXT.{GOALS_STREAM}.{GOAL_TAKERS}"),

@@ -8,6 +8,7 @@ import * as sequence from "./sequence.js";
 import * as control from "./control.js";
 import * as teach from "./teach.js";
 import * as runs from "./runs.js";
+import * as fleet from "./fleet.js";
 
 const listeners = [];
 
@@ -70,18 +71,19 @@ function tokenDialog(why) {
 }
 
 function tabs() {
-  const all = [...document.querySelectorAll("[role=tab]")];
-  all.forEach((tab, i) => {
+  for (const tab of document.querySelectorAll("[role=tab]")) {
     tab.addEventListener("click", () => show(tab.id.slice(4)));
-    // Arrow keys move between tabs, as in every tab list.
+    // Arrow keys move between the tabs shown, as in every tab list.
     tab.addEventListener("keydown", (e) => {
       const step = e.key === "ArrowRight" ? 1 : e.key === "ArrowLeft" ? -1 : 0;
       if (!step) return;
+      const all = [...document.querySelectorAll("[role=tab]:not([hidden])")];
+      const i = all.indexOf(tab);
       const next = all[(i + step + all.length) % all.length];
       next.focus();
       show(next.id.slice(4));
     });
-  });
+  }
   show("world");
 }
 
@@ -100,6 +102,7 @@ async function start() {
   document.getElementById("identity").textContent =
     `${h.robot} in ${h.world} · ${h.role}${h.caller ? " (" + h.caller + ")" : ""}`;
   for (const m of [world, skills, sequence, control, teach, runs]) m.init();
+  fleet.init(h.fleet === true);
   await refreshModel();
   await skills.refresh();
   await runs.refresh();

@@ -49,6 +49,7 @@ pub fn router(host: Arc<Host>) -> Router {
         .route("/skills/{name}/imports", put(set_imports))
         .route("/skills/{name}/{version}", delete(unload))
         .route("/skills/{name}/{version}/conformance", post(conformance))
+        .route("/fleet", get(fleet_view))
         .route("/tasks", submit(post(submit_task)))
         .route("/goals", submit(post(submit_goal)))
         .route("/runs", get(list_runs))
@@ -152,6 +153,8 @@ async fn health(State(h): Shared, caller: Option<Extension<Caller>>) -> impl Int
         "require-signed": h.trusted.as_ref().map(|k| k.ids()),
         // The arm's reach seen from above, in the base frame (the console's map).
         "arm-reach": h.reach,
+        // Whether the host is part of a fleet (`GET /fleet`, the console's Fleet view).
+        "fleet": h.fleet.get().is_some(),
     }))
 }
 
@@ -197,6 +200,11 @@ async fn skill_detail(State(h): Shared, Path(name): Path<String>) -> ApiResult<i
         // Whether `POST /skills/{name}/{version}/conformance` can run cases here.
         "gate": h.gate.as_ref().map(|g| g.cases()),
     })))
+}
+
+/// The fleet as this host sees it (the console's Fleet view).
+async fn fleet_view(State(h): Shared) -> ApiResult<impl IntoResponse> {
+    Ok(Json(crate::fleet::view(&h).await?))
 }
 
 /// Runs a version's conformance cases on this profile (off the async threads) without

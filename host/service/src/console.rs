@@ -61,6 +61,11 @@ const ASSETS: &[(&str, &str, &str)] = &[
         "text/javascript",
         include_str!("../console/runs.js"),
     ),
+    (
+        "fleet.js",
+        "text/javascript",
+        include_str!("../console/fleet.js"),
+    ),
 ];
 
 const INDEX: &str = include_str!("../console/index.html");

@@ -39,6 +39,7 @@ pub mod auth;
 mod console;
 mod error;
 mod events;
+mod fleet;
 mod gate;
 mod install;
 pub mod jsonerr;
@@ -55,6 +56,7 @@ pub use audit::{Audit, AuditOptions, AuditRecord};
 pub use auth::{Caller, Role, TokenFileError, Tokens};
 pub use error::{ApiError, StartError};
 pub use events::{Event, EventRetention, Events};
+pub use fleet::FleetViewer;
 pub use gate::{Checked, Gate, Gated};
 pub use install::InstallError;
 pub use persist::load_world;
@@ -185,6 +187,8 @@ pub struct Host {
     pub simulator: Option<Arc<std::sync::Mutex<skillhost_sim::SimRobot>>>,
     /// The teaching by gestures under way or last ended.
     pub teaching: std::sync::Mutex<Option<Arc<teach::TeachRun>>>,
+    /// How `GET /fleet` reads the fleet, set once when the host joins one.
+    pub fleet: std::sync::OnceLock<FleetViewer>,
 }
 
 impl Host {
@@ -269,6 +273,7 @@ impl Host {
             persisting: std::sync::Mutex::new(()),
             simulator: options.simulator,
             teaching: std::sync::Mutex::new(None),
+            fleet: std::sync::OnceLock::new(),
         });
         if host.state.is_some() {
             host.events.send(Event::Started {
