@@ -60,6 +60,7 @@ fn main() -> Result<()> {
                 ("skillhost-cli", "developer"),
                 ("skillhost-cli", "fleet"),
                 ("skillhost-cli", "fleet_many"),
+                ("skillhost-cli", "console"),
                 ("skillhost-planning", "pddl"),
                 ("skillhost-teach", "teaching"),
             ] {
@@ -112,7 +113,7 @@ commands:
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
   bench          build the plugins and run the benchmarks (release): runtime, simulator,
                  conformance suite and tasks, planner, faults, hot swap, developer loop,
-                 the planner on generated PDDL, teaching by gestures
+                 the planner on generated PDDL, teaching by gestures, the web console
   lint           cargo fmt --check and clippy -D warnings on host and guest crates
   fuzz [SECONDS] [TARGET...]
                  run each fuzz target (default: all) for SECONDS (default 60) with libFuzzer,

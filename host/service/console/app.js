@@ -133,6 +133,8 @@ async function start() {
     if (e.type === "step" || e.type === "run") read();
   }, (up) => document.body.classList.toggle("offline", !up));
   document.body.dataset.ready = "true";
+  // Time to interactive, for the console benchmark: every view has read the host.
+  performance.mark("console-ready");
 }
 
 start().catch((e) => notice("The console could not start: " + e.message, true));

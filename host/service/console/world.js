@@ -107,6 +107,8 @@ export function render() {
   keepTrail();
   const svg = document.getElementById("map");
   svg.replaceChildren();
+  // The model revision drawn (tests and the console benchmark read it).
+  svg.dataset.revision = state.model.revision;
   const [w, h] = floorOf();
   svg.setAttribute("viewBox", `0 0 ${w * SCALE} ${h * SCALE}`);
   svg.setAttribute("width", w * SCALE);

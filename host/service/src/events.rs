@@ -76,6 +76,9 @@ pub enum Event {
         /// Where the world model has the robot after it: x, y [m], yaw [rad] (the
         /// console draws the path from these).
         robot: Option<[f64; 3]>,
+        /// When the step's changes were committed [ms since the Unix epoch] (the
+        /// console's map latency is measured from it).
+        at_ms: u64,
     },
     /// A teaching by gestures started, recognised a gesture, or ended.
     Teach {

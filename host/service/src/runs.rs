@@ -495,6 +495,9 @@ impl Runs {
                         let t = e.pose.translation;
                         [t.x, t.y, e.pose.rotation.euler_angles().2]
                     }),
+                at_ms: std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map_or(0, |d| d.as_millis() as u64),
             }
         };
         let (succeeded, unverified, report) = match job.work {

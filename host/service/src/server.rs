@@ -32,11 +32,12 @@ use tokio::sync::Notify;
 pub const DEFAULT_MAX_CONNECTIONS: usize = 512;
 /// Open connections one client address may have unless configured otherwise.
 pub const DEFAULT_MAX_CONNECTIONS_PER_CLIENT: usize = 64;
-/// Header read timeout unless configured otherwise. Longer than a browser keeps a
-/// connection it opened but has not used yet (Chromium: 10 s): with the same time
-/// the host could close one just as the browser sends its first request on it, which
-/// the browser does not retry (it retries only on connections that served before) —
-/// the console's fetch then fails with "Failed to fetch".
+/// Header read timeout unless configured otherwise. Browsers keep connections open
+/// ahead of need; one the host closes just as the browser sends its first request on
+/// it fails without a retry (browsers retry only on connections that served before),
+/// and the console's fetch says "Failed to fetch". The longer the timeout, the rarer
+/// that is (10 s made it happen in the console's tests); the console also tries a
+/// failed read once more.
 pub const DEFAULT_HEADER_TIMEOUT: Duration = Duration::from_secs(30);
 
 /// How connections are served.
