@@ -138,9 +138,23 @@ mod tests {
         }
         // No bucket, stream, object or rollout writes.
         assert!(!p.publish.iter().any(|s| s.contains("STREAM.CREATE")
-            || s.contains("skillhost_rollouts")
+            || s.starts_with("$KV.skillhost_rollouts")
             || s.starts_with("$KV.skillhost_catalog")
             || s.starts_with("$O.")));
+        // The rollouts only read: listed (a consumer) and fetched (direct gets).
+        let rollouts: Vec<&String> = p
+            .publish
+            .iter()
+            .filter(|s| s.contains("skillhost_rollouts"))
+            .collect();
+        assert!(!rollouts.is_empty());
+        assert!(
+            rollouts
+                .iter()
+                .all(|s| s.starts_with("$JS.API.CONSUMER.CREATE.")
+                    || s.starts_with("$JS.API.DIRECT.GET.")),
+            "{rollouts:?}"
+        );
         let conf = server_config(&[User {
             name: "host-h1".into(),
             password: "pw".into(),

@@ -77,11 +77,24 @@ export async function refresh() {
 export function init(inFleet) {
   document.getElementById("tab-fleet").hidden = !inFleet;
   if (!inFleet) return;
+  // One read at a time: the next starts EVERY ms after the last ended (a fleet slow
+  // to answer is not asked again meanwhile), and only while the view is open.
+  let open = false;
+  // Each opening starts one chain of reads; a chain from an earlier opening stops.
+  let opening = 0;
+  const again = async (mine) => {
+    await refresh();
+    if (open && mine === opening) timer = setTimeout(() => again(mine), EVERY);
+  };
   document.addEventListener("view-shown", (e) => {
-    clearInterval(timer);
-    timer = null;
-    if (e.detail !== "fleet") return;
-    refresh();
-    timer = setInterval(refresh, EVERY);
+    const shown = e.detail === "fleet";
+    if (shown && !open) {
+      open = true;
+      opening += 1;
+      again(opening);
+    } else if (!shown && open) {
+      open = false;
+      clearTimeout(timer);
+    }
   });
 }
