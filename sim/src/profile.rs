@@ -183,6 +183,8 @@ pub struct Profile {
     pub sensor: SensorSpec,
     /// Rack, if any.
     pub rack: Option<RackSpec>,
+    /// Where the arm reaches, seen from above ([`arm_reach`]), computed at load.
+    pub reach: skillhost_robot::ArmReach,
 }
 
 /// Directory of the profiles shipped with the simulator.
@@ -291,30 +293,26 @@ impl ProfileFile {
     }
 }
 
-impl Profile {
-    /// Where the arm reaches, seen from above, in the base frame: its first joint's
-    /// position and the farthest the tool gets from it horizontally over 4096
-    /// configurations drawn within the joint limits (the same draw every time).
-    pub fn arm_reach(&self) -> skillhost_robot::ArmReach {
-        use rand::SeedableRng as _;
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eac);
-        let mount = self.chain.frames(&self.arm.home)[0].translation.vector;
-        let radius = (0..4096)
-            .map(|_| {
-                let tool = self
-                    .chain
-                    .tool(&self.chain.random(&mut rng))
-                    .translation
-                    .vector;
-                (tool.x - mount.x).hypot(tool.y - mount.y)
-            })
-            .fold(0.0, f64::max);
-        skillhost_robot::ArmReach {
-            mount: [mount.x, mount.y],
-            radius,
-        }
+/// Where an arm reaches, seen from above, in its base frame: its first joint's
+/// position (at `home`) and the farthest the tool gets from it horizontally over 4096
+/// configurations drawn within the joint limits (the same draw every time).
+pub fn arm_reach(chain: &Chain, home: &[f64]) -> skillhost_robot::ArmReach {
+    use rand::SeedableRng as _;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eac);
+    let mount = chain.frames(home)[0].translation.vector;
+    let radius = (0..4096)
+        .map(|_| {
+            let tool = chain.tool(&chain.random(&mut rng)).translation.vector;
+            (tool.x - mount.x).hypot(tool.y - mount.y)
+        })
+        .fold(0.0, f64::max);
+    skillhost_robot::ArmReach {
+        mount: [mount.x, mount.y],
+        radius,
     }
+}
 
+impl Profile {
     /// A profile file (a name with an extension, or an existing path), else a shipped
     /// profile by name.
     pub fn named(name: &str) -> Result<Profile> {
@@ -402,6 +400,7 @@ impl Profile {
             name: file.name,
             model_of: file.model_of,
             capabilities: file.capabilities,
+            reach: arm_reach(&chain, &file.arm.home),
             chain,
             arm: file.arm,
             gripper: file.gripper,

@@ -94,8 +94,6 @@ pub struct SimRobot {
     velocity: BaseVelocity,
     /// Simulated seconds per wall-clock second, if the robot keeps to a pace.
     pace: Option<Real>,
-    /// The arm's reach seen from above ([`Profile::arm_reach`]), computed once.
-    reach: skillhost_robot::ArmReach,
 }
 
 fn xyz(p: &Isometry) -> [Real; 3] {
@@ -139,7 +137,6 @@ impl SimRobot {
             None,
         );
         let grid = Grid::new(&world, profile.base.footprint[1] / 2.0);
-        let profile_reach = profile.arm_reach();
         let mut robot = SimRobot {
             q: profile.arm.home.clone(),
             profile,
@@ -163,7 +160,6 @@ impl SimRobot {
             faults: None,
             velocity: BaseVelocity::default(),
             pace: None,
-            reach: profile_reach,
         };
         robot.events.push(Event::Start {
             profile: robot.profile.name.clone(),
@@ -1518,7 +1514,7 @@ impl Robot for SimRobot {
             capabilities: self.profile.capabilities.clone(),
             gripper_max_width: self.profile.gripper.max_width,
             rack: self.profile.rack.as_ref().map(|_| "RACK".into()),
-            reach: Some(self.reach),
+            reach: Some(self.profile.reach),
         }
     }
 

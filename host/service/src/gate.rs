@@ -75,46 +75,44 @@ impl Gate {
             .cloned()
     }
 
-    /// Runs `candidate`'s cases and keeps the result ([`Gate::result`]); `Err` lists
-    /// the failures ("case: observed").
-    pub fn check(
-        &self,
-        rt: &Runtime,
-        registry: &Registry,
-        candidate: &Arc<Skill>,
-    ) -> Result<usize, String> {
-        let outcome = self.run(rt, registry, candidate);
+    /// Runs `candidate`'s cases and keeps the result ([`Gate::result`]); a failed
+    /// one's summary lists the failures ("case: observed").
+    pub fn check(&self, rt: &Runtime, registry: &Registry, candidate: &Arc<Skill>) -> Checked {
+        let (ran, failed) = self.run(rt, registry, candidate);
+        let summary = if failed.is_empty() {
+            format!("passed {ran} conformance case(s) on {}", self.profile)
+        } else {
+            format!(
+                "{} {} failed {} of {ran} conformance case(s) on {}: {}",
+                candidate.name(),
+                candidate.version(),
+                failed.len(),
+                self.profile,
+                failed.join("; ")
+            )
+        };
         let checked = Checked {
             profile: self.profile.clone(),
-            passed: outcome.is_ok(),
-            cases: match &outcome {
-                Ok(n) => *n,
-                Err((_, n)) => *n,
-            },
-            summary: match &outcome {
-                Ok(n) => format!("passed {n} conformance case(s) on {}", self.profile),
-                Err((why, _)) => why.clone(),
-            },
+            passed: failed.is_empty(),
+            cases: ran,
+            summary,
         };
-        let mut results = self.results.lock().unwrap_or_else(|p| p.into_inner());
-        results.insert(
-            (
-                candidate.name().to_string(),
-                candidate.version().to_string(),
-            ),
-            checked,
+        let key = (
+            candidate.name().to_string(),
+            candidate.version().to_string(),
         );
-        outcome.map_err(|(why, _)| why)
+        let mut results = self.results.lock().unwrap_or_else(|p| p.into_inner());
+        results.insert(key, checked.clone());
+        checked
     }
 
-    /// Runs `candidate`'s cases; `Err` has the failures ("case: observed") and the
-    /// number of cases run.
+    /// Runs `candidate`'s cases: how many ran, and each failure ("case: observed").
     fn run(
         &self,
         rt: &Runtime,
         registry: &Registry,
         candidate: &Arc<Skill>,
-    ) -> Result<usize, (String, usize)> {
+    ) -> (usize, Vec<String>) {
         let mut library: Library = registry.pin_all().0.into_iter().collect();
         library.replace(candidate.clone());
         let mut failed = Vec::new();
@@ -144,21 +142,7 @@ impl Gate {
                 }
             }
         }
-        if failed.is_empty() {
-            Ok(ran)
-        } else {
-            Err((
-                format!(
-                    "{} {} failed {} of {ran} conformance case(s) on {}: {}",
-                    candidate.name(),
-                    candidate.version(),
-                    failed.len(),
-                    self.profile,
-                    failed.join("; ")
-                ),
-                ran,
-            ))
-        }
+        (ran, failed)
     }
 }
 
@@ -187,15 +171,20 @@ impl crate::Host {
                 "this host has no conformance cases: start it with `serve --gate DIR`",
             )
         })?;
-        let candidate = self.registry.get(skill, version).ok_or_else(|| {
+        Ok(gate.check(&self.rt, &self.registry, &self.loaded(skill, version)?))
+    }
+
+    /// `skill` `version` as loaded; 404 `unknown-skill` when it is not.
+    fn loaded(
+        &self,
+        skill: &str,
+        version: &semver::Version,
+    ) -> Result<Arc<Skill>, crate::ApiError> {
+        self.registry.get(skill, version).ok_or_else(|| {
             crate::ApiError::from(skillhost_registry::RegistryError::UnknownSkill(format!(
                 "{skill} {version}"
             )))
-        })?;
-        let _ = gate.check(&self.rt, &self.registry, &candidate);
-        Ok(gate
-            .result(skill, &version.to_string())
-            .expect("the check just ran"))
+        })
     }
 
     /// Makes `skill` `version` active if the conformance gate (if any) passes it, on
@@ -209,24 +198,18 @@ impl crate::Host {
         use crate::Event;
         let mut passed = None;
         if let Some(gate) = &self.gate {
-            let candidate = self.registry.get(skill, version).ok_or_else(|| {
-                crate::ApiError::from(skillhost_registry::RegistryError::UnknownSkill(format!(
-                    "{skill} {version}"
-                )))
-            })?;
-            match gate.check(&self.rt, &self.registry, &candidate) {
-                Ok(_) => passed = gate.result(skill, &version.to_string()).map(|c| c.summary),
-                Err(why) => {
-                    self.events.send(Event::Rejected {
-                        reason: why.clone(),
-                    });
-                    return Err(crate::ApiError::new(
-                        axum::http::StatusCode::CONFLICT,
-                        "conformance-failed",
-                        why,
-                    ));
-                }
+            let checked = gate.check(&self.rt, &self.registry, &self.loaded(skill, version)?);
+            if !checked.passed {
+                self.events.send(Event::Rejected {
+                    reason: checked.summary.clone(),
+                });
+                return Err(crate::ApiError::new(
+                    axum::http::StatusCode::CONFLICT,
+                    "conformance-failed",
+                    checked.summary,
+                ));
             }
+            passed = Some(checked.summary);
         }
         let s = self.registry.activate(skill, version)?;
         self.registry_changed(Event::Switched {
