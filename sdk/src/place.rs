@@ -14,7 +14,7 @@ use crate::gripper::{self, GripState};
 use crate::math::{Isometry, Point, Pose, Vector, distance, shifted};
 use crate::perception::{self, Region};
 use crate::world::{self, Entity, Query, Value};
-use crate::{Capability, ConditionFailure, StepFailure, base, contract, robot};
+use crate::{Capability, ConditionFailure, PrimitiveError, StepFailure, base, contract, robot};
 
 /// Resolution of the search for a free place along a fixture [m].
 pub const SCAN_STEP: f64 = 0.002;
@@ -200,6 +200,35 @@ fn staging(over: &Pose, location: &Entity) -> Option<Pose> {
     best.map(|(_, pose)| pose)
 }
 
+/// Carries the held load from `from` to `over` in steps of at most [`BLIND_STEP`] and
+/// [`BLIND_TURN`], close to the straight line, turning it the short way round or, with
+/// `long_way`, the other way.
+fn carry(from: &Pose, over: &Pose, long_way: bool) -> Result<(), StepFailure> {
+    let span = (over.translation.vector - from.translation.vector).norm();
+    let turn = from.rotation.inverse() * over.rotation;
+    let (axis, angle) = turn.axis_angle().unwrap_or((Vector::z_axis(), 0.0));
+    let angle = if long_way && angle > 1e-6 {
+        angle - 2.0 * std::f64::consts::PI
+    } else {
+        angle
+    };
+    let steps = ((span / BLIND_STEP).max(angle.abs() / BLIND_TURN))
+        .ceil()
+        .max(1.0) as usize;
+    for k in 1..=steps {
+        let s = k as f64 / steps as f64;
+        let via = Isometry::from_parts(
+            from.translation
+                .vector
+                .lerp(&over.translation.vector, s)
+                .into(),
+            from.rotation * nalgebra::UnitQuaternion::from_axis_angle(&axis, angle * s),
+        );
+        arm::move_to(&via).map_err(StepFailure::at("move over the place"))?;
+    }
+    Ok(())
+}
+
 /// The "object in gripper" condition for `id`.
 pub fn held(id: &str) -> Option<ConditionFailure> {
     let robot = robot::info();
@@ -252,8 +281,8 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
     let pre = tool_for(&object, &spot, LIFT);
     let low = tool_for(&object, &spot, DROP);
     if !robot::has(Capability::PlannedMotion) {
-        // A blind arm interpolates joints. Rise straight up first, clear of the boxes
-        // beside the object's old place.
+        // A blind arm does not plan around what stands beside it. Rise straight up
+        // first, clear of the boxes beside the object's old place.
         let start = arm::current_pose();
         let at = |h: f64| {
             (
@@ -306,19 +335,25 @@ pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
             }
             // Carry the load across at that height in short steps, turning the wrist on
             // the way, close to the straight line, so that it does not swing through what
-            // stands beside the place.
-            let span = (over.translation.vector - from.translation.vector).norm();
-            let angle = from.rotation.angle_to(&over.rotation);
-            let steps = ((span / BLIND_STEP).max(angle / BLIND_TURN))
-                .ceil()
-                .max(1.0) as usize;
-            for k in 1..=steps {
-                let via = from.lerp_slerp(&over, k as f64 / steps as f64);
-                arm::move_to(&via).map_err(StepFailure::at("move over the place"))?;
+            // stands beside the place. Where the wrist meets its limit turning the short
+            // way, the arm refuses the step before it moves; the rest of the turn then
+            // goes the other way round.
+            if let Err(e) = carry(&from, &over, false) {
+                match e.cause {
+                    Some(PrimitiveError::Unreachable(_)) => {
+                        carry(&arm::current_pose(), &over, true)?
+                    }
+                    _ => return Err(e),
+                }
             }
+        } else if (height - pre.translation.z).abs() > 1e-3
+            && arm::can_reach(&at(height).1) == Ok(true)
+        {
+            // Onto the robot's own rack the arm swings back over the deck in one joint
+            // motion, for the same reason, at the transfer height — over what it leaves,
+            // not down across its edge — and then comes straight down.
+            arm::move_to(&at(height).1).map_err(StepFailure::at("swing over the rack"))?;
         }
-        // Onto the robot's own rack the arm swings back over the deck in one joint
-        // motion, for the same reason.
     }
     arm::move_to(&pre).map_err(StepFailure::at("move to pre-place"))?;
     if robot::has(Capability::GuardedMotion) {

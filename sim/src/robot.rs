@@ -36,6 +36,27 @@ const GRAVITY: Real = 9.81;
 const CONTACT_STIFFNESS: Real = 2000.0;
 /// Cartesian sampling step when following a straight line [m].
 const LINE_STEP: Real = 0.01;
+/// Largest tool rotation between two samples of a straight-line motion [rad].
+const LINE_TURN: Real = 0.05;
+/// Largest joint change between two samples of a straight-line motion before it counts
+/// as a change of the arm's configuration [rad].
+const LINE_JUMP: Real = 0.5;
+/// A tool motion with a load up to this long [m] and [`SHORT_TURN`] that turns it and
+/// cannot be linear is refused: a step this small is part of a turn the skill chose,
+/// not a swing (a larger turn in one motion, such as tipping a box out, is a joint
+/// motion of the wrist).
+const SHORT_LINE: Real = 0.1;
+/// See [`SHORT_LINE`] [rad].
+const SHORT_TURN: Real = 0.6;
+/// Random seeds whose solutions a blind arm's joint motion chooses from, besides those
+/// near the current joints.
+const JOINT_CANDIDATES: usize = 48;
+/// A blind arm's joint motion takes, of the solutions it reaches within this factor of
+/// the quickest one's time, the one that keeps the tool closest to the straight line.
+const JOINT_SLACK: Real = 1.5;
+/// Samples along a joint motion at which the tool's distance from the straight line is
+/// measured.
+const SWEEP_SAMPLES: usize = 10;
 /// Obstacles touched at the start of a motion are ignored while the tool is this close
 /// to where it started, so that a robot can lift a held box off a table [m].
 const LEAVE_CONTACT: Real = 0.05;
@@ -102,6 +123,14 @@ fn xyz(p: &Isometry) -> [Real; 3] {
 
 fn planar_of(p: &Isometry) -> [Real; 3] {
     [r(p.translation.x), r(p.translation.y), r(math::yaw(p))]
+}
+
+/// The largest change of one joint between `a` and `b`.
+fn largest_change(a: &[Real], b: &[Real]) -> Real {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, Real::max)
 }
 
 fn state_name(s: GripState) -> String {
@@ -391,6 +420,139 @@ impl SimRobot {
             chain.random(&mut rng)
         };
         chain.inverse(&local, &seed, restarts, &mut rng)
+    }
+
+    /// The joint values a blind arm's joint motion to `target` (true frame) ends at: of
+    /// the solutions from the current joints, from seeds near them and from random
+    /// seeds, those the arm reaches within [`JOINT_SLACK`] of the quickest one's time,
+    /// and of those the one whose motion keeps the tool closest to the straight line —
+    /// a controller that knows nothing of obstacles but keeps its motions predictable.
+    fn joint_goal(&self, target_true: &Isometry) -> Option<Vec<Real>> {
+        let local = self.base_true.inverse() * target_true;
+        let t = local.translation.vector;
+        let mut rng = local_rng(self.seed, &[t.x, t.y, t.z, local.rotation.w]);
+        let chain = &self.profile.chain;
+        // The solution from the current joints, where its motion stays close to the
+        // line: the arm keeps the configuration it is in.
+        let mut seeds = vec![self.q.clone()];
+        for _ in 0..NEAR_SEEDS {
+            seeds.push(
+                self.q
+                    .iter()
+                    .zip(chain.joints())
+                    .map(|(v, j)| j.clamp(v + rng.random_range(-NEAR_SPREAD..NEAR_SPREAD)))
+                    .collect(),
+            );
+        }
+        for _ in 0..JOINT_CANDIDATES {
+            seeds.push(chain.random(&mut rng));
+        }
+        let found: Vec<Vec<Real>> = seeds
+            .iter()
+            .filter_map(|seed| chain.inverse(&local, seed, 0, &mut rng))
+            .collect();
+        let quickest = found
+            .iter()
+            .map(|q| self.joint_time(&self.q, q))
+            .fold(Real::INFINITY, Real::min);
+        found
+            .into_iter()
+            .filter(|q| self.joint_time(&self.q, q) <= quickest * JOINT_SLACK + 1e-9)
+            .min_by(|a, b| self.sweep(a).total_cmp(&self.sweep(b)))
+    }
+
+    /// How far the tool strays from the straight line between the ends of a joint
+    /// motion from the current joints to `goal` [m].
+    fn sweep(&self, goal: &[Real]) -> Real {
+        let chain = &self.profile.chain;
+        let (a, b) = (
+            chain.tool(&self.q).translation.vector,
+            chain.tool(goal).translation.vector,
+        );
+        (1..SWEEP_SAMPLES)
+            .map(|k| {
+                let s = k as Real / SWEEP_SAMPLES as Real;
+                let q: Vec<Real> = self
+                    .q
+                    .iter()
+                    .zip(goal)
+                    .map(|(x, y)| x + (y - x) * s)
+                    .collect();
+                (chain.tool(&q).translation.vector - a.lerp(&b, s)).norm()
+            })
+            .fold(0.0, Real::max)
+    }
+
+    /// The joint path of a straight-line tool motion to `target` (true frame) in the
+    /// arm's current configuration, as a controller's linear motion does it: IK at every
+    /// [`LINE_STEP`] (and [`LINE_TURN`]) from the previous solution, or, stuck at a joint
+    /// limit, from seeds beside it; `None` when the line leaves the workspace or needs
+    /// the arm to change its configuration on the way (a joint jumping more than
+    /// [`LINE_JUMP`] between two samples).
+    fn line_path(&self, target: &Isometry) -> Option<Vec<Vec<Real>>> {
+        let start = self.true_tool();
+        let span = (target.translation.vector - start.translation.vector).norm();
+        let angle = start.rotation.angle_to(&target.rotation);
+        let n = (span / LINE_STEP).max(angle / LINE_TURN).ceil().max(1.0) as usize;
+        let mut rng = local_rng(self.seed, &[span, angle]);
+        let chain = &self.profile.chain;
+        let mut path = vec![self.q.clone()];
+        for k in 1..=n {
+            let via = start.lerp_slerp(target, k as Real / n as Real);
+            let local = self.base_true.inverse() * via;
+            let last = path.last().expect("the start");
+            let q = chain.inverse(&local, last, 0, &mut rng).or_else(|| {
+                (0..NEAR_SEEDS).find_map(|_| {
+                    let near: Vec<Real> = last
+                        .iter()
+                        .zip(chain.joints())
+                        .map(|(v, j)| j.clamp(v + rng.random_range(-NEAR_SPREAD..NEAR_SPREAD)))
+                        .collect();
+                    chain.inverse(&local, &near, 0, &mut rng)
+                })
+            })?;
+            if largest_change(&q, last) > LINE_JUMP {
+                return None;
+            }
+            path.push(q);
+        }
+        Some(path)
+    }
+
+    /// Moves the arm along the joint `path` (its first entry is where the arm is),
+    /// interpolating between its entries, and stops at the first collision.
+    fn follow_joints(
+        &mut self,
+        path: &[Vec<Real>],
+        obstacles: &[Obstacle],
+        touching: &[String],
+        from: &Point,
+    ) -> Result<MotionReport> {
+        let mut elapsed = 0.0;
+        for w in path.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            let span = largest_change(a, b);
+            let n = (span / planner::CHECK_STEP).ceil().max(1.0) as usize;
+            for k in 1..=n {
+                let s = k as Real / n as Real;
+                let q: Vec<Real> = a.iter().zip(b).map(|(x, y)| x + (y - x) * s).collect();
+                if let Some(o) = self.hit(&q, obstacles, touching, from) {
+                    let with = o.id.clone();
+                    let s_prev = (k - 1) as Real / n as Real;
+                    self.q = a.iter().zip(b).map(|(x, y)| x + (y - x) * s_prev).collect();
+                    self.sync_held();
+                    self.advance(elapsed + self.joint_time(a, b) * s_prev);
+                    return Err(self.collision_stop(with));
+                }
+            }
+            elapsed += self.joint_time(a, b);
+        }
+        let end = path.last().expect("the start").clone();
+        self.finish_motion(end, elapsed, "blind", path.len());
+        Ok(MotionReport {
+            strategy: MotionStrategy::Blind,
+            duration: elapsed,
+        })
     }
 
     fn joint_time(&self, a: &[Real], b: &[Real]) -> Real {
@@ -705,13 +867,43 @@ impl Arm for SimRobot {
         let touching = self.touching(&obstacles);
         let from: Point = self.true_tool().translation.vector.into();
         let mut goal = None;
-        for attempt in 0..GOAL_ATTEMPTS {
-            if let Some(q) = self.ik(&target, 12, attempt)
-                && (self.profile.arm.motion == MotionKind::Blind
-                    || self.hit(&q, &obstacles, &touching, &from).is_none())
+        if self.profile.arm.motion == MotionKind::Blind {
+            // As an industrial arm is programmed: with a load, a linear motion where the
+            // arm can keep its configuration along the line (the load travels the path
+            // the skill chose), else the joint motion closest to it; without one, a
+            // joint motion to the solution nearest the current joints.
+            if self.held.is_some()
+                && let Some(path) = self.line_path(&target)
             {
-                goal = Some(q);
-                break;
+                return self.follow_joints(&path, &obstacles, &touching, &from);
+            }
+            goal = if self.held.is_some() {
+                let span = (target.translation.vector - from.coords).norm();
+                let turn = self.true_tool().rotation.angle_to(&target.rotation);
+                if span <= SHORT_LINE && turn > LINE_TURN && turn <= SHORT_TURN {
+                    // A short step that turns the load is part of a turn the skill chose;
+                    // where the wrist meets its limit the controller stops with an error
+                    // (the skill can turn the other way round) rather than flipping the
+                    // wrist, which swings the load round the tool.
+                    let t = target.translation.vector;
+                    return Err(PrimitiveError::Unreachable(format!(
+                        "tool pose ({:.3}, {:.3}, {:.3}): the held load cannot turn there the \
+                         short way ({turn:.2} rad) without a joint passing its limit",
+                        t.x, t.y, t.z
+                    )));
+                }
+                self.joint_goal(&target)
+            } else {
+                self.ik(&target, 12, 0)
+            };
+        } else {
+            for attempt in 0..GOAL_ATTEMPTS {
+                if let Some(q) = self.ik(&target, 12, attempt)
+                    && self.hit(&q, &obstacles, &touching, &from).is_none()
+                {
+                    goal = Some(q);
+                    break;
+                }
             }
         }
         let t = target.translation.vector;
@@ -766,11 +958,7 @@ impl Arm for SimRobot {
             }
             MotionKind::Blind => {
                 let start = self.q.clone();
-                let span = start
-                    .iter()
-                    .zip(&goal)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, Real::max);
+                let span = largest_change(&start, &goal);
                 let n = (span / planner::CHECK_STEP).ceil().max(1.0) as usize;
                 let total = self.joint_time(&start, &goal);
                 for k in 1..=n {

@@ -611,3 +611,36 @@ fn each_arm_reaches_as_far_as_its_robot_and_no_pose_it_can_reach_lies_beyond() {
         }
     }
 }
+
+#[test]
+fn a_blind_arm_refuses_a_short_turn_of_its_load_past_the_wrist_limit_and_turns_the_other_way() {
+    let mut r = robot("little-helper", "TABLE", 3);
+    r.open(0.08).unwrap();
+    let block = r.world().item("BLOCK").unwrap().pose.translation.vector;
+    place_tool(&mut r, &pointing(down(), block.x, block.y, block.z + 0.01));
+    assert_eq!(r.close(30.0).unwrap().state, GripState::Holding);
+    // The load in the air, in the posture in which the clear-workstation task once met
+    // it: the wrist's bend (a6) at its limit, its turn (a7) 0.28 rad from its own.
+    let chain = r.profile().chain.clone();
+    let q = [-1.0366, -0.9853, 2.0813, 1.3864, -0.9957, -2.0944, -2.6864];
+    r.set_joints(&q).unwrap();
+    let mut past = q.to_vec();
+    past[6] -= 0.45;
+    let turn = chain.tool(&q).inverse() * chain.tool(&past);
+    let (before, load) = (r.joints().to_vec(), r.world().item("BLOCK").unwrap().pose);
+    let err = r.move_to(&(r.tool_pose() * turn)).unwrap_err();
+    assert!(
+        matches!(&err, PrimitiveError::Unreachable(m) if m.contains("short way")),
+        "{err}"
+    );
+    assert_eq!(r.joints(), before.as_slice(), "the arm moved");
+    assert_eq!(
+        r.world().item("BLOCK").unwrap().pose,
+        load,
+        "the load moved"
+    );
+    // The same turn the other way round is a linear motion.
+    r.move_to(&(r.tool_pose() * turn.inverse())).unwrap();
+    assert_eq!(r.held(), Some("BLOCK"));
+    assert!(r.joints()[6] > q[6] + 0.3, "{:?}", r.joints());
+}

@@ -159,8 +159,11 @@ const SORTED: &str = "(and (hand-empty)
 #[test]
 fn the_little_helper_sorts_the_boxes_via_its_rack_verified_in_the_simulators_truth() {
     // The blind arm's swing from the rack onto SHELF-2 once arced into the shelf's
-    // upper board, and the monitor then retried the same place five times.
-    for seed in [1, 3] {
+    // upper board, and the monitor then retried the same place five times. Seeds 14
+    // and 19 failed while the blind arm moved every time by joint interpolation (a
+    // swing onto the rack into the workstation, a descent onto the shelf into its
+    // board); its controller now moves linearly where it can.
+    for seed in [1, 3, 14, 19] {
         let (ctx, robot) = sim_cell("logistics", "little-helper", seed);
         let r = reach(&ctx, SORTED);
         assert!(r.succeeded, "seed {seed}: {:#?}", r.decisions);
