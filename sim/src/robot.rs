@@ -957,35 +957,8 @@ impl Arm for SimRobot {
                 })
             }
             MotionKind::Blind => {
-                let start = self.q.clone();
-                let span = largest_change(&start, &goal);
-                let n = (span / planner::CHECK_STEP).ceil().max(1.0) as usize;
-                let total = self.joint_time(&start, &goal);
-                for k in 1..=n {
-                    let s = k as Real / n as Real;
-                    let q: Vec<Real> = start
-                        .iter()
-                        .zip(&goal)
-                        .map(|(a, b)| a + (b - a) * s)
-                        .collect();
-                    if let Some(o) = self.hit(&q, &obstacles, &touching, &from) {
-                        let with = o.id.clone();
-                        let s_prev = (k - 1) as Real / n as Real;
-                        self.q = start
-                            .iter()
-                            .zip(&goal)
-                            .map(|(a, b)| a + (b - a) * s_prev)
-                            .collect();
-                        self.sync_held();
-                        self.advance(total * s_prev);
-                        return Err(self.collision_stop(with));
-                    }
-                }
-                self.finish_motion(goal, total, "blind", 2);
-                Ok(MotionReport {
-                    strategy: MotionStrategy::Blind,
-                    duration: total,
-                })
+                let path = [self.q.clone(), goal];
+                self.follow_joints(&path, &obstacles, &touching, &from)
             }
         }
     }
