@@ -271,10 +271,39 @@ pub fn reachable(object: &Entity, spot: &Pose, location: &str) -> Result<Pose, C
     ))
 }
 
+/// Runs `motions` of a skill that moves the held `id` and records the object's pose
+/// only when it is done: if they fail on the way (a blind motion stopped by a
+/// collision), the model's pose of the object, while the gripper still holds it, is
+/// moved with the tool before the failure is returned — so that the model stays in step
+/// with the gripper and the next skill plans from where the object really is.
+pub fn keeping_held_pose<T>(
+    id: &str,
+    motions: impl FnOnce() -> Result<T, StepFailure>,
+) -> Result<T, StepFailure> {
+    let start = arm::current_pose();
+    let result = motions();
+    if result.is_err()
+        && gripper::is_holding()
+        && world::holds(contract::HOLDING, &robot::info().id, id)
+        && let Ok(object) = world::get(id)
+    {
+        let moved = arm::current_pose() * start.inverse();
+        world::set_pose(id, &(moved * object.pose))
+            .map_err(StepFailure::world("record held pose"))?;
+    }
+    result
+}
+
 /// Puts the held `id` down at `spot` on location `to`: pre-place, down (guarded where
 /// the robot can), open, away; records the release, the placed pose, and
-/// `attached(object, to)` when `to` travels with the robot.
+/// `attached(object, to)` when `to` travels with the robot. A failure on the way leaves
+/// the model's pose of the still-held object in step with the tool
+/// ([`keeping_held_pose`]).
 pub fn place(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
+    keeping_held_pose(id, || place_moves(id, spot, to))
+}
+
+fn place_moves(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
     let robot = robot::info();
     let spot = *spot;
     let object = world::get(id).map_err(StepFailure::world("read world model"))?;

@@ -4,7 +4,7 @@
 use skillhost_robot::Base;
 use skillhost_runtime::{Argument, Context};
 use skillhost_sim::SimRobot;
-use skillhost_tests::{execute, sim_cell};
+use skillhost_tests::{disturbed_cell, execute, sim_cell};
 use skillhost_world::View;
 use std::sync::{Arc, Mutex};
 
@@ -143,4 +143,37 @@ fn pick_from_finds_and_records_what_the_world_model_did_not_know() {
             "{profile}: truth"
         );
     }
+}
+
+#[test]
+fn a_place_stopped_by_a_collision_leaves_the_held_box_where_the_gripper_is_in_the_model() {
+    // After the pick, a person puts BOX-1 where BOX-3 stood (the place the skill will
+    // choose, as the model still has it free): the blind arm's descent meets it.
+    let (ctx, robot) = disturbed_cell(
+        "logistics",
+        "little-helper",
+        "[[disturbance]]\nwhen = { after-skill = 1 }\naction = \"move-item\"\nitem = \"BOX-1\"\nto = \"WORKSTATION\"\nat = [0.15, -0.08]\n",
+    );
+    let run = |name: &str, args: &[(&str, &str)]| {
+        let args: Vec<Argument> = args.iter().map(|(n, v)| Argument::entity(n, v)).collect();
+        execute(&ctx, name, &args)
+    };
+    let r = run("pick_up", &[("object", "BOX-3")]);
+    assert!(r.outcome.succeeded(), "{}", r.outcome);
+    let r = run("place_at", &[("object", "BOX-3"), ("to", "WORKSTATION")]);
+    assert!(
+        r.outcome.to_string().contains("collision with BOX-1"),
+        "{}",
+        r.outcome
+    );
+    let r = robot.lock().unwrap();
+    assert_eq!(r.held(), Some("BOX-3"));
+    let truth = r.world().item("BOX-3").unwrap().pose.translation.vector;
+    let w = ctx.world.read().unwrap();
+    let model = w.get("BOX-3").unwrap().pose.translation.vector;
+    // Within the robot's localisation error, not where the arm lifted it.
+    assert!(
+        (model - truth).norm() < 0.03,
+        "model {model:?}, truth {truth:?}"
+    );
 }

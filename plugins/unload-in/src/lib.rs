@@ -8,6 +8,7 @@
 
 use skillhost_sdk::gripper::GripState;
 use skillhost_sdk::math::shifted;
+use skillhost_sdk::place;
 use skillhost_sdk::prelude::*;
 
 /// Height of the tool over the feeder's surface while pouring [m].
@@ -113,25 +114,30 @@ impl Skill for UnloadIn {
             return Err(StepFailure::new("plan pouring", "no pouring pose"));
         };
         let start = arm::current_pose();
-        if !robot::has(Capability::PlannedMotion) && start.translation.z < upright.translation.z {
-            // A blind arm: rise first, then across, so that the box does not sweep the rim.
-            arm::move_to(&shifted(
-                &start,
-                Vector::z() * (upright.translation.z - start.translation.z),
-            ))
-            .map_err(StepFailure::at("rise"))?;
-        }
-        arm::move_to(&upright).map_err(StepFailure::at("move over the feeder"))?;
-        arm::move_to(&tipped).map_err(StepFailure::at("tip the box"))?;
-        if robot::has(Capability::PlannedMotion) {
-            arm::move_to(&upright).map_err(StepFailure::at("bring the box upright"))?;
-        } else {
-            // A blind arm: rise clear of the feeder's rim before turning the box back.
-            arm::move_to(&shifted(&tipped, Vector::z() * CLEAR_RIM))
-                .map_err(StepFailure::at("rise from the feeder"))?;
-            arm::move_to(&shifted(&upright, Vector::z() * CLEAR_RIM))
-                .map_err(StepFailure::at("bring the box upright"))?;
-        }
+        // A failure on the way leaves the model's pose of the held box with the tool.
+        place::keeping_held_pose(id, || {
+            if !robot::has(Capability::PlannedMotion) && start.translation.z < upright.translation.z
+            {
+                // A blind arm: rise first, then across, so that the box does not sweep the rim.
+                arm::move_to(&shifted(
+                    &start,
+                    Vector::z() * (upright.translation.z - start.translation.z),
+                ))
+                .map_err(StepFailure::at("rise"))?;
+            }
+            arm::move_to(&upright).map_err(StepFailure::at("move over the feeder"))?;
+            arm::move_to(&tipped).map_err(StepFailure::at("tip the box"))?;
+            if robot::has(Capability::PlannedMotion) {
+                arm::move_to(&upright).map_err(StepFailure::at("bring the box upright"))?;
+            } else {
+                // A blind arm: rise clear of the feeder's rim before turning the box back.
+                arm::move_to(&shifted(&tipped, Vector::z() * CLEAR_RIM))
+                    .map_err(StepFailure::at("rise from the feeder"))?;
+                arm::move_to(&shifted(&upright, Vector::z() * CLEAR_RIM))
+                    .map_err(StepFailure::at("bring the box upright"))?;
+            }
+            Ok(())
+        })?;
         // Record the poured state and where the held box now is.
         let moved = arm::current_pose() * start.inverse();
         let held = world::get(id).map_err(StepFailure::world("read box"))?;
