@@ -125,6 +125,15 @@ fn planar_of(p: &Isometry) -> [Real; 3] {
     [r(p.translation.x), r(p.translation.y), r(math::yaw(p))]
 }
 
+/// A seed for inverse kinematics near `q`: each joint moved by up to [`NEAR_SPREAD`],
+/// within its limits.
+fn near_seed(chain: &crate::kinematics::Chain, q: &[Real], rng: &mut impl Rng) -> Vec<Real> {
+    q.iter()
+        .zip(chain.joints())
+        .map(|(v, j)| j.clamp(v + rng.random_range(-NEAR_SPREAD..NEAR_SPREAD)))
+        .collect()
+}
+
 /// The largest change of one joint between `a` and `b`.
 fn largest_change(a: &[Real], b: &[Real]) -> Real {
     a.iter()
@@ -403,12 +412,7 @@ impl SimRobot {
                 return Some(q);
             }
             for _ in 0..NEAR_SEEDS {
-                let near: Vec<Real> = self
-                    .q
-                    .iter()
-                    .zip(chain.joints())
-                    .map(|(v, j)| j.clamp(v + rng.random_range(-NEAR_SPREAD..NEAR_SPREAD)))
-                    .collect();
+                let near = near_seed(chain, &self.q, &mut rng);
                 if let Some(q) = chain.inverse(&local, &near, 0, &mut rng) {
                     return Some(q);
                 }
@@ -436,13 +440,7 @@ impl SimRobot {
         // line: the arm keeps the configuration it is in.
         let mut seeds = vec![self.q.clone()];
         for _ in 0..NEAR_SEEDS {
-            seeds.push(
-                self.q
-                    .iter()
-                    .zip(chain.joints())
-                    .map(|(v, j)| j.clamp(v + rng.random_range(-NEAR_SPREAD..NEAR_SPREAD)))
-                    .collect(),
-            );
+            seeds.push(near_seed(chain, &self.q, &mut rng));
         }
         for _ in 0..JOINT_CANDIDATES {
             seeds.push(chain.random(&mut rng));
@@ -503,11 +501,7 @@ impl SimRobot {
             let last = path.last().expect("the start");
             let q = chain.inverse(&local, last, 0, &mut rng).or_else(|| {
                 (0..NEAR_SEEDS).find_map(|_| {
-                    let near: Vec<Real> = last
-                        .iter()
-                        .zip(chain.joints())
-                        .map(|(v, j)| j.clamp(v + rng.random_range(-NEAR_SPREAD..NEAR_SPREAD)))
-                        .collect();
+                    let near = near_seed(chain, last, &mut rng);
                     chain.inverse(&local, &near, 0, &mut rng)
                 })
             })?;
