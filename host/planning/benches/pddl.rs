@@ -2,7 +2,7 @@
 //! (`cargo bench -p skillhost-planning --bench pddl`, part of `cargo xtask bench`):
 //! solved/total, first-plan time, cost, and peak memory of kept states per size, for
 //! the published logistics domain as a file and for classic benchmark shapes. Pass
-//! `quick` for the small sizes only, `only=PREFIX` (repeatable) for the rows whose label
+//! `quick` for the small sizes only, `seeds=N` for N seeds per size (default 3), `only=PREFIX` (repeatable) for the rows whose label
 //! starts with it, `first` to stop at each problem's first plan, `budget=SECONDS` for
 //! another budget than 5 s, `verbose` for each problem's numbers.
 
@@ -55,13 +55,19 @@ fn run(label: &str, tasks: Vec<generators::Generated>, budget: f64) {
         if let Ok(found) = &result
             && std::env::args().any(|a| a == "verbose")
         {
+            let history: Vec<String> = found
+                .history
+                .iter()
+                .map(|(ms, c)| format!("{c}@{ms:.0}ms"))
+                .collect();
             eprintln!(
-                "{label}: {} steps, cost {}, {} states in {:.0} ms ({} ground actions)",
+                "{label}: {} steps, cost {}, {} states in {:.0} ms ({} ground actions); costs over time: {}",
                 found.steps.len(),
                 found.cost,
                 found.expanded,
                 found.first_ms,
-                found.ground_actions
+                found.ground_actions,
+                history.join(" ")
             );
         }
         if let Ok(found) = result {
@@ -98,12 +104,15 @@ fn selected(label: &str) -> bool {
 
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
-    let seeds = |n: u64| 1..=n;
+    let count: u64 = std::env::args()
+        .find_map(|a| a.strip_prefix("seeds=").and_then(|n| n.parse().ok()))
+        .unwrap_or(3);
+    let seeds = || 1..=count;
     let budget: f64 = std::env::args()
         .find_map(|a| a.strip_prefix("budget=").and_then(|b| b.parse().ok()))
         .unwrap_or(5.0);
     println!(
-        "budget {budget} s per problem, 3 seeds per size; costs are medians of the first plan and of the best within the budget; memory: kept states (estimate)"
+        "budget {budget} s per problem, {count} seeds per size; costs are medians of the first plan and of the best within the budget; memory: kept states (estimate)"
     );
     println!(
         "| problems | solved | first plan (median) | first cost | cost after budget | peak memory | wall |"
@@ -127,7 +136,7 @@ fn main() {
         };
         run(
             &format!("published {b}/{s}/{w}/{f} ({budget} s)"),
-            seeds(3)
+            seeds()
                 .map(|seed| generators::published(b, s, w, f, seed))
                 .collect(),
             budget,
@@ -136,21 +145,21 @@ fn main() {
     for n in [6, 10, 14] {
         run(
             &format!("blocksworld {n}"),
-            seeds(3).map(|s| generators::blocksworld(n, s)).collect(),
+            seeds().map(|s| generators::blocksworld(n, s)).collect(),
             budget,
         );
     }
     for (c, p) in [(3, 6), (5, 12)] {
         run(
             &format!("logistics {c} cities, {p} packages"),
-            seeds(3).map(|s| generators::logistics(c, p, s)).collect(),
+            seeds().map(|s| generators::logistics(c, p, s)).collect(),
             budget,
         );
     }
     for (c, a, p) in [(4, 2, 5), (6, 3, 10)] {
         run(
             &format!("zenotravel {c}/{a}/{p}"),
-            seeds(3)
+            seeds()
                 .map(|s| generators::zenotravel(c, a, p, s))
                 .collect(),
             budget,
@@ -159,7 +168,7 @@ fn main() {
     for (l, o) in [(5, 5), (8, 10)] {
         run(
             &format!("briefcase {l}/{o}"),
-            seeds(3).map(|s| generators::briefcase(l, o, s)).collect(),
+            seeds().map(|s| generators::briefcase(l, o, s)).collect(),
             budget,
         );
     }

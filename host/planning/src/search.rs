@@ -1,7 +1,8 @@
 //! The planner: forward search over ground actions (see `ground`), anytime. Enforced
 //! hill-climbing with the relaxed plan's helpful actions (see `relaxed` and `hill`) —
 //! for a goal of many conjuncts, a few conjuncts at a time (`serial`), its plan then
-//! improved window by window (`window`) — looks for a first plan; when it finds none,
+//! improved by greedy passes towards the whole goal with restarts, by re-planning its
+//! end and window by window (`window`) — looks for a first plan; when it finds none,
 //! a greedy best-first search guided by the same heuristic and its preferred actions
 //! does; weighted A* passes with falling weights
 //! (5, 2, 1) look for cheaper ones, and a uniform-cost pass proves the best optimal —
@@ -35,6 +36,11 @@ mod window;
 const AGENDA_SHARE: f64 = 0.8;
 /// The share of the budget enforced hill-climbing may use before the best-first passes.
 const CLIMB_SHARE: f64 = 0.8;
+/// The share of the budget left after an agenda plan that greedy passes towards the
+/// whole goal may use before the plan's end and windows of it are re-planned.
+const GREEDY_SHARE: f64 = 0.8;
+/// States the first restart of the greedy passes after an agenda plan may keep.
+const RESTART_NODES: usize = 4000;
 /// Above this many items the whole-problem search is not started after an agenda plan
 /// (its grounding alone outgrows the budget: 250 boxes never got a plan from it).
 const SEARCH_ITEMS: usize = 200;
@@ -338,7 +344,7 @@ pub(crate) fn plan_with(
         domain,
         problem,
         variants: &variants,
-        triggers: Triggers::new(&variants),
+        triggers: Triggers::new(&variants, &problem.init),
         relaxed: Relaxed::new(&variants, &goal, problem, &updates(domain, problem)),
         goal: &goal,
         deadline: started + opts.time_budget,
@@ -346,6 +352,7 @@ pub(crate) fn plan_with(
         max_memory: opts.max_memory,
         state_bytes,
         packer,
+        salt: 0,
     };
     let mut expanded = 0;
     let mut kept = 0;
@@ -382,11 +389,28 @@ pub(crate) fn plan_with(
         });
         expanded += c.expanded;
         kept = kept.max(c.kept);
-        if let Some((cost, path)) = c.plan {
+        if let Some((cost, mut path)) = c.plan {
             found(cost, search.steps(&path), &mut best);
             if many && !opts.first_only {
-                let now = Instant::now();
-                let until = now + search.deadline.saturating_duration_since(now) / 2;
+                // Greedy passes towards the whole goal first, bounded by the agenda's
+                // plan: their estimates see every box at once, so they find the plans
+                // that carry several boxes per drive, which windows of the agenda's
+                // plan (one box after the other) rarely do; then the best plan's end
+                // is re-planned, then its windows.
+                let (now, end) = (Instant::now(), search.deadline);
+                search.deadline = now + end.saturating_duration_since(now).mul_f64(GREEDY_SHARE);
+                let mut bound = cost;
+                while Instant::now() < search.deadline {
+                    let r = search.greedy_restarts(bound);
+                    expanded += r.expanded;
+                    kept = kept.max(r.kept);
+                    peak_bytes = peak_bytes.max(r.bytes);
+                    // Each plan found bounds the next passes.
+                    let Some((c, p)) = r.plan else { break };
+                    found(c, search.steps(&p), &mut best);
+                    (bound, path) = (c, p);
+                }
+                search.deadline = end;
                 let mut better = |cost: f64, path: &Path| {
                     let steps = path
                         .iter()
@@ -394,6 +418,11 @@ pub(crate) fn plan_with(
                         .collect();
                     found(cost, steps, &mut best)
                 };
+                let now = Instant::now();
+                let until = now + search.deadline.saturating_duration_since(now) / 2;
+                let path = search.improve_suffixes(path, until, &mut better);
+                let now = Instant::now();
+                let until = now + search.deadline.saturating_duration_since(now) / 2;
                 search.improve(path, until, &mut better);
             }
         }
@@ -404,7 +433,11 @@ pub(crate) fn plan_with(
         }
         let init = problem.init.clone();
         let bound = best.as_ref().map_or(f64::INFINITY, |b| b.0);
-        let r = search.pass(init, &goal, weight, bound, search.max_nodes);
+        let r = if weight.is_infinite() && best.is_none() {
+            search.greedy_restarts(bound)
+        } else {
+            search.pass(init, &goal, weight, bound, search.max_nodes)
+        };
         expanded += r.expanded;
         kept = kept.max(r.kept);
         peak_bytes = peak_bytes.max(r.bytes);
@@ -472,15 +505,16 @@ fn step_of(domain: &Domain, problem: &Problem, var: &Variant, cost: f64) -> Plan
     }
 }
 
-/// Which variants may apply in a state: each is filed under one fact it requires (the
-/// one the fewest variants share), so that only variants whose fact holds are checked.
+/// Which variants may apply in a state: each is filed under one fact it requires (of
+/// those false in the initial state if any, the one the fewest variants share), so
+/// that only variants whose fact holds are checked.
 struct Triggers {
     by_fact: KeyMap<Key, Vec<u32>>,
     always: Vec<u32>,
 }
 
 impl Triggers {
-    fn new(variants: &[Variant]) -> Triggers {
+    fn new(variants: &[Variant], init: &State) -> Triggers {
         let mut uses: KeyMap<Key, usize> = KeyMap::default();
         for v in variants {
             for k in &v.required {
@@ -490,7 +524,12 @@ impl Triggers {
         let mut by_fact: KeyMap<Key, Vec<u32>> = KeyMap::default();
         let mut always = Vec::new();
         for (i, v) in variants.iter().enumerate() {
-            match v.required.iter().min_by_key(|k| uses[*k]) {
+            // A fact false at the start first (the held box, not the box's kind).
+            match v
+                .required
+                .iter()
+                .min_by_key(|k| (init.holds(**k), uses[*k]))
+            {
                 Some(k) => by_fact.entry(*k).or_default().push(i as u32),
                 None => always.push(i as u32),
             }
@@ -565,6 +604,9 @@ struct Search<'a> {
     state_bytes: usize,
     /// The layout of kept states.
     packer: packed::Packer,
+    /// How a pass breaks ties among equally good queue entries: 0 newest first, else
+    /// in an order this number scrambles (a restart's other way through a plateau).
+    salt: u64,
 }
 
 impl Search<'_> {
@@ -618,6 +660,37 @@ impl Search<'_> {
     fn step_cost(&self, s: &State, v: u32) -> f64 {
         let c = self.variants[v as usize].cost.value(s);
         if c.is_finite() && c >= 0.0 { c } else { 1.0 }
+    }
+
+    /// Greedy passes from the initial state towards the goal, bounded by `bound`, with
+    /// restarts rather than one long search: the first may keep [`RESTART_NODES`]
+    /// states; one that outgrows them gives way to a pass that breaks ties in another
+    /// order with twice as many, up to the state limit. Ends with the first pass that
+    /// finds a plan, completes (nothing under the bound is left), fills the state limit
+    /// or the memory budget, or meets the deadline; returns it, with the states every
+    /// pass expanded and the most any kept.
+    fn greedy_restarts(&mut self, bound: f64) -> Pass {
+        let mut limit = RESTART_NODES.min(self.max_nodes);
+        let (mut expanded, mut kept, mut bytes) = (0, 0, 0);
+        loop {
+            let from = self.problem.init.clone();
+            let mut r = self.pass(from, self.goal, f64::INFINITY, bound, limit);
+            expanded += r.expanded;
+            kept = kept.max(r.kept);
+            bytes = bytes.max(r.bytes);
+            let last = r.plan.is_some()
+                || r.complete
+                || r.memory_full
+                || limit >= self.max_nodes
+                || Instant::now() > self.deadline;
+            if last {
+                self.salt = 0;
+                (r.expanded, r.kept, r.bytes) = (expanded, kept, bytes);
+                return r;
+            }
+            limit = (limit * 2).min(self.max_nodes);
+            self.salt += 1;
+        }
     }
 
     /// One best-first pass on g + weight·h (weight ∞: h alone; weight 0: uniform
@@ -739,14 +812,11 @@ impl Search<'_> {
                 };
                 let unhelpful = enables.map_or(u32::MAX, |n| u32::MAX - 1 - n);
                 // Newest first among equals: depth-first through plateaus.
-                let entry = Reverse((
-                    priority(gn, h),
-                    gn.to_bits(),
-                    unhelpful,
-                    u64::MAX - order,
-                    i,
-                    v,
-                ));
+                let tie = match self.salt {
+                    0 => u64::MAX - order,
+                    salt => crate::hash::scramble(order ^ salt.rotate_left(32)),
+                };
+                let entry = Reverse((priority(gn, h), gn.to_bits(), unhelpful, tie, i, v));
                 if enables.is_some() {
                     open_pref.push(entry);
                 }

@@ -117,3 +117,50 @@ fn an_anytime_run_on_the_published_domain_reports_cheaper_valid_plans_as_it_goes
     let replayed = validate(&t.domain, &t.problem, &t.goal, &found.steps).expect("valid");
     assert!((replayed - found.cost).abs() < 1e-6);
 }
+
+#[test]
+fn the_published_domain_at_1000_boxes_gets_a_first_plan() {
+    // 136,000 ground actions: the estimates walk back from the stage's few goals
+    // instead of building the whole relaxed graph (a first plan in about 6 s in a
+    // release build; the budget leaves room for a loaded test machine).
+    let (d, p) = generators::published(1000, 50, 6, 6, 1);
+    let t = read_pddl(("domain.pddl", &d), ("problem.pddl", &p)).unwrap();
+    let opts = Options {
+        time_budget: Duration::from_secs(90),
+        first_only: true,
+        ..Options::default()
+    };
+    let found = plan(&t.domain, &t.problem, &t.goal, &opts).expect("a plan for 1000 boxes");
+    let cost = validate(&t.domain, &t.problem, &t.goal, &found.steps).expect("valid");
+    assert!((cost - found.cost).abs() < 1e-6);
+    assert!(found.steps.len() > 1000, "{} steps", found.steps.len());
+}
+
+#[test]
+fn greedy_passes_after_the_agenda_find_plans_that_carry_several_boxes_per_drive() {
+    // The agenda moves the boxes one after the other (cost 1678 here); the greedy
+    // passes towards the whole goal that follow, bounded by it, find plans that use
+    // the rack (930 within a quarter of a second in a release build).
+    let (d, p) = generators::published(100, 15, 3, 3, 1);
+    let t = read_pddl(("domain.pddl", &d), ("problem.pddl", &p)).unwrap();
+    let opts = Options {
+        time_budget: Duration::from_secs(8),
+        ..Options::default()
+    };
+    let found = plan(&t.domain, &t.problem, &t.goal, &opts).expect("a plan");
+    let first = found.history[0].1;
+    assert!(
+        found.cost <= 0.7 * first,
+        "best {} of first {first}: {:?}",
+        found.cost,
+        found.history
+    );
+    let cost = validate(&t.domain, &t.problem, &t.goal, &found.steps).expect("valid");
+    assert!((cost - found.cost).abs() < 1e-6);
+    let rack_places = found
+        .steps
+        .iter()
+        .filter(|s| s.skill == "place" && s.args.iter().any(|(_, o)| o == "rack1"))
+        .count();
+    assert!(rack_places > 5, "{rack_places} boxes put on the rack");
+}

@@ -5,7 +5,8 @@
 //! pruned by the window's cost; the plan with the new window is checked from the start
 //! (every precondition, then the goal) before it is kept. Windows slide over the plan
 //! and grow when a round finds nothing better; each better plan is reported as it
-//! comes.
+//! comes. Before the windows, the plan's end is re-planned towards the goal itself
+//! from ever earlier states along it (see [`Search::improve_suffixes`]).
 
 use super::{Path, Search};
 use crate::ground::GCond;
@@ -41,6 +42,32 @@ impl Search<'_> {
             .then_some((states, costed, cost))
     }
 
+    /// `path` (of total `cost`, through `states`) with its steps `i..j` replaced by a
+    /// cheaper way from `states[i]` to `target` that a greedy pass of at most `nodes`
+    /// states finds — if the whole plan is then valid and cheaper: (states, path with
+    /// each step's cost, total).
+    fn replaced(
+        &mut self,
+        path: &Path,
+        states: &[State],
+        cost: f64,
+        (i, j): (usize, usize),
+        target: &GCond,
+        nodes: usize,
+    ) -> Option<(Vec<State>, Path, f64)> {
+        let part: f64 = path[i..j].iter().map(|(_, c)| c).sum();
+        let r = self.pass(states[i].clone(), target, f64::INFINITY, part - 1e-6, nodes);
+        let (c, sub) = r.plan?;
+        if c >= part - 1e-6 {
+            return None;
+        }
+        let mut candidate = path[..i].to_vec();
+        candidate.extend(sub);
+        candidate.extend_from_slice(&path[j..]);
+        self.replayed(&candidate)
+            .filter(|(_, _, total)| *total < cost - 1e-6)
+    }
+
     /// Improves `path` window by window until `deadline`; `better` is told of each
     /// cheaper plan as it is found.
     pub(super) fn improve(
@@ -60,33 +87,57 @@ impl Search<'_> {
                     break 'sizes;
                 }
                 let j = (i + w).min(path.len());
-                let window: f64 = path[i..j].iter().map(|(_, c)| c).sum();
                 let target = GCond::And(states[j].facts.iter().map(|k| GCond::Fact(*k)).collect());
                 self.relaxed.set_goal(target.clone());
-                let r = self.pass(
-                    states[i].clone(),
-                    &target,
-                    f64::INFINITY,
-                    window - 1e-6,
-                    WINDOW_NODES,
-                );
-                if let Some((c, sub)) = r.plan
-                    && c < window - 1e-6
+                if let Some((s, costed, total)) =
+                    self.replaced(&path, &states, cost, (i, j), &target, WINDOW_NODES)
                 {
-                    let mut candidate = path[..i].to_vec();
-                    candidate.extend(sub);
-                    candidate.extend_from_slice(&path[j..]);
-                    if let Some((s, costed, total)) = self.replayed(&candidate)
-                        && total < cost - 1e-6
-                    {
-                        (path, states, cost) = (costed, s, total);
-                        better(cost, &path);
-                        continue;
-                    }
+                    (path, states, cost) = (costed, s, total);
+                    better(cost, &path);
+                    continue;
                 }
                 i += (w / 2).max(1);
             }
         }
         self.relaxed.set_goal(self.goal.clone());
+    }
+}
+
+/// How much longer each suffix re-planned is than the one before, in steps.
+const SUFFIX_STEP: usize = 12;
+/// States one suffix's search may keep.
+const SUFFIX_NODES: usize = 3000;
+
+impl Search<'_> {
+    /// Re-plans the end of `path` towards the whole goal, from ever earlier states
+    /// (12 steps from the end, then 24, …), each by a greedy pass bounded by the cost
+    /// of the steps it replaces, until `deadline`; `better` is told of each cheaper
+    /// plan. The end of a plan has few conjuncts left to reach, so the pass is quick
+    /// and sees all of them at once.
+    pub(super) fn improve_suffixes(
+        &mut self,
+        mut path: Path,
+        deadline: Instant,
+        better: &mut dyn FnMut(f64, &Path),
+    ) -> Path {
+        let Some((mut states, costed, mut cost)) = self.replayed(&path) else {
+            return path;
+        };
+        path = costed;
+        let goal = self.goal;
+        let mut back = SUFFIX_STEP;
+        while back <= path.len() && Instant::now() < deadline {
+            let ends = (path.len() - back, path.len());
+            if let Some((s, costed, total)) =
+                self.replaced(&path, &states, cost, ends, goal, SUFFIX_NODES)
+            {
+                (path, states, cost) = (costed, s, total);
+                better(cost, &path);
+                back = SUFFIX_STEP;
+                continue;
+            }
+            back += SUFFIX_STEP;
+        }
+        path
     }
 }

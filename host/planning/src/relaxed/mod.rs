@@ -19,9 +19,14 @@ use crate::ground::{GCond, GNum, NEGATED, Variant};
 use crate::hash::KeyMap;
 use crate::problem::Problem;
 use crate::state::{Key, State, key, unkey};
+use lists::Lists;
 use skillhost_domain::{CmpOp, UpdateOp};
 use std::collections::HashMap;
 
+mod layers;
+mod lists;
+
+/// The level of a fact the layers have not reached.
 const UNREACHED: u32 = u32::MAX;
 
 /// The relaxed problem over a set of variants, and scratch space to evaluate states.
@@ -32,16 +37,33 @@ pub(crate) struct Relaxed<'a> {
     /// Dense ids of the facts the variants and the goal mention.
     ids: KeyMap<Key, u32>,
     pre: Vec<Vec<u32>>,
-    adds: Vec<Vec<u32>>,
-    /// By fact: the variants that require it.
-    pre_of: Vec<Vec<u32>>,
+    adds: Lists,
+    /// By fact: the variants that add it.
+    adders: Lists,
+    /// By fact: the variants that require it (for layers over every variant).
+    pre_of: Lists,
     /// Variants that require nothing.
     free: Vec<u32>,
+    pre_len: Vec<u32>,
+    /// By variant: of its preconditions false in the problem's initial state (all of
+    /// them if none is), the one the fewest variants share ([`UNREACHED`] for none),
+    /// checked first when asking whether it applies: the held box, not the box's kind.
+    rare_pre: Vec<u32>,
     /// The goal's parts as groups of facts (dense), any one of which satisfies the part
     /// as far as the layers can tell; the layers stop once every group has one.
     groups: Vec<Vec<u32>>,
+    /// By group: `None` when its part is a disjunction of its literals (it holds as
+    /// soon as one of them does), else the part, checked on the state itself.
+    group_parts: Vec<Option<GCond>>,
+    /// By group: the index of its part among the goal's top-level parts.
+    group_part: Vec<usize>,
+    /// By top-level goal part: it holds in the state of the last layers (set there).
+    part_met: Vec<bool>,
+    /// The fewest unmet goal parts with which walking back met most variants since
+    /// the goal was set: with as many or more, the layers take every variant at once.
+    whole_from: usize,
     /// By fact: the groups it is in.
-    group_of: Vec<Vec<u32>>,
+    group_of: Lists,
     group_done: Vec<bool>,
     /// "Fact is false" facts (dense) and the fact each negates.
     negated: Vec<(u32, Key)>,
@@ -54,8 +76,15 @@ pub(crate) struct Relaxed<'a> {
     level: Vec<u32>,
     supporter: Vec<u32>,
     counter: Vec<u32>,
-    pre_len: Vec<u32>,
     applied_at: Vec<u32>,
+    /// Scratch of [`Relaxed::layers`]: the variants relevant to the goal from the
+    /// state (flag and list), the facts they need that do not hold (flag and list),
+    /// and by such fact the relevant variants waiting for it.
+    relevant: Vec<bool>,
+    relevant_list: Vec<u32>,
+    needed: Vec<bool>,
+    needed_list: Vec<u32>,
+    waiting: Vec<Vec<u32>>,
 }
 
 /// What the heuristic says about a state.
@@ -97,10 +126,13 @@ impl<'a> Relaxed<'a> {
             .iter()
             .map(|v| v.adds.iter().map(|k| id(*k, &mut ids)).collect())
             .collect();
-        let groups: Vec<Vec<u32>> = goal_groups(goal)
-            .into_iter()
-            .map(|g| g.into_iter().map(|k| id(k, &mut ids)).collect())
-            .collect();
+        let mut groups = Vec::new();
+        let (mut group_parts, mut group_part) = (Vec::new(), Vec::new());
+        for (i, g, part) in goal_groups(goal) {
+            groups.push(g.into_iter().map(|k| id(k, &mut ids)).collect::<Vec<u32>>());
+            group_parts.push(part);
+            group_part.push(i);
+        }
         // Comparison facts get ids after every real fact's.
         let mut cmp_ids: HashMap<(u8, Key, u64), u32> = HashMap::new();
         let mut cmps = Vec::new();
@@ -153,6 +185,12 @@ impl<'a> Relaxed<'a> {
             .map(|(k, f)| (*f, k & !NEGATED))
             .collect();
         let n = total;
+        let mut adders = vec![Vec::new(); n];
+        for (v, a) in adds.iter().enumerate() {
+            for f in a {
+                adders[*f as usize].push(v as u32);
+            }
+        }
         let mut pre_of = vec![Vec::new(); n];
         let mut free = Vec::new();
         for (v, p) in pre.iter().enumerate() {
@@ -163,19 +201,55 @@ impl<'a> Relaxed<'a> {
                 pre_of[*f as usize].push(v as u32);
             }
         }
+        let mut sharing = vec![0u32; n];
+        for f in pre.iter().flatten() {
+            sharing[*f as usize] += 1;
+        }
+        let mut initially = vec![false; n];
+        for (k, f) in &ids {
+            let k = *k;
+            initially[*f as usize] = if k & NEGATED != 0 {
+                !problem.init.holds(k & !NEGATED)
+            } else {
+                problem.init.holds(k)
+            };
+        }
+        for &(f, op, k, c) in &cmps {
+            initially[f as usize] = compare(op, problem.init.value(k), c);
+        }
+        let rare_pre = pre
+            .iter()
+            .map(|p| {
+                p.iter()
+                    .copied()
+                    .min_by_key(|f| (initially[*f as usize], sharing[*f as usize]))
+                    .unwrap_or(UNREACHED)
+            })
+            .collect();
         Relaxed {
+            rare_pre,
+            pre_of: Lists::new(&pre_of),
+            free,
+            pre_len: pre.iter().map(|p| p.len() as u32).collect(),
             variants,
             goal: goal.clone(),
             ids,
             counter: vec![0; pre.len()],
-            pre_len: pre.iter().map(|p| p.len() as u32).collect(),
             applied_at: vec![UNREACHED; pre.len()],
+            relevant: vec![false; pre.len()],
+            relevant_list: Vec::new(),
+            needed: vec![false; n],
+            needed_list: Vec::new(),
+            waiting: vec![Vec::new(); n],
             pre,
-            adds,
-            pre_of,
-            free,
+            adds: Lists::new(&adds),
+            adders: Lists::new(&adders),
             group_done: vec![false; groups.len()],
             groups,
+            group_parts,
+            group_part,
+            part_met: Vec::new(),
+            whole_from: usize::MAX,
             group_of,
             negated,
             in_plan: vec![false; variants.len()],
@@ -190,17 +264,23 @@ impl<'a> Relaxed<'a> {
     /// Aims the estimates at `goal`, a part of the goal the relaxation was built for
     /// (its facts have ids already; the goal agenda plans towards growing parts).
     pub(crate) fn set_goal(&mut self, goal: GCond) {
-        let groups: Vec<Vec<u32>> = goal_groups(&goal)
-            .into_iter()
-            .map(|g| {
+        let mut groups = Vec::new();
+        let (mut parts, mut group_part) = (Vec::new(), Vec::new());
+        for (i, g, part) in goal_groups(&goal) {
+            groups.push(
                 g.into_iter()
                     .filter_map(|k| self.ids.get(&k).copied())
-                    .collect()
-            })
-            .collect();
+                    .collect::<Vec<u32>>(),
+            );
+            parts.push(part);
+            group_part.push(i);
+        }
         self.group_of = group_index(&groups, self.level.len());
         self.group_done = vec![false; groups.len()];
         self.groups = groups;
+        self.group_parts = parts;
+        self.group_part = group_part;
+        self.whole_from = usize::MAX;
         self.goal = goal;
     }
 
@@ -231,14 +311,14 @@ impl<'a> Relaxed<'a> {
         self.layers(s);
         let mut need = Vec::new();
         let mut penalty = 0.0;
-        if !self.need(&self.goal, s, &mut need, &mut penalty) {
+        if !self.need_goal(s, &mut need, &mut penalty) {
             if self.cmps.is_empty() {
                 return None;
             }
             self.ignore_cmps = true;
             self.layers(s);
             (need, penalty) = (Vec::new(), 0.0);
-            if !self.need(&self.goal, s, &mut need, &mut penalty) {
+            if !self.need_goal(s, &mut need, &mut penalty) {
                 return None;
             }
         }
@@ -301,74 +381,13 @@ impl<'a> Relaxed<'a> {
         })
     }
 
-    /// Reachability layers from `s` (unit steps), until every goal fact is reached or
-    /// nothing new is.
-    fn layers(&mut self, s: &State) {
-        // `supporter` and `applied_at` are read only where `level` says they were set.
-        self.level.fill(UNREACHED);
-        self.counter.copy_from_slice(&self.pre_len);
-        let mut frontier: Vec<u32> = Vec::new();
-        for k in &s.facts {
-            if let Some(&f) = self.ids.get(k) {
-                self.level[f as usize] = 0;
-                frontier.push(f);
-            }
-        }
-        for &(f, op, k, c) in &self.cmps {
-            if self.ignore_cmps || compare(op, s.value(k), c) {
-                self.level[f as usize] = 0;
-                frontier.push(f);
-            }
-        }
-        // A fact a goal wants false is reached at once when it is false already.
-        for &(f, k) in &self.negated {
-            if !s.holds(k) && self.level[f as usize] != 0 {
-                self.level[f as usize] = 0;
-                frontier.push(f);
-            }
-        }
-        for (g, facts) in self.groups.iter().enumerate() {
-            self.group_done[g] = facts.iter().any(|f| self.level[*f as usize] != UNREACHED);
-        }
-        let mut missing = self.group_done.iter().filter(|d| !**d).count();
-        let mut ready: Vec<u32> = self.free.clone();
-        let mut layer = 0;
-        loop {
-            for f in &frontier {
-                for &v in &self.pre_of[*f as usize] {
-                    let c = &mut self.counter[v as usize];
-                    *c -= 1;
-                    if *c == 0 {
-                        ready.push(v);
-                    }
-                }
-            }
-            if missing == 0 || ready.is_empty() {
-                return;
-            }
-            frontier.clear();
-            for &v in &ready {
-                self.applied_at[v as usize] = layer;
-                for &a in &self.adds[v as usize] {
-                    if self.level[a as usize] == UNREACHED {
-                        self.level[a as usize] = layer + 1;
-                        self.supporter[a as usize] = v;
-                        frontier.push(a);
-                        for &g in &self.group_of[a as usize] {
-                            if !std::mem::replace(&mut self.group_done[g as usize], true) {
-                                missing -= 1;
-                            }
-                        }
-                    }
-                }
-            }
-            ready.clear();
-            layer += 1;
-            // Every goal part has a fact now: the facts just reached need no processing.
-            if missing == 0 {
-                return;
-            }
-        }
+    /// [`Relaxed::need`] for the goal, past the top-level parts that hold in `s` (as
+    /// the last layers found).
+    fn need_goal(&self, s: &State, need: &mut Vec<u32>, penalty: &mut f64) -> bool {
+        top_parts(&self.goal)
+            .iter()
+            .enumerate()
+            .all(|(i, c)| self.part_met.get(i) == Some(&true) || self.need(c, s, need, penalty))
     }
 
     /// The facts `c` needs reached (pushed to `need`), or false when it cannot hold;
@@ -494,34 +513,49 @@ fn goal_literals(c: &GCond, out: &mut Vec<Key>) {
 }
 
 /// By fact (dense, `n` of them): the groups it is in.
-fn group_index(groups: &[Vec<u32>], n: usize) -> Vec<Vec<u32>> {
+fn group_index(groups: &[Vec<u32>], n: usize) -> Lists {
     let mut group_of = vec![Vec::new(); n];
     for (g, facts) in groups.iter().enumerate() {
         for f in facts {
             group_of[*f as usize].push(g as u32);
         }
     }
-    group_of
+    Lists::new(&group_of)
+}
+
+/// Whether `c` is a disjunction of literals (it holds when one of them does).
+fn disjunction_of_literals(c: &GCond) -> bool {
+    match c {
+        GCond::Fact(_) => true,
+        GCond::Not(inner) => matches!(**inner, GCond::Fact(_)),
+        GCond::Or(cs) => cs.iter().all(disjunction_of_literals),
+        _ => false,
+    }
 }
 
 /// The goal's top-level parts, each as the literals that may satisfy it (see
-/// [`goal_literals`]).
-fn goal_groups(goal: &GCond) -> Vec<Vec<Key>> {
-    let parts = match goal {
-        GCond::And(cs) => cs.as_slice(),
-        other => std::slice::from_ref(other),
-    };
-    parts
+/// [`goal_literals`]) and, unless it is a disjunction of them, the part itself.
+fn goal_groups(goal: &GCond) -> Vec<(usize, Vec<Key>, Option<GCond>)> {
+    top_parts(goal)
         .iter()
-        .map(|c| {
+        .enumerate()
+        .map(|(i, c)| {
             let mut g = Vec::new();
             goal_literals(c, &mut g);
             g.sort_unstable();
             g.dedup();
-            g
+            (i, g, (!disjunction_of_literals(c)).then(|| c.clone()))
         })
-        .filter(|g| !g.is_empty())
+        .filter(|(_, g, _)| !g.is_empty())
         .collect()
+}
+
+/// The goal's top-level parts: its conjuncts, or the goal itself.
+fn top_parts(goal: &GCond) -> &[GCond] {
+    match goal {
+        GCond::And(cs) => cs.as_slice(),
+        other => std::slice::from_ref(other),
+    }
 }
 
 /// The predicate symbols a goal wants false somewhere.
