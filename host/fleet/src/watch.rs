@@ -12,7 +12,9 @@
 //! new one is created under a fresh name (so the cluster may place it on a live node)
 //! starting again from each key's last value, which the agent applies idempotently.
 //! A consumer left on a dead node is removed by the server after its inactivity
-//! threshold.
+//! threshold. As a safety net, a watch that has delivered nothing for 15 s takes a new
+//! consumer all the same: a consumer on a killed node has been seen to go quiet
+//! without the client reporting a missed heartbeat.
 
 use crate::connect::DESIRED;
 use crate::status::now_ms;
@@ -26,6 +28,9 @@ pub(crate) type Change = (String, u64, Option<Vec<u8>>);
 
 /// How often the server proves the consumer alive; two missed ones end it.
 const HEARTBEAT: Duration = Duration::from_secs(1);
+/// How long a watch may go without a change before it takes a new consumer anyway
+/// (see [`Source::run`]).
+const REFRESH: Duration = Duration::from_secs(15);
 /// How long creating a consumer may take before another is tried. Creating one
 /// takes milliseconds; one that takes longer was most likely placed on a node that
 /// died and that the cluster does not yet know to be offline (it places consumers of
@@ -157,16 +162,31 @@ impl Source {
     ) {
         let mut reported = false;
         loop {
-            let failure = match messages.next().await {
-                Some(Ok(m)) => {
+            let failure = match tokio::time::timeout(REFRESH, messages.next()).await {
+                Ok(Some(Ok(m))) => {
                     reported = false;
                     if tx.send(Ok(self.change(&m))).await.is_err() {
                         return;
                     }
                     continue;
                 }
-                Some(Err(e)) => FleetError::js(CONTEXT, e),
-                None => FleetError::js(CONTEXT, "the consumer ended"),
+                Ok(Some(Err(e))) => FleetError::js(CONTEXT, e),
+                Ok(None) => FleetError::js(CONTEXT, "the consumer ended"),
+                // Quiet for a while: most likely nothing changed, but a consumer left
+                // on a cluster node that died can also go quiet without the client
+                // noticing (seen once: two minutes without the wave or an error).
+                // A new consumer costs little and delivers each key's last value
+                // again, which the agent applies idempotently.
+                Err(_) => {
+                    serial += 1;
+                    match self.open(serial).await {
+                        Ok(m) => {
+                            messages = m;
+                            continue;
+                        }
+                        Err(e) => e,
+                    }
+                }
             };
             // Replace the consumer, trying fresh names until one is created.
             let mut failure = Some(failure);
