@@ -51,6 +51,7 @@ mod skill;
 
 pub mod arm;
 pub mod base;
+pub mod blind;
 pub mod contract;
 pub mod gripper;
 pub mod log;

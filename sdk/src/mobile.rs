@@ -63,16 +63,19 @@ pub fn raise_to_carry_height() -> Result<f64, StepFailure> {
     if lift <= 0.0 {
         return Ok(0.0);
     }
-    arm::move_to(&shifted(&tool, Vector::z() * lift))
-        .map_err(StepFailure::at("raise load to carry height"))?;
-    // The held item went up with the tool.
+    // A blind arm that may not rise straight up (its load would sweep through what is
+    // above it) goes round; wherever it ends, the held item went with the tool.
+    let raised = crate::blind::move_to(
+        &shifted(&tool, Vector::z() * lift),
+        "raise load to carry height",
+    );
     let moved = arm::current_pose() * tool.inverse();
     for h in world::relations(Some(HOLDING), Some(&robot::info().id), None) {
         let item = world::get(&h.object).map_err(StepFailure::world("record load"))?;
         world::set_pose(&h.object, &(moved * item.pose))
             .map_err(StepFailure::world("record load"))?;
     }
-    Ok(lift)
+    raised.map(|()| lift)
 }
 
 /// Records the robot's pose in the world model; the host moves what is attached to it

@@ -8,6 +8,7 @@
 //! detection of the object's model.
 
 use crate::arm::{self, Guard, StopReason};
+use crate::blind;
 use crate::gripper::{self, GripState};
 use crate::math::{Isometry, Point, Pose, Vector, distance, shifted, top_down, yaw};
 use crate::perception::{self, Detection, Region, Visibility};
@@ -342,7 +343,8 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
 
     // 3. Motion to pre-grasp (planned where the robot can).
     let pre = shifted(&grasp.pose, Vector::z() * CLEARANCE);
-    arm::move_to(&pre).map_err(StepFailure::at("move to pre-grasp"))?;
+    // A blind arm that meets something on the way backs off and goes round over the top.
+    blind::move_to(&pre, "move to pre-grasp")?;
 
     // 4. Straight approach into the grasp: guarded where the robot has it.
     approach(&grasp.pose, CLEARANCE)?;
@@ -375,7 +377,7 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
 
     // 6. Lift away from the surface; the object travels with the tool.
     let lift = shifted(&grasp_tool, Vector::z() * grasp.lift);
-    arm::move_to(&lift).map_err(StepFailure::at("lift"))?;
+    blind::move_to(&lift, "lift")?;
     let held_pose = arm::current_pose() * (grasp_tool.inverse() * object.pose);
     world::set_pose(id, &held_pose).map_err(StepFailure::world("record held pose"))?;
     log::info(&format!(

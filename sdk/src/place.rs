@@ -10,6 +10,7 @@
 //! (outside its footprint), so that the arc stays clear of what is above the place.
 
 use crate::arm::{self, Guard, StopReason};
+use crate::blind;
 use crate::gripper::{self, GripState};
 use crate::math::{Isometry, Point, Pose, Vector, distance, shifted};
 use crate::perception::{self, Region};
@@ -200,35 +201,6 @@ fn staging(over: &Pose, location: &Entity) -> Option<Pose> {
     best.map(|(_, pose)| pose)
 }
 
-/// Carries the held load from `from` to `over` in steps of at most [`BLIND_STEP`] and
-/// [`BLIND_TURN`], close to the straight line, turning it the short way round or, with
-/// `long_way`, the other way.
-fn carry(from: &Pose, over: &Pose, long_way: bool) -> Result<(), StepFailure> {
-    let span = (over.translation.vector - from.translation.vector).norm();
-    let turn = from.rotation.inverse() * over.rotation;
-    let (axis, angle) = turn.axis_angle().unwrap_or((Vector::z_axis(), 0.0));
-    let angle = if long_way && angle > 1e-6 {
-        angle - 2.0 * std::f64::consts::PI
-    } else {
-        angle
-    };
-    let steps = ((span / BLIND_STEP).max(angle.abs() / BLIND_TURN))
-        .ceil()
-        .max(1.0) as usize;
-    for k in 1..=steps {
-        let s = k as f64 / steps as f64;
-        let via = Isometry::from_parts(
-            from.translation
-                .vector
-                .lerp(&over.translation.vector, s)
-                .into(),
-            from.rotation * nalgebra::UnitQuaternion::from_axis_angle(&axis, angle * s),
-        );
-        arm::move_to(&via).map_err(StepFailure::at("move over the place"))?;
-    }
-    Ok(())
-}
-
 /// The "object in gripper" condition for `id`.
 pub fn held(id: &str) -> Option<ConditionFailure> {
     let robot = robot::info();
@@ -338,7 +310,7 @@ fn place_moves(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
         };
         let mut from = at(height).0;
         if (height - start.translation.z).abs() > 1e-3 {
-            arm::move_to(&from).map_err(StepFailure::at("to the transfer height"))?;
+            blind::move_to(&from, "to the transfer height")?;
         }
         // Whether the load starts over the robot's own footprint (its deck or rack).
         let over_robot = world::get(&robot.id).is_ok_and(|r| {
@@ -359,7 +331,7 @@ fn place_moves(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
                     .ok()
                     .and_then(|l| staging(&over, &l))
                     .unwrap_or(over);
-                arm::move_to(&staging).map_err(StepFailure::at("swing over the place"))?;
+                blind::move_to(&staging, "swing over the place")?;
                 from = staging;
             }
             // Carry the load across at that height in short steps, turning the wrist on
@@ -367,13 +339,13 @@ fn place_moves(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
             // stands beside the place. Where the wrist meets its limit turning the short
             // way, the arm refuses the step before it moves; the rest of the turn then
             // goes the other way round.
-            if let Err(e) = carry(&from, &over, false) {
-                match e.cause {
-                    Some(PrimitiveError::Unreachable(_)) => {
-                        carry(&arm::current_pose(), &over, true)?
-                    }
-                    _ => return Err(e),
+            let across = StepFailure::at("move over the place");
+            match blind::carry(&from, &over, false) {
+                Ok(()) => {}
+                Err(PrimitiveError::Unreachable(_)) => {
+                    blind::carry(&arm::current_pose(), &over, true).map_err(across)?
                 }
+                Err(e) => return Err(across(e)),
             }
         } else if (height - pre.translation.z).abs() > 1e-3
             && arm::can_reach(&at(height).1) == Ok(true)
@@ -381,10 +353,10 @@ fn place_moves(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
             // Onto the robot's own rack the arm swings back over the deck in one joint
             // motion, for the same reason, at the transfer height — over what it leaves,
             // not down across its edge — and then comes straight down.
-            arm::move_to(&at(height).1).map_err(StepFailure::at("swing over the rack"))?;
+            blind::move_to(&at(height).1, "swing over the rack")?;
         }
     }
-    arm::move_to(&pre).map_err(StepFailure::at("move to pre-place"))?;
+    blind::move_to(&pre, "move to pre-place")?;
     if robot::has(Capability::GuardedMotion) {
         let r = arm::move_guarded(&-Vector::z(), &Guard::contact_within(LIFT + 0.03))
             .map_err(StepFailure::at("guarded descent"))?;
@@ -424,7 +396,7 @@ fn place_moves(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
         world::relate("attached", id, to).map_err(StepFailure::world("record rack"))?;
     }
     let away = shifted(&released, Vector::z() * RETREAT);
-    arm::move_to(&away).map_err(StepFailure::at("move away"))?;
+    blind::move_to(&away, "move away")?;
     Ok(())
 }
 

@@ -93,6 +93,9 @@ pub struct SimRobot {
     scenario: String,
     world: World,
     fixtures: Vec<Obstacle>,
+    /// The fixtures as the scenario declares them: the cell map a blind arm's
+    /// controller checks its motions against (a fixture moved later is not in it).
+    map: Vec<Obstacle>,
     grid: Grid,
     base_true: Isometry,
     base_belief: Isometry,
@@ -180,6 +183,7 @@ impl SimRobot {
             profile,
             scenario: scenario.name.clone(),
             world,
+            map: fixtures.clone(),
             fixtures,
             grid,
             base_true: base,
@@ -310,6 +314,14 @@ impl SimRobot {
         self.held.map(|(i, _)| self.world.items[i].id.as_str())
     }
 
+    /// The ids of the items standing in the robot's rack, in the simulator's truth.
+    pub fn racked(&self) -> Vec<&str> {
+        self.carried
+            .iter()
+            .map(|(i, _)| self.world.items[*i].id.as_str())
+            .collect()
+    }
+
     /// Moves the arm to joint values directly (tests, set-up).
     pub fn set_joints(&mut self, q: &[Real]) -> Result<()> {
         if !self.profile.chain.within_limits(q) {
@@ -391,6 +403,64 @@ impl SimRobot {
             .filter(|o| collision::first_collision(&shapes, std::slice::from_ref(*o)).is_some())
             .map(|o| o.id.clone())
             .collect()
+    }
+
+    /// The first fixture of the map that the arm (and what it holds) would sweep
+    /// through along the joint `path` (its first entry is where the arm is), as the
+    /// robot believes it stands — a blind arm's controller checking a motion against the
+    /// cell's map before it starts it, as a workspace monitor does. Fixtures the arm
+    /// touches where it starts are left out while the tool is near there.
+    fn swept_fixture(&self, path: &[Vec<Real>]) -> Option<String> {
+        let shapes = |q: &[Real]| {
+            collision::robot_shapes(
+                &self.profile,
+                &self.world,
+                &self.base_belief,
+                q,
+                self.width,
+                self.held,
+            )
+        };
+        let hits = |q: &[Real], o: &Obstacle| {
+            collision::first_collision(&shapes(q), std::slice::from_ref(o)).is_some()
+        };
+        let start = &path[0];
+        let touching: Vec<&str> = self
+            .map
+            .iter()
+            .filter(|o| hits(start, o))
+            .map(|o| o.id.as_str())
+            .collect();
+        let chain = &self.profile.chain;
+        let from = chain.tool(start).translation.vector;
+        for w in path.windows(2) {
+            let (a, b) = (&w[0], &w[1]);
+            let n = (largest_change(a, b) / planner::CHECK_STEP).ceil().max(1.0) as usize;
+            for k in 1..=n {
+                let s = k as Real / n as Real;
+                let q: Vec<Real> = a.iter().zip(b).map(|(x, y)| x + (y - x) * s).collect();
+                let near = (chain.tool(&q).translation.vector - from).norm() < LEAVE_CONTACT;
+                if let Some(o) = self
+                    .map
+                    .iter()
+                    .filter(|o| !(near && touching.contains(&o.id.as_str())))
+                    .find(|o| hits(&q, o))
+                {
+                    return Some(o.id.clone());
+                }
+            }
+        }
+        None
+    }
+
+    /// The error of a blind motion to `target` that [`Self::swept_fixture`] refuses.
+    fn sweep_refused(target: &Isometry, fixture: &str) -> PrimitiveError {
+        let t = target.translation.vector;
+        PrimitiveError::Unreachable(format!(
+            "tool pose ({:.3}, {:.3}, {:.3}): the arm would sweep through `{fixture}` on the way \
+             (the controller checks a motion against the cell's map before it starts)",
+            t.x, t.y, t.z
+        ))
     }
 
     /// IK for a true-frame tool pose. Attempt 0 starts from the current joints (the
@@ -869,6 +939,9 @@ impl Arm for SimRobot {
             if self.held.is_some()
                 && let Some(path) = self.line_path(&target)
             {
+                if let Some(f) = self.swept_fixture(&path) {
+                    return Err(Self::sweep_refused(&target, &f));
+                }
                 return self.follow_joints(&path, &obstacles, &touching, &from);
             }
             goal = if self.held.is_some() {
@@ -952,6 +1025,9 @@ impl Arm for SimRobot {
             }
             MotionKind::Blind => {
                 let path = [self.q.clone(), goal];
+                if let Some(f) = self.swept_fixture(&path) {
+                    return Err(Self::sweep_refused(&target, &f));
+                }
                 self.follow_joints(&path, &obstacles, &touching, &from)
             }
         }

@@ -132,19 +132,20 @@ fn pr2_plans_around_the_shelf_board_that_the_blind_arm_hits() {
         "a detour needs intermediate way-points, got {waypoints}"
     );
 
+    // The blind arm does not plan: its controller checks the joint motion against the
+    // cell's map and refuses it before it moves.
     let mut lh = robot("little-helper", "SHELF", 1);
     place_tool(&mut lh, &start);
+    let before = lh.tool_pose();
+    let events = lh.events().len();
     match lh.move_to(&goal) {
-        Err(PrimitiveError::Collision { with, at }) => {
-            assert_eq!(with, "SHELF");
-            // It stopped where it hit: between start and goal, not at the goal.
-            assert!((at.translation.vector - goal.translation.vector).norm() > 0.02);
+        Err(PrimitiveError::Unreachable(why)) => {
+            assert!(why.contains("sweep through `SHELF`"), "{why}");
         }
-        other => panic!("expected a collision with SHELF, got {other:?}"),
+        other => panic!("expected the motion through SHELF refused, got {other:?}"),
     }
-    assert!(
-        matches!(lh.events().last(), Some(skillhost_sim::events::Event::Collision { with, .. }) if with == "SHELF")
-    );
+    assert!((lh.tool_pose().translation.vector - before.translation.vector).norm() < 1e-9);
+    assert_eq!(lh.events().len(), events, "nothing moved, nothing hit");
 }
 
 #[test]

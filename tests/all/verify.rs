@@ -156,14 +156,20 @@ const SORTED: &str = "(and (hand-empty)
     (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1))
                             (imply (not (empty ?b)) (at ?b SHELF-2)))))";
 
+/// Seeds 0–19: the runs of the fault benchmark without faults.
+const SEEDS: std::ops::Range<u64> = 0..20;
+
 #[test]
 fn the_little_helper_sorts_the_boxes_via_its_rack_verified_in_the_simulators_truth() {
     // The blind arm's swing from the rack onto SHELF-2 once arced into the shelf's
     // upper board, and the monitor then retried the same place five times. Seeds 14
     // and 19 failed while the blind arm moved every time by joint interpolation (a
     // swing onto the rack into the workstation, a descent onto the shelf into its
-    // board); its controller now moves linearly where it can.
-    for seed in [1, 3, 14, 19] {
+    // board); its controller now moves linearly where it can. Seeds 0 and 16 failed
+    // while a motion through a shelf was tried and hit it (reaching back to the rack
+    // from in front of SHELF-2, raising a load out of it): the controller now refuses
+    // such a motion before it moves and the skills go round.
+    for seed in SEEDS {
         let (ctx, robot) = sim_cell("logistics", "little-helper", seed);
         let r = reach(&ctx, SORTED);
         assert!(r.succeeded, "seed {seed}: {:#?}", r.decisions);
@@ -174,6 +180,11 @@ fn the_little_helper_sorts_the_boxes_via_its_rack_verified_in_the_simulators_tru
         let robot = robot.lock().unwrap();
         let w = robot.world();
         assert!(robot.held().is_none(), "seed {seed}");
+        assert_eq!(
+            robot.racked(),
+            Vec::<&str>::new(),
+            "seed {seed}: rack empty in truth"
+        );
         for item in w.items.iter().filter(|i| i.kind == "box") {
             let on = w
                 .item_index(&item.id)
@@ -182,6 +193,30 @@ fn the_little_helper_sorts_the_boxes_via_its_rack_verified_in_the_simulators_tru
             let want = if item.full { "SHELF-2" } else { "SHELF-1" };
             assert_eq!(on, Some(want), "seed {seed}: {} in truth", item.id);
         }
+    }
+}
+
+#[test]
+fn the_little_helper_fills_the_feeder_with_the_published_goal_verified_in_the_simulators_truth() {
+    // The published goal exactly: the feeder filled, nothing held, the rack's load 0 —
+    // so the emptied box may not stay in the rack.
+    const GOAL: &str = "(and (not (empty FEEDER)) (hand-empty) (= (load RACK) 0))";
+    for seed in SEEDS {
+        let (ctx, robot) = sim_cell("logistics", "little-helper", seed);
+        let r = reach(&ctx, GOAL);
+        assert!(r.succeeded, "seed {seed}: {:#?}", r.decisions);
+        let robot = robot.lock().unwrap();
+        assert_eq!(
+            robot.fixture_full("FEEDER"),
+            Some(true),
+            "seed {seed}: truth"
+        );
+        assert!(robot.held().is_none(), "seed {seed}");
+        assert_eq!(
+            robot.racked(),
+            Vec::<&str>::new(),
+            "seed {seed}: rack empty in truth"
+        );
     }
 }
 

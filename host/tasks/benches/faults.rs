@@ -22,6 +22,8 @@ use std::path::Path;
 use std::sync::{Arc, Mutex, RwLock};
 
 const FEEDER: &str = "(and (not (empty FEEDER)) (hand-empty))";
+/// The published feeder goal exactly, for the robot with a rack: also the rack empty.
+const FEEDER_RACK_EMPTY: &str = "(and (not (empty FEEDER)) (hand-empty) (= (load RACK) 0))";
 const SHELF: &str = "(and (at BOX-1 SHELF-1) (hand-empty))";
 const SORTED: &str = "(and (hand-empty)
     (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1))
@@ -38,6 +40,9 @@ fn holds_in_truth(robot: &SimRobot, goal: &str) -> bool {
     let empty_hand = robot.held().is_none();
     match goal {
         FEEDER => empty_hand && robot.fixture_full("FEEDER") == Some(true),
+        FEEDER_RACK_EMPTY => {
+            empty_hand && robot.fixture_full("FEEDER") == Some(true) && robot.racked().is_empty()
+        }
         SHELF => empty_hand && on("BOX-1").as_deref() == Some("SHELF-1"),
         SORTED => {
             empty_hand
@@ -161,7 +166,7 @@ fn main() {
         }
         for (profile, goal, label) in [
             ("pr2", FEEDER, "feeder"),
-            ("little-helper", FEEDER, "feeder"),
+            ("little-helper", FEEDER_RACK_EMPTY, "feeder"),
             ("pr2", SHELF, "BOX-1 to SHELF-1"),
             ("little-helper", SHELF, "BOX-1 to SHELF-1"),
             ("pr2", SORTED, "sorting"),
