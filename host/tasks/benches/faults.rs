@@ -183,6 +183,7 @@ fn main() {
             let one: Option<u64> = std::env::var("FAULT_SEED")
                 .ok()
                 .and_then(|s| s.parse().ok());
+            let runs = one.map_or(seeds, |_| 1);
             for seed in one.map_or(0..seeds, |s| s..s + 1) {
                 let faults = (scale > 0.0).then(|| {
                     let mut f = Faults::typical(seed, &stations);
@@ -223,8 +224,8 @@ fn main() {
                 }
             }
             println!(
-                "| {mix} | {profile} | {label} | {reached}/{seeds} | {unverified} | {} | {wrong} | {:.1} | {:.0} s | {:.1} |",
-                seeds as usize - reached - unverified,
+                "| {mix} | {profile} | {label} | {reached}/{runs} | {unverified} | {} | {wrong} | {:.1} | {:.0} s | {:.1} |",
+                runs as usize - reached - unverified,
                 mean(&replans),
                 mean(&time),
                 mean(&injected),
