@@ -754,7 +754,10 @@ fn with_no_alternative_the_monitor_stops_after_at_most_two_tries_of_a_call_and_s
 
 #[test]
 fn the_sorting_goal_under_disturbances_is_reached_or_honestly_unverified() {
-    // The PR2-like robot, the sorting scenario, seed 1, judged against the truth.
+    // Both robots, the sorting scenario, seed 1, judged against the simulator's truth:
+    // the published disturbances (a) a box in the model is not really there, (b) a box
+    // taken out of the rack (the robot with one), (c) a box elsewhere than the model
+    // says, and a box taken from the gripper while driving.
     let truth_sorted = |r: &skillhost_sim::SimRobot, boxes: &[&str]| {
         let w = r.world();
         boxes.iter().all(|b| {
@@ -767,47 +770,93 @@ fn the_sorting_goal_under_disturbances_is_reached_or_honestly_unverified() {
             w.items[i].present && w.resting_on(i).map(|f| f.id.as_str()) == Some(want)
         })
     };
-    let pr2_sorted = "(and (hand-empty)
+    let sorted = "(and (hand-empty)
         (forall (?b - box) (and (imply (empty ?b) (at ?b SHELF-1))
                                 (imply (not (empty ?b)) (at ?b SHELF-2)))))";
-    // A box is taken from the gripper while driving: the drive's hold condition stops
-    // it; the box is gone from the cell, so the goal cannot be confirmed for it.
-    let (ctx, robot) = disturbed(
-        "pr2",
-        "[[disturbance]]\nwhen = { while-driving = 1 }\naction = \"remove-held\"\n",
+    let all = ["BOX-1", "BOX-2", "BOX-3", "BOX-4"];
+    // A box gone from the cell: never reached; the run ends unverified naming that box
+    // alone, and the other three are sorted in the truth.
+    let gone = |profile: &str, what: &str, disturbance: &str, check_hold: bool| {
+        let (ctx, robot) = disturbed(profile, disturbance);
+        let r = reach(&ctx, sorted);
+        assert!(
+            !r.succeeded,
+            "{profile}, {what}: never reached with a box missing"
+        );
+        if check_hold {
+            assert!(
+                r.decisions.iter().any(|d| matches!(d, Decision::Step(s)
+                    if s.summary().contains("hold condition failed"))),
+                "{profile}, {what}: {:#?}",
+                r.decisions
+            );
+        }
+        assert_eq!(
+            r.unconfirmed.len(),
+            1,
+            "{profile}, {what}: {:?}",
+            r.unconfirmed
+        );
+        assert!(
+            r.unconfirmed[0].contains("not found"),
+            "{profile}, {what}: {:?}",
+            r.unconfirmed
+        );
+        let left: Vec<&str> = all
+            .into_iter()
+            .filter(|b| !r.unconfirmed[0].contains(b))
+            .collect();
+        assert_eq!(left.len(), 3, "{profile}, {what}: {:?}", r.unconfirmed);
+        assert!(
+            truth_sorted(&robot.lock().unwrap(), &left),
+            "{profile}, {what}: the others are sorted in the truth"
+        );
+    };
+    for profile in ["pr2", "little-helper"] {
+        gone(
+            profile,
+            "(a) a box not really there",
+            "[[disturbance]]\nwhen = { at = 0.0 }\naction = \"remove-item\"\nitem = \"BOX-2\"\n",
+            false,
+        );
+        gone(
+            profile,
+            "a box taken from the gripper while driving",
+            "[[disturbance]]\nwhen = { while-driving = 1 }\naction = \"remove-held\"\n",
+            true,
+        );
+        // (c) a box is elsewhere than the model says (BOX-3 stood in the middle of
+        // SHELF-1, 2 mm from BOX-4). The PR2-like robot finds it and sorts it, verified
+        // in the truth. The Little-Helper-like robot's rim grasp of BOX-4 closes on
+        // BOX-3 beside it (the model had no box there); its postcondition catches that,
+        // and BOX-3, put down on SHELF-2 turned, is not seen again: the run must end
+        // unverified naming it, never reached.
+        let (ctx, robot) = disturbed(
+            profile,
+            "[[disturbance]]\nwhen = { at = 0.0 }\naction = \"move-item\"\nitem = \"BOX-3\"\nto = \"SHELF-1\"\n",
+        );
+        let r = reach(&ctx, sorted);
+        let truth = truth_sorted(&robot.lock().unwrap(), &all);
+        if profile == "pr2" {
+            assert!(r.succeeded, "{profile}, (c): {:#?}", r.decisions);
+        }
+        if r.succeeded {
+            assert!(truth, "{profile}, (c): reached, so sorted in the truth");
+        } else {
+            assert!(
+                r.unconfirmed.iter().any(|u| u.contains("BOX-3")),
+                "{profile}, (c): {:?} {:#?}",
+                r.unconfirmed,
+                r.decisions.last()
+            );
+        }
+    }
+    // (b) a box taken out of the rack after the robot put it there (the second skill of
+    // the Little-Helper's plan puts BOX-3 in its rack).
+    gone(
+        "little-helper",
+        "(b) a box taken out of the rack",
+        "[[disturbance]]\nwhen = { after-skill = 2 }\naction = \"remove-item\"\nitem = \"BOX-3\"\n",
+        false,
     );
-    let r = reach(&ctx, pr2_sorted);
-    assert!(!r.succeeded, "never reached with a box missing");
-    assert!(
-        r.decisions.iter().any(|d| matches!(d, Decision::Step(s)
-            if s.summary().contains("hold condition failed"))),
-        "{:#?}",
-        r.decisions
-    );
-    assert_eq!(r.unconfirmed.len(), 1, "{:?}", r.unconfirmed);
-    assert!(
-        r.unconfirmed[0].contains("not found"),
-        "{:?}",
-        r.unconfirmed
-    );
-    let lost: Vec<&str> = ["BOX-1", "BOX-2", "BOX-3", "BOX-4"]
-        .into_iter()
-        .filter(|b| !r.unconfirmed[0].contains(b))
-        .collect();
-    assert_eq!(lost.len(), 3);
-    assert!(
-        truth_sorted(&robot.lock().unwrap(), &lost),
-        "the others are sorted"
-    );
-    // (c) a box is elsewhere than the model says: found, sorted, verified in the truth.
-    let (ctx, robot) = disturbed(
-        "pr2",
-        "[[disturbance]]\nwhen = { at = 0.0 }\naction = \"move-item\"\nitem = \"BOX-3\"\nto = \"SHELF-1\"\n",
-    );
-    let r = reach(&ctx, pr2_sorted);
-    assert!(r.succeeded, "{:#?}", r.decisions);
-    assert!(truth_sorted(
-        &robot.lock().unwrap(),
-        &["BOX-1", "BOX-2", "BOX-3", "BOX-4"]
-    ));
 }
