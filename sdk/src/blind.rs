@@ -3,8 +3,8 @@
 //! what stands in the way. Its controller refuses, before it moves, a motion that would
 //! sweep the arm through a fixture of its map (`unreachable`), and stops at a contact
 //! with anything else (`collision`). A refused motion is not the end: the skill goes
-//! round by a detour that keeps the arm's swing high — straight up to the transfer
-//! height, across at that height, straight down.
+//! round — over the top (straight up to the transfer height, across at that height,
+//! straight down) or, back over the robot's own deck first, by either side of it.
 
 use crate::arm;
 use crate::math::{Isometry, Pose, Vector};

@@ -343,7 +343,8 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
 
     // 3. Motion to pre-grasp (planned where the robot can).
     let pre = shifted(&grasp.pose, Vector::z() * CLEARANCE);
-    // A blind arm that meets something on the way backs off and goes round over the top.
+    // A motion a blind arm's controller refuses (it would sweep through a fixture) goes
+    // round.
     blind::move_to(&pre, "move to pre-grasp")?;
 
     // 4. Straight approach into the grasp: guarded where the robot has it.
