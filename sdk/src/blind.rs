@@ -72,9 +72,10 @@ pub fn move_to(target: &Pose, step: &str) -> Result<(), StepFailure> {
     Err(StepFailure::new(step, tries.join("; ")).caused_by(last))
 }
 
-/// The height of a detour from `start` to `target`: the highest up to
-/// [`TRANSFER_HEIGHT`] (or the higher end) at which the arm reaches over both ends.
-fn detour_height(start: &Pose, target: &Pose) -> f64 {
+/// The height to carry the tool across from `start` to `target` at: the highest up to
+/// [`TRANSFER_HEIGHT`] (or the higher end, if that is higher) at which the arm reaches
+/// over both ends.
+pub fn transfer_height(start: &Pose, target: &Pose) -> f64 {
     let low = start.translation.z.max(target.translation.z);
     let top = low.max(TRANSFER_HEIGHT);
     (0..=((top - low) / HEIGHT_STEP).ceil() as usize)
@@ -97,7 +98,7 @@ fn at_height(pose: &Pose, h: f64) -> Pose {
 /// descent to `target` follows.
 pub fn detours(target: &Pose) -> Vec<(&'static str, Vec<Pose>)> {
     let start = arm::current_pose();
-    let h = detour_height(&start, target);
+    let h = transfer_height(&start, target);
     let over = at_height(target, h);
     let mut ways = vec![("going round over the top", vec![at_height(&start, h), over])];
     let base = crate::base::current_pose();

@@ -296,15 +296,7 @@ fn place_moves(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
         // Back onto the robot's own deck it swings over the arm's mount, as high as the
         // arm reaches over both ends, up to the carry height.
         let height = if on_robot(to) {
-            let low = start.translation.z.max(pre.translation.z);
-            let top = low.max(TRANSFER_HEIGHT);
-            (0..=((top - low) / HEIGHT_STEP).ceil() as usize)
-                .map(|k| (top - k as f64 * HEIGHT_STEP).max(low))
-                .find(|h| {
-                    let (a, b) = at(*h);
-                    arm::reaches_all(&[a, b])
-                })
-                .unwrap_or(low)
+            blind::transfer_height(&start, &pre)
         } else {
             pre.translation.z
         };

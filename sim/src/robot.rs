@@ -145,6 +145,17 @@ fn largest_change(a: &[Real], b: &[Real]) -> Real {
         .fold(0.0, Real::max)
 }
 
+/// The joint values along the straight joint-space segment `a`→`b`, every
+/// [`planner::CHECK_STEP`] of the largest joint change, each with its fraction of the
+/// way (the first one step after `a`, the last at `b`).
+fn joint_samples<'p>(a: &'p [Real], b: &'p [Real]) -> impl Iterator<Item = (Real, Vec<Real>)> + 'p {
+    let n = (largest_change(a, b) / planner::CHECK_STEP).ceil().max(1.0) as usize;
+    (1..=n).map(move |k| {
+        let s = k as Real / n as Real;
+        (s, a.iter().zip(b).map(|(x, y)| x + (y - x) * s).collect())
+    })
+}
+
 fn state_name(s: GripState) -> String {
     match s {
         GripState::Open => "open",
@@ -366,14 +377,13 @@ impl SimRobot {
     }
 
     fn shapes(&self, q: &[Real]) -> Vec<collision::Moving> {
-        collision::robot_shapes(
-            &self.profile,
-            &self.world,
-            &self.base_true,
-            q,
-            self.width,
-            self.held,
-        )
+        self.shapes_from(&self.base_true, q)
+    }
+
+    /// The robot's moving shapes at `q` with the base at `base` (its true pose, or the
+    /// pose it believes it has).
+    fn shapes_from(&self, base: &Isometry, q: &[Real]) -> Vec<collision::Moving> {
+        collision::robot_shapes(&self.profile, &self.world, base, q, self.width, self.held)
     }
 
     /// The first obstacle hit at `q`, ignoring `touching` while the tool is near `from`.
@@ -384,12 +394,24 @@ impl SimRobot {
         touching: &[String],
         from: &Point,
     ) -> Option<&'o Obstacle> {
-        let tool: Point = (self.base_true * self.profile.chain.tool(q))
+        self.hit_from(&self.base_true, q, obstacles, touching, from)
+    }
+
+    /// [`Self::hit`] with the base at `base`.
+    fn hit_from<'o>(
+        &self,
+        base: &Isometry,
+        q: &[Real],
+        obstacles: &'o [Obstacle],
+        touching: &[String],
+        from: &Point,
+    ) -> Option<&'o Obstacle> {
+        let tool: Point = (base * self.profile.chain.tool(q))
             .translation
             .vector
             .into();
         let near = (tool - from).norm() < LEAVE_CONTACT;
-        let shapes = self.shapes(q);
+        let shapes = self.shapes_from(base, q);
         obstacles
             .iter()
             .filter(|o| !(near && touching.contains(&o.id)))
@@ -397,7 +419,12 @@ impl SimRobot {
     }
 
     fn touching(&self, obstacles: &[Obstacle]) -> Vec<String> {
-        let shapes = self.shapes(&self.q);
+        self.touching_from(&self.base_true, obstacles)
+    }
+
+    /// The obstacles the arm touches where it stands, with the base at `base`.
+    fn touching_from(&self, base: &Isometry, obstacles: &[Obstacle]) -> Vec<String> {
+        let shapes = self.shapes_from(base, &self.q);
         obstacles
             .iter()
             .filter(|o| collision::first_collision(&shapes, std::slice::from_ref(*o)).is_some())
@@ -406,51 +433,21 @@ impl SimRobot {
     }
 
     /// The first fixture of the map that the arm (and what it holds) would sweep
-    /// through along the joint `path` (its first entry is where the arm is), as the
-    /// robot believes it stands — a blind arm's controller checking a motion against the
-    /// cell's map before it starts it, as a workspace monitor does. Fixtures the arm
-    /// touches where it starts are left out while the tool is near there.
+    /// through along the joint `path` from where it stands, as the robot believes it
+    /// stands — a blind arm's controller checking a motion against the cell's map
+    /// before it starts it, as a workspace monitor does. Fixtures the arm touches where
+    /// it starts are left out while the tool is near there.
     fn swept_fixture(&self, path: &[Vec<Real>]) -> Option<String> {
-        let shapes = |q: &[Real]| {
-            collision::robot_shapes(
-                &self.profile,
-                &self.world,
-                &self.base_belief,
-                q,
-                self.width,
-                self.held,
-            )
-        };
-        let hits = |q: &[Real], o: &Obstacle| {
-            collision::first_collision(&shapes(q), std::slice::from_ref(o)).is_some()
-        };
-        let start = &path[0];
-        let touching: Vec<&str> = self
-            .map
-            .iter()
-            .filter(|o| hits(start, o))
-            .map(|o| o.id.as_str())
-            .collect();
-        let chain = &self.profile.chain;
-        let from = chain.tool(start).translation.vector;
-        for w in path.windows(2) {
-            let (a, b) = (&w[0], &w[1]);
-            let n = (largest_change(a, b) / planner::CHECK_STEP).ceil().max(1.0) as usize;
-            for k in 1..=n {
-                let s = k as Real / n as Real;
-                let q: Vec<Real> = a.iter().zip(b).map(|(x, y)| x + (y - x) * s).collect();
-                let near = (chain.tool(&q).translation.vector - from).norm() < LEAVE_CONTACT;
-                if let Some(o) = self
-                    .map
-                    .iter()
-                    .filter(|o| !(near && touching.contains(&o.id.as_str())))
-                    .find(|o| hits(&q, o))
-                {
-                    return Some(o.id.clone());
-                }
-            }
-        }
-        None
+        let base = &self.base_belief;
+        let touching = self.touching_from(base, &self.map);
+        let from: Point = (base * self.profile.chain.tool(&self.q))
+            .translation
+            .vector
+            .into();
+        path.windows(2)
+            .flat_map(|w| joint_samples(&w[0], &w[1]))
+            .find_map(|(_, q)| self.hit_from(base, &q, &self.map, &touching, &from))
+            .map(|o| o.id.clone())
     }
 
     /// The error of a blind motion to `target` that [`Self::swept_fixture`] refuses.
@@ -595,19 +592,16 @@ impl SimRobot {
         let mut elapsed = 0.0;
         for w in path.windows(2) {
             let (a, b) = (&w[0], &w[1]);
-            let span = largest_change(a, b);
-            let n = (span / planner::CHECK_STEP).ceil().max(1.0) as usize;
-            for k in 1..=n {
-                let s = k as Real / n as Real;
-                let q: Vec<Real> = a.iter().zip(b).map(|(x, y)| x + (y - x) * s).collect();
+            let mut s_prev = 0.0;
+            for (s, q) in joint_samples(a, b) {
                 if let Some(o) = self.hit(&q, obstacles, touching, from) {
                     let with = o.id.clone();
-                    let s_prev = (k - 1) as Real / n as Real;
                     self.q = a.iter().zip(b).map(|(x, y)| x + (y - x) * s_prev).collect();
                     self.sync_held();
                     self.advance(elapsed + self.joint_time(a, b) * s_prev);
                     return Err(self.collision_stop(with));
                 }
+                s_prev = s;
             }
             elapsed += self.joint_time(a, b);
         }
