@@ -1,6 +1,8 @@
 //! Integration tests: real components built from source, loaded into the real host.
 //! One binary, one module per topic, one shared runtime (see `skillhost_tests`).
 
+mod acts;
+mod architecture;
 mod bounds;
 mod conformance;
 mod control_flow;

@@ -37,6 +37,9 @@ fn main() -> Result<()> {
         Some("build-plugins") => build_plugins(),
         Some("test") => {
             build_plugins()?;
+            // CI runs this command only: the lint is part of it.
+            step("lint: cargo fmt --check, clippy -D warnings");
+            lint()?;
             // The fleet's tests run real NATS servers; the console's a real browser.
             system::ensure_nats_server()?;
             system::ensure_chromium()?;
@@ -71,31 +74,7 @@ fn main() -> Result<()> {
             }
             Ok(())
         }
-        Some("lint") => {
-            cargo(&["fmt", "--all", "--", "--check"], &[])?;
-            cargo(
-                &[
-                    "clippy",
-                    "--locked",
-                    "--all-targets",
-                    "--",
-                    "-D",
-                    "warnings",
-                ],
-                &[],
-            )?;
-            cargo(
-                &[
-                    "clippy",
-                    "--locked",
-                    "--target",
-                    TARGET,
-                    "--profile",
-                    GUEST_PROFILE,
-                ],
-                &guest_package_args()?,
-            )
-        }
+        Some("lint") => lint(),
         Some("fuzz") => fuzz(rest),
         Some("-h" | "--help" | "help") | None => {
             println!("{}", HELP);
@@ -109,7 +88,10 @@ const HELP: &str = "usage: cargo xtask <command> [args for cargo]
 
 commands:
   demo           build everything, run the kanban exchange on both simulated robots, the conformance suite
-  test           build the plugins, then run the whole test suite (`cargo test`)
+  test           build the plugins, check formatting and clippy (lint), then run the
+                 whole test suite (`cargo test`)
+  fleet-demo     a local NATS server, four hosts of both robots and a staged rollout
+                 whose second wave fails the conformance gate and is rolled back
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
   bench          build the plugins and run the benchmarks (release): runtime, simulator,
                  conformance suite and tasks, planner, faults, hot swap, developer loop,
@@ -118,6 +100,33 @@ commands:
   fuzz [SECONDS] [TARGET...]
                  run each fuzz target (default: all) for SECONDS (default 60) with libFuzzer,
                  growing fuzz/corpus/TARGET.tar.gz; crashes land in fuzz/artifacts/TARGET";
+
+/// `cargo fmt --check` and clippy with warnings as errors on host and guest crates.
+fn lint() -> Result<()> {
+    cargo(&["fmt", "--all", "--", "--check"], &[])?;
+    cargo(
+        &[
+            "clippy",
+            "--locked",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ],
+        &[],
+    )?;
+    cargo(
+        &[
+            "clippy",
+            "--locked",
+            "--target",
+            TARGET,
+            "--profile",
+            GUEST_PROFILE,
+        ],
+        &guest_package_args()?,
+    )
+}
 
 /// The fuzz targets (fuzz/fuzz_targets/*.rs).
 const FUZZ_TARGETS: [&str; 10] = [

@@ -3,8 +3,7 @@
 use crate::library::LibraryArgs;
 use crate::sim::Cell;
 use anyhow::Context as _;
-use skillhost_registry::LoadOptions;
-use skillhost_runtime::{CompileCache, ImportPolicy, Runtime};
+use skillhost_runtime::{CompileCache, Runtime};
 use skillhost_service::{Gate, Host, HostOptions, ServeOptions, router};
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -342,54 +341,15 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         eprintln!("restored: {line}");
     }
     if !args.empty && !host.registry_was_stored() {
+        let mut components = Vec::new();
         for f in args.library.files()? {
             let bytes =
                 std::fs::read(&f).with_context(|| format!("cannot read {}", f.display()))?;
             let signature = std::fs::read_to_string(skillhost_signing::signature_path(&f)).ok();
-            if let Err(e) = host.check_signature(&bytes, signature.as_deref()) {
-                eprintln!("skipped {}: {}", f.display(), e.message);
-                continue;
-            }
-            host.keep_component(&bytes, signature.as_deref())
-                .map_err(|e| anyhow::anyhow!("{}", e.message))?;
-            // With a conformance gate a version activates only once it passed.
-            let gated = host.gate.is_some();
-            let opts = LoadOptions {
-                no_auto_activate: gated,
-                ..LoadOptions::default()
-            };
-            match host
-                .registry
-                .load(&rt, &bytes, &ImportPolicy::default(), opts)
-            {
-                Ok(l) => {
-                    eprintln!(
-                        "loaded {} {}{}",
-                        l.skill,
-                        l.version,
-                        if l.cached { " (cached)" } else { "" }
-                    );
-                    host.registry_changed(skillhost_service::Event::Loaded {
-                        skill: l.skill.clone(),
-                        version: l.version.clone(),
-                        active: l.active,
-                    })
-                    .map_err(|e| anyhow::anyhow!("{}", e.message))?;
-                    if gated {
-                        let v = semver::Version::parse(&l.version)?;
-                        match host.activate_checked(&l.skill, &v) {
-                            Ok(_) => {
-                                eprintln!("  {} {}: conformance gate passed", l.skill, l.version)
-                            }
-                            Err(e) => eprintln!(
-                                "  {} {}: not activated: {}",
-                                l.skill, l.version, e.message
-                            ),
-                        }
-                    }
-                }
-                Err(e) => eprintln!("skipped {}: {e}", f.display()),
-            }
+            components.push((f.display().to_string(), bytes, signature));
+        }
+        for line in host.install_library(&components) {
+            eprintln!("{line}");
         }
     }
     if let Some(dir) = &args.watch

@@ -672,3 +672,40 @@ fn a_failed_runs_trace_is_kept_fetched_and_replayed_offline() {
     assert!(text.contains("component: the recorded one"), "{text}");
     assert!(text.contains("identical: all"), "{text}");
 }
+
+#[test]
+fn a_host_gated_at_start_up_checks_its_library_as_a_set_and_activates_what_passes() {
+    // Each shipped skill's cases need the others (a pick's case drives there first):
+    // gated one at a time against nothing active, none would pass.
+    let plugins = concat!(env!("CARGO_MANIFEST_DIR"), "/../../plugins");
+    let log = std::env::temp_dir().join(format!("skillhost-gated-{}.log", std::process::id()));
+    let s = support::serve_logged("pr2", &["--no-cache", "--gate", plugins], &log);
+    let (_, list) = call(agent().get(format!("{}/skills", s.url)).call());
+    let stderr = std::fs::read_to_string(&log).unwrap_or_default();
+    let skills = list.as_array().unwrap();
+    assert_eq!(skills.len(), 8, "{list}\n{stderr}");
+    for k in skills {
+        assert!(
+            k["active"].is_string(),
+            "{} is not active: {list}\n{stderr}",
+            k["name"]
+        );
+    }
+    assert_eq!(
+        stderr.matches("conformance gate passed").count(),
+        8,
+        "{stderr}"
+    );
+    // And the quick start goes on from there: a task runs on the gated library.
+    let (st, r) = call(
+        agent()
+            .post(format!("{}/tasks", s.url))
+            .send("name = \"t\"\n[[step]]\nskill = \"pick-up\"\nobject = \"BOX-2\"\n".as_bytes()),
+    );
+    assert_eq!(st, 202, "{r}");
+    assert_eq!(
+        wait_run(&s, r["id"].as_u64().unwrap())["state"],
+        "succeeded"
+    );
+    let _ = std::fs::remove_file(&log);
+}

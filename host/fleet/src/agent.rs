@@ -15,8 +15,7 @@ use crate::selector::Selector;
 use crate::status::{Applied, AppliedState, Desired, HostStatus, Member, Rule, now_ms};
 use crate::watch::Watch;
 use crate::{Fleet, FleetError, FleetOptions};
-use skillhost_registry::LoadOptions;
-use skillhost_service::{Event, Host};
+use skillhost_service::{Activation, Check, Event, Gated, Host, Install};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -56,7 +55,7 @@ pub fn spawn(host: Arc<Host>, opts: AgentOptions, log: Log) -> tokio::task::Join
     let local = Arc::new(Mutex::new(Local::default()));
     let client: Arc<Mutex<Option<async_nats::Client>>> = Arc::new(Mutex::new(None));
     let joined: Arc<Mutex<Option<Fleet>>> = Arc::new(Mutex::new(None));
-    let _ = host.fleet.set(viewer(joined.clone()));
+    host.join_fleet(viewer(joined.clone()));
     forward_events(&host, &opts.id, local.clone(), client.clone());
     tokio::spawn(async move {
         let mut told = false;
@@ -136,7 +135,7 @@ fn forward_events(
     local: Arc<Mutex<Local>>,
     client: Arc<Mutex<Option<async_nats::Client>>>,
 ) {
-    let mut rx = host.events.subscribe();
+    let mut rx = host.events().subscribe();
     let (subject, id) = (events_subject(id), id.to_string());
     tokio::spawn(async move {
         loop {
@@ -218,7 +217,7 @@ async fn session(
 ) -> Result<(), FleetError> {
     let member = Member {
         id: opts.id.clone(),
-        profile: host.identity.0.clone(),
+        profile: host.profile().to_string(),
         labels: opts.labels.clone(),
         joined_ms: now_ms(),
     };
@@ -347,35 +346,23 @@ async fn beat(
 }
 
 fn status(host: &Host, opts: &AgentOptions, l: &Local) -> HostStatus {
-    let capabilities = host
-        .ctx
-        .robot
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .info()
-        .capabilities
-        .iter()
-        .map(|c| c.name().to_string())
-        .collect();
+    // As the robot said at start-up: a heartbeat never waits for a robot that is busy
+    // with a run.
+    let capabilities = host.capabilities().to_vec();
     HostStatus {
         id: opts.id.clone(),
-        profile: host.identity.0.clone(),
-        world: host.identity.1.clone(),
+        profile: host.profile().to_string(),
+        world: host.world_name().to_string(),
         labels: opts.labels.clone(),
         skillhost: env!("CARGO_PKG_VERSION").to_string(),
         wit: skillhost_runtime::PACKAGE_VERSION.to_string(),
         url: opts.url.clone(),
         capabilities,
-        skills: host
-            .registry
-            .list()
-            .into_iter()
-            .map(|s| (s.name, s.active))
-            .collect(),
+        skills: host.active_versions(),
         applied: l.applied.clone(),
         goals: l.goals.lock().unwrap_or_else(|p| p.into_inner()).clone(),
-        runs: host.runs.list().len(),
-        queued: host.runs.queued(),
+        runs: host.runs().list().len(),
+        queued: host.runs().queued(),
         beat: l.beat,
         at_ms: now_ms(),
     }
@@ -392,7 +379,7 @@ fn targets(host: &Host, opts: &AgentOptions, l: &Local) -> BTreeMap<String, Desi
         let Ok(sel) = Selector::parse(&rule.selector) else {
             continue;
         };
-        if !sel.matches(&opts.id, &host.identity.0, &opts.labels) {
+        if !sel.matches(&opts.id, host.profile(), &opts.labels) {
             continue;
         }
         if best.get(&rule.skill).is_some_and(|(r, _)| r > revision) {
@@ -427,12 +414,7 @@ async fn converge(
         let l = local.lock().unwrap_or_else(|p| p.into_inner());
         targets(host, opts, &l)
     };
-    let active: BTreeMap<String, Option<String>> = host
-        .registry
-        .list()
-        .into_iter()
-        .map(|s| (s.name, s.active))
-        .collect();
+    let active = host.active_versions();
     for (skill, target) in targets {
         let is_active = active.get(&skill).and_then(|a| a.as_deref()) == Some(&target.version);
         {
@@ -534,88 +516,66 @@ async fn apply(
     target: &Desired,
 ) -> Result<Option<String>, Apply> {
     let version = semver::Version::parse(&target.version).map_err(|e| e.to_string())?;
-    let mut installed = false;
-    if !host.registry.has(skill, &version) {
-        if target.sha256.is_empty() {
-            return Err(
-                format!("{skill} {version} is not loaded here and no component was given").into(),
-            );
-        }
-        // A failing server is not a refusal: try again at the next heartbeat.
-        let transient = |e: FleetError| match e {
-            FleetError::Invalid(why) => Apply::Refused(why),
-            e => Apply::Retry(e.to_string()),
-        };
-        let entry = catalog::lookup(fleet, skill, &target.version)
-            .await
-            .map_err(transient)?;
-        let bytes = catalog::fetch(fleet, &target.sha256)
-            .await
-            .map_err(transient)?;
-        let signature = entry.and_then(|e| e.signature);
-        let h = host.clone();
-        let loaded = tokio::task::spawn_blocking(move || {
-            h.install(
-                &bytes,
-                signature.as_deref(),
-                LoadOptions {
-                    activate: false,
-                    // The operator chose this version for the fleet.
-                    allow_downgrade: true,
-                    no_auto_activate: true,
-                },
-            )
-        })
-        .await
-        .map_err(|e| e.to_string())?
-        .map_err(|e| e.to_string())?;
-        if loaded.skill != skill || loaded.version != target.version {
-            return Err(format!(
-                "component {} is {} {}, not {skill} {}",
-                target.sha256, loaded.skill, loaded.version, target.version
-            )
-            .into());
-        }
-        host.registry_changed(Event::Loaded {
-            skill: loaded.skill,
-            version: loaded.version,
-            active: false,
-        })
-        .map_err(|e| e.message)?;
-        installed = true;
-    }
-    let (h, s, v, rollback) = (
-        host.clone(),
-        skill.to_string(),
-        version.clone(),
-        target.rollback,
-    );
-    let result = tokio::task::spawn_blocking(move || {
-        if rollback {
-            // The emergency brake: back to a version that passed the gate before.
-            let sw = h.registry.activate(&s, &v).map_err(|e| e.to_string())?;
-            h.registry_changed(Event::Switched {
-                skill: sw.skill,
-                from: sw.from,
-                to: sw.to,
-            })
-            .map_err(|e| e.message)?;
-            Ok(Some("rolled back".to_string()))
+    // The emergency brake goes back to a version that passed the gate before.
+    let check = if target.rollback {
+        Check::Skip
+    } else {
+        Check::Gate
+    };
+    let said = |gated: Gated| {
+        if target.rollback {
+            Some("rolled back".to_string())
         } else {
-            h.activate_checked(&s, &v)
-                .map(|g| g.gate)
-                .map_err(|e| e.message)
+            gated.gate
         }
+    };
+    if host.has_version(skill, &version) {
+        let (h, s, v) = (host.clone(), skill.to_string(), version.clone());
+        return tokio::task::spawn_blocking(move || h.activate(&s, &v, check))
+            .await
+            .map_err(|e| e.to_string())?
+            .map(said)
+            .map_err(|e| Apply::Refused(e.message));
+    }
+    if target.sha256.is_empty() {
+        return Err(
+            format!("{skill} {version} is not loaded here and no component was given").into(),
+        );
+    }
+    // A failing server is not a refusal: try again at the next heartbeat.
+    let transient = |e: FleetError| match e {
+        FleetError::Invalid(why) => Apply::Refused(why),
+        e => Apply::Retry(e.to_string()),
+    };
+    let entry = catalog::lookup(fleet, skill, &target.version)
+        .await
+        .map_err(transient)?;
+    let bytes = catalog::fetch(fleet, &target.sha256)
+        .await
+        .map_err(transient)?;
+    let signature = entry.and_then(|e| e.signature);
+    let (h, s, v) = (host.clone(), skill.to_string(), version.clone());
+    let installed = tokio::task::spawn_blocking(move || {
+        h.install(
+            &bytes,
+            Install {
+                signature: signature.as_deref(),
+                activation: Activation::Now(check),
+                // The operator chose this version for the fleet.
+                allow_downgrade: true,
+                dev_build: false,
+                expect: Some((&s, &v)),
+            },
+        )
     })
     .await
-    .map_err(|e| e.to_string())?;
-    if result.is_err() && installed && host.registry.unload(skill, &version).is_ok() {
-        let _ = host.registry_changed(Event::Unloaded {
-            skill: skill.to_string(),
-            version: target.version.clone(),
-        });
-    }
-    result.map_err(Apply::Refused)
+    .map_err(|e| e.to_string())?
+    .map_err(|e| Apply::Refused(e.message))?;
+    Ok(if target.rollback {
+        Some("rolled back".to_string())
+    } else {
+        installed.gate
+    })
 }
 
 /// Aborts a task when dropped.

@@ -28,7 +28,7 @@ pub async fn take_goals(
     let takers = goals::takers(&fleet).await?;
     loop {
         // One goal at a time, and only when nothing waits in the host's own queue.
-        if host.runs.queued() > 0 {
+        if host.runs().queued() > 0 {
             tokio::time::sleep(Duration::from_millis(200)).await;
             continue;
         }
@@ -53,7 +53,7 @@ pub async fn take_goals(
             let _ = msg.double_ack().await;
             continue;
         }
-        let me = (id.as_str(), host.identity.0.as_str(), &labels);
+        let me = (id.as_str(), host.profile(), &labels);
         match consider(&host, &fleet, me, &rec).await? {
             Consider::Take => {}
             Consider::Later(delay) => {
@@ -82,11 +82,11 @@ pub async fn take_goals(
                 .await;
             continue;
         };
-        let run = match host.runs.submit(
+        let run = match host.runs().submit(
             "goal",
             rec.goal.clone(),
             Work::Goal(rec.goal.clone()),
-            &host.events,
+            host.events(),
         ) {
             Ok(run) => run,
             Err(_) => {
@@ -110,7 +110,7 @@ pub async fn take_goals(
         let mut said = tokio::time::Instant::now();
         let ended = loop {
             tokio::time::sleep(Duration::from_millis(100)).await;
-            let r = host.runs.get(run);
+            let r = host.runs().get(run);
             match r.as_ref().map(|r| r.state) {
                 Some(RunState::Queued | RunState::Running) => {
                     if said.elapsed() >= PROGRESS_EVERY {
@@ -204,9 +204,9 @@ async fn consider(
 
 /// Whether this host's active skills plan `goal` from its world model.
 fn plannable(host: &Host, goal: &str) -> Result<(), String> {
-    let (skills, _) = host.registry.pin_all();
+    let skills = host.active_skills();
     let problem = {
-        let world = host.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        let world = host.world();
         Problem::from_world(&*world).map_err(|e| e.to_string())?
     };
     let g = Goal::parse(goal, &problem).map_err(|e| e.to_string())?;

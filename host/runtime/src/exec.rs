@@ -28,6 +28,22 @@ pub struct Context {
     pub cancel: Cancel,
 }
 
+impl Context {
+    /// The one way the host writes the world model outside a skill's transaction (the
+    /// monitor's and the goal check's corrections, teaching): one change, committed
+    /// at once (journal first), with the error the caller must handle — a correction
+    /// that was not stored must not be believed.
+    pub fn correct(
+        &self,
+        change: skillhost_world::Change,
+    ) -> Result<Vec<skillhost_world::Change>, skillhost_world::WorldError> {
+        self.world
+            .write()
+            .unwrap_or_else(|p| p.into_inner())
+            .apply(change)
+    }
+}
+
 /// The value of one argument.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]

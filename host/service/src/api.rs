@@ -4,9 +4,8 @@ use crate::Host;
 use crate::audit::Subject;
 use crate::auth::{Caller, Role};
 use crate::error::ApiError;
-use crate::events::Event;
-use crate::install::InstallError;
 use crate::runs::{QueueFull, ResumeError, Work};
+use crate::{Activation, Check, Install};
 use axum::body::Bytes;
 use axum::extract::rejection::{BytesRejection, JsonRejection};
 use axum::extract::{DefaultBodyLimit, Extension, Path, Query, State};
@@ -17,7 +16,6 @@ use axum::routing::{delete, get, post, put};
 use axum::{Json, Router};
 use futures_util::StreamExt as _;
 use serde::Deserialize;
-use skillhost_registry::LoadOptions;
 use skillhost_runtime::Interface;
 use skillhost_tasks::{Library, Task};
 use skillhost_world::View;
@@ -254,80 +252,29 @@ async fn upload(
         None => None,
     };
     let host = h.clone();
-    // Compiling takes a while: off the async threads.
-    let result = tokio::task::spawn_blocking(move || {
-        // With a gate, nothing activates before it passed (see below).
-        let gated = host.gate.is_some();
+    // Compiling and the gate's cases take a while: off the async threads.
+    let installed = tokio::task::spawn_blocking(move || {
         host.install(
             &bytes,
-            signature.as_deref(),
-            LoadOptions {
-                activate: q.activate && !gated,
+            Install {
+                signature: signature.as_deref(),
+                activation: if q.activate {
+                    Activation::Now(Check::Gate)
+                } else {
+                    Activation::IfFirst
+                },
                 allow_downgrade: q.allow_downgrade,
-                no_auto_activate: gated,
+                ..Install::default()
             },
         )
     })
     .await
-    .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?;
-    match result {
-        Ok(mut loaded) => {
-            h.registry_changed(Event::Loaded {
-                skill: loaded.skill.clone(),
-                version: loaded.version.clone(),
-                active: loaded.active,
-            })?;
-            let mut gate = None;
-            if h.gate.is_some() && (q.activate || !h.registry.has_active(&loaded.skill)) {
-                let v = version(&loaded.version)?;
-                match gated_activate(&h, &loaded.skill, &v).await {
-                    Ok(g) => {
-                        loaded.active = true;
-                        loaded.generation = g.switch.generation;
-                        gate = g.gate;
-                    }
-                    Err(mut e) => {
-                        // Not left loaded: the fixed build can come back under the same
-                        // version.
-                        if h.registry.unload(&loaded.skill, &v).is_ok() {
-                            h.registry_changed(Event::Unloaded {
-                                skill: loaded.skill.clone(),
-                                version: loaded.version.clone(),
-                            })?;
-                            e.message.push_str(&format!(
-                                " — {} {} was unloaded: upload the fixed build under the same version",
-                                loaded.skill, loaded.version
-                            ));
-                        }
-                        return Err(e);
-                    }
-                }
-            }
-            let subject = Subject(format!("{} {}", loaded.skill, loaded.version));
-            Ok((
-                StatusCode::CREATED,
-                Extension(subject),
-                Json(Uploaded { loaded, gate }),
-            ))
-        }
-        Err(InstallError::Registry(e)) => {
-            h.events.send(Event::Rejected {
-                reason: e.to_string(),
-            });
-            Err(e.into())
-        }
-        Err(InstallError::Api(e)) => Err(e),
-    }
-}
-
-/// An upload's answer: what was loaded, and with a gate what it said.
-#[derive(serde::Serialize)]
-struct Uploaded {
-    #[serde(flatten)]
-    loaded: skillhost_registry::Loaded,
-    /// "passed N conformance case(s) on PROFILE" when the gate ran and passed.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    gate: Option<String>,
+    .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))??;
+    let subject = Subject(format!(
+        "{} {}",
+        installed.loaded.skill, installed.loaded.version
+    ));
+    Ok((StatusCode::CREATED, Extension(subject), Json(installed)))
 }
 
 #[derive(Deserialize)]
@@ -339,7 +286,7 @@ struct VersionBody {
 /// the async threads).
 async fn gated_activate(h: &Arc<Host>, name: &str, v: &semver::Version) -> ApiResult<crate::Gated> {
     let (host, name, v) = (h.clone(), name.to_string(), v.clone());
-    tokio::task::spawn_blocking(move || host.activate_checked(&name, &v))
+    tokio::task::spawn_blocking(move || host.activate(&name, &v, Check::Gate))
         .await
         .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))?
 }
@@ -386,24 +333,14 @@ async fn activate(
 /// version: it is the emergency brake after a bad activation, and goes back only to the
 /// version that was active before (docs/service.md).
 async fn rollback(State(h): Shared, Path(name): Path<String>) -> ApiResult<impl IntoResponse> {
-    let s = h.registry.rollback(&name)?;
-    h.registry_changed(Event::Switched {
-        skill: s.skill.clone(),
-        from: s.from.clone(),
-        to: s.to.clone(),
-    })?;
-    Ok(Json(s))
+    Ok(Json(h.rollback(&name)?))
 }
 
 async fn unload(
     State(h): Shared,
     Path((name, v)): Path<(String, String)>,
 ) -> ApiResult<impl IntoResponse> {
-    h.registry.unload(&name, &version(&v)?)?;
-    h.registry_changed(Event::Unloaded {
-        skill: name,
-        version: v,
-    })?;
+    h.unload(&name, &version(&v)?)?;
     Ok(StatusCode::NO_CONTENT)
 }
 
@@ -424,15 +361,8 @@ async fn set_imports(
             ApiError::malformed(format!("no interface `{i}` (known: {})", names.join(", ")))
         })?);
     }
-    h.imports
-        .write()
-        .unwrap_or_else(|p| p.into_inner())
-        .insert(name.clone(), allowed.clone());
     let allow: Vec<String> = allowed.iter().map(|i| i.name().to_string()).collect();
-    h.registry_changed(Event::Imports {
-        skill: name.clone(),
-        allow: allow.clone(),
-    })?;
+    h.set_imports(&name, allowed)?;
     Ok(Json(serde_json::json!({ "skill": name, "allow": allow })))
 }
 

@@ -78,7 +78,19 @@ impl Gate {
     /// Runs `candidate`'s cases and keeps the result ([`Gate::result`]); a failed
     /// one's summary lists the failures ("case: observed").
     pub fn check(&self, rt: &Runtime, registry: &Registry, candidate: &Arc<Skill>) -> Checked {
-        let (ran, failed) = self.run(rt, registry, candidate);
+        self.check_among(rt, registry, candidate, &[])
+    }
+
+    /// [`Gate::check`] with `others` in place of their skills' active versions (a set
+    /// of versions checked together, as the start-up library is).
+    pub fn check_among(
+        &self,
+        rt: &Runtime,
+        registry: &Registry,
+        candidate: &Arc<Skill>,
+        others: &[Arc<Skill>],
+    ) -> Checked {
+        let (ran, failed) = self.run(rt, registry, candidate, others);
         let summary = if failed.is_empty() {
             format!("passed {ran} conformance case(s) on {}", self.profile)
         } else {
@@ -112,8 +124,12 @@ impl Gate {
         rt: &Runtime,
         registry: &Registry,
         candidate: &Arc<Skill>,
+        others: &[Arc<Skill>],
     ) -> (usize, Vec<String>) {
         let mut library: Library = registry.pin_all().0.into_iter().collect();
+        for other in others {
+            library.replace(other.clone());
+        }
         library.replace(candidate.clone());
         let mut failed = Vec::new();
         let mut ran = 0;
@@ -175,7 +191,7 @@ impl crate::Host {
     }
 
     /// `skill` `version` as loaded; 404 `unknown-skill` when it is not.
-    fn loaded(
+    pub(crate) fn loaded(
         &self,
         skill: &str,
         version: &semver::Version,
@@ -184,42 +200,6 @@ impl crate::Host {
             crate::ApiError::from(skillhost_registry::RegistryError::UnknownSkill(format!(
                 "{skill} {version}"
             )))
-        })
-    }
-
-    /// Makes `skill` `version` active if the conformance gate (if any) passes it, on
-    /// this thread (the cases run here); the switch is stored and sent as an event. A
-    /// refusal is sent as a `rejected` event and answered 409 `conformance-failed`.
-    pub fn activate_checked(
-        &self,
-        skill: &str,
-        version: &semver::Version,
-    ) -> Result<Gated, crate::ApiError> {
-        use crate::Event;
-        let mut passed = None;
-        if let Some(gate) = &self.gate {
-            let checked = gate.check(&self.rt, &self.registry, &self.loaded(skill, version)?);
-            if !checked.passed {
-                self.events.send(Event::Rejected {
-                    reason: checked.summary.clone(),
-                });
-                return Err(crate::ApiError::new(
-                    axum::http::StatusCode::CONFLICT,
-                    "conformance-failed",
-                    checked.summary,
-                ));
-            }
-            passed = Some(checked.summary);
-        }
-        let s = self.registry.activate(skill, version)?;
-        self.registry_changed(Event::Switched {
-            skill: s.skill.clone(),
-            from: s.from.clone(),
-            to: s.to.clone(),
-        })?;
-        Ok(Gated {
-            switch: s,
-            gate: passed,
         })
     }
 }

@@ -33,6 +33,7 @@
 
 #![deny(missing_docs)]
 
+mod acts;
 mod api;
 pub mod audit;
 pub mod auth;
@@ -41,7 +42,6 @@ mod error;
 mod events;
 mod fleet;
 mod gate;
-mod install;
 pub mod jsonerr;
 mod persist;
 mod runs;
@@ -51,6 +51,7 @@ pub mod teach;
 mod throttle;
 mod watch;
 
+pub use acts::{Activation, Check, Install, Installed};
 pub use api::router;
 pub use audit::{Audit, AuditOptions, AuditRecord};
 pub use auth::{Caller, Role, TokenFileError, Tokens};
@@ -58,7 +59,6 @@ pub use error::{ApiError, StartError};
 pub use events::{Event, EventRetention, Events};
 pub use fleet::FleetViewer;
 pub use gate::{Checked, Gate, Gated};
-pub use install::InstallError;
 pub use persist::load_world;
 pub use runs::{
     MAX_REPORT_NOTE, QueueFull, ResumeError, RunLimits, RunRecord, RunState, RunStore, Runs, Work,
@@ -149,46 +149,49 @@ impl Default for HostOptions {
 /// Everything the API serves.
 pub struct Host {
     /// The wasmtime runtime.
-    pub rt: Arc<Runtime>,
+    rt: Arc<Runtime>,
     /// The skills.
-    pub registry: Arc<Registry>,
+    registry: Arc<Registry>,
     /// The robot and the world model.
-    pub ctx: Context,
+    ctx: Context,
     /// The live event stream.
-    pub events: Events,
+    events: Events,
     /// Task and goal runs.
-    pub runs: Arc<Runs>,
+    runs: Arc<Runs>,
     /// Interfaces each skill may import (by name); others get [`ImportPolicy::default`].
-    pub imports: RwLock<BTreeMap<String, Vec<Interface>>>,
+    imports: RwLock<BTreeMap<String, Vec<Interface>>>,
     /// Largest upload [bytes].
-    pub max_upload: usize,
+    max_upload: usize,
     /// The conformance gate on activations, if any.
-    pub gate: Option<Gate>,
+    gate: Option<Gate>,
     /// What `/health` says this host is: (robot profile, world).
-    pub identity: (String, String),
+    identity: (String, String),
     /// The arm's reach, as the robot said at start-up (`/health`: a run may hold the
     /// robot for a while, `/health` answers without waiting for it).
-    pub reach: Option<skillhost_robot::ArmReach>,
+    reach: Option<skillhost_robot::ArmReach>,
+    /// The robot's capabilities by name, as it said at start-up (a heartbeat never
+    /// waits for the robot).
+    capabilities: Vec<String>,
     /// The state directory, if any.
-    pub state: Option<Arc<StateDb>>,
+    state: Option<Arc<StateDb>>,
     /// The keys components must be signed with, if signatures are required.
-    pub trusted: Option<skillhost_signing::TrustedKeys>,
+    trusted: Option<skillhost_signing::TrustedKeys>,
     /// The bearer tokens, if the host requires them.
-    pub tokens: Option<Tokens>,
+    tokens: Option<Tokens>,
     /// The audit log.
-    pub audit: Audit,
+    audit: Audit,
     /// The per-client rate limit on submissions, if any.
-    pub rate_limit: Option<RateLimit>,
+    rate_limit: Option<RateLimit>,
     /// Time a request body may take to arrive.
-    pub body_timeout: std::time::Duration,
+    body_timeout: std::time::Duration,
     /// Held while the registry is written to the state directory.
     persisting: std::sync::Mutex<()>,
     /// The simulated robot, for teaching ([`HostOptions::simulator`]).
-    pub simulator: Option<Arc<std::sync::Mutex<skillhost_sim::SimRobot>>>,
+    simulator: Option<Arc<std::sync::Mutex<skillhost_sim::SimRobot>>>,
     /// The teaching by gestures under way or last ended.
-    pub teaching: std::sync::Mutex<Option<Arc<teach::TeachRun>>>,
+    teaching: std::sync::Mutex<Option<Arc<teach::TeachRun>>>,
     /// How `GET /fleet` reads the fleet, set once when the host joins one.
-    pub fleet: std::sync::OnceLock<FleetViewer>,
+    fleet: std::sync::OnceLock<FleetViewer>,
 }
 
 impl Host {
@@ -209,12 +212,12 @@ impl Host {
             None => Registry::new(),
         });
         let identity = (profile.to_string(), world.to_string());
-        let reach = ctx
-            .robot
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .info()
-            .reach;
+        let (reach, capabilities) = {
+            let robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+            let info = robot.info();
+            let names = info.capabilities.iter().map(|c| c.name().to_string());
+            (info.reach, names.collect())
+        };
         let mut restored = Vec::new();
         let (events, stored_runs, imports) = match &options.state {
             Some(state) => {
@@ -264,6 +267,7 @@ impl Host {
             gate: options.gate,
             identity,
             reach,
+            capabilities,
             audit: Audit::new(options.state.clone(), options.audit),
             state: options.state,
             trusted: options.trusted,
@@ -281,6 +285,61 @@ impl Host {
             });
         }
         Ok((host, restored))
+    }
+
+    /// The live event stream.
+    pub fn events(&self) -> &Events {
+        &self.events
+    }
+
+    /// Task and goal runs.
+    pub fn runs(&self) -> &Arc<Runs> {
+        &self.runs
+    }
+
+    /// The robot profile's name.
+    pub fn profile(&self) -> &str {
+        &self.identity.0
+    }
+
+    /// The scenario's (world's) name.
+    pub fn world_name(&self) -> &str {
+        &self.identity.1
+    }
+
+    /// The robot's capabilities by name, as it said at start-up.
+    pub fn capabilities(&self) -> &[String] {
+        &self.capabilities
+    }
+
+    /// Every skill with its active version, if it has one.
+    pub fn active_versions(&self) -> BTreeMap<String, Option<String>> {
+        self.registry
+            .list()
+            .into_iter()
+            .map(|s| (s.name, s.active))
+            .collect()
+    }
+
+    /// Whether `skill` `version` is loaded.
+    pub fn has_version(&self, skill: &str, version: &semver::Version) -> bool {
+        self.registry.has(skill, version)
+    }
+
+    /// The active version of every skill, pinned (as a run pins them).
+    pub fn active_skills(&self) -> Vec<Arc<skillhost_runtime::Skill>> {
+        self.registry.pin_all().0
+    }
+
+    /// A read of the world model.
+    pub fn world(&self) -> std::sync::RwLockReadGuard<'_, skillhost_world::WorldModel> {
+        self.ctx.world.read().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Says how `GET /fleet` reads the fleet this host joined (once; later calls
+    /// change nothing).
+    pub fn join_fleet(&self, viewer: FleetViewer) {
+        let _ = self.fleet.set(viewer);
     }
 
     /// The import policy for uploads of `skill`.

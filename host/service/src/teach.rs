@@ -25,7 +25,7 @@ use skillhost_teach::fsm::{Outcome, Slot, State};
 use skillhost_teach::pointing::in_model;
 use skillhost_teach::simulated::{RATE, SimTeaching};
 use skillhost_teach::{Candidate, Gesture, Ray};
-use skillhost_world::{Change, ChangeSet, Query, View as _};
+use skillhost_world::{Change, Query, View as _};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -321,8 +321,15 @@ fn tick(h: &Host, sim: &Arc<Mutex<SimRobot>>, run: &TeachRun, pace: Real) {
             let moved = (following && !now_following || ended).then(|| robot.base_pose());
             (ended, i.teaching.t, moved)
         };
-        if let Some(pose) = moved {
-            record_robot_pose(h, pose);
+        if let Some(pose) = moved
+            && let Err(why) = record_robot_pose(h, pose)
+        {
+            // The robot is elsewhere than the model says: a run from here would start
+            // from a wrong pose, so the operator is told.
+            h.events.send(Event::Teach {
+                state: "failed".into(),
+                detail: why,
+            });
         }
         if ended {
             let state = format!("{:?}", run.view().state);
@@ -340,18 +347,20 @@ fn tick(h: &Host, sim: &Arc<Mutex<SimRobot>>, run: &TeachRun, pace: Real) {
     }
 }
 
-/// The model learns where following took the robot.
-fn record_robot_pose(h: &Host, pose: skillhost_robot::Isometry) {
-    let mut w = h.ctx.world.write().unwrap_or_else(|p| p.into_inner());
-    let mut tx = ChangeSet::new();
-    if let Some(robot) = w
+/// The model learns where following took the robot; why not, if it could not.
+fn record_robot_pose(h: &Host, pose: skillhost_robot::Isometry) -> Result<(), String> {
+    let robot = h
+        .world()
         .find(&Query::kind("robot"))
         .ok()
-        .and_then(|r| r.first().map(|e| e.id.clone()))
-        && tx.record(&w, Change::SetPose { id: robot, pose }).is_ok()
-    {
-        let _ = w.commit(&tx);
-    }
+        .and_then(|r| r.first().map(|e| e.id.clone()));
+    let Some(robot) = robot else {
+        return Err("the world model has no robot to move to where following ended".into());
+    };
+    h.ctx
+        .correct(Change::SetPose { id: robot, pose })
+        .map(|_| ())
+        .map_err(|e| format!("the model could not store where following took the robot: {e}"))
 }
 
 /// The session, if there is one.

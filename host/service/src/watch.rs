@@ -4,9 +4,7 @@
 //! loop needs no version bumps; what does not validate is reported and changes nothing.
 
 use crate::Host;
-use crate::events::Event;
-use skillhost_registry::LoadOptions;
-use skillhost_runtime::ImportPolicy;
+use crate::{Activation, Check, Install};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -60,87 +58,23 @@ fn load(host: &Host, path: &Path) -> String {
         }
     }
     let signature = std::fs::read_to_string(skillhost_signing::signature_path(path)).ok();
-    if let Err(e) = host.check_signature(&bytes, signature.as_deref()) {
-        return format!("watch: rejected {file}: {}", e.message);
-    }
-    if let Err(e) = host.keep_component(&bytes, signature.as_deref()) {
-        return format!("watch: cannot keep {file}: {}", e.message);
-    }
-    let result = host
-        .registry
-        .compile(&host.rt, &bytes, &ImportPolicy::default())
-        .and_then(|(skill, _)| {
-            let mut version = skill.version().clone();
-            if host.registry.has(skill.name(), &version) {
-                // The next development build number after those registered (restored
-                // ones included).
-                let n = next_dev_build(host, skill.name(), &version);
-                version.build =
-                    semver::BuildMetadata::new(&format!("dev.{n}")).expect("a valid build tag");
-            }
-            // With a conformance gate, activation waits for it (below).
-            let gated = host.gate.is_some();
-            let opts = LoadOptions {
-                activate: !gated,
-                allow_downgrade: true,
-                no_auto_activate: gated,
-            };
-            host.registry.add_as(skill, version, opts)
-        });
-    match result {
-        Ok(l) => {
-            if let Err(e) = host.registry_changed(Event::Loaded {
-                skill: l.skill.clone(),
-                version: l.version.clone(),
-                active: l.active,
-            }) {
-                return format!("watch: loaded {} {} but {}", l.skill, l.version, e.message);
-            }
-            if !l.active {
-                let v = semver::Version::parse(&l.version).expect("the registry's own version");
-                if let Err(e) = host.activate_checked(&l.skill, &v) {
-                    return format!(
-                        "watch: loaded {} {} from {file}, not activated: {}",
-                        l.skill, l.version, e.message
-                    );
-                }
-            }
-            format!(
-                "watch: loaded {} {} from {file} (active)",
-                l.skill, l.version
-            )
-        }
-        Err(e) => {
-            host.events.send(Event::Rejected {
-                reason: e.to_string(),
-            });
-            format!("watch: rejected {file}: {e}")
-        }
-    }
-}
-
-/// 1 + the highest `N` of the registered `VERSION+dev.N` builds of `skill`.
-fn next_dev_build(host: &Host, skill: &str, version: &semver::Version) -> u64 {
-    let base = semver::Version {
-        build: semver::BuildMetadata::EMPTY,
-        ..version.clone()
+    let req = Install {
+        signature: signature.as_deref(),
+        activation: Activation::Now(Check::Gate),
+        allow_downgrade: true,
+        dev_build: true,
+        expect: None,
     };
-    host.registry
-        .list()
-        .into_iter()
-        .filter(|s| s.name == skill)
-        .flat_map(|s| s.versions)
-        .filter_map(|v| semver::Version::parse(&v.version).ok())
-        .filter(|v| {
-            v.major == base.major
-                && v.minor == base.minor
-                && v.patch == base.patch
-                && v.pre == base.pre
-        })
-        .filter_map(|v| v.build.as_str().strip_prefix("dev.")?.parse::<u64>().ok())
-        .max()
-        .unwrap_or(0)
-        + 1
+    match host.install(&bytes, req) {
+        Ok(i) => format!(
+            "watch: loaded {} {} from {file} (active)",
+            i.loaded.skill, i.loaded.version
+        ),
+        Err(e) if e.code == "conformance-failed" => {
+            format!("watch: {file} not activated: {}", e.message)
+        }
+        Err(e) => format!("watch: rejected {file}: {}", e.message),
+    }
 }
 
 /// Watches `dir` on a thread of its own, passing each result line to `report`.

@@ -16,7 +16,7 @@ use skillhost_planning::{ROBOT_AT_TOLERANCE, approach_offset};
 use skillhost_robot::GripState;
 use skillhost_runtime::{Argument, Context, Runtime};
 use skillhost_world::math::{Isometry, Point, Vector};
-use skillhost_world::{ATTACHED, Change, ChangeSet, Entity, HOLDING, Query, Value, View};
+use skillhost_world::{ATTACHED, Change, Entity, HOLDING, Query, Value, View};
 use std::collections::BTreeMap;
 
 /// What a goal check found.
@@ -297,7 +297,9 @@ fn viewpoints(place: &Entity) -> Vec<Isometry> {
 
 /// Drives the base to `pose` (the monitor's own move, not a skill) and records the
 /// robot's new pose in the model; false when the robot could not get there.
-fn move_base(ctx: &Context, pose: &Isometry, report: &mut GoalReport) -> bool {
+/// Drives the base to `pose` and records where it arrived; why not, if it did not
+/// (it could not drive there, or the model could not store the arrival).
+fn move_base(ctx: &Context, pose: &Isometry, report: &mut GoalReport) -> Result<(), String> {
     let (id, arrived) = {
         let mut robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
         let before = robot.clock();
@@ -305,20 +307,13 @@ fn move_base(ctx: &Context, pose: &Isometry, report: &mut GoalReport) -> bool {
         report.sim_time += robot.clock() - before;
         (robot.info().id, arrived)
     };
-    let Ok(arrived) = arrived else {
-        return false;
-    };
-    let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
-    let mut tx = ChangeSet::new();
-    tx.record(
-        &world,
-        Change::SetPose {
-            id,
-            pose: arrived.pose,
-        },
-    )
-    .is_ok()
-        && world.commit(&tx).is_ok()
+    let arrived = arrived.map_err(|e| format!("the base did not get there: {e}"))?;
+    ctx.correct(Change::SetPose {
+        id,
+        pose: arrived.pose,
+    })
+    .map(|_| ())
+    .map_err(|e| format!("the model could not store where the base arrived: {e}"))
 }
 
 /// Checks the goal against what the robot senses: visits the location of every item
@@ -388,6 +383,7 @@ pub(crate) fn check_goal(
             continue;
         };
         out.corrections.extend(look.corrections);
+        out.unconfirmed.extend(look.refused);
         let relevant = expected_at(&location);
         let mut unseen: Vec<(String, String)> = look
             .unseen
@@ -405,7 +401,10 @@ pub(crate) fn check_goal(
                 if unseen.is_empty() {
                     break;
                 }
-                if !move_base(ctx, &pose, report) {
+                if let Err(why) = move_base(ctx, &pose, report) {
+                    for (_, w) in unseen.iter_mut() {
+                        w.push_str(&format!("; a viewpoint failed: {why}"));
+                    }
                     continue;
                 }
                 let t = pose.translation.vector;
@@ -424,6 +423,7 @@ pub(crate) fn check_goal(
                             decide(report, Decision::Corrected { what: what.clone() });
                         }
                         out.corrections.extend(again.corrections);
+                        out.unconfirmed.extend(again.refused);
                         unseen.retain(|(id, _)| {
                             !again.confirmed.contains(id)
                                 && again.unseen.iter().any(|(u, _)| u == id)

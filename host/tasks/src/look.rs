@@ -14,7 +14,7 @@
 use skillhost_robot::{Capability, Detection, Point, Region, Visibility};
 use skillhost_runtime::Context;
 use skillhost_world::math::{Isometry, Vector};
-use skillhost_world::{Change, ChangeSet, Entity, HOLDING, Query, Value, View};
+use skillhost_world::{Change, Entity, HOLDING, Query, Value, View};
 use std::collections::BTreeMap;
 
 /// How far a detection may be from the modelled pose to be that item [m].
@@ -36,6 +36,9 @@ pub(crate) struct Look {
     pub unseen: Vec<(String, String)>,
     /// Simulated time the look took [s].
     pub sim_time: f64,
+    /// Corrections the world model refused (an invalid change, a failed journal
+    /// write), as sentences: what the robot saw that the model does not say.
+    pub refused: Vec<String>,
 }
 
 /// Per item the model has at the location: how its looks went.
@@ -64,12 +67,6 @@ fn model_of(e: &Entity) -> Option<&str> {
 
 fn distance(a: &Isometry, b: &Isometry) -> f64 {
     (a.translation.vector - b.translation.vector).norm()
-}
-
-fn commit(ctx: &Context, change: Change) -> bool {
-    let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
-    let mut tx = ChangeSet::new();
-    tx.record(&world, change).is_ok() && world.commit(&tx).is_ok()
 }
 
 /// Looks at `location` from where the robot stands and corrects the model: items the
@@ -214,17 +211,24 @@ pub(crate) fn look_at(
                 look.confirmed.push(item.id.clone());
             }
             None if t.visible >= LOOKS => {
-                if commit(
-                    ctx,
-                    Change::RemoveEntity {
-                        id: item.id.clone(),
-                    },
-                ) {
-                    lost.insert(item.id.clone(), (*item).clone());
-                    look.corrections.push(format!(
-                        "`{}` is not on {location} where the world model had it (its place was in view in {} looks): removed until seen again",
-                        item.id, t.visible
-                    ));
+                match ctx.correct(Change::RemoveEntity {
+                    id: item.id.clone(),
+                }) {
+                    Ok(_) => {
+                        lost.insert(item.id.clone(), (*item).clone());
+                        look.corrections.push(format!(
+                            "`{}` is not on {location} where the world model had it (its place was in view in {} looks): removed until seen again",
+                            item.id, t.visible
+                        ));
+                    }
+                    // Still in the model, and not seen: neither confirmed nor gone.
+                    Err(e) => look.unseen.push((
+                        item.id.clone(),
+                        format!(
+                            "not seen on {location} in {} looks, but the world model refused its removal: {e}",
+                            t.visible
+                        ),
+                    )),
                 }
             }
             None => look.unseen.push((
@@ -256,10 +260,15 @@ pub(crate) fn look_at(
             let mut e = (*e).clone();
             e.pose = d.pose;
             let id = e.id.clone();
-            if commit(ctx, Change::AddEntity { entity: e }) {
-                lost.remove(&id);
-                used[k] = true;
-                look.corrections.push(format!("found `{id}` on {location}"));
+            match ctx.correct(Change::AddEntity { entity: e }) {
+                Ok(_) => {
+                    lost.remove(&id);
+                    used[k] = true;
+                    look.corrections.push(format!("found `{id}` on {location}"));
+                }
+                Err(e) => look.refused.push(format!(
+                    "`{id}` was seen on {location}, but the world model refused it back: {e}"
+                )),
             }
             continue;
         }
@@ -272,17 +281,18 @@ pub(crate) fn look_at(
         });
         if let Some(id) = elsewhere
             && !held.contains(&id)
-            && commit(
-                ctx,
-                Change::SetPose {
-                    id: id.clone(),
-                    pose: d.pose,
-                },
-            )
         {
-            look.corrections.push(format!(
-                "`{id}` is on {location}, not where the world model had it: moved"
-            ));
+            match ctx.correct(Change::SetPose {
+                id: id.clone(),
+                pose: d.pose,
+            }) {
+                Ok(_) => look.corrections.push(format!(
+                    "`{id}` is on {location}, not where the world model had it: moved"
+                )),
+                Err(e) => look.refused.push(format!(
+                    "`{id}` was seen on {location}, but the world model refused to move it there: {e}"
+                )),
+            }
         }
     }
     Ok(look)

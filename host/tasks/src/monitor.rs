@@ -15,7 +15,7 @@ use skillhost_planning::{
 };
 use skillhost_robot::GripState;
 use skillhost_runtime::{Argument, Context, Outcome, Runtime};
-use skillhost_world::{Change, ChangeSet, Entity, HOLDING, Relation, View};
+use skillhost_world::{Change, Entity, HOLDING, Relation, View};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -297,8 +297,9 @@ fn lost_items(ctx: &Context, known: &BTreeMap<String, Entity>) -> BTreeMap<Strin
 /// Corrects the world model where the robot's own state contradicts it: the base is
 /// elsewhere than the model has it (a skill stopped after driving, before it recorded
 /// the arrival), or the model says the robot holds an item but the gripper holds
-/// nothing (it was taken or dropped).
-fn reconcile(ctx: &Context) -> Vec<String> {
+/// nothing (it was taken or dropped). The corrections made, as sentences; `Err` when the
+/// model refused one.
+fn reconcile(ctx: &Context) -> Result<Vec<String>, String> {
     let (gripping, id, base) = {
         let robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
         (
@@ -308,17 +309,18 @@ fn reconcile(ctx: &Context) -> Vec<String> {
         )
     };
     let mut out = Vec::new();
-    let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
-    if let Some(modelled) = world.get(&id).map(|e| e.pose) {
+    let modelled = ctx
+        .world
+        .read()
+        .unwrap_or_else(|p| p.into_inner())
+        .get(&id)
+        .map(|e| e.pose);
+    if let Some(modelled) = modelled {
         let off = (modelled.translation.vector - base.translation.vector).norm();
         let turn = (modelled.rotation.inverse() * base.rotation).angle();
-        let mut tx = ChangeSet::new();
-        if (off > POSE_SLACK.0 || turn > POSE_SLACK.1)
-            && tx
-                .record(&world, Change::SetPose { id, pose: base })
-                .is_ok()
-            && world.commit(&tx).is_ok()
-        {
+        if off > POSE_SLACK.0 || turn > POSE_SLACK.1 {
+            ctx.correct(Change::SetPose { id, pose: base })
+                .map_err(|e| format!("the model could not store the base's pose: {e}"))?;
             let t = base.translation.vector;
             out.push(format!(
                 "the base is at ({:.2}, {:.2}) by its localisation, {off:.2} m from where the model had it: pose updated",
@@ -327,30 +329,30 @@ fn reconcile(ctx: &Context) -> Vec<String> {
         }
     }
     if gripping {
-        return out;
+        return Ok(out);
     }
-    let held: Vec<Relation> = world.relations(Some(HOLDING), None, None);
+    let held: Vec<Relation> = ctx
+        .world
+        .read()
+        .unwrap_or_else(|p| p.into_inner())
+        .relations(Some(HOLDING), None, None);
     for r in held {
         // Taken or dropped: where it is now nobody knows, so the model forgets it.
-        let mut tx = ChangeSet::new();
-        let what = format!(
+        ctx.correct(Change::RemoveEntity {
+            id: r.object.clone(),
+        })
+        .map_err(|e| {
+            format!(
+                "the gripper is empty, but the model could not forget `{}`: {e}",
+                r.object
+            )
+        })?;
+        out.push(format!(
             "the gripper is empty, so `{}` is not held; where it is now is unknown: removed from the world model",
             r.object
-        );
-        if tx
-            .record(
-                &world,
-                Change::RemoveEntity {
-                    id: r.object.clone(),
-                },
-            )
-            .is_ok()
-            && world.commit(&tx).is_ok()
-        {
-            out.push(what);
-        }
+        ));
     }
-    out
+    Ok(out)
 }
 
 /// How far [m] and how much turned [rad] the base may be from its modelled pose before
@@ -713,8 +715,17 @@ pub fn run_goal_from(
                     },
                 );
             }
-            for what in reconcile(ctx) {
-                decide(&mut report, Decision::Corrected { what });
+            match reconcile(ctx) {
+                Ok(corrected) => {
+                    for what in corrected {
+                        decide(&mut report, Decision::Corrected { what });
+                    }
+                }
+                // Planning on from a model that is known wrong would act on it.
+                Err(reason) => {
+                    decide(&mut report, Decision::GaveUp { reason });
+                    return Ok(report);
+                }
             }
             let entry = failed
                 .entry(s.to_string())

@@ -158,16 +158,22 @@ impl WorldModel {
 
     /// Adds an entity outside any skill (scenario set-up).
     pub fn insert(&mut self, entity: Entity) -> Result<()> {
-        let mut tx = ChangeSet::new();
-        tx.record(self, Change::AddEntity { entity })?;
-        self.commit(&tx).map(|_| ())
+        self.apply(Change::AddEntity { entity }).map(|_| ())
     }
 
     /// Adds a relation outside any skill (scenario set-up).
     pub fn relate(&mut self, relation: Relation) -> Result<()> {
+        self.apply(Change::AddRelation { relation }).map(|_| ())
+    }
+
+    /// Applies one change outside any skill as a transaction of its own (a correction
+    /// from what the robot senses, an operator's edit): checked, made durable in the
+    /// journal first, then applied — or, on any error, nothing changes. Returns the
+    /// applied changes (none when it changed nothing).
+    pub fn apply(&mut self, change: Change) -> Result<Vec<Change>> {
         let mut tx = ChangeSet::new();
-        tx.record(self, Change::AddRelation { relation })?;
-        self.commit(&tx).map(|_| ())
+        tx.record(self, change)?;
+        self.commit(&tx)
     }
 
     /// Applies a transaction atomically: its changes are replayed and checked against
