@@ -1092,3 +1092,34 @@ fn with_on_lost_stop_a_host_lost_during_its_wave_rolls_the_rollout_back() {
     assert_eq!(active(&a, "versioned"), "1.0.0");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_fleet_target_is_held_to_the_skills_import_policy_on_its_host() {
+    let dir = scratch("imports");
+    let nats = Nats::start("imports");
+    let g = gate(&dir, None);
+    let h = host(&dir, &nats.url, "imports-1", "pr2", &g);
+    wait_joined(&nats.url, &["imports-1"]);
+    // On this host `versioned` may import `log` only (it imports `robot` too).
+    let (st, e) = call(
+        agent()
+            .put(format!("{}/skills/versioned/imports", h.url))
+            .send_json(serde_json::json!({"allow": ["log"]})),
+    );
+    assert_eq!(st, 200, "{e}");
+    let v1 = plugin("versioned_v1");
+    let (code, out, err) = fleet(&nats.url, &["publish", v1.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}{err}");
+    let (code, out) = rollout(
+        &nats.url,
+        &["versioned@1.0.0", "--canary", "0", "--waves", "100%"],
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("host imports-1 (pr2) refused versioned 1.0.0")
+            && out.contains("imports `robot`"),
+        "{out}"
+    );
+    assert_eq!(active(&h, "versioned"), serde_json::Value::Null);
+    let _ = std::fs::remove_dir_all(&dir);
+}

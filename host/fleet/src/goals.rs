@@ -136,15 +136,20 @@ pub async fn submit(fleet: &Fleet, goal: &str, selector: &str) -> Result<GoalRec
     Ok(rec)
 }
 
-/// A few bits from the clock and the process, so that two goals submitted in one
-/// millisecond get different ids.
+/// 16 bits from the operating system's random source, so that two goals submitted in
+/// one millisecond (by one process or two) get different ids with high probability;
+/// the record is created only if its key is new, so a collision is refused, never
+/// merged.
 fn rand_suffix() -> u16 {
-    use std::sync::atomic::{AtomicU16, Ordering};
-    static NEXT: AtomicU16 = AtomicU16::new(0);
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.subsec_nanos());
-    (nanos as u16) ^ (std::process::id() as u16) ^ NEXT.fetch_add(1, Ordering::Relaxed)
+    // The OS source does not fail on the platforms we run on; a clock's bits if it does.
+    getrandom::u32().map_or_else(
+        |_| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.subsec_nanos()) as u16
+        },
+        |r| r as u16,
+    )
 }
 
 /// Goal `id`'s record and its revision.

@@ -25,18 +25,19 @@ pub const PACKAGE_VERSION: &str = "0.1.2";
 /// Whether a component built against `version` of the WIT package can run on this
 /// host: the same `0.MINOR` (or `MAJOR` from 1.0) and not newer than this host.
 pub fn compatible_version(version: &str) -> bool {
-    let parse = |v: &str| -> Option<(u64, u64, u64)> {
-        let mut it = v.split('.').map(|p| p.parse::<u64>().ok());
-        let t = (it.next()??, it.next()??, it.next()??);
-        it.next().is_none().then_some(t)
+    // A release only: a pre-release or build tag is no version a package is published at.
+    let release = |v: &str| {
+        semver::Version::parse(v)
+            .ok()
+            .filter(|v| v.pre.is_empty() && v.build.is_empty())
     };
-    let (Some(c), Some(h)) = (parse(version), parse(PACKAGE_VERSION)) else {
+    let (Some(c), Some(h)) = (release(version), release(PACKAGE_VERSION)) else {
         return false;
     };
-    let same_line = if h.0 == 0 {
-        c.0 == 0 && c.1 == h.1
+    let same_line = if h.major == 0 {
+        c.major == 0 && c.minor == h.minor
     } else {
-        c.0 == h.0
+        c.major == h.major
     };
     same_line && c <= h
 }

@@ -54,10 +54,16 @@ impl CompileCache {
 
     /// The cache file for `bytes` on `engine`.
     pub fn path(&self, engine: &wasmtime::Engine, bytes: &[u8]) -> PathBuf {
-        let mut h = std::collections::hash_map::DefaultHasher::new();
+        // SHA-256 rather than std's `DefaultHasher`, whose output may change with the
+        // toolchain: the same engine settings keep the same file name.
+        let mut h = Sha256Hasher(Sha256::default());
         engine.precompile_compatibility_hash().hash(&mut h);
+        let mut engine = String::with_capacity(16);
+        for b in h.0.finalize().iter().take(8) {
+            let _ = write!(engine, "{b:02x}");
+        }
         let name = digest(bytes);
-        self.dir.join(format!("{name}-{:016x}.cwasm", h.finish()))
+        self.dir.join(format!("{name}-{engine}.cwasm"))
     }
 
     /// The compiled component for `bytes` from the cache, if it has it.
@@ -94,4 +100,19 @@ fn deserialize(engine: &wasmtime::Engine, path: &Path) -> wasmtime::Result<Compo
     // component it was compiled from and by this engine's compatibility hash; only
     // `CompileCache::put` writes such files (atomically).
     unsafe { Component::deserialize_file(engine, path) }
+}
+
+/// Feeds what a [`Hash`] writes into SHA-256 (the engine's compatibility hash is only
+/// available as `impl Hash`).
+struct Sha256Hasher(Sha256);
+
+impl Hasher for Sha256Hasher {
+    fn write(&mut self, bytes: &[u8]) {
+        self.0.update(bytes);
+    }
+
+    /// Not used: the digest is read from the inner hasher.
+    fn finish(&self) -> u64 {
+        0
+    }
 }
