@@ -23,9 +23,7 @@ mod condition;
 mod entry;
 mod error;
 mod file;
-mod goal_check;
 mod library;
-mod look;
 mod monitor;
 mod open;
 mod query;
@@ -37,8 +35,9 @@ pub use file::{
     parse_step,
 };
 pub use library::{Library, Rejected, SkillSource};
-pub use look::LOOK_RADIUS;
-pub use monitor::{Decision, GoalReport, MAX_TRIES, MonitorOptions, run_goal, run_goal_from};
+pub use monitor::{
+    Decision, GoalReport, LOOK_RADIUS, MAX_TRIES, MonitorOptions, run_goal, run_goal_from,
+};
 pub use open::{OpenParameter, fill_open, open_parameters};
 pub use query::{EntityQuery, attribute_value};
 pub use run::{Progress, StepReport, StepResult, TaskReport, run, run_until};

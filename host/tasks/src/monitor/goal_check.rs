@@ -7,14 +7,13 @@
 //! the model by what it sees. What it cannot confirm is returned, so the run ends
 //! unverified instead of reached.
 
-use crate::library::Library;
-use crate::look::{Look, look_at};
-use crate::monitor::{Decision, GoalReport};
+use super::look::{Look, look_at};
+use super::{Decision, Monitor};
 use crate::run::execute_step;
 use skillhost_domain::{Condition, Term};
 use skillhost_planning::{ROBOT_AT_TOLERANCE, approach_offset};
 use skillhost_robot::GripState;
-use skillhost_runtime::{Argument, Context, Runtime};
+use skillhost_runtime::{Argument, Context};
 use skillhost_world::math::{Isometry, Point, Vector};
 use skillhost_world::{ATTACHED, Change, Entity, HOLDING, Query, Value, View};
 use std::collections::BTreeMap;
@@ -38,9 +37,6 @@ const VIEWPOINTS: [(f64, f64); 6] = [
     (-0.3, -0.35),
     (-0.6, 0.0),
 ];
-
-/// Records a decision in the report (and wherever else the monitor sends them).
-pub(crate) type Decide<'a> = dyn FnMut(&mut GoalReport, Decision) + 'a;
 
 /// The locations of `(at ?x L)` facts in a goal.
 pub(crate) fn goal_locations(c: &Condition, out: &mut Vec<String>) {
@@ -117,61 +113,6 @@ fn reachable_locations(ctx: &Context) -> Vec<(String, f64, bool)> {
         .collect();
     out.sort_by(|a, b| a.1.total_cmp(&b.1));
     out
-}
-
-/// Drives to `location` unless the robot is there, then looks; what the look found.
-/// `None` when the robot could not get there or look.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the monitor's state, spelled out"
-)]
-fn visit(
-    rt: &Runtime,
-    library: &Library,
-    ctx: &Context,
-    location: &str,
-    here: bool,
-    lost: &mut BTreeMap<String, Entity>,
-    report: &mut GoalReport,
-    decide: &mut Decide,
-) -> Option<Look> {
-    if !here {
-        let n = report.skills_executed + 1;
-        let r = execute_step(
-            rt,
-            library,
-            ctx,
-            n,
-            "drive-to",
-            vec![Argument::entity("to", location)],
-            Vec::new(),
-        );
-        report.skills_executed += 1;
-        report.sim_time += r.sim_time;
-        let ok = r.succeeded();
-        decide(report, Decision::Step(Box::new(r)));
-        if !ok {
-            return None;
-        }
-    }
-    match look_at(ctx, location, lost) {
-        Ok(look) => {
-            report.sim_time += look.sim_time;
-            for what in &look.corrections {
-                decide(report, Decision::Corrected { what: what.clone() });
-            }
-            Some(look)
-        }
-        Err(why) => {
-            decide(
-                report,
-                Decision::Corrected {
-                    what: format!("could not look at {location}: {why}"),
-                },
-            );
-            None
-        }
-    }
 }
 
 /// Whether the goal quantifies (`forall` / `exists`): then every item counts.
@@ -295,142 +236,151 @@ fn viewpoints(place: &Entity) -> Vec<Isometry> {
         .collect()
 }
 
-/// Drives the base to `pose` (the monitor's own move, not a skill) and records the
-/// robot's new pose in the model; false when the robot could not get there.
-/// Drives the base to `pose` and records where it arrived; why not, if it did not
-/// (it could not drive there, or the model could not store the arrival).
-fn move_base(ctx: &Context, pose: &Isometry, report: &mut GoalReport) -> Result<(), String> {
-    let (id, arrived) = {
-        let mut robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
-        let before = robot.clock();
-        let arrived = robot.navigate_to(pose);
-        report.sim_time += robot.clock() - before;
-        (robot.info().id, arrived)
-    };
-    let arrived = arrived.map_err(|e| format!("the base did not get there: {e}"))?;
-    ctx.correct(Change::SetPose {
-        id,
-        pose: arrived.pose,
-    })
-    .map(|_| ())
-    .map_err(|e| format!("the model could not store where the base arrived: {e}"))
-}
-
-/// Checks the goal against what the robot senses: visits the location of every item
-/// the goal depends on (nearest first; more viewpoints where a look did not cover an
-/// item), confirms held and carried items by the robot's own state, and searches for
-/// items the goal depends on that the model lost. Returns the corrections made and the
-/// facts no observation confirmed.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the monitor's state, spelled out"
-)]
-pub(crate) fn check_goal(
-    rt: &Runtime,
-    library: &Library,
-    ctx: &Context,
-    goal: &Condition,
-    lost: &mut BTreeMap<String, Entity>,
-    report: &mut GoalReport,
-    decide: &mut Decide,
-) -> GoalCheck {
-    let mut out = GoalCheck::default();
-    let items = relevant_items(ctx, goal);
-    let gripping = {
-        let robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
-        robot.gripper_status().state == GripState::Holding
-    };
-    let mut wanted: Vec<String> = Vec::new();
-    goal_locations(goal, &mut wanted);
-    for (id, w) in &items {
-        match w {
-            Whereabouts::Held if !gripping => out.unconfirmed.push(format!(
-                "`{id}` held: the model says so, the gripper holds nothing"
-            )),
-            Whereabouts::Held | Whereabouts::Carried => {}
-            Whereabouts::At(l) => {
-                if !wanted.contains(l) {
-                    wanted.push(l.clone());
-                }
-            }
-            Whereabouts::Nowhere => out
-                .unconfirmed
-                .push(format!("`{id}`: at no location the robot can look at")),
-        }
-    }
-    let expected_at = |l: &str| -> Vec<String> {
-        items
-            .iter()
-            .filter(|(_, w)| matches!(w, Whereabouts::At(x) if x == l))
-            .map(|(id, _)| id.clone())
-            .collect()
-    };
-    loop {
-        // Nearest first, from wherever the last visit left the robot.
-        let next = reachable_locations(ctx)
-            .into_iter()
-            .find(|(id, ..)| wanted.contains(id));
-        let Some((location, _, here)) = next else {
-            break;
+impl Monitor<'_> {
+    /// Checks the goal against what the robot senses: visits the location of every
+    /// item the goal depends on (nearest first; more viewpoints where a look did not
+    /// cover an item), confirms held and carried items by the robot's own state, and
+    /// searches for items the goal depends on that the model lost (`lost`). Returns the
+    /// corrections made and the facts no observation confirmed.
+    pub(super) fn check_goal(&mut self, lost: &mut BTreeMap<String, Entity>) -> GoalCheck {
+        let goal = self.syntax.clone();
+        let mut out = GoalCheck::default();
+        let items = relevant_items(self.ctx, &goal);
+        let gripping = {
+            let robot = self.ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+            robot.gripper_status().state == GripState::Holding
         };
-        wanted.retain(|w| *w != location);
-        let Some(look) = visit(rt, library, ctx, &location, here, lost, report, decide) else {
-            for id in expected_at(&location) {
+        let mut wanted: Vec<String> = Vec::new();
+        goal_locations(&goal, &mut wanted);
+        for (id, w) in &items {
+            match w {
+                Whereabouts::Held if !gripping => out.unconfirmed.push(format!(
+                    "`{id}` held: the model says so, the gripper holds nothing"
+                )),
+                Whereabouts::Held | Whereabouts::Carried => {}
+                Whereabouts::At(l) => {
+                    if !wanted.contains(l) {
+                        wanted.push(l.clone());
+                    }
+                }
+                Whereabouts::Nowhere => out
+                    .unconfirmed
+                    .push(format!("`{id}`: at no location the robot can look at")),
+            }
+        }
+        let expected_at = |l: &str| -> Vec<String> {
+            items
+                .iter()
+                .filter(|(_, w)| matches!(w, Whereabouts::At(x) if x == l))
+                .map(|(id, _)| id.clone())
+                .collect()
+        };
+        loop {
+            // Nearest first, from wherever the last visit left the robot.
+            let next = reachable_locations(self.ctx)
+                .into_iter()
+                .find(|(id, ..)| wanted.contains(id));
+            let Some((location, _, here)) = next else {
+                break;
+            };
+            wanted.retain(|w| *w != location);
+            let Some(look) = self.visit(&location, here, lost) else {
+                for id in expected_at(&location) {
+                    out.unconfirmed.push(format!(
+                        "`{id}` on {location}: the robot could not look there"
+                    ));
+                }
+                continue;
+            };
+            out.corrections.extend(look.corrections);
+            out.unconfirmed.extend(look.refused);
+            let relevant = expected_at(&location);
+            let unseen: Vec<(String, String)> = look
+                .unseen
+                .into_iter()
+                .filter(|(id, _)| relevant.contains(id))
+                .collect();
+            let again = self.look_around(&location, unseen, lost);
+            out.corrections.extend(again.corrections);
+            out.unconfirmed.extend(again.unconfirmed);
+        }
+        // Items the goal depends on that the model lost (taken, or not where it had
+        // them) are searched for, not assumed gone: a `forall` must not hold because its
+        // items vanished from the model.
+        let everything = quantified(&goal);
+        let mut named = Vec::new();
+        goal_ids(&goal, &mut named);
+        let missing: Vec<String> = lost
+            .keys()
+            .filter(|id| everything || named.contains(id))
+            .cloned()
+            .collect();
+        if !missing.is_empty() {
+            let still = self.search(&missing, lost);
+            let found: Vec<String> = missing
+                .iter()
+                .filter(|id| !still.contains(id))
+                .map(|id| format!("`{id}`"))
+                .collect();
+            if !found.is_empty() {
+                out.corrections
+                    .push(format!("found {} again", found.join(", ")));
+            }
+            for id in still {
                 out.unconfirmed.push(format!(
-                    "`{id}` on {location}: the robot could not look there"
+                    "`{id}`: lost from the world model and not found at any location"
                 ));
             }
-            continue;
-        };
-        out.corrections.extend(look.corrections);
-        out.unconfirmed.extend(look.refused);
-        let relevant = expected_at(&location);
-        let mut unseen: Vec<(String, String)> = look
-            .unseen
-            .into_iter()
-            .filter(|(id, _)| relevant.contains(id))
-            .collect();
+        }
+        out
+    }
+
+    /// Looks at `location` again from the viewpoints around it until the items of
+    /// `unseen` (id, what the looks reported) are in view; what those looks corrected,
+    /// and the items still not in view.
+    fn look_around(
+        &mut self,
+        location: &str,
+        mut unseen: Vec<(String, String)>,
+        lost: &mut BTreeMap<String, Entity>,
+    ) -> GoalCheck {
+        let mut out = GoalCheck::default();
         if !unseen.is_empty() {
-            let place = ctx
+            let place = self
+                .ctx
                 .world
                 .read()
                 .unwrap_or_else(|p| p.into_inner())
-                .get(&location)
+                .get(location)
                 .cloned();
             for pose in place.as_ref().map(viewpoints).unwrap_or_default() {
                 if unseen.is_empty() {
                     break;
                 }
-                if let Err(why) = move_base(ctx, &pose, report) {
+                if let Err(why) = self.move_base(&pose) {
                     for (_, w) in unseen.iter_mut() {
                         w.push_str(&format!("; a viewpoint failed: {why}"));
                     }
                     continue;
                 }
                 let t = pose.translation.vector;
-                decide(
-                    report,
-                    Decision::LookAgain {
-                        location: location.clone(),
-                        from: [t.x, t.y],
-                        unseen: unseen.iter().map(|(id, _)| id.clone()).collect(),
-                    },
-                );
-                match look_at(ctx, &location, lost) {
-                    Ok(again) => {
-                        report.sim_time += again.sim_time;
-                        for what in &again.corrections {
-                            decide(report, Decision::Corrected { what: what.clone() });
-                        }
-                        out.corrections.extend(again.corrections);
-                        out.unconfirmed.extend(again.refused);
-                        unseen.retain(|(id, _)| {
-                            !again.confirmed.contains(id)
-                                && again.unseen.iter().any(|(u, _)| u == id)
-                        });
-                    }
-                    Err(_) => continue,
+                self.decide(Decision::LookAgain {
+                    location: location.to_string(),
+                    from: [t.x, t.y],
+                    unseen: unseen.iter().map(|(id, _)| id.clone()).collect(),
+                });
+                let Ok(again) = look_at(self.ctx, location, lost) else {
+                    continue;
+                };
+                self.report.sim_time += again.sim_time;
+                for what in &again.corrections {
+                    self.decide(Decision::Corrected { what: what.clone() });
                 }
+                out.corrections.extend(again.corrections);
+                out.unconfirmed.extend(again.refused);
+                unseen.retain(|(id, _)| {
+                    !again.confirmed.contains(id) && again.unseen.iter().any(|(u, _)| u == id)
+                });
             }
         }
         for (id, why) in unseen {
@@ -438,64 +388,101 @@ pub(crate) fn check_goal(
                 "`{id}` on {location}: not in view from any pose tried ({why})"
             ));
         }
+        out
     }
-    // Items the goal depends on that the model lost (taken, or not where it had them)
-    // are searched for, not assumed gone: a `forall` must not hold because its items
-    // vanished from the model.
-    let everything = quantified(goal);
-    let mut named = Vec::new();
-    goal_ids(goal, &mut named);
-    let missing: Vec<String> = lost
-        .keys()
-        .filter(|id| everything || named.contains(id))
-        .cloned()
-        .collect();
-    if !missing.is_empty() {
-        let still = search(rt, library, ctx, &missing, lost, report, decide);
-        let found: Vec<String> = missing
-            .iter()
-            .filter(|id| !still.contains(id))
-            .map(|id| format!("`{id}`"))
-            .collect();
-        if !found.is_empty() {
-            out.corrections
-                .push(format!("found {} again", found.join(", ")));
-        }
-        for id in still {
-            out.unconfirmed.push(format!(
-                "`{id}`: lost from the world model and not found at any location"
-            ));
-        }
-    }
-    out
-}
 
-/// Searches the locations (nearest first) until every one of `missing` is seen again;
-/// those still missing.
-pub(crate) fn search(
-    rt: &Runtime,
-    library: &Library,
-    ctx: &Context,
-    missing: &[String],
-    lost: &mut BTreeMap<String, Entity>,
-    report: &mut GoalReport,
-    decide: &mut Decide,
-) -> Vec<String> {
-    let mut unvisited: Vec<String> = reachable_locations(ctx).into_iter().map(|l| l.0).collect();
-    let still = |lost: &BTreeMap<String, Entity>| -> Vec<String> {
-        missing
-            .iter()
-            .filter(|m| lost.contains_key(*m))
-            .cloned()
-            .collect()
-    };
-    while !still(lost).is_empty() {
-        let next = reachable_locations(ctx)
+    /// Searches the locations (nearest first) until every one of `missing` is seen
+    /// again (found items leave `lost`); those still missing.
+    pub(super) fn search(
+        &mut self,
+        missing: &[String],
+        lost: &mut BTreeMap<String, Entity>,
+    ) -> Vec<String> {
+        let mut unvisited: Vec<String> = reachable_locations(self.ctx)
             .into_iter()
-            .find(|(id, ..)| unvisited.contains(id));
-        let Some((id, _, here)) = next else { break };
-        unvisited.retain(|u| *u != id);
-        visit(rt, library, ctx, &id, here, lost, report, decide);
+            .map(|l| l.0)
+            .collect();
+        let still = |lost: &BTreeMap<String, Entity>| -> Vec<String> {
+            missing
+                .iter()
+                .filter(|m| lost.contains_key(*m))
+                .cloned()
+                .collect()
+        };
+        while !still(lost).is_empty() {
+            let next = reachable_locations(self.ctx)
+                .into_iter()
+                .find(|(id, ..)| unvisited.contains(id));
+            let Some((id, _, here)) = next else { break };
+            unvisited.retain(|u| *u != id);
+            self.visit(&id, here, lost);
+        }
+        still(lost)
     }
-    still(lost)
+
+    /// Drives to `location` with the `drive-to` skill unless the robot is there
+    /// (`here`), then looks; what the look found. `None` when the robot could not get
+    /// there or look.
+    fn visit(
+        &mut self,
+        location: &str,
+        here: bool,
+        lost: &mut BTreeMap<String, Entity>,
+    ) -> Option<Look> {
+        if !here {
+            let n = self.report.skills_executed + 1;
+            let r = execute_step(
+                self.rt,
+                &self.library,
+                self.ctx,
+                n,
+                "drive-to",
+                vec![Argument::entity("to", location)],
+                Vec::new(),
+            );
+            self.report.skills_executed += 1;
+            self.report.sim_time += r.sim_time;
+            let ok = r.succeeded();
+            self.decide(Decision::Step(Box::new(r)));
+            if !ok {
+                return None;
+            }
+        }
+        match look_at(self.ctx, location, lost) {
+            Ok(look) => {
+                self.report.sim_time += look.sim_time;
+                for what in &look.corrections {
+                    self.decide(Decision::Corrected { what: what.clone() });
+                }
+                Some(look)
+            }
+            Err(why) => {
+                self.decide(Decision::Corrected {
+                    what: format!("could not look at {location}: {why}"),
+                });
+                None
+            }
+        }
+    }
+
+    /// Drives the base to `pose` (the monitor's own move, not a skill) and records
+    /// where it arrived; why not, if it did not (it could not drive there, or the model
+    /// could not store the arrival).
+    fn move_base(&mut self, pose: &Isometry) -> Result<(), String> {
+        let (id, arrived) = {
+            let mut robot = self.ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+            let before = robot.clock();
+            let arrived = robot.navigate_to(pose);
+            self.report.sim_time += robot.clock() - before;
+            (robot.info().id, arrived)
+        };
+        let arrived = arrived.map_err(|e| format!("the base did not get there: {e}"))?;
+        self.ctx
+            .correct(Change::SetPose {
+                id,
+                pose: arrived.pose,
+            })
+            .map(|_| ())
+            .map_err(|e| format!("the model could not store where the base arrived: {e}"))
+    }
 }
