@@ -177,7 +177,7 @@ pub fn find<'d>(seen: &'d [Detection], object: &Entity) -> Option<&'d Detection>
             .iter()
             .find(|d| d.label.as_deref() == Some(object.id.as_str()));
     }
-    let model = match object.attribute("model") {
+    let model = match object.attribute(contract::MODEL) {
         Some(Value::Text(m)) => Some(m.as_str()),
         _ => None,
     };
@@ -371,8 +371,9 @@ pub fn pick(modelled: Entity) -> Result<Picked, StepFailure> {
     }
     let grasp_tool = arm::current_pose();
     // Held from here on, whatever happens next: out of the rack if it was in it.
-    for r in world::relations(Some("attached"), Some(id), None) {
-        world::unrelate("attached", id, &r.object).map_err(StepFailure::world("record grasp"))?;
+    for r in world::relations(Some(contract::ATTACHED), Some(id), None) {
+        world::unrelate(contract::ATTACHED, id, &r.object)
+            .map_err(StepFailure::world("record grasp"))?;
     }
     world::relate(contract::HOLDING, &robot.id, id).map_err(StepFailure::world("record grasp"))?;
 

@@ -58,7 +58,12 @@ pub fn extent(object: &Entity, axis: &Vector) -> f64 {
 
 /// Whether `location` travels with the robot (`attached(location, robot)`).
 pub fn on_robot(location: &str) -> bool {
-    !world::relations(Some("attached"), Some(location), Some(&robot::info().id)).is_empty()
+    !world::relations(
+        Some(contract::ATTACHED),
+        Some(location),
+        Some(&robot::info().id),
+    )
+    .is_empty()
 }
 
 /// The free place for `object` on `location`, along its longer horizontal axis: one of
@@ -107,7 +112,7 @@ pub fn free_slot(object: &Entity, location: &Entity) -> Result<Pose, String> {
             .map(|(c, e)| (c - along).abs() - (w + e) / 2.0)
             .fold(f64::INFINITY, f64::min)
     };
-    match location.number("capacity") {
+    match location.number(contract::CAPACITY) {
         // A stated capacity is a number of fixed places (a rack's slots; 0: none).
         Some(c) if c < 1.0 => Err(format!("`{}` takes no items (capacity 0)", location.id)),
         Some(c) => {
@@ -382,10 +387,11 @@ fn place_moves(id: &str, spot: &Pose, to: &str) -> Result<(), StepFailure> {
         (spot.translation.vector + Vector::z() * (object.size.z / 2.0)).into(),
         spot.rotation,
     );
-    world::unrelate("holding", &robot.id, id).map_err(StepFailure::world("record release"))?;
+    world::unrelate(contract::HOLDING, &robot.id, id)
+        .map_err(StepFailure::world("record release"))?;
     world::set_pose(id, &standing).map_err(StepFailure::world("record placed pose"))?;
     if on_robot(to) {
-        world::relate("attached", id, to).map_err(StepFailure::world("record rack"))?;
+        world::relate(contract::ATTACHED, id, to).map_err(StepFailure::world("record rack"))?;
     }
     let away = shifted(&released, Vector::z() * RETREAT);
     blind::move_to(&away, "move away")?;
@@ -407,7 +413,7 @@ pub fn verify(id: &str, spot: &Pose) -> Vec<ConditionFailure> {
             center: object.pose,
             size: object.size + Vector::repeat(2.0 * PLACED_TOLERANCE),
         };
-        let model = match object.attribute("model") {
+        let model = match object.attribute(contract::MODEL) {
             Some(Value::Text(m)) => Some(m.clone()),
             _ => None,
         };

@@ -11,39 +11,7 @@ use std::collections::BTreeMap;
 
 pub use wm::Relation;
 
-/// A typed attribute value.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Value {
-    /// A truth value.
-    Bool(bool),
-    /// A whole number.
-    Int(i64),
-    /// A real number.
-    Number(f64),
-    /// Text.
-    Text(String),
-}
-
-impl From<bool> for Value {
-    fn from(v: bool) -> Self {
-        Value::Bool(v)
-    }
-}
-impl From<i64> for Value {
-    fn from(v: i64) -> Self {
-        Value::Int(v)
-    }
-}
-impl From<f64> for Value {
-    fn from(v: f64) -> Self {
-        Value::Number(v)
-    }
-}
-impl From<&str> for Value {
-    fn from(v: &str) -> Self {
-        Value::Text(v.into())
-    }
-}
+pub use skillhost_contract::Value;
 
 pub(crate) fn value_in(v: wit::Value) -> Value {
     match v {

@@ -6,6 +6,7 @@ use crate::error::{Error, Result};
 use crate::profile::Profile;
 use crate::world::{BOX_WALL, Fixture, Item, ItemShape, World, standing};
 use serde::Deserialize;
+use skillhost_contract as contract;
 use skillhost_robot::{Isometry, Point, Real, Vector};
 use skillhost_world::{Entity, Kinds, Relation, WorldModel};
 use std::path::{Path, PathBuf};
@@ -303,10 +304,13 @@ impl Scenario {
                 ));
             }
             if let Some(a) = &f.accepts
-                && !matches!(a.get_ref().as_str(), "full" | "empty")
+                && !matches!(
+                    a.get_ref().as_str(),
+                    contract::ACCEPTS_FULL | contract::ACCEPTS_EMPTY
+                )
             {
                 return Err(invalid(
-                    field("accepts"),
+                    field(contract::ACCEPTS),
                     Some(a.span()),
                     format!("`{}`: expected \"full\" or \"empty\"", a.get_ref()),
                 ));
@@ -398,7 +402,7 @@ impl Scenario {
                 ));
             }
             let (shape, mut size) = model(it.model.get_ref()).ok_or_else(|| {
-                invalid(field("model"), Some(it.model.span()), format!("unknown model `{}` (known: KLT3147, KLT4147, KLT6147, rotor-cap-box, cylinder, block)", it.model.get_ref()))
+                invalid(field(contract::MODEL), Some(it.model.span()), format!("unknown model `{}` (known: KLT3147, KLT4147, KLT6147, rotor-cap-box, cylinder, block)", it.model.get_ref()))
             })?;
             if let Some(s) = it.size {
                 if !s.iter().all(|v| v.is_finite() && *v > 2.0 * BOX_WALL) {
@@ -543,33 +547,38 @@ impl Scenario {
             let mut e = Entity::new(&f.id, &f.kind)
                 .at(f.surface())
                 .sized(f.size.x, f.size.y, f.clear)
-                .with("approach-x", a.translation.x)
-                .with("approach-y", a.translation.y)
-                .with("approach-yaw", skillhost_robot::math::yaw(&a));
+                .with(contract::APPROACH_X, a.translation.x)
+                .with(contract::APPROACH_Y, a.translation.y)
+                .with(contract::APPROACH_YAW, skillhost_robot::math::yaw(&a));
             if let Some(acc) = &f.accepts {
-                e = e.with("accepts", acc.as_str());
+                e = e.with(contract::ACCEPTS, acc.as_str());
             }
             if let Some(m) = &f.marker {
                 // The marker sits at the middle of the surface's front edge.
                 e = e
-                    .with("code", m.as_str())
-                    .with("marker-x", 0.0)
-                    .with("marker-y", -f.size.y / 2.0)
-                    .with("marker-z", 0.0);
+                    .with(contract::CODE, m.as_str())
+                    .with(contract::MARKER_X, 0.0)
+                    .with(contract::MARKER_Y, -f.size.y / 2.0)
+                    .with(contract::MARKER_Z, 0.0);
             }
             if let Some(b) = &f.button {
                 e = e
-                    .with("button-x", b.top.x)
-                    .with("button-y", b.top.y)
-                    .with("button-z", b.top.z - f.size.z)
-                    .with("lamp-x", b.top.x)
-                    .with("lamp-y", b.top.y)
-                    .with("lamp-z", b.top.z - f.size.z + crate::robot::LAMP_HEIGHT)
-                    .with("activated", f.activated);
+                    .with(contract::BUTTON_X, b.top.x)
+                    .with(contract::BUTTON_Y, b.top.y)
+                    .with(contract::BUTTON_Z, b.top.z - f.size.z)
+                    .with(contract::LAMP_X, b.top.x)
+                    .with(contract::LAMP_Y, b.top.y)
+                    .with(
+                        contract::LAMP_Z,
+                        b.top.z - f.size.z + crate::robot::LAMP_HEIGHT,
+                    )
+                    .with(contract::ACTIVATED, f.activated);
             }
             if f.kind == "feeder" {
                 // A feeder takes a box's contents, not boxes.
-                e = e.with("full", f.full).with("capacity", 0_i64);
+                e = e
+                    .with(contract::FULL, f.full)
+                    .with(contract::CAPACITY, 0_i64);
             }
             insert(&mut wm, e);
         }
@@ -588,10 +597,10 @@ impl Scenario {
             let mut e = Entity::new(&it.id, &it.kind)
                 .at(pose)
                 .sized(it.size.x, it.size.y, it.size.z)
-                .with("full", it.full)
-                .with("model", it.model.as_str());
+                .with(contract::FULL, it.full)
+                .with(contract::MODEL, it.model.as_str());
             if let Some(c) = &it.code {
-                e = e.with("code", c.as_str());
+                e = e.with(contract::CODE, c.as_str());
             }
             if it.shape == ItemShape::Box {
                 e = e.with("wall", BOX_WALL);
@@ -613,9 +622,9 @@ impl Scenario {
                 Entity::new("RACK", "rack")
                     .at(pose)
                     .sized(rack.size[0], rack.size[1], rack.size[2])
-                    .with("capacity", rack.slots as i64),
+                    .with(contract::CAPACITY, rack.slots as i64),
             );
-            wm.relate(Relation::new("attached", "RACK", "robot"))
+            wm.relate(Relation::new(contract::ATTACHED, "RACK", "robot"))
                 .expect("both exist");
         }
         wm

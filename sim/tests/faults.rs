@@ -4,7 +4,7 @@
 mod support;
 use support::kanban;
 
-use skillhost_robot::{Base, GripState, Gripper, Perception, PrimitiveError, Robot};
+use skillhost_robot::{Base, GripState, Gripper, Perception, PrimitiveError, RobotHooks};
 use skillhost_sim::events::{Event, to_json_lines};
 use skillhost_sim::faults::{Faults, MovedStation};
 use skillhost_sim::{Profile, Scenario, SimRobot};

@@ -234,7 +234,7 @@ fn the_little_helper_stows_two_boxes_in_its_rack_and_they_ride_along() {
 
 #[test]
 fn disturbances_fire_on_time_and_after_a_skill() {
-    use skillhost_robot::Robot;
+    use skillhost_robot::RobotHooks;
     use skillhost_sim::disturbance::parse;
     let text = r#"
 [[disturbance]]
@@ -302,7 +302,7 @@ item = "BOX-1"
 
 #[test]
 fn a_restored_robot_carries_on_exactly_where_the_saved_one_was() {
-    use skillhost_robot::{Base, Perception};
+    use skillhost_robot::{Base, Perception, RobotHooks};
     let scenario = Scenario::shipped("logistics").unwrap();
     let profile = Arc::new(Profile::shipped("little-helper").unwrap());
     let mut saved = SimRobot::new(profile.clone(), &scenario, 9);

@@ -4,10 +4,11 @@
 //! (The HTTP route and the fleet agent are exercised against a real `serve` in the
 //! CLI's tests; here each path's entry point is called as those callers call it.)
 
+use parking_lot::Mutex;
 use skillhost_runtime::{Interface, Runtime, RuntimeConfig};
 use skillhost_service::{Activation, Check, Host, HostOptions, Install};
 use skillhost_tests::{plugin, plugin_bytes, sim_cell};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// A host on the PR2-like robot in the logistics cell, no skills, no state directory.
@@ -55,13 +56,13 @@ fn a_skills_import_policy_holds_on_every_path_into_the_host() {
     let reported = Arc::new(Mutex::new(Vec::<String>::new()));
     let sink = reported.clone();
     skillhost_service::watch(host.clone(), dir.clone(), move |line| {
-        sink.lock().unwrap().push(line.to_string())
+        sink.lock().push(line.to_string())
     });
     let start = Instant::now();
-    while reported.lock().unwrap().is_empty() && start.elapsed() < Duration::from_secs(60) {
+    while reported.lock().is_empty() && start.elapsed() < Duration::from_secs(60) {
         std::thread::sleep(Duration::from_millis(50));
     }
-    let lines = reported.lock().unwrap().clone();
+    let lines = reported.lock().clone();
     assert!(
         lines.len() == 1 && lines[0].starts_with("watch: rejected") && refused(&lines[0]),
         "{lines:?}"

@@ -40,9 +40,9 @@ fn args(mode: u32) -> [Argument; 2] {
 /// Runs `mode` on a fresh PR2-like cell with `ctx`'s cancel flag: (record, world
 /// before, world after). Afterwards a real skill must still run on the same cell.
 fn run_on(rt: &Runtime, ctx: &Context, mode: u32) -> (Execution, WorldModel, WorldModel) {
-    let before = ctx.world.read().unwrap().clone();
+    let before = ctx.world.read().clone();
     let run = rt.execute(&bounds(rt), ctx, &args(mode)).unwrap();
-    let after = ctx.world.read().unwrap().clone();
+    let after = ctx.world.read().clone();
     let drive = execute(ctx, "drive_to", &[Argument::entity("to", "SHELF-1")]);
     assert!(drive.outcome.succeeded(), "mode {mode}: {}", drive.outcome);
     (run, before, after)
@@ -112,7 +112,7 @@ fn cancel_stops_a_sleeping_and_a_spinning_guest_long_before_the_budget() {
             cancel.cancel();
             Instant::now()
         });
-        let before = ctx.world.read().unwrap().clone();
+        let before = ctx.world.read().clone();
         let r = rt.execute(&skill, &ctx, &args(mode)).unwrap();
         let stopped = Instant::now();
         let cancelled_at = canceller.join().unwrap();
@@ -133,7 +133,7 @@ fn cancel_stops_a_sleeping_and_a_spinning_guest_long_before_the_budget() {
             "mode {mode}: stopped {:?} after the cancel",
             stopped.duration_since(cancelled_at)
         );
-        assert_eq!(before, *ctx.world.read().unwrap());
+        assert_eq!(before, *ctx.world.read());
     }
 }
 

@@ -34,7 +34,7 @@ fn foreach_with_if_sorts_four_boxes_both_ways_on_the_pr2() {
     let (ctx, robot) = sim_cell(&test_file("scenarios/four-boxes.toml"), "pr2", 1);
     let report = run_task(&ctx, &test_task("sort-shelf"));
     assert!(report.succeeded, "{:?}", report.failure);
-    let r = robot.lock().unwrap();
+    let r = robot.lock();
     for (b, want) in [
         ("BOX-1", "SHELF-1"),
         ("BOX-2", "WORKSTATION"),
@@ -90,7 +90,7 @@ fn the_shipped_clear_workstation_task_runs_on_both_robots() {
         let report = run_task(&ctx, &shipped_task("clear-workstation"));
         assert!(report.succeeded, "{profile}: {:?}", report.failure);
         assert_eq!(report.steps.len(), 8, "{profile}");
-        let r = robot.lock().unwrap();
+        let r = robot.lock();
         for b in ["BOX-2", "BOX-3"] {
             assert_eq!(resting_on(&r, b), "SHELF-2", "{profile}: {b}");
         }
@@ -110,7 +110,7 @@ fn repeat_until_stops_when_its_condition_holds_and_fails_at_its_bound() {
         report.flow
     );
     {
-        let r = robot.lock().unwrap();
+        let r = robot.lock();
         assert_eq!(resting_on(&r, "BOX-2"), "SHELF-2");
         assert_eq!(resting_on(&r, "BOX-3"), "SHELF-2");
     }
@@ -129,7 +129,7 @@ fn repeat_until_stops_when_its_condition_holds_and_fails_at_its_bound() {
     assert!(f.starts_with("step 1 (`repeat-until`)"), "{f}");
     assert!(f.contains("after 1 pass"), "{f}");
     assert!(f.contains("(at BOX-3 WORKSTATION) is true"), "{f}");
-    let r = robot.lock().unwrap();
+    let r = robot.lock();
     assert_eq!(resting_on(&r, "BOX-2"), "SHELF-2");
     assert_eq!(resting_on(&r, "BOX-3"), "WORKSTATION");
 }
@@ -139,11 +139,11 @@ fn check(text: &str) -> String {
     let out = match Task::parse(text, Path::new("bad.toml")) {
         Err(e) => e.to_string(),
         Ok(t) => t
-            .check(library(), &*ctx.world.read().unwrap())
+            .check(library(), &*ctx.world.read())
             .map(|()| "accepted".to_string())
             .unwrap_or_else(|e: TaskError| e.to_string()),
     };
-    assert!(robot.lock().unwrap().events().len() <= 1, "nothing ran");
+    assert!(robot.lock().events().len() <= 1, "nothing ran");
     out
 }
 

@@ -33,7 +33,7 @@ fn the_walkthrough_skill_runs_in_the_test_cell() {
     );
     assert_eq!(run.committed.len(), 1);
     // Asking for a box the world model does not know fails its precondition, by name.
-    let mut world = ctx.world.write().unwrap();
+    let mut world = ctx.world.write();
     world
         .insert(skillhost_world::Entity::new("GHOST", "box"))
         .unwrap();

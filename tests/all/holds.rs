@@ -15,7 +15,6 @@ fn execute(ctx: &Context, name: &str, args: &[Argument]) -> Execution {
 fn held(ctx: &Context) -> Vec<String> {
     ctx.world
         .read()
-        .unwrap()
         .relations(Some(HOLDING), None, None)
         .into_iter()
         .map(|r| r.object)
@@ -32,7 +31,7 @@ fn a_box_taken_from_the_gripper_while_driving_ends_the_drive_at_that_call() {
         );
         let pick = execute(&ctx, "pick-up", &[Argument::entity("object", "BOX-2")]);
         assert!(pick.outcome.succeeded(), "{profile}: {}", pick.outcome);
-        let before = ctx.world.read().unwrap().get("robot").unwrap().pose;
+        let before = ctx.world.read().get("robot").unwrap().pose;
         let drive = execute(&ctx, "drive-to", &[Argument::entity("to", "FEEDER")]);
         match &drive.outcome {
             Outcome::HoldFailed {
@@ -64,7 +63,7 @@ fn a_box_taken_from_the_gripper_while_driving_ends_the_drive_at_that_call() {
         );
         // Truth: the box is gone. The drive's writes were not committed (the model still
         // has the robot where it was and holding the box, for the monitor to reconcile).
-        let r = robot.lock().unwrap();
+        let r = robot.lock();
         let w = r.world();
         assert!(
             !w.items[w.item_index("BOX-2").unwrap()].present,
@@ -75,7 +74,7 @@ fn a_box_taken_from_the_gripper_while_driving_ends_the_drive_at_that_call() {
             "{profile}: {:?}",
             drive.committed
         );
-        assert_eq!(ctx.world.read().unwrap().get("robot").unwrap().pose, before);
+        assert_eq!(ctx.world.read().get("robot").unwrap().pose, before);
         assert_eq!(held(&ctx), ["BOX-2"]);
     }
 }
@@ -90,7 +89,7 @@ fn a_hold_condition_already_broken_stops_the_skill_before_it_moves() {
     );
     let pick = execute(&ctx, "pick-up", &[Argument::entity("object", "BOX-2")]);
     assert!(pick.outcome.succeeded(), "{}", pick.outcome);
-    let at = robot.lock().unwrap().true_base();
+    let at = robot.lock().true_base();
     let drive = execute(&ctx, "drive-to", &[Argument::entity("to", "FEEDER")]);
     match &drive.outcome {
         Outcome::HoldFailed { after, .. } => assert_eq!(after, "the start of execution"),
@@ -101,11 +100,7 @@ fn a_hold_condition_already_broken_stops_the_skill_before_it_moves() {
         "{:?}",
         drive.calls
     );
-    assert_eq!(
-        robot.lock().unwrap().true_base(),
-        at,
-        "the robot did not move"
-    );
+    assert_eq!(robot.lock().true_base(), at, "the robot did not move");
 }
 
 #[test]
@@ -133,7 +128,7 @@ fn a_skill_that_lets_go_on_purpose_does_not_break_its_hold_condition() {
         names[open..].iter().any(|c| c.starts_with("arm.")),
         "an arm motion after the release was checked: {names:?}"
     );
-    let r = robot.lock().unwrap();
+    let r = robot.lock();
     let w = r.world();
     assert_eq!(
         w.resting_on(w.item_index("BOX-2").unwrap())

@@ -9,7 +9,7 @@ use skillhost_world::{View, WorldModel};
 /// Runs mode `mode` on a fresh PR2-like cell: (record, world before, world after).
 fn run(mode: u32) -> (Execution, WorldModel, WorldModel) {
     let (ctx, _) = sim_cell("logistics", "pr2", 1);
-    let before = ctx.world.read().unwrap().clone();
+    let before = ctx.world.read().clone();
     let run = execute(
         &ctx,
         "hostile_modes",
@@ -18,7 +18,7 @@ fn run(mode: u32) -> (Execution, WorldModel, WorldModel) {
             Argument::number("mode", mode as f64),
         ],
     );
-    let after = ctx.world.read().unwrap().clone();
+    let after = ctx.world.read().clone();
     // The host still serves: a real skill runs on the same cell afterwards.
     let drive = execute(&ctx, "drive_to", &[Argument::entity("to", "SHELF-1")]);
     assert!(drive.outcome.succeeded(), "mode {mode}: {}", drive.outcome);

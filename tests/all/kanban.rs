@@ -1,12 +1,13 @@
 //! The kanban box exchange (the published kanban scenario): the shipped task file, seven
 //! executions of the real skill components, the same binaries on both simulated robots.
 
+use parking_lot::Mutex;
 use skillhost_runtime::Context;
 use skillhost_sim::SimRobot;
 use skillhost_tasks::TaskReport;
 use skillhost_tests::{run_task, shipped_task, sim_cell};
 use skillhost_world::{Query, View};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 fn exchange(profile: &str, seed: u64) -> (Context, Arc<Mutex<SimRobot>>, TaskReport) {
     let (ctx, robot) = sim_cell("logistics", profile, seed);
@@ -15,7 +16,7 @@ fn exchange(profile: &str, seed: u64) -> (Context, Arc<Mutex<SimRobot>>, TaskRep
         report.succeeded,
         "{profile} seed {seed}: {:?}\n{}",
         report.failure,
-        skillhost_sim::events::to_json_lines(robot.lock().unwrap().events())
+        skillhost_sim::events::to_json_lines(robot.lock().events())
     );
     (ctx, robot, report)
 }
@@ -37,7 +38,6 @@ fn the_shipped_kanban_task_exchanges_the_boxes_on_both_robots() {
             let at = |loc: &str| -> Vec<String> {
                 ctx.world
                     .read()
-                    .unwrap()
                     .find(&Query::kind("box").at(loc))
                     .unwrap()
                     .into_iter()
@@ -52,7 +52,7 @@ fn the_shipped_kanban_task_exchanges_the_boxes_on_both_robots() {
             let mut ws = vec!["BOX-1".to_string(), left.to_string()];
             ws.sort();
             assert_eq!(at("WORKSTATION"), ws, "{profile}/{seed}: world model");
-            let r = robot.lock().unwrap();
+            let r = robot.lock();
             let truth = |id: &str| {
                 r.world()
                     .resting_on(r.world().item_index(id).unwrap())
@@ -76,7 +76,6 @@ fn the_shipped_kanban_task_exchanges_the_boxes_on_both_robots() {
             assert!(
                 ctx.world
                     .read()
-                    .unwrap()
                     .relations(Some("holding"), None, None)
                     .is_empty()
             );
@@ -91,7 +90,6 @@ fn the_robots_take_different_strategies_with_the_same_binary() {
     let guarded = |robot: &Arc<Mutex<SimRobot>>| {
         robot
             .lock()
-            .unwrap()
             .events()
             .iter()
             .filter(|e| matches!(e, skillhost_sim::events::Event::Guarded { .. }))

@@ -145,7 +145,7 @@ fn one_instance_runs_many_calls_and_sees_the_robot_change() {
     let mut instance = runtime().instantiate(&s, &ctx, &[]).unwrap();
     let report = instance.execute().unwrap().unwrap();
     assert_eq!(report.summary, "gripper width 0.000 m");
-    bot.lock().unwrap().open(0.125).unwrap();
+    bot.lock().open(0.125).unwrap();
     let report = instance.execute().unwrap().unwrap();
     assert_eq!(report.summary, "gripper width 0.125 m");
     assert_eq!(report.values, vec![("width".to_string(), 0.125.into())]);

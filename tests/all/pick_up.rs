@@ -18,13 +18,13 @@ fn picks_the_box_and_the_world_model_shows_it() {
     let run = execute(&ctx, "pick_up", &pick("BOX-1"));
     assert!(run.outcome.succeeded(), "{}\n{:#?}", run.outcome, run.calls);
     // The robot really holds it, lifted off the table.
-    let bot = bot.lock().unwrap();
+    let bot = bot.lock();
     assert_eq!(bot.held(), Some("BOX-1"));
     assert_eq!(bot.gripper_status().state, GripState::Holding);
     let truth = bot.body("BOX-1").unwrap().pose.translation.z;
     assert!(truth > TABLE_TOP + 0.075 + 0.09, "box at z = {truth}");
     // The world model says so too.
-    let world = ctx.world.read().unwrap();
+    let world = ctx.world.read();
     assert!(world.holds(&Relation::new("holding", "robot", "BOX-1")));
     let modelled = world.get("BOX-1").unwrap().pose.translation.z;
     assert!(
@@ -48,7 +48,7 @@ fn without_guarded_motion_it_approaches_with_a_plain_move() {
     let run = execute(&ctx, "pick_up", &pick("BOX-1"));
     assert!(run.outcome.succeeded(), "{}", run.outcome);
     assert!(!run.calls.iter().any(|c| c.call == "arm.move-guarded"));
-    assert_eq!(bot.lock().unwrap().held(), Some("BOX-1"));
+    assert_eq!(bot.lock().held(), Some("BOX-1"));
 }
 
 #[test]
@@ -76,7 +76,7 @@ fn every_failed_precondition_is_listed_and_nothing_moves() {
         .relate(Relation::new("holding", "robot", "BOX-1"))
         .unwrap();
     let (ctx, bot) = context_with(world, bot);
-    let before = ctx.world.read().unwrap().clone();
+    let before = ctx.world.read().clone();
     let run = execute(&ctx, "pick_up", &pick("FAR"));
     let Outcome::PreconditionsFailed { failures } = &run.outcome else {
         panic!("expected preconditions to fail, got {}", run.outcome);
@@ -93,18 +93,18 @@ fn every_failed_precondition_is_listed_and_nothing_moves() {
         "no primitive may run: {:?}",
         run.calls
     );
-    assert_eq!(*ctx.world.read().unwrap(), before);
-    assert_eq!(bot.lock().unwrap().held(), None);
+    assert_eq!(*ctx.world.read(), before);
+    assert_eq!(bot.lock().held(), None);
 }
 
 #[test]
 fn an_object_that_is_not_there_fails_the_redetect_step_and_is_forgotten() {
     let (ctx, bot) = test_context();
-    bot.lock().unwrap().teleport(
+    bot.lock().teleport(
         "BOX-1",
         skillhost_robot::Isometry::translation(0.6, 0.35, TABLE_TOP + 0.075),
     );
-    let mut expected = ctx.world.read().unwrap().clone();
+    let mut expected = ctx.world.read().clone();
     let run = execute(&ctx, "pick_up", &pick("BOX-1"));
     match &run.outcome {
         Outcome::StepFailed { failure } => {
@@ -127,7 +127,7 @@ fn an_object_that_is_not_there_fails_the_redetect_step_and_is_forgotten() {
     )
     .unwrap();
     expected.commit(&tx).unwrap();
-    let now = ctx.world.read().unwrap();
+    let now = ctx.world.read();
     assert_eq!(
         skillhost_world::View::entities(&*now).len(),
         skillhost_world::View::entities(&expected).len()

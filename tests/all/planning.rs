@@ -18,7 +18,7 @@ fn domain() -> Domain {
 }
 
 fn problem(ctx: &Context) -> Problem {
-    Problem::from_world(&*ctx.world.read().unwrap()).unwrap()
+    Problem::from_world(&*ctx.world.read()).unwrap()
 }
 
 fn solve(ctx: &Context, goal: &str) -> Plan {
@@ -139,7 +139,7 @@ fn the_feeder_goal_is_planned_executed_and_holds_on_both_robots() {
             "{profile}: the goal holds in the world model"
         );
         assert_eq!(
-            robot.lock().unwrap().fixture_full("FEEDER"),
+            robot.lock().fixture_full("FEEDER"),
             Some(true),
             "{profile}: truth"
         );
@@ -166,7 +166,7 @@ fn the_sorting_goal_uses_the_rack_where_there_is_one() {
     );
     execute(&ctx, &pr2);
     assert!(goal_holds(&ctx, SORTED));
-    let r = robot.lock().unwrap();
+    let r = robot.lock();
     for (b, shelf) in [
         ("BOX-1", "SHELF-1"),
         ("BOX-2", "SHELF-2"),
@@ -256,7 +256,7 @@ fn disturbed(
     disturbances: &str,
 ) -> (
     Context,
-    std::sync::Arc<std::sync::Mutex<skillhost_sim::SimRobot>>,
+    std::sync::Arc<parking_lot::Mutex<skillhost_sim::SimRobot>>,
 ) {
     skillhost_tests::disturbed_cell("logistics", profile, disturbances)
 }
@@ -298,7 +298,7 @@ fn the_monitor_replans_when_the_box_is_taken_from_the_gripper_while_driving() {
             "{profile}"
         );
         assert_eq!(
-            robot.lock().unwrap().fixture_full("FEEDER"),
+            robot.lock().fixture_full("FEEDER"),
             Some(true),
             "{profile}: truth"
         );
@@ -314,10 +314,7 @@ fn the_monitor_forgets_a_box_that_is_not_really_there_and_takes_another() {
     let r = reach(&ctx, FEEDER);
     assert!(r.succeeded, "{:#?}", r.decisions);
     assert!(r.replans >= 1);
-    assert!(
-        ctx.world.read().unwrap().get("BOX-2").is_none(),
-        "forgotten"
-    );
+    assert!(ctx.world.read().get("BOX-2").is_none(), "forgotten");
     let failed = r.decisions.iter().find_map(|d| match d {
         Decision::Step(s) if !s.succeeded() => Some(s.summary()),
         _ => None,
@@ -326,7 +323,7 @@ fn the_monitor_forgets_a_box_that_is_not_really_there_and_takes_another() {
         failed.unwrap().contains("not seen"),
         "the re-detection failed"
     );
-    assert_eq!(robot.lock().unwrap().fixture_full("FEEDER"), Some(true));
+    assert_eq!(robot.lock().fixture_full("FEEDER"), Some(true));
 }
 
 #[test]
@@ -397,10 +394,7 @@ fn a_box_taken_off_the_rack_is_forgotten_and_the_monitor_replans_with_another() 
         "{failed:?}"
     );
     assert_eq!(r.replans, 1);
-    assert!(
-        ctx.world.read().unwrap().get("BOX-2").is_none(),
-        "forgotten"
-    );
+    assert!(ctx.world.read().get("BOX-2").is_none(), "forgotten");
     // The replan takes another full box (BOX-4 from SHELF-1 is as cheap as BOX-3 from
     // the workstation); the feeder is full in truth.
     let Some(Decision::Planned { steps, .. }) = r
@@ -417,7 +411,7 @@ fn a_box_taken_off_the_rack_is_forgotten_and_the_monitor_replans_with_another() 
             .any(|s| s == "(pick-up BOX-3)" || s == "(pick-up BOX-4)"),
         "{steps:?}"
     );
-    assert_eq!(robot.lock().unwrap().fixture_full("FEEDER"), Some(true));
+    assert_eq!(robot.lock().fixture_full("FEEDER"), Some(true));
 }
 
 #[test]
@@ -489,7 +483,7 @@ fn a_box_elsewhere_than_the_model_says_is_caught_by_the_goal_check_found_and_mov
             "{profile}: {causes:?}"
         );
         // In truth: BOX-3 stands on the workstation, the feeder is full.
-        let robot = robot.lock().unwrap();
+        let robot = robot.lock();
         let i = robot.world().item_index("BOX-3").unwrap();
         assert_eq!(
             robot.world().resting_on(i).map(|f| f.id.as_str()),
@@ -576,9 +570,9 @@ fn a_goal_run_replans_when_a_hot_swap_changes_the_planning_domain() {
         ]
     );
     assert_eq!(r.replans, 1);
-    assert_eq!(robot.lock().unwrap().fixture_full("FEEDER"), Some(true));
+    assert_eq!(robot.lock().fixture_full("FEEDER"), Some(true));
     // The change is in the robot's event log too.
-    let log = skillhost_sim::events::to_json_lines(robot.lock().unwrap().events());
+    let log = skillhost_sim::events::to_json_lines(robot.lock().events());
     assert!(
         log.contains("the skills changed (versioned 1.0.0 → 2.0.0: preconditions): replanning")
     );
@@ -665,7 +659,7 @@ fn unliftable(
     items: &[&str],
 ) -> (
     Context,
-    std::sync::Arc<std::sync::Mutex<skillhost_sim::SimRobot>>,
+    std::sync::Arc<parking_lot::Mutex<skillhost_sim::SimRobot>>,
 ) {
     let faults = skillhost_sim::Faults {
         unliftable: items.iter().map(|s| s.to_string()).collect(),
@@ -709,7 +703,7 @@ fn a_call_that_fails_persistently_is_not_retried_and_another_binding_is_chosen()
             "{profile}: {calls:?}"
         );
         assert_eq!(
-            robot.lock().unwrap().fixture_full("FEEDER"),
+            robot.lock().fixture_full("FEEDER"),
             Some(true),
             "{profile}: truth"
         );
@@ -745,11 +739,7 @@ fn with_no_alternative_the_monitor_stops_after_at_most_two_tries_of_a_call_and_s
             "{reason}"
         );
     }
-    assert_eq!(
-        robot.lock().unwrap().fixture_full("FEEDER"),
-        Some(false),
-        "truth"
-    );
+    assert_eq!(robot.lock().fixture_full("FEEDER"), Some(false), "truth");
 }
 
 #[test]
@@ -808,7 +798,7 @@ fn the_sorting_goal_under_disturbances_is_reached_or_honestly_unverified() {
             .collect();
         assert_eq!(left.len(), 3, "{profile}, {what}: {:?}", r.unconfirmed);
         assert!(
-            truth_sorted(&robot.lock().unwrap(), &left),
+            truth_sorted(&robot.lock(), &left),
             "{profile}, {what}: the others are sorted in the truth"
         );
     };
@@ -836,7 +826,7 @@ fn the_sorting_goal_under_disturbances_is_reached_or_honestly_unverified() {
             "[[disturbance]]\nwhen = { at = 0.0 }\naction = \"move-item\"\nitem = \"BOX-3\"\nto = \"SHELF-1\"\n",
         );
         let r = reach(&ctx, sorted);
-        let truth = truth_sorted(&robot.lock().unwrap(), &all);
+        let truth = truth_sorted(&robot.lock(), &all);
         if profile == "pr2" {
             assert!(r.succeeded, "{profile}, (c): {:#?}", r.decisions);
         }

@@ -2,12 +2,13 @@
 //! rejected uploads that change nothing, unloading only what no execution uses, and hot
 //! swaps while many executions run.
 
+use parking_lot::Mutex;
 use skillhost_registry::{LoadOptions, Registry, RegistryError};
 use skillhost_runtime::{Argument, ImportPolicy, Interface, Outcome};
 use skillhost_tests::{plugin_bytes, runtime, sim_cell};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
 
 fn v(s: &str) -> semver::Version {
     semver::Version::parse(s).unwrap()
@@ -119,7 +120,8 @@ fn a_rejected_upload_leaves_the_active_version_serving() {
     let before = (r.list(), r.generation());
     let no_robot = ImportPolicy::allow(
         Interface::ALL
-            .into_iter()
+            .iter()
+            .copied()
             .filter(|i| *i != Interface::Robot),
     );
     let cases: Vec<(Vec<u8>, ImportPolicy, LoadOptions, &str)> = vec![
@@ -199,7 +201,7 @@ fn executions_never_mix_versions_while_versions_swap_under_load() {
         } else {
             r.rollback("versioned").unwrap()
         };
-        active_at.lock().unwrap().insert(s.generation, s.to.clone());
+        active_at.lock().insert(s.generation, s.to.clone());
         switches += 1;
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
@@ -208,7 +210,7 @@ fn executions_never_mix_versions_while_versions_swap_under_load() {
         .into_iter()
         .flat_map(|w| w.join().unwrap())
         .collect();
-    let active_at = active_at.lock().unwrap();
+    let active_at = active_at.lock();
     assert_eq!(switches, 40);
     let mut seen = BTreeMap::<String, usize>::new();
     for (pinned, generation, reported) in &runs {

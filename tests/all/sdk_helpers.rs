@@ -25,7 +25,7 @@ fn location_of_approach_pose_and_robot_at_agree_with_the_model_and_the_planner()
     let here = where_is("BOX-3");
     assert_eq!(value(&here, "at"), &Value::Text("WORKSTATION".into()));
     assert_eq!(value(&here, "robot-at"), &Value::Bool(true));
-    let world = ctx.world.read().unwrap();
+    let world = ctx.world.read();
     let ws = skillhost_world::View::get(&*world, "WORKSTATION")
         .unwrap()
         .clone();

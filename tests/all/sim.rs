@@ -1,10 +1,11 @@
 //! Real components on the simulated robots: one binary, both profiles.
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_runtime::{Argument, Context, Outcome};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use skillhost_tests::execute;
 use skillhost_world::View;
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 
 fn sim(profile: &str) -> (Context, Arc<Mutex<SimRobot>>) {
     let scenario = Scenario::shipped("logistics").unwrap();
@@ -26,19 +27,16 @@ fn the_same_component_senses_on_the_qr_robot_and_reports_why_not_on_the_tabletop
     let args = [Argument::entity("object", "BOX-2")];
     // The Little-Helper-like robot reads the box's QR code and updates the model.
     let (ctx, robot) = sim("little-helper");
-    let before = ctx.world.read().unwrap().get("BOX-2").unwrap().pose;
+    let before = ctx.world.read().get("BOX-2").unwrap().pose;
     let run = execute(&ctx, "find_box", &args);
     assert!(run.outcome.succeeded(), "{}", run.outcome);
-    let after = ctx.world.read().unwrap().get("BOX-2").unwrap().pose;
+    let after = ctx.world.read().get("BOX-2").unwrap().pose;
     let moved = (after.translation.vector - before.translation.vector).norm();
     assert!(
         moved > 0.0 && moved < 0.01,
         "a noisy measurement of a box that did not move: {moved} m"
     );
-    assert_eq!(
-        run.sim_time,
-        robot.lock().unwrap().profile().sensor.duration
-    );
+    assert_eq!(run.sim_time, robot.lock().profile().sensor.duration);
     // The PR2-like tabletop detector sees two KLT3147s but no ids: the same skill
     // says exactly that instead of guessing.
     let (ctx, _) = sim("pr2");
@@ -64,11 +62,11 @@ fn pick_up_takes_a_wide_box_by_its_rim_and_refuses_a_wide_solid_object() {
             "{profile}: {:?}",
             run.logs
         );
-        assert_eq!(robot.lock().unwrap().held(), Some("BOX-2"));
+        assert_eq!(robot.lock().held(), Some("BOX-2"));
         // The same size without walls to hold: refused, naming both widths.
         let (ctx, robot) = sim(profile);
         {
-            let mut world = ctx.world.write().unwrap();
+            let mut world = ctx.world.write();
             let mut tx = skillhost_world::ChangeSet::new();
             tx.record(
                 &world,
@@ -99,7 +97,7 @@ fn pick_up_takes_a_wide_box_by_its_rim_and_refuses_a_wide_solid_object() {
             failures[0].reason
         );
         assert!(
-            robot.lock().unwrap().events().len() == 1,
+            robot.lock().events().len() == 1,
             "{profile}: nothing may move"
         );
     }

@@ -1,12 +1,13 @@
 //! What the station and machine skills do to the simulated world, checked against the
 //! simulator's ground truth.
 
+use parking_lot::Mutex;
 use skillhost_robot::Base;
 use skillhost_runtime::{Argument, Context};
 use skillhost_sim::SimRobot;
 use skillhost_tests::{disturbed_cell, execute, sim_cell};
 use skillhost_world::View;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 const MOVED: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -17,10 +18,10 @@ const MOVED: &str = concat!(
 /// is from the true station seen from where the robot truly is, in the station's frame:
 /// along its front edge, across it [m], yaw [rad].
 fn station_error(ctx: &Context, robot: &Arc<Mutex<SimRobot>>) -> (f64, f64, f64) {
-    let r = robot.lock().unwrap();
+    let r = robot.lock();
     let believed = r.base_pose();
     let truth = r.world().fixture("PRESS-TABLE").unwrap().surface();
-    let modelled = ctx.world.read().unwrap().get("PRESS-TABLE").unwrap().pose;
+    let modelled = ctx.world.read().get("PRESS-TABLE").unwrap().pose;
     let a = believed.inverse() * modelled;
     let b = r.true_base().inverse() * truth;
     let d = a.inverse_transform_vector(&(b.translation.vector - a.translation.vector));
@@ -67,7 +68,7 @@ fn calibration_puts_a_moved_station_where_the_robot_really_finds_it() {
                     "{profile}/{seed}: along unchanged"
                 ),
             }
-            let world = ctx.world.read().unwrap();
+            let world = ctx.world.read();
             let t = world.get("PRESS-TABLE").unwrap();
             assert_eq!(t.attribute("calibrated"), Some(&true.into()));
             // The approach pose moved with the station.
@@ -96,10 +97,7 @@ fn the_press_runs_after_its_button_is_pressed_on_both_robots() {
         let (ctx, robot) = sim_cell("rotor-caps", profile, 2);
         let go = execute(&ctx, "drive_to", &[Argument::entity("to", "PRESS-TABLE")]);
         assert!(go.outcome.succeeded(), "{}", go.outcome);
-        assert_eq!(
-            robot.lock().unwrap().fixture_activated("PRESS"),
-            Some(false)
-        );
+        assert_eq!(robot.lock().fixture_activated("PRESS"), Some(false));
         let run = execute(
             &ctx,
             "press_button",
@@ -107,7 +105,7 @@ fn the_press_runs_after_its_button_is_pressed_on_both_robots() {
         );
         assert!(run.outcome.succeeded(), "{profile}: {}", run.outcome);
         assert_eq!(
-            robot.lock().unwrap().fixture_activated("PRESS"),
+            robot.lock().fixture_activated("PRESS"),
             Some(true),
             "{profile}"
         );
@@ -128,20 +126,16 @@ fn pick_from_finds_and_records_what_the_world_model_did_not_know() {
     );
     for (profile, id) in [("little-helper", "BLOCK-7"), ("pr2", "block-1")] {
         let (ctx, robot) = sim_cell(scenario, profile, 1);
-        assert!(ctx.world.read().unwrap().get(id).is_none());
+        assert!(ctx.world.read().get(id).is_none());
         let run = execute(&ctx, "pick_from", &[Argument::entity("from", "TABLE")]);
         assert!(run.outcome.succeeded(), "{profile}: {}", run.outcome);
-        let world = ctx.world.read().unwrap();
+        let world = ctx.world.read();
         let e = world
             .get(id)
             .unwrap_or_else(|| panic!("{profile}: no {id}"));
         assert_eq!(e.kind, "part");
         assert!(!world.relations(Some("holding"), None, Some(id)).is_empty());
-        assert_eq!(
-            robot.lock().unwrap().held(),
-            Some("BLOCK-7"),
-            "{profile}: truth"
-        );
+        assert_eq!(robot.lock().held(), Some("BLOCK-7"), "{profile}: truth");
     }
 }
 
@@ -166,10 +160,10 @@ fn a_place_stopped_by_a_collision_leaves_the_held_box_where_the_gripper_is_in_th
         "{}",
         r.outcome
     );
-    let r = robot.lock().unwrap();
+    let r = robot.lock();
     assert_eq!(r.held(), Some("BOX-3"));
     let truth = r.world().item("BOX-3").unwrap().pose.translation.vector;
-    let w = ctx.world.read().unwrap();
+    let w = ctx.world.read();
     let model = w.get("BOX-3").unwrap().pose.translation.vector;
     // Within the robot's localisation error, not where the arm lifted it.
     assert!(

@@ -34,7 +34,7 @@ fn rotor_caps_runs_on_both_robots_with_their_own_task_files() {
             let (ctx, robot) = sim_cell("rotor-caps", profile, seed);
             let report = run_task(&ctx, &shipped_task(task));
             assert!(report.succeeded, "{profile}/{seed}: {:?}", report.failure);
-            let r = robot.lock().unwrap();
+            let r = robot.lock();
             let (on, x, y) = caps_on_press_table(&r);
             assert_eq!(on, "PRESS-TABLE", "{profile}/{seed}");
             let off = ((x - 1.40).powi(2) + (y - 0.25).powi(2)).sqrt();
@@ -51,7 +51,6 @@ fn rotor_caps_runs_on_both_robots_with_their_own_task_files() {
             assert_eq!(
                 ctx.world
                     .read()
-                    .unwrap()
                     .get("PRESS")
                     .unwrap()
                     .attribute("activated"),
@@ -65,14 +64,12 @@ fn rotor_caps_runs_on_both_robots_with_their_own_task_files() {
 fn a_task_for_the_platform_is_refused_on_a_robot_without_one_before_anything_runs() {
     let (ctx, robot) = sim_cell("rotor-caps", "pr2", 1);
     let task = shipped_task("rotor-caps-little-helper");
-    let err = task
-        .check(library(), &*ctx.world.read().unwrap())
-        .unwrap_err();
+    let err = task.check(library(), &*ctx.world.read()).unwrap_err();
     let msg = err.to_string();
     assert!(msg.contains("rotor-caps-little-helper.toml:"), "{msg}");
     assert!(msg.contains("step 3 (`place-on`)"), "{msg}");
     assert!(msg.contains("no entity `RACK`"), "{msg}");
-    assert!(robot.lock().unwrap().events().len() <= 1, "nothing ran");
+    assert!(robot.lock().events().len() <= 1, "nothing ran");
 }
 
 fn parse(text: &str) -> Result<Task, TaskError> {
@@ -84,7 +81,7 @@ fn check(text: &str) -> String {
     match parse(text) {
         Err(e) => e.to_string(),
         Ok(t) => t
-            .check(library(), &*ctx.world.read().unwrap())
+            .check(library(), &*ctx.world.read())
             .map(|()| "accepted".to_string())
             .unwrap_or_else(|e| e.to_string()),
     }
@@ -184,7 +181,7 @@ fn the_first_failing_step_ends_the_task_and_names_the_reason() {
          [[step]]\nskill = \"drive-to\"\nto = \"SHELF-2\"",
     )
     .unwrap();
-    let before = robot.lock().unwrap().true_base();
+    let before = robot.lock().true_base();
     let report = run_task(&ctx, &task);
     assert!(!report.succeeded);
     assert_eq!(report.steps.len(), 1, "step 2 never ran");
@@ -193,11 +190,7 @@ fn the_first_failing_step_ends_the_task_and_names_the_reason() {
         f.contains("step 1 (`place-at`)") && f.contains("object in gripper"),
         "{f}"
     );
-    assert_eq!(
-        robot.lock().unwrap().true_base(),
-        before,
-        "the robot did not move"
-    );
+    assert_eq!(robot.lock().true_base(), before, "the robot did not move");
 }
 
 #[test]
@@ -219,7 +212,7 @@ fn an_open_parameter_is_bound_to_what_lets_the_rest_of_the_task_go_through() {
         "{why}"
     );
     assert!(why.contains("2 of the next 2 step(s) replay"), "{why}");
-    let r = robot.lock().unwrap();
+    let r = robot.lock();
     let on = r
         .world()
         .resting_on(r.world().item_index("BOX-3").unwrap())

@@ -4,12 +4,12 @@
 //! and back), the task saved with an abort, then run on the robot.
 
 use skillhost_robot::Base;
+use skillhost_sim::SimRig;
 use skillhost_sim::instructor::{Instructor, parse_script};
-use skillhost_tasks::{fill_open, open_parameters};
+use skillhost_tasks::{Task, fill_open, open_parameters};
 use skillhost_teach::fsm::{Outcome, State};
 use skillhost_teach::pointing::in_model;
-use skillhost_teach::simulated::SimTeaching;
-use skillhost_teach::{Candidate, Slot};
+use skillhost_teach::{Candidate, Driver, Slot};
 use skillhost_tests::{library, run_task, shipped_task, sim_cell};
 use skillhost_world::{Change, ChangeSet};
 
@@ -24,7 +24,7 @@ fn kanban_script() -> String {
 
 #[test]
 fn the_kanban_task_is_taught_by_gestures_and_then_runs_on_the_little_helper() {
-    let mut task = shipped_task("kanban-teach");
+    let task = shipped_task("kanban-teach");
     let open = open_parameters(&task.steps, library());
     let kinds: Vec<(&str, &str)> = open
         .iter()
@@ -44,9 +44,8 @@ fn the_kanban_task_is_taught_by_gestures_and_then_runs_on_the_little_helper() {
     );
     let slots: Vec<Slot> = open
         .iter()
-        .enumerate()
-        .map(|(k, o)| Slot {
-            step: k,
+        .map(|o| Slot {
+            step: o.step.clone(),
             skill: o.skill.clone(),
             parameter: o.parameter.clone(),
             kind: o.kind.clone(),
@@ -56,16 +55,15 @@ fn the_kanban_task_is_taught_by_gestures_and_then_runs_on_the_little_helper() {
     let (ctx, robot) = sim_cell("logistics", "little-helper", seed);
     // The robot where the scenario starts it, facing the workstation: it backs away
     // to turn to the instructor.
-    let mut r = robot.lock().unwrap();
-    let steps = parse_script(&kanban_script(), r.world()).unwrap();
+    let steps = parse_script(&kanban_script(), robot.lock().world()).unwrap();
     let person = Instructor::new(1, INSTRUCTOR_AT, 0.0, steps);
-    let mut teaching = SimTeaching::new(person, slots, seed);
+    let mut rig = SimRig::new(robot.clone(), person, seed);
+    let mut teaching = Driver::new(slots);
     // What the robot may take a pointing to mean: its world model's entities of the
     // parameter's kind, where the model has them.
     let model = ctx.world.clone();
-    let candidates =
-        move |slot: &Slot| -> Vec<Candidate> { in_model(&*model.read().unwrap(), &slot.kind) };
-    let log = teaching.run(&mut r, &candidates, 600.0).unwrap();
+    let candidates = move |slot: &Slot| -> Vec<Candidate> { in_model(&*model.read(), &slot.kind) };
+    let log = teaching.run(&mut rig, &candidates, 600.0).unwrap();
     let outcomes: Vec<&Outcome> = log.iter().flat_map(|s| &s.outcomes).collect();
     let session = &teaching.session;
     assert_eq!(session.teaching().state(), State::Saved, "{outcomes:#?}");
@@ -104,10 +102,9 @@ fn the_kanban_task_is_taught_by_gestures_and_then_runs_on_the_little_helper() {
     );
     let taught_in = teaching.t;
     // The robot's model learns where following took it.
-    let pose = r.base_pose();
-    drop(r);
+    let pose = robot.lock().base_pose();
     {
-        let mut w = ctx.world.write().unwrap();
+        let mut w = ctx.world.write();
         let mut tx = ChangeSet::new();
         tx.record(
             &w,
@@ -119,12 +116,18 @@ fn the_kanban_task_is_taught_by_gestures_and_then_runs_on_the_little_helper() {
         .unwrap();
         w.commit(&tx).unwrap();
     }
-    assert_eq!(fill_open(&mut task.steps, &mut values.into_iter()), 7);
+    // The taught values go into the file's text, as the service saves it; the filled
+    // file leaves nothing open.
+    let text = std::fs::read_to_string(&task.path).unwrap();
+    let taught: Vec<Option<String>> = values.into_iter().map(Some).collect();
+    let filled = fill_open(&text, &open, &taught);
+    let task = Task::parse(&filled, &task.path).unwrap();
+    assert!(open_parameters(&task.steps, library()).is_empty());
     let report = run_task(&ctx, &task);
     assert!(report.succeeded, "{:?}", report.failure);
     assert_eq!(report.steps.len(), 7);
     // In the simulator's truth BOX-1 stands on the workstation now.
-    let r = robot.lock().unwrap();
+    let r = robot.lock();
     let w = r.world();
     let on = w
         .resting_on(w.item_index("BOX-1").unwrap())

@@ -7,7 +7,7 @@ use skillhost_world::{Change, View};
 #[test]
 fn a_change_made_before_a_trap_is_not_committed() {
     let (ctx, _) = test_context();
-    let before = ctx.world.read().unwrap().get("BOX-1").unwrap().clone();
+    let before = ctx.world.read().get("BOX-1").unwrap().clone();
     let run = execute(
         &ctx,
         "hostile_panic",
@@ -18,7 +18,7 @@ fn a_change_made_before_a_trap_is_not_committed() {
         "{}",
         run.outcome
     );
-    let world = ctx.world.read().unwrap();
+    let world = ctx.world.read();
     let after = world.get("BOX-1").unwrap();
     // check-preconditions returned, so its write committed ...
     assert_eq!(after.attribute("checked"), Some(&true.into()));

@@ -1,10 +1,11 @@
 //! `unload-in` empties a full box into the feeder on both simulated robots.
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_runtime::{Argument, Context, Outcome};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use skillhost_tests::{runtime, skill};
 use skillhost_world::View;
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 
 #[test]
 fn a_full_box_is_emptied_into_the_feeder_on_both_robots() {
@@ -35,9 +36,9 @@ fn a_full_box_is_emptied_into_the_feeder_on_both_robots() {
             r.outcome.succeeded(),
             "{profile}: {}\n{}",
             r.outcome,
-            skillhost_sim::events::to_json_lines(robot.lock().unwrap().events())
+            skillhost_sim::events::to_json_lines(robot.lock().events())
         );
-        let w = ctx.world.read().unwrap();
+        let w = ctx.world.read();
         assert_eq!(
             w.get("BOX-3").unwrap().attribute("full"),
             Some(&false.into()),
@@ -49,7 +50,7 @@ fn a_full_box_is_emptied_into_the_feeder_on_both_robots() {
             "{profile}"
         );
         drop(w);
-        let sim = robot.lock().unwrap();
+        let sim = robot.lock();
         assert_eq!(
             sim.fixture_full("FEEDER"),
             Some(true),

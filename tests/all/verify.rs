@@ -2,11 +2,12 @@
 //! seen by a look that covered it, an item is forgotten only when its place was in
 //! view, and what cannot be confirmed ends the run unverified, with the facts listed.
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_runtime::Context;
 use skillhost_tasks::{Decision, GoalReport};
 use skillhost_tests::{reach, sim_cell};
 use skillhost_world::View;
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 
 fn cabinet(profile: &str) -> Context {
     // A closed cabinet (walled in front, behind and above) with BOX-1 inside.
@@ -70,7 +71,7 @@ fn a_box_no_viewpoint_can_see_ends_the_run_unverified_and_stays_in_the_model() {
             .count();
         assert!(looks >= 3, "{profile}: {:#?}", r.decisions);
         // Not seen is not gone: the model keeps the box where it had it.
-        let world = ctx.world.read().unwrap();
+        let world = ctx.world.read();
         assert!(world.get("BOX-1").is_some(), "{profile}: forgotten");
         assert!(
             !corrections(&r).iter().any(|c| c.contains("removed")),
@@ -113,7 +114,7 @@ fn a_quantified_goal_is_reached_only_after_every_box_was_seen_where_the_model_ha
         assert!(drives.iter().any(|d| d.contains(shelf)), "{drives:?}");
     }
     assert!(corrections(&r).is_empty(), "{:?}", corrections(&r));
-    let robot = robot.lock().unwrap();
+    let robot = robot.lock();
     for id in ["BOX-1", "BOX-2", "BOX-3", "BOX-4"] {
         assert!(robot.world().item(id).is_some_and(|i| i.present), "{id}");
     }
@@ -177,7 +178,7 @@ fn the_little_helper_sorts_the_boxes_via_its_rack_verified_in_the_simulators_tru
             matches!(d, Decision::Step(s) if s.skill == "place-at" && s.arguments_text().contains("RACK"))
         });
         assert!(racked, "seed {seed}: the rack is used");
-        let robot = robot.lock().unwrap();
+        let robot = robot.lock();
         let w = robot.world();
         assert!(robot.held().is_none(), "seed {seed}");
         assert_eq!(
@@ -205,7 +206,7 @@ fn the_little_helper_fills_the_feeder_with_the_published_goal_verified_in_the_si
         let (ctx, robot) = sim_cell("logistics", "little-helper", seed);
         let r = reach(&ctx, GOAL);
         assert!(r.succeeded, "seed {seed}: {:#?}", r.decisions);
-        let robot = robot.lock().unwrap();
+        let robot = robot.lock();
         assert_eq!(
             robot.fixture_full("FEEDER"),
             Some(true),
@@ -254,10 +255,7 @@ fn a_sensing_skill_forgets_only_what_it_saw_to_be_gone_on_both_robots() {
             (0, 1, 0),
             "{profile}: {v:?}"
         );
-        assert!(
-            ctx.world.read().unwrap().get("BOX-1").is_some(),
-            "{profile}"
-        );
+        assert!(ctx.world.read().get("BOX-1").is_some(), "{profile}");
         // In front of it: seen.
         drive(&ctx);
         let v = values(&count(&ctx));
@@ -271,9 +269,6 @@ fn a_sensing_skill_forgets_only_what_it_saw_to_be_gone_on_both_robots() {
         drive(&ctx);
         let v = values(&count(&ctx));
         assert_eq!((v["seen"], v["gone"]), (0, 1), "{profile}: {v:?}");
-        assert!(
-            ctx.world.read().unwrap().get("BOX-1").is_none(),
-            "{profile}"
-        );
+        assert!(ctx.world.read().get("BOX-1").is_none(), "{profile}");
     }
 }

@@ -7,6 +7,7 @@
 
 #![deny(missing_docs)]
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_robot::testbot::TestBot;
 use skillhost_runtime::{
     Argument, Context, Execution, ImportPolicy, Runtime, RuntimeConfig, Skill,
@@ -16,7 +17,7 @@ use skillhost_tasks::{GoalReport, Library, MonitorOptions, Task, TaskReport, run
 use skillhost_world::WorldModel;
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex, OnceLock, RwLock};
+use std::sync::{Arc, OnceLock};
 
 pub use skillhost_runtime::testcell::{TABLE_TOP, test_cell};
 
@@ -54,10 +55,7 @@ pub fn runtime() -> &'static Runtime {
 /// `name` loaded with the default policy, compiled once per test binary.
 pub fn skill(name: &str) -> Arc<Skill> {
     static CACHE: OnceLock<Mutex<HashMap<String, Arc<Skill>>>> = OnceLock::new();
-    let mut cache = CACHE
-        .get_or_init(Default::default)
-        .lock()
-        .unwrap_or_else(|p| p.into_inner());
+    let mut cache = CACHE.get_or_init(Default::default).lock();
     cache
         .entry(name.into())
         .or_insert_with(|| {
@@ -181,7 +179,7 @@ pub fn shipped_task(name: &str) -> Task {
 /// Checks `task` against the library and `ctx`'s world model, then runs it.
 pub fn run_task(ctx: &Context, task: &Task) -> TaskReport {
     {
-        let world = ctx.world.read().unwrap();
+        let world = ctx.world.read();
         task.check(library(), &*world)
             .unwrap_or_else(|e| panic!("{e}"));
     }

@@ -9,11 +9,12 @@
 //! 3. A Python skill next to a Rust one doing the same work (survey-at, count-at):
 //!    component size, compile time, cached load, one execution, per import call.
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_runtime::{Argument, CompileCache, Context, ImportPolicy, Runtime, RuntimeConfig};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 use std::time::Instant;
 
 fn root() -> PathBuf {

@@ -13,13 +13,14 @@ mod nats;
 use fleet_cli::{fleet, live_hosts};
 use skillhost_tests::plugin;
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_fleet::FleetOptions;
 use skillhost_fleet::agent::{AgentOptions, spawn};
 use skillhost_runtime::{CompileCache, Context, ImportPolicy, Runtime, RuntimeConfig};
 use skillhost_service::{Host, HostOptions};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use std::path::Path;
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn cell(profile: &Arc<Profile>, scenario: &Scenario, seed: u64) -> Context {
@@ -146,10 +147,9 @@ fn run(n: usize, rt: &Arc<Runtime>, cache: &CompileCache, gate: Option<&Path>) {
         let active = hosts
             .iter()
             .filter(|h| {
-                h.registry
-                    .list()
-                    .iter()
-                    .any(|s| s.active.as_deref() == Some(v))
+                h.active_versions()
+                    .values()
+                    .any(|a| a.as_deref() == Some(v))
             })
             .count();
         assert_eq!(active, n, "{out}");

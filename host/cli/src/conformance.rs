@@ -176,8 +176,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .max(1);
     let next = AtomicUsize::new(0);
     let mut results: Vec<Option<CaseResult>> = vec![None; jobs.len()];
-    let slots: Vec<std::sync::Mutex<&mut Option<CaseResult>>> =
-        results.iter_mut().map(std::sync::Mutex::new).collect();
+    let slots: Vec<parking_lot::Mutex<&mut Option<CaseResult>>> =
+        results.iter_mut().map(parking_lot::Mutex::new).collect();
     std::thread::scope(|scope| {
         for _ in 0..threads.min(jobs.len()) {
             scope.spawn(|| {
@@ -189,7 +189,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                     let r = run_case(&rt, &library, suite, case, robot);
                     bar.set_message(format!("{} · {} · {}", r.skill, r.robot, r.case));
                     bar.inc(1);
-                    **slots[i].lock().unwrap_or_else(|p| p.into_inner()) = Some(r);
+                    **slots[i].lock() = Some(r);
                 }
             });
         }

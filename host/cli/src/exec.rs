@@ -1,10 +1,11 @@
 //! `skillhost exec`: one execution in the built-in test cell.
 
 use anyhow::{Context as _, bail};
+use parking_lot::{Mutex, RwLock};
 use skillhost_runtime::{Argument, Context, Outcome, Runtime, RuntimeConfig, testcell};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 
 /// Arguments of `skillhost exec`.
 #[derive(clap::Args)]

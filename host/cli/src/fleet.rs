@@ -154,7 +154,8 @@ pub enum GoalCommand {
 #[derive(clap::Args)]
 pub struct RolloutArgs {
     /// The skill and version, e.g. `pick-up@0.3.0` (published with `fleet publish`).
-    target: String,
+    #[arg(value_name = "SKILL@VERSION", value_parser = skill_at_version)]
+    target: (String, semver::Version),
     /// Which hosts: `all`, `profile=little-helper`, `labels.site=hall-2`, `id=ID`, or
     /// several joined by commas.
     #[arg(long, default_value = "all")]
@@ -180,7 +181,7 @@ pub struct RolloutArgs {
     runs_timeout: u64,
     /// A host lost during its wave: `continue` (reported; it converges when it
     /// returns) or `stop` (the wave fails and is rolled back).
-    #[arg(long, value_name = "POLICY", default_value = "continue", value_parser = on_lost)]
+    #[arg(long, default_value = "continue", value_parser = on_lost())]
     on_lost: OnLost,
 }
 
@@ -196,12 +197,24 @@ fn percent(s: &str) -> Result<u32, String> {
     Ok(n)
 }
 
-fn on_lost(s: &str) -> Result<OnLost, String> {
-    match s {
-        "continue" => Ok(OnLost::Continue),
-        "stop" => Ok(OnLost::Stop),
-        _ => Err(format!("`{s}`: continue or stop")),
-    }
+/// `continue` or `stop` (listed in `--help` and in the error for anything else).
+fn on_lost() -> impl clap::builder::TypedValueParser<Value = OnLost> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(["continue", "stop"]).map(|s| match s.as_str() {
+        "stop" => OnLost::Stop,
+        _ => OnLost::Continue,
+    })
+}
+
+/// `pick-up@0.3.0`: a skill name and a semantic version.
+fn skill_at_version(s: &str) -> Result<(String, semver::Version), String> {
+    let (skill, version) = s
+        .split_once('@')
+        .filter(|(skill, _)| !skill.is_empty())
+        .ok_or_else(|| format!("`{s}`: expected SKILL@VERSION, e.g. pick-up@0.3.0"))?;
+    let version = semver::Version::parse(version)
+        .map_err(|e| format!("`{version}` is not a version: {e}"))?;
+    Ok((skill.to_string(), version))
 }
 
 /// Runs a `fleet` subcommand.
@@ -246,14 +259,9 @@ async fn command_on(fleet: &Fleet, command: &Command) -> anyhow::Result<ExitCode
             Command::Credentials { .. } => unreachable!("handled without a connection"),
             Command::Publish { file, sig } => publish(&fleet, file, sig.as_ref()).await,
             Command::Rollout(a) => {
-                let (skill, version) = a
-                    .target
-                    .split_once('@')
-                    .ok_or_else(|| anyhow::anyhow!("`{}`: expected SKILL@VERSION", a.target))?;
-                semver::Version::parse(version)
-                    .with_context(|| format!("`{}`: not a version", a.target))?;
+                let (skill, version) = &a.target;
                 let spec = Spec {
-                    skill: skill.to_string(),
+                    skill: skill.clone(),
                     version: version.to_string(),
                     selector: a.to.clone(),
                     canary: a.canary,

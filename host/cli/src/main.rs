@@ -226,8 +226,8 @@ impl PolicyArgs {
 }
 
 fn parse_interface(s: &str) -> Result<Interface, String> {
-    Interface::from_name(s).ok_or_else(|| {
-        let all: Vec<_> = Interface::ALL.iter().map(|i| i.name()).collect();
+    s.parse().map_err(|_| {
+        let all: Vec<&str> = Interface::ALL.iter().map(|i| i.name()).collect();
         format!("unknown interface `{s}` (known: {})", all.join(", "))
     })
 }

@@ -200,8 +200,7 @@ pub fn run(cmd: &Command) -> anyhow::Result<ExitCode> {
             let rt = Runtime::new(Default::default())?;
             let library = a.library.load(&rt)?;
             let cell = Cell::new(&a.problem.world, &a.problem.robot, 1)?;
-            let problem =
-                Problem::from_world(&*cell.ctx.world.read().unwrap_or_else(|p| p.into_inner()))?;
+            let problem = Problem::from_world(&*cell.ctx.world.read())?;
             let g = Goal::parse(&goal, &problem)?;
             let domain = Domain::from_skills(library.iter().map(|s| s.descriptor()));
             std::fs::create_dir_all(&a.out)

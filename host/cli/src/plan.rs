@@ -139,7 +139,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         time_budget: Duration::from_secs_f64(args.budget),
         ..Options::default()
     };
-    let problem = Problem::from_world(&*cell.ctx.world.read().unwrap_or_else(|p| p.into_inner()))?;
+    let problem = Problem::from_world(&*cell.ctx.world.read())?;
     let g = Goal::parse(&goal, &problem)?;
     let domain = Domain::from_skills(library.iter().map(|s| s.descriptor()));
     let imported = match &args.plan {

@@ -149,7 +149,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let library = args.library.load(&rt)?;
     let cell = Cell::new(&world, &args.robot, args.seed)?;
     {
-        let model = cell.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        let model = cell.ctx.world.read();
         task.check(&library, &*model)?;
     }
     let mut err = std::io::stderr();

@@ -255,10 +255,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     })?);
     let cell = Cell::new(&args.world, &args.robot, args.seed)?;
     if let Some(speed) = args.pace {
-        cell.robot
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .set_pace(speed);
+        cell.robot.lock().set_pace(speed);
     }
     let cache = if args.no_cache {
         None
@@ -282,7 +279,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     if let Some(file) = &args.load_world {
         let world =
             skillhost_service::load_world(file).map_err(|e| anyhow::anyhow!("--load-world {e}"))?;
-        *cell.ctx.world.write().unwrap_or_else(|p| p.into_inner()) = world;
+        *cell.ctx.world.write() = world;
     }
     let state = match &args.state {
         Some(dir) => Some(
@@ -301,8 +298,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     } else {
         None
     };
+    // Teaching by gestures: the simulator's scripted instructor in front of this robot.
+    let sim = cell.robot.clone();
     let options = HostOptions {
-        simulator: Some(cell.robot.clone()),
+        teaching_rig: Some(Arc::new(move |at| {
+            Box::new(skillhost_sim::SimRig::facing(sim.clone(), at))
+                as Box<dyn skillhost_robot::rig::Rig>
+        })),
         trusted,
         cache,
         gate,

@@ -80,7 +80,7 @@ pub struct Cell {
     /// What executions act on.
     pub ctx: skillhost_runtime::Context,
     /// The concrete robot, for its event log and ground truth.
-    pub robot: std::sync::Arc<std::sync::Mutex<skillhost_sim::SimRobot>>,
+    pub robot: std::sync::Arc<parking_lot::Mutex<skillhost_sim::SimRobot>>,
     /// The scenario.
     pub scenario: Scenario,
     /// The profile.
@@ -105,7 +105,8 @@ impl Cell {
         disturb: Option<&Path>,
         faults: Option<&Path>,
     ) -> anyhow::Result<Cell> {
-        use std::sync::{Arc, Mutex, RwLock};
+        use parking_lot::{Mutex, RwLock};
+        use std::sync::Arc;
         let scenario = scenario(world)?;
         let profile = Arc::new(profile(robot)?);
         let model = scenario.world_model(&profile);
@@ -140,11 +141,6 @@ impl Cell {
 
     /// The robot's event log as JSON lines.
     pub fn event_log(&self) -> String {
-        events::to_json_lines(
-            self.robot
-                .lock()
-                .unwrap_or_else(|p| p.into_inner())
-                .events(),
-        )
+        events::to_json_lines(self.robot.lock().events())
     }
 }

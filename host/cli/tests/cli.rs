@@ -178,6 +178,43 @@ fn every_subcommand_has_help() {
 }
 
 #[test]
+fn cli_values_are_checked_before_anything_connects() {
+    // Parsed by clap's value parsers: no NATS server is needed to refuse them.
+    for (args, says) in [
+        (
+            &["fleet", "rollout", "pick-up"][..],
+            "expected SKILL@VERSION",
+        ),
+        (&["fleet", "rollout", "@1.0.0"], "expected SKILL@VERSION"),
+        (
+            &["fleet", "rollout", "pick-up@one"],
+            "`one` is not a version",
+        ),
+        (
+            &["fleet", "rollout", "pick-up@1.0.0", "--on-lost", "wait"],
+            "[possible values: continue, stop]",
+        ),
+        (
+            &["inspect", "x.wasm", "--allow", "arm,wheels"],
+            "unknown interface `wheels`",
+        ),
+    ] {
+        let out = skillhost(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            text(&out.stderr).contains(says),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+    }
+    let help = text(&skillhost(&["fleet", "rollout", "--help"]).stdout);
+    assert!(
+        help.contains("<SKILL@VERSION>") && help.contains("[possible values: continue, stop]"),
+        "{help}"
+    );
+}
+
+#[test]
 fn exec_on_a_simulated_robot_writes_an_event_log_that_renders() {
     let dir = std::env::temp_dir().join(format!("skillhost-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -9,10 +9,10 @@ mod support;
 use fantoccini::actions::{
     InputSource, KeyAction, KeyActions, MOUSE_BUTTON_LEFT, MouseActions, PointerAction,
 };
+use parking_lot::Mutex;
 use skillhost_tests::plugin;
 use std::panic::AssertUnwindSafe;
 use std::path::PathBuf;
-use std::sync::Mutex;
 use support::browser::Browser;
 use support::{Server, agent, call, serve_logged};
 
@@ -21,7 +21,7 @@ static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 /// Runs one browser test; when it fails, prints the end of its host's log.
 fn browser_test<F: std::future::Future<Output = ()>>(f: impl FnOnce() -> F) {
-    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner());
+    let _one = ONE_AT_A_TIME.lock();
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()

@@ -5,14 +5,15 @@
 //!
 //! Needs the skill library: run through `cargo xtask bench` (it builds the plugins).
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_conformance::{CaseResult, Suite, run_case};
 use skillhost_runtime::{ImportPolicy, Runtime};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use skillhost_tasks::{Library, Task};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, RwLock};
 use std::time::Instant;
 
 const ROBOTS: [&str; 2] = ["pr2", "little-helper"];
@@ -63,12 +64,12 @@ fn run_all(
             scope.spawn(|| {
                 while let Some((s, c, r)) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) {
                     let res = run_case(rt, lib, s, c, r);
-                    out.lock().unwrap().push(res);
+                    out.lock().push(res);
                 }
             });
         }
     });
-    (out.into_inner().unwrap(), started.elapsed().as_secs_f64())
+    (out.into_inner(), started.elapsed().as_secs_f64())
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

@@ -2,12 +2,13 @@
 //! scenario, the set-up steps, the call, the comparison.
 
 use crate::file::{Case, Check, Expect, Suite};
+use parking_lot::{Mutex, RwLock};
 use serde::Serialize;
 use skillhost_runtime::{Context, Outcome, Runtime};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use skillhost_tasks::{Library, StepResult, Task};
 use skillhost_world::{HOLDING, Query, View};
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Whether a case held.
@@ -69,7 +70,7 @@ fn failed_checks(
     sim: &SimRobot,
     before: &std::collections::BTreeSet<String>,
 ) -> Vec<String> {
-    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    let world = ctx.world.read();
     let held: Vec<String> = world
         .relations(Some(HOLDING), None, None)
         .into_iter()
@@ -222,7 +223,7 @@ fn run_into(
     if !case.setup.is_empty() {
         let setup = task(case.setup.clone());
         {
-            let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+            let world = ctx.world.read();
             if let Err(e) = setup.check(library, &*world) {
                 return Verdict::Error(format!("set-up: {e}"));
             }
@@ -239,7 +240,6 @@ fn run_into(
     let before: std::collections::BTreeSet<String> = ctx
         .world
         .read()
-        .unwrap_or_else(|p| p.into_inner())
         .entities()
         .iter()
         .map(|e| e.id.clone())
@@ -282,12 +282,7 @@ fn run_into(
             result.observed
         ));
     }
-    let failed = failed_checks(
-        &case.checks,
-        &ctx,
-        &sim.lock().unwrap_or_else(|p| p.into_inner()),
-        &before,
-    );
+    let failed = failed_checks(&case.checks, &ctx, &sim.lock(), &before);
     if !failed.is_empty() {
         return Verdict::Fail(failed.join("; "));
     }

@@ -15,9 +15,10 @@ use crate::selector::Selector;
 use crate::status::{Applied, AppliedState, Desired, HostStatus, Member, Rule, now_ms};
 use crate::watch::Watch;
 use crate::{Fleet, FleetError, FleetOptions};
+use parking_lot::Mutex;
 use skillhost_service::{Activation, Check, Event, Gated, Host, Install};
 use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// How a host joins the fleet.
@@ -63,8 +64,8 @@ pub fn spawn(host: Arc<Host>, opts: AgentOptions, log: Log) -> tokio::task::Join
             match Fleet::connect(&opts.fleet).await {
                 Ok(fleet) => {
                     told = false;
-                    *client.lock().unwrap_or_else(|p| p.into_inner()) = Some(fleet.client.clone());
-                    *joined.lock().unwrap_or_else(|p| p.into_inner()) = Some(fleet.clone());
+                    *client.lock() = Some(fleet.client.clone());
+                    *joined.lock() = Some(fleet.clone());
                     log(format!(
                         "fleet: joined {} as {}",
                         opts.fleet.shown_url(),
@@ -114,7 +115,7 @@ const VIEW_TIMEOUT: Duration = Duration::from_secs(20);
 /// them).
 pub fn viewer(joined: Arc<Mutex<Option<Fleet>>>) -> skillhost_service::FleetViewer {
     Arc::new(move || {
-        let fleet = joined.lock().unwrap_or_else(|p| p.into_inner()).clone();
+        let fleet = joined.lock().clone();
         Box::pin(async move {
             let fleet = fleet.ok_or_else(|| {
                 "the host has not joined its fleet yet (is NATS reachable?)".to_string()
@@ -151,7 +152,7 @@ fn forward_events(
                 ..
             } = &event
             {
-                let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+                let mut l = local.lock();
                 if let Some(a) = l.applied.get_mut(skill)
                     && a.version == *version
                     && a.state == AppliedState::Active
@@ -163,7 +164,7 @@ fn forward_events(
                     }
                 }
             }
-            let c = client.lock().unwrap_or_else(|p| p.into_inner()).clone();
+            let c = client.lock().clone();
             if let Some(c) = c {
                 let body = serde_json::json!({ "host": id, "at_ms": now_ms(), "event": event });
                 // Not waited for: a host without a connection drops what the client
@@ -226,11 +227,7 @@ async fn session(
         .put(&opts.id, serde_json::to_vec(&member).expect("json").into())
         .await
         .map_err(|e| FleetError::js("announcing the host", e))?;
-    let running = local
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .goals
-        .clone();
+    let running = local.lock().goals.clone();
     let taker = {
         let (host, id, labels, fleet, log) = (
             host.clone(),
@@ -279,7 +276,7 @@ async fn session(
             e = mine.next() => {
                 let Some((key, revision, value)) = recovering(e, fleet, log) else { continue };
                 let skill = key.split_once('.').map_or("", |(_, s)| s).to_string();
-                let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+                let mut l = local.lock();
                 match value.and_then(|v| serde_json::from_slice::<Desired>(&v).ok()) {
                     Some(d) => {
                         l.desired.insert(skill, (revision, d));
@@ -291,7 +288,7 @@ async fn session(
             }
             e = rules.next() => {
                 let Some((key, revision, value)) = recovering(e, fleet, log) else { continue };
-                let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+                let mut l = local.lock();
                 match value.and_then(|v| serde_json::from_slice::<Rule>(&v).ok()) {
                     Some(r) => {
                         l.rules.insert(key, (revision, r));
@@ -329,7 +326,7 @@ async fn beat(
     local: &Arc<Mutex<Local>>,
 ) -> Result<(), FleetError> {
     let status = {
-        let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+        let mut l = local.lock();
         l.beat += 1;
         status(host, opts, &l)
     };
@@ -360,7 +357,7 @@ fn status(host: &Host, opts: &AgentOptions, l: &Local) -> HostStatus {
         capabilities,
         skills: host.active_versions(),
         applied: l.applied.clone(),
-        goals: l.goals.lock().unwrap_or_else(|p| p.into_inner()).clone(),
+        goals: l.goals.lock().clone(),
         runs: host.runs().list().len(),
         queued: host.runs().queued(),
         beat: l.beat,
@@ -411,14 +408,14 @@ async fn converge(
     log: &Log,
 ) {
     let targets = {
-        let l = local.lock().unwrap_or_else(|p| p.into_inner());
+        let l = local.lock();
         targets(host, opts, &l)
     };
     let active = host.active_versions();
     for (skill, target) in targets {
         let is_active = active.get(&skill).and_then(|a| a.as_deref()) == Some(&target.version);
         {
-            let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+            let mut l = local.lock();
             let same = l.applied.get(&skill).is_some_and(|a| {
                 a.version == target.version
                     && a.sha256 == target.sha256
@@ -444,7 +441,7 @@ async fn converge(
         }
         let outcome = apply(host, fleet, &skill, &target).await;
         let line = {
-            let mut l = local.lock().unwrap_or_else(|p| p.into_inner());
+            let mut l = local.lock();
             match outcome {
                 Ok(said) => {
                     let line = format!(

@@ -110,7 +110,7 @@ pub struct Fleet {
     /// The stream under [`HOSTS`], for reads its leader answers.
     hosts_stream: stream::Stream,
     /// The last permission violation the server reported on this connection.
-    violations: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+    violations: std::sync::Arc<parking_lot::Mutex<Option<String>>>,
 }
 
 impl Fleet {
@@ -119,7 +119,7 @@ impl Fleet {
     /// (the request times out) and reports a permission violation on the side: the
     /// error then says so.
     pub async fn connect(opts: &FleetOptions) -> Result<Fleet, FleetError> {
-        let violations = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let violations = std::sync::Arc::new(parking_lot::Mutex::new(None));
         let client = connect_client(opts, violations.clone()).await?;
         let fleet = Fleet::open(client, opts.replicas, violations.clone()).await;
         fleet.map_err(|e| explain(e, &violations))
@@ -128,10 +128,7 @@ impl Fleet {
     /// The last permission violation the server reported, if any (taken: a second
     /// call says `None` until there is another).
     pub fn violation(&self) -> Option<String> {
-        self.violations
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .take()
+        self.violations.lock().take()
     }
 
     /// `e`, as a [`FleetError::Forbidden`] when the server reported a permission
@@ -180,7 +177,7 @@ impl Fleet {
     async fn open(
         client: async_nats::Client,
         replicas: usize,
-        violations: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+        violations: std::sync::Arc<parking_lot::Mutex<Option<String>>>,
     ) -> Result<Fleet, FleetError> {
         let js = jetstream::new(client.clone());
         let bucket = |name: &str, max_age: Duration, history: i64| kv::Config {
@@ -296,8 +293,8 @@ async fn open_kv(js: &jetstream::Context, config: kv::Config) -> Result<kv::Stor
         .map_err(|e| FleetError::js(format!("opening bucket {name}"), e))
 }
 
-fn explain(e: FleetError, violations: &std::sync::Mutex<Option<String>>) -> FleetError {
-    let seen = violations.lock().unwrap_or_else(|p| p.into_inner()).take();
+fn explain(e: FleetError, violations: &parking_lot::Mutex<Option<String>>) -> FleetError {
+    let seen = violations.lock().take();
     match (e, seen) {
         (FleetError::JetStream { what, .. } | FleetError::Forbidden { what, .. }, Some(v)) => {
             FleetError::Forbidden { what, message: v }
@@ -310,7 +307,7 @@ fn explain(e: FleetError, violations: &std::sync::Mutex<Option<String>>) -> Flee
 /// `violations`.
 async fn connect_client(
     opts: &FleetOptions,
-    violations: std::sync::Arc<std::sync::Mutex<Option<String>>>,
+    violations: std::sync::Arc<parking_lot::Mutex<Option<String>>>,
 ) -> Result<async_nats::Client, FleetError> {
     let mut options = async_nats::ConnectOptions::new()
         .event_callback(move |event| {
@@ -319,7 +316,7 @@ async fn connect_client(
                 if let async_nats::Event::ServerError(e) = event {
                     let text = e.to_string();
                     if text.to_lowercase().contains("permissions violation") {
-                        *violations.lock().unwrap_or_else(|p| p.into_inner()) = Some(text);
+                        *violations.lock() = Some(text);
                     }
                 }
             }

@@ -8,9 +8,10 @@ use crate::status::now_ms;
 use crate::{Fleet, FleetError};
 use async_nats::jetstream::AckKind;
 use futures_util::StreamExt as _;
+use parking_lot::Mutex;
 use skillhost_planning::{Domain, Goal, Options, Problem, plan};
 use skillhost_service::{Host, RunState, Work};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// The goals this host runs now (reported in its status).
@@ -100,10 +101,7 @@ pub async fn take_goals(
             "fleet: goal {goal_id} taken: run {run}: {}",
             rec.goal
         ));
-        running
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .push(goal_id.clone());
+        running.lock().push(goal_id.clone());
         rec.run = Some(run);
         // Which run, for people looking at the record (a takeover overrides it).
         goals::store(&fleet, &rec, revision).await?;
@@ -121,10 +119,7 @@ pub async fn take_goals(
                 _ => break r,
             }
         };
-        running
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .retain(|g| *g != goal_id);
+        running.lock().retain(|g| *g != goal_id);
         let (state, reason) = match ended.as_ref().map(|r| r.state) {
             Some(RunState::Succeeded) => (GoalState::Reached, None),
             Some(s) => (

@@ -293,7 +293,7 @@ pub(crate) struct GroundCache {
     shared: Domain,
     shared_index: Vec<usize>,
     /// By (watched symbols, the projection's locations).
-    fixed: std::sync::Mutex<SharedVariants>,
+    fixed: parking_lot::Mutex<SharedVariants>,
 }
 
 impl GroundCache {
@@ -341,7 +341,7 @@ impl GroundCache {
             v
         };
         let shared = {
-            let mut map = self.fixed.lock().unwrap_or_else(|p| p.into_inner());
+            let mut map = self.fixed.lock();
             map.entry((watched.to_vec(), problem.members("location").to_vec()))
                 .or_insert_with(|| {
                     let v = ground_actions(&self.shared, problem, compiler, watched);

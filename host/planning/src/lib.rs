@@ -15,31 +15,25 @@
 #![deny(missing_docs)]
 
 mod agenda;
-mod domain;
-mod error;
-mod eval;
-mod goal;
 mod ground;
-mod hash;
 mod logistics;
 mod pddl;
-mod problem;
 mod relaxed;
 mod search;
-mod state;
-mod types;
 mod validate;
 
+// The model's modules under their old names, so the planner reads `crate::problem`
+// and friends wherever they live.
+use skillhost_planning_model::{domain, eval, goal, hash, problem, state, types};
+
 pub use agenda::AGENDA_ITEMS;
-pub use domain::{Action, Domain, Excluded};
-pub use error::PlanError;
-pub use goal::Goal;
 pub use logistics::{Logistics, LogisticsGoal};
 pub use pddl::{
     Metric, PddlError, PddlTask, PlanFileError, domain_pddl, problem_pddl, read_pddl, read_plan,
 };
-pub use problem::{FINGER_ROOM, Object, Problem, ROBOT_AT_TOLERANCE, approach_offset};
 pub use search::{OnBetter, Options, Plan, PlanStep, Unsolvable, plan};
-pub use state::{MAX_ARITY, State};
-pub use types::Types;
+pub use skillhost_planning_model::{
+    Action, Domain, Excluded, FINGER_ROOM, Goal, MAX_ARITY, Object, PlanError, Problem,
+    ROBOT_AT_TOLERANCE, State, Types, approach_offset,
+};
 pub use validate::{bindings, effects_missing, replay, validate, with_costs};

@@ -15,6 +15,7 @@
 //! (exists (?s - shelf) (and (accepts-empty ?s) (at ?b ?s)))) (imply (not (empty ?b))
 //! …))))`.
 
+use skillhost_contract as contract;
 use skillhost_world::math::{Isometry, Vector};
 use skillhost_world::{Entity, Value, View, WorldModel};
 use std::fmt::Write as _;
@@ -151,11 +152,12 @@ impl Logistics {
                 let mut e = Entity::new(id, kind);
                 e.pose = Isometry::translation(x, y, 0.8);
                 e.size = Vector::new(width, 0.5, 0.4);
-                e.attributes.insert("approach-x".into(), Value::Number(x));
                 e.attributes
-                    .insert("approach-y".into(), Value::Number(y - 0.8));
+                    .insert(contract::APPROACH_X.into(), Value::Number(x));
+                e.attributes
+                    .insert(contract::APPROACH_Y.into(), Value::Number(y - 0.8));
                 e.attributes.insert(
-                    "approach-yaw".into(),
+                    contract::APPROACH_YAW.into(),
                     Value::Number(std::f64::consts::FRAC_PI_2),
                 );
                 for (k, v) in attrs {
@@ -164,16 +166,23 @@ impl Logistics {
                 w.insert(e).expect("generated entities are valid");
             };
         for (k, (id, kind)) in locations.iter().enumerate() {
-            let mut attrs = vec![("capacity", Value::Int(cap as i64))];
+            let mut attrs = vec![(contract::CAPACITY, Value::Int(cap as i64))];
             if *kind == "shelf" && self.goal == LogisticsGoal::Sort {
                 // SHELF-1, SHELF-3, … take empty boxes; SHELF-2, … full ones.
-                let takes = if k % 2 == 0 { "empty" } else { "full" };
-                attrs.push(("accepts", Value::Text(takes.into())));
+                let takes = if k % 2 == 0 {
+                    contract::ACCEPTS_EMPTY
+                } else {
+                    contract::ACCEPTS_FULL
+                };
+                attrs.push((contract::ACCEPTS, Value::Text(takes.into())));
             }
             place(&mut w, id, kind, k, attrs);
         }
         for i in 1..=self.feeders {
-            let attrs = vec![("capacity", Value::Int(0)), ("full", Value::Bool(false))];
+            let attrs = vec![
+                (contract::CAPACITY, Value::Int(0)),
+                (contract::FULL, Value::Bool(false)),
+            ];
             place(
                 &mut w,
                 &format!("FEEDER-{i}"),
@@ -198,7 +207,7 @@ impl Logistics {
             e.pose = loc.pose * Isometry::translation(x, 0.0, BOX.2 / 2.0);
             e.size = Vector::new(BOX.1, BOX.0, BOX.2);
             e.attributes
-                .insert("full".into(), Value::Bool(b < self.full()));
+                .insert(contract::FULL.into(), Value::Bool(b < self.full()));
             w.insert(e).expect("valid box");
         }
         let mut goal = String::from("(and");

@@ -100,17 +100,17 @@ fn the_published_domain_at_100_boxes_gets_a_first_plan_from_the_goal_agenda() {
 fn an_anytime_run_on_the_published_domain_reports_cheaper_valid_plans_as_it_goes() {
     let (d, p) = generators::published(25, 5, 2, 2, 1);
     let t = read_pddl(("domain.pddl", &d), ("problem.pddl", &p)).unwrap();
-    let costs = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let costs = std::sync::Arc::new(parking_lot::Mutex::new(Vec::new()));
     let seen = costs.clone();
     let opts = Options {
         time_budget: Duration::from_secs(6),
         on_better: Some(skillhost_planning::OnBetter(std::sync::Arc::new(
-            move |cost, _ms| seen.lock().unwrap().push(cost),
+            move |cost, _ms| seen.lock().push(cost),
         ))),
         ..Options::default()
     };
     let found = plan(&t.domain, &t.problem, &t.goal, &opts).expect("a plan");
-    let costs = costs.lock().unwrap().clone();
+    let costs = costs.lock().clone();
     assert!(costs.len() >= 2, "one plan only: {costs:?}");
     assert!(costs.windows(2).all(|w| w[1] < w[0]), "{costs:?}");
     assert_eq!(found.cost, *costs.last().unwrap());

@@ -227,19 +227,19 @@ fn either_types_in_parameters_predicates_and_quantifiers() {
 fn each_better_plan_is_reported_as_it_is_found() {
     let (d, p) = generators::published(10, 3, 1, 1, 1);
     let t = read_pddl(("sort.pddl", &d), ("p.pddl", &p)).unwrap();
-    let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let seen = std::sync::Arc::new(parking_lot::Mutex::new(Vec::new()));
     let log = seen.clone();
     let opts = Options {
         time_budget: std::time::Duration::from_secs(2),
         on_better: Some(skillhost_planning::OnBetter(std::sync::Arc::new(
             move |cost, ms| {
-                log.lock().unwrap().push((ms, cost));
+                log.lock().push((ms, cost));
             },
         ))),
         ..Options::default()
     };
     let found = plan(&t.domain, &t.problem, &t.goal, &opts).unwrap();
-    let seen = seen.lock().unwrap().clone();
+    let seen = seen.lock().clone();
     // The same plans the report lists, in the order they came, each cheaper.
     assert_eq!(seen, found.history);
     assert!(

@@ -22,11 +22,12 @@ mod snapshot;
 pub use error::RegistryError;
 pub use snapshot::{NotRestored, RegistryRecord, SkillRecord, VersionRecord};
 
+use parking_lot::RwLock;
 use semver::Version;
 use serde::Serialize;
 use skillhost_runtime::{CompileCache, ImportPolicy, Runtime, Skill};
 use std::collections::BTreeMap;
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 
 /// How [`Registry::load`] treats a new version.
 #[derive(Debug, Clone, Copy, Default)]
@@ -138,12 +139,12 @@ impl Registry {
         }
     }
 
-    fn read(&self) -> std::sync::RwLockReadGuard<'_, State> {
-        self.state.read().unwrap_or_else(|p| p.into_inner())
+    fn read(&self) -> parking_lot::RwLockReadGuard<'_, State> {
+        self.state.read()
     }
 
-    fn write(&self) -> std::sync::RwLockWriteGuard<'_, State> {
-        self.state.write().unwrap_or_else(|p| p.into_inner())
+    fn write(&self) -> parking_lot::RwLockWriteGuard<'_, State> {
+        self.state.write()
     }
 
     /// Validates and adds a component as a new version of the skill it describes.

@@ -21,6 +21,7 @@
 
 pub mod math;
 pub mod primitives;
+pub mod rig;
 pub mod skeleton;
 pub mod testbot;
 

@@ -33,6 +33,8 @@ pub enum PrimitiveError {
 pub type Result<T, E = PrimitiveError> = std::result::Result<T, E>;
 
 /// What a robot can do. Mirrors the WIT `capability` enum.
+#[derive(strum::IntoStaticStr, strum::Display, strum::EnumString, strum::VariantArray)]
+#[strum(serialize_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Capability {
@@ -58,37 +60,11 @@ pub enum Capability {
 
 impl Capability {
     /// Every capability, in declaration order.
-    pub const ALL: [Capability; 9] = [
-        Capability::Arm,
-        Capability::Gripper,
-        Capability::MobileBase,
-        Capability::PlannedMotion,
-        Capability::GuardedMotion,
-        Capability::HolonomicBase,
-        Capability::Rack,
-        Capability::ObjectDetection,
-        Capability::CodeDetection,
-    ];
+    pub const ALL: &'static [Capability] = <Capability as strum::VariantArray>::VARIANTS;
 
     /// The kebab-case name used in WIT and on the command line.
     pub fn name(self) -> &'static str {
-        match self {
-            Capability::Arm => "arm",
-            Capability::Gripper => "gripper",
-            Capability::MobileBase => "mobile-base",
-            Capability::PlannedMotion => "planned-motion",
-            Capability::GuardedMotion => "guarded-motion",
-            Capability::HolonomicBase => "holonomic-base",
-            Capability::Rack => "rack",
-            Capability::ObjectDetection => "object-detection",
-            Capability::CodeDetection => "code-detection",
-        }
-    }
-}
-
-impl std::fmt::Display for Capability {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        self.into()
     }
 }
 
@@ -173,6 +149,8 @@ pub struct GuardedReport {
 }
 
 /// Gripper state (after the WSG cycle).
+#[derive(strum::IntoStaticStr)]
+#[strum(serialize_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum GripState {
     /// Open, nothing held.
@@ -417,13 +395,19 @@ pub trait Perception {
 }
 
 /// A whole robot: every primitive family plus facts about itself.
-pub trait Robot: Arm + Gripper + Base + Perception + Send {
+pub trait Robot: Arm + Gripper + Base + Perception + RobotHooks + Send {
     /// Profile facts.
     fn info(&self) -> RobotInfo;
     /// Simulated time the robot has spent in primitives since it started [s]. The
     /// host charges each primitive call the difference across it.
     fn clock(&self) -> Real;
+}
 
+/// What the host tells a robot about its own work, beside the primitives: none of it
+/// moves the robot. A simulator uses these to script disturbances, keep its ground truth
+/// across restarts and interleave the host's decisions with its event log; a real robot
+/// keeps every default (`impl RobotHooks for MyRobot {}`).
+pub trait RobotHooks {
     /// Called by the host after each skill execution, whatever its outcome (simulators
     /// use it for disturbances scripted "after skill N").
     fn execution_finished(&mut self) {}
@@ -435,7 +419,7 @@ pub trait Robot: Arm + Gripper + Base + Perception + Send {
         None
     }
 
-    /// Restores what [`Robot::save_state`] returned; on error nothing changed.
+    /// Restores what [`RobotHooks::save_state`] returned; on error nothing changed.
     fn restore_state(&mut self, state: &str) -> std::result::Result<(), String> {
         let _ = state;
         Err("this robot keeps no state of its own".into())

@@ -433,6 +433,9 @@ impl Robot for TestBot {
     }
 }
 
+/// No event log, no state of its own: the defaults.
+impl RobotHooks for TestBot {}
+
 #[cfg(test)]
 mod tests {
     use super::*;

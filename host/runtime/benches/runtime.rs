@@ -11,9 +11,10 @@
 //! difference in N is the cost of one operation, with set-up cancelled out
 //! (docs/reliability.md).
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_runtime::{Argument, Context, ImportPolicy, Runtime, testcell};
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn plugin(name: &str) -> PathBuf {

@@ -1,8 +1,8 @@
 //! Running one skill execution: preconditions, execution and postconditions on one
 //! fresh instance, each call a world-model transaction.
 
+use crate::bindings::SkillPlugin;
 use crate::bindings::exports::skillhost::skill::skill as guest;
-use crate::bindings::{SkillPlugin, primitive_error_in};
 use crate::budget::{Cancel, HostStop};
 use crate::clip::{self, Room};
 use crate::host::HostState;
@@ -37,10 +37,7 @@ impl Context {
         &self,
         change: skillhost_world::Change,
     ) -> Result<Vec<skillhost_world::Change>, skillhost_world::WorldError> {
-        self.world
-            .write()
-            .unwrap_or_else(|p| p.into_inner())
-            .apply(change)
+        self.world.write().apply(change)
     }
 }
 
@@ -81,31 +78,22 @@ impl Argument {
 }
 
 /// The exported call an execution was in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, strum::Display)]
 #[serde(rename_all = "kebab-case")]
+#[strum(serialize_all = "kebab-case")]
 pub enum Phase {
     /// Creating the instance.
     Instantiate,
     /// `describe`.
     Describe,
     /// `check-preconditions`.
+    #[strum(to_string = "check-preconditions")]
     Preconditions,
     /// `execute`.
     Execute,
     /// `check-postconditions`.
+    #[strum(to_string = "check-postconditions")]
     Postconditions,
-}
-
-impl std::fmt::Display for Phase {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Phase::Instantiate => "instantiate",
-            Phase::Describe => "describe",
-            Phase::Preconditions => "check-preconditions",
-            Phase::Execute => "execute",
-            Phase::Postconditions => "check-postconditions",
-        })
-    }
 }
 
 /// Why the host stopped a guest call. Its world-model changes were discarded.
@@ -389,7 +377,7 @@ fn call<R>(
         Ok(r) => {
             let tx = std::mem::take(&mut store.data_mut().tx);
             if !tx.is_empty() {
-                let mut world = world.write().unwrap_or_else(|p| p.into_inner());
+                let mut world = world.write();
                 let applied = world
                     .commit(&tx)
                     .map_err(|e: WorldError| Abort::CommitRejected(e.to_string()))?;
@@ -447,12 +435,7 @@ fn classify(rt: &Runtime, store: &Store<HostState>, e: wasmtime::Error) -> Abort
         },
         Some(wasmtime::Trap::StackOverflow) => Abort::StackOverflow,
         _ => {
-            let output = store
-                .data()
-                .output
-                .lock()
-                .unwrap_or_else(|p| p.into_inner())
-                .text();
+            let output = store.data().output.lock().text();
             // `{:#}`: the whole chain, so the trap's cause ("wasm trap: out of bounds
             // memory access" for an overflowed shadow stack, say) is in the message.
             Abort::Trap {
@@ -548,7 +531,7 @@ fn check_arguments(
             return Err(format!("parameter `{}` given twice", a.name));
         }
     }
-    let world = world.read().unwrap_or_else(|p| p.into_inner());
+    let world = world.read();
     let mut out = Vec::with_capacity(params.len());
     for p in params {
         let Some(a) = args.iter().find(|a| a.name == p.name) else {
@@ -721,30 +704,40 @@ impl Instance<'_> {
         &self.committed
     }
 
-    fn finish(self, record: &mut Execution) {
-        record.committed = self.committed;
+    /// The record of this instance's execution, which ended with `outcome`: built once,
+    /// from what the phases left in the store.
+    fn finish(self, skill: &Skill, arguments: &[Argument], outcome: Outcome) -> Execution {
         let mut state = self.store.into_data();
-        if let Tape::Record(events) = std::mem::take(&mut state.tape) {
-            record.trace = Some(crate::trace::Trace {
+        let trace = match std::mem::take(&mut state.tape) {
+            Tape::Record(events) => Some(crate::trace::Trace {
                 format: crate::trace::TRACE_FORMAT,
-                skill: record.skill.clone(),
-                version: record.version.clone(),
+                skill: skill.name().into(),
+                version: skill.version().to_string(),
                 component_sha256: self.digest,
                 wit: crate::PACKAGE_VERSION.into(),
                 robot: self.robot,
                 arguments: serde_json::to_value(&self.args).unwrap_or(serde_json::Value::Null),
                 events,
-                outcome: record.outcome.to_string(),
-            });
+                outcome: outcome.to_string(),
+            }),
+            Tape::Off | Tape::Replay(_) => None,
+        };
+        let out = state.output.lock();
+        Execution {
+            skill: skill.name().into(),
+            version: skill.version().to_string(),
+            arguments: arguments.to_vec(),
+            outcome,
+            committed: self.committed,
+            // A fold, not `sum()`: an empty float sum is -0.0.
+            sim_time: state.calls.iter().fold(0.0, |t, c| t + c.duration),
+            calls: state.calls,
+            logs: state.logs,
+            logs_dropped: state.log_dropped,
+            output: out.text(),
+            output_dropped: out.dropped,
+            trace,
         }
-        // A fold, not `sum()`: an empty float sum is -0.0.
-        record.sim_time = state.calls.iter().fold(0.0, |t, c| t + c.duration);
-        record.calls = state.calls;
-        record.logs = state.logs;
-        record.logs_dropped = state.log_dropped;
-        let out = state.output.lock().unwrap_or_else(|p| p.into_inner());
-        record.output = out.text();
-        record.output_dropped = out.dropped;
     }
 }
 
@@ -757,7 +750,7 @@ fn report(limits: &crate::Limits, r: guest::ExecutionReport) -> Report {
             continue;
         }
         let name = room.take(a.name);
-        let value = match crate::bindings::value_in(a.value) {
+        let value = match skillhost_world::Value::from(a.value) {
             skillhost_world::Value::Text(t) => skillhost_world::Value::Text(room.take(t)),
             v => v,
         };
@@ -776,7 +769,7 @@ fn step_failure(limits: &crate::Limits, f: guest::StepFailure) -> StepFailure {
     StepFailure {
         step: clip::text(f.step, limits.text),
         reason: clip::text(f.reason, limits.text),
-        cause: f.cause.as_ref().map(primitive_error_in),
+        cause: f.cause.as_ref().map(Into::into),
     }
 }
 
@@ -790,12 +783,49 @@ fn entity_arguments(args: &[guest::Argument]) -> Vec<String> {
         .collect()
 }
 
-/// Why an instance could not be created.
+impl Execution {
+    /// The record of an execution that ended before any guest code ran to completion
+    /// (missing capabilities, an aborted instantiation): nothing called, nothing changed.
+    fn without_instance(skill: &Skill, arguments: &[Argument], outcome: Outcome) -> Execution {
+        Execution {
+            skill: skill.name().into(),
+            version: skill.version().to_string(),
+            arguments: arguments.to_vec(),
+            outcome,
+            committed: Vec::new(),
+            calls: Vec::new(),
+            sim_time: 0.0,
+            logs: Vec::new(),
+            logs_dropped: 0,
+            output: String::new(),
+            output_dropped: 0,
+            trace: None,
+        }
+    }
+}
+
+/// Why an instance could not be created. Every instantiation (an execution's, a
+/// replay's) comes out through [`Runtime::new_plugin`] as one of these.
 enum InstantiateError {
-    /// The host refused to start (bad arguments, no resources).
+    /// The host refused to start (bad arguments, no resources, a trap in the
+    /// component's start-up code).
     Exec(crate::ExecError),
-    /// The guest was stopped while instantiating (e.g. memory limit).
+    /// The guest was stopped while instantiating (e.g. memory limit): an execution
+    /// records it as [`Outcome::Aborted`] in [`Phase::Instantiate`].
     Aborted(Abort),
+}
+
+impl InstantiateError {
+    /// As an error, for callers with no execution record to put an abort in.
+    fn into_exec(self, skill: &Skill) -> crate::ExecError {
+        match self {
+            InstantiateError::Exec(e) => e,
+            InstantiateError::Aborted(a) => crate::ExecError::Instantiate {
+                skill: skill.name().into(),
+                message: a.to_string(),
+            },
+        }
+    }
 }
 
 impl Runtime {
@@ -807,14 +837,29 @@ impl Runtime {
         ctx: &Context,
         args: &[Argument],
     ) -> Result<Instance<'r>, crate::ExecError> {
-        match self.try_instantiate(skill, ctx, args) {
-            Ok(i) => Ok(i),
-            Err(InstantiateError::Exec(e)) => Err(e),
-            Err(InstantiateError::Aborted(a)) => Err(crate::ExecError::Instantiate {
-                skill: skill.name().into(),
-                message: a.to_string(),
-            }),
-        }
+        self.try_instantiate(skill, ctx, args)
+            .map_err(|e| e.into_exec(skill))
+    }
+
+    /// Instantiates `skill` in `store`, classifying a failure the one way both an
+    /// execution and a replay report it.
+    fn new_plugin(
+        &self,
+        skill: &Skill,
+        store: &mut Store<HostState>,
+    ) -> Result<SkillPlugin, InstantiateError> {
+        skill
+            .pre
+            .instantiate(&mut *store)
+            .map_err(|e| match classify(self, store, e) {
+                Abort::Trap { message, .. } => {
+                    InstantiateError::Exec(crate::ExecError::Instantiate {
+                        skill: skill.name().into(),
+                        message,
+                    })
+                }
+                other => InstantiateError::Aborted(other),
+            })
     }
 
     fn try_instantiate<'r>(
@@ -840,35 +885,20 @@ impl Runtime {
         if self.record_traces {
             store.data_mut().tape = Tape::Record(Vec::new());
         }
-        let robot = ctx
-            .robot
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .info()
-            .profile;
-        match skill.pre.instantiate(&mut store) {
-            Ok(plugin) => Ok(Instance {
-                rt: self,
-                store,
-                plugin,
-                world: ctx.world.clone(),
-                holds: crate::holds::Holds::new(skill.descriptor(), &guest_args),
-                args: guest_args,
-                committed: Vec::new(),
-                poisoned: None,
-                digest: skill.digest().into(),
-                robot,
-            }),
-            Err(e) => match classify(self, &store, e) {
-                Abort::Trap { message, .. } => {
-                    Err(InstantiateError::Exec(crate::ExecError::Instantiate {
-                        skill: skill.name().into(),
-                        message,
-                    }))
-                }
-                other => Err(InstantiateError::Aborted(other)),
-            },
-        }
+        let robot = ctx.robot.lock().info().profile;
+        let plugin = self.new_plugin(skill, &mut store)?;
+        Ok(Instance {
+            rt: self,
+            store,
+            plugin,
+            world: ctx.world.clone(),
+            holds: crate::holds::Holds::new(skill.descriptor(), &guest_args),
+            args: guest_args,
+            committed: Vec::new(),
+            poisoned: None,
+            digest: skill.digest().into(),
+            robot,
+        })
     }
 
     /// Executes `skill` with `args`: checks capabilities and arguments, then on one
@@ -881,29 +911,7 @@ impl Runtime {
         ctx: &Context,
         args: &[Argument],
     ) -> Result<Execution, crate::ExecError> {
-        let mut record = Execution {
-            skill: skill.name().into(),
-            version: skill.version().to_string(),
-            arguments: args.to_vec(),
-            outcome: Outcome::Succeeded {
-                summary: String::new(),
-                values: Vec::new(),
-            },
-            committed: Vec::new(),
-            calls: Vec::new(),
-            sim_time: 0.0,
-            logs: Vec::new(),
-            logs_dropped: 0,
-            output: String::new(),
-            output_dropped: 0,
-            trace: None,
-        };
-        let have = ctx
-            .robot
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .info()
-            .capabilities;
+        let have = ctx.robot.lock().info().capabilities;
         let missing: Vec<Capability> = skill
             .capabilities()
             .iter()
@@ -917,26 +925,23 @@ impl Runtime {
                     message,
                 }
             })?;
-            record.outcome = Outcome::MissingCapabilities { missing };
-            return Ok(record);
+            let outcome = Outcome::MissingCapabilities { missing };
+            return Ok(Execution::without_instance(skill, args, outcome));
         }
         let mut instance = match self.try_instantiate(skill, ctx, args) {
             Ok(i) => i,
             Err(InstantiateError::Exec(e)) => return Err(e),
             Err(InstantiateError::Aborted(reason)) => {
-                record.outcome = Outcome::Aborted {
+                let outcome = Outcome::Aborted {
                     phase: Phase::Instantiate,
                     reason,
                 };
-                return Ok(record);
+                return Ok(Execution::without_instance(skill, args, outcome));
             }
         };
-        record.outcome = run_phases(&mut instance);
-        instance.finish(&mut record);
-        ctx.robot
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .execution_finished();
+        let outcome = run_phases(&mut instance);
+        let record = instance.finish(skill, args, outcome);
+        ctx.robot.lock().execution_finished();
         Ok(record)
     }
 
@@ -972,14 +977,9 @@ impl Runtime {
             diverged: None,
         });
         let mut store = self.store(state);
-        let plugin =
-            skill
-                .pre
-                .instantiate(&mut store)
-                .map_err(|e| crate::ExecError::Instantiate {
-                    skill: skill.name().into(),
-                    message: format!("{e:#}"),
-                })?;
+        let plugin = self
+            .new_plugin(skill, &mut store)
+            .map_err(|e| e.into_exec(skill))?;
         let mut instance = Instance {
             rt: self,
             store,

@@ -10,7 +10,7 @@
 
 use crate::bindings::exports::skillhost::skill::skill as guest;
 use skillhost_domain::{Bindings, CheckedDescriptor, Condition};
-use skillhost_planning::{Goal, Problem};
+use skillhost_planning_model::{Goal, Problem};
 use skillhost_world::View;
 
 /// One execution's hold conditions, bound to its arguments.

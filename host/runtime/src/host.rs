@@ -4,19 +4,17 @@
 use crate::bindings::skillhost::skill::{
     arm, base, gripper, log, perception, robot, types, world_model,
 };
-use crate::bindings::{
-    capability_out, pose_in, pose_out, primitive_error_out, value_in, value_out, vec_in, vec_out,
-    world_error_out,
-};
+use crate::bindings::vec_in;
 use crate::budget::{Budget, Cancel, HostStop, Ticks};
 use crate::exec::{LogLevel, LogLine, PrimitiveCall};
 use crate::holds::{Broken, Holds};
 use crate::sandbox::{CappedPipe, Captured, Limiter, Limits};
 use crate::scope::Scope;
 use crate::{SharedRobot, SharedWorld};
+use parking_lot::Mutex;
 use skillhost_robot::{self as rb, PrimitiveError};
 use skillhost_world::{self as wm, Change, ChangeSet, View};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use wasmtime::component::ResourceTable;
 use wasmtime_wasi::{WasiCtx, WasiCtxView, WasiView};
 
@@ -76,7 +74,7 @@ impl HostState {
         clock: Ticks,
         cancel: Cancel,
     ) -> HostState {
-        let entities_at_start = world.read().unwrap_or_else(|p| p.into_inner()).len();
+        let entities_at_start = world.read().len();
         let pipe = CappedPipe {
             inner: Arc::new(Mutex::new(Captured::default())),
             cap: limits.output,
@@ -113,7 +111,7 @@ impl HostState {
     fn scope(&mut self) -> Option<&mut Scope> {
         if let ScopeState::Pending(arguments) = &self.scope {
             let robot = self.peek(|r| r.info().id, "robot".to_string());
-            let world = self.world.read().unwrap_or_else(|p| p.into_inner());
+            let world = self.world.read();
             let built = Scope::new(&*world, &robot, arguments.iter().map(String::as_str));
             drop(world);
             self.scope = ScopeState::Built(built);
@@ -136,7 +134,7 @@ impl HostState {
     }
 
     fn read<R>(&self, f: impl FnOnce(&dyn View) -> R) -> R {
-        let world = self.world.read().unwrap_or_else(|p| p.into_inner());
+        let world = self.world.read();
         f(&self.tx.view(&world))
     }
 
@@ -165,7 +163,7 @@ impl HostState {
             self.scope();
         }
         if let ScopeState::Built(scope) = &mut self.scope {
-            let world = self.world.read().unwrap_or_else(|p| p.into_inner());
+            let world = self.world.read();
             if let Err(e) = scope.allows(&change, &self.seen, &self.tx.view(&world)) {
                 return Ok(Err(world_invalid(e)));
             }
@@ -188,8 +186,8 @@ impl HostState {
             Change::AddEntity { entity } => Some(entity.id.clone()),
             _ => None,
         };
-        let world = self.world.read().unwrap_or_else(|p| p.into_inner());
-        let r = self.tx.record(&world, change).map_err(world_error_out);
+        let world = self.world.read();
+        let r = self.tx.record(&world, change).map_err(Into::into);
         drop(world);
         if r.is_ok()
             && let Some(id) = added
@@ -268,7 +266,7 @@ impl HostState {
         }
         let (result, duration) = match &self.robot {
             Some(robot) => {
-                let mut robot = robot.lock().unwrap_or_else(|p| p.into_inner());
+                let mut robot = robot.lock();
                 let start = robot.clock();
                 let r = f(&mut *robot);
                 (r, robot.clock() - start)
@@ -295,7 +293,7 @@ impl HostState {
             }));
         }
         self.enter()?;
-        Ok(result.map_err(primitive_error_out))
+        Ok(result.map_err(Into::into))
     }
 
     /// The first hold condition that no longer holds, if any are being checked.
@@ -305,13 +303,13 @@ impl HostState {
             |r| r.gripper_status().state == rb::GripState::Holding,
             false,
         );
-        let world = self.world.read().unwrap_or_else(|p| p.into_inner());
+        let world = self.world.read();
         holds.broken(&self.tx.view(&world), grasping)
     }
 
     fn peek<R>(&self, f: impl FnOnce(&dyn rb::Robot) -> R, default: R) -> R {
         match &self.robot {
-            Some(robot) => f(&*robot.lock().unwrap_or_else(|p| p.into_inner())),
+            Some(robot) => f(&*robot.lock()),
             None => default,
         }
     }
@@ -336,37 +334,12 @@ impl WasiView for HostState {
 
 impl types::Host for HostState {}
 
-fn entity_out(e: &wm::Entity) -> world_model::Entity {
-    world_model::Entity {
-        id: e.id.clone(),
-        kind: e.kind.clone(),
-        pose: pose_out(&e.pose),
-        size: vec_out(&e.size),
-        attributes: e
-            .attributes
-            .iter()
-            .map(|(name, v)| types::Attribute {
-                name: name.clone(),
-                value: value_out(v),
-            })
-            .collect(),
-    }
-}
-
-fn relation_in(r: world_model::Relation) -> wm::Relation {
-    wm::Relation {
-        name: r.name,
-        subject: r.subject,
-        object: r.object,
-    }
-}
-
 impl world_model::Host for HostState {
     fn get(&mut self, id: String) -> Trap<Result<world_model::Entity, types::WorldError>> {
         self.enter()?;
         Ok(self
-            .read(|v| v.entity(&id).map(entity_out))
-            .map_err(world_error_out))
+            .read(|v| v.entity(&id).map(Into::into))
+            .map_err(Into::into))
     }
 
     fn find(
@@ -386,16 +359,16 @@ impl world_model::Host for HostState {
         };
         let query = wm::Query {
             kind: filter.kind,
-            attribute: filter.attribute.map(|a| (a.name, value_in(a.value))),
+            attribute: filter.attribute.map(|a| (a.name, a.value.into())),
             near,
             at: filter.at,
         };
         Ok(self
             .read(|v| {
                 v.find(&query)
-                    .map(|es| es.into_iter().map(entity_out).collect())
+                    .map(|es| es.into_iter().map(Into::into).collect())
             })
-            .map_err(world_error_out))
+            .map_err(Into::into))
     }
 
     fn relations(
@@ -419,7 +392,7 @@ impl world_model::Host for HostState {
 
     fn set_pose(&mut self, id: String, pose: types::Pose) -> Trap<Result<(), types::WorldError>> {
         self.enter()?;
-        let pose = match pose_in(&pose) {
+        let pose = match rb::Isometry::try_from(&pose) {
             Ok(p) => p,
             Err(e) => return Ok(Err(world_invalid(e))),
         };
@@ -434,7 +407,7 @@ impl world_model::Host for HostState {
         let change = Change::SetAttribute {
             id,
             name: attribute.name,
-            value: value_in(attribute.value),
+            value: attribute.value.into(),
         };
         Ok(self.write(change)?.map(|_| ()))
     }
@@ -453,7 +426,7 @@ impl world_model::Host for HostState {
     ) -> Trap<Result<(), types::WorldError>> {
         Ok(self
             .write(Change::AddRelation {
-                relation: relation_in(relation),
+                relation: relation.into(),
             })?
             .map(|_| ()))
     }
@@ -463,13 +436,13 @@ impl world_model::Host for HostState {
         relation: world_model::Relation,
     ) -> Trap<Result<bool, types::WorldError>> {
         self.write(Change::RemoveRelation {
-            relation: relation_in(relation),
+            relation: relation.into(),
         })
     }
 
     fn add_entity(&mut self, entity: world_model::Entity) -> Trap<Result<(), types::WorldError>> {
         self.enter()?;
-        let parts = pose_in(&entity.pose)
+        let parts = rb::Isometry::try_from(&entity.pose)
             .and_then(|pose| vec_in(&entity.size, "entity size").map(|size| (pose, size)));
         let (pose, size) = match parts {
             Ok(p) => p,
@@ -483,7 +456,7 @@ impl world_model::Host for HostState {
             attributes: entity
                 .attributes
                 .into_iter()
-                .map(|a| (a.name, value_in(a.value)))
+                .map(|a| (a.name, a.value.into()))
                 .collect(),
         };
         Ok(self.write(Change::AddEntity { entity })?.map(|_| ()))
@@ -509,7 +482,7 @@ impl arm::Host for HostState {
         target: types::Pose,
     ) -> Trap<Result<arm::MotionReport, types::PrimitiveError>> {
         self.enter()?;
-        let target = match pose_in(&target) {
+        let target = match rb::Isometry::try_from(&target) {
             Ok(t) => t,
             Err(e) => return Ok(Err(invalid(e))),
         };
@@ -568,35 +541,22 @@ impl arm::Host for HostState {
                     rb::StopReason::Distance => arm::StopReason::Distance,
                 },
                 travelled: r.travelled,
-                pose: pose_out(&r.pose),
+                pose: (&r.pose).into(),
                 duration: r.duration,
             }))
     }
 
     fn current_pose(&mut self) -> Trap<types::Pose> {
         self.enter()?;
-        Ok(pose_out(
-            &self.peek(|r| r.tool_pose(), rb::Isometry::identity()),
-        ))
+        Ok((&self.peek(|r| r.tool_pose(), rb::Isometry::identity())).into())
     }
 
     fn can_reach(&mut self, target: types::Pose) -> Trap<Result<bool, types::PrimitiveError>> {
         self.enter()?;
-        Ok(match pose_in(&target) {
+        Ok(match rb::Isometry::try_from(&target) {
             Ok(t) => Ok(self.peek(|r| r.can_reach(&t), false)),
             Err(e) => Err(invalid(e)),
         })
-    }
-}
-
-fn status_out(s: rb::GripperStatus) -> gripper::GripperStatus {
-    gripper::GripperStatus {
-        width: s.width,
-        state: match s.state {
-            rb::GripState::Open => gripper::GripState::Open,
-            rb::GripState::Holding => gripper::GripState::Holding,
-            rb::GripState::NoPart => gripper::GripState::NoPart,
-        },
     }
 }
 
@@ -610,7 +570,7 @@ impl gripper::Host for HostState {
         }
         Ok(self
             .primitive("gripper.open", |r| r.open(width))?
-            .map(status_out))
+            .map(Into::into))
     }
 
     fn close(&mut self, force: f64) -> Trap<Result<gripper::GripperStatus, types::PrimitiveError>> {
@@ -622,7 +582,7 @@ impl gripper::Host for HostState {
         }
         Ok(self
             .primitive("gripper.close", |r| r.close(force))?
-            .map(status_out))
+            .map(Into::into))
     }
 
     fn status(&mut self) -> Trap<gripper::GripperStatus> {
@@ -631,7 +591,7 @@ impl gripper::Host for HostState {
             width: 0.0,
             state: rb::GripState::NoPart,
         };
-        Ok(status_out(self.peek(|r| r.gripper_status(), idle)))
+        Ok(self.peek(|r| r.gripper_status(), idle).into())
     }
 }
 
@@ -641,14 +601,14 @@ impl base::Host for HostState {
         goal: types::Pose,
     ) -> Trap<Result<base::NavigationReport, types::PrimitiveError>> {
         self.enter()?;
-        let goal = match pose_in(&goal) {
+        let goal = match rb::Isometry::try_from(&goal) {
             Ok(g) => g,
             Err(e) => return Ok(Err(invalid(e))),
         };
         Ok(self
             .primitive("base.navigate-to", |r| r.navigate_to(&goal))?
             .map(|r| base::NavigationReport {
-                pose: pose_out(&r.pose),
+                pose: (&r.pose).into(),
                 distance: r.distance,
                 duration: r.duration,
             }))
@@ -656,33 +616,8 @@ impl base::Host for HostState {
 
     fn current_pose(&mut self) -> Trap<types::Pose> {
         self.enter()?;
-        Ok(pose_out(
-            &self.peek(|r| r.base_pose(), rb::Isometry::identity()),
-        ))
+        Ok((&self.peek(|r| r.base_pose(), rb::Isometry::identity())).into())
     }
-}
-
-/// Checks and converts a guest region.
-fn region_in(r: &perception::Region) -> Result<rb::Region, String> {
-    let size = vec_in(&r.size, "region size")?;
-    if size.iter().any(|v| *v <= 0.0) {
-        return Err("region size must be > 0 along every axis".into());
-    }
-    Ok(rb::Region {
-        center: pose_in(&r.center)?,
-        size,
-    })
-}
-
-fn detections_out(seen: Vec<rb::Detection>) -> Vec<perception::Detection> {
-    seen.into_iter()
-        .map(|d| perception::Detection {
-            kind: d.kind,
-            label: d.label,
-            pose: pose_out(&d.pose),
-            size: vec_out(&d.size),
-        })
-        .collect()
 }
 
 impl HostState {
@@ -707,7 +642,7 @@ impl perception::Host for HostState {
         region: Option<perception::Region>,
     ) -> Trap<Result<Vec<perception::Detection>, types::PrimitiveError>> {
         self.enter()?;
-        let region = match region.as_ref().map(region_in).transpose() {
+        let region = match region.as_ref().map(rb::Region::try_from).transpose() {
             Ok(r) => r,
             Err(e) => return Ok(Err(invalid(e))),
         };
@@ -715,7 +650,7 @@ impl perception::Host for HostState {
         if let Ok(seen) = &seen {
             self.perceived(seen);
         }
-        Ok(seen.map(detections_out))
+        Ok(seen.map(|s| s.into_iter().map(Into::into).collect()))
     }
 
     fn observe(
@@ -724,7 +659,7 @@ impl perception::Host for HostState {
         probes: Vec<types::Vec3>,
     ) -> Trap<Result<perception::Observation, types::PrimitiveError>> {
         self.enter()?;
-        let region = match region.as_ref().map(region_in).transpose() {
+        let region = match region.as_ref().map(rb::Region::try_from).transpose() {
             Ok(r) => r,
             Err(e) => return Ok(Err(invalid(e))),
         };
@@ -750,10 +685,10 @@ impl perception::Host for HostState {
             self.perceived(&o.detections);
         }
         Ok(seen.map(|o| perception::Observation {
-            detections: detections_out(o.detections),
+            detections: o.detections.into_iter().map(Into::into).collect(),
             coverage: o.coverage,
             view: perception::SensorView {
-                pose: pose_out(&o.view.pose),
+                pose: (&o.view.pose).into(),
                 horizontal_fov: o.view.horizontal_fov,
                 vertical_fov: o.view.vertical_fov,
                 min_range: o.view.min_range,
@@ -788,7 +723,7 @@ impl robot::Host for HostState {
         Ok(robot::RobotInfo {
             profile: info.profile,
             id: info.id,
-            capabilities: info.capabilities.into_iter().map(capability_out).collect(),
+            capabilities: info.capabilities.into_iter().map(Into::into).collect(),
             gripper_max_width: info.gripper_max_width,
             rack: info.rack,
         })
@@ -811,7 +746,6 @@ impl log::Host for HostState {
             log::Level::Warn => LogLevel::Warn,
             log::Level::Error => LogLevel::Error,
         };
-        tracing::debug!(target: "skill", ?level, "{message}");
         self.logs.push(LogLine { level, message });
         Ok(())
     }

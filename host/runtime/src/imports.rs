@@ -9,6 +9,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 
 /// A host interface a skill may import.
+#[derive(strum::IntoStaticStr, strum::Display, strum::EnumString, strum::VariantArray)]
+#[strum(serialize_all = "kebab-case")]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Interface {
@@ -30,38 +32,16 @@ pub enum Interface {
 
 impl Interface {
     /// Every interface.
-    pub const ALL: [Interface; 7] = [
-        Interface::WorldModel,
-        Interface::Arm,
-        Interface::Gripper,
-        Interface::Base,
-        Interface::Perception,
-        Interface::Robot,
-        Interface::Log,
-    ];
+    pub const ALL: &'static [Interface] = <Interface as strum::VariantArray>::VARIANTS;
 
     /// The WIT interface name, e.g. `world-model`.
     pub fn name(self) -> &'static str {
-        match self {
-            Interface::WorldModel => "world-model",
-            Interface::Arm => "arm",
-            Interface::Gripper => "gripper",
-            Interface::Base => "base",
-            Interface::Perception => "perception",
-            Interface::Robot => "robot",
-            Interface::Log => "log",
-        }
+        self.into()
     }
 
     /// Parses a WIT interface name.
     pub fn from_name(name: &str) -> Option<Interface> {
-        Interface::ALL.into_iter().find(|i| i.name() == name)
-    }
-}
-
-impl std::fmt::Display for Interface {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
+        name.parse().ok()
     }
 }
 
@@ -76,7 +56,7 @@ pub struct ImportPolicy {
 impl Default for ImportPolicy {
     /// Everything the host offers.
     fn default() -> Self {
-        ImportPolicy::allow(Interface::ALL)
+        ImportPolicy::allow(Interface::ALL.iter().copied())
     }
 }
 

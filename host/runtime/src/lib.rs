@@ -13,7 +13,8 @@
 //! ```no_run
 //! use skillhost_runtime::{Argument, Context, ImportPolicy, Runtime};
 //! use skillhost_robot::testbot::TestBot;
-//! use std::sync::{Arc, Mutex, RwLock};
+//! use std::sync::Arc;
+//! use parking_lot::{Mutex, RwLock};
 //!
 //! let rt = Runtime::new(Default::default())?;
 //! let skill = rt.load_file("pick_up.wasm".as_ref(), &ImportPolicy::default())?;
@@ -59,8 +60,9 @@ pub use imports::{Import, ImportPolicy, Interface, classify};
 pub use load::Skill;
 pub use sandbox::Limits;
 
+use parking_lot::{Mutex, RwLock};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, RwLock};
 
 /// The world model, shared between the host and running executions.
 pub type SharedWorld = Arc<RwLock<skillhost_world::WorldModel>>;

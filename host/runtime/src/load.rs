@@ -1,9 +1,7 @@
 //! Loading a component: every check runs before anything is registered.
 
 use crate::Runtime;
-use crate::bindings::{
-    PACKAGE, PACKAGE_VERSION, SkillPluginPre, capability_in, compatible_version,
-};
+use crate::bindings::{PACKAGE, PACKAGE_VERSION, SkillPluginPre, compatible_version};
 use crate::error::LoadError;
 use crate::host::HostState;
 use crate::imports::{Import, ImportPolicy, classify};
@@ -198,8 +196,7 @@ impl Runtime {
         let pre = SkillPluginPre::new(instance_pre)
             .map_err(|e| LoadError::Incompatible(format!("{e:#}")))?;
         let raw = self.describe(&pre).map_err(LoadError::Describe)?;
-        let capabilities: Vec<Capability> =
-            raw.capabilities.iter().map(|c| capability_in(*c)).collect();
+        let capabilities: Vec<Capability> = raw.capabilities.iter().map(|c| (*c).into()).collect();
         let descriptor = Descriptor {
             name: raw.name,
             version: raw.version,

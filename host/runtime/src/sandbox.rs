@@ -2,7 +2,8 @@
 //! a WASI context with nothing in it (no files, network, environment or arguments;
 //! fixed clocks and seeded randomness so runs are reproducible).
 
-use std::sync::{Arc, Mutex};
+use parking_lot::Mutex;
+use std::sync::Arc;
 use std::time::Duration;
 use wasmtime_wasi::p2::{OutputStream, Pollable, StreamResult};
 use wasmtime_wasi::{WasiCtx, WasiCtxBuilder};
@@ -180,7 +181,7 @@ pub(crate) struct CappedPipe {
 
 impl CappedPipe {
     fn push(&self, bytes: &[u8]) {
-        let mut c = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+        let mut c = self.inner.lock();
         let room = self.cap.saturating_sub(c.bytes.len());
         let keep = room.min(bytes.len());
         c.bytes.extend_from_slice(&bytes[..keep]);

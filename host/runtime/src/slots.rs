@@ -3,7 +3,7 @@
 //! bounded time) instead of each holding a thread and memory.
 
 use crate::error::LoadError;
-use std::sync::{Condvar, Mutex};
+use parking_lot::{Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 /// How long a load waits for a slot before it is refused as busy.
@@ -31,7 +31,7 @@ impl LoadSlots {
     /// Waits for a free slot, at most [`WAIT`].
     pub fn acquire(&self) -> Result<Slot<'_>, LoadError> {
         let start = Instant::now();
-        let mut free = self.free.lock().unwrap_or_else(|p| p.into_inner());
+        let mut free = self.free.lock();
         while *free == 0 {
             let left = WAIT.saturating_sub(start.elapsed());
             if left.is_zero() {
@@ -39,11 +39,7 @@ impl LoadSlots {
                     waited_ms: start.elapsed().as_millis() as u64,
                 });
             }
-            free = self
-                .freed
-                .wait_timeout(free, left)
-                .unwrap_or_else(|p| p.into_inner())
-                .0;
+            self.freed.wait_for(&mut free, left);
         }
         *free -= 1;
         Ok(Slot(self))
@@ -52,7 +48,7 @@ impl LoadSlots {
 
 impl Drop for Slot<'_> {
     fn drop(&mut self) {
-        *self.0.free.lock().unwrap_or_else(|p| p.into_inner()) += 1;
+        *self.0.free.lock() += 1;
         self.0.freed.notify_one();
     }
 }

@@ -2,6 +2,7 @@
 //! it, both as the world model believes it and as the robot's ground truth. Used by the
 //! host tests and by `skillhost exec` until a simulated scenario is given.
 
+use skillhost_contract as contract;
 use skillhost_robot::testbot::{Body, TestBot};
 use skillhost_robot::{Point, Vector};
 use skillhost_world::{Entity, WorldModel, math::Isometry};
@@ -18,13 +19,13 @@ pub fn test_cell() -> (WorldModel, TestBot) {
         Entity::new("TABLE", "table")
             .at(Isometry::translation(0.6, 0.0, TABLE_TOP))
             .sized(0.6, 0.8, 0.5)
-            .with("approach-x", 0.0)
-            .with("approach-y", 0.0)
-            .with("approach-yaw", 0.0),
+            .with(contract::APPROACH_X, 0.0)
+            .with(contract::APPROACH_Y, 0.0)
+            .with(contract::APPROACH_YAW, 0.0),
         Entity::new("BOX-1", "box")
             .at(Isometry::translation(0.6, 0.0, TABLE_TOP + 0.075))
             .sized(0.3, 0.2, 0.15)
-            .with("full", true),
+            .with(contract::FULL, true),
         Entity::new("robot", "robot"),
     ];
     for e in entities {

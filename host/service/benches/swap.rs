@@ -6,12 +6,13 @@
 //!
 //! Needs the built components: run through `cargo xtask bench`.
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_registry::{LoadOptions, Registry};
 use skillhost_runtime::{Argument, CompileCache, Context, ImportPolicy, Runtime};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use std::path::Path;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, RwLock};
 use std::time::{Duration, Instant};
 
 fn root() -> &'static Path {

@@ -33,7 +33,7 @@ function render(v) {
   const k = v.slot;
   const slot = k !== null && k !== undefined ? v.slots[k] : null;
   text("teach-title", slot
-    ? `Parameter ${k + 1} of ${n}: ${slot.parameter} (${slot.kind}) of step ${slot.step + 1}, ${slot.skill}`
+    ? `Parameter ${k + 1} of ${n}: ${slot.parameter} (${slot.kind}) of step ${slot.step}, ${slot.skill}`
     : v.ended ? `Teaching ${v.state.state === "saved" ? "saved" : "ended"}` : `All ${n} parameters taught`);
   text("teach-state", `state: ${describe(v.state)} · ${v.t.toFixed(1)} s simulated${v.failure ? " · " + v.failure : ""}${v.instructor ? " · instructor: person " + v.instructor : ""}`);
   text("teach-expecting", v.expecting.join(", ") || "nothing");
@@ -57,7 +57,7 @@ function render(v) {
   const slots = document.getElementById("teach-slots");
   slots.replaceChildren(...v.slots.map((s, i) => {
     const li = document.createElement("li");
-    li.textContent = `step ${s.step + 1} ${s.skill} ${s.parameter} (${s.kind}): ${v.values[i] || "?"}`;
+    li.textContent = `step ${s.step} ${s.skill} ${s.parameter} (${s.kind}): ${v.values[i] || "?"}`;
     li.className = i === k ? "current" : v.values[i] ? "taught" : "";
     return li;
   }));
@@ -67,9 +67,10 @@ function render(v) {
     li.textContent = `${l.t.toFixed(1)} s ${l.gesture}: ${l.outcomes.map((o) => o.kind + (o.entity ? " " + o.entity : "") + (o.why ? " — " + o.why : "")).join("; ")}`;
     return li;
   }));
-  text("teach-person", `at (${v.person.at.map((x) => x.toFixed(2)).join(", ")}), showing ${v.person.showing}${v.person.doing ? ", doing " + v.person.doing : ""}; ${v.person.waiting} step(s) to go`);
+  // A real person (no scripted instructor) has no script to show.
+  text("teach-person", v.person ? `at (${v.person.at.map((x) => x.toFixed(2)).join(", ")}), showing ${v.person.showing}${v.person.doing ? ", doing " + v.person.doing : ""}; ${v.person.waiting} step(s) to go` : "a real person");
   document.getElementById("teach-use").hidden = !(v.ended && v.state.state === "saved");
-  world.setTeaching({ person: v.person.at, ray: v.pointing });
+  world.setTeaching({ person: v.person ? v.person.at : null, ray: v.pointing });
 }
 
 async function poll() {

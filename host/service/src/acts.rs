@@ -331,10 +331,7 @@ impl Host {
     /// an event. Versions already loaded are not checked again.
     pub fn set_imports(&self, skill: &str, allowed: Vec<Interface>) -> Result<(), ApiError> {
         let allow = allowed.iter().map(|i| i.name().to_string()).collect();
-        self.imports
-            .write()
-            .unwrap_or_else(|p| p.into_inner())
-            .insert(skill.to_string(), allowed);
+        self.imports.write().insert(skill.to_string(), allowed);
         self.registry_changed(Event::Imports {
             skill: skill.to_string(),
             allow,

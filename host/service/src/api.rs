@@ -390,7 +390,7 @@ async fn submit_task(
     // Checked against the skills active now and the world model, before it queues.
     let library: Library = h.registry.pin_all().0.into_iter().collect();
     {
-        let world = h.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        let world = h.ctx.world.read();
         task.check(&library, &*world).map_err(|e| {
             ApiError::new(
                 StatusCode::UNPROCESSABLE_ENTITY,
@@ -615,7 +615,7 @@ async fn audit_log(State(h): Shared, Query(q): Query<LogQuery>) -> ApiResult<imp
 }
 
 async fn world(State(h): Shared) -> impl IntoResponse {
-    let world = h.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    let world = h.ctx.world.read();
     let entities: Vec<_> = world.entities().into_iter().cloned().collect();
     Json(serde_json::json!({
         "revision": world.revision(),
@@ -673,12 +673,7 @@ fn not_teaching(h: &Host) -> ApiResult<()> {
 /// The simulator's ground truth (what a real robot cannot say): 404 for a robot that
 /// keeps none.
 async fn truth(State(h): Shared) -> ApiResult<impl IntoResponse> {
-    let state = h
-        .ctx
-        .robot
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .save_state();
+    let state = h.ctx.robot.lock().save_state();
     let Some(text) = state else {
         return Err(ApiError::not_found(
             "no-truth",

@@ -11,11 +11,12 @@
 //! thread of their own (a bounded queue), never on the async threads.
 
 use crate::events::PRUNE_EVERY;
+use parking_lot::{Condvar, Mutex};
 use skillhost_state::{AuditRow, StateDb};
 use std::collections::{HashMap, VecDeque};
 use std::net::IpAddr;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Condvar, Mutex, mpsc};
+use std::sync::{Arc, mpsc};
 use std::time::Duration;
 
 /// Records kept unless configured otherwise.
@@ -140,7 +141,7 @@ fn writer(state: Arc<StateDb>, keep: usize, unlogged: Arc<AtomicU64>) -> Writer 
                     }
                 }
                 let (m, cv) = &*done;
-                m.lock().unwrap_or_else(|p| p.into_inner()).done += 1;
+                m.lock().done += 1;
                 cv.notify_all();
             }
         });
@@ -174,7 +175,7 @@ impl Audit {
             // The database assigns the sequence number.
             let row = AuditRow { seq: 0, ..r };
             let (m, _) = &*w.progress;
-            let mut p = m.lock().unwrap_or_else(|p| p.into_inner());
+            let mut p = m.lock();
             match w.tx.try_send(row) {
                 Ok(()) => p.sent += 1,
                 Err(_) => {
@@ -184,7 +185,7 @@ impl Audit {
             return;
         }
         r.seq = self.next.fetch_add(1, Ordering::Relaxed);
-        let mut m = self.memory.lock().unwrap_or_else(|p| p.into_inner());
+        let mut m = self.memory.lock();
         m.push_back(r);
         while m.len() > self.options.keep {
             m.pop_front();
@@ -198,7 +199,7 @@ impl Audit {
         self.refused_total.fetch_add(1, Ordering::Relaxed);
         let now = now();
         let summary = {
-            let mut map = self.refused.lock().unwrap_or_else(|p| p.into_inner());
+            let mut map = self.refused.lock();
             match map.get_mut(&client) {
                 Some(w) if now < w.start.saturating_add(REFUSED_WINDOW) => {
                     w.count += 1;
@@ -276,15 +277,13 @@ impl Audit {
     ) -> Result<Vec<AuditRecord>, skillhost_state::StateError> {
         if let (Some(state), Some(w)) = (&self.state, &self.writer) {
             let (m, cv) = &*w.progress;
-            let p = m.lock().unwrap_or_else(|p| p.into_inner());
+            let mut p = m.lock();
             let sent = p.sent;
-            drop(
-                cv.wait_timeout_while(p, Duration::from_secs(2), |p| p.done < sent)
-                    .unwrap_or_else(|p| p.into_inner()),
-            );
+            cv.wait_while_for(&mut p, |p| p.done < sent, Duration::from_secs(2));
+            drop(p);
             return state.audit(after, limit);
         }
-        let m = self.memory.lock().unwrap_or_else(|p| p.into_inner());
+        let m = self.memory.lock();
         Ok(m.iter()
             .filter(|r| r.seq > after)
             .take(limit)

@@ -40,8 +40,20 @@ pub const MIN_TOKEN_LEN: usize = 16;
 pub const ANONYMOUS: &str = "anonymous-loopback";
 
 /// What a token may do; each role allows what the one before does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Serialize,
+    strum::IntoStaticStr,
+    strum::EnumString,
+)]
 #[serde(rename_all = "kebab-case")]
+#[strum(serialize_all = "kebab-case")]
 pub enum Role {
     /// `GET` requests.
     ReadOnly,
@@ -54,18 +66,12 @@ pub enum Role {
 impl Role {
     /// The role's name in token files.
     pub fn name(self) -> &'static str {
-        match self {
-            Role::ReadOnly => "read-only",
-            Role::Operator => "operator",
-            Role::Admin => "admin",
-        }
+        self.into()
     }
 
     /// The role named `s`.
     pub fn from_name(s: &str) -> Option<Role> {
-        [Role::ReadOnly, Role::Operator, Role::Admin]
-            .into_iter()
-            .find(|r| r.name() == s)
+        s.parse().ok()
     }
 }
 

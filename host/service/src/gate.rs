@@ -6,13 +6,14 @@
 //! ([`Gate::result`]): `GET /skills/{name}` shows it, and
 //! `POST /skills/{name}/{version}/conformance` runs the cases again without activating.
 
+use parking_lot::Mutex;
 use skillhost_conformance::{Suite, Verdict, run_case};
 use skillhost_registry::Registry;
 use skillhost_runtime::{Runtime, Skill};
 use skillhost_tasks::Library;
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 /// The conformance suites a host gates activations with.
 pub struct Gate {
@@ -69,7 +70,7 @@ impl Gate {
 
     /// The last result of `skill` `version`, if its cases ran.
     pub fn result(&self, skill: &str, version: &str) -> Option<Checked> {
-        let results = self.results.lock().unwrap_or_else(|p| p.into_inner());
+        let results = self.results.lock();
         results
             .get(&(skill.to_string(), version.to_string()))
             .cloned()
@@ -113,7 +114,7 @@ impl Gate {
             candidate.name().to_string(),
             candidate.version().to_string(),
         );
-        let mut results = self.results.lock().unwrap_or_else(|p| p.into_inner());
+        let mut results = self.results.lock();
         results.insert(key, checked.clone());
         checked
     }

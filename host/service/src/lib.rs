@@ -82,11 +82,12 @@ pub mod defaults {
 pub use signed::SIGNATURE_HEADER;
 pub use watch::watch;
 
+use parking_lot::RwLock;
 use skillhost_registry::Registry;
 use skillhost_runtime::{CompileCache, Context, ImportPolicy, Interface, Runtime};
 use skillhost_state::StateDb;
 use std::collections::BTreeMap;
-use std::sync::{Arc, RwLock};
+use std::sync::Arc;
 
 /// Largest upload accepted [bytes] unless configured otherwise.
 pub const DEFAULT_MAX_UPLOAD: usize = 16 << 20;
@@ -121,10 +122,16 @@ pub struct HostOptions {
     pub audit: AuditOptions,
     /// Time a request body may take to arrive.
     pub body_timeout: std::time::Duration,
-    /// The simulated robot behind the context's robot, for teaching by gestures with
-    /// its scripted instructor (`POST /teach`); `None`: no teaching.
-    pub simulator: Option<Arc<std::sync::Mutex<skillhost_sim::SimRobot>>>,
+    /// How a teaching by gestures (`POST /teach`) gets its rig — the skeleton tracker
+    /// and velocity-controlled base of the context's robot; `None`: no teaching.
+    pub teaching_rig: Option<RigFactory>,
 }
+
+/// Makes the rig of one teaching, with the instructor at the given floor position if
+/// the rig can place them (a simulated one; default: in front of the robot).
+pub type RigFactory = Arc<
+    dyn Fn(Option<[skillhost_robot::Real; 2]>) -> Box<dyn skillhost_robot::rig::Rig> + Send + Sync,
+>;
 
 impl Default for HostOptions {
     fn default() -> Self {
@@ -141,7 +148,7 @@ impl Default for HostOptions {
             events: EventRetention::default(),
             audit: AuditOptions::default(),
             body_timeout: std::time::Duration::from_secs(defaults::DEFAULT_BODY_TIMEOUT),
-            simulator: None,
+            teaching_rig: None,
         }
     }
 }
@@ -185,11 +192,11 @@ pub struct Host {
     /// Time a request body may take to arrive.
     body_timeout: std::time::Duration,
     /// Held while the registry is written to the state directory.
-    persisting: std::sync::Mutex<()>,
-    /// The simulated robot, for teaching ([`HostOptions::simulator`]).
-    simulator: Option<Arc<std::sync::Mutex<skillhost_sim::SimRobot>>>,
+    persisting: parking_lot::Mutex<()>,
+    /// Where teachings get their rig ([`HostOptions::teaching_rig`]).
+    teaching_rig: Option<RigFactory>,
     /// The teaching by gestures under way or last ended.
-    teaching: std::sync::Mutex<Option<Arc<teach::TeachRun>>>,
+    teaching: parking_lot::Mutex<Option<Arc<teach::TeachRun>>>,
     /// How `GET /fleet` reads the fleet, set once when the host joins one.
     fleet: std::sync::OnceLock<FleetViewer>,
 }
@@ -213,7 +220,7 @@ impl Host {
         });
         let identity = (profile.to_string(), world.to_string());
         let (reach, capabilities) = {
-            let robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+            let robot = ctx.robot.lock();
             let info = robot.info();
             let names = info.capabilities.iter().map(|c| c.name().to_string());
             (info.reach, names.collect())
@@ -274,9 +281,9 @@ impl Host {
             tokens: options.tokens,
             rate_limit: options.rate_limit,
             body_timeout: options.body_timeout,
-            persisting: std::sync::Mutex::new(()),
-            simulator: options.simulator,
-            teaching: std::sync::Mutex::new(None),
+            persisting: parking_lot::Mutex::new(()),
+            teaching_rig: options.teaching_rig,
+            teaching: parking_lot::Mutex::new(None),
             fleet: std::sync::OnceLock::new(),
         });
         if host.state.is_some() {
@@ -332,8 +339,8 @@ impl Host {
     }
 
     /// A read of the world model.
-    pub fn world(&self) -> std::sync::RwLockReadGuard<'_, skillhost_world::WorldModel> {
-        self.ctx.world.read().unwrap_or_else(|p| p.into_inner())
+    pub fn world(&self) -> parking_lot::RwLockReadGuard<'_, skillhost_world::WorldModel> {
+        self.ctx.world.read()
     }
 
     /// Says how `GET /fleet` reads the fleet this host joined (once; later calls
@@ -344,12 +351,7 @@ impl Host {
 
     /// The import policy for uploads of `skill`.
     pub fn policy_for(&self, skill: &str) -> ImportPolicy {
-        match self
-            .imports
-            .read()
-            .unwrap_or_else(|p| p.into_inner())
-            .get(skill)
-        {
+        match self.imports.read().get(skill) {
             Some(allowed) => ImportPolicy::allow(allowed.iter().copied()),
             None => ImportPolicy::default(),
         }

@@ -59,7 +59,7 @@ pub(crate) fn restore(
         state.restore_world()?
     };
     {
-        let mut world = ctx.world.write().unwrap_or_else(|p| p.into_inner());
+        let mut world = ctx.world.write();
         match stored {
             Some(r) => {
                 let w = r.world;
@@ -82,19 +82,11 @@ pub(crate) fn restore(
         // The robot's state is saved with every commit; `try_lock`, because a commit
         // made while this thread holds the robot must not wait for itself.
         let robot = ctx.robot.clone();
-        world.set_journal(state.journal_with(move || {
-            let guard = match robot.try_lock() {
-                Ok(g) => g,
-                Err(std::sync::TryLockError::Poisoned(p)) => p.into_inner(),
-                Err(std::sync::TryLockError::WouldBlock) => return None,
-            };
-            guard.save_state()
-        }));
+        world.set_journal(state.journal_with(move || robot.try_lock()?.save_state()));
     }
     if let Some(Some(text)) = state.get::<Option<String>>(ROBOT)? {
         ctx.robot
             .lock()
-            .unwrap_or_else(|p| p.into_inner())
             .restore_state(&text)
             .map_err(StartError::Robot)?;
         restored.push("robot state".into());
@@ -192,11 +184,10 @@ impl Host {
             Some(state) => {
                 // One change's snapshot and write at a time, so that a later snapshot is
                 // never overwritten by an earlier one.
-                let _one = self.persisting.lock().unwrap_or_else(|p| p.into_inner());
+                let _one = self.persisting.lock();
                 let imports: BTreeMap<String, Vec<&str>> = self
                     .imports
                     .read()
-                    .unwrap_or_else(|p| p.into_inner())
                     .iter()
                     .map(|(k, v)| (k.clone(), v.iter().map(|i| i.name()).collect()))
                     .collect();
@@ -217,11 +208,7 @@ impl Host {
 
     /// The whole world model now.
     pub fn world_snapshot(&self) -> skillhost_world::Snapshot {
-        self.ctx
-            .world
-            .read()
-            .unwrap_or_else(|p| p.into_inner())
-            .snapshot()
+        self.ctx.world.read().snapshot()
     }
 }
 

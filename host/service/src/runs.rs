@@ -6,6 +6,7 @@
 //! is then).
 
 use crate::events::{Event, Events};
+use parking_lot::Mutex;
 use serde::{Deserialize, Serialize};
 use skillhost_registry::Registry;
 use skillhost_runtime::{Context, Runtime};
@@ -15,11 +16,12 @@ use skillhost_tasks::{
 };
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, mpsc};
+use std::sync::{Arc, mpsc};
 
 /// Where a run is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, strum::IntoStaticStr)]
 #[serde(rename_all = "kebab-case")]
+#[strum(serialize_all = "kebab-case")]
 pub enum RunState {
     /// Waiting for the robot.
     Queued,
@@ -45,15 +47,7 @@ impl RunState {
     }
 
     fn name(self) -> &'static str {
-        match self {
-            RunState::Queued => "queued",
-            RunState::Running => "running",
-            RunState::Succeeded => "succeeded",
-            RunState::Failed => "failed",
-            RunState::Unverified => "unverified",
-            RunState::Cancelled => "cancelled",
-            RunState::Interrupted => "interrupted",
-        }
+        self.into()
     }
 }
 
@@ -288,11 +282,7 @@ pub struct KeptTrace {
 
 /// Saves the robot's own state (if it has one) to `state`.
 pub(crate) fn save_robot(state: &StateDb, ctx: &Context) {
-    let saved = ctx
-        .robot
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .save_state();
+    let saved = ctx.robot.lock().save_state();
     if let Some(text) = saved {
         let _ = state.set(skillhost_state::COMPANION, &Some(text));
     }
@@ -377,8 +367,8 @@ impl Runs {
         runs
     }
 
-    fn lock(&self) -> std::sync::MutexGuard<'_, BTreeMap<u64, Entry>> {
-        self.records.lock().unwrap_or_else(|p| p.into_inner())
+    fn lock(&self) -> parking_lot::MutexGuard<'_, BTreeMap<u64, Entry>> {
+        self.records.lock()
     }
 
     /// Stores run `id` (with a state directory).
@@ -477,7 +467,7 @@ impl Runs {
                 });
             }
             use skillhost_world::View as _;
-            let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+            let world = ctx.world.read();
             Event::Step {
                 id,
                 step: s.step,
@@ -625,11 +615,7 @@ impl Runs {
             id,
             state: "queued".into(),
         });
-        let sent = self
-            .queue
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .send(Job { id, work, cancel });
+        let sent = self.queue.lock().send(Job { id, work, cancel });
         if sent.is_err() {
             // No worker (it is gone): the run never starts, and frees its place.
             self.queued.fetch_sub(1, Ordering::Relaxed);
@@ -688,7 +674,7 @@ impl Runs {
 
     /// Keeps `t`, dropping the oldest beyond [`KEPT_TRACES`].
     fn keep_trace(&self, t: KeptTrace) {
-        let mut traces = self.traces.lock().unwrap_or_else(|p| p.into_inner());
+        let mut traces = self.traces.lock();
         traces.push_back(t);
         while traces.len() > KEPT_TRACES {
             traces.pop_front();
@@ -699,7 +685,6 @@ impl Runs {
     pub fn traces(&self, id: u64) -> Vec<KeptTrace> {
         self.traces
             .lock()
-            .unwrap_or_else(|p| p.into_inner())
             .iter()
             .filter(|t| t.run == id)
             .cloned()

@@ -17,12 +17,13 @@ use axum::http::Request;
 use busy::Guarded;
 use hyper::body::Incoming;
 use hyper_util::rt::{TokioIo, TokioTimer};
+use parking_lot::Mutex;
 use std::collections::BTreeMap;
 use std::convert::Infallible;
 use std::future::Future;
 use std::net::{IpAddr, SocketAddr};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use tokio::io::{AsyncRead, AsyncWrite};
 use tokio::net::TcpListener;
@@ -93,7 +94,7 @@ struct Admitted {
 
 impl Drop for Admitted {
     fn drop(&mut self) {
-        let mut open = self.all.open.lock().unwrap_or_else(|p| p.into_inner());
+        let mut open = self.all.open.lock();
         open.1.remove(&self.id);
     }
 }
@@ -103,7 +104,7 @@ impl Connections {
     /// client's oldest idle connection, at the overall cap the oldest idle one of any
     /// client (never-used ones first); `None` when there is none to close.
     fn admit(self: &Arc<Self>, ip: IpAddr) -> Option<Admitted> {
-        let mut open = self.open.lock().unwrap_or_else(|p| p.into_inner());
+        let mut open = self.open.lock();
         let idle = |s: &Slot, served: bool| {
             s.busy.load(Ordering::Relaxed) == 0 && s.served.load(Ordering::Relaxed) == served
         };

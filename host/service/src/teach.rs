@@ -1,7 +1,9 @@
 //! Teaching by gestures on the running host (docs/teaching.md): a task's open
-//! parameters taught by the simulator's instructor, whom the operator directs (point at
-//! an entity, show a gesture, walk somewhere, or a whole script), one session at a time,
-//! with the robot idle — no run starts while a teaching goes on.
+//! parameters taught by the person in front of the robot, seen through the host's
+//! teaching rig ([`crate::HostOptions::teaching_rig`]) — on the simulator its scripted
+//! instructor, whom the operator directs (point at an entity, show a gesture, walk
+//! somewhere, or a whole script) — one session at a time, with the robot idle: no run
+//! starts while a teaching goes on.
 //!
 //! ```text
 //! POST   /teach              {"task": "<task file>", "at": [x, y]}   start
@@ -16,17 +18,17 @@ use crate::Host;
 use crate::error::ApiError;
 use crate::events::Event;
 use axum::http::StatusCode;
+use parking_lot::Mutex;
 use serde::Serialize;
-use skillhost_robot::{Base as _, Real};
-use skillhost_sim::SimRobot;
-use skillhost_sim::instructor::{Instructor, Step, entity_position, parse_script, standpoint};
-use skillhost_tasks::{Library, Task, open_parameters};
+use skillhost_robot::Real;
+use skillhost_robot::rig::{self, DirectionError, Rig};
+use skillhost_tasks::{Library, OpenParameter, Task, fill_open, open_parameters};
+use skillhost_teach::drive::RATE;
 use skillhost_teach::fsm::{Outcome, Slot, State};
 use skillhost_teach::pointing::in_model;
-use skillhost_teach::simulated::{RATE, SimTeaching};
-use skillhost_teach::{Candidate, Gesture, Ray};
+use skillhost_teach::{Candidate, Driver, Gesture, Ray};
 use skillhost_world::{Change, Query, View as _};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// A teaching under way (or ended, until the next starts).
@@ -37,9 +39,12 @@ pub struct TeachRun {
 }
 
 struct Inner {
-    teaching: SimTeaching,
-    /// The task file as given.
+    teaching: Driver,
+    /// The tracker and base it runs on.
+    rig: Box<dyn Rig>,
+    /// The task file as given, and its open parameters (the slots, in order).
     text: String,
+    open: Vec<OpenParameter>,
     /// The last pointing: its ray and what it chose.
     pointing: Option<(Ray, String)>,
     /// Every recognised gesture and what it did, oldest first.
@@ -62,8 +67,9 @@ pub struct View {
     /// Each gesture's counter in [0, 1].
     counters: Vec<(Gesture, Real)>,
     instructor: Option<u32>,
-    /// The simulated person: where, what they show, the step they play.
-    person: PersonView,
+    /// A scripted person (the simulator's): where, what they show, the step they play;
+    /// `null` for a real one.
+    person: Option<rig::Person>,
     pointing: Option<PointingView>,
     log: Vec<LogLine>,
     /// Simulated seconds since the start.
@@ -71,14 +77,6 @@ pub struct View {
     /// The task with what has been taught so far filled in (TOML).
     task: String,
     failure: Option<String>,
-}
-
-#[derive(Serialize)]
-struct PersonView {
-    at: [Real; 2],
-    showing: String,
-    doing: Option<String>,
-    waiting: usize,
 }
 
 #[derive(Serialize)]
@@ -114,33 +112,28 @@ fn expecting(state: State, slots: usize) -> Vec<&'static str> {
 
 impl TeachRun {
     fn view(&self) -> View {
-        let i = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+        let i = self.inner.lock();
         let session = &i.teaching.session;
         let t = session.teaching();
-        let person = &i.teaching.person;
+        let person = i.rig.person();
         let instructor = session.recogniser().instructor();
         View {
             state: t.state(),
             ended: t.ended(),
             // Before an instructor: the first is next all the same.
             slot: match t.state() {
-                State::AwaitingInstructor => t.slots().first().map(|s| s.step),
-                _ => t.next_slot().map(|s| s.step),
+                State::AwaitingInstructor => (!t.slots().is_empty()).then_some(0),
+                _ => t.next_index(),
             },
             slots: t.slots().to_vec(),
             values: t.values().to_vec(),
             expecting: expecting(t.state(), t.slots().len()),
             counters: session
                 .recogniser()
-                .counters(instructor.unwrap_or(person.id))
+                .counters(instructor.or(person.as_ref().map(|p| p.id)).unwrap_or(0))
                 .to_vec(),
             instructor,
-            person: PersonView {
-                at: person.position(),
-                showing: format!("{:?}", person.gesture()),
-                doing: person.current().map(|s| format!("{s:?}")),
-                waiting: person.remaining(),
-            },
+            person,
             pointing: i.pointing.as_ref().map(|(r, chose)| PointingView {
                 origin: [r.origin.x, r.origin.y, r.origin.z],
                 direction: [r.direction.x, r.direction.y, r.direction.z],
@@ -156,7 +149,7 @@ impl TeachRun {
                 })
                 .collect(),
             t: i.teaching.t,
-            task: fill_text(&i.text, t.values()),
+            task: fill_open(&i.text, &i.open, t.values()),
             failure: i.failure.clone(),
         }
     }
@@ -164,23 +157,19 @@ impl TeachRun {
 
 /// Whether a teaching is under way on `h` (not ended).
 pub fn active(h: &Host) -> bool {
-    h.teaching
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .as_ref()
-        .is_some_and(|r| {
-            let i = r.inner.lock().unwrap_or_else(|p| p.into_inner());
-            !i.teaching.session.teaching().ended() && i.failure.is_none()
-        })
+    h.teaching.lock().as_ref().is_some_and(|r| {
+        let i = r.inner.lock();
+        !i.teaching.session.teaching().ended() && i.failure.is_none()
+    })
 }
 
 /// Starts a teaching of `task`'s open parameters with the instructor standing at `at`
 /// (default: 1.5 m in front of the robot).
 pub fn start(h: &Arc<Host>, text: &str, at: Option<[Real; 2]>) -> Result<View, ApiError> {
-    let Some(sim) = h.simulator.clone() else {
+    let Some(make_rig) = h.teaching_rig.clone() else {
         return Err(conflict(
             "no-simulator",
-            "teaching by gestures needs the simulator's instructor: this robot is not simulated",
+            "teaching by gestures needs a skeleton tracker: this host has no teaching rig",
         ));
     };
     if active(h) {
@@ -213,73 +202,58 @@ pub fn start(h: &Arc<Host>, text: &str, at: Option<[Real; 2]>) -> Result<View, A
             format!("step {}: no active skill `{}`", o.step, o.skill),
         ));
     }
+    let count = open.len();
     let slots = open
         .iter()
-        .enumerate()
-        .map(|(k, o)| Slot {
-            step: k,
+        .map(|o| Slot {
+            step: o.step.clone(),
             skill: o.skill.clone(),
             parameter: o.parameter.clone(),
             kind: o.kind.clone(),
         })
         .collect();
-    let (base, pace) = {
-        let r = sim.lock().unwrap_or_else(|p| p.into_inner());
-        (r.true_base(), r.pace())
-    };
-    let start = at.unwrap_or_else(|| {
-        let p = base * skillhost_robot::Point::new(1.5, 0.0, 0.0);
-        [p.x, p.y]
-    });
-    let yaw = (base.translation.y - start[1]).atan2(base.translation.x - start[0]);
+    let rig = make_rig(at);
+    let pace = rig.pace();
     let run = Arc::new(TeachRun {
         inner: Mutex::new(Inner {
-            teaching: SimTeaching::new(Instructor::new(1, start, yaw, Vec::new()), slots, 0),
+            teaching: Driver::new(slots),
+            rig,
             text: text.to_string(),
+            open,
             pointing: None,
             log: Vec::new(),
             failure: None,
         }),
         stop: Default::default(),
     });
-    if let Some(old) = h
-        .teaching
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .replace(run.clone())
-    {
+    if let Some(old) = h.teaching.lock().replace(run.clone()) {
         old.stop.store(true, std::sync::atomic::Ordering::Relaxed);
     }
     let host = h.clone();
     let ticking = run.clone();
-    std::thread::spawn(move || tick(&host, &sim, &ticking, pace.unwrap_or(1.0)));
+    std::thread::spawn(move || tick(&host, &ticking, pace));
     h.events.send(Event::Teach {
         state: "started".into(),
-        detail: format!("{} parameter(s) to teach", open.len()),
+        detail: format!("{count} parameter(s) to teach"),
     });
     Ok(run.view())
 }
 
 /// Ticks the session at the camera's rate, `pace` simulated seconds per wall second,
 /// until it ends or is stopped.
-fn tick(h: &Host, sim: &Arc<Mutex<SimRobot>>, run: &TeachRun, pace: Real) {
+fn tick(h: &Host, run: &TeachRun, pace: Real) {
     let started = Instant::now();
     let model = h.ctx.world.clone();
-    let candidates = move |slot: &Slot| -> Vec<Candidate> {
-        in_model(
-            &*model.read().unwrap_or_else(|p| p.into_inner()),
-            &slot.kind,
-        )
-    };
+    let candidates = move |slot: &Slot| -> Vec<Candidate> { in_model(&*model.read(), &slot.kind) };
     loop {
         if run.stop.load(std::sync::atomic::Ordering::Relaxed) {
             return;
         }
         let (ended, t, moved) = {
-            let mut i = run.inner.lock().unwrap_or_else(|p| p.into_inner());
-            let mut robot = sim.lock().unwrap_or_else(|p| p.into_inner());
+            let mut guard = run.inner.lock();
+            let i = &mut *guard;
             let following = i.teaching.session.teaching().following();
-            match i.teaching.tick(&mut robot, &candidates) {
+            match i.teaching.tick(i.rig.as_mut(), &candidates) {
                 Ok(Some(step)) => {
                     let g = step.recognised.gesture;
                     if let Some(ray) = step.recognised.ray {
@@ -318,7 +292,7 @@ fn tick(h: &Host, sim: &Arc<Mutex<SimRobot>>, run: &TeachRun, pace: Real) {
             }
             let now_following = i.teaching.session.teaching().following();
             let ended = i.teaching.session.teaching().ended() || i.failure.is_some();
-            let moved = (following && !now_following || ended).then(|| robot.base_pose());
+            let moved = (following && !now_following || ended).then(|| i.rig.base_pose());
             (ended, i.teaching.t, moved)
         };
         if let Some(pose) = moved
@@ -365,7 +339,7 @@ fn record_robot_pose(h: &Host, pose: skillhost_robot::Isometry) -> Result<(), St
 
 /// The session, if there is one.
 pub fn view(h: &Host) -> Result<View, ApiError> {
-    let run = h.teaching.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    let run = h.teaching.lock().clone();
     match run {
         Some(r) => Ok(r.view()),
         None => Err(ApiError::not_found(
@@ -385,104 +359,45 @@ pub struct Direction {
     script: Option<String>,
 }
 
-/// Adds `d` to the instructor's script.
+/// Tells the rig's scripted person `d`.
 pub fn direct(h: &Host, d: Direction) -> Result<View, ApiError> {
-    let run = h
-        .teaching
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .clone()
-        .ok_or_else(|| {
-            ApiError::not_found("no-teaching", "no teaching has started: POST /teach")
-        })?;
-    let sim = h
-        .simulator
-        .as_ref()
-        .ok_or_else(|| conflict("no-simulator", "no simulator"))?;
-    let text = match (d.point_at, d.gesture, d.walk_to, d.script) {
-        // The person walks over first when they stand far from what they point at.
-        (Some(id), None, None, None) => {
-            let point = format!("[[step]]\npoint-at = {}\n", toml_string(&id));
-            let r = sim.lock().unwrap_or_else(|p| p.into_inner());
-            let target = entity_position(r.world(), &id);
-            let base = r.true_base().translation;
-            drop(r);
-            let person = run
-                .inner
-                .lock()
-                .unwrap_or_else(|p| p.into_inner())
-                .teaching
-                .person
-                .position();
-            match target.and_then(|t| standpoint(person, [t.x, t.y], [base.x, base.y])) {
-                Some([x, y]) => format!("[[step]]\nwalk-to = [{x}, {y}]\n{point}"),
-                None => point,
-            }
-        }
-        (None, Some(g), None, None) => format!("[[step]]\ngesture = {}\n", toml_string(&g)),
-        (None, None, Some([x, y]), None) => format!("[[step]]\nwalk-to = [{x}, {y}]\n"),
-        (None, None, None, Some(s)) => s,
+    let run = h.teaching.lock().clone().ok_or_else(|| {
+        ApiError::not_found("no-teaching", "no teaching has started: POST /teach")
+    })?;
+    let direction = match (d.point_at, d.gesture, d.walk_to, d.script) {
+        (Some(id), None, None, None) => rig::Direction::PointAt(id),
+        (None, Some(g), None, None) => rig::Direction::Gesture(g),
+        (None, None, Some(at), None) => rig::Direction::WalkTo(at),
+        (None, None, None, Some(s)) => rig::Direction::Script(s),
         _ => {
             return Err(ApiError::malformed(
                 "give one of point-at, gesture, walk-to, script",
             ));
         }
     };
-    let steps: Vec<Step> = {
-        let r = sim.lock().unwrap_or_else(|p| p.into_inner());
-        parse_script(&text, r.world()).map_err(|e| {
-            ApiError::new(
-                StatusCode::UNPROCESSABLE_ENTITY,
-                "invalid-script",
-                e.to_string(),
-            )
-        })?
-    };
     {
-        let mut i = run.inner.lock().unwrap_or_else(|p| p.into_inner());
+        let mut i = run.inner.lock();
         if i.teaching.session.teaching().ended() {
             return Err(conflict(
                 "ended",
                 "the teaching has ended: POST /teach starts another",
             ));
         }
-        i.teaching.person.extend(steps);
+        i.rig.direct(direction).map_err(|e| match e {
+            DirectionError::RealPerson => conflict("no-simulator", e.to_string()),
+            e => ApiError::new(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "invalid-script",
+                e.to_string(),
+            ),
+        })?;
     }
     Ok(run.view())
 }
 
-/// `text` (a task file) with its open parameters (`= "?"`, in file order, the order
-/// of [`open_parameters`]) replaced by the values taught so far; the rest of the file,
-/// comments too, as it was.
-pub fn fill_text(text: &str, values: &[Option<String>]) -> String {
-    let mut out = String::with_capacity(text.len());
-    let mut values = values.iter();
-    let mut rest = text;
-    while let Some(at) = rest.find("\"?\"") {
-        let before = rest[..at].trim_end();
-        out.push_str(&rest[..at]);
-        let value = if before.ends_with('=') {
-            values.next().cloned().flatten()
-        } else {
-            None
-        };
-        match value {
-            Some(v) => out.push_str(&toml_string(&v)),
-            None => out.push_str("\"?\""),
-        }
-        rest = &rest[at + 3..];
-    }
-    out.push_str(rest);
-    out
-}
-
-fn toml_string(s: &str) -> String {
-    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
-}
-
 /// Ends the session.
 pub fn end(h: &Host) -> Result<(), ApiError> {
-    match h.teaching.lock().unwrap_or_else(|p| p.into_inner()).take() {
+    match h.teaching.lock().take() {
         Some(r) => {
             r.stop.store(true, std::sync::atomic::Ordering::Relaxed);
             Ok(())

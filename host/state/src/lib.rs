@@ -33,11 +33,12 @@ pub use error::StateError;
 pub use restore::{Quarantined, RestoredWorld};
 pub use world::COMPANION;
 
+use parking_lot::{Mutex, MutexGuard};
 use rusqlite::{Connection, OptionalExtension, params};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::Arc;
 
 /// The database file inside a state directory.
 pub const FILE: &str = "state.sqlite3";
@@ -87,7 +88,7 @@ impl StateDb {
     }
 
     pub(crate) fn conn(&self) -> MutexGuard<'_, Connection> {
-        self.conn.lock().unwrap_or_else(|p| p.into_inner())
+        self.conn.lock()
     }
 
     pub(crate) fn err(&self, e: rusqlite::Error) -> StateError {

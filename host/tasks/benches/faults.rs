@@ -14,12 +14,13 @@
 //! every decision of that seed's runs, `FAULT_ROBOT=little-helper` and
 //! `FAULT_GOAL=sorting` run one robot's or one goal's rows, `FAULT_SEED=N` one seed.
 
+use parking_lot::{Mutex, RwLock};
 use skillhost_runtime::{Context, ImportPolicy, Runtime};
 use skillhost_sim::events::Event;
 use skillhost_sim::{Faults, Profile, Scenario, SimRobot};
 use skillhost_tasks::{Decision, Library, MonitorOptions, run_goal};
 use std::path::Path;
-use std::sync::{Arc, Mutex, RwLock};
+use std::sync::Arc;
 
 const FEEDER: &str = "(and (not (empty FEEDER)) (hand-empty))";
 /// The published feeder goal exactly, for the robot with a rack: also the rack empty.
@@ -111,7 +112,7 @@ fn run(
             eprintln!("  {}", d.summary());
         }
     }
-    let robot = robot.lock().unwrap();
+    let robot = robot.lock();
     let faults = robot
         .events()
         .iter()

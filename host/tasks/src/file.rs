@@ -68,6 +68,10 @@ pub struct Step {
     /// Its place in the file: "3" for the third `[[step]]`, "3.2" for the second step
     /// in the body of step 3, "4.else.1" in an `else`.
     pub number: String,
+    /// Where each open argument's value (`"?"`) is in the file's text (byte ranges, in
+    /// the order of `args`): what a teaching fills in (see `fill_open`).
+    #[serde(skip)]
+    pub open_at: Vec<std::ops::Range<usize>>,
 }
 
 /// `foreach = { kind = "box", at = "SHELF-1" }`, `as = "box"`, `[[step.do]]`: the
@@ -193,13 +197,17 @@ fn parse_call(
         }
     };
     let mut args = Vec::new();
+    let mut open_at = Vec::new();
     for (name, value) in table.get_ref() {
         if name == "skill" {
             continue;
         }
         let vline = line_of(text, value.span().start);
         let spec = match value.get_ref() {
-            toml::Value::String(id) if id == "?" => ArgSpec::Open,
+            toml::Value::String(id) if id == "?" => {
+                open_at.push(value.span());
+                ArgSpec::Open
+            }
             toml::Value::String(v) if v.starts_with('?') => {
                 let var = &v[1..];
                 if !is_pddl_name(var) {
@@ -235,6 +243,7 @@ fn parse_call(
         args,
         line,
         number,
+        open_at,
     })
 }
 

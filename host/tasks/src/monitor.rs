@@ -193,11 +193,7 @@ impl<'a> Monitor<'a> {
 
     /// Records a decision: in the report, in the robot's event log, and to `progress`.
     fn decide(&mut self, d: Decision) {
-        self.ctx
-            .robot
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .record("monitor", &d.summary());
+        self.ctx.robot.lock().record("monitor", &d.summary());
         (self.progress)(&d);
         self.report.decisions.push(d);
     }
@@ -255,7 +251,7 @@ impl<'a> Monitor<'a> {
     /// once they are found, or gives up.
     fn next_problem(&mut self) -> Result<(Problem, Goal), Flow> {
         let problem = {
-            let world = self.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+            let world = self.ctx.world.read();
             for e in world.entities() {
                 if world.kinds().is_a(&e.kind, "item") {
                     self.known.insert(e.id.clone(), e.clone());
@@ -535,7 +531,7 @@ impl<'a> Monitor<'a> {
 
     /// The items the model has had that it no longer has.
     fn lost_items(&self) -> BTreeMap<String, Entity> {
-        let world = self.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        let world = self.ctx.world.read();
         self.known
             .iter()
             .filter(|(id, _)| world.get(id).is_none())
@@ -546,6 +542,6 @@ impl<'a> Monitor<'a> {
 
 /// The planning problem of the world model now, if it derives.
 fn from_world(ctx: &Context) -> Option<Problem> {
-    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    let world = ctx.world.read();
     Problem::from_world(&*world).ok()
 }

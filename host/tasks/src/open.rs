@@ -49,7 +49,7 @@ pub(crate) fn bind(
     given: &[Argument],
 ) -> Result<(Vec<Argument>, String), String> {
     let problem = {
-        let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        let world = ctx.world.read();
         Problem::from_world(&*world).map_err(|e| e.to_string())?
     };
     let domain = Domain::from_skills(library.iter().map(|s| s.descriptor()));
@@ -143,6 +143,9 @@ pub struct OpenParameter {
     /// The parameter's kind, from the skill's descriptor (`?` for a skill the library
     /// does not have).
     pub kind: String,
+    /// Where its `"?"` is in the task file's text (a byte range).
+    #[serde(skip)]
+    pub at: std::ops::Range<usize>,
 }
 
 /// Every open parameter of `nodes`, in file order (a loop's body once).
@@ -168,11 +171,13 @@ pub fn open_parameters(nodes: &[Node], library: &Library) -> Vec<OpenParameter> 
                     s.args
                         .iter()
                         .filter(|(_, a)| *a == ArgSpec::Open)
-                        .map(|(p, _)| OpenParameter {
+                        .zip(&s.open_at)
+                        .map(|((p, _), at)| OpenParameter {
                             step: s.number.clone(),
                             skill: s.skill.clone(),
                             parameter: p.clone(),
                             kind: kind(p),
+                            at: at.clone(),
                         }),
                 );
             }
@@ -187,26 +192,29 @@ pub fn open_parameters(nodes: &[Node], library: &Library) -> Vec<OpenParameter> 
     out
 }
 
-/// `nodes` with their open parameters given `values` (entity ids), in the order of
-/// [`open_parameters`]; parameters beyond the values stay open. How many were given.
-pub fn fill_open(nodes: &mut [Node], values: &mut impl Iterator<Item = String>) -> usize {
-    let mut given = 0;
-    for n in nodes {
-        match n {
-            Node::Step(s) => {
-                for (_, a) in s.args.iter_mut().filter(|(_, a)| *a == ArgSpec::Open) {
-                    let Some(v) = values.next() else { return given };
-                    *a = ArgSpec::Entity(v);
-                    given += 1;
-                }
-            }
-            Node::Foreach(f) => given += fill_open(&mut f.body, values),
-            Node::Repeat(r) => given += fill_open(&mut r.body, values),
-            Node::If(i) => {
-                given += fill_open(&mut i.then, values);
-                given += fill_open(&mut i.otherwise, values);
-            }
-        }
+/// `text`, the task file whose open parameters are `open` (from [`open_parameters`]),
+/// with those parameters given `values`, in the same order; a `None` (or a parameter
+/// beyond the values) stays open. The rest of the file — comments, layout, the other
+/// values — is kept as it was.
+pub fn fill_open(text: &str, open: &[OpenParameter], values: &[Option<String>]) -> String {
+    let mut given: Vec<(&std::ops::Range<usize>, &str)> = open
+        .iter()
+        .zip(values)
+        .filter_map(|(o, v)| Some((&o.at, v.as_deref()?)))
+        .collect();
+    given.sort_by_key(|(at, _)| at.start);
+    let mut out = String::with_capacity(text.len());
+    let mut from = 0;
+    for (at, value) in given {
+        out.push_str(&text[from..at.start]);
+        out.push_str(&toml_string(value));
+        from = at.end;
     }
-    given
+    out.push_str(&text[from..]);
+    out
+}
+
+/// `s` as a TOML string.
+fn toml_string(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
 }

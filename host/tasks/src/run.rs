@@ -237,7 +237,7 @@ impl Executor<'_, '_> {
     fn foreach(&mut self, f: &Foreach) -> Result<(), Stopped> {
         let q = f.query.bound(&self.env);
         let ids = {
-            let world = self.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+            let world = self.ctx.world.read();
             q.matches(&*world)
         };
         let ids = match ids {
@@ -277,7 +277,7 @@ impl Executor<'_, '_> {
         keyword: &str,
     ) -> Result<Option<String>, Stopped> {
         let r = {
-            let world = self.ctx.world.read().unwrap_or_else(|p| p.into_inner());
+            let world = self.ctx.world.read();
             evaluate(c, &self.env, &*world)
         };
         r.map_err(|e| {
@@ -411,7 +411,7 @@ fn resolve(
         },
         ArgSpec::Query(q) => {
             let q = q.bound(env);
-            let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+            let world = ctx.world.read();
             let ids = q.matches(&*world)?;
             let Some(first) = ids.first() else {
                 return Err(format!("`{name}`: nothing in the world model is {q}"));

@@ -7,9 +7,11 @@
 //! `cargo bench -p skillhost-teach --bench teaching` (part of `cargo xtask bench`).
 
 use skillhost_sim::instructor::{Instructor, parse_script};
-use skillhost_sim::{Profile, Scenario, SimRobot};
+use skillhost_sim::rig::pointables;
+use skillhost_sim::{Profile, Scenario, SimRig, SimRobot};
+use skillhost_teach::drive::RATE;
 use skillhost_teach::fsm::{Outcome, Slot, State};
-use skillhost_teach::simulated::{RATE, SimTeaching, candidates};
+use skillhost_teach::{Candidate, Driver};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -51,24 +53,30 @@ fn main() {
         let (mut frames, mut wall) = (0usize, 0.0);
         for seed in 0..10u64 {
             // Where the scenario starts it, at the workstation.
-            let mut robot = SimRobot::new(p.clone(), &scenario, seed);
+            let robot = SimRobot::new(p.clone(), &scenario, seed);
             let steps = parse_script(&script, robot.world()).unwrap();
+            let world = robot.world().clone();
+            let robot = Arc::new(parking_lot::Mutex::new(robot));
             let slots = SLOTS
                 .iter()
                 .enumerate()
                 .map(|(k, (skill, parameter, kind))| Slot {
-                    step: k,
+                    step: (k + 1).to_string(),
                     skill: skill.to_string(),
                     parameter: parameter.to_string(),
                     kind: kind.to_string(),
                 })
                 .collect();
-            let mut t = SimTeaching::new(Instructor::new(1, [2.5, 2.9], 0.0, steps), slots, seed);
-            let world = robot.world().clone();
+            let mut rig = SimRig::new(robot, Instructor::new(1, [2.5, 2.9], 0.0, steps), seed);
+            let mut t = Driver::new(slots);
+            let candidates = |s: &Slot| -> Vec<Candidate> {
+                pointables(&world, &s.kind)
+                    .into_iter()
+                    .map(|(id, position)| Candidate { id, position })
+                    .collect()
+            };
             let start = Instant::now();
-            let log = t
-                .run(&mut robot, &|s| candidates(&world, &s.kind), 900.0)
-                .expect("no collision");
+            let log = t.run(&mut rig, &candidates, 900.0).expect("no collision");
             wall += start.elapsed().as_secs_f64();
             frames += (t.t * RATE) as usize;
             gestures += log.len();

@@ -20,12 +20,13 @@ use crate::pointing::Choice;
 use crate::recognise::{Gesture, Ray, Recognised};
 use serde::Serialize;
 
-/// A parameter to teach: step `step` (0-based) of the sequence, its skill, the
+/// A parameter to teach: the step of the task it belongs to, its skill, the
 /// parameter's name and kind.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Slot {
-    /// The step of the sequence (0-based).
-    pub step: usize,
+    /// The step as the task numbers it: "3" for the third step, "2.1" for the first
+    /// step in step 2's body.
+    pub step: String,
     /// Its skill.
     pub skill: String,
     /// The parameter.
@@ -139,12 +140,18 @@ impl Teaching {
 
     /// The slot a pointing would teach now, if any.
     pub fn next_slot(&self) -> Option<&Slot> {
+        self.slots.get(self.next_index()?)
+    }
+
+    /// The index (in [`Teaching::slots`]) of the slot a pointing would teach now, if
+    /// any.
+    pub fn next_index(&self) -> Option<usize> {
         let k = match self.state {
             State::Expecting(k) | State::Following(k) => k,
             State::Pointed(k) => k + 1,
             _ => return None,
         };
-        self.slots.get(k)
+        (k < self.slots.len()).then_some(k)
     }
 
     /// Whether the robot should be following the instructor.

@@ -10,18 +10,20 @@
 //! - [`fsm`]: the teaching state machine over the sequence's open parameters;
 //! - [`follow`]: the follow-me PD controller on the base;
 //! - [`session`]: the four together, fed one skeleton frame at a time;
-//! - [`simulated`]: a session driven by the simulator's scripted instructor
-//!   (`skillhost_sim::instructor`) in front of a simulated robot.
+//! - [`drive`]: a session driven from a [`skillhost_robot::rig::Rig`] — a skeleton
+//!   tracker and a velocity-controlled base: the simulator's scripted instructor
+//!   (`skillhost_sim::SimRig`) or a real robot's. This crate does not link the simulator.
 
 #![deny(missing_docs)]
 
+pub mod drive;
 pub mod follow;
 pub mod fsm;
 pub mod pointing;
 pub mod recognise;
 pub mod session;
-pub mod simulated;
 
+pub use drive::Driver;
 pub use follow::{FollowSettings, Follower};
 pub use fsm::{Outcome, Slot, State, Teaching};
 pub use pointing::{Candidate, Choice, PointingSettings, choose};

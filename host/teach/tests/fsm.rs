@@ -10,7 +10,7 @@ use skillhost_teach::{
 fn slots(n: usize) -> Vec<Slot> {
     (0..n)
         .map(|k| Slot {
-            step: k,
+            step: (k + 1).to_string(),
             skill: "pick-up".into(),
             parameter: "object".into(),
             kind: "box".into(),
@@ -63,7 +63,7 @@ fn attention_chooses_the_instructor_and_nothing_else_starts_a_teaching() {
         [Outcome::InstructorChosen { person: 7 }]
     );
     assert_eq!(t.state(), State::Expecting(0));
-    assert_eq!(t.next_slot().map(|s| s.step), Some(0));
+    assert_eq!(t.next_index(), Some(0));
 }
 
 #[test]
@@ -78,7 +78,7 @@ fn pointings_teach_the_slots_in_order_and_abort_after_the_last_saves() {
         }]
     );
     assert_eq!(t.state(), State::Pointed(0));
-    assert_eq!(t.next_slot().map(|s| s.step), Some(1));
+    assert_eq!(t.next_index(), Some(1));
     feed(&mut t, Gesture::Point, Some("BOX-2"));
     assert_eq!(t.state(), State::Pointed(1));
     assert_eq!(t.next_slot(), None);

@@ -2,12 +2,13 @@
 //! seen by the robot's camera as a noisy skeleton tracker sees people, teaching by
 //! gestures and leading the robot with follow-me.
 
+use parking_lot::Mutex;
 use skillhost_robot::{Base, Point};
 use skillhost_sim::instructor::{Instructor, Step, parse_script};
-use skillhost_sim::{Profile, Scenario, SimRobot};
+use skillhost_sim::rig::pointables;
+use skillhost_sim::{Profile, Scenario, SimRig, SimRobot};
 use skillhost_teach::fsm::{Outcome, State};
-use skillhost_teach::simulated::{SimTeaching, candidates};
-use skillhost_teach::{Session, Slot};
+use skillhost_teach::{Candidate, Driver, Session, Slot};
 use std::sync::Arc;
 
 fn robot(profile: &str, seed: u64) -> (SimRobot, Scenario) {
@@ -21,41 +22,47 @@ fn robot(profile: &str, seed: u64) -> (SimRobot, Scenario) {
 /// centre came to the person, and the distances sampled while the person walked with
 /// follow-me on.
 fn play(
-    robot: &mut SimRobot,
+    robot: &Arc<Mutex<SimRobot>>,
     script: &str,
     start: [f64; 2],
     slots: Vec<Slot>,
     seed: u64,
     limit: f64,
 ) -> (Session, f64, Vec<f64>) {
-    let steps = parse_script(script, robot.world()).unwrap();
-    let mut teaching = SimTeaching::new(Instructor::new(1, start, 0.0, steps), slots, seed);
+    let steps = parse_script(script, robot.lock().world()).unwrap();
+    let mut rig = SimRig::new(robot.clone(), Instructor::new(1, start, 0.0, steps), seed);
+    let mut teaching = Driver::new(slots);
     let (mut closest, mut walking) = (f64::INFINITY, Vec::new());
-    while !teaching.person.done() && teaching.t < limit {
+    while !rig.person.done() && teaching.t < limit {
         let t = teaching.t;
-        let world = robot.world().clone();
+        let world = robot.lock().world().clone();
         teaching
-            .tick(robot, &|slot| candidates(&world, &slot.kind))
+            .tick(&mut rig, &|slot| candidates(&world, &slot.kind))
             .unwrap_or_else(|e| panic!("t = {t:.2}: {e}"));
-        let (p, base) = (teaching.person.position(), robot.true_base());
+        let (p, base) = (rig.person.position(), robot.lock().true_base());
         let d = (p[0] - base.translation.x).hypot(p[1] - base.translation.y);
         closest = closest.min(d);
         if teaching.session.teaching().following()
-            && matches!(teaching.person.current(), Some(Step::WalkTo(_)))
+            && matches!(rig.person.current(), Some(Step::WalkTo(_)))
         {
             walking.push(d);
         }
     }
-    assert!(
-        teaching.person.done(),
-        "the script did not end within {limit} s"
-    );
+    assert!(rig.person.done(), "the script did not end within {limit} s");
     (teaching.session, closest, walking)
+}
+
+/// What may be pointed at, from the simulator's truth.
+fn candidates(world: &skillhost_sim::World, kind: &str) -> Vec<Candidate> {
+    pointables(world, kind)
+        .into_iter()
+        .map(|(id, position)| Candidate { id, position })
+        .collect()
 }
 
 fn slot(step: usize, skill: &str, parameter: &str, kind: &str) -> Slot {
     Slot {
-        step,
+        step: (step + 1).to_string(),
         skill: skill.into(),
         parameter: parameter.into(),
         kind: kind.into(),
@@ -89,16 +96,16 @@ gesture = "abort"
 fn an_instructor_teaches_two_boxes_corrects_a_pointing_and_saves_on_both_robots() {
     for profile in ["pr2", "little-helper"] {
         for seed in 0..10 {
-            let (mut r, _) = robot(profile, seed);
+            let r = Arc::new(Mutex::new(robot(profile, seed).0));
             // Beside the robot, 1.2 m to its left, at the workstation.
-            let base = r.true_base();
+            let base = r.lock().true_base();
             let at = base * Point::new(0.3, 1.2, 0.0);
             let slots = vec![
                 slot(1, "pick-up", "object", "box"),
                 slot(4, "pick-up", "object", "box"),
             ];
             let (s, _, _) = play(
-                &mut r,
+                &r,
                 TEACH_AT_THE_WORKSTATION,
                 [at.x, at.y],
                 slots,
@@ -179,14 +186,14 @@ gesture = "stop"
 fn follow_me_keeps_the_robot_near_a_walking_instructor_without_collisions() {
     for profile in ["pr2", "little-helper"] {
         for seed in [0, 1, 2] {
-            let (mut r, _) = robot(profile, seed);
+            let r = Arc::new(Mutex::new(robot(profile, seed).0));
             // Out in the hall, the instructor 1.4 m away, 40° to the right.
             let start = skillhost_robot::math::planar(1.2, 3.0, 0.0);
-            r.navigate_to(&start).unwrap();
-            let base = r.true_base();
+            r.lock().navigate_to(&start).unwrap();
+            let base = r.lock().true_base();
             let at = base * Point::new(1.07, -0.9, 0.0);
             let slots = vec![slot(0, "drive-to", "to", "location")];
-            let (s, closest, walking) = play(&mut r, LEAD, [at.x, at.y], slots, seed, 120.0);
+            let (s, closest, walking) = play(&r, LEAD, [at.x, at.y], slots, seed, 120.0);
             let log: Vec<_> = s
                 .log()
                 .iter()
@@ -210,7 +217,7 @@ fn follow_me_keeps_the_robot_near_a_walking_instructor_without_collisions() {
                 "{profile} {seed}: fell {far:.2} m behind: {log:?}"
             );
             // Standing still at the end, about the set distance away.
-            let end = r.true_base();
+            let end = r.lock().true_base();
             let d = (end.translation.x - 5.2).hypot(end.translation.y - 3.4);
             assert!(
                 (d - 1.2).abs() < 0.3,

@@ -3,13 +3,8 @@
 //! own relations (a move is O(children), however many relations the model has).
 
 use crate::entity::Relation;
+use skillhost_contract::{ATTACHED, HOLDING};
 use std::collections::{BTreeMap, BTreeSet};
-
-/// `attached(child, parent)`: the child moves with the parent (e.g. `attached(RACK,
-/// robot)`, `attached(BOX-1, RACK)`).
-pub const ATTACHED: &str = "attached";
-/// `holding(robot, item)`: the gripper holds the item, which moves with the robot.
-pub const HOLDING: &str = "holding";
 
 /// The carrying relations by carrier id.
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -6,51 +6,7 @@ use crate::valid::{check_number, check_size, normalize_pose};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// A typed attribute value.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum Value {
-    /// A truth value.
-    Bool(bool),
-    /// A whole number.
-    Int(i64),
-    /// A real number.
-    Number(f64),
-    /// Text.
-    Text(String),
-}
-
-impl From<bool> for Value {
-    fn from(v: bool) -> Self {
-        Value::Bool(v)
-    }
-}
-impl From<i64> for Value {
-    fn from(v: i64) -> Self {
-        Value::Int(v)
-    }
-}
-impl From<f64> for Value {
-    fn from(v: f64) -> Self {
-        Value::Number(v)
-    }
-}
-impl From<&str> for Value {
-    fn from(v: &str) -> Self {
-        Value::Text(v.into())
-    }
-}
-
-impl std::fmt::Display for Value {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Value::Bool(v) => write!(f, "{v}"),
-            Value::Int(v) => write!(f, "{v}"),
-            Value::Number(v) => write!(f, "{v}"),
-            Value::Text(v) => write!(f, "{v:?}"),
-        }
-    }
-}
+pub use skillhost_contract::Value;
 
 /// A thing the robot knows about.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

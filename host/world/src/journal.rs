@@ -106,7 +106,8 @@ fn snapshot_error(what: &str, which: &str, e: WorldError) -> WorldError {
 mod tests {
     use super::*;
     use crate::change::ChangeSet;
-    use std::sync::{Arc, Mutex};
+    use parking_lot::Mutex;
+    use std::sync::Arc;
 
     /// Remembers what it was given; refuses while `refuse` is set.
     #[derive(Default)]
@@ -117,13 +118,10 @@ mod tests {
 
     impl Journal for Recorder {
         fn write(&self, tx: &Committed<'_>) -> std::result::Result<(), String> {
-            if *self.refuse.lock().unwrap() {
+            if *self.refuse.lock() {
                 return Err("disk full".into());
             }
-            self.seen
-                .lock()
-                .unwrap()
-                .push((tx.revision, tx.changes.len()));
+            self.seen.lock().push((tx.revision, tx.changes.len()));
             Ok(())
         }
     }
@@ -157,8 +155,8 @@ mod tests {
         let j = Arc::new(Recorder::default());
         w.set_journal(j.clone());
         w.commit(&set_full(&w, false)).unwrap();
-        assert_eq!(*j.seen.lock().unwrap(), vec![(4, 1)]);
-        *j.refuse.lock().unwrap() = true;
+        assert_eq!(*j.seen.lock(), vec![(4, 1)]);
+        *j.refuse.lock() = true;
         let before = w.clone();
         let err = w.commit(&set_full(&w, true)).unwrap_err();
         assert!(
@@ -176,7 +174,7 @@ mod tests {
         w.set_journal(j.clone());
         let mut copy = w.clone();
         copy.commit(&set_full(&copy, false)).unwrap();
-        assert!(j.seen.lock().unwrap().is_empty());
+        assert!(j.seen.lock().is_empty());
     }
 
     #[test]

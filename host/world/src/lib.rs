@@ -32,7 +32,6 @@ mod model;
 mod query;
 mod valid;
 
-pub use carry::{ATTACHED, HOLDING};
 pub use change::{Change, ChangeSet, Overlay};
 pub use entity::{Entity, Relation, Value, validate_id, validate_name};
 pub use error::{Result, WorldError};
@@ -40,6 +39,7 @@ pub use journal::{Committed, Journal, Snapshot};
 pub use kinds::Kinds;
 pub use model::{View, WorldModel};
 pub use query::{Query, Sphere};
+pub use skillhost_contract::{ATTACHED, HOLDING};
 pub use valid::{MAX_COORDINATE, MAX_EXTENT, ROTATION_TOLERANCE, normalize_pose, validate_pose};
 
 /// Geometry aliases (nalgebra, f64).

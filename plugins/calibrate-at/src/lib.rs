@@ -69,7 +69,7 @@ const TOUCH_AGREEMENT: f64 = 0.004;
 
 /// The method for this robot and `station`, or why there is none.
 fn method(station: &Entity) -> Result<Method, String> {
-    if robot::has(Capability::CodeDetection) && station.attribute("code").is_some() {
+    if robot::has(Capability::CodeDetection) && station.attribute(contract::CODE).is_some() {
         Ok(Method::Qr)
     } else if robot::has(Capability::GuardedMotion) {
         Ok(Method::Haptic)
@@ -144,7 +144,7 @@ fn touch_plan(station: &Entity) -> [(Pose, Vector); 3] {
 
 /// The marker's code and its pose on the station (station frame).
 fn marker_of(station: &Entity) -> Result<(String, Pose), String> {
-    let code = match station.attribute("code") {
+    let code = match station.attribute(contract::CODE) {
         Some(Value::Text(c)) => c.clone(),
         _ => return Err(format!("`{}` carries no QR marker (no `code`)", station.id)),
     };
@@ -155,7 +155,11 @@ fn marker_of(station: &Entity) -> Result<(String, Pose), String> {
     };
     Ok((
         code,
-        Isometry::translation(num("marker-x")?, num("marker-y")?, num("marker-z")?),
+        Isometry::translation(
+            num(contract::MARKER_X)?,
+            num(contract::MARKER_Y)?,
+            num(contract::MARKER_Z)?,
+        ),
     ))
 }
 
@@ -404,7 +408,8 @@ fn record(station: &Entity, corrected: &Pose, method: &str) -> Result<Report, St
             world::set_attribute(id, n, v).map_err(StepFailure::world("move the approach pose"))?;
         }
     }
-    world::set_attribute(id, "calibrated", true).map_err(StepFailure::world("mark calibrated"))?;
+    world::set_attribute(id, contract::CALIBRATED, true)
+        .map_err(StepFailure::world("mark calibrated"))?;
     // Last: the station itself (a skill's writes commit together when it returns).
     world::set_pose(id, corrected).map_err(StepFailure::world("correct the station"))?;
     let d = corrected.translation.vector - station.pose.translation.vector;

@@ -24,11 +24,11 @@ struct PickFrom {
 
 /// Whether `d` is `e`: its code or id, else its model near its modelled pose.
 fn same(d: &Detection, e: &Entity) -> bool {
-    let code = match e.attribute("code") {
+    let code = match e.attribute(contract::CODE) {
         Some(Value::Text(c)) => Some(c.as_str()),
         _ => None,
     };
-    let model = match e.attribute("model") {
+    let model = match e.attribute(contract::MODEL) {
         Some(Value::Text(m)) => Some(m.as_str()),
         _ => None,
     };
@@ -100,9 +100,9 @@ fn survey(location: &Entity) -> Result<Vec<(Entity, bool)>, String> {
         let mut attributes = BTreeMap::new();
         if let Some(l) = &d.label {
             let key = if robot::has(Capability::CodeDetection) {
-                "code"
+                contract::CODE
             } else {
-                "model"
+                contract::MODEL
             };
             attributes.insert(key.to_string(), Value::Text(l.clone()));
         }

@@ -126,7 +126,9 @@ impl Skill for PressButton {
             Ok(machine) => {
                 // Fresh sensing where the light is in view, else the world model.
                 let on = running(&machine).map(|seen| {
-                    seen.unwrap_or(machine.attribute("activated") == Some(&Value::Bool(true)))
+                    seen.unwrap_or(
+                        machine.attribute(contract::ACTIVATED) == Some(&Value::Bool(true)),
+                    )
                 });
                 match on {
                     Ok(true) => failed.push(ConditionFailure::new(
@@ -222,7 +224,8 @@ impl Skill for PressButton {
             PRESS_DEPTH
         };
         arm::move_to(&above).map_err(StepFailure::at("move away"))?;
-        world::set_attribute(id, "activated", true).map_err(StepFailure::world("record start"))?;
+        world::set_attribute(id, contract::ACTIVATED, true)
+            .map_err(StepFailure::world("record start"))?;
         log::info(&format!(
             "pressed the button of {id}, {:.1} mm deep",
             pushed * 1e3

@@ -88,7 +88,7 @@ impl Skill for UnloadIn {
             ));
         }
         match world::get(id) {
-            Ok(b) if b.attribute("full") == Some(&Value::Bool(true)) => {}
+            Ok(b) if b.attribute(contract::FULL) == Some(&Value::Bool(true)) => {}
             Ok(_) => failed.push(ConditionFailure::new(
                 "box full",
                 format!("`{id}` is empty"),
@@ -142,8 +142,9 @@ impl Skill for UnloadIn {
         let moved = arm::current_pose() * start.inverse();
         let held = world::get(id).map_err(StepFailure::world("read box"))?;
         world::set_pose(id, &(moved * held.pose)).map_err(StepFailure::world("record box pose"))?;
-        world::set_attribute(id, "full", false).map_err(StepFailure::world("record box empty"))?;
-        world::set_attribute(feeder, "full", true)
+        world::set_attribute(id, contract::FULL, false)
+            .map_err(StepFailure::world("record box empty"))?;
+        world::set_attribute(feeder, contract::FULL, true)
             .map_err(StepFailure::world("record feeder filled"))?;
         log::info(&format!("unloaded {id} into {feeder}"));
         Ok(Report::new(format!("unloaded {id} into {feeder}")))
@@ -193,7 +194,7 @@ fn fill_not_seen(feeder: &str) -> Option<String> {
         match level {
             Some("full") => return None,
             Some(other) => {
-                let _ = world::set_attribute(feeder, "full", false);
+                let _ = world::set_attribute(feeder, contract::FULL, false);
                 return Some(format!("`{feeder}` is seen {other} after pouring"));
             }
             None => {

@@ -10,6 +10,7 @@
 use super::look::{Look, look_at};
 use super::{Decision, Monitor};
 use crate::run::execute_step;
+use skillhost_contract as contract;
 use skillhost_domain::{Condition, Term};
 use skillhost_planning::{ROBOT_AT_TOLERANCE, approach_offset};
 use skillhost_robot::GripState;
@@ -87,7 +88,7 @@ pub(crate) fn goal_ids(c: &Condition, out: &mut Vec<String>) {
 /// Locations the robot can drive to and look at (an approach pose, not on the robot),
 /// nearest first: (id, distance [m], whether the robot is there now).
 fn reachable_locations(ctx: &Context) -> Vec<(String, f64, bool)> {
-    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    let world = ctx.world.read();
     let robot: Option<Entity> = world
         .entities()
         .into_iter()
@@ -141,7 +142,7 @@ enum Whereabouts {
 /// The items the goal depends on and where the model has them: the ones it names, or
 /// every item when it quantifies.
 fn relevant_items(ctx: &Context, goal: &Condition) -> Vec<(String, Whereabouts)> {
-    let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+    let world = ctx.world.read();
     let mut ids = Vec::new();
     goal_ids(goal, &mut ids);
     let everything = quantified(goal);
@@ -218,9 +219,9 @@ fn number(v: Option<&Value>) -> Option<f64> {
 /// Base poses around a location's approach pose to look from, facing the location.
 fn viewpoints(place: &Entity) -> Vec<Isometry> {
     let (Some(x), Some(y), Some(yaw)) = (
-        number(place.attribute("approach-x")),
-        number(place.attribute("approach-y")),
-        number(place.attribute("approach-yaw")),
+        number(place.attribute(contract::APPROACH_X)),
+        number(place.attribute(contract::APPROACH_Y)),
+        number(place.attribute(contract::APPROACH_YAW)),
     ) else {
         return Vec::new();
     };
@@ -247,7 +248,7 @@ impl Monitor<'_> {
         let mut out = GoalCheck::default();
         let items = relevant_items(self.ctx, &goal);
         let gripping = {
-            let robot = self.ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+            let robot = self.ctx.robot.lock();
             robot.gripper_status().state == GripState::Holding
         };
         let mut wanted: Vec<String> = Vec::new();
@@ -346,13 +347,7 @@ impl Monitor<'_> {
     ) -> GoalCheck {
         let mut out = GoalCheck::default();
         if !unseen.is_empty() {
-            let place = self
-                .ctx
-                .world
-                .read()
-                .unwrap_or_else(|p| p.into_inner())
-                .get(location)
-                .cloned();
+            let place = self.ctx.world.read().get(location).cloned();
             for pose in place.as_ref().map(viewpoints).unwrap_or_default() {
                 if unseen.is_empty() {
                     break;
@@ -470,7 +465,7 @@ impl Monitor<'_> {
     /// could not store the arrival).
     fn move_base(&mut self, pose: &Isometry) -> Result<(), String> {
         let (id, arrived) = {
-            let mut robot = self.ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+            let mut robot = self.ctx.robot.lock();
             let before = robot.clock();
             let arrived = robot.navigate_to(pose);
             self.report.sim_time += robot.clock() - before;

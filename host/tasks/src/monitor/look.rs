@@ -11,6 +11,7 @@
 //! was not seen. An item whose place no look covered is neither confirmed nor
 //! forgotten: it is reported as unseen, and the goal check tries other viewpoints.
 
+use skillhost_contract as contract;
 use skillhost_robot::{Capability, Detection, Point, Region, Visibility};
 use skillhost_runtime::Context;
 use skillhost_world::math::{Isometry, Vector};
@@ -59,7 +60,7 @@ impl Tally {
 }
 
 fn model_of(e: &Entity) -> Option<&str> {
-    match e.attribute("model") {
+    match e.attribute(contract::MODEL) {
         Some(Value::Text(m)) => Some(m),
         _ => None,
     }
@@ -80,7 +81,7 @@ pub(crate) fn look_at(
     lost: &mut BTreeMap<String, Entity>,
 ) -> Result<Look, String> {
     let (place, here, held) = {
-        let world = ctx.world.read().unwrap_or_else(|p| p.into_inner());
+        let world = ctx.world.read();
         let place = world
             .get(location)
             .cloned()
@@ -111,7 +112,6 @@ pub(crate) fn look_at(
     let codes = ctx
         .robot
         .lock()
-        .unwrap_or_else(|p| p.into_inner())
         .info()
         .capabilities
         .contains(&Capability::CodeDetection);
@@ -134,7 +134,7 @@ pub(crate) fn look_at(
             .iter()
             .map(|&i| Point::from(expected[i].pose.translation.vector))
             .collect();
-        let mut robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+        let mut robot = ctx.robot.lock();
         let before = robot.clock();
         let now = robot
             .observe(Some(region), &probes)
@@ -272,13 +272,10 @@ pub(crate) fn look_at(
             }
             continue;
         }
-        let elsewhere = codes.then(|| d.label.clone()).flatten().filter(|id| {
-            ctx.world
-                .read()
-                .unwrap_or_else(|p| p.into_inner())
-                .get(id)
-                .is_some()
-        });
+        let elsewhere = codes
+            .then(|| d.label.clone())
+            .flatten()
+            .filter(|id| ctx.world.read().get(id).is_some());
         if let Some(id) = elsewhere
             && !held.contains(&id)
         {

@@ -12,7 +12,7 @@ use skillhost_world::{Change, HOLDING, Relation, View};
 /// model refused one.
 pub(crate) fn reconcile(ctx: &Context) -> Result<Vec<String>, String> {
     let (gripping, id, base) = {
-        let robot = ctx.robot.lock().unwrap_or_else(|p| p.into_inner());
+        let robot = ctx.robot.lock();
         (
             robot.gripper_status().state == GripState::Holding,
             robot.info().id,
@@ -20,12 +20,7 @@ pub(crate) fn reconcile(ctx: &Context) -> Result<Vec<String>, String> {
         )
     };
     let mut out = Vec::new();
-    let modelled = ctx
-        .world
-        .read()
-        .unwrap_or_else(|p| p.into_inner())
-        .get(&id)
-        .map(|e| e.pose);
+    let modelled = ctx.world.read().get(&id).map(|e| e.pose);
     if let Some(modelled) = modelled {
         let off = (modelled.translation.vector - base.translation.vector).norm();
         let turn = (modelled.rotation.inverse() * base.rotation).angle();
@@ -42,11 +37,7 @@ pub(crate) fn reconcile(ctx: &Context) -> Result<Vec<String>, String> {
     if gripping {
         return Ok(out);
     }
-    let held: Vec<Relation> = ctx
-        .world
-        .read()
-        .unwrap_or_else(|p| p.into_inner())
-        .relations(Some(HOLDING), None, None);
+    let held: Vec<Relation> = ctx.world.read().relations(Some(HOLDING), None, None);
     for r in held {
         // Taken or dropped: where it is now nobody knows, so the model forgets it.
         ctx.correct(Change::RemoveEntity {

@@ -9,7 +9,7 @@ const K: u64 = 0x517c_c1b7_2722_0a95;
 
 /// The hasher.
 #[derive(Default, Clone, Copy)]
-pub(crate) struct KeyHasher(u64);
+pub struct KeyHasher(u64);
 
 impl Hasher for KeyHasher {
     fn finish(&self) -> u64 {
@@ -41,11 +41,11 @@ impl Hasher for KeyHasher {
 }
 
 /// A map with [`KeyHasher`].
-pub(crate) type KeyMap<K, V> = HashMap<K, V, BuildHasherDefault<KeyHasher>>;
+pub type KeyMap<K, V> = HashMap<K, V, BuildHasherDefault<KeyHasher>>;
 
 /// `x` with its bits mixed (splitmix64's finalizer): nearby inputs give unrelated
 /// outputs, for orders that should look random but be the same on every run.
-pub(crate) fn scramble(mut x: u64) -> u64 {
+pub fn scramble(mut x: u64) -> u64 {
     x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
     x ^ (x >> 31)

@@ -7,12 +7,13 @@ use skillhost_domain::{Atom, CmpOp, Condition, Effect, NumExpr, Term, TypedVar, 
 
 /// Variable bindings, innermost last; the names borrow from the expressions.
 #[derive(Default, Clone)]
-pub(crate) struct Env<'n> {
+pub struct Env<'n> {
     vars: Vec<(&'n str, u16)>,
 }
 
 impl<'n> Env<'n> {
-    pub(crate) fn bind(params: &'n [(String, String)], args: &[u16]) -> Env<'n> {
+    /// The parameters `params` (name, type) bound to the objects `args`, in order.
+    pub fn bind(params: &'n [(String, String)], args: &[u16]) -> Env<'n> {
         Env {
             vars: params
                 .iter()
@@ -22,11 +23,13 @@ impl<'n> Env<'n> {
         }
     }
 
-    pub(crate) fn push(&mut self, name: &'n str, value: u16) {
+    /// Binds `name` to object `value`, innermost (a quantifier's variable).
+    pub fn push(&mut self, name: &'n str, value: u16) {
         self.vars.push((name, value));
     }
 
-    pub(crate) fn pop(&mut self) {
+    /// Drops the innermost binding.
+    pub fn pop(&mut self) {
         self.vars.pop();
     }
 
@@ -41,14 +44,14 @@ impl<'n> Env<'n> {
 
 /// What an action does, worked out in the state before it.
 #[derive(Default)]
-pub(crate) struct Changes {
+pub struct Changes {
     add: Vec<Key>,
     delete: Vec<Key>,
     update: Vec<(Key, UpdateOp, f64)>,
 }
 
 /// `x op y` (equality within 1e-9).
-pub(crate) fn compare(op: CmpOp, x: f64, y: f64) -> bool {
+pub fn compare(op: CmpOp, x: f64, y: f64) -> bool {
     match op {
         CmpOp::Lt => x < y,
         CmpOp::Le => x <= y,
@@ -59,20 +62,24 @@ pub(crate) fn compare(op: CmpOp, x: f64, y: f64) -> bool {
 }
 
 /// Evaluates one state.
-pub(crate) struct Eval<'a> {
+pub struct Eval<'a> {
+    /// The problem the state belongs to.
     pub p: &'a Problem,
+    /// The state evaluated.
     pub s: &'a State,
 }
 
 impl Eval<'_> {
-    pub(crate) fn term(&self, env: &Env, t: &Term) -> Option<u16> {
+    /// The object a term names: a bound variable or a constant; `None` if unknown.
+    pub fn term(&self, env: &Env, t: &Term) -> Option<u16> {
         match t {
             Term::Var(v) => env.get(v),
             Term::Const(c) => self.p.object(c),
         }
     }
 
-    pub(crate) fn atom_key(&self, env: &Env, a: &Atom, function: bool) -> Option<Key> {
+    /// The key of a predicate (or, with `function`, fluent) atom; `None` if it names an unknown symbol or object.
+    pub fn atom_key(&self, env: &Env, a: &Atom, function: bool) -> Option<Key> {
         let sym = if function {
             self.p.func(&a.name)?
         } else {
@@ -105,7 +112,8 @@ impl Eval<'_> {
         all
     }
 
-    pub(crate) fn holds<'n>(&self, env: &mut Env<'n>, c: &'n Condition) -> bool {
+    /// Whether `c` holds in the state.
+    pub fn holds<'n>(&self, env: &mut Env<'n>, c: &'n Condition) -> bool {
         match c {
             Condition::And(cs) => cs.iter().all(|c| self.holds(env, c)),
             Condition::Or(cs) => cs.iter().any(|c| self.holds(env, c)),
@@ -127,7 +135,7 @@ impl Eval<'_> {
 
     /// Why `c` does not hold: the first failing part of a conjunction, as ground
     /// text, e.g. "(robot-at SHELF-2) is false".
-    pub(crate) fn why_not<'n>(&self, env: &mut Env<'n>, c: &'n Condition) -> String {
+    pub fn why_not<'n>(&self, env: &mut Env<'n>, c: &'n Condition) -> String {
         let text = |a: &Atom, env: &Env| {
             let args: String = a
                 .args
@@ -213,7 +221,8 @@ impl Eval<'_> {
         false
     }
 
-    pub(crate) fn num<'n>(&self, env: &mut Env<'n>, n: &'n NumExpr) -> f64 {
+    /// The value of `n` in the state (NaN where it is undefined).
+    pub fn num<'n>(&self, env: &mut Env<'n>, n: &'n NumExpr) -> f64 {
         match n {
             NumExpr::Number(x) => *x,
             NumExpr::Fluent(a) => self
@@ -232,7 +241,8 @@ impl Eval<'_> {
         }
     }
 
-    pub(crate) fn effects<'n>(&self, env: &mut Env<'n>, e: &'n Effect, out: &mut Changes) {
+    /// Collects what `e` changes, read in the state before the action, into `out`.
+    pub fn effects<'n>(&self, env: &mut Env<'n>, e: &'n Effect, out: &mut Changes) {
         match e {
             Effect::And(es) => es.iter().for_each(|e| self.effects(env, e, out)),
             Effect::Add(a) => out.add.extend(self.atom_key(env, a, false)),
@@ -259,7 +269,7 @@ impl Eval<'_> {
 
 /// The state after `changes`: deletes, then adds (an action that deletes and adds the
 /// same fact leaves it true), then the numeric updates.
-pub(crate) fn apply(s: &State, changes: &Changes) -> State {
+pub fn apply(s: &State, changes: &Changes) -> State {
     let mut next = s.clone();
     for k in &changes.delete {
         next.delete(*k);

@@ -24,7 +24,7 @@ struct Check<'a> {
 
 /// Checks an action's precondition, effect and cost against `problem`'s predicates,
 /// functions, types and objects, with its parameters in scope.
-pub(crate) fn check_action(problem: &Problem, a: &crate::domain::Action) -> Result<(), String> {
+pub fn check_action(problem: &Problem, a: &crate::domain::Action) -> Result<(), String> {
     let mut check = Check {
         p: problem,
         scope: Vec::new(),

@@ -5,6 +5,7 @@ use crate::state::MAX_ARITY;
 use crate::state::MAX_SYMBOLS;
 use crate::state::{Key, State, key, unkey};
 use crate::types::Types;
+use skillhost_contract as contract;
 use skillhost_domain::Vocabulary;
 use skillhost_world::{ATTACHED, Entity, HOLDING, Query, Value, View};
 use std::collections::HashMap;
@@ -27,7 +28,7 @@ pub struct Object {
 }
 
 /// A predicate's or function's name and argument types.
-pub(crate) type Symbol = (String, Vec<String>);
+pub type Symbol = (String, Vec<String>);
 
 /// Objects, the types they belong to, and the initial state.
 #[derive(Debug, Clone)]
@@ -39,8 +40,10 @@ pub struct Problem {
     pub init: State,
     /// The type hierarchy.
     pub types: Types,
-    pub(crate) predicates: Vec<Symbol>,
-    pub(crate) functions: Vec<Symbol>,
+    /// The predicates: name and parameter types; a fact's symbol is its index here.
+    pub predicates: Vec<Symbol>,
+    /// The numeric fluents: name and parameter types; a fluent's symbol is its index here.
+    pub functions: Vec<Symbol>,
     index: std::sync::Arc<HashMap<String, u16>>,
     /// The objects of each type (incl. its sub-types).
     members: HashMap<String, Vec<u16>>,
@@ -58,9 +61,9 @@ fn number(v: Option<&Value>) -> Option<f64> {
 /// difference| [rad]); `None` if the location has no approach pose. Within
 /// [`ROBOT_AT_TOLERANCE`] the robot is at the location.
 pub fn approach_offset(robot: &Entity, location: &Entity) -> Option<(f64, f64)> {
-    let x = number(location.attribute("approach-x"))?;
-    let y = number(location.attribute("approach-y"))?;
-    let yaw = number(location.attribute("approach-yaw"))?;
+    let x = number(location.attribute(contract::APPROACH_X))?;
+    let y = number(location.attribute(contract::APPROACH_Y))?;
+    let yaw = number(location.attribute(contract::APPROACH_YAW))?;
     let t = robot.pose.translation.vector;
     let ryaw = robot.pose.rotation.euler_angles().2;
     let dyaw = (ryaw - yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
@@ -71,7 +74,7 @@ pub fn approach_offset(robot: &Entity, location: &Entity) -> Option<(f64, f64)> 
 impl Problem {
     /// A problem over `objects` with these predicates and functions (name, argument
     /// types) and an empty initial state.
-    pub(crate) fn new(
+    pub fn new(
         types: Types,
         predicates: Vec<Symbol>,
         functions: Vec<Symbol>,
@@ -184,15 +187,15 @@ impl Problem {
             .fold(f64::INFINITY, f64::min);
         for e in entities.iter().filter(|e| !kinds.is_a(&e.kind, "robot")) {
             let id = e.id.as_str();
-            if let Some(Value::Bool(false)) = e.attribute("full") {
+            if let Some(Value::Bool(false)) = e.attribute(contract::FULL) {
                 s.add(fact(&p, "empty", &[id]));
             }
-            if e.attribute("calibrated") == Some(&Value::Bool(true))
+            if e.attribute(contract::CALIBRATED) == Some(&Value::Bool(true))
                 && kinds.is_a(&e.kind, "location")
             {
                 s.add(fact(&p, "calibrated", &[id]));
             }
-            if e.attribute("activated") == Some(&Value::Bool(true))
+            if e.attribute(contract::ACTIVATED) == Some(&Value::Bool(true))
                 && kinds.is_a(&e.kind, "machine")
             {
                 s.add(fact(&p, "activated", &[id]));
@@ -200,8 +203,10 @@ impl Problem {
             if !kinds.is_a(&e.kind, "location") {
                 continue;
             }
-            match e.attribute("accepts") {
-                Some(Value::Text(t)) if t == "full" => s.add(fact(&p, "accepts-full", &[id])),
+            match e.attribute(contract::ACCEPTS) {
+                Some(Value::Text(t)) if t == contract::ACCEPTS_FULL => {
+                    s.add(fact(&p, "accepts-full", &[id]))
+                }
                 Some(Value::Text(t)) if t == "empty" => s.add(fact(&p, "accepts-empty", &[id])),
                 _ => {}
             }
@@ -226,7 +231,7 @@ impl Problem {
                 s.add(fact(&p, "at", &[&item.id, id]));
                 load += 1.0;
             }
-            let limit = number(e.attribute("capacity")).unwrap_or_else(|| {
+            let limit = number(e.attribute(contract::CAPACITY)).unwrap_or_else(|| {
                 if item_width.is_finite() {
                     (e.size.x.max(e.size.y) / (item_width + FINGER_ROOM) + 1e-9).floor()
                 } else {
@@ -254,12 +259,12 @@ impl Problem {
     }
 
     /// The index of object `id`.
-    pub(crate) fn object(&self, id: &str) -> Option<u16> {
+    pub fn object(&self, id: &str) -> Option<u16> {
         self.index.get(id).copied()
     }
 
     /// Registers union types (`(either a b)`), so that their objects can be listed.
-    pub(crate) fn add_unions(&mut self, unions: &[String]) {
+    pub fn add_unions(&mut self, unions: &[String]) {
         for u in unions {
             let of: Vec<u16> = self
                 .objects
@@ -273,20 +278,20 @@ impl Problem {
     }
 
     /// Indices of the objects of `kind` or below.
-    pub(crate) fn members(&self, kind: &str) -> &[u16] {
+    pub fn members(&self, kind: &str) -> &[u16] {
         self.members.get(kind).map_or(&[], |v| v.as_slice())
     }
 
     /// Keeps among the members of every type only the objects `keep` accepts: actions
     /// and quantifiers then range over those (the goal agenda's projections).
-    pub(crate) fn restrict(&mut self, keep: impl Fn(u16) -> bool) {
+    pub fn restrict(&mut self, keep: impl Fn(u16) -> bool) {
         for v in self.members.values_mut() {
             v.retain(|o| keep(*o));
         }
     }
 
     /// The arguments of every `(pred ...)` fact that holds in `state`.
-    pub(crate) fn facts_of(&self, state: &State, pred: &str) -> Vec<Vec<u16>> {
+    pub fn facts_of(&self, state: &State, pred: &str) -> Vec<Vec<u16>> {
         let Some(sym) = self.pred(pred) else {
             return Vec::new();
         };
@@ -300,7 +305,7 @@ impl Problem {
     }
 
     /// The objects `(at o location)` holds for in `state`.
-    pub(crate) fn items_at(&self, state: &State, location: u16) -> Vec<u16> {
+    pub fn items_at(&self, state: &State, location: u16) -> Vec<u16> {
         let Some(at) = self.pred("at") else {
             return Vec::new();
         };
@@ -313,16 +318,18 @@ impl Problem {
             .collect()
     }
 
-    pub(crate) fn pred(&self, name: &str) -> Option<usize> {
+    /// The symbol of predicate `name`.
+    pub fn pred(&self, name: &str) -> Option<usize> {
         self.predicates.iter().position(|(p, _)| p == name)
     }
 
-    pub(crate) fn func(&self, name: &str) -> Option<usize> {
+    /// The symbol of fluent `name`.
+    pub fn func(&self, name: &str) -> Option<usize> {
         self.functions.iter().position(|(f, _)| f == name)
     }
 
     /// The argument types of predicate (`!function`) or function `name`.
-    pub(crate) fn signature(&self, name: &str, function: bool) -> Option<&[String]> {
+    pub fn signature(&self, name: &str, function: bool) -> Option<&[String]> {
         let table = if function {
             &self.functions
         } else {
