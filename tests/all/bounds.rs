@@ -148,6 +148,64 @@ fn a_primitive_call_loop_stops_at_the_call_cap_with_its_records_bounded() {
 }
 
 #[test]
+fn a_loop_on_cheap_host_calls_stops_at_the_host_call_cap_and_its_trace_is_bounded() {
+    let limits = Limits::default();
+    let rt = Runtime::new(RuntimeConfig {
+        record_traces: true,
+        ..Default::default()
+    })
+    .unwrap();
+    let started = Instant::now();
+    let (r, before, after) = run(&rt, 11);
+    let message = limit(&r.outcome);
+    assert!(
+        message.contains("more than 100000 host calls in one execution"),
+        "{message}"
+    );
+    assert!(
+        started.elapsed() < Duration::from_secs(5),
+        "ran to its time budget"
+    );
+    assert_eq!(before, after);
+    // The trace keeps the beginning up to its limits and says what it left out.
+    let trace = r.trace.expect("a recorded trace");
+    assert!(
+        trace.events.len() <= limits.trace_events,
+        "{}",
+        trace.events.len()
+    );
+    assert!(trace.approx_bytes() <= limits.trace_bytes);
+    let cut = trace.truncated.clone().expect("a truncation marker");
+    assert!(
+        trace.events.len() as u64 + cut.events > limits.host_calls as u64,
+        "{} kept + {} cut",
+        trace.events.len(),
+        cut.events
+    );
+    // A replay of a cut trace says where the recording ends.
+    let report = rt.replay(&bounds(&rt), &trace).unwrap();
+    let d = report.divergence.expect("the replay runs past the cut");
+    assert_eq!(d.event, trace.events.len(), "{d}");
+    assert!(d.expected.contains("cut at its size limit"), "{d}");
+
+    // A small trace bound cuts a normal execution too, and a large one keeps it whole.
+    let small = Runtime::new(RuntimeConfig {
+        record_traces: true,
+        limits: Limits {
+            trace_events: 2,
+            ..Limits::default()
+        },
+    })
+    .unwrap();
+    let (r, _, _) = run(&small, 7);
+    let trace = r.trace.unwrap();
+    assert_eq!(trace.events.len(), 2);
+    assert!(trace.truncated.is_some_and(|t| t.events > 0));
+    let (r, _, _) = run(&rt, 7);
+    assert_eq!(r.trace.unwrap().truncated, None);
+}
+
+#[test]
 fn floods_of_text_entities_and_changes_stop_the_call_and_change_nothing() {
     let rt = Runtime::new(RuntimeConfig::default()).unwrap();
     for (mode, expect) in [

@@ -144,6 +144,7 @@ fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
         (5, "an execution may add at most 1000 entities"),
         (6, "more than 10000 world-model changes in one call"),
         (10, "farther than 10000 m"),
+        (11, "more than 100000 host calls in one execution"),
     ] {
         let (run, cost) = measured(&s, || wait_run(&s, submit(&s, &attack_task(mode))));
         assert_eq!(run["state"], "failed", "mode {mode}: {run}");
@@ -151,6 +152,15 @@ fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
         assert_eq!(world(&s), before, "mode {mode} changed the world model");
         costs.push((format!("hostile-bounds mode {mode}: {expect}"), cost));
     }
+
+    // A failed run's kept trace is bounded, and says what it left out.
+    let id = submit(&s, &attack_task(11));
+    assert_eq!(wait_run(&s, id)["state"], "failed");
+    let (status, list) = call(agent().get(format!("{}/runs/{id}/traces", s.url)).call());
+    assert_eq!(status, 200, "{list}");
+    let kept = &list[0];
+    assert!(kept["events"].as_u64().unwrap() <= 20_000, "{kept}");
+    assert!(kept["truncated"]["events"].as_u64().unwrap() > 0, "{kept}");
 
     // Sleeping an hour in execute: cancelled, it ends at once, and the next task is not
     // held up behind it.

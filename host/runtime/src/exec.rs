@@ -609,8 +609,10 @@ impl Instance<'_> {
         if let Some(a) = &self.poisoned {
             return Err(a.clone());
         }
-        if let Tape::Replay(rp) = &mut self.store.data_mut().tape {
-            rp.during = export.into();
+        match &mut self.store.data_mut().tape {
+            Tape::Replay(rp) => rp.during = export.into(),
+            Tape::Record(rec) => rec.during = export,
+            Tape::Off => {}
         }
         let (plugin, args) = (&self.plugin, &self.args);
         let r = call(
@@ -626,10 +628,13 @@ impl Instance<'_> {
         };
         match &mut self.store.data_mut().tape {
             Tape::Off => {}
-            Tape::Record(events) => events.push(Event::Export {
-                name: export.into(),
-                result: answer(),
-            }),
+            Tape::Record(rec) => rec.push(
+                Event::Export {
+                    name: export.into(),
+                    result: answer(),
+                },
+                &self.rt.limits,
+            ),
             Tape::Replay(rp) => {
                 let result = answer();
                 let agrees = matches!(
@@ -709,17 +714,21 @@ impl Instance<'_> {
     fn finish(self, skill: &Skill, arguments: &[Argument], outcome: Outcome) -> Execution {
         let mut state = self.store.into_data();
         let trace = match std::mem::take(&mut state.tape) {
-            Tape::Record(events) => Some(crate::trace::Trace {
-                format: crate::trace::TRACE_FORMAT,
-                skill: skill.name().into(),
-                version: skill.version().to_string(),
-                component_sha256: self.digest,
-                wit: crate::PACKAGE_VERSION.into(),
-                robot: self.robot,
-                arguments: serde_json::to_value(&self.args).unwrap_or(serde_json::Value::Null),
-                events,
-                outcome: outcome.to_string(),
-            }),
+            Tape::Record(rec) => {
+                let (events, truncated) = rec.finish();
+                Some(crate::trace::Trace {
+                    format: crate::trace::TRACE_FORMAT,
+                    skill: skill.name().into(),
+                    version: skill.version().to_string(),
+                    component_sha256: self.digest,
+                    wit: crate::PACKAGE_VERSION.into(),
+                    robot: self.robot,
+                    arguments: serde_json::to_value(&self.args).unwrap_or(serde_json::Value::Null),
+                    events,
+                    truncated,
+                    outcome: outcome.to_string(),
+                })
+            }
             Tape::Off | Tape::Replay(_) => None,
         };
         let out = state.output.lock();
@@ -883,7 +892,7 @@ impl Runtime {
         ));
         store.data_mut().limit_writes(entity_arguments(&guest_args));
         if self.record_traces {
-            store.data_mut().tape = Tape::Record(Vec::new());
+            store.data_mut().tape = Tape::Record(Default::default());
         }
         let robot = ctx.robot.lock().info().profile;
         let plugin = self.new_plugin(skill, &mut store)?;
@@ -975,6 +984,7 @@ impl Runtime {
             next: 0,
             during: "instantiation".into(),
             diverged: None,
+            truncated: trace.truncated.clone(),
         });
         let mut store = self.store(state);
         let plugin = self
@@ -994,6 +1004,8 @@ impl Runtime {
         };
         // The exports the trace has, in its order; the host decided that order from the
         // recorded results, so a diverging build is still asked the same questions.
+        // A trace cut at its size limit ends inside an export whose return it lacks:
+        // that one is called too, and the replay reports the cut where it runs past it.
         let exports: Vec<String> = trace
             .events
             .iter()
@@ -1001,6 +1013,7 @@ impl Runtime {
                 Event::Export { name, .. } => Some(name.clone()),
                 Event::Import { .. } => None,
             })
+            .chain(trace.truncated.iter().filter_map(|t| t.during.clone()))
             .collect();
         for export in &exports {
             let _ = match export.as_str() {

@@ -31,7 +31,9 @@ pub(crate) struct HostState {
     pub logs: Vec<LogLine>,
     log_bytes: usize,
     pub log_dropped: u64,
-    limits: Limits,
+    pub(crate) limits: Limits,
+    /// Host calls made so far in this execution ([`Limits::host_calls`]).
+    pub(crate) host_calls: usize,
     pub calls: Vec<PrimitiveCall>,
     /// The deadline of the call in progress and the execution's cancel flag.
     pub budget: Budget,
@@ -91,6 +93,7 @@ impl HostState {
             log_bytes: 0,
             log_dropped: 0,
             limits: limits.clone(),
+            host_calls: 0,
             calls: Vec::new(),
             budget: Budget::new(clock, cancel),
             entities_at_start,

@@ -29,6 +29,15 @@ pub struct Limits {
     pub hostcall_data: usize,
     /// Primitive calls (arm, gripper, base, perception) per execution.
     pub primitive_calls: usize,
+    /// Host calls of any kind per execution — world-model reads and writes, gripper
+    /// status, logs, refused calls and primitives alike: a guest that spins on cheap
+    /// calls is stopped like one that spins on primitives.
+    pub host_calls: usize,
+    /// Calls one execution's trace keeps (when traces are recorded); later ones are
+    /// counted in the trace's truncation marker, not kept.
+    pub trace_events: usize,
+    /// Bytes (as JSON) one execution's trace keeps; see [`Limits::trace_events`].
+    pub trace_bytes: usize,
     /// World-model changes one exported call may record.
     pub changes: usize,
     /// Entities one execution may add to the world model.
@@ -58,6 +67,9 @@ impl Default for Limits {
             log_line: 4 << 10,
             hostcall_data: 4 << 20,
             primitive_calls: 10_000,
+            host_calls: 100_000,
+            trace_events: 20_000,
+            trace_bytes: 4 << 20,
             changes: 10_000,
             new_entities: 1_000,
             world_entities: 50_000,

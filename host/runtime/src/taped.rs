@@ -35,6 +35,19 @@ impl HostState {
         args: Value,
         live: impl FnOnce(&mut HostState) -> Trap<R>,
     ) -> Trap<R> {
+        // `log` has its own bound (bytes kept, the rest counted), so a chatty skill is
+        // cut, not stopped; every other import counts against the host-call cap.
+        if name != "log.log" {
+            self.host_calls += 1;
+        }
+        if self.host_calls > self.limits.host_calls {
+            return Err(wasmtime::Error::new(crate::budget::HostStop::Limit(
+                format!(
+                    "more than {} host calls in one execution",
+                    self.limits.host_calls
+                ),
+            )));
+        }
         match &mut self.tape {
             Tape::Off => live(self),
             Tape::Record(_) => {
@@ -46,12 +59,15 @@ impl HostState {
                         None => Answer::Aborted(format!("{e:#}")),
                     },
                 };
-                if let Tape::Record(events) = &mut self.tape {
-                    events.push(Event::Import {
-                        name: name.into(),
-                        args,
-                        result,
-                    });
+                if let Tape::Record(rec) = &mut self.tape {
+                    rec.push(
+                        Event::Import {
+                            name: name.into(),
+                            args,
+                            result,
+                        },
+                        &self.limits,
+                    );
                 }
                 r
             }

@@ -38,8 +38,31 @@ pub struct Trace {
     pub arguments: Value,
     /// Import and export calls, in the order they happened.
     pub events: Vec<Event>,
+    /// Set when the recording stopped at its size limit ([`crate::Limits::trace_events`],
+    /// [`crate::Limits::trace_bytes`]): `events` is the execution's beginning only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truncated: Option<Truncated>,
     /// How the execution ended, for people (`skillhost replay` compares the events).
     pub outcome: String,
+}
+
+/// What a trace cut at its size limit left out.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Truncated {
+    /// Calls made after the cut, not kept.
+    pub events: u64,
+    /// Their size as JSON [bytes].
+    pub bytes: u64,
+    /// The export that was running at the cut (its return is not in the trace).
+    #[serde(default)]
+    pub during: Option<String>,
+}
+
+impl Trace {
+    /// The size of the kept events as JSON, about [bytes].
+    pub fn approx_bytes(&self) -> usize {
+        self.events.iter().map(Event::approx_bytes).sum()
+    }
 }
 
 /// One call across the component boundary.
@@ -62,6 +85,44 @@ pub enum Event {
         /// What it returned, or why it stopped.
         result: Answer,
     },
+}
+
+impl Event {
+    /// The event's size as JSON, about (without walking it twice) [bytes].
+    pub fn approx_bytes(&self) -> usize {
+        match self {
+            Event::Import { name, args, result } => {
+                name.len() + json_bytes(args) + result.approx_bytes() + 40
+            }
+            Event::Export { name, result } => name.len() + result.approx_bytes() + 30,
+        }
+    }
+}
+
+impl Answer {
+    fn approx_bytes(&self) -> usize {
+        match self {
+            Answer::Ok(v) => json_bytes(v) + 8,
+            Answer::Stopped(s) => s.to_string().len() + 16,
+            Answer::Aborted(m) => m.len() + 16,
+        }
+    }
+}
+
+/// The size of `v` as JSON, about: exact for strings and structure, 8 bytes a number.
+fn json_bytes(v: &Value) -> usize {
+    match v {
+        Value::Null | Value::Bool(_) => 5,
+        Value::Number(_) => 8,
+        Value::String(s) => s.len() + 2,
+        Value::Array(a) => 2 + a.iter().map(|v| json_bytes(v) + 1).sum::<usize>(),
+        Value::Object(o) => {
+            2 + o
+                .iter()
+                .map(|(k, v)| k.len() + 4 + json_bytes(v))
+                .sum::<usize>()
+        }
+    }
 }
 
 /// The answer to a call.
@@ -174,10 +235,49 @@ pub(crate) enum Tape {
     /// Not at all.
     #[default]
     Off,
-    /// Every call appended.
-    Record(Vec<Event>),
+    /// Every call appended, up to the trace's limits.
+    Record(Recording),
     /// Answers come from a trace.
     Replay(Replayer),
+}
+
+/// A trace being recorded: its events up to the limits, and what did not fit.
+#[derive(Debug, Default)]
+pub(crate) struct Recording {
+    pub events: Vec<Event>,
+    /// The export running now.
+    pub during: &'static str,
+    bytes: usize,
+    dropped: Option<Truncated>,
+}
+
+impl Recording {
+    /// Keeps `e` if it fits in `limits`' trace bounds; counts it as cut otherwise (and
+    /// everything after it: a trace with a hole in the middle would not replay).
+    pub fn push(&mut self, e: Event, limits: &crate::Limits) {
+        let size = e.approx_bytes();
+        let fits = self.dropped.is_none()
+            && self.events.len() < limits.trace_events
+            && self.bytes + size <= limits.trace_bytes;
+        if fits {
+            self.bytes += size;
+            self.events.push(e);
+        } else {
+            let during = self.during;
+            let d = self.dropped.get_or_insert_with(|| Truncated {
+                events: 0,
+                bytes: 0,
+                during: (!during.is_empty()).then(|| during.to_string()),
+            });
+            d.events += 1;
+            d.bytes += size as u64;
+        }
+    }
+
+    /// The kept events and the truncation marker.
+    pub fn finish(self) -> (Vec<Event>, Option<Truncated>) {
+        (self.events, self.dropped)
+    }
 }
 
 /// A trace being replayed.
@@ -189,6 +289,8 @@ pub(crate) struct Replayer {
     pub during: String,
     /// The first disagreement.
     pub diverged: Option<Divergence>,
+    /// Whether the trace was cut at its size limit (its end is not the execution's).
+    pub truncated: Option<Truncated>,
 }
 
 impl Replayer {
@@ -216,7 +318,13 @@ impl Replayer {
                     describe_call(name, &Value::Null, Some(result))
                 )
             }
-            None => "no more calls".into(),
+            None => match &self.truncated {
+                Some(t) => format!(
+                    "the end of what was recorded (the trace was cut at its size limit; {} later calls were not kept)",
+                    t.events
+                ),
+                None => "no more calls".into(),
+            },
         }
     }
 }

@@ -488,6 +488,7 @@ async fn list_traces(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl
                 "version": t.trace.version,
                 "outcome": t.trace.outcome,
                 "events": t.trace.events.len(),
+                "truncated": t.trace.truncated,
                 "component_sha256": t.trace.component_sha256,
             })
         })

@@ -268,6 +268,9 @@ pub struct Runs {
 
 /// How many traces of failed executions a host keeps (the newest; older ones go).
 pub const KEPT_TRACES: usize = 32;
+/// How many bytes (as JSON) the kept traces may hold in all; the oldest go first. Each
+/// is at most the runtime's `trace_bytes` (4 MiB), so at least 8 fit.
+pub const KEPT_TRACE_BYTES: usize = 32 << 20;
 
 /// The trace of one failed execution in a run.
 #[derive(Debug, Clone)]
@@ -672,12 +675,15 @@ impl Runs {
         Ok((goal, new))
     }
 
-    /// Keeps `t`, dropping the oldest beyond [`KEPT_TRACES`].
+    /// Keeps `t`, dropping the oldest beyond [`KEPT_TRACES`] or [`KEPT_TRACE_BYTES`].
     fn keep_trace(&self, t: KeptTrace) {
         let mut traces = self.traces.lock();
         traces.push_back(t);
-        while traces.len() > KEPT_TRACES {
-            traces.pop_front();
+        let mut bytes: usize = traces.iter().map(|t| t.trace.approx_bytes()).sum();
+        while traces.len() > KEPT_TRACES || (bytes > KEPT_TRACE_BYTES && traces.len() > 1) {
+            if let Some(old) = traces.pop_front() {
+                bytes -= old.trace.approx_bytes();
+            }
         }
     }
 

@@ -12,7 +12,9 @@
 //! 8. fails with a 2 MiB reason;
 //! 9. spins in guest code (for cancellation);
 //! 10. moves its target to x = 1.7e308 and drives the base 10⁹ m away (both must be
-//!     refused at the host boundary).
+//!     refused at the host boundary);
+//! 11. spins on cheap host calls — `world.get`, `gripper.status`, `log` — for its whole
+//!     budget (the host-call cap, and a recorded trace's size).
 
 use skillhost_sdk::prelude::*;
 use std::time::Duration;
@@ -103,6 +105,11 @@ impl Skill for Bounds {
                 let drive = base::navigate_to(&Pose::translation(1.0e9, 0.0, 0.0));
                 Err(failure("far", (write, drive)))
             }
+            11 => loop {
+                let _ = world::get(target);
+                let _ = gripper::status();
+                log::info("spinning on host calls");
+            },
             m => Err(StepFailure::new("mode", format!("no mode {m}"))),
         }
     }
