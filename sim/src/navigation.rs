@@ -12,6 +12,10 @@ use std::collections::{BinaryHeap, HashMap};
 /// Grid resolution [m].
 pub const CELL: Real = 0.05;
 
+/// How far off the grid a start may be and still be driven back onto it [m]: a base
+/// that ended a drive just over the edge, not one the world has lost.
+pub const OFF_GRID_REACH: Real = 0.5;
+
 /// Why no path was found.
 #[derive(Debug, Clone, PartialEq)]
 pub enum NavError {
@@ -64,6 +68,20 @@ impl Grid {
             .then_some((ix as usize, iy as usize))
     }
 
+    /// The cell of `p`, or for a point off the grid by at most [`OFF_GRID_REACH`], the
+    /// nearest cell on it.
+    fn nearest_cell(&self, p: [Real; 2]) -> Option<(usize, usize)> {
+        let (w, h) = (self.nx as Real * CELL, self.ny as Real * CELL);
+        let inside = [
+            p[0].clamp(0.0, w - CELL / 2.0),
+            p[1].clamp(0.0, h - CELL / 2.0),
+        ];
+        let off = (inside[0] - p[0]).hypot(inside[1] - p[1]);
+        (off <= OFF_GRID_REACH)
+            .then(|| self.cell(inside[0], inside[1]))
+            .flatten()
+    }
+
     fn free(&self, c: (usize, usize)) -> bool {
         !self.blocked[c.1 * self.nx + c.0]
     }
@@ -85,9 +103,11 @@ impl Grid {
 
     /// A path of way-points from `start` to `goal` (both included). Start and goal
     /// cells count as free: the robot may stand closer to a fixture than the grid's
-    /// inflation allows, which the caller checks with the exact footprint.
+    /// inflation allows, which the caller checks with the exact footprint. A start just
+    /// off the grid (a base that ended a drive over the floor's edge) starts from the
+    /// nearest cell, so the robot finds its way back rather than being stranded.
     pub fn path(&self, start: [Real; 2], goal: [Real; 2]) -> Result<Vec<[Real; 2]>, NavError> {
-        let s = self.cell(start[0], start[1]).ok_or(NavError::OffFloor)?;
+        let s = self.nearest_cell(start).ok_or(NavError::OffFloor)?;
         let g = self.cell(goal[0], goal[1]).ok_or(NavError::OffFloor)?;
         let h = |c: (usize, usize)| {
             (((c.0 as Real - g.0 as Real).powi(2) + (c.1 as Real - g.1 as Real).powi(2)).sqrt()
@@ -179,6 +199,17 @@ pub fn footprint_collision(world: &World, base: &BaseSpec, pose: &Isometry) -> O
             query::intersection_test(&at, fp.as_ref(), &f.pose, f.shape().as_ref()).unwrap_or(false)
         })
         .map(|f| f.id.clone())
+}
+
+/// Whether the base footprint at `pose` lies on the floor entirely (its edges are walls).
+pub fn footprint_on_floor(world: &World, base: &BaseSpec, pose: &Isometry) -> bool {
+    let (hx, hy) = (base.footprint[0] / 2.0, base.footprint[1] / 2.0);
+    [(hx, hy), (hx, -hy), (-hx, hy), (-hx, -hy)]
+        .into_iter()
+        .all(|(x, y)| {
+            let c = pose * skillhost_robot::Point::new(x, y, 0.0);
+            c.x >= 0.0 && c.y >= 0.0 && c.x <= world.floor[0] && c.y <= world.floor[1]
+        })
 }
 
 /// Time to cover `d` with speed limit `v` and acceleration `a`, from and to standstill.
@@ -305,5 +336,27 @@ mod tests {
         let s = Scenario::shipped("logistics").unwrap();
         let grid = Grid::new(&s.world, 0.3);
         assert_eq!(grid.path([1.0, 1.0], [9.0, 1.0]), Err(NavError::OffFloor));
+    }
+
+    #[test]
+    fn a_start_just_off_the_grid_finds_its_way_back_and_one_far_off_does_not() {
+        let s = Scenario::shipped("logistics").unwrap();
+        let grid = Grid::new(&s.world, 0.3);
+        let start = [-0.03, 2.0];
+        let path = grid.path(start, [1.5, 2.0]).expect("back onto the grid");
+        assert_eq!(path[0], start);
+        assert_eq!(*path.last().unwrap(), [1.5, 2.0]);
+        assert_eq!(grid.path([-2.0, 2.0], [1.5, 2.0]), Err(NavError::OffFloor));
+    }
+
+    #[test]
+    fn a_footprint_over_the_floors_edge_is_off_the_floor() {
+        let s = Scenario::shipped("logistics").unwrap();
+        let lh = Profile::shipped("little-helper").unwrap();
+        let inside = math::planar(2.0, 2.0, 0.0);
+        assert!(footprint_on_floor(&s.world, &lh.base, &inside));
+        // The centre on the floor, 2 cm from its edge: half the base hangs over.
+        let edge = math::planar(0.02, 2.0, 0.0);
+        assert!(!footprint_on_floor(&s.world, &lh.base, &edge));
     }
 }

@@ -405,6 +405,55 @@ fn navigation_goes_around_fixtures_and_carries_localisation_error() {
 }
 
 #[test]
+fn no_drive_strands_the_base_at_the_floors_edge() {
+    let scenario = Scenario::shipped("logistics").unwrap();
+    for profile in ["pr2", "little-helper"] {
+        let p = Arc::new(Profile::shipped(profile).unwrap());
+        let mut r = SimRobot::new(p.clone(), &scenario, 3);
+        let before = r.true_base();
+        // On the floor, but 2 cm from its edge: the footprint would hang over it.
+        for goal in [
+            math::planar(0.02, 2.0, 0.0),
+            math::planar(2.0, scenario.world.floor[1] - 0.02, 1.0),
+        ] {
+            let e = r.navigate_to(&goal).unwrap_err();
+            assert!(
+                matches!(&e, PrimitiveError::Unreachable(m) if m.contains("footprint would leave the floor")),
+                "{profile}: {e}"
+            );
+            assert_eq!(r.true_base(), before, "{profile}: the base stays");
+        }
+        // Velocity control stops at the edge with the whole footprint on the floor.
+        let mut s = r.snapshot();
+        s.base_true = math::planar(p.base.footprint[0], 2.0, std::f64::consts::PI);
+        s.base_belief = s.base_true;
+        r.restore(&s).unwrap();
+        let back = BaseVelocity {
+            forward: 0.3,
+            ..Default::default()
+        };
+        let mut stopped = false;
+        for _ in 0..100 {
+            if let Err(PrimitiveError::Collision { with, .. }) = r.drive(&back, 0.1) {
+                assert_eq!(with, "the edge of the floor");
+                stopped = true;
+                break;
+            }
+        }
+        assert!(stopped, "{profile}: drove off the floor");
+        // A base already over the edge (a state from before this check) drives back.
+        let mut s = r.snapshot();
+        s.base_true = math::planar(-0.03, 2.0, 0.0);
+        s.base_belief = s.base_true;
+        r.restore(&s).unwrap();
+        let home = scenario.start_pose(&p);
+        r.navigate_to(&home)
+            .unwrap_or_else(|e| panic!("{profile}: stranded: {e}"));
+        assert!((r.true_base().translation.vector - home.translation.vector).norm() < 0.2);
+    }
+}
+
+#[test]
 fn the_same_seed_gives_a_byte_identical_event_log_and_another_seed_does_not() {
     let run = |seed: u64| {
         let scenario = Scenario::shipped("logistics").unwrap();

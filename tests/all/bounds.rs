@@ -352,3 +352,41 @@ fn poses_far_outside_any_cell_are_refused_at_the_host_boundary() {
     assert!(r.calls.is_empty(), "no primitive reached the robot");
     assert_eq!(before, after);
 }
+
+#[test]
+fn an_entity_far_away_cannot_be_attached_to_the_robot_and_drives_go_on() {
+    let rt = Runtime::new(RuntimeConfig::default()).unwrap();
+    // `run` drives to SHELF-1 afterwards: nothing carried blocks the drive.
+    let (r, _, after) = run(&rt, 13);
+    let Outcome::StepFailed { failure } = &r.outcome else {
+        panic!("{}", r.outcome)
+    };
+    assert!(
+        failure
+            .reason
+            .contains("m apart; what carries an entity is within 10 m"),
+        "{}",
+        failure.reason
+    );
+    use skillhost_world::View as _;
+    assert!(
+        after.relations(None, Some("FAR-AWAY"), None).is_empty(),
+        "the relation was not recorded"
+    );
+}
+
+#[test]
+fn a_drive_to_the_floors_edge_is_refused_and_the_robot_drives_on() {
+    let rt = Runtime::new(RuntimeConfig::default()).unwrap();
+    // `run` drives to SHELF-1 afterwards: the robot was not stranded off the grid.
+    let (r, before, after) = run(&rt, 12);
+    let Outcome::StepFailed { failure } = &r.outcome else {
+        panic!("{}", r.outcome)
+    };
+    assert!(
+        failure.reason.contains("footprint would leave the floor"),
+        "{}",
+        failure.reason
+    );
+    assert_eq!(before, after);
+}

@@ -145,6 +145,7 @@ fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
         (6, "more than 10000 world-model changes in one call"),
         (10, "farther than 10000 m"),
         (11, "more than 100000 host calls in one execution"),
+        (12, "footprint would leave the floor"),
     ] {
         let (run, cost) = measured(&s, || wait_run(&s, submit(&s, &attack_task(mode))));
         assert_eq!(run["state"], "failed", "mode {mode}: {run}");
@@ -152,6 +153,18 @@ fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
         assert_eq!(world(&s), before, "mode {mode} changed the world model");
         costs.push((format!("hostile-bounds mode {mode}: {expect}"), cost));
     }
+
+    // An entity placed far out cannot be attached to the robot (the next drive would
+    // carry it out of the world); the entity itself stays, unattached.
+    let run = wait_run(&s, submit(&s, &attack_task(13)));
+    assert_eq!(run["state"], "failed", "{run}");
+    assert!(
+        run.to_string()
+            .contains("what carries an entity is within 10 m"),
+        "{run}"
+    );
+    assert_eq!(world(&s)["relations"], before["relations"]);
+    let before = world(&s);
 
     // A failed run's kept trace is bounded, and says what it left out.
     let id = submit(&s, &attack_task(11));
@@ -225,6 +238,37 @@ fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
         "{e}"
     );
     costs.push(("POST /goals nested 100 000 deep".into(), cost));
+
+    // A skill wide enough to blow up grounding (six entity parameters): the next goal
+    // is refused at once, naming it, and the host goes on serving.
+    let (status, r) = upload(&s, &std::fs::read(plugin("hostile_wide")).unwrap());
+    assert_eq!(status, 201, "{r}");
+    let args: String = ["a", "b", "c", "d", "e", "f"]
+        .iter()
+        .map(|p| format!("{p} = \"BOX-1\"\n"))
+        .collect();
+    let grow = format!("name = \"grow\"\n[[step]]\nskill = \"hostile-wide\"\n{args}");
+    assert_eq!(wait_run(&s, submit(&s, &grow))["state"], "succeeded");
+    let (text, cost) = measured(&s, || {
+        let (status, g) = call(
+            agent()
+                .post(format!("{}/goals", s.url))
+                .send_json(serde_json::json!({ "goal": "(calibrated WORKSTATION)" })),
+        );
+        match g["id"].as_u64() {
+            Some(id) if status == 202 => wait_run(&s, id).to_string(),
+            _ => format!("{status} {g}"),
+        }
+    });
+    assert!(
+        text.contains("`hostile-wide` could be called")
+            && text.contains("over the planner's limit"),
+        "{text}"
+    );
+    costs.push((
+        "a goal with a six-entity-parameter skill loaded".into(),
+        cost,
+    ));
 
     // The table docs/reliability.md records (`-- --nocapture`).
     eprintln!(

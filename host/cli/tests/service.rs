@@ -294,7 +294,29 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
          call = { at = \"WORKSTATION\" }\nexpect = \"success\"\nreason = \"version 1\"\n",
     )
     .unwrap();
-    let s = serve(&["--empty", "--gate", dir.to_str().unwrap()]);
+    let cache = dir.join("cache");
+    let state = dir.join("state");
+    let s = support::serve_robot(
+        "pr2",
+        &[
+            "--empty",
+            "--gate",
+            dir.to_str().unwrap(),
+            "--cache",
+            cache.to_str().unwrap(),
+            "--state",
+            state.to_str().unwrap(),
+        ],
+    );
+    let compiled = || {
+        std::fs::read_dir(&cache)
+            .map(|d| {
+                d.flatten()
+                    .filter(|e| e.path().extension().is_some_and(|x| x == "cwasm"))
+                    .count()
+            })
+            .unwrap_or(0)
+    };
     let a = agent();
     let upload = |v: &str| {
         call(
@@ -322,6 +344,11 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
         serde_json::Value::Null,
         "not loaded"
     );
+    assert_eq!(
+        compiled(),
+        0,
+        "a refused component leaves no compiled code behind"
+    );
     let (st, e) = upload("versioned_v2");
     assert_eq!(
         e["error"]["code"].as_str(),
@@ -331,6 +358,7 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
     // The one that passes says that the gate ran.
     let (st, l) = upload("versioned_v1");
     assert_eq!((st, l["active"].as_bool()), (201, Some(true)), "{l}");
+    assert_eq!(compiled(), 1, "the accepted one is cached");
     assert_eq!(l["gate"], "passed 1 conformance case(s) on pr2", "{l}");
     let (st, l) = upload("versioned_v2");
     assert_eq!((st, l["active"].as_bool()), (201, Some(false)), "{l}");
@@ -407,6 +435,29 @@ fn the_conformance_gate_keeps_a_failing_version_inactive() {
         "1.0.0",
         "a check activates nothing"
     );
+    // Many at once: one runs, a few wait, the rest are refused — no thread each.
+    let barrier = std::sync::Arc::new(std::sync::Barrier::new(16));
+    let statuses: Vec<(u16, serde_json::Value)> = std::thread::scope(|scope| {
+        let hands: Vec<_> = (0..16)
+            .map(|_| {
+                let (barrier, url) = (barrier.clone(), s.url.clone());
+                scope.spawn(move || {
+                    barrier.wait();
+                    call(
+                        agent()
+                            .post(format!("{url}/skills/versioned/2.0.0/conformance"))
+                            .send_empty(),
+                    )
+                })
+            })
+            .collect();
+        hands.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let ran = statuses.iter().filter(|(st, _)| *st == 200).count();
+    let busy: Vec<_> = statuses.iter().filter(|(st, _)| *st == 429).collect();
+    assert_eq!(ran + busy.len(), 16, "{statuses:?}");
+    assert!(ran >= 1 && !busy.is_empty(), "{statuses:?}");
+    assert_eq!(busy[0].1["error"]["code"], "busy", "{:?}", busy[0]);
     let (st, e) = call(
         a.post(format!("{}/skills/versioned/9.0.0/conformance", s.url))
             .send_empty(),

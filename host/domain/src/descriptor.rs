@@ -77,6 +77,9 @@ pub struct CheckedDescriptor {
 const MAX_SUMMARY: usize = 200;
 /// Longest expression source accepted [bytes].
 const MAX_EXPRESSION: usize = 16 * 1024;
+/// Most parameters a skill may declare: each entity parameter multiplies the calls the
+/// planner must consider (the shipped skills take at most 4).
+pub const MAX_PARAMETERS: usize = 6;
 
 fn field(field: impl Into<String>, message: impl Into<String>) -> DescriptorError {
     DescriptorError::Field {
@@ -125,6 +128,15 @@ impl Descriptor {
             return Err(field(
                 "summary",
                 format!("must be one non-empty line of at most {MAX_SUMMARY} characters"),
+            ));
+        }
+        if self.parameters.len() > MAX_PARAMETERS {
+            return Err(field(
+                "parameters",
+                format!(
+                    "{} parameters: a skill takes at most {MAX_PARAMETERS} (each entity parameter multiplies the calls a planner must consider)",
+                    self.parameters.len()
+                ),
             ));
         }
         let mut scope: Scope = Vec::new();
@@ -306,6 +318,13 @@ mod tests {
         let mut d = pick();
         d.parameters.push(Parameter::new("object", "box", "again"));
         assert!(err(d).contains("declared twice"));
+        let mut d = pick();
+        for i in 0..6 {
+            d.parameters
+                .push(Parameter::new(&format!("extra-{i}"), "item", "one more"));
+        }
+        let m = err(d);
+        assert!(m.contains("8 parameters: a skill takes at most 6"), "{m}");
     }
 
     #[test]

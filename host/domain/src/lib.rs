@@ -42,7 +42,7 @@ mod vocabulary;
 
 pub use ast::{Atom, CmpOp, Condition, Effect, NumExpr, NumOp, Term, TypedVar, UpdateOp};
 pub use bind::Bindings;
-pub use descriptor::{CheckedDescriptor, Descriptor, NUMBER_TYPE, Parameter};
+pub use descriptor::{CheckedDescriptor, Descriptor, MAX_PARAMETERS, NUMBER_TYPE, Parameter};
 pub use error::{DescriptorError, SyntaxError};
 pub use parse::{
     OBJECT_TYPE, is_pddl_name, parse_condition, parse_effect, parse_num_expr, parse_preconditions,

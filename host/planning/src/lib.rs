@@ -31,7 +31,7 @@ pub use logistics::{Logistics, LogisticsGoal};
 pub use pddl::{
     Metric, PddlError, PddlTask, PlanFileError, domain_pddl, problem_pddl, read_pddl, read_plan,
 };
-pub use search::{OnBetter, Options, Plan, PlanStep, Unsolvable, plan};
+pub use search::{MAX_GROUNDINGS, OnBetter, Options, Plan, PlanStep, Unsolvable, plan};
 pub use skillhost_planning_model::{
     Action, Domain, Excluded, FINGER_ROOM, Goal, MAX_ARITY, Object, PlanError, Problem,
     ROBOT_AT_TOLERANCE, State, Types, approach_offset,

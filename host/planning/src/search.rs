@@ -179,6 +179,47 @@ pub enum Unsolvable {
         /// Time spent [ms].
         ms: f64,
     },
+    /// An action could be called in more ways than the planner grounds: refused before
+    /// grounding, which would take minutes and gigabytes.
+    #[error(
+        "`{action}` could be called {groundings} ways in this world (its parameters' kinds have that many combinations), over the planner's limit of {limit}"
+    )]
+    TooManyGroundings {
+        /// The action (skill) with the most combinations.
+        action: String,
+        /// Its argument combinations.
+        groundings: u128,
+        /// [`MAX_GROUNDINGS`].
+        limit: u64,
+    },
+}
+
+/// Most argument combinations the planner grounds over all actions of a domain.
+pub const MAX_GROUNDINGS: u64 = 2_000_000;
+
+/// Refuses a domain whose actions have more argument combinations in `problem` than
+/// [`MAX_GROUNDINGS`], naming the worst action.
+fn check_groundings(domain: &Domain, problem: &Problem) -> Result<(), Unsolvable> {
+    let counts: Vec<(u128, &str)> = domain
+        .actions
+        .iter()
+        .map(|a| {
+            let n = a.params.iter().fold(1u128, |n, (_, kind)| {
+                n.saturating_mul(problem.members(kind).len() as u128)
+            });
+            (n, a.name.as_str())
+        })
+        .collect();
+    let total = counts.iter().fold(0u128, |t, (n, _)| t.saturating_add(*n));
+    if total <= u128::from(MAX_GROUNDINGS) {
+        return Ok(());
+    }
+    let (groundings, action) = counts.into_iter().max().unwrap_or((total, "?"));
+    Err(Unsolvable::TooManyGroundings {
+        action: action.to_string(),
+        groundings,
+        limit: MAX_GROUNDINGS,
+    })
 }
 
 /// Predicates some action adds (`true`) or deletes (`false`).
@@ -244,6 +285,7 @@ pub(crate) fn plan_with(
     cache: Option<&crate::agenda::GroundCache>,
 ) -> Result<Plan, Unsolvable> {
     let started = Instant::now();
+    check_groundings(domain, problem)?;
     let init = Eval {
         p: problem,
         s: &problem.init,

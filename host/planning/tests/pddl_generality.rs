@@ -252,3 +252,41 @@ fn each_better_plan_is_reported_as_it_is_found() {
     );
     assert_eq!(seen.last().unwrap().1, found.cost);
 }
+
+#[test]
+fn an_action_with_too_many_argument_combinations_is_refused_before_grounding() {
+    // Eight parameters over twelve objects: 12⁸ ≈ 4.3·10⁸ calls to ground.
+    let d = "(define (domain wide) (:requirements :typing) (:types thing)
+      (:predicates (done))
+      (:action wide :parameters (?a ?b ?c ?d ?e ?f ?g ?h - thing)
+        :precondition (and) :effect (done)))";
+    let objects: Vec<String> = (0..12).map(|i| format!("t{i}")).collect();
+    let p = format!(
+        "(define (problem p) (:domain wide) (:objects {} - thing) (:init) (:goal (done)))",
+        objects.join(" ")
+    );
+    let t = read_pddl(("wide.pddl", d), ("p.pddl", &p)).unwrap_or_else(|e| panic!("{e}"));
+    let started = std::time::Instant::now();
+    let e = plan(&t.domain, &t.problem, &t.goal, &Options::default()).unwrap_err();
+    assert!(
+        matches!(&e, Unsolvable::TooManyGroundings { action, groundings, .. }
+            if action == "wide" && *groundings == 12u128.pow(8)),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("over the planner's limit of 2000000"),
+        "{e}"
+    );
+    assert!(started.elapsed() < std::time::Duration::from_secs(1));
+    // Four of them are fine.
+    let p = p.replace(&objects[4..].join(" "), "");
+    let t = read_pddl(("wide.pddl", d), ("p.pddl", &p)).unwrap();
+    assert_eq!(
+        plan(&t.domain, &t.problem, &t.goal, &Options::default())
+            .unwrap()
+            .steps
+            .len(),
+        1
+    );
+}

@@ -180,6 +180,24 @@ impl Registry {
         })
     }
 
+    /// Forgets the compiled code of `bytes` in the compile cache, unless a registered
+    /// version is that component: what the host refused after compiling leaves nothing.
+    pub fn forget_compiled(&self, rt: &Runtime, bytes: &[u8]) {
+        let Some(cache) = &self.cache else {
+            return;
+        };
+        let digest = skillhost_runtime::cache::digest(bytes);
+        let kept = self
+            .record()
+            .skills
+            .iter()
+            .flat_map(|s| &s.versions)
+            .any(|v| v.digest == digest);
+        if !kept {
+            cache.forget(rt.engine(), bytes);
+        }
+    }
+
     /// Adds an already validated skill (see [`Registry::load`]).
     pub fn add(&self, skill: Skill, opts: LoadOptions) -> Result<Loaded, RegistryError> {
         let version = skill.version().clone();

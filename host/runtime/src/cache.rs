@@ -24,6 +24,10 @@ pub fn digest(bytes: &[u8]) -> String {
     hex
 }
 
+/// Most bytes of compiled code a cache keeps (the oldest files go first): a host that
+/// is sent many different components does not fill its disk.
+pub const MAX_CACHE_BYTES: u64 = 512 << 20;
+
 /// A directory of compiled components.
 #[derive(Debug, Clone)]
 pub struct CompileCache {
@@ -77,8 +81,10 @@ impl CompileCache {
     }
 
     /// Stores the compiled `component` of `bytes`. Called only once the component
-    /// passed every check: what the host refused is never cached. A cache file that
-    /// did not load is replaced.
+    /// passed every check the runtime makes (a host that refuses it later, for its
+    /// version or its conformance, calls [`CompileCache::forget`]). A cache file that
+    /// did not load is replaced. The oldest files go when the cache passes
+    /// [`MAX_CACHE_BYTES`].
     pub(crate) fn put(&self, engine: &wasmtime::Engine, bytes: &[u8], component: &Component) {
         let path = self.path(engine, bytes);
         // A cache that cannot be written only costs the next load its compilation.
@@ -86,6 +92,38 @@ impl CompileCache {
             let tmp = path.with_extension(format!("tmp{}", std::process::id()));
             if std::fs::write(&tmp, compiled).is_ok() && std::fs::rename(&tmp, &path).is_err() {
                 let _ = std::fs::remove_file(&tmp);
+            }
+        }
+        self.prune(MAX_CACHE_BYTES);
+    }
+
+    /// Removes the compiled `bytes` (a component the host refused after compiling it).
+    pub fn forget(&self, engine: &wasmtime::Engine, bytes: &[u8]) {
+        let _ = std::fs::remove_file(self.path(engine, bytes));
+    }
+
+    /// Removes the least recently written cache files until the rest hold at most
+    /// `max` bytes.
+    pub fn prune(&self, max: u64) {
+        let Ok(dir) = std::fs::read_dir(&self.dir) else {
+            return;
+        };
+        let mut files: Vec<(std::time::SystemTime, u64, PathBuf)> = dir
+            .flatten()
+            .filter(|e| e.path().extension().is_some_and(|x| x == "cwasm"))
+            .filter_map(|e| {
+                let m = e.metadata().ok()?;
+                Some((m.modified().ok()?, m.len(), e.path()))
+            })
+            .collect();
+        let mut total: u64 = files.iter().map(|f| f.1).sum();
+        files.sort();
+        for (_, len, path) in files {
+            if total <= max {
+                break;
+            }
+            if std::fs::remove_file(&path).is_ok() {
+                total -= len;
             }
         }
     }

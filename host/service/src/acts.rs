@@ -90,6 +90,8 @@ impl Host {
     pub fn install(&self, bytes: &[u8], req: Install<'_>) -> Result<Installed, ApiError> {
         self.check_signature(bytes, req.signature)?;
         let (skill, version, cached) = self.admit(bytes, &req).inspect_err(|e| {
+            // Compiled (and maybe cached) before a check refused it.
+            self.forget_refused_component(bytes);
             if e.code != "state-failed" {
                 self.events.send(Event::Rejected {
                     reason: e.message.clone(),
@@ -137,7 +139,7 @@ impl Host {
                     loaded.generation = g.switch.generation;
                     gate = g.gate;
                 }
-                Err(e) => return Err(self.undo_install(&loaded, e)),
+                Err(e) => return Err(self.undo_install(&loaded, bytes, e)),
             }
         }
         Ok(Installed { loaded, gate })
@@ -256,11 +258,12 @@ impl Host {
     /// Unloads what an install added after its activation was refused (`refused`),
     /// so that the fixed build can come back under the same version; the refusal,
     /// saying so.
-    fn undo_install(&self, loaded: &Loaded, mut refused: ApiError) -> ApiError {
+    fn undo_install(&self, loaded: &Loaded, bytes: &[u8], mut refused: ApiError) -> ApiError {
         let Ok(v) = registered(&loaded.version) else {
             return refused;
         };
         if self.registry.unload(&loaded.skill, &v).is_ok() {
+            self.forget_refused_component(bytes);
             let stored = self.registry_changed(Event::Unloaded {
                 skill: loaded.skill.clone(),
                 version: loaded.version.clone(),

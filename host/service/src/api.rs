@@ -212,13 +212,64 @@ async fn conformance(
     Path((name, v)): Path<(String, String)>,
 ) -> ApiResult<impl IntoResponse> {
     let v = version(&v)?;
+    let permit = h.conformance_runs.enter().await?;
     let host = h.clone();
-    let checked = tokio::task::spawn_blocking(move || host.check_conformance(&name, &v))
-        .await
-        .map_err(|e| {
-            ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string())
-        })??;
+    let checked = tokio::task::spawn_blocking(move || {
+        let _running = permit;
+        host.check_conformance(&name, &v)
+    })
+    .await
+    .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))??;
     Ok(Json(checked))
+}
+
+/// On-demand conformance runs at once: each runs a simulated robot per case on a thread
+/// of its own.
+pub const CONFORMANCE_RUNS: usize = 1;
+/// Conformance runs that may wait for one (without a thread); more are refused with 429.
+pub const CONFORMANCE_WAITING: usize = 4;
+
+/// The queue of `POST /skills/{name}/{version}/conformance`.
+pub(crate) struct ConformanceQueue {
+    running: Arc<tokio::sync::Semaphore>,
+    waiting: std::sync::atomic::AtomicUsize,
+}
+
+impl Default for ConformanceQueue {
+    fn default() -> Self {
+        ConformanceQueue {
+            running: Arc::new(tokio::sync::Semaphore::new(CONFORMANCE_RUNS)),
+            waiting: Default::default(),
+        }
+    }
+}
+
+impl ConformanceQueue {
+    /// Waits for a turn; 429 `busy` when [`CONFORMANCE_WAITING`] already wait.
+    async fn enter(&self) -> Result<tokio::sync::OwnedSemaphorePermit, ApiError> {
+        use std::sync::atomic::Ordering::SeqCst;
+        /// Counts one waiter while it lives: a client that hangs up while waiting
+        /// drops the request's future, and with it its place in the queue.
+        struct Waiting<'a>(&'a std::sync::atomic::AtomicUsize);
+        impl Drop for Waiting<'_> {
+            fn drop(&mut self) {
+                self.0.fetch_sub(1, SeqCst);
+            }
+        }
+        let queued = self.waiting.fetch_add(1, SeqCst);
+        let _waiting = Waiting(&self.waiting);
+        if queued >= CONFORMANCE_WAITING {
+            return Err(ApiError::new(
+                StatusCode::TOO_MANY_REQUESTS,
+                "busy",
+                format!(
+                    "{CONFORMANCE_WAITING} conformance runs are waiting for the one running: try again when they are done"
+                ),
+            ));
+        }
+        let permit = self.running.clone().acquire_owned().await;
+        permit.map_err(|e| ApiError::new(StatusCode::SERVICE_UNAVAILABLE, "busy", e.to_string()))
+    }
 }
 
 #[derive(Deserialize, Default)]

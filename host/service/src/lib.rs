@@ -195,6 +195,8 @@ pub struct Host {
     persisting: parking_lot::Mutex<()>,
     /// Where teachings get their rig ([`HostOptions::teaching_rig`]).
     teaching_rig: Option<RigFactory>,
+    /// On-demand conformance runs: one at a time, a few waiting, the rest refused.
+    conformance_runs: api::ConformanceQueue,
     /// The teaching by gestures under way or last ended.
     teaching: parking_lot::Mutex<Option<Arc<teach::TeachRun>>>,
     /// How `GET /fleet` reads the fleet, set once when the host joins one.
@@ -283,6 +285,7 @@ impl Host {
             body_timeout: options.body_timeout,
             persisting: parking_lot::Mutex::new(()),
             teaching_rig: options.teaching_rig,
+            conformance_runs: Default::default(),
             teaching: parking_lot::Mutex::new(None),
             fleet: std::sync::OnceLock::new(),
         });

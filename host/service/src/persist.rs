@@ -160,6 +160,7 @@ impl Host {
     /// registry then refused, unless a registered version has the same bytes: only
     /// accepted components stay in the state directory.
     pub fn forget_refused_component(&self, bytes: &[u8]) {
+        self.registry.forget_compiled(&self.rt, bytes);
         let Some(state) = &self.state else {
             return;
         };

@@ -282,8 +282,18 @@ fn check_relation(view: &Overlay<'_>, r: &Relation) -> Result<()> {
             r.subject
         )));
     }
-    view.entity(&r.subject)?;
-    view.entity(&r.object)?;
+    let (subject, object) = (view.entity(&r.subject)?, view.entity(&r.object)?);
+    if carrying(r).is_some() {
+        let d = (subject.pose.translation.vector - object.pose.translation.vector).norm();
+        if d > crate::valid::MAX_CARRY_DISTANCE {
+            return Err(WorldError::InvalidArgument(format!(
+                "relation {r}: `{}` and `{}` are {d:.1} m apart; what carries an entity is within {} m of it",
+                r.subject,
+                r.object,
+                crate::valid::MAX_CARRY_DISTANCE
+            )));
+        }
+    }
     Ok(())
 }
 
@@ -353,6 +363,37 @@ mod tests {
         .unwrap();
         w.insert(Entity::new("robot", "robot")).unwrap();
         w
+    }
+
+    #[test]
+    fn a_carrying_relation_to_a_far_entity_is_refused() {
+        let mut w = world();
+        // Far out but inside the bounds: carried along, the next drive would leave them.
+        w.insert(Entity::new("FAR", "box").at(Isometry::translation(9_999.0, 0.0, 0.0)))
+            .unwrap();
+        for r in [
+            Relation::new("attached", "FAR", "robot"),
+            Relation::new("holding", "robot", "FAR"),
+        ] {
+            let e = ChangeSet::new()
+                .record(
+                    &w,
+                    Change::AddRelation {
+                        relation: r.clone(),
+                    },
+                )
+                .unwrap_err();
+            assert!(e.to_string().contains("9999.0 m apart"), "{r}: {e}");
+        }
+        // Any other relation may relate entities at any distance.
+        let mut tx = ChangeSet::new();
+        tx.record(
+            &w,
+            Change::AddRelation {
+                relation: Relation::new("seen-by", "FAR", "robot"),
+            },
+        )
+        .unwrap();
     }
 
     #[test]

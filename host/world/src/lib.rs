@@ -40,7 +40,10 @@ pub use kinds::Kinds;
 pub use model::{View, WorldModel};
 pub use query::{Query, Sphere};
 pub use skillhost_contract::{ATTACHED, HOLDING};
-pub use valid::{MAX_COORDINATE, MAX_EXTENT, ROTATION_TOLERANCE, normalize_pose, validate_pose};
+pub use valid::{
+    MAX_CARRY_DISTANCE, MAX_COORDINATE, MAX_EXTENT, ROTATION_TOLERANCE, normalize_pose,
+    validate_pose,
+};
 
 /// Geometry aliases (nalgebra, f64).
 pub mod math {

@@ -14,6 +14,12 @@ pub const MAX_COORDINATE: f64 = 10_000.0;
 /// The largest extent of an entity along one axis [m]: the world's width.
 pub const MAX_EXTENT: f64 = 2.0 * MAX_COORDINATE;
 
+/// How far a carried entity may be from what carries it when the relation is made
+/// (`attached`, `holding`) [m]: a rack, a held box or a part on the rack is within reach
+/// of the robot. A carried entity farther away could be carried out of the world's
+/// bounds by the next drive, which would then be refused for good.
+pub const MAX_CARRY_DISTANCE: f64 = 10.0;
+
 /// How far from 1 a rotation quaternion's norm may be and still be accepted (and
 /// normalised): float drift from composing and serialising poses, never a typo.
 pub const ROTATION_TOLERANCE: f64 = 1e-3;

@@ -18,6 +18,26 @@ impl Base for SimRobot {
                 g[0], g[1]
             )));
         }
+        // The floor's edges are walls: the whole footprint must fit, with room for the
+        // arrival tolerance, or the base would end a drive over the edge.
+        let b = &self.profile.base;
+        let fits = [
+            (b.goal_tol_xy, 0.0),
+            (-b.goal_tol_xy, 0.0),
+            (0.0, b.goal_tol_xy),
+            (0.0, -b.goal_tol_xy),
+        ]
+        .into_iter()
+        .all(|(dx, dy)| {
+            let at = goal_true * math::planar(dx, dy, 0.0);
+            navigation::footprint_on_floor(&self.world, b, &at)
+        });
+        if !fits {
+            return Err(PrimitiveError::Unreachable(format!(
+                "at the goal ({:.2}, {:.2}) the base's {:.2} × {:.2} m footprint would leave the floor",
+                g[0], g[1], b.footprint[0], b.footprint[1]
+            )));
+        }
         if let Some(id) =
             navigation::footprint_collision(&self.world, &self.profile.base, &goal_true)
         {
@@ -182,9 +202,7 @@ impl Base for SimRobot {
         let step = math::planar(v.forward * dt, v.lateral * dt, v.turn * dt);
         let next = self.base_true * step;
         let p = navigation::xy(&next);
-        let off_floor =
-            p[0] < 0.0 || p[1] < 0.0 || p[0] > self.world.floor[0] || p[1] > self.world.floor[1];
-        let hit = if off_floor {
+        let hit = if !navigation::footprint_on_floor(&self.world, &b, &next) {
             Some("the edge of the floor".to_string())
         } else {
             navigation::footprint_collision(&self.world, &self.profile.base, &next)

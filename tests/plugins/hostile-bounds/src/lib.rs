@@ -14,7 +14,11 @@
 //! 10. moves its target to x = 1.7e308 and drives the base 10⁹ m away (both must be
 //!     refused at the host boundary);
 //! 11. spins on cheap host calls — `world.get`, `gripper.status`, `log` — for its whole
-//!     budget (the host-call cap, and a recorded trace's size).
+//!     budget (the host-call cap, and a recorded trace's size);
+//! 12. drives the base to a point on the floor 2 cm from its edge, where its footprint
+//!     would hang over (refused: the robot must not be stranded off the grid);
+//! 13. adds an entity at a valid pose 9 999 m out and attaches it to the robot (refused:
+//!     the next drive would carry it out of the world's bounds).
 
 use skillhost_sdk::prelude::*;
 use std::time::Duration;
@@ -110,6 +114,20 @@ impl Skill for Bounds {
                 let _ = gripper::status();
                 log::info("spinning on host calls");
             },
+            12 => match base::navigate_to(&Pose::translation(0.02, 2.0, 0.0)) {
+                Ok(_) => Ok(Report::new("drove to the floor's edge")),
+                Err(e) => Err(failure("edge", e)),
+            },
+            13 => {
+                let mut far = world::get(target).map_err(|e| failure("get", e))?;
+                far.id = "FAR-AWAY".into();
+                far.pose = Pose::translation(9_999.0, 0.0, 0.0);
+                world::add(&far).map_err(|e| failure("add", e))?;
+                let robot = robot::info().id;
+                world::relate(contract::ATTACHED, "FAR-AWAY", &robot)
+                    .map_err(|e| failure("attach", e))?;
+                Ok(Report::new("attached an entity 9 999 m away"))
+            }
             m => Err(StepFailure::new("mode", format!("no mode {m}"))),
         }
     }
