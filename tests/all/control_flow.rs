@@ -254,3 +254,41 @@ fn a_failing_call_inside_a_loop_ends_the_task_with_its_place() {
         "{f}"
     );
 }
+
+/// Six `foreach` nested over every entity, an `if` inside that never holds.
+fn nested_foreach_task(depth: usize) -> String {
+    let mut text = String::from("name = \"nest\"\n");
+    let mut table = String::from("step");
+    for k in 0..depth {
+        text.push_str(&format!(
+            "[[{table}]]\nforeach = {{ kind = \"entity\" }}\nas = \"e{k}\"\n"
+        ));
+        table.push_str(".do");
+    }
+    text.push_str(&format!(
+        "[[{table}]]\nif = \"(not (hand-empty))\"\n[[{table}.then]]\nskill = \"drive-to\"\nto = \"SHELF-1\"\n"
+    ));
+    text
+}
+
+#[test]
+fn nested_foreach_over_every_entity_stops_at_the_task_action_limit() {
+    let task = Task::parse(&nested_foreach_task(6), Path::new("nest.toml")).unwrap();
+    let (ctx, _) = sim_cell("logistics", "pr2", 1);
+    let started = std::time::Instant::now();
+    let report = run_task(&ctx, &task);
+    assert!(!report.succeeded);
+    let failure = report.failure.clone().unwrap();
+    assert!(
+        failure.contains(&format!(
+            "more than {} control-flow decisions and skill calls",
+            skillhost_tasks::MAX_TASK_ACTIONS
+        )),
+        "{failure}"
+    );
+    // The report grew no further than the limit, each line short.
+    assert!(report.flow.len() <= skillhost_tasks::MAX_TASK_ACTIONS);
+    assert!(report.flow.iter().all(|l| l.len() < 1000));
+    assert!(report.steps.is_empty());
+    assert!(started.elapsed() < std::time::Duration::from_secs(120));
+}

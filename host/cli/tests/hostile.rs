@@ -166,6 +166,26 @@ fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
     assert_eq!(world(&s)["relations"], before["relations"]);
     let before = world(&s);
 
+    // Six `foreach` nested over every entity: the run stops at the task's action
+    // limit instead of growing its report for hours.
+    let mut nest = String::from("name = \"nest\"\n");
+    let mut table = String::from("step");
+    for k in 0..6 {
+        nest.push_str(&format!(
+            "[[{table}]]\nforeach = {{ kind = \"entity\" }}\nas = \"e{k}\"\n"
+        ));
+        table.push_str(".do");
+    }
+    nest.push_str(&format!("[[{table}]]\nif = \"(not (hand-empty))\"\n[[{table}.then]]\nskill = \"drive-to\"\nto = \"SHELF-1\"\n"));
+    let (run, cost) = measured(&s, || wait_run(&s, submit(&s, &nest)));
+    assert_eq!(run["state"], "failed", "{run}");
+    assert!(
+        run.to_string()
+            .contains("more than 10000 control-flow decisions"),
+        "{run}"
+    );
+    costs.push(("six nested foreach over every entity".into(), cost));
+
     // A failed run's kept trace is bounded, and says what it left out.
     let id = submit(&s, &attack_task(11));
     assert_eq!(wait_run(&s, id)["state"], "failed");

@@ -40,4 +40,4 @@ pub use monitor::{
 };
 pub use open::{OpenParameter, fill_open, open_parameters};
 pub use query::{EntityQuery, attribute_value};
-pub use run::{Progress, StepReport, StepResult, TaskReport, run, run_until};
+pub use run::{MAX_TASK_ACTIONS, Progress, StepReport, StepResult, TaskReport, run, run_until};

@@ -181,6 +181,7 @@ pub fn run_until(
             sim_time: 0.0,
             failure: None,
         },
+        actions: 0,
     };
     let _ = exec.nodes(&task.steps);
     exec.report
@@ -189,6 +190,14 @@ pub fn run_until(
 /// The task stopped (a step failed, a condition could not be read, cancelled); the
 /// report says why.
 struct Stopped;
+
+/// Control-flow decisions and skill calls one task run may make, in all: six `foreach`
+/// nested over a few dozen entities would otherwise run — and grow its report — for
+/// hours. The run fails when it makes one more.
+pub const MAX_TASK_ACTIONS: usize = 10_000;
+
+/// Entities a `foreach` line of the report names; the rest are counted.
+const LISTED_MATCHES: usize = 10;
 
 struct Executor<'a, 'p> {
     rt: &'a Runtime,
@@ -202,9 +211,22 @@ struct Executor<'a, 'p> {
     within: Vec<String>,
     total: Option<usize>,
     report: TaskReport,
+    /// Decisions and skill calls made so far ([`MAX_TASK_ACTIONS`]).
+    actions: usize,
 }
 
 impl Executor<'_, '_> {
+    /// Counts one decision or skill call against [`MAX_TASK_ACTIONS`].
+    fn count(&mut self, number: &str) -> Result<(), Stopped> {
+        self.actions += 1;
+        if self.actions > MAX_TASK_ACTIONS {
+            return Err(self.fail(format!(
+                "step {number}: the task made more than {MAX_TASK_ACTIONS} control-flow decisions and skill calls, the limit of one run (nested `foreach` over many entities?)"
+            )));
+        }
+        Ok(())
+    }
+
     fn fail(&mut self, failure: String) -> Stopped {
         self.report.succeeded = false;
         self.report.failure = Some(failure);
@@ -212,7 +234,8 @@ impl Executor<'_, '_> {
     }
 
     /// Records and announces a control-flow decision of step `number`.
-    fn flow(&mut self, number: &str, text: String) {
+    fn flow(&mut self, number: &str, text: String) -> Result<(), Stopped> {
+        self.count(number)?;
         let line = if self.within.is_empty() {
             format!("step {number}: {text}")
         } else {
@@ -220,6 +243,7 @@ impl Executor<'_, '_> {
         };
         (self.progress)(Progress::Flow(&line));
         self.report.flow.push(line);
+        Ok(())
     }
 
     fn nodes(&mut self, nodes: &[Node]) -> Result<(), Stopped> {
@@ -252,11 +276,17 @@ impl Executor<'_, '_> {
                 ids.len(),
                 if ids.is_empty() {
                     ", nothing to do".to_string()
+                } else if ids.len() > LISTED_MATCHES {
+                    format!(
+                        " ({}, and {} more)",
+                        ids[..LISTED_MATCHES].join(", "),
+                        ids.len() - LISTED_MATCHES
+                    )
                 } else {
                     format!(" ({})", ids.join(", "))
                 }
             ),
-        );
+        )?;
         for (k, id) in ids.iter().enumerate() {
             self.env.push((f.var.clone(), id.clone()));
             self.within
@@ -300,7 +330,7 @@ impl Executor<'_, '_> {
             }
             Some(why) => format!("if {}: does not hold ({why}), else", b.condition.source),
         };
-        self.flow(&b.number, text);
+        self.flow(&b.number, text)?;
         self.nodes(if why_not.is_none() {
             &b.then
         } else {
@@ -313,11 +343,10 @@ impl Executor<'_, '_> {
             let why_not = self.read(&r.until, &r.number, "repeat-until")?;
             match why_not {
                 None => {
-                    self.flow(
+                    return self.flow(
                         &r.number,
                         format!("until {}: holds after {pass} pass(es)", r.until.source),
                     );
-                    return Ok(());
                 }
                 Some(why) if pass == r.max => {
                     return Err(self.fail(format!(
@@ -339,6 +368,7 @@ impl Executor<'_, '_> {
     /// Runs one skill call; `rest` is the steps after it in its list (for binding open
     /// parameters).
     fn step(&mut self, step: &Step, rest: &[Node]) -> Result<(), Stopped> {
+        self.count(&step.number)?;
         let number = self.report.steps.len() + 1;
         if (self.stop)() {
             return Err(self.fail(format!("cancelled before step {}", step.number)));
