@@ -188,7 +188,8 @@ fn a_loop_on_cheap_host_calls_stops_at_the_host_call_cap_and_its_trace_is_bounde
     assert_eq!(d.event, trace.events.len(), "{d}");
     assert!(d.expected.contains("cut at its size limit"), "{d}");
 
-    // A small trace bound cuts a normal execution too, and a large one keeps it whole.
+    // A small trace bound cuts a short execution too (mode 12: one drive, refused), and
+    // the default keeps it whole; a 3 MiB result is over the default's bytes.
     let small = Runtime::new(RuntimeConfig {
         record_traces: true,
         limits: Limits {
@@ -197,12 +198,15 @@ fn a_loop_on_cheap_host_calls_stops_at_the_host_call_cap_and_its_trace_is_bounde
         },
     })
     .unwrap();
-    let (r, _, _) = run(&small, 7);
+    let (r, _, _) = run(&small, 12);
     let trace = r.trace.unwrap();
     assert_eq!(trace.events.len(), 2);
     assert!(trace.truncated.is_some_and(|t| t.events > 0));
-    let (r, _, _) = run(&rt, 7);
+    let (r, _, _) = run(&rt, 12);
     assert_eq!(r.trace.unwrap().truncated, None);
+    let (r, _, _) = run(&rt, 7);
+    let cut = r.trace.unwrap().truncated.expect("over trace_bytes");
+    assert!(cut.bytes > limits.trace_bytes as u64, "{cut:?}");
 }
 
 #[test]

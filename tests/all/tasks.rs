@@ -247,3 +247,29 @@ fn an_open_parameter_without_a_fitting_entity_stops_the_task_with_the_reason() {
     }
     assert!(check("name = \"t\"\n[[step]]\nskill = \"place-on\"\nobject = \"BOX-1\"\nsurface = \"SHELF-1\"\nx = \"?\"\ny = 0.1").contains("cannot be left open"));
 }
+
+#[test]
+fn parsing_and_checking_a_task_takes_time_linear_in_its_steps() {
+    let (ctx, _) = sim_cell("logistics", "pr2", 1);
+    let step = "[[step]]\nskill = \"drive-to\"\nto = \"SHELF-1\"\n";
+    // The best of three, so that a busy machine's pause does not count.
+    let time = |steps: usize| {
+        let text = format!("name = \"long\"\n{}", step.repeat(steps));
+        (0..3)
+            .map(|_| {
+                let started = std::time::Instant::now();
+                let task = Task::parse(&text, Path::new("long.toml")).unwrap();
+                task.check(library(), &*ctx.world.read()).unwrap();
+                started.elapsed()
+            })
+            .min()
+            .unwrap()
+    };
+    let (small, large) = (time(1_000), time(16_000));
+    // 16 times the steps: about 16 times the time when linear, 256 when quadratic.
+    assert!(
+        large < small * 64 + std::time::Duration::from_millis(100),
+        "{small:?} for 1 000 steps, {large:?} for 16 000"
+    );
+    eprintln!("{small:?} for 1 000 steps, {large:?} for 16 000");
+}

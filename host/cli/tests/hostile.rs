@@ -186,13 +186,43 @@ fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
     );
     costs.push(("six nested foreach over every entity".into(), cost));
 
+    // Two 16 000-step task files checked at once: linear, off the async workers (the
+    // host answers /health throughout, see the costs below).
+    let long = format!(
+        "name = \"long\"\n{}",
+        "[[step]]\nskill = \"drive-to\"\nto = \"SHELF-1\"\n".repeat(16_000)
+    );
+    let (checked, cost) = measured(&s, || {
+        std::thread::scope(|scope| {
+            let hands: Vec<_> = (0..2)
+                .map(|_| {
+                    scope.spawn(|| {
+                        call(
+                            agent()
+                                .post(format!("{}/tasks?check=true", s.url))
+                                .send(long.as_bytes()),
+                        )
+                    })
+                })
+                .collect();
+            hands
+                .into_iter()
+                .map(|h| h.join().unwrap())
+                .collect::<Vec<_>>()
+        })
+    });
+    for (status, r) in &checked {
+        assert_eq!((*status, r["steps"].as_u64()), (200, Some(16_000)), "{r}");
+    }
+    costs.push(("two 16 000-step task files checked at once".into(), cost));
+
     // A failed run's kept trace is bounded, and says what it left out.
     let id = submit(&s, &attack_task(11));
     assert_eq!(wait_run(&s, id)["state"], "failed");
     let (status, list) = call(agent().get(format!("{}/runs/{id}/traces", s.url)).call());
     assert_eq!(status, 200, "{list}");
     let kept = &list[0];
-    assert!(kept["events"].as_u64().unwrap() <= 20_000, "{kept}");
+    assert!(kept["events"].as_u64().unwrap() <= 10_000, "{kept}");
     assert!(kept["truncated"]["events"].as_u64().unwrap() > 0, "{kept}");
 
     // Sleeping an hour in execute: cancelled, it ends at once, and the next task is not

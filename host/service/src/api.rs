@@ -229,23 +229,34 @@ pub const CONFORMANCE_RUNS: usize = 1;
 /// Conformance runs that may wait for one (without a thread); more are refused with 429.
 pub const CONFORMANCE_WAITING: usize = 4;
 
-/// The queue of `POST /skills/{name}/{version}/conformance`.
-pub(crate) struct ConformanceQueue {
+/// Task checks (`POST /tasks`, with or without `?check=true`) at once, each on a thread
+/// of its own, off the async workers.
+pub const TASK_CHECKS: usize = 2;
+/// Task checks that may wait for one; more are refused with 429.
+pub const TASK_CHECKS_WAITING: usize = 8;
+
+/// Blocking work of one kind behind a few slots: some run (each on a blocking thread),
+/// a few wait their turn without a thread, the rest are refused with 429 `busy`.
+pub(crate) struct WorkQueue {
     running: Arc<tokio::sync::Semaphore>,
     waiting: std::sync::atomic::AtomicUsize,
+    max_waiting: usize,
+    /// What the work is, for the refusal: "conformance runs".
+    what: &'static str,
 }
 
-impl Default for ConformanceQueue {
-    fn default() -> Self {
-        ConformanceQueue {
-            running: Arc::new(tokio::sync::Semaphore::new(CONFORMANCE_RUNS)),
+impl WorkQueue {
+    /// `running` at once, `max_waiting` more waiting.
+    pub(crate) fn new(running: usize, max_waiting: usize, what: &'static str) -> WorkQueue {
+        WorkQueue {
+            running: Arc::new(tokio::sync::Semaphore::new(running)),
             waiting: Default::default(),
+            max_waiting,
+            what,
         }
     }
-}
 
-impl ConformanceQueue {
-    /// Waits for a turn; 429 `busy` when [`CONFORMANCE_WAITING`] already wait.
+    /// Waits for a turn; 429 `busy` when `max_waiting` already wait.
     async fn enter(&self) -> Result<tokio::sync::OwnedSemaphorePermit, ApiError> {
         use std::sync::atomic::Ordering::SeqCst;
         /// Counts one waiter while it lives: a client that hangs up while waiting
@@ -258,12 +269,13 @@ impl ConformanceQueue {
         }
         let queued = self.waiting.fetch_add(1, SeqCst);
         let _waiting = Waiting(&self.waiting);
-        if queued >= CONFORMANCE_WAITING {
+        if queued >= self.max_waiting {
             return Err(ApiError::new(
                 StatusCode::TOO_MANY_REQUESTS,
                 "busy",
                 format!(
-                    "{CONFORMANCE_WAITING} conformance runs are waiting for the one running: try again when they are done"
+                    "{} {} are waiting their turn: try again when they are done",
+                    self.max_waiting, self.what
                 ),
             ));
         }
@@ -431,24 +443,18 @@ async fn submit_task(
     b: Result<Bytes, BytesRejection>,
 ) -> ApiResult<axum::response::Response> {
     let bytes = body(b)?;
-    let text = std::str::from_utf8(&bytes)
-        .map_err(|_| ApiError::malformed("a task file is UTF-8 text"))?;
-    let task = Task::parse(text, std::path::Path::new("task.toml"))
-        .map_err(|e| ApiError::malformed(e.to_string()))?;
+    // Parsed and checked off the async workers, a few at a time: a big file takes a
+    // while even in linear time.
+    let permit = h.task_checks.enter().await?;
+    let host = h.clone();
+    let task = tokio::task::spawn_blocking(move || {
+        let _checking = permit;
+        checked_task(&host, &bytes)
+    })
+    .await
+    .map_err(|e| ApiError::new(StatusCode::INTERNAL_SERVER_ERROR, "internal", e.to_string()))??;
     if !q.check {
         not_teaching(&h)?;
-    }
-    // Checked against the skills active now and the world model, before it queues.
-    let library: Library = h.registry.pin_all().0.into_iter().collect();
-    {
-        let world = h.ctx.world.read();
-        task.check(&library, &*world).map_err(|e| {
-            ApiError::new(
-                StatusCode::UNPROCESSABLE_ENTITY,
-                "invalid-task",
-                e.to_string(),
-            )
-        })?;
     }
     if q.check {
         return Ok(Json(serde_json::json!({
@@ -465,6 +471,26 @@ async fn submit_task(
         Ok(id) => Ok(accepted(id).into_response()),
         Err(e) => Ok(queue_full(e).into_response()),
     }
+}
+
+/// A task file read and checked against the skills active now and the world model,
+/// before it queues. Blocking.
+fn checked_task(h: &Host, bytes: &[u8]) -> Result<Task, ApiError> {
+    let text =
+        std::str::from_utf8(bytes).map_err(|_| ApiError::malformed("a task file is UTF-8 text"))?;
+    let task = Task::parse(text, std::path::Path::new("task.toml"))
+        .map_err(|e| ApiError::malformed(e.to_string()))?;
+    let library: Library = h.registry.pin_all().0.into_iter().collect();
+    let world = h.ctx.world.read();
+    task.check(&library, &*world).map_err(|e| {
+        ApiError::new(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "invalid-task",
+            e.to_string(),
+        )
+    })?;
+    drop(world);
+    Ok(task)
 }
 
 #[derive(Deserialize)]
@@ -532,17 +558,7 @@ async fn list_traces(State(h): Shared, Path(id): Path<String>) -> ApiResult<impl
         .runs
         .traces(id)
         .iter()
-        .map(|t| {
-            serde_json::json!({
-                "step": t.step,
-                "skill": t.trace.skill,
-                "version": t.trace.version,
-                "outcome": t.trace.outcome,
-                "events": t.trace.events.len(),
-                "truncated": t.trace.truncated,
-                "component_sha256": t.trace.component_sha256,
-            })
-        })
+        .map(|t| t.summary.clone())
         .collect();
     Ok(Json(list))
 }
@@ -560,7 +576,12 @@ async fn get_trace(
         .traces(id)
         .into_iter()
         .find(|t| t.step == step)
-        .map(|t| Json((*t.trace).clone()))
+        .map(|t| {
+            (
+                [(axum::http::header::CONTENT_TYPE, "application/json")],
+                t.json.to_string(),
+            )
+        })
         .ok_or_else(|| {
             ApiError::not_found(
                 "unknown-trace",

@@ -196,7 +196,9 @@ pub struct Host {
     /// Where teachings get their rig ([`HostOptions::teaching_rig`]).
     teaching_rig: Option<RigFactory>,
     /// On-demand conformance runs: one at a time, a few waiting, the rest refused.
-    conformance_runs: api::ConformanceQueue,
+    conformance_runs: api::WorkQueue,
+    /// Task checks: a few at a time, off the async workers.
+    task_checks: api::WorkQueue,
     /// The teaching by gestures under way or last ended.
     teaching: parking_lot::Mutex<Option<Arc<teach::TeachRun>>>,
     /// How `GET /fleet` reads the fleet, set once when the host joins one.
@@ -285,7 +287,16 @@ impl Host {
             body_timeout: options.body_timeout,
             persisting: parking_lot::Mutex::new(()),
             teaching_rig: options.teaching_rig,
-            conformance_runs: Default::default(),
+            conformance_runs: api::WorkQueue::new(
+                api::CONFORMANCE_RUNS,
+                api::CONFORMANCE_WAITING,
+                "conformance runs",
+            ),
+            task_checks: api::WorkQueue::new(
+                api::TASK_CHECKS,
+                api::TASK_CHECKS_WAITING,
+                "task checks",
+            ),
             teaching: parking_lot::Mutex::new(None),
             fleet: std::sync::OnceLock::new(),
         });

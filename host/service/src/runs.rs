@@ -269,7 +269,7 @@ pub struct Runs {
 /// How many traces of failed executions a host keeps (the newest; older ones go).
 pub const KEPT_TRACES: usize = 32;
 /// How many bytes (as JSON) the kept traces may hold in all; the oldest go first. Each
-/// is at most the runtime's `trace_bytes` (4 MiB), so at least 8 fit.
+/// is at most about the runtime's `trace_bytes` (2 MiB), so at least 16 fit.
 pub const KEPT_TRACE_BYTES: usize = 32 << 20;
 
 /// The trace of one failed execution in a run.
@@ -279,8 +279,32 @@ pub struct KeptTrace {
     pub run: u64,
     /// The step (call number) in it.
     pub step: usize,
-    /// The trace.
-    pub trace: Arc<skillhost_runtime::trace::Trace>,
+    /// What `GET /runs/{id}/traces` lists of it: step, skill, version, outcome,
+    /// events, truncated, component_sha256.
+    pub summary: serde_json::Value,
+    /// The trace as JSON (what `skillhost replay` reads), kept serialized: its length
+    /// is what it costs in memory, and what [`KEPT_TRACE_BYTES`] bounds.
+    pub json: Arc<str>,
+}
+
+impl KeptTrace {
+    /// Step `step` of run `run`, whose execution left `trace`.
+    fn new(run: u64, step: usize, trace: &skillhost_runtime::trace::Trace) -> KeptTrace {
+        KeptTrace {
+            run,
+            step,
+            summary: serde_json::json!({
+                "step": step,
+                "skill": trace.skill,
+                "version": trace.version,
+                "outcome": trace.outcome,
+                "events": trace.events.len(),
+                "truncated": trace.truncated,
+                "component_sha256": trace.component_sha256,
+            }),
+            json: serde_json::to_string(trace).unwrap_or_default().into(),
+        }
+    }
 }
 
 /// Saves the robot's own state (if it has one) to `state`.
@@ -463,11 +487,7 @@ impl Runs {
             if !s.succeeded()
                 && let Some(trace) = &s.trace
             {
-                self.keep_trace(KeptTrace {
-                    run: id,
-                    step: s.step,
-                    trace: trace.clone(),
-                });
+                self.keep_trace(KeptTrace::new(id, s.step, trace));
             }
             use skillhost_world::View as _;
             let world = ctx.world.read();
@@ -679,10 +699,10 @@ impl Runs {
     fn keep_trace(&self, t: KeptTrace) {
         let mut traces = self.traces.lock();
         traces.push_back(t);
-        let mut bytes: usize = traces.iter().map(|t| t.trace.approx_bytes()).sum();
+        let mut bytes: usize = traces.iter().map(|t| t.json.len()).sum();
         while traces.len() > KEPT_TRACES || (bytes > KEPT_TRACE_BYTES && traces.len() > 1) {
             if let Some(old) = traces.pop_front() {
-                bytes -= old.trace.approx_bytes();
+                bytes -= old.json.len();
             }
         }
     }

@@ -156,6 +156,26 @@ pub fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
+/// A file's text with its line starts indexed, so that each of many line numbers costs
+/// a binary search, not a scan from the start (a 16 000-step file would be quadratic).
+pub(crate) struct Source<'a> {
+    text: &'a str,
+    newlines: Vec<usize>,
+}
+
+impl<'a> Source<'a> {
+    pub(crate) fn new(text: &'a str) -> Source<'a> {
+        let newlines = text.match_indices('\n').map(|(i, _)| i).collect();
+        Source { text, newlines }
+    }
+
+    /// The 1-based line of byte `offset` (as [`line_of`]).
+    pub(crate) fn line(&self, offset: usize) -> usize {
+        let offset = offset.min(self.text.len());
+        self.newlines.partition_point(|&i| i < offset) + 1
+    }
+}
+
 /// A `[[step]]` table as toml reads it, with spans for line numbers.
 pub type StepTable = Spanned<BTreeMap<String, Spanned<toml::Value>>>;
 
@@ -167,17 +187,17 @@ pub fn parse_step(
     index: usize,
     table: &StepTable,
 ) -> Result<Step, TaskError> {
-    parse_call(text, path, (index + 1).to_string(), table)
+    parse_call(&Source::new(text), path, (index + 1).to_string(), table)
 }
 
 /// Reads a skill call whose place in the file is `number`.
 fn parse_call(
-    text: &str,
+    text: &Source<'_>,
     path: &Path,
     number: String,
     table: &StepTable,
 ) -> Result<Step, TaskError> {
-    let line = line_of(text, table.span().start);
+    let line = text.line(table.span().start);
     let err = |line: usize, skill: &str, message: String| TaskError::Step {
         path: path.to_path_buf(),
         line,
@@ -202,7 +222,7 @@ fn parse_call(
         if name == "skill" {
             continue;
         }
-        let vline = line_of(text, value.span().start);
+        let vline = text.line(value.span().start);
         let spec = match value.get_ref() {
             toml::Value::String(id) if id == "?" => {
                 open_at.push(value.span());
@@ -253,7 +273,7 @@ const FLOW_KEYS: [&str; 3] = ["foreach", "if", "repeat-until"];
 /// Reads the tables of one step list; `prefix` is the list's place ("" at the top,
 /// "3." in step 3's body).
 fn parse_nodes(
-    text: &str,
+    text: &Source<'_>,
     path: &Path,
     tables: &[Table],
     prefix: &str,
@@ -265,8 +285,13 @@ fn parse_nodes(
         .collect()
 }
 
-fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<Node, TaskError> {
-    let line = line_of(text, table.span().start);
+fn parse_node(
+    text: &Source<'_>,
+    path: &Path,
+    table: &Table,
+    number: String,
+) -> Result<Node, TaskError> {
+    let line = text.line(table.span().start);
     let map = table.get_ref();
     let flow: Vec<&str> = FLOW_KEYS
         .into_iter()
@@ -332,7 +357,7 @@ fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<
     };
     if let Some(k) = map.keys().find(|k| !allowed.contains(&k.as_str())) {
         return Err(err(
-            line_of(text, map[k].span().start),
+            text.line(map[k].span().start),
             format!(
                 "unknown key `{k}` in a `{keyword}` step (it takes {})",
                 allowed
@@ -354,7 +379,7 @@ fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<
             }
             return Ok(Vec::new());
         };
-        let vline = line_of(text, v.span().start);
+        let vline = text.line(v.span().start);
         let Entry::Array(items) = v.get_ref() else {
             return Err(err(
                 vline,
@@ -372,7 +397,7 @@ fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<
             .map(|i| match i.get_ref() {
                 Entry::Table(t) => Ok(Spanned::new(i.span(), t.clone())),
                 other => Err(err(
-                    line_of(text, i.span().start),
+                    text.line(i.span().start),
                     format!(
                         "`{key}` must be `[[step.{key}]]` tables, not a list of {}s",
                         other.type_str()
@@ -388,7 +413,7 @@ fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<
     };
     let condition = |key: &str| -> Result<TaskCondition, TaskError> {
         let v = &map[key];
-        let vline = line_of(text, v.span().start);
+        let vline = text.line(v.span().start);
         let Entry::Scalar(toml::Value::String(source)) = v.get_ref() else {
             return Err(err(
                 vline,
@@ -407,7 +432,7 @@ fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<
     Ok(match keyword {
         "foreach" => {
             let q = &map["foreach"];
-            let qline = line_of(text, q.span().start);
+            let qline = text.line(q.span().start);
             let query = match q.get_ref().to_value() {
                 toml::Value::Table(t) => {
                     EntityQuery::from_table("foreach", &t).map_err(|m| err(qline, m))?
@@ -427,7 +452,7 @@ fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<
                     let name = s.strip_prefix('?').unwrap_or(s);
                     if !is_pddl_name(name) {
                         return Err(err(
-                            line_of(text, map["as"].span().start),
+                            text.line(map["as"].span().start),
                             format!("`as` = \"{s}\" is not a name (letters, digits, `-`)"),
                         ));
                     }
@@ -435,7 +460,7 @@ fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<
                 }
                 Some(_) => {
                     return Err(err(
-                        line_of(text, map["as"].span().start),
+                        text.line(map["as"].span().start),
                         "`as` must be a name, e.g. \"box\"".into(),
                     ));
                 }
@@ -470,7 +495,7 @@ fn parse_node(text: &str, path: &Path, table: &Table, number: String) -> Result<
                 }
                 Some((span, _)) => {
                     return Err(err(
-                        line_of(text, span.start),
+                        text.line(span.start),
                         format!("`max` must be a whole number from 1 to {MAX_REPEAT}"),
                     ));
                 }
@@ -533,7 +558,7 @@ impl Task {
             name: file.name,
             description: file.description,
             world: file.world,
-            steps: parse_nodes(text, path, &file.steps, "")?,
+            steps: parse_nodes(&Source::new(text), path, &file.steps, "")?,
             path: path.to_path_buf(),
         })
     }
