@@ -827,3 +827,50 @@ fn a_refused_request_is_answered_within_a_second_and_its_connection_closed() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Opens `GET /events` from `from`; the status of its answer and the open connection.
+fn event_stream(s: &Server, from: &str) -> (u16, TcpStream) {
+    let mut c = connect_from(from, &addr(s)).unwrap();
+    c.write_all(b"GET /events HTTP/1.1\r\nhost: x\r\n\r\n").unwrap();
+    c.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    let mut head = [0u8; 12];
+    let _ = c.read_exact(&mut head);
+    let status = String::from_utf8_lossy(&head)
+        .split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    (status, c)
+}
+
+#[test]
+fn event_streams_are_capped_per_caller_and_leave_room_for_everything_else() {
+    let s = serve(&["--empty"]);
+    // One caller (here the anonymous loopback one) from several addresses, so that the
+    // per-address connection cap is not what stops it.
+    let mut open = Vec::new();
+    let mut refused = 0;
+    for k in 0..20 {
+        let (status, c) = event_stream(&s, &format!("127.0.0.{}:0", 1 + k % 4));
+        match status {
+            200 => open.push(c),
+            429 => refused += 1,
+            other => panic!("stream {k}: status {other}"),
+        }
+    }
+    assert_eq!(open.len(), 16, "the per-caller cap");
+    assert_eq!(refused, 4);
+    assert_eq!(health_from(&s, "127.0.0.9:0"), 200, "health still answers");
+    // A stream that closes gives its slot back.
+    drop(open.pop());
+    let deadline = Instant::now() + Duration::from_secs(10);
+    loop {
+        let (status, c) = event_stream(&s, "127.0.0.5:0");
+        if status == 200 {
+            open.push(c);
+            break;
+        }
+        assert!(Instant::now() < deadline, "the closed stream's slot never came back");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}

@@ -763,13 +763,80 @@ async fn truth(State(h): Shared) -> ApiResult<impl IntoResponse> {
     Ok(Json(value))
 }
 
-async fn events(State(h): Shared) -> impl IntoResponse {
-    let stream = BroadcastStream::new(h.events.subscribe()).filter_map(|e| async move {
-        let e = e.ok()?;
-        let data = serde_json::to_string(&e).ok()?;
-        Some(Ok::<_, std::convert::Infallible>(
-            axum::response::sse::Event::default().data(data),
-        ))
+/// Event streams open at once, in all: well below the connection cap (512), so that
+/// health checks and admin requests always find a connection slot.
+pub const MAX_EVENT_STREAMS: usize = 128;
+/// Event streams one token (or the anonymous loopback caller) may hold open.
+pub const MAX_EVENT_STREAMS_PER_CALLER: usize = 16;
+
+/// The open event streams: how many in all and per caller.
+#[derive(Default)]
+pub(crate) struct EventStreams(
+    parking_lot::Mutex<(usize, std::collections::BTreeMap<String, usize>)>,
+);
+
+/// One open event stream, counted until it is dropped (the client went away).
+struct StreamSlot {
+    all: Arc<EventStreams>,
+    who: String,
+}
+
+impl Drop for StreamSlot {
+    fn drop(&mut self) {
+        let mut open = self.all.0.lock();
+        open.0 -= 1;
+        if let Some(n) = open.1.get_mut(&self.who) {
+            *n -= 1;
+            if *n == 0 {
+                open.1.remove(&self.who);
+            }
+        }
+    }
+}
+
+impl EventStreams {
+    /// A slot for one more stream of `who`; 429 at either cap.
+    fn open(self: &Arc<Self>, who: &str) -> Result<StreamSlot, ApiError> {
+        let mut open = self.0.lock();
+        let mine = open.1.get(who).copied().unwrap_or(0);
+        let refuse =
+            |why: String| ApiError::new(StatusCode::TOO_MANY_REQUESTS, "too-many-streams", why);
+        if mine >= MAX_EVENT_STREAMS_PER_CALLER {
+            return Err(refuse(format!(
+                "`{who}` has {mine} event streams open, the most one caller may: close one first"
+            )));
+        }
+        if open.0 >= MAX_EVENT_STREAMS {
+            return Err(refuse(format!(
+                "{} event streams are open, the most this host serves: try again later",
+                open.0
+            )));
+        }
+        open.0 += 1;
+        *open.1.entry(who.to_string()).or_default() += 1;
+        Ok(StreamSlot {
+            all: self.clone(),
+            who: who.to_string(),
+        })
+    }
+}
+
+async fn events(
+    State(h): Shared,
+    caller: Option<Extension<Caller>>,
+) -> ApiResult<impl IntoResponse> {
+    let who = caller.map_or_else(|| crate::auth::ANONYMOUS.to_string(), |Extension(c)| c.who);
+    let slot = h.event_streams.open(&who)?;
+    let stream = BroadcastStream::new(h.events.subscribe()).filter_map(move |e| {
+        // The slot lives as long as the stream: dropped when the client goes away.
+        let _open = &slot;
+        async move {
+            let e = e.ok()?;
+            let data = serde_json::to_string(&e).ok()?;
+            Some(Ok::<_, std::convert::Infallible>(
+                axum::response::sse::Event::default().data(data),
+            ))
+        }
     });
-    Sse::new(stream).keep_alive(KeepAlive::default())
+    Ok(Sse::new(stream).keep_alive(KeepAlive::default()))
 }

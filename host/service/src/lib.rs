@@ -199,6 +199,8 @@ pub struct Host {
     conformance_runs: api::WorkQueue,
     /// Task checks: a few at a time, off the async workers.
     task_checks: api::WorkQueue,
+    /// The open `GET /events` streams, capped in all and per caller.
+    event_streams: Arc<api::EventStreams>,
     /// The teaching by gestures under way or last ended.
     teaching: parking_lot::Mutex<Option<Arc<teach::TeachRun>>>,
     /// How `GET /fleet` reads the fleet, set once when the host joins one.
@@ -292,6 +294,7 @@ impl Host {
                 api::CONFORMANCE_WAITING,
                 "conformance runs",
             ),
+            event_streams: Default::default(),
             task_checks: api::WorkQueue::new(
                 api::TASK_CHECKS,
                 api::TASK_CHECKS_WAITING,
