@@ -269,6 +269,33 @@ fn tokens_and_roles_decide_what_each_caller_may_do_and_the_audit_log_says_who_di
     let goal = find("ci-deploy", "POST", "/goals", 202).expect("the goal");
     assert_eq!(goal["subject"], format!("run {id}"));
 
+    // A read-only token refused again and again (every request a 403) is recorded
+    // once a minute and counted: it cannot flush the admin's actions out of the log.
+    for _ in 0..300 {
+        let (st, _) = call(
+            a.delete(format!("{}/skills/versioned/1.0.0", s.url))
+                .header("authorization", &bearer(READ))
+                .call(),
+        );
+        assert_eq!(st, 403);
+    }
+    let (_, log) = get("/audit", Some(ADMIN));
+    let flood: Vec<_> = log
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["who"] == "dashboard" && r["method"] == "DELETE")
+        .collect();
+    assert!(flood.len() <= 2, "{flood:?}");
+    assert!(
+        log.as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r["who"] == "ada" && r["status"] == 204),
+        "the admin's unload is still there"
+    );
+    let rows = log.as_array().unwrap().clone();
+
     // ... kept in the state directory.
     drop(s);
     let db = skillhost_state::StateDb::open(&state).unwrap();
@@ -831,7 +858,8 @@ fn a_refused_request_is_answered_within_a_second_and_its_connection_closed() {
 /// Opens `GET /events` from `from`; the status of its answer and the open connection.
 fn event_stream(s: &Server, from: &str) -> (u16, TcpStream) {
     let mut c = connect_from(from, &addr(s)).unwrap();
-    c.write_all(b"GET /events HTTP/1.1\r\nhost: x\r\n\r\n").unwrap();
+    c.write_all(b"GET /events HTTP/1.1\r\nhost: x\r\n\r\n")
+        .unwrap();
     c.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
     let mut head = [0u8; 12];
     let _ = c.read_exact(&mut head);
@@ -870,7 +898,10 @@ fn event_streams_are_capped_per_caller_and_leave_room_for_everything_else() {
             open.push(c);
             break;
         }
-        assert!(Instant::now() < deadline, "the closed stream's slot never came back");
+        assert!(
+            Instant::now() < deadline,
+            "the closed stream's slot never came back"
+        );
         std::thread::sleep(Duration::from_millis(100));
     }
 }

@@ -4,11 +4,15 @@
 //! state database with `--state`, else in memory (the newest [`AuditOptions::keep`]
 //! records). `GET /audit` (admin only) reads it.
 //!
-//! Requests refused for want of a (known) token are not recorded one by one: per client
-//! address the first in a minute is, the others are counted and recorded as one
-//! `refused N` record at that client's next refusal after the minute; the total is
-//! [`Audit::refused_unauthenticated`] (`/health`). Database writes happen on a writer
-//! thread of their own (a bounded queue), never on the async threads.
+//! Refused requests (any 4xx or 5xx answer) are not recorded one by one: per client
+//! address and caller the first in a minute is, the others are counted and recorded as
+//! one `refused N more` record at that client's next refusal after the minute; the
+//! total refused for want of a (known) token is [`Audit::refused_unauthenticated`]
+//! (`/health`). Accepted and refused records are kept apart — the newest
+//! [`AuditOptions::keep`] of each — so that no flood of refusals, by a stranger or by
+//! a caller hiding its own action, pushes accepted changes out of the log. Database
+//! writes happen on a writer thread of their own (a bounded queue), never on the async
+//! threads.
 
 use crate::events::PRUNE_EVERY;
 use parking_lot::{Condvar, Mutex};
@@ -55,7 +59,7 @@ impl Default for AuditOptions {
     }
 }
 
-/// Refused unauthenticated requests of one client in its current window.
+/// Refused requests of one client and caller in its current window.
 struct Window {
     /// When it began [Unix seconds].
     start: u64,
@@ -78,7 +82,8 @@ struct Writer {
 
 /// The audit log of a host.
 pub struct Audit {
-    memory: Mutex<VecDeque<AuditRecord>>,
+    /// Without a state database: (accepted, refused) records, each oldest first.
+    memory: Mutex<(VecDeque<AuditRecord>, VecDeque<AuditRecord>)>,
     state: Option<Arc<StateDb>>,
     writer: Option<Writer>,
     next: AtomicU64,
@@ -87,7 +92,12 @@ pub struct Audit {
     unlogged: Arc<AtomicU64>,
     /// Requests refused for want of a known token.
     refused_total: AtomicU64,
-    refused: Mutex<HashMap<Option<IpAddr>, Window>>,
+    refused: Mutex<HashMap<(Option<IpAddr>, String), Window>>,
+}
+
+/// Whether a record answers with a refusal (kept apart from accepted changes).
+fn is_refusal(r: &AuditRecord) -> bool {
+    r.status >= 400
 }
 
 /// Now [Unix seconds].
@@ -186,21 +196,43 @@ impl Audit {
         }
         r.seq = self.next.fetch_add(1, Ordering::Relaxed);
         let mut m = self.memory.lock();
-        m.push_back(r);
-        while m.len() > self.options.keep {
-            m.pop_front();
+        let log = if is_refusal(&r) { &mut m.1 } else { &mut m.0 };
+        log.push_back(r);
+        while log.len() > self.options.keep {
+            log.pop_front();
         }
     }
 
     /// Notes a request from `client` refused for want of a (known) token: recorded if it
     /// is the client's first in its window of a minute, else only counted (and the
-    /// count recorded as `refused N` at the client's next refusal after the window).
+    /// count recorded as `refused N more` at the client's next refusal after the window).
     pub fn refused(&self, client: Option<IpAddr>, method: &axum::http::Method, path: &str) {
         self.refused_total.fetch_add(1, Ordering::Relaxed);
-        let now = now();
+        let from = client.map_or_else(|| "an unknown address".into(), |ip| ip.to_string());
+        self.record_refusal(
+            client,
+            AuditRecord {
+                seq: 0,
+                at: now(),
+                who: "unauthenticated".into(),
+                role: None,
+                method: method.to_string(),
+                path: path.to_string(),
+                subject: Some(format!("client {from}")),
+                status: 401,
+            },
+        );
+    }
+
+    /// Keeps refusal `r` of a request from `client` if it is the first of its client
+    /// and caller (`r.who`) in their window of a minute; else only counts it, and
+    /// records the count as `refused N more` at their next refusal after the window.
+    pub fn record_refusal(&self, client: Option<IpAddr>, r: AuditRecord) {
+        let now = r.at;
+        let key = (client, r.who.clone());
         let summary = {
             let mut map = self.refused.lock();
-            match map.get_mut(&client) {
+            match map.get_mut(&key) {
                 Some(w) if now < w.start.saturating_add(REFUSED_WINDOW) => {
                     w.count += 1;
                     return;
@@ -224,7 +256,7 @@ impl Audit {
                         return;
                     }
                     map.insert(
-                        client,
+                        key,
                         Window {
                             start: now,
                             count: 0,
@@ -234,32 +266,19 @@ impl Audit {
                 }
             }
         };
-        let from = client.map_or_else(|| "an unknown address".into(), |ip| ip.to_string());
-        let rec = |method: String, path: String, subject: String| AuditRecord {
-            seq: 0,
-            at: now,
-            who: "unauthenticated".into(),
-            role: None,
-            method,
-            path,
-            subject: Some(subject),
-            status: 401,
-        };
         if let Some(w) = summary {
-            self.record(rec(
-                "*".into(),
-                "*".into(),
-                format!(
-                    "refused {} more from {from} in the minute from {}",
-                    w.count, w.start
-                ),
-            ));
+            let from = client.map_or_else(|| "an unknown address".into(), |ip| ip.to_string());
+            self.record(AuditRecord {
+                method: "*".into(),
+                path: "*".into(),
+                subject: Some(format!(
+                    "refused {} more from {} at {from} in the minute from {}",
+                    w.count, r.who, w.start
+                )),
+                ..r.clone()
+            });
         }
-        self.record(rec(
-            method.to_string(),
-            path.to_string(),
-            format!("client {from}"),
-        ));
+        self.record(r);
     }
 
     /// Requests refused for want of a (known) token, recorded or not.
@@ -284,11 +303,10 @@ impl Audit {
             return state.audit(after, limit);
         }
         let m = self.memory.lock();
-        Ok(m.iter()
-            .filter(|r| r.seq > after)
-            .take(limit)
-            .cloned()
-            .collect())
+        // Both logs are in `seq` order: merged, oldest first.
+        let mut all: Vec<&AuditRecord> = m.0.iter().chain(&m.1).filter(|r| r.seq > after).collect();
+        all.sort_by_key(|r| r.seq);
+        Ok(all.into_iter().take(limit).cloned().collect())
     }
 
     /// Records the database failed to keep.
@@ -362,5 +380,26 @@ mod tests {
         assert_eq!(l[1].subject.as_deref(), Some("client 10.0.0.1"));
         assert!(l[1].path.len() <= MAX_AUDIT_PATH);
         assert_eq!((l[2].path.as_str(), l[2].status), ("/goals", 401));
+    }
+
+    #[test]
+    fn refusals_never_push_accepted_changes_out_of_the_log() {
+        let a = Audit::new(None, AuditOptions { keep: 3 });
+        a.record(rec("/skills/a/activate"));
+        // A caller refused from many addresses (each its first in its minute), and the
+        // same caller refused again and again from one: counted, not recorded.
+        for i in 0..50u8 {
+            let mut r = rec("/skills/b/unload");
+            r.status = 403;
+            a.record_refusal(Some(IpAddr::from([10, 0, 0, i])), r);
+        }
+        for _ in 0..1000 {
+            let mut r = rec("/audit");
+            r.status = 403;
+            a.record_refusal(Some(IpAddr::from([10, 0, 1, 1])), r);
+        }
+        let l = a.list(0, 100).unwrap();
+        assert_eq!(l[0].path, "/skills/a/activate", "{l:?}");
+        assert_eq!(l.len(), 1 + 3, "the newest 3 refusals beside it: {l:?}");
     }
 }

@@ -383,7 +383,7 @@ pub async fn access(State(h): State<Arc<Host>>, mut req: Request, next: Next) ->
             .get::<crate::audit::Subject>()
             .map(|s| s.0.clone())
             .or_else(|| crate::audit::subject_of_path(&path));
-        h.audit.record(AuditRecord {
+        let record = AuditRecord {
             seq: 0,
             at: crate::audit::now(),
             who: caller
@@ -394,7 +394,14 @@ pub async fn access(State(h): State<Arc<Host>>, mut req: Request, next: Next) ->
             path: crate::audit::cut_path(target),
             subject,
             status,
-        });
+        };
+        // Refusals are kept apart and counted per client and minute: a flood of them
+        // cannot push accepted changes out of the log.
+        if status >= 400 {
+            h.audit.record_refusal(peer, record);
+        } else {
+            h.audit.record(record);
+        }
     }
     response
 }

@@ -18,7 +18,11 @@ impl StateDb {
         // Table names cannot be SQL parameters: one fixed statement per table.
         let sql = match log {
             Log::Events => "DELETE FROM events WHERE seq <= (SELECT max(seq) FROM events) - ?1",
-            Log::Audit => "DELETE FROM audit WHERE seq <= (SELECT max(seq) FROM audit) - ?1",
+            // Accepted and refused records (status 400 and over) each keep their own
+            // newest `keep`: refusals never push accepted changes out.
+            Log::Audit => {
+                "DELETE FROM audit WHERE (status < 400 AND seq <= (SELECT seq FROM audit WHERE status < 400 ORDER BY seq DESC LIMIT 1 OFFSET ?1)) OR (status >= 400 AND seq <= (SELECT seq FROM audit WHERE status >= 400 ORDER BY seq DESC LIMIT 1 OFFSET ?1))"
+            }
         };
         self.conn()
             .execute(sql, [keep.min(i64::MAX as u64) as i64])

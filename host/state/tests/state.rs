@@ -169,6 +169,26 @@ fn the_audit_log_and_the_event_log_are_kept_and_pruned_to_their_bounds() {
         [7, 8, 9, 10]
     );
     assert_eq!((rows[0].status, rows[0].path.as_str()), (208, "/goals?6"));
+    // Refusals are kept apart: ten of them push none of the accepted records out.
+    for i in 0..10u64 {
+        let row = AuditRow {
+            seq: 0,
+            at: 100,
+            who: "dashboard".into(),
+            role: Some("read-only".into()),
+            method: "DELETE".into(),
+            path: format!("/skills/x?{i}"),
+            subject: None,
+            status: 403,
+        };
+        db.append_audit(&row).unwrap();
+    }
+    assert_eq!(db.prune_audit(4).unwrap(), 6);
+    let rows = db.audit(0, 100).unwrap();
+    assert_eq!(
+        rows.iter().map(|r| r.seq).collect::<Vec<_>>(),
+        [7, 8, 9, 10, 17, 18, 19, 20]
+    );
 
     for i in 0..20 {
         db.append_event(&format!("{{\"n\":{i}}}")).unwrap();
@@ -190,5 +210,5 @@ fn the_audit_log_and_the_event_log_are_kept_and_pruned_to_their_bounds() {
     drop(db);
     // Reopened (layout 2 as written), the rows are still there.
     let db = StateDb::open(&dir).unwrap();
-    assert_eq!(db.audit(8, 100).unwrap().len(), 2);
+    assert_eq!(db.audit(8, 100).unwrap().len(), 6);
 }
