@@ -229,6 +229,21 @@ fn floods_of_text_entities_and_changes_stop_the_call_and_change_nothing() {
 }
 
 #[test]
+fn an_entity_and_the_world_model_are_bounded_in_bytes() {
+    let rt = Runtime::new(RuntimeConfig::default()).unwrap();
+    for (mode, expect) in [
+        (14, "entity `HEAVY-0` would hold"),
+        (15, "the world model would hold"),
+    ] {
+        let (r, before, after) = run(&rt, mode);
+        let message = limit(&r.outcome);
+        assert!(message.contains(expect), "mode {mode}: {message}");
+        assert!(r.committed.is_empty(), "mode {mode}");
+        assert_eq!(before, after, "mode {mode}");
+    }
+}
+
+#[test]
 fn huge_reports_and_failure_reasons_are_cut_to_the_report_limit() {
     let rt = Runtime::new(RuntimeConfig::default()).unwrap();
     let limits = Limits::default();

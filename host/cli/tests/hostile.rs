@@ -146,6 +146,8 @@ fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
         (10, "farther than 10000 m"),
         (11, "more than 100000 host calls in one execution"),
         (12, "footprint would leave the floor"),
+        (14, "would hold"),
+        (15, "the world model would hold"),
     ] {
         let (run, cost) = measured(&s, || wait_run(&s, submit(&s, &attack_task(mode))));
         assert_eq!(run["state"], "failed", "mode {mode}: {run}");

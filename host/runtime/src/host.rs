@@ -39,6 +39,10 @@ pub(crate) struct HostState {
     pub budget: Budget,
     /// Entities the world model held when the execution started.
     entities_at_start: usize,
+    /// Bytes the world model held when the execution started.
+    bytes_at_start: usize,
+    /// Bytes this execution's writes added (counted when recorded, kept or not).
+    bytes_added: usize,
     /// Entities this execution added (counted when recorded, kept or not).
     entities_added: usize,
     /// What the execution may write.
@@ -76,7 +80,10 @@ impl HostState {
         clock: Ticks,
         cancel: Cancel,
     ) -> HostState {
-        let entities_at_start = world.read().len();
+        let (entities_at_start, bytes_at_start) = {
+            let w = world.read();
+            (w.len(), w.approx_bytes())
+        };
         let pipe = CappedPipe {
             inner: Arc::new(Mutex::new(Captured::default())),
             cap: limits.output,
@@ -97,6 +104,8 @@ impl HostState {
             calls: Vec::new(),
             budget: Budget::new(clock, cancel),
             entities_at_start,
+            bytes_at_start,
+            bytes_added: 0,
             entities_added: 0,
             scope: ScopeState::Unscoped,
             seen: Vec::new(),
@@ -190,8 +199,12 @@ impl HostState {
             _ => None,
         };
         let world = self.world.read();
+        let growth = self.growth(&self.tx.view(&world), &change)?;
         let r = self.tx.record(&world, change).map_err(Into::into);
         drop(world);
+        if r.is_ok() {
+            self.bytes_added += growth;
+        }
         if r.is_ok()
             && let Some(id) = added
         {
@@ -201,6 +214,39 @@ impl HostState {
             }
         }
         Ok(r)
+    }
+
+    /// How many bytes `change` adds to the world model seen through `view`; stops the
+    /// call when the entity it writes or the whole model would pass its bound.
+    fn growth(&self, view: &dyn View, change: &Change) -> Trap<usize> {
+        let (id, after, before) = match change {
+            Change::AddEntity { entity } => (&entity.id, entity.approx_bytes(), 0),
+            Change::SetAttribute { id, name, value } => {
+                let Some(e) = view.get(id) else {
+                    return Ok(0);
+                };
+                let mut e = e.clone();
+                let before = e.approx_bytes();
+                e.attributes.insert(name.clone(), value.clone());
+                (id, e.approx_bytes(), before)
+            }
+            _ => return Ok(0),
+        };
+        if after > self.limits.entity_bytes {
+            return Err(stop(HostStop::Limit(format!(
+                "entity `{id}` would hold {after} bytes (limit {} bytes)",
+                self.limits.entity_bytes
+            ))));
+        }
+        let grows = after.saturating_sub(before);
+        let total = self.bytes_at_start + self.bytes_added + grows;
+        if total > self.limits.world_bytes {
+            return Err(stop(HostStop::Limit(format!(
+                "the world model would hold {total} bytes (limit {} bytes)",
+                self.limits.world_bytes
+            ))));
+        }
+        Ok(grows)
     }
 
     /// Every text a write carries is within the text limit.

@@ -44,6 +44,12 @@ pub struct Limits {
     pub new_entities: usize,
     /// Entities the world model may hold after a commit.
     pub world_entities: usize,
+    /// Bytes one entity may hold (its id, kind and attributes, texts counted exactly):
+    /// a write that would make one bigger is stopped.
+    pub entity_bytes: usize,
+    /// Bytes the whole world model may hold ([`Limits::entity_bytes`] summed): a write
+    /// that would make it bigger is stopped.
+    pub world_bytes: usize,
     /// Longest text a guest may hand the host: an id, a kind, an attribute's name or
     /// text value, a report string [bytes].
     pub text: usize,
@@ -73,6 +79,8 @@ impl Default for Limits {
             changes: 10_000,
             new_entities: 1_000,
             world_entities: 50_000,
+            entity_bytes: 1 << 20,
+            world_bytes: 64 << 20,
             text: 64 << 10,
             report: 64 << 10,
             function_body: 1 << 20,

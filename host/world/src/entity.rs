@@ -26,6 +26,23 @@ pub struct Entity {
 }
 
 impl Entity {
+    /// What the entity costs to keep, about [bytes]: its texts exactly, a pose, a size
+    /// and each number or truth value at a fixed price.
+    pub fn approx_bytes(&self) -> usize {
+        let value = |v: &Value| match v {
+            Value::Text(t) => t.len(),
+            _ => 8,
+        };
+        self.id.len()
+            + self.kind.len()
+            + 80
+            + self
+                .attributes
+                .iter()
+                .map(|(n, v)| n.len() + value(v) + 16)
+                .sum::<usize>()
+    }
+
     /// An entity at the origin with zero size and no attributes.
     pub fn new(id: &str, kind: &str) -> Entity {
         Entity {

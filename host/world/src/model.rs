@@ -135,6 +135,11 @@ impl WorldModel {
         self.entities.len()
     }
 
+    /// What the model's entities cost to keep, about ([`Entity::approx_bytes`]).
+    pub fn approx_bytes(&self) -> usize {
+        self.entities.values().map(Entity::approx_bytes).sum()
+    }
+
     /// Whether the model holds no entity.
     pub fn is_empty(&self) -> bool {
         self.entities.is_empty()

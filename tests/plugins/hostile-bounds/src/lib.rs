@@ -18,7 +18,10 @@
 //! 12. drives the base to a point on the floor 2 cm from its edge, where its footprint
 //!     would hang over (refused: the robot must not be stranded off the grid);
 //! 13. adds an entity at a valid pose 9 999 m out and attaches it to the robot (refused:
-//!     the next drive would carry it out of the world's bounds).
+//!     the next drive would carry it out of the world's bounds);
+//! 14. adds an entity with 50 attributes of 60 KiB, each within the text limit (3 MB:
+//!     over the per-entity bound);
+//! 15. adds 80 entities of 15 such attributes each (72 MB in all: over the world's).
 
 use skillhost_sdk::prelude::*;
 use std::time::Duration;
@@ -127,6 +130,20 @@ impl Skill for Bounds {
                 world::relate(contract::ATTACHED, "FAR-AWAY", &robot)
                     .map_err(|e| failure("attach", e))?;
                 Ok(Report::new("attached an entity 9 999 m away"))
+            }
+            14 | 15 => {
+                let text = "w".repeat(60 << 10);
+                let (entities, attributes) = if mode(args) == 14 { (1, 50) } else { (80, 15) };
+                for k in 0..entities {
+                    let mut e = world::get(target).map_err(|e| failure("get", e))?;
+                    e.id = format!("HEAVY-{k}");
+                    for i in 0..attributes {
+                        e.attributes
+                            .insert(format!("weight-{i}"), Value::Text(text.clone()));
+                    }
+                    world::add(&e).map_err(|e| failure("add", e))?;
+                }
+                Ok(Report::new("added heavy entities"))
             }
             m => Err(StepFailure::new("mode", format!("no mode {m}"))),
         }
