@@ -225,10 +225,13 @@ impl HostState {
                 let Some(e) = view.get(id) else {
                     return Ok(0);
                 };
-                let mut e = e.clone();
                 let before = e.approx_bytes();
-                e.attributes.insert(name.clone(), value.clone());
-                (id, e.approx_bytes(), before)
+                let old = e
+                    .attributes
+                    .get(name)
+                    .map_or(0, |v| wm::Entity::attribute_bytes(name, v));
+                let after = before - old + wm::Entity::attribute_bytes(name, value);
+                (id, after, before)
             }
             _ => return Ok(0),
         };

@@ -29,18 +29,23 @@ impl Entity {
     /// What the entity costs to keep, about [bytes]: its texts exactly, a pose, a size
     /// and each number or truth value at a fixed price.
     pub fn approx_bytes(&self) -> usize {
-        let value = |v: &Value| match v {
-            Value::Text(t) => t.len(),
-            _ => 8,
-        };
         self.id.len()
             + self.kind.len()
             + 80
             + self
                 .attributes
                 .iter()
-                .map(|(n, v)| n.len() + value(v) + 16)
+                .map(|(n, v)| Entity::attribute_bytes(n, v))
                 .sum::<usize>()
+    }
+
+    /// What attribute `name` = `value` adds to [`Entity::approx_bytes`].
+    pub fn attribute_bytes(name: &str, value: &Value) -> usize {
+        let v = match value {
+            Value::Text(t) => t.len(),
+            _ => 8,
+        };
+        name.len() + v + 16
     }
 
     /// An entity at the origin with zero size and no attributes.
