@@ -183,19 +183,20 @@ impl Registry {
     /// Forgets the compiled code of `bytes` in the compile cache, unless a registered
     /// version is that component: what the host refused after compiling leaves nothing.
     pub fn forget_compiled(&self, rt: &Runtime, bytes: &[u8]) {
-        let Some(cache) = &self.cache else {
-            return;
-        };
-        let digest = skillhost_runtime::cache::digest(bytes);
-        let kept = self
-            .record()
+        if let Some(cache) = &self.cache
+            && !self.references(&skillhost_runtime::cache::digest(bytes))
+        {
+            cache.forget(rt.engine(), bytes);
+        }
+    }
+
+    /// Whether a registered version is the component whose SHA-256 is `digest`.
+    pub fn references(&self, digest: &str) -> bool {
+        self.record()
             .skills
             .iter()
             .flat_map(|s| &s.versions)
-            .any(|v| v.digest == digest);
-        if !kept {
-            cache.forget(rt.engine(), bytes);
-        }
+            .any(|v| v.digest == digest)
     }
 
     /// Adds an already validated skill (see [`Registry::load`]).

@@ -165,14 +165,7 @@ impl Host {
             return;
         };
         let digest = skillhost_runtime::cache::digest(bytes);
-        let referenced = self
-            .registry
-            .record()
-            .skills
-            .iter()
-            .flat_map(|s| &s.versions)
-            .any(|v| v.digest == digest);
-        if !referenced {
+        if !self.registry.references(&digest) {
             // A row left behind only costs space; the next refused upload retries.
             let _ = state.remove_component(&digest);
         }
