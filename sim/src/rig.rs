@@ -127,9 +127,9 @@ impl Rig for SimRig {
     }
 }
 
-/// `s` as a TOML basic string.
+/// `s` as a TOML string (the toml crate escapes it, control characters included).
 fn toml_string(s: &str) -> String {
-    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
+    toml::Value::String(s.to_string()).to_string()
 }
 
 /// What may be pointed at for a parameter of `kind`, from the simulator's truth: its

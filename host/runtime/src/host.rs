@@ -39,8 +39,9 @@ pub(crate) struct HostState {
     pub budget: Budget,
     /// Entities the world model held when the execution started.
     entities_at_start: usize,
-    /// Bytes the world model held when the execution started.
-    bytes_at_start: usize,
+    /// Bytes the world model held before the execution's first write: summed then,
+    /// not for every execution (most read far more than they write).
+    bytes_at_start: Option<usize>,
     /// Bytes this execution's writes added (counted when recorded, kept or not).
     bytes_added: usize,
     /// Entities this execution added (counted when recorded, kept or not).
@@ -80,10 +81,7 @@ impl HostState {
         clock: Ticks,
         cancel: Cancel,
     ) -> HostState {
-        let (entities_at_start, bytes_at_start) = {
-            let w = world.read();
-            (w.len(), w.approx_bytes())
-        };
+        let entities_at_start = world.read().len();
         let pipe = CappedPipe {
             inner: Arc::new(Mutex::new(Captured::default())),
             cap: limits.output,
@@ -104,7 +102,7 @@ impl HostState {
             calls: Vec::new(),
             budget: Budget::new(clock, cancel),
             entities_at_start,
-            bytes_at_start,
+            bytes_at_start: None,
             bytes_added: 0,
             entities_added: 0,
             scope: ScopeState::Unscoped,
@@ -199,7 +197,10 @@ impl HostState {
             _ => None,
         };
         let world = self.world.read();
-        let growth = self.growth(&self.tx.view(&world), &change)?;
+        let at_start = *self
+            .bytes_at_start
+            .get_or_insert_with(|| world.approx_bytes());
+        let growth = self.growth(&self.tx.view(&world), at_start, &change)?;
         let r = self.tx.record(&world, change).map_err(Into::into);
         drop(world);
         if r.is_ok() {
@@ -216,9 +217,10 @@ impl HostState {
         Ok(r)
     }
 
-    /// How many bytes `change` adds to the world model seen through `view`; stops the
-    /// call when the entity it writes or the whole model would pass its bound.
-    fn growth(&self, view: &dyn View, change: &Change) -> Trap<usize> {
+    /// How many bytes `change` adds to the world model seen through `view` (which held
+    /// `at_start` bytes before this execution wrote); stops the call when the entity it
+    /// writes or the whole model would pass its bound.
+    fn growth(&self, view: &dyn View, at_start: usize, change: &Change) -> Trap<usize> {
         let (id, after, before) = match change {
             Change::AddEntity { entity } => (&entity.id, entity.approx_bytes(), 0),
             Change::SetAttribute { id, name, value } => {
@@ -242,7 +244,7 @@ impl HostState {
             ))));
         }
         let grows = after.saturating_sub(before);
-        let total = self.bytes_at_start + self.bytes_added + grows;
+        let total = at_start + self.bytes_added + grows;
         if total > self.limits.world_bytes {
             return Err(stop(HostStop::Limit(format!(
                 "the world model would hold {total} bytes (limit {} bytes)",
