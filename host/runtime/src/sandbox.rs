@@ -29,9 +29,10 @@ pub struct Limits {
     pub hostcall_data: usize,
     /// Primitive calls (arm, gripper, base, perception) per execution.
     pub primitive_calls: usize,
-    /// Host calls of any kind per execution — world-model reads and writes, gripper
-    /// status, logs, refused calls and primitives alike: a guest that spins on cheap
-    /// calls is stopped like one that spins on primitives.
+    /// Host calls per execution — world-model reads and writes, gripper status, robot
+    /// facts, refused calls and primitives alike (not `log`, bounded by
+    /// [`Limits::log`]): a guest that spins on cheap calls is stopped like one that
+    /// spins on primitives.
     pub host_calls: usize,
     /// Calls one execution's trace keeps (when traces are recorded); later ones are
     /// counted in the trace's truncation marker, not kept.
