@@ -67,7 +67,7 @@ impl StateDb {
     }
 
     /// Every logged transaction's revision and text, oldest first.
-    fn raw_transactions(&self) -> Result<Vec<(i64, String)>, StateError> {
+    pub(crate) fn raw_transactions(&self) -> Result<Vec<(i64, String)>, StateError> {
         let conn = self.conn();
         let mut q = conn
             .prepare("SELECT revision, changes FROM transactions ORDER BY revision")
@@ -80,7 +80,7 @@ impl StateDb {
 
     /// The base replayed through `log`, or what stops it (the base's own bad rows,
     /// then the first transaction that does not parse or replay).
-    fn replay(&self, log: &[(i64, String)]) -> Result<WorldModel, Vec<String>> {
+    pub(crate) fn replay(&self, log: &[(i64, String)]) -> Result<WorldModel, Vec<String>> {
         let text: Option<String> = self
             .conn()
             .query_row("SELECT value FROM meta WHERE key = ?1", [BASE], |r| {

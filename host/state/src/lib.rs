@@ -2,7 +2,8 @@
 //! database, `DIR/state.sqlite3`, in WAL mode with `synchronous = FULL`, holding
 //!
 //! - the **world model** — kinds, entities and relations as rows, the revision, the
-//!   model it started from and every committed transaction's changes. [`StateDb::journal`]
+//!   model the change log starts from and the newest committed transactions' changes
+//!   (older ones are folded into that base: [`StateDb::compact_journal`]). [`StateDb::journal`]
 //!   is the model's [`Journal`]: each commit is one SQLite transaction, written before
 //!   the model in memory changes, so a skill's changes are durable together when its
 //!   call returns and never when it traps or the host is killed;
@@ -21,6 +22,7 @@
 
 mod audit;
 mod check;
+mod compact;
 mod error;
 mod restore;
 mod retention;
@@ -29,6 +31,7 @@ mod world;
 
 pub use audit::AuditRow;
 pub use check::CheckReport;
+pub use compact::{Compaction, JOURNAL_KEEP, JOURNAL_MAX};
 pub use error::StateError;
 pub use restore::{Quarantined, RestoredWorld};
 pub use world::COMPANION;

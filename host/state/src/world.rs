@@ -2,6 +2,7 @@
 //! rows against the change log.
 
 use crate::restore::{self, Quarantined, RawWorld, RestoredWorld};
+use crate::compact::{JOURNAL_KEEP, JOURNAL_MAX};
 use crate::{StateDb, StateError};
 use rusqlite::{OptionalExtension, params};
 use skillhost_world::{Change, Committed, Entity, Journal, Relation, WorldModel};
@@ -26,7 +27,22 @@ impl Journal for WorldJournal {
         let extra = self.companion.as_ref().and_then(|f| f());
         self.db
             .write_transaction(tx, extra.as_deref())
-            .map_err(|e| e.to_string())
+            .map_err(|e| e.to_string())?;
+        if tx.revision % JOURNAL_KEEP == 0 {
+            // The commit is durable whatever happens here: a log that cannot be
+            // compacted (it does not replay) only stays long, and `state check` names
+            // what is wrong with it.
+            match self.db.logged_transactions() {
+                Ok(n) if n > JOURNAL_MAX => {
+                    if let Err(e) = self.db.compact_journal(JOURNAL_KEEP) {
+                        eprintln!("{e}");
+                    }
+                }
+                Ok(_) => {}
+                Err(e) => eprintln!("{e}"),
+            }
+        }
+        Ok(())
     }
 }
 
@@ -151,7 +167,7 @@ impl StateDb {
         t.commit().map_err(|e| self.err(e))
     }
 
-    fn corrupt(&self, what: String) -> StateError {
+    pub(crate) fn corrupt(&self, what: String) -> StateError {
         StateError::Corrupt {
             path: self.path.display().to_string(),
             what,

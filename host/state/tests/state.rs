@@ -212,3 +212,81 @@ fn the_audit_log_and_the_event_log_are_kept_and_pruned_to_their_bounds() {
     let db = StateDb::open(&dir).unwrap();
     assert_eq!(db.audit(8, 100).unwrap().len(), 6);
 }
+
+/// A commit that flips BOX-1's `full`, so every transaction changes something.
+fn flip(w: &mut WorldModel, i: u64) {
+    commit(
+        w,
+        vec![Change::SetAttribute {
+            id: "BOX-1".into(),
+            name: "full".into(),
+            value: (i % 2 == 0).into(),
+        }],
+    );
+}
+
+#[test]
+fn the_change_log_is_compacted_as_the_host_commits_and_stays_checkable() {
+    use skillhost_state::{JOURNAL_KEEP, JOURNAL_MAX};
+    let dir = temp_dir("compact");
+    let db = StateDb::open(&dir).unwrap();
+    let mut w = cell();
+    db.reset_world(&w).unwrap();
+    w.set_journal(db.journal());
+    let commits = JOURNAL_MAX + JOURNAL_KEEP + 7;
+    for i in 0..commits {
+        flip(&mut w, i);
+    }
+    let logged = db.logged_transactions().unwrap();
+    assert!(
+        logged <= JOURNAL_MAX && logged >= JOURNAL_KEEP,
+        "{commits} commits left {logged} transactions in the log"
+    );
+    // The base replayed through what is left is still exactly the stored world.
+    assert_eq!(db.check().unwrap(), (w.revision(), logged as usize));
+    drop(db);
+    let db = StateDb::open(&dir).unwrap();
+    assert_eq!(db.world().unwrap().unwrap(), w, "the reopened world is the committed one");
+    // A row that a recent transaction does not explain is still found.
+    let conn = rusqlite::Connection::open(dir.join(skillhost_state::FILE)).unwrap();
+    conn.execute(
+        "UPDATE entities SET body = replace(body, '\"full\":', '\"fill\":') WHERE id = 'BOX-1'",
+        [],
+    )
+    .unwrap();
+    let problems = db.inspect().unwrap().problems;
+    assert!(
+        problems.iter().any(|p| p.contains("`BOX-1` differs")),
+        "{problems:?}"
+    );
+}
+
+#[test]
+fn a_compaction_folds_the_oldest_transactions_and_refuses_a_log_that_does_not_replay() {
+    let dir = temp_dir("compact-now");
+    let db = StateDb::open(&dir).unwrap();
+    let mut w = cell();
+    db.reset_world(&w).unwrap();
+    w.set_journal(db.journal());
+    for i in 0..10 {
+        flip(&mut w, i);
+    }
+    assert_eq!(db.compact_journal(20).unwrap(), None, "nothing to fold");
+    let done = db.compact_journal(3).unwrap().expect("folded");
+    assert_eq!((done.folded, done.kept), (7, 3));
+    assert_eq!(done.base_revision, w.revision() - 3);
+    assert_eq!(db.check().unwrap(), (w.revision(), 3));
+    let left: Vec<u64> = db.transactions().unwrap().iter().map(|t| t.0).collect();
+    assert_eq!(left, [w.revision() - 2, w.revision() - 1, w.revision()]);
+    // A damaged old transaction: the log is left as it is and the error names it.
+    let conn = rusqlite::Connection::open(dir.join(skillhost_state::FILE)).unwrap();
+    let oldest = w.revision() - 2;
+    conn.execute(
+        "UPDATE transactions SET changes = 'not json' WHERE revision = ?1",
+        [oldest as i64],
+    )
+    .unwrap();
+    let err = db.compact_journal(1).unwrap_err().to_string();
+    assert!(err.contains(&format!("transaction {oldest}")), "{err}");
+    assert_eq!(db.logged_transactions().unwrap(), 3, "nothing was folded");
+}
