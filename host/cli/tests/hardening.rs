@@ -905,3 +905,44 @@ fn event_streams_are_capped_per_caller_and_leave_room_for_everything_else() {
         std::thread::sleep(Duration::from_millis(100));
     }
 }
+
+#[test]
+fn a_client_whose_uploads_sleep_in_describe_holds_one_load_slot_and_another_client_goes_first() {
+    let dir = temp_dir("fair-uploads");
+    let tokens = token_file(&dir);
+    let s = serve(&["--empty", "--token-file", &tokens]);
+    let sleepy = std::fs::read(plugin("hostile_sleepy_describe")).unwrap();
+    let normal = std::fs::read(plugin("probe")).unwrap();
+    let post = |token: &str, bytes: &[u8]| {
+        let (status, body) = call(
+            agent()
+                .post(format!("{}/skills", s.url))
+                .header("authorization", bearer(token))
+                .send(bytes),
+        );
+        (status, body, Instant::now())
+    };
+    std::thread::scope(|scope| {
+        // The operator sends three uploads whose describe sleeps for its whole budget:
+        // they would take both of the runtime's load slots.
+        let attacks: Vec<_> = (0..3)
+            .map(|_| scope.spawn(|| post(OPERATOR, &sleepy)))
+            .collect();
+        std::thread::sleep(Duration::from_millis(500));
+        // Another client's normal upload finds a slot free and is done before any of
+        // them.
+        let (status, body, done) = post(ADMIN, &normal);
+        assert_eq!(status, 201, "{body}");
+        for a in attacks {
+            let (status, body, attack_done) = a.join().unwrap();
+            assert!(
+                status >= 400,
+                "the sleeping describe was refused: {status} {body}"
+            );
+            assert!(
+                done < attack_done,
+                "the normal upload waited for a sleeping one ({status} {body})"
+            );
+        }
+    });
+}

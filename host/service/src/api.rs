@@ -295,9 +295,17 @@ async fn upload(
     State(h): Shared,
     Query(q): Query<UploadQuery>,
     caller: Option<Extension<Caller>>,
+    peer: Option<Extension<axum::extract::ConnectInfo<std::net::SocketAddr>>>,
     headers: axum::http::HeaderMap,
     b: Result<Bytes, BytesRejection>,
 ) -> ApiResult<impl IntoResponse> {
+    // A named token is one client wherever it calls from; anonymous callers are told
+    // apart by address.
+    let client = match (&caller, &peer) {
+        (Some(Extension(c)), _) if c.who != crate::auth::ANONYMOUS => format!("token {}", c.who),
+        (_, Some(Extension(axum::extract::ConnectInfo(a)))) => a.ip().to_string(),
+        _ => "an unknown address".to_string(),
+    };
     // The access check saw only the raw query (`allow-downgrade=%74rue` passes it): the
     // decoded one decides.
     let role = caller.map_or(Role::ReadOnly, |Extension(c)| c.role);
@@ -314,9 +322,12 @@ async fn upload(
         Some(_) => crate::signed::from_headers(&headers)?,
         None => None,
     };
+    // One upload per client in the runtime at a time (uploads::UploadTurns).
+    let turn = h.upload_turns.enter(&client).await?;
     let host = h.clone();
     // Compiling and the gate's cases take a while: off the async threads.
     let installed = tokio::task::spawn_blocking(move || {
+        let _turn = turn;
         host.install(
             &bytes,
             Install {

@@ -49,6 +49,7 @@ mod server;
 mod signed;
 pub mod teach;
 mod throttle;
+mod uploads;
 mod watch;
 
 pub use acts::{Activation, Check, Install, Installed};
@@ -199,6 +200,8 @@ pub struct Host {
     conformance_runs: api::WorkQueue,
     /// Task checks: a few at a time, off the async workers.
     task_checks: api::WorkQueue,
+    /// Uploads: one per client in the runtime at a time.
+    upload_turns: uploads::UploadTurns,
     /// The open `GET /events` streams, capped in all and per caller.
     event_streams: Arc<api::EventStreams>,
     /// The teaching by gestures under way or last ended.
@@ -300,6 +303,7 @@ impl Host {
                 api::TASK_CHECKS_WAITING,
                 "task checks",
             ),
+            upload_turns: Default::default(),
             teaching: parking_lot::Mutex::new(None),
             fleet: std::sync::OnceLock::new(),
         });

@@ -37,9 +37,9 @@ impl StateDb {
         if fold == 0 {
             return Ok(None);
         }
-        let base = self
-            .replay(&log[..fold])
-            .map_err(|why| self.corrupt(format!("compacting the change log: {}", why.join("; "))))?;
+        let base = self.replay(&log[..fold]).map_err(|why| {
+            self.corrupt(format!("compacting the change log: {}", why.join("; ")))
+        })?;
         let cut = log[fold - 1].0;
         let snapshot = serde_json::to_string(&base.snapshot()).expect("world data serializes");
         let mut conn = self.conn();

@@ -1,8 +1,8 @@
 //! The world model's rows: the model's [`Journal`], loading it back, and checking the
 //! rows against the change log.
 
-use crate::restore::{self, Quarantined, RawWorld, RestoredWorld};
 use crate::compact::{JOURNAL_KEEP, JOURNAL_MAX};
+use crate::restore::{self, Quarantined, RawWorld, RestoredWorld};
 use crate::{StateDb, StateError};
 use rusqlite::{OptionalExtension, params};
 use skillhost_world::{Change, Committed, Entity, Journal, Relation, WorldModel};

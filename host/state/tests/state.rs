@@ -246,7 +246,11 @@ fn the_change_log_is_compacted_as_the_host_commits_and_stays_checkable() {
     assert_eq!(db.check().unwrap(), (w.revision(), logged as usize));
     drop(db);
     let db = StateDb::open(&dir).unwrap();
-    assert_eq!(db.world().unwrap().unwrap(), w, "the reopened world is the committed one");
+    assert_eq!(
+        db.world().unwrap().unwrap(),
+        w,
+        "the reopened world is the committed one"
+    );
     // A row that a recent transaction does not explain is still found.
     let conn = rusqlite::Connection::open(dir.join(skillhost_state::FILE)).unwrap();
     conn.execute(
