@@ -946,3 +946,125 @@ fn a_client_whose_uploads_sleep_in_describe_holds_one_load_slot_and_another_clie
         }
     });
 }
+
+#[test]
+fn an_operator_corrects_the_world_model_in_one_checked_durable_transaction() {
+    let dir = temp_dir("corrections");
+    let tokens = token_file(&dir);
+    let state = dir.join("state");
+    let state = state.to_str().unwrap();
+    let s = serve(&["--token-file", &tokens, "--state", state]);
+    let world = || {
+        let (status, w) = call(
+            agent()
+                .get(format!("{}/world", s.url))
+                .header("authorization", bearer(READ))
+                .call(),
+        );
+        assert_eq!(status, 200);
+        w
+    };
+    let correct = |token: &str, body: serde_json::Value| {
+        call(
+            agent()
+                .post(format!("{}/world/corrections", s.url))
+                .header("authorization", bearer(token))
+                .send_json(body),
+        )
+    };
+    let before = world();
+    let has = |w: &serde_json::Value, id: &str| {
+        w["entities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|e| e["id"] == id)
+    };
+    assert!(has(&before, "BOX-1"));
+    let vanished = serde_json::json!({
+        "changes": [{"op": "remove-entity", "id": "BOX-1"}],
+        "reason": "BOX-1 fell off the rack",
+    });
+    // A read-only token may not; a reason is needed.
+    assert_eq!(correct(READ, vanished.clone()).0, 403);
+    let (status, r) = correct(
+        OPERATOR,
+        serde_json::json!({"changes": [{"op": "remove-entity", "id": "BOX-1"}], "reason": " "}),
+    );
+    assert_eq!((status, code(&r)), (400, "malformed"), "{r}");
+    // One bad change refuses them all, and the answer names it.
+    let (status, r) = correct(
+        OPERATOR,
+        serde_json::json!({
+            "changes": [
+                {"op": "remove-entity", "id": "BOX-1"},
+                {"op": "set-attribute", "id": "GHOST", "name": "full", "value": true},
+            ],
+            "reason": "two boxes gone",
+        }),
+    );
+    assert_eq!((status, code(&r)), (422, "refused"), "{r}");
+    assert!(
+        r["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("change 2 (GHOST.full"),
+        "{r}"
+    );
+    assert_eq!(world(), before, "nothing changed");
+    // The correction itself: one new revision, an event, an audit record.
+    let (status, r) = correct(OPERATOR, vanished);
+    assert_eq!(status, 200, "{r}");
+    let after = world();
+    assert!(!has(&after, "BOX-1"));
+    assert_eq!(r["revision"], after["revision"]);
+    assert_eq!(
+        after["revision"].as_u64().unwrap(),
+        before["revision"].as_u64().unwrap() + 1
+    );
+    assert!(
+        !after["relations"].to_string().contains("BOX-1"),
+        "its relations went with it: {}",
+        after["relations"]
+    );
+    let (_, log) = call(
+        agent()
+            .get(format!("{}/events/log", s.url))
+            .header("authorization", bearer(READ))
+            .call(),
+    );
+    assert!(
+        log.to_string().contains("BOX-1 fell off the rack"),
+        "the event log has the correction: {log}"
+    );
+    let (_, audit) = call(
+        agent()
+            .get(format!("{}/audit", s.url))
+            .header("authorization", bearer(ADMIN))
+            .call(),
+    );
+    assert!(
+        audit.to_string().contains("world revision") && audit.to_string().contains("ci-deploy"),
+        "{audit}"
+    );
+    // Durable: a restarted host has it, and the state directory is consistent.
+    drop(s);
+    let s = serve(&["--token-file", &tokens, "--state", state]);
+    let (_, w) = call(
+        agent()
+            .get(format!("{}/world", s.url))
+            .header("authorization", bearer(READ))
+            .call(),
+    );
+    assert_eq!(w["entities"], after["entities"]);
+    drop(s);
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["state", "check", state])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -58,6 +58,10 @@ pub fn router(host: Arc<Host>) -> Router {
         .route("/runs/{id}/traces/{step}", get(get_trace))
         .route("/world", get(world))
         .route("/world/snapshot", get(world_snapshot))
+        .route(
+            "/world/corrections",
+            post(crate::corrections::correct_world),
+        )
         .route("/truth", get(truth))
         .route(
             "/teach",

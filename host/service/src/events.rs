@@ -87,6 +87,15 @@ pub enum Event {
         /// What happened.
         detail: String,
     },
+    /// An operator corrected the world model (`POST /world/corrections`).
+    Corrected {
+        /// Why, as the operator said.
+        reason: String,
+        /// The changes, one line each.
+        changes: Vec<String>,
+        /// The world model's revision after them.
+        revision: u64,
+    },
     /// The host started (again) on its state directory.
     Started {
         /// What it restored, one line each.

@@ -15,6 +15,7 @@
 //! POST   /runs/{id}/resume            an interrupted goal run, replanned
 //! GET    /world                       entities and relations
 //! GET    /world/snapshot              the whole model (kinds too), for --load-world
+//! POST   /world/corrections           {"changes": [...], "reason": "..."}, one transaction
 //! GET    /events                      Server-Sent Events, one JSON event each
 //! GET    /events/log?after=N          the stored event log (with a state directory)
 //! GET    /audit?after=N               the audit log (admin)
@@ -38,6 +39,7 @@ mod api;
 pub mod audit;
 pub mod auth;
 mod console;
+mod corrections;
 mod error;
 mod events;
 mod fleet;
