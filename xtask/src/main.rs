@@ -5,7 +5,8 @@
 //!   simulated robots (pictures in target/demo/), then the conformance suite
 //! - `cargo xtask test`          — build the plugins, install nats-server, chromium and
 //!   chromium-driver if missing (the fleet's tests run real NATS servers, the console's a
-//!   real browser; Debian packages, as root), then run the whole test suite
+//!   real browser; Debian packages, as root), build the release host (the hostile suite
+//!   attacks it too), then run the whole test suite
 //! - `cargo xtask fleet-demo`    — a local NATS server, four hosts of both robots, a
 //!   staged rollout with a wave that fails the gate and is rolled back, a fleet goal
 //! - `cargo xtask build-plugins` — install the wasm32-wasip2 target if missing and build
@@ -43,8 +44,28 @@ fn main() -> Result<()> {
             // The fleet's tests run real NATS servers; the console's a real browser.
             system::ensure_nats_server()?;
             system::ensure_chromium()?;
+            // The hostile suite attacks a release host too: memory and timing are what
+            // users get only there.
+            step("building the release host for the hostile suite");
+            cargo(
+                &[
+                    "build",
+                    "--locked",
+                    "--release",
+                    "-p",
+                    "skillhost-cli",
+                    "--bin",
+                    "skillhost",
+                ],
+                &[],
+            )?;
+            let release = target_dir().join("release").join("skillhost");
             step("running the test suite");
-            cargo(&["test", "--locked"], rest)
+            cargo_env(
+                &["test", "--locked"],
+                rest,
+                &[("SKILLHOST_RELEASE_BIN", release.as_path())],
+            )
         }
         Some("demo") => demo(),
         Some("fleet-demo") => fleet_demo::run(&root()),
@@ -88,8 +109,9 @@ const HELP: &str = "usage: cargo xtask <command> [args for cargo]
 
 commands:
   demo           build everything, run the kanban exchange on both simulated robots, the conformance suite
-  test           build the plugins, check formatting and clippy (lint), then run the
-                 whole test suite (`cargo test`)
+  test           build the plugins, check formatting and clippy (lint), build the release
+                 host (the hostile suite attacks it as well as the debug one), then run
+                 the whole test suite (`cargo test`)
   fleet-demo     a local NATS server, four hosts of both robots and a staged rollout
                  whose second wave fails the conformance gate and is rolled back
   build-plugins  install the wasm32-wasip2 target if missing and build every guest crate
@@ -295,15 +317,26 @@ fn root() -> PathBuf {
         .to_path_buf()
 }
 
+/// Cargo's target directory: `CARGO_TARGET_DIR` if set, else `target/` in the workspace.
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root().join("target"), PathBuf::from)
+}
+
 fn step(what: &str) {
     eprintln!("==> {what}");
 }
 
 fn cargo(args: &[&str], extra: &[String]) -> Result<()> {
+    cargo_env(args, extra, &[])
+}
+
+/// [`cargo`] with `env` set for it.
+fn cargo_env(args: &[&str], extra: &[String], env: &[(&str, &Path)]) -> Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(&cargo)
         .args(args)
         .args(extra)
+        .envs(env.iter().copied())
         .current_dir(root())
         .status()
         .with_context(|| format!("cannot run {cargo}"))?;
@@ -412,7 +445,7 @@ fn skill_library() -> Result<()> {
         std::fs::remove_dir_all(&lib).with_context(|| format!("cannot clear {}", lib.display()))?;
     }
     std::fs::create_dir_all(&lib)?;
-    let built = root().join("target").join(TARGET).join(GUEST_PROFILE);
+    let built = target_dir().join(TARGET).join(GUEST_PROFILE);
     let mut n = 0;
     for (dir, package) in guest_packages("plugins")? {
         let wasm = built.join(format!("{}.wasm", package.replace('-', "_")));

@@ -10,7 +10,7 @@ use skillhost_tests::plugin;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
-use support::{Server, agent, call, serve, wait_run};
+use support::{Server, agent, call, wait_run};
 
 /// Resident memory of process `pid` [KiB].
 fn rss_kib(pid: u32) -> u64 {
@@ -128,8 +128,28 @@ fn upload(s: &Server, bytes: &[u8]) -> (u16, serde_json::Value) {
 
 #[test]
 fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
+    attack_all(env!("CARGO_BIN_EXE_skillhost").as_ref());
+}
+
+/// The same attacks on a release build, where memory and timing are what users get
+/// (a release host fills memory faster than a debug one).
+#[test]
+fn no_attack_crashes_wedges_or_corrupts_a_serving_release_host() {
+    if let Some(bin) = support::release_bin() {
+        attack_all(&bin);
+    }
+}
+
+/// Every attack on a `serve` run from `bin`.
+fn attack_all(bin: &std::path::Path) {
+    eprintln!("attacking {}", bin.display());
     let dir = tempdir();
-    let s = serve(&["--state", dir.to_str().unwrap()]);
+    let s = support::serve_bin(
+        bin,
+        "pr2",
+        &["--no-cache", "--state", dir.to_str().unwrap()],
+        std::process::Stdio::null(),
+    );
     let pid = s.child.id();
     let (status, r) = upload(&s, &std::fs::read(plugin("hostile_bounds")).unwrap());
     assert_eq!(status, 201, "{r}");
@@ -360,7 +380,7 @@ fn no_attack_crashes_wedges_or_corrupts_a_serving_host() {
     let run = wait_run(&s, id);
     assert_eq!(run["state"], "succeeded", "{run}");
     drop(s);
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_skillhost"))
+    let out = std::process::Command::new(bin)
         .args(["state", "check", dir.to_str().unwrap()])
         .output()
         .unwrap();

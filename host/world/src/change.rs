@@ -91,7 +91,7 @@ pub struct ChangeSet {
     log: Vec<Change>,
     /// Final state of every entity the transaction touched; `None` = removed.
     entities: BTreeMap<String, Option<Entity>>,
-    added: BTreeSet<Relation>,
+    pub(crate) added: BTreeSet<Relation>,
     /// `added`'s carrying relations by carrier.
     added_carried: CarryIndex,
     removed: BTreeSet<Relation>,
@@ -171,6 +171,19 @@ impl ChangeSet {
             }
             Change::SetPose { id, pose } => {
                 let mut e = self.current(base, id)?;
+                let view = self.view(base);
+                for c in view.carriers_of(id) {
+                    let carrier = view.entity(&c)?;
+                    let mut moved = e.clone();
+                    moved.pose = *pose;
+                    if let Some(d) = crate::chain::too_far(&moved, carrier) {
+                        return Err(WorldError::InvalidArgument(format!(
+                            "{id}.pose: `{c}` carries `{id}`, and the pose is {d:.1} m from it; \
+                             what carries an entity is within {} m of it (remove the relation first)",
+                            crate::valid::MAX_CARRY_DISTANCE
+                        )));
+                    }
+                }
                 let delta = pose * e.pose.inverse();
                 // Every carried pose is computed and checked before anything is kept.
                 let carried = self.carried_along(base, id, &delta)?;
@@ -283,9 +296,21 @@ fn check_relation(view: &Overlay<'_>, r: &Relation) -> Result<()> {
         )));
     }
     let (subject, object) = (view.entity(&r.subject)?, view.entity(&r.object)?);
-    if carrying(r).is_some() {
-        let d = (subject.pose.translation.vector - object.pose.translation.vector).norm();
-        if d > crate::valid::MAX_CARRY_DISTANCE {
+    if let Some((carrier, carried)) = carrying(r) {
+        let (above, cycle) = view.carriers_above(carrier, carried);
+        if cycle {
+            return Err(WorldError::InvalidArgument(format!(
+                "relation {r}: `{carried}` already carries `{carrier}`; nothing carries itself"
+            )));
+        }
+        let depth = above + 1 + view.carried_below(carried);
+        if depth > crate::chain::MAX_CARRY_DEPTH && !view.holds(r) {
+            return Err(WorldError::InvalidArgument(format!(
+                "relation {r}: it would make a chain of carriers {depth} deep; chains are at most {} deep",
+                crate::chain::MAX_CARRY_DEPTH
+            )));
+        }
+        if let Some(d) = crate::chain::too_far(subject, object) {
             return Err(WorldError::InvalidArgument(format!(
                 "relation {r}: `{}` and `{}` are {d:.1} m apart; what carries an entity is within {} m of it",
                 r.subject,
@@ -302,6 +327,24 @@ fn check_relation(view: &Overlay<'_>, r: &Relation) -> Result<()> {
 pub struct Overlay<'a> {
     base: &'a WorldModel,
     tx: &'a ChangeSet,
+}
+
+impl Overlay<'_> {
+    /// The model and the transaction it is seen through.
+    pub(crate) fn parts(&self) -> (&WorldModel, &ChangeSet) {
+        (self.base, self.tx)
+    }
+
+    /// What `id` carries directly, through the transaction.
+    pub(crate) fn carried_by(&self, id: &str) -> Vec<String> {
+        self.base
+            .carried
+            .of(id)
+            .filter(|r| !self.tx.removed.contains(*r))
+            .chain(self.tx.added_carried.of(id))
+            .filter_map(|r| carrying(r).map(|(_, child)| child.to_string()))
+            .collect()
+    }
 }
 
 impl View for Overlay<'_> {
@@ -345,7 +388,7 @@ impl View for Overlay<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{ATTACHED, HOLDING, Query, math::Isometry};
+    use crate::{ATTACHED, HOLDING, MAX_CARRY_DEPTH, Query, math::Isometry};
 
     fn world() -> WorldModel {
         let mut w = WorldModel::new();
@@ -394,6 +437,64 @@ mod tests {
             },
         )
         .unwrap();
+    }
+
+    #[test]
+    fn a_carried_entity_cannot_be_posed_far_from_its_carrier_nor_chains_grow_deep_or_round() {
+        let mut w = world();
+        w.relate(Relation::new(HOLDING, "robot", "BOX-1")).unwrap();
+        // Moved far while carried: the next drive could carry it out of the world.
+        let far = Change::SetPose {
+            id: "BOX-1".into(),
+            pose: Isometry::translation(9_000.0, 0.0, 0.0),
+        };
+        let e = ChangeSet::new().record(&w, far.clone()).unwrap_err();
+        assert!(e.to_string().contains("`robot` carries `BOX-1`"), "{e}");
+        // Near by, or once released, it may go anywhere.
+        let near = Change::SetPose {
+            id: "BOX-1".into(),
+            pose: Isometry::translation(1.0, 0.0, 1.0),
+        };
+        ChangeSet::new().record(&w, near).unwrap();
+        let mut tx = ChangeSet::new();
+        tx.record(
+            &w,
+            Change::RemoveRelation {
+                relation: Relation::new(HOLDING, "robot", "BOX-1"),
+            },
+        )
+        .unwrap();
+        tx.record(&w, far).unwrap();
+
+        // A chain of carriers, each 5 m from the last, stops at MAX_CARRY_DEPTH.
+        let mut w = world();
+        let mut last = "robot".to_string();
+        let mut refused = None;
+        for k in 0..MAX_CARRY_DEPTH + 2 {
+            let id = format!("LINK-{k}");
+            w.insert(Entity::new(&id, "box").at(Isometry::translation(
+                5.0 * (k + 1) as f64,
+                0.0,
+                0.0,
+            )))
+            .unwrap();
+            match w.relate(Relation::new(ATTACHED, &id, &last)) {
+                Ok(_) => last = id,
+                Err(e) => {
+                    refused = Some((k, e.to_string()));
+                    break;
+                }
+            }
+        }
+        let (k, e) = refused.expect("the chain was refused");
+        assert_eq!(k, MAX_CARRY_DEPTH, "{e}");
+        assert!(e.contains("chains are at most"), "{e}");
+        // Nothing carries itself, however long the way round.
+        let e = w
+            .relate(Relation::new(ATTACHED, "robot", "LINK-2"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("already carries"), "{e}");
     }
 
     #[test]

@@ -23,6 +23,7 @@
 #![deny(missing_docs)]
 
 mod carry;
+mod chain;
 mod change;
 mod entity;
 mod error;
@@ -32,6 +33,7 @@ mod model;
 mod query;
 mod valid;
 
+pub use chain::MAX_CARRY_DEPTH;
 pub use change::{Change, ChangeSet, Overlay};
 pub use entity::{Entity, Relation, Value, validate_id, validate_name};
 pub use error::{Result, WorldError};

@@ -44,7 +44,44 @@ pub fn serve_logged(profile: &str, extra: &[&str], log: &std::path::Path) -> Ser
 }
 
 fn serve_with_stderr(profile: &str, extra: &[&str], stderr: Stdio) -> Server {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+    serve_bin(
+        env!("CARGO_BIN_EXE_skillhost").as_ref(),
+        profile,
+        extra,
+        stderr,
+    )
+}
+
+/// The release build of `skillhost` that `cargo xtask test` builds and names in
+/// `SKILLHOST_RELEASE_BIN`, for the tests where memory or timing matter. Under CI a
+/// missing one fails the test; elsewhere the test says that it ran the debug build only.
+pub fn release_bin() -> Option<std::path::PathBuf> {
+    match std::env::var_os("SKILLHOST_RELEASE_BIN") {
+        Some(p) => {
+            let p = std::path::PathBuf::from(p);
+            assert!(
+                p.is_file(),
+                "SKILLHOST_RELEASE_BIN={} is not a file",
+                p.display()
+            );
+            Some(p)
+        }
+        None if std::env::var_os("CI").is_some() => {
+            panic!("CI: SKILLHOST_RELEASE_BIN is not set (`cargo xtask test` builds and sets it)")
+        }
+        None => {
+            eprintln!(
+                "NOT RUN against a release build: set SKILLHOST_RELEASE_BIN (as `cargo xtask test` does)"
+            );
+            None
+        }
+    }
+}
+
+/// `skillhost serve` from the binary `bin` with robot `profile` in the logistics
+/// scenario on a free port, standard error to `stderr`; returns when it listens.
+pub fn serve_bin(bin: &std::path::Path, profile: &str, extra: &[&str], stderr: Stdio) -> Server {
+    let mut child = Command::new(bin)
         .args([
             "serve",
             "--world",
