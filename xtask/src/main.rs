@@ -44,6 +44,8 @@ fn main() -> Result<()> {
             // The fleet's tests run real NATS servers; the console's a real browser.
             system::ensure_nats_server()?;
             system::ensure_chromium()?;
+            // The ROS 2 tests talk to us through Cyclone DDS, a peer that is not ours.
+            python::ensure_test_packages(&root())?;
             // The hostile suite attacks a release host too: memory and timing are what
             // users get only there.
             step("building the release host for the hostile suite");

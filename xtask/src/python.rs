@@ -51,6 +51,41 @@ pub fn componentize_py(root: &Path) -> Result<PathBuf> {
     Ok(exe)
 }
 
+/// Python packages the test suite uses as independent implementations of what we
+/// implement: Eclipse Cyclone DDS, a ROS 2 peer that is not ours (host/cli/tests/ros2.rs).
+pub const TEST_PACKAGES: [&str; 1] = ["cyclonedds==11.0.1"];
+
+/// Installs [`TEST_PACKAGES`] into the virtual environment (made by
+/// [`componentize_py`]) where an import fails.
+pub fn ensure_test_packages(root: &Path) -> Result<()> {
+    // The same environment, made if missing.
+    componentize_py(root)?;
+    let venv = root.join("target/python");
+    let python = venv.join("bin/python3");
+    let missing: Vec<&str> = TEST_PACKAGES
+        .into_iter()
+        .filter(|p| {
+            let module = p.split("==").next().unwrap_or(p);
+            !Command::new(&python)
+                .args(["-c", &format!("import {module}")])
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    crate::step(&format!(
+        "installing {} into {} (the tests' independent peers)",
+        missing.join(" "),
+        venv.display()
+    ));
+    run(Command::new(venv.join("bin/pip"))
+        .args(["install", "--quiet", "--disable-pip-version-check"])
+        .args(&missing))
+    .with_context(|| format!("cannot install {} from PyPI", missing.join(" ")))
+}
+
 fn make_venv(venv: &Path) -> Result<bool> {
     let Some(python) = ["python3", "python"].into_iter().find(|p| has(p)) else {
         if is_root() && has("apt-get") {

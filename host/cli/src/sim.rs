@@ -13,6 +13,73 @@ pub enum Command {
     /// with `--run`, also the robot's start and end footprint, the path it drove, where
     /// items were left and where a blind motion collided.
     Render(RenderArgs),
+    /// Serve a simulated robot as a ROS 2 robot over DDS, until Ctrl-C: joint states, tf
+    /// and odometry 50 times a second, and the arm's FollowJointTrajectory, the
+    /// gripper's GripperCommand and Nav2's NavigateToPose action servers, and velocity
+    /// control on cmd_vel (docs/ros2.md). Any ROS 2 node on the same domain can drive
+    /// it; nothing needs a ROS installation.
+    Ros2(Ros2Args),
+}
+
+/// Arguments of `skillhost sim ros2`.
+#[derive(clap::Args)]
+pub struct Ros2Args {
+    /// Robot profile: pr2, little-helper, or a profile file.
+    #[arg(long, default_value = "pr2")]
+    robot: String,
+    /// Scenario: a file, or a shipped one (logistics, rotor-caps).
+    #[arg(long, default_value = "logistics")]
+    world: String,
+    /// Seed of the simulator's noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The DDS domain, 0 to 232.
+    #[arg(long, env = "ROS_DOMAIN_ID", default_value_t = 0)]
+    domain_id: u16,
+    /// How service and action requests are matched to replies: `enhanced` (ROS 2's
+    /// default middleware, rmw_fastrtps) or `cyclone` (rmw_cyclonedds).
+    #[arg(long, default_value = "enhanced", value_parser = service_mapping)]
+    service_mapping: skillhost_ros2::ServiceMapping,
+}
+
+fn service_mapping(s: &str) -> Result<skillhost_ros2::ServiceMapping, String> {
+    match s {
+        "enhanced" => Ok(skillhost_ros2::ServiceMapping::Enhanced),
+        "cyclone" => Ok(skillhost_ros2::ServiceMapping::Cyclone),
+        _ => Err(format!("`{s}`: enhanced or cyclone")),
+    }
+}
+
+/// `skillhost sim ros2`.
+fn serve_ros2(a: &Ros2Args) -> anyhow::Result<ExitCode> {
+    let scenario = scenario(&a.world)?;
+    let profile = std::sync::Arc::new(profile(&a.robot)?);
+    let robot = skillhost_sim::SimRobot::new(profile.clone(), &scenario, a.seed);
+    let interfaces = skillhost_ros2::Interfaces {
+        domain_id: a.domain_id,
+        service_mapping: a.service_mapping,
+        ..Default::default()
+    };
+    let server = skillhost_sim_ros2::SimServer::start(robot, interfaces)
+        .context("serving the simulator on ROS 2")?;
+    let i = server.interfaces();
+    println!(
+        "serving the simulated {} in `{}` (seed {}) as a ROS 2 robot on DDS domain {}",
+        profile.name, scenario.name, a.seed, i.domain_id
+    );
+    // No fixed frames are served yet.
+    for (what, name) in i.names().into_iter().filter(|(w, _)| *w != "tf-static") {
+        println!("  {what}: {name}");
+    }
+    println!("Ctrl-C stops it");
+    tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?
+        .block_on(async {
+            let _ = tokio::signal::ctrl_c().await;
+        });
+    drop(server);
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Arguments of `skillhost sim render`.
@@ -49,6 +116,7 @@ pub fn profile(name: &str) -> anyhow::Result<Profile> {
 
 pub fn run(cmd: &Command) -> anyhow::Result<ExitCode> {
     match cmd {
+        Command::Ros2(a) => serve_ros2(a),
         Command::Render(a) => {
             let s = scenario(&a.scenario)?;
             let log = match &a.run {

@@ -510,3 +510,56 @@ impl SimRobot {
         Ok(())
     }
 }
+
+impl SimRobot {
+    /// Moves the arm through joint `waypoints` (each one value per joint, in the chain's
+    /// order), interpolating linearly in joint space from where it is, as a joint
+    /// trajectory controller does — no inverse kinematics, no planning, no map check:
+    /// whoever sent the trajectory planned it. Stops at the first collision
+    /// ([`PrimitiveError::Collision`], the arm where it stopped). A waypoint with the
+    /// wrong number of values, a value that is not finite or one outside its joint's
+    /// limits is refused before the arm moves.
+    pub fn follow_joint_trajectory(&mut self, waypoints: &[Vec<Real>]) -> Result<MotionReport> {
+        self.advance(0.0);
+        let chain = &self.profile.chain;
+        for (i, q) in waypoints.iter().enumerate() {
+            if q.len() != chain.dof() {
+                return Err(PrimitiveError::InvalidArgument(format!(
+                    "waypoint {}: {} joint values for {} joints",
+                    i + 1,
+                    q.len(),
+                    chain.dof()
+                )));
+            }
+            if let Some((j, v)) = chain
+                .joints()
+                .iter()
+                .zip(q)
+                .find(|(j, v)| !v.is_finite() || !j.within(**v))
+            {
+                let (lo, hi) = j.limits();
+                return Err(PrimitiveError::InvalidArgument(format!(
+                    "waypoint {}: joint `{}` at {v} is outside its limits [{lo:.3}, {hi:.3}]",
+                    i + 1,
+                    j.name
+                )));
+            }
+        }
+        let obstacles = self.obstacles();
+        let touching = self.touching(&obstacles);
+        let from: Point = self.true_tool().translation.vector.into();
+        let mut path = vec![self.q.clone()];
+        path.extend(waypoints.iter().cloned());
+        self.follow_joints(&path, &obstacles, &touching, &from)
+    }
+
+    /// The arm's joint names, in the chain's order (the order of [`SimRobot::joints`]).
+    pub fn joint_names(&self) -> Vec<String> {
+        self.profile
+            .chain
+            .joints()
+            .iter()
+            .map(|j| j.name.clone())
+            .collect()
+    }
+}

@@ -1,0 +1,77 @@
+//! One loop for every action server: goals are checked (rejected when malformed),
+//! executed one at a time on a blocking thread (the simulator's primitives compute, and
+//! may keep to a pace), and answered with their result; cancel requests are answered
+//! with nothing cancelling, since a simulated motion is atomic.
+
+use ros2_client::Message;
+use ros2_client::action::{AsyncActionServer, GoalEndStatus};
+use std::sync::Arc;
+use std::time::Duration;
+
+/// How long a finished goal's result waits for the client to ask for it.
+const RESULT_WAIT: Duration = Duration::from_secs(30);
+
+/// What to do with a goal.
+pub(crate) trait Handler<G, R>: Send + Sync + 'static {
+    /// `Err(why)` rejects the goal before it is accepted.
+    fn check(&self, goal: &G) -> Result<(), String>;
+    /// Executes an accepted goal: how it ended and its result.
+    fn execute(&self, goal: G) -> (GoalEndStatus, R);
+}
+
+/// Serves `server` with `handler` until the runtime stops.
+pub(crate) fn spawn<G, R, F, H>(server: AsyncActionServer<G, R, F>, handler: H)
+where
+    G: Message + Clone + Send + Sync + 'static,
+    R: Message + Clone + Send + Sync + 'static,
+    F: Message + Send + Sync + 'static,
+    H: Handler<G, R>,
+{
+    let server = Arc::new(server);
+    let handler = Arc::new(handler);
+    let cancels = server.clone();
+    tokio::spawn(async move {
+        loop {
+            if let Ok(c) = cancels.receive_cancel_request().await {
+                let _ = cancels
+                    .respond_to_cancel_requests(&c, std::iter::empty())
+                    .await;
+            }
+        }
+    });
+    tokio::spawn(async move {
+        loop {
+            let Ok(new) = server.receive_new_goal().await else {
+                continue;
+            };
+            let Some(goal) = server.get_new_goal(new.clone()) else {
+                continue;
+            };
+            if handler.check(&goal).is_err() {
+                let _ = server.reject_goal(new).await;
+                continue;
+            }
+            let Ok(accepted) = server.accept_goal(new).await else {
+                continue;
+            };
+            let Ok(executing) = server.start_executing_goal(accepted).await else {
+                continue;
+            };
+            let h = handler.clone();
+            let done = tokio::task::spawn_blocking(move || h.execute(goal)).await;
+            let (status, result) = match done {
+                Ok(r) => r,
+                Err(_) => continue,
+            };
+            let server = server.clone();
+            // The result waits for the client's request without holding up the next goal.
+            tokio::spawn(async move {
+                let _ = tokio::time::timeout(
+                    RESULT_WAIT,
+                    server.send_result_response(executing, status, result),
+                )
+                .await;
+            });
+        }
+    });
+}

@@ -1,0 +1,113 @@
+//! The simulated robot served as a ROS 2 robot (`skillhost sim ros2`): behind the
+//! standard interfaces a real robot offers, so that skillhost's ROS 2 backend — or any
+//! ROS 2 node — drives it over DDS only.
+//!
+//! | interface | type | what the simulator does |
+//! |---|---|---|
+//! | `/joint_states` | `sensor_msgs/msg/JointState` | the arm's joints, 50 Hz |
+//! | `/tf` | `tf2_msgs/msg/TFMessage` | `map → base_link` (where the robot believes it is) and `base_link → tool0`, 50 Hz |
+//! | `/odom` | `nav_msgs/msg/Odometry` | the base's believed pose in `map` and its velocity, 50 Hz |
+//! | `/arm_controller/follow_joint_trajectory` | `control_msgs/action/FollowJointTrajectory` | moves the arm through the waypoints in joint space, stopping at the first collision ([`SimRobot::follow_joint_trajectory`]) |
+//! | `/gripper_controller/gripper_cmd` | `control_msgs/action/GripperCommand` | opens to the position, or closes with the effort when the position is narrower than the fingers are |
+//! | `/navigate_to_pose` | `nav2_msgs/action/NavigateToPose` | plans and drives to the pose, as the simulator's base does |
+//! | `/cmd_vel` | `geometry_msgs/msg/Twist` | velocity control, held for 0.5 s after each command (a base controller's watchdog) |
+//!
+//! The names and frames are the [`Interfaces`] defaults, or a profile's `[ros2]` table.
+//! Actions are not cancellable (the simulator's motions are atomic): a cancel request
+//! is answered with no goal cancelling, and the goal ends as it would have.
+
+#![deny(missing_docs)]
+
+mod actions;
+mod arm;
+mod base;
+mod gripper;
+mod state;
+
+use parking_lot::Mutex;
+use skillhost_ros2::Interfaces;
+use skillhost_ros2::node::{self, NodeError};
+use skillhost_sim::SimRobot;
+use std::sync::Arc;
+
+/// The simulator served on ROS 2; stops when dropped.
+pub struct SimServer {
+    robot: Arc<Mutex<SimRobot>>,
+    runtime: Option<tokio::runtime::Runtime>,
+    interfaces: Interfaces,
+}
+
+/// Why the simulator could not be served.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ServeError {
+    /// A name in the interfaces, or the node.
+    #[error(transparent)]
+    Node(#[from] NodeError),
+    /// The interfaces do not check.
+    #[error(transparent)]
+    Interfaces(#[from] skillhost_ros2::InterfaceError),
+    /// The async runtime could not start.
+    #[error("starting the runtime: {0}")]
+    Runtime(#[from] std::io::Error),
+}
+
+impl SimServer {
+    /// Serves `robot` behind `interfaces` on a node named `skillhost_sim`.
+    pub fn start(robot: SimRobot, interfaces: Interfaces) -> Result<SimServer, ServeError> {
+        interfaces.check()?;
+        let robot = Arc::new(Mutex::new(robot));
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .thread_name("sim-ros2")
+            .enable_all()
+            .build()?;
+        let mut node = node::node(interfaces.domain_id, "skillhost_sim")?;
+        let _enter = runtime.enter();
+        state::start(&mut node, &robot, &interfaces)?;
+        arm::start(&mut node, &robot, &interfaces)?;
+        gripper::start(&mut node, &robot, &interfaces)?;
+        base::start(&mut node, &robot, &interfaces)?;
+        let spinner = node.spinner().map_err(|e| NodeError::Create {
+            what: "the node's spinner".into(),
+            reason: format!("{e:?}"),
+        })?;
+        runtime.spawn(async move {
+            // The node lives as long as its spinner: the runtime's drop ends both.
+            let _node = node;
+            let _ = spinner.spin().await;
+        });
+        drop(_enter);
+        Ok(SimServer {
+            robot,
+            runtime: Some(runtime),
+            interfaces,
+        })
+    }
+
+    /// The simulated robot (its truth, for tests and `GET /truth`).
+    pub fn robot(&self) -> Arc<Mutex<SimRobot>> {
+        self.robot.clone()
+    }
+
+    /// The interfaces served.
+    pub fn interfaces(&self) -> &Interfaces {
+        &self.interfaces
+    }
+}
+
+impl Drop for SimServer {
+    fn drop(&mut self) {
+        if let Some(rt) = self.runtime.take() {
+            rt.shutdown_timeout(std::time::Duration::from_secs(1));
+        }
+    }
+}
+
+/// A [`NodeError::Create`] for `what`.
+pub(crate) fn create_error(what: &str, e: impl std::fmt::Debug) -> NodeError {
+    NodeError::Create {
+        what: what.into(),
+        reason: format!("{e:?}"),
+    }
+}
