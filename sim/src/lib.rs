@@ -8,7 +8,8 @@
 //! - [`Scenario`]: a factory layout from a TOML file (shipped: `logistics`,
 //!   `rotor-caps`), giving the ground truth [`World`] and the robot's initial world model.
 //! - [`Profile`]: a robot profile from a TOML file plus a URDF for the arm.
-//! - [`kinematics::Chain`]: forward and inverse kinematics within joint limits.
+//! - [`kinematics::Chain`] (from `skillhost-kinematics`): forward and inverse kinematics
+//!   within joint limits.
 
 #![deny(missing_docs)]
 
@@ -18,9 +19,7 @@ mod error;
 pub mod events;
 pub mod faults;
 pub mod instructor;
-pub mod kinematics;
 pub mod navigation;
-pub mod planner;
 pub mod profile;
 pub mod render;
 pub mod rig;
@@ -34,4 +33,8 @@ pub use profile::Profile;
 pub use rig::SimRig;
 pub use robot::SimRobot;
 pub use scenario::Scenario;
+/// The arm's kinematics, shared with the backends for real robots.
+pub use skillhost_kinematics::chain as kinematics;
+/// Motion planning in joint space, shared likewise.
+pub use skillhost_kinematics::rrt as planner;
 pub use world::World;

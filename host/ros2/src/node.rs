@@ -71,7 +71,7 @@ pub fn node(domain_id: u16, base: &str) -> Result<Node, NodeError> {
 /// A reliable, volatile publisher keeping the last `depth` samples (rclcpp's default).
 pub fn reliable(depth: usize) -> QosProfile {
     QosProfile::publisher_default()
-        .reliability_reliable(WhenFull::Wait(std::time::Duration::from_millis(100).into()))
+        .reliability_reliable(WhenFull::Wait(std::time::Duration::from_millis(100)))
         .durability(Durability::Volatile)
         .history(History::KeepLast { depth })
 }

@@ -70,7 +70,7 @@ pub(crate) async fn correct_world(
         let mut world = h.ctx.world.write();
         let mut tx = ChangeSet::new();
         for (i, c) in changes.iter().enumerate() {
-            tx.record(&*world, c.clone())
+            tx.record(&world, c.clone())
                 .map_err(|e| refused(i, c, &e.to_string()))?;
         }
         let applied = world.commit(&tx).map_err(|e| {

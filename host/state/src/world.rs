@@ -28,7 +28,7 @@ impl Journal for WorldJournal {
         self.db
             .write_transaction(tx, extra.as_deref())
             .map_err(|e| e.to_string())?;
-        if tx.revision % JOURNAL_KEEP == 0 {
+        if tx.revision.is_multiple_of(JOURNAL_KEEP) {
             // The commit is durable whatever happens here: a log that cannot be
             // compacted (it does not replay) only stays long, and `state check` names
             // what is wrong with it.

@@ -220,7 +220,7 @@ fn flip(w: &mut WorldModel, i: u64) {
         vec![Change::SetAttribute {
             id: "BOX-1".into(),
             name: "full".into(),
-            value: (i % 2 == 0).into(),
+            value: i.is_multiple_of(2).into(),
         }],
     );
 }
@@ -239,7 +239,7 @@ fn the_change_log_is_compacted_as_the_host_commits_and_stays_checkable() {
     }
     let logged = db.logged_transactions().unwrap();
     assert!(
-        logged <= JOURNAL_MAX && logged >= JOURNAL_KEEP,
+        (JOURNAL_KEEP..=JOURNAL_MAX).contains(&logged),
         "{commits} commits left {logged} transactions in the log"
     );
     // The base replayed through what is left is still exactly the stored world.

@@ -3,8 +3,11 @@
 //! may keep to a pace), and answered with their result; cancel requests are answered
 //! with nothing cancelling, since a simulated motion is atomic.
 
-use ros2_client::Message;
+use crate::create_error;
 use ros2_client::action::{AsyncActionServer, GoalEndStatus};
+use ros2_client::{Message, Node};
+use skillhost_ros2::node::{NodeError, action_server_qos, topic_name};
+use skillhost_ros2::{Interfaces, RosAction};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -19,8 +22,35 @@ pub(crate) trait Handler<G, R>: Send + Sync + 'static {
     fn execute(&self, goal: G) -> (GoalEndStatus, R);
 }
 
+/// Serves action `A` on `node` under the absolute `name` with `handler`, until the
+/// runtime stops.
+pub(crate) fn serve<A, H>(
+    node: &mut Node,
+    name: &str,
+    interfaces: &Interfaces,
+    handler: H,
+) -> Result<(), NodeError>
+where
+    A: RosAction,
+    A::Goal: Send + Sync,
+    A::Result: Send + Sync,
+    A::Feedback: Send + Sync,
+    H: Handler<A::Goal, A::Result>,
+{
+    let server = node
+        .create_action_server::<A::Goal, A::Result, A::Feedback>(
+            interfaces.service_mapping.into(),
+            &topic_name(name)?,
+            &A::action_type_name(),
+            action_server_qos(),
+        )
+        .map_err(|e| create_error(&format!("action server {name}"), e))?;
+    spawn(AsyncActionServer::new(server), handler);
+    Ok(())
+}
+
 /// Serves `server` with `handler` until the runtime stops.
-pub(crate) fn spawn<G, R, F, H>(server: AsyncActionServer<G, R, F>, handler: H)
+fn spawn<G, R, F, H>(server: AsyncActionServer<G, R, F>, handler: H)
 where
     G: Message + Clone + Send + Sync + 'static,
     R: Message + Clone + Send + Sync + 'static,

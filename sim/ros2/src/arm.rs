@@ -4,17 +4,15 @@
 //! first collision (`PATH_TOLERANCE_VIOLATED`, "collision with ...").
 
 use crate::actions::{self, Handler};
-use crate::create_error;
 use parking_lot::Mutex;
 use ros2_client::Node;
 use ros2_client::action::GoalEndStatus;
 use skillhost_robot::PrimitiveError;
 use skillhost_ros2::Interfaces;
-use skillhost_ros2::msgs::RosAction;
 use skillhost_ros2::msgs::control_msgs::{
     FollowJointTrajectoryAction as Fjt, FollowJointTrajectoryGoal, FollowJointTrajectoryResult,
 };
-use skillhost_ros2::node::{NodeError, action_server_qos, topic_name};
+use skillhost_ros2::node::NodeError;
 use skillhost_sim::SimRobot;
 use std::sync::Arc;
 
@@ -115,25 +113,14 @@ pub(crate) fn start(
     interfaces: &Interfaces,
 ) -> Result<(), NodeError> {
     let name = &interfaces.follow_joint_trajectory;
-    let server = node
-        .create_action_server::<
-            <Fjt as RosAction>::Goal,
-            <Fjt as RosAction>::Result,
-            <Fjt as RosAction>::Feedback,
-        >(
-            interfaces.service_mapping.into(),
-            &topic_name(name)?,
-            &Fjt::action_type_name(),
-            action_server_qos(),
-        )
-        .map_err(|e| create_error(&format!("action server {name}"), e))?;
     let joints = robot.lock().joint_names();
-    actions::spawn(
-        ros2_client::action::AsyncActionServer::new(server),
+    actions::serve::<Fjt, _>(
+        node,
+        name,
+        interfaces,
         Arm {
             robot: robot.clone(),
             joints,
         },
-    );
-    Ok(())
+    )
 }

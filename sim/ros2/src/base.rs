@@ -10,12 +10,12 @@ use ros2_client::Node;
 use ros2_client::action::GoalEndStatus;
 use skillhost_robot::{Base as _, BaseVelocity, Isometry};
 use skillhost_ros2::Interfaces;
+use skillhost_ros2::msgs::RosType;
 use skillhost_ros2::msgs::geometry_msgs::Twist;
 use skillhost_ros2::msgs::nav2_msgs::{
     NavigateToPoseAction as Nav, NavigateToPoseGoal, NavigateToPoseResult,
 };
-use skillhost_ros2::msgs::{RosAction, RosType};
-use skillhost_ros2::node::{NodeError, action_server_qos, reliable, topic_name};
+use skillhost_ros2::node::{NodeError, reliable, topic_name};
 use skillhost_sim::SimRobot;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -84,25 +84,15 @@ pub(crate) fn start(
     interfaces: &Interfaces,
 ) -> Result<(), NodeError> {
     let name = &interfaces.navigate_to_pose;
-    let server = node
-        .create_action_server::<
-            <Nav as RosAction>::Goal,
-            <Nav as RosAction>::Result,
-            <Nav as RosAction>::Feedback,
-        >(
-            interfaces.service_mapping.into(),
-            &topic_name(name)?,
-            &Nav::action_type_name(),
-            action_server_qos(),
-        )
-        .map_err(|e| create_error(&format!("action server {name}"), e))?;
-    actions::spawn(
-        ros2_client::action::AsyncActionServer::new(server),
+    actions::serve::<Nav, _>(
+        node,
+        name,
+        interfaces,
         Navigator {
             robot: robot.clone(),
             map: interfaces.frames.map.clone(),
         },
-    );
+    )?;
     velocity_control(node, robot, &interfaces.cmd_vel)
 }
 

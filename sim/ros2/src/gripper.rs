@@ -3,17 +3,15 @@
 //! `stalled`); any other position opens them to it.
 
 use crate::actions::{self, Handler};
-use crate::create_error;
 use parking_lot::Mutex;
 use ros2_client::Node;
 use ros2_client::action::GoalEndStatus;
 use skillhost_robot::{GripState, Gripper as _};
 use skillhost_ros2::Interfaces;
-use skillhost_ros2::msgs::RosAction;
 use skillhost_ros2::msgs::control_msgs::{
     GripperCommandAction as Cmd, GripperCommandGoal, GripperCommandResult,
 };
-use skillhost_ros2::node::{NodeError, action_server_qos, topic_name};
+use skillhost_ros2::node::NodeError;
 use skillhost_sim::SimRobot;
 use std::sync::Arc;
 
@@ -76,23 +74,12 @@ pub(crate) fn start(
     interfaces: &Interfaces,
 ) -> Result<(), NodeError> {
     let name = &interfaces.gripper_command;
-    let server = node
-        .create_action_server::<
-            <Cmd as RosAction>::Goal,
-            <Cmd as RosAction>::Result,
-            <Cmd as RosAction>::Feedback,
-        >(
-            interfaces.service_mapping.into(),
-            &topic_name(name)?,
-            &Cmd::action_type_name(),
-            action_server_qos(),
-        )
-        .map_err(|e| create_error(&format!("action server {name}"), e))?;
-    actions::spawn(
-        ros2_client::action::AsyncActionServer::new(server),
+    actions::serve::<Cmd, _>(
+        node,
+        name,
+        interfaces,
         Gripper {
             robot: robot.clone(),
         },
-    );
-    Ok(())
+    )
 }
