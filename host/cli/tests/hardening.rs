@@ -1012,6 +1012,55 @@ fn an_operator_corrects_the_world_model_in_one_checked_durable_transaction() {
         "{r}"
     );
     assert_eq!(world(), before, "nothing changed");
+    // Not while a run is live: its skills decide with the model as it is.
+    let (status, r) = call(
+        agent()
+            .post(format!("{}/skills", s.url))
+            .header("authorization", bearer(OPERATOR))
+            .send(&std::fs::read(plugin("hostile_bounds")).unwrap()[..]),
+    );
+    assert_eq!(status, 201, "{r}");
+    let (status, run) = call(
+        agent()
+            .post(format!("{}/tasks", s.url))
+            .header("authorization", bearer(OPERATOR))
+            .send(
+                "name = \"sleep\"\n[[step]]\nskill = \"hostile-bounds\"\ntarget = \"BOX-1\"\nmode = 1\n"
+                    .as_bytes(),
+            ),
+    );
+    assert_eq!(status, 202, "{run}");
+    let id = run["id"].as_u64().unwrap();
+    let (status, r) = correct(OPERATOR, vanished.clone());
+    assert_eq!((status, code(&r)), (409, "run-live"), "{r}");
+    assert!(
+        r["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains(&format!("/runs/{id}/cancel")),
+        "{r}"
+    );
+    let (status, _) = call(
+        agent()
+            .post(format!("{}/runs/{id}/cancel", s.url))
+            .header("authorization", bearer(OPERATOR))
+            .send_empty(),
+    );
+    assert_eq!(status, 200);
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while call(
+        agent()
+            .get(format!("{}/runs/{id}", s.url))
+            .header("authorization", bearer(READ))
+            .call(),
+    )
+    .1["state"]
+        != "cancelled"
+    {
+        assert!(Instant::now() < deadline, "the run was not cancelled");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let before = world();
     // The correction itself: one new revision, an event, an audit record.
     let (status, r) = correct(OPERATOR, vanished);
     assert_eq!(status, 200, "{r}");
