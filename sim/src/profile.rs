@@ -160,6 +160,10 @@ struct ProfileFile {
     sensor: SensorSpec,
     #[serde(default)]
     rack: Option<RackSpec>,
+    /// The ROS 2 interfaces, read by the ROS 2 backend (skillhost-ros2), not by the
+    /// simulator.
+    #[serde(default)]
+    ros2: Option<toml::Table>,
 }
 
 /// A loaded robot profile.

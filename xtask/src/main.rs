@@ -87,6 +87,7 @@ fn main() -> Result<()> {
                 ("skillhost-cli", "fleet"),
                 ("skillhost-cli", "fleet_many"),
                 ("skillhost-cli", "console"),
+                ("skillhost-cli", "ros2"),
                 ("skillhost-planning", "pddl"),
                 ("skillhost-teach", "teaching"),
             ] {

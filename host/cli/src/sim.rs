@@ -63,15 +63,21 @@ fn serve_ros2(a: &Ros2Args) -> anyhow::Result<ExitCode> {
     let server = skillhost_sim_ros2::SimServer::start(robot, interfaces)
         .context("serving the simulator on ROS 2")?;
     let i = server.interfaces();
-    println!(
+    // A closed standard output (a caller that read only the first line) must not stop
+    // the robot: write errors are ignored.
+    use std::io::Write as _;
+    let mut out = std::io::stdout();
+    let _ = writeln!(
+        out,
         "serving the simulated {} in `{}` (seed {}) as a ROS 2 robot on DDS domain {}",
         profile.name, scenario.name, a.seed, i.domain_id
     );
     // No fixed frames are served yet.
     for (what, name) in i.names().into_iter().filter(|(w, _)| *w != "tf-static") {
-        println!("  {what}: {name}");
+        let _ = writeln!(out, "  {what}: {name}");
     }
-    println!("Ctrl-C stops it");
+    let _ = writeln!(out, "Ctrl-C stops it");
+    let _ = out.flush();
     tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()?

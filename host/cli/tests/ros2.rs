@@ -6,8 +6,11 @@
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 
-/// The simulator's process; killed when dropped.
-struct Sim(Child);
+/// The simulator's process (and its standard output, kept open); killed when dropped.
+struct Sim(
+    Child,
+    #[allow(dead_code, reason = "held open: the simulator writes to it")] std::process::ChildStdout,
+);
 
 impl Drop for Sim {
     fn drop(&mut self) {
@@ -53,7 +56,7 @@ fn sim(args: &[&str]) -> Sim {
     }
     let line = String::from_utf8_lossy(&line);
     assert!(line.contains("as a ROS 2 robot"), "{line}");
-    Sim(child)
+    Sim(child, out)
 }
 
 #[test]
@@ -104,4 +107,101 @@ fn a_cyclone_dds_peer_reads_the_state_drives_the_base_and_calls_the_trajectory_a
     assert!((after - target).abs() < 1e-9, "{after} vs {target}");
     // A goal for a joint the arm does not have is rejected.
     assert_eq!(seen["bad_accepted"], false, "{seen}");
+}
+
+/// The backend (skillhost_ros2::Ros2Robot) driving `skillhost sim ros2` over DDS only.
+#[test]
+fn the_ros2_backend_drives_the_simulated_robot_over_dds_and_a_vanished_robot_is_an_error() {
+    use skillhost_robot::{Arm as _, Base as _, BaseVelocity, Capability, GripState, Gripper as _};
+    use skillhost_robot::{Isometry, PrimitiveError, Robot as _};
+    // Another domain than the Cyclone test's (100 to 199): the two run at once.
+    let d = 10 + (std::process::id() % 90) as u16;
+    let mut sim = sim(&["--robot", "pr2", "--domain-id", &d.to_string()]);
+    // The shipped profile with a `[ros2]` table: the simulator and the backend both
+    // read the file; a name ROS 2 would not take is refused, naming the field.
+    let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../sim/profiles");
+    let dir = std::env::temp_dir().join(format!("skillhost-ros2-profile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(shipped.join("pr2.urdf"), dir.join("pr2.urdf")).unwrap();
+    let text = std::fs::read_to_string(shipped.join("pr2.toml")).unwrap();
+    let path = dir.join("pr2.toml");
+    std::fs::write(
+        &path,
+        format!("{text}\n[ros2]\ndomain-id = {d}\njoint-states = \"joint_states\"\n"),
+    )
+    .unwrap();
+    let e = skillhost_ros2::Ros2Profile::load(&path)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("joint-states") && e.contains("absolute"), "{e}");
+    std::fs::write(&path, format!("{text}\n[ros2]\ndomain-id = {d}\n")).unwrap();
+    skillhost_sim::Profile::load(&path).expect("the simulator reads a profile with a [ros2] table");
+    let profile = skillhost_ros2::Ros2Profile::load(&path).unwrap();
+    assert_eq!(profile.interfaces.domain_id, d);
+    let mut robot =
+        skillhost_ros2::Ros2Robot::connect(profile, skillhost_ros2::Timeouts::default()).unwrap();
+
+    // What is driven over ROS 2 is offered; what is not yet (planning, perception) is not.
+    let caps = robot.info().capabilities;
+    for c in [Capability::Arm, Capability::Gripper, Capability::MobileBase] {
+        assert!(caps.contains(&c), "{caps:?}");
+    }
+    for c in [Capability::PlannedMotion, Capability::ObjectDetection] {
+        assert!(!caps.contains(&c), "{caps:?}");
+    }
+
+    // The gripper closes on nothing, then opens to a width.
+    let closed = robot.close(40.0).unwrap();
+    assert_eq!(closed.state, GripState::NoPart, "{closed:?}");
+    let open = robot.open(0.08).unwrap();
+    assert_eq!(open.state, GripState::Open);
+    assert!((open.width - 0.08).abs() < 1e-6, "{open:?}");
+
+    // The arm: 5 cm up from where the tool is, solved here and sent as joints; the joint
+    // states that come back put the tool there.
+    let start = robot.tool_pose();
+    let target = Isometry::from_parts(
+        (start.translation.vector + skillhost_robot::Vector::new(0.0, 0.0, 0.05)).into(),
+        start.rotation,
+    );
+    robot.move_to(&target).unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    let reached = robot.tool_pose();
+    let off = (reached.translation.vector - target.translation.vector).norm();
+    assert!(off < 0.01, "the tool is {off} m from where it was sent");
+    // A pose out of reach is refused here, without a goal.
+    let far = Isometry::translation(start.translation.x + 3.0, start.translation.y, 1.0);
+    assert!(matches!(
+        robot.move_to(&far),
+        Err(PrimitiveError::Unreachable(_))
+    ));
+
+    // The base turns on cmd_vel, and Nav2's action turns it back.
+    let before = robot.base_pose();
+    for _ in 0..10 {
+        robot
+            .drive(
+                &BaseVelocity {
+                    forward: 0.0,
+                    lateral: 0.0,
+                    turn: 0.4,
+                },
+                0.1,
+            )
+            .unwrap();
+    }
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let turned = before.rotation.angle_to(&robot.base_pose().rotation);
+    assert!(turned > 0.2, "turned {turned} rad");
+    let report = robot.navigate_to(&before).unwrap();
+    let back = before.rotation.angle_to(&report.pose.rotation);
+    assert!(back < 0.1, "{back} rad from the goal's heading");
+
+    // The robot goes away: the next primitive is an error within the budget, not a hang.
+    let _ = sim.0.kill();
+    let _ = sim.0.wait();
+    let started = std::time::Instant::now();
+    let e = robot.close(40.0).unwrap_err();
+    assert!(e.to_string().contains("no answer to the goal"), "{e}");
+    assert!(started.elapsed() < std::time::Duration::from_secs(15));
 }

@@ -11,6 +11,8 @@
 //! - [`interfaces`]: which topic, action and frame each primitive uses (a robot
 //!   profile's `[ros2]` table);
 //! - [`node`]: nodes, names and ROS 2's default QoS profiles;
+//! - [`profile`]: a robot profile as the backend reads it (its `[ros2]` table);
+//! - [`robot`]: [`Ros2Robot`], skillhost's primitives over those interfaces;
 //! - [`convert`]: [`skillhost_robot::Isometry`] ↔ `Pose` / `Transform`, `Vector` ↔
 //!   `Vector3`, `Point` ↔ `Point`, time stamps ↔ seconds and ROS time.
 //!
@@ -30,8 +32,12 @@ pub mod convert;
 pub mod interfaces;
 pub mod msgs;
 pub mod node;
+pub mod profile;
+pub mod robot;
 
 pub use convert::ConvertError;
 pub use interfaces::{Frames, InterfaceError, Interfaces, ServiceMapping};
 pub use msgs::{RosAction, RosType};
 pub use node::NodeError;
+pub use profile::{ProfileError, Ros2Profile};
+pub use robot::{ConnectError, Ros2Robot, Timeouts};

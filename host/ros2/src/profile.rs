@@ -1,0 +1,119 @@
+//! A robot profile as the ROS 2 backend reads it: the same file as the simulator's
+//! profiles (sim/profiles/*.toml), of which it takes what a real robot's profile says —
+//! its name, capabilities, the arm's URDF chain, the gripper's stroke, whether it has a
+//! rack — and its `[ros2]` table ([`Interfaces`]). The simulator's own fields (noise,
+//! speeds, the sensor's model) are not read.
+
+use crate::Interfaces;
+use serde::Deserialize;
+use skillhost_kinematics::Chain;
+use skillhost_robot::Capability;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Why a profile could not be loaded.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ProfileError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not a profile.
+    #[error("{path}: {reason}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// What is wrong, with line and column where the TOML parser gives them.
+        reason: String,
+    },
+}
+
+#[derive(Deserialize)]
+struct GripperPart {
+    max_width: f64,
+}
+
+#[derive(Deserialize)]
+struct ArmPart {
+    #[serde(default)]
+    home: Vec<f64>,
+}
+
+/// The parts of a profile file the backend reads (others are the simulator's).
+#[derive(Deserialize)]
+struct ProfileFile {
+    name: String,
+    urdf: PathBuf,
+    base_link: String,
+    tool_link: String,
+    capabilities: Vec<Capability>,
+    #[serde(default)]
+    fixed_joints: BTreeMap<String, f64>,
+    gripper: GripperPart,
+    #[serde(default)]
+    arm: Option<ArmPart>,
+    #[serde(default)]
+    rack: Option<toml::Value>,
+    #[serde(default)]
+    ros2: Interfaces,
+}
+
+/// A robot as the ROS 2 backend drives it.
+#[derive(Debug, Clone)]
+pub struct Ros2Profile {
+    /// Profile name, e.g. `pr2`.
+    pub name: String,
+    /// What the profile says the robot can do.
+    pub capabilities: Vec<Capability>,
+    /// The arm's kinematic chain, base frame to tool frame, from the URDF.
+    pub chain: Chain,
+    /// The arm's joint names, in the chain's order.
+    pub joints: Vec<String>,
+    /// Widest gripper opening [m].
+    pub gripper_max_width: f64,
+    /// Whether the robot has a rack (the world model's `RACK`).
+    pub rack: bool,
+    /// The arm's rest configuration, if given.
+    pub home: Vec<f64>,
+    /// Which topics, actions and frames it uses.
+    pub interfaces: Interfaces,
+}
+
+impl Ros2Profile {
+    /// Loads a profile file; its `urdf` path is relative to the file.
+    pub fn load(path: &Path) -> Result<Ros2Profile, ProfileError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ProfileError::Io {
+            path: shown.clone(),
+            source,
+        })?;
+        let invalid = |reason: String| ProfileError::Invalid {
+            path: shown.clone(),
+            reason,
+        };
+        let file: ProfileFile = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
+        file.ros2.check().map_err(|e| invalid(e.to_string()))?;
+        let urdf_path = path.parent().unwrap_or(Path::new(".")).join(&file.urdf);
+        let urdf = urdf_rs::read_file(&urdf_path).map_err(|e| ProfileError::Invalid {
+            path: urdf_path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        let chain = Chain::from_urdf(&urdf, &file.base_link, &file.tool_link, &file.fixed_joints)
+            .map_err(|e| invalid(format!("the arm's chain: {e}")))?;
+        Ok(Ros2Profile {
+            name: file.name,
+            capabilities: file.capabilities,
+            joints: chain.joints().iter().map(|j| j.name.clone()).collect(),
+            chain,
+            gripper_max_width: file.gripper.max_width,
+            rack: file.rack.is_some(),
+            home: file.arm.map(|a| a.home).unwrap_or_default(),
+            interfaces: file.ros2,
+        })
+    }
+}

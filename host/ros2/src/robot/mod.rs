@@ -1,0 +1,201 @@
+//! [`Ros2Robot`]: skillhost's primitives over the standard ROS 2 interfaces of a real
+//! robot — the arm's trajectory controller, the gripper's controller, Nav2 and
+//! `cmd_vel`, joint states and odometry. Inverse kinematics stay in skillhost (the
+//! profile's URDF chain): the robot is sent joint trajectories. Every call waits for its
+//! answer within a budget and says what it waited for when the budget runs out.
+//!
+//! Offered now: arm (joint-interpolated motion to a pose: the blind strategy), gripper,
+//! mobile base (navigation and velocity control). Not yet over ROS 2 (so not offered,
+//! whatever the profile says): planned and guarded motion, perception.
+
+mod action;
+mod arm;
+mod base;
+mod gripper;
+mod state;
+
+use crate::node::{self, NodeError};
+use crate::profile::Ros2Profile;
+use skillhost_robot::{
+    Capability, GripState, GripperStatus, Perception, PrimitiveError, Real, Region, Robot,
+    RobotHooks, RobotInfo,
+};
+use std::time::Duration;
+
+pub use state::Latest;
+
+/// What the backend implements over ROS 2 today: a profile's other capabilities are not
+/// offered.
+pub const OFFERED: [Capability; 4] = [
+    Capability::Arm,
+    Capability::Gripper,
+    Capability::MobileBase,
+    Capability::HolonomicBase,
+];
+
+/// How long the robot has to answer, beyond what a motion itself takes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timeouts {
+    /// The first joint states and odometry after connecting.
+    pub connect: Duration,
+    /// A goal's acceptance, and its result beyond the motion's own duration.
+    pub answer: Duration,
+    /// A navigation, whole.
+    pub navigation: Duration,
+}
+
+impl Default for Timeouts {
+    fn default() -> Self {
+        Timeouts {
+            connect: Duration::from_secs(10),
+            answer: Duration::from_secs(5),
+            navigation: Duration::from_secs(120),
+        }
+    }
+}
+
+/// Why the backend could not connect.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConnectError {
+    /// The node or one of its clients.
+    #[error(transparent)]
+    Node(#[from] NodeError),
+    /// The async runtime.
+    #[error("starting the runtime: {0}")]
+    Runtime(#[from] std::io::Error),
+    /// The robot did not answer.
+    #[error("no {what} from the robot within {waited:?} (is it running, on DDS domain {domain}?)")]
+    Silent {
+        /// What did not arrive, e.g. `/joint_states`.
+        what: String,
+        /// How long we waited.
+        waited: Duration,
+        /// The domain we listened on.
+        domain: u16,
+    },
+    /// The robot's joint states do not name the profile's arm joints.
+    #[error("/joint_states names no joint `{0}` of the profile's arm")]
+    Joints(String),
+}
+
+/// A robot driven over ROS 2.
+pub struct Ros2Robot {
+    profile: Ros2Profile,
+    runtime: tokio::runtime::Runtime,
+    latest: Latest,
+    clients: action::Clients,
+    cmd_vel: ros2_client::Publisher<crate::msgs::geometry_msgs::Twist>,
+    gripper: GripperStatus,
+    timeouts: Timeouts,
+    /// Time spent in primitives [s].
+    clock: Real,
+    /// The node; dropped last.
+    _node: ros2_client::Node,
+}
+
+impl Ros2Robot {
+    /// Connects to the robot `profile` describes, on its interfaces; returns once its
+    /// joint states and odometry arrive.
+    pub fn connect(profile: Ros2Profile, timeouts: Timeouts) -> Result<Ros2Robot, ConnectError> {
+        let i = profile.interfaces.clone();
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(1)
+            .thread_name("ros2-robot")
+            .enable_all()
+            .build()?;
+        let _enter = runtime.enter();
+        let mut node = node::node(i.domain_id, "skillhost_host")?;
+        let latest = state::subscribe(&mut node, &i)?;
+        let clients = action::Clients::new(&mut node, &i)?;
+        let cmd_vel = state::publisher(&mut node, &i.cmd_vel)?;
+        drop(_enter);
+        let wait = |what: &str, ready: &dyn Fn() -> bool| -> Result<(), ConnectError> {
+            let start = std::time::Instant::now();
+            while !ready() {
+                if start.elapsed() > timeouts.connect {
+                    return Err(ConnectError::Silent {
+                        what: what.into(),
+                        waited: timeouts.connect,
+                        domain: i.domain_id,
+                    });
+                }
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            Ok(())
+        };
+        wait(&i.joint_states, &|| latest.joints().is_some())?;
+        wait(&i.odometry, &|| latest.base().is_some())?;
+        let names = latest.joint_names();
+        if let Some(j) = profile.joints.iter().find(|j| !names.contains(j)) {
+            return Err(ConnectError::Joints(j.clone()));
+        }
+        Ok(Ros2Robot {
+            gripper: GripperStatus {
+                width: profile.gripper_max_width,
+                state: GripState::Open,
+            },
+            profile,
+            runtime,
+            latest,
+            clients,
+            cmd_vel,
+            timeouts,
+            clock: 0.0,
+            _node: node,
+        })
+    }
+
+    /// The arm's joints now, in the chain's order.
+    fn joints(&self) -> Result<Vec<Real>, PrimitiveError> {
+        self.latest
+            .joints_in(&self.profile.joints)
+            .ok_or_else(|| PrimitiveError::Failed("no joint states from the robot".into()))
+    }
+}
+
+impl Perception for Ros2Robot {
+    fn observe(
+        &mut self,
+        _region: Option<&Region>,
+        _probes: &[skillhost_robot::Point],
+    ) -> skillhost_robot::Result<skillhost_robot::Observation> {
+        Err(PrimitiveError::Unsupported(
+            "object-detection: perception is not yet driven over ROS 2".into(),
+        ))
+    }
+
+    fn detect(
+        &mut self,
+        _region: Option<&Region>,
+    ) -> skillhost_robot::Result<Vec<skillhost_robot::Detection>> {
+        Err(PrimitiveError::Unsupported(
+            "object-detection: perception is not yet driven over ROS 2".into(),
+        ))
+    }
+}
+
+impl RobotHooks for Ros2Robot {}
+
+impl Robot for Ros2Robot {
+    fn info(&self) -> RobotInfo {
+        RobotInfo {
+            profile: self.profile.name.clone(),
+            id: "robot".into(),
+            capabilities: self
+                .profile
+                .capabilities
+                .iter()
+                .copied()
+                .filter(|c| OFFERED.contains(c))
+                .collect(),
+            gripper_max_width: self.profile.gripper_max_width,
+            rack: self.profile.rack.then(|| "RACK".into()),
+            reach: None,
+        }
+    }
+
+    fn clock(&self) -> Real {
+        self.clock
+    }
+}
