@@ -61,7 +61,7 @@ pub(crate) async fn correct_world(
             format!(
                 "run {} is {}: cancel it (POST /runs/{}/cancel) before correcting the world model",
                 live.id,
-                serde_json::to_value(live.state).map_or_else(|_| "live".into(), |v| v.to_string()),
+                <&str>::from(live.state),
                 live.id
             ),
         ));
