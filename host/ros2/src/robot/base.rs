@@ -1,5 +1,6 @@
 //! The base: Nav2's `NavigateToPose` to a pose in the map frame, odometry for where it
-//! is, and `cmd_vel` for velocity control (each command held for one cycle).
+//! is, and `cmd_vel` for velocity control (one command per cycle; the robot's controller
+//! holds each until its watchdog runs out, so a caller ends with a zero velocity).
 
 use super::Ros2Robot;
 use super::action::{Ended, call};
