@@ -947,6 +947,16 @@ fn a_client_whose_uploads_sleep_in_describe_holds_one_load_slot_and_another_clie
     });
 }
 
+/// (status, JSON) of `GET path` on `s` with `token`.
+fn get(s: &Server, token: &str, path: &str) -> (u16, serde_json::Value) {
+    call(
+        agent()
+            .get(format!("{}{path}", s.url))
+            .header("authorization", bearer(token))
+            .call(),
+    )
+}
+
 #[test]
 fn an_operator_corrects_the_world_model_in_one_checked_durable_transaction() {
     let dir = temp_dir("corrections");
@@ -955,12 +965,7 @@ fn an_operator_corrects_the_world_model_in_one_checked_durable_transaction() {
     let state = state.to_str().unwrap();
     let s = serve(&["--token-file", &tokens, "--state", state]);
     let world = || {
-        let (status, w) = call(
-            agent()
-                .get(format!("{}/world", s.url))
-                .header("authorization", bearer(READ))
-                .call(),
-        );
+        let (status, w) = get(&s, READ, "/world");
         assert_eq!(status, 200);
         w
     };
@@ -1048,15 +1053,7 @@ fn an_operator_corrects_the_world_model_in_one_checked_durable_transaction() {
     );
     assert_eq!(status, 200);
     let deadline = Instant::now() + Duration::from_secs(30);
-    while call(
-        agent()
-            .get(format!("{}/runs/{id}", s.url))
-            .header("authorization", bearer(READ))
-            .call(),
-    )
-    .1["state"]
-        != "cancelled"
-    {
+    while get(&s, READ, &format!("/runs/{id}")).1["state"] != "cancelled" {
         assert!(Instant::now() < deadline, "the run was not cancelled");
         std::thread::sleep(Duration::from_millis(50));
     }
@@ -1076,22 +1073,12 @@ fn an_operator_corrects_the_world_model_in_one_checked_durable_transaction() {
         "its relations went with it: {}",
         after["relations"]
     );
-    let (_, log) = call(
-        agent()
-            .get(format!("{}/events/log", s.url))
-            .header("authorization", bearer(READ))
-            .call(),
-    );
+    let (_, log) = get(&s, READ, "/events/log");
     assert!(
         log.to_string().contains("BOX-1 fell off the rack"),
         "the event log has the correction: {log}"
     );
-    let (_, audit) = call(
-        agent()
-            .get(format!("{}/audit", s.url))
-            .header("authorization", bearer(ADMIN))
-            .call(),
-    );
+    let (_, audit) = get(&s, ADMIN, "/audit");
     assert!(
         audit.to_string().contains("world revision") && audit.to_string().contains("ci-deploy"),
         "{audit}"
@@ -1099,12 +1086,7 @@ fn an_operator_corrects_the_world_model_in_one_checked_durable_transaction() {
     // Durable: a restarted host has it, and the state directory is consistent.
     drop(s);
     let s = serve(&["--token-file", &tokens, "--state", state]);
-    let (_, w) = call(
-        agent()
-            .get(format!("{}/world", s.url))
-            .header("authorization", bearer(READ))
-            .call(),
-    );
+    let (_, w) = get(&s, READ, "/world");
     assert_eq!(w["entities"], after["entities"]);
     drop(s);
     let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))

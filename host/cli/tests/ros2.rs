@@ -19,10 +19,10 @@ impl Drop for Sim {
     }
 }
 
-/// A DDS domain of this test's own (tests run in parallel, and other machines' peers
-/// may share the network): 100 to 199 by process id.
-fn domain() -> u16 {
-    100 + (std::process::id() % 100) as u16
+/// A DDS domain of one test's own, `first` to `first + span - 1` by process id: the
+/// tests run in parallel, and other machines' peers may share the network.
+fn domain(first: u16, span: u32) -> u16 {
+    first + (std::process::id() % span) as u16
 }
 
 /// The virtual environment's Python with Cyclone DDS, or a panic that says how to get it.
@@ -61,7 +61,7 @@ fn sim(args: &[&str]) -> Sim {
 
 #[test]
 fn a_cyclone_dds_peer_reads_the_state_drives_the_base_and_calls_the_trajectory_action() {
-    let d = domain().to_string();
+    let d = domain(100, 100).to_string();
     let _sim = sim(&[
         "--robot",
         "pr2",
@@ -115,7 +115,7 @@ fn the_ros2_backend_drives_the_simulated_robot_over_dds_and_a_vanished_robot_is_
     use skillhost_robot::{Arm as _, Base as _, BaseVelocity, Capability, GripState, Gripper as _};
     use skillhost_robot::{Isometry, PrimitiveError, Robot as _};
     // Another domain than the Cyclone test's (100 to 199): the two run at once.
-    let d = 10 + (std::process::id() % 90) as u16;
+    let d = domain(10, 90);
     let mut sim = sim(&["--robot", "pr2", "--domain-id", &d.to_string()]);
     // The shipped profile with a `[ros2]` table: the simulator and the backend both
     // read the file; a name ROS 2 would not take is refused, naming the field.

@@ -1,8 +1,8 @@
-//! The foundation of skillhost's ROS 2 backend: the standard ROS 2 (Jazzy) message and
-//! action types as plain serde structs, ready to publish, subscribe, serve and call
+//! skillhost on ROS 2 robots: the standard ROS 2 (Jazzy) message and action types as
+//! plain serde structs, ready to publish, subscribe, serve and call
 //! through [`ros2_client`] (a pure-Rust ROS 2 client on RustDDS; nothing here needs a
 //! ROS installation), and the conversions between their geometry and the host's
-//! [`skillhost_robot::math`] types.
+//! [`skillhost_robot::math`] types, and the backend that drives a robot over them.
 //!
 //! - [`msgs`]: one module per ROS package (`std_msgs`, `geometry_msgs`, `sensor_msgs`,
 //!   `tf2_msgs`, `nav_msgs`, `trajectory_msgs`, `control_msgs`, `nav2_msgs`,

@@ -13,21 +13,24 @@ use ros2_client::action_msgs::GoalStatusEnum;
 use skillhost_robot::PrimitiveError;
 use std::time::Duration;
 
-type Client<A> =
-    ActionClient<<A as RosAction>::Goal, <A as RosAction>::Result, <A as RosAction>::Feedback>;
+/// An action's name and its client.
+pub(crate) type Client<A> = (
+    String,
+    ActionClient<<A as RosAction>::Goal, <A as RosAction>::Result, <A as RosAction>::Feedback>,
+);
 
 /// One client per action the backend calls.
 pub(crate) struct Clients {
-    pub(crate) arm: (String, Client<FollowJointTrajectoryAction>),
-    pub(crate) gripper: (String, Client<GripperCommandAction>),
-    pub(crate) navigation: (String, Client<NavigateToPoseAction>),
+    pub(crate) arm: Client<FollowJointTrajectoryAction>,
+    pub(crate) gripper: Client<GripperCommandAction>,
+    pub(crate) navigation: Client<NavigateToPoseAction>,
 }
 
 fn client<A: RosAction>(
     node: &mut Node,
     name: &str,
     interfaces: &Interfaces,
-) -> Result<(String, Client<A>), NodeError> {
+) -> Result<Client<A>, NodeError> {
     let c = node
         .create_action_client::<A::Goal, A::Result, A::Feedback>(
             interfaces.service_mapping.into(),
@@ -60,7 +63,7 @@ pub(crate) enum Ended<R> {
 /// Sends `goal` to `client` (named `name`): accepted within `accept`, its result within
 /// `finish`. A refusal or a silence is a [`PrimitiveError`] naming the action.
 pub(crate) async fn call<A: RosAction>(
-    (name, client): &(String, Client<A>),
+    (name, client): &Client<A>,
     goal: A::Goal,
     accept: Duration,
     finish: Duration,

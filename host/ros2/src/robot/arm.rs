@@ -4,7 +4,7 @@
 //! collision as a path tolerance violation.
 
 use super::Ros2Robot;
-use super::action::{Ended, call};
+use super::action::Ended;
 use crate::msgs::builtin::Duration as RosDuration;
 use crate::msgs::control_msgs::{
     FollowJointTrajectoryAction, FollowJointTrajectoryGoal, FollowJointTrajectoryResult,
@@ -74,15 +74,8 @@ impl Arm for Ros2Robot {
             self.timeouts.answer,
             self.timeouts.answer + std::time::Duration::from_secs_f64(duration),
         );
-        let started = std::time::Instant::now();
-        let ended = self.runtime.block_on(call::<FollowJointTrajectoryAction>(
-            &self.clients.arm,
-            trajectory,
-            accept,
-            finish,
-        ))?;
-        let took = started.elapsed().as_secs_f64();
-        self.clock += took;
+        let (ended, took) =
+            self.timed_call::<FollowJointTrajectoryAction>(|c| &c.arm, trajectory, accept, finish)?;
         match ended {
             Ended::Succeeded(_) => Ok(MotionReport {
                 strategy: MotionStrategy::Blind,

@@ -3,7 +3,7 @@
 //! holds each until its watchdog runs out, so a caller ends with a zero velocity).
 
 use super::Ros2Robot;
-use super::action::{Ended, call};
+use super::action::Ended;
 use super::state::twist;
 use crate::msgs::builtin::Time;
 use crate::msgs::geometry_msgs::PoseStamped;
@@ -27,15 +27,8 @@ impl Base for Ros2Robot {
             behavior_tree: String::new(),
         };
         let (accept, finish) = (self.timeouts.answer, self.timeouts.navigation);
-        let started = std::time::Instant::now();
-        let ended = self.runtime.block_on(call::<NavigateToPoseAction>(
-            &self.clients.navigation,
-            request,
-            accept,
-            finish,
-        ))?;
-        let took = started.elapsed().as_secs_f64();
-        self.clock += took;
+        let (ended, took) =
+            self.timed_call::<NavigateToPoseAction>(|c| &c.navigation, request, accept, finish)?;
         match ended {
             Ended::Succeeded(_) => {
                 // Odometry catches up with the arrival within a cycle or two.

@@ -2,7 +2,7 @@
 //! (close); a gripper that stalls on the way closed is holding something.
 
 use super::Ros2Robot;
-use super::action::{Ended, call};
+use super::action::Ended;
 use crate::msgs::control_msgs::{GripperCommand, GripperCommandAction, GripperCommandGoal};
 use skillhost_robot::{GripState, Gripper, GripperStatus, PrimitiveError, Real, Result};
 
@@ -20,14 +20,7 @@ impl Ros2Robot {
             },
         };
         let t = self.timeouts.answer;
-        let started = std::time::Instant::now();
-        let ended = self.runtime.block_on(call::<GripperCommandAction>(
-            &self.clients.gripper,
-            goal,
-            t,
-            t + t,
-        ))?;
-        self.clock += started.elapsed().as_secs_f64();
+        let (ended, _) = self.timed_call::<GripperCommandAction>(|c| &c.gripper, goal, t, t + t)?;
         let r = match ended {
             Ended::Succeeded(r) => r,
             Ended::Failed(status, _) => {

@@ -146,6 +146,25 @@ impl Ros2Robot {
         })
     }
 
+    /// Calls action `A` through the client `pick` chooses, on the backend's runtime,
+    /// within the budgets `accept` and `finish` ([`action::call`]), and charges the
+    /// robot's clock with the time it took. Returns how the goal ended and that time [s].
+    fn timed_call<A: crate::RosAction>(
+        &mut self,
+        pick: impl Fn(&action::Clients) -> &action::Client<A>,
+        goal: A::Goal,
+        accept: Duration,
+        finish: Duration,
+    ) -> Result<(action::Ended<A::Result>, Real), PrimitiveError> {
+        let started = std::time::Instant::now();
+        let ended =
+            self.runtime
+                .block_on(action::call::<A>(pick(&self.clients), goal, accept, finish));
+        let took = started.elapsed().as_secs_f64();
+        self.clock += took;
+        Ok((ended?, took))
+    }
+
     /// The arm's joints now, in the chain's order.
     fn joints(&self) -> Result<Vec<Real>, PrimitiveError> {
         self.latest
