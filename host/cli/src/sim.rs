@@ -72,8 +72,7 @@ fn serve_ros2(a: &Ros2Args) -> anyhow::Result<ExitCode> {
         "serving the simulated {} in `{}` (seed {}) as a ROS 2 robot on DDS domain {}",
         profile.name, scenario.name, a.seed, i.domain_id
     );
-    // No fixed frames are served yet.
-    for (what, name) in i.names().into_iter().filter(|(w, _)| *w != "tf-static") {
+    for (what, name) in i.names() {
         let _ = writeln!(out, "  {what}: {name}");
     }
     let _ = writeln!(out, "Ctrl-C stops it");

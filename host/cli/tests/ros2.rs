@@ -110,6 +110,97 @@ fn a_cyclone_dds_peer_reads_the_state_drives_the_base_and_calls_the_trajectory_a
 }
 
 /// The backend (skillhost_ros2::Ros2Robot) driving `skillhost sim ros2` over DDS only.
+/// The same looks over ROS 2 (`ros`) and in process (`sim`, the same start): the
+/// same detections at the same places, the same view, and nearly the same visibility
+/// of a grid of probes (the depth image is pixels, the simulator's rays are exact) —
+/// with some probes hidden behind fixtures, so that occlusion is really tested.
+fn looks_agree(ros: &mut skillhost_ros2::Ros2Robot, sim: &mut skillhost_sim::SimRobot) {
+    use skillhost_robot::{Base as _, Perception as _, Point, Region, Vector, Visibility};
+    let base = sim.base_pose();
+    let mut probes = Vec::new();
+    for i in 0..6 {
+        for j in -3..=3 {
+            for k in 0..6 {
+                let (x, y, z) = (0.4 + i as f64 * 0.3, j as f64 * 0.3, 0.2 + k as f64 * 0.3);
+                probes.push(base * Point::new(x, y, z));
+            }
+        }
+    }
+    let a = ros.observe(None, &probes).expect("a look over ROS 2");
+    let b = sim.observe(None, &probes).unwrap();
+    let off = (a.view.pose.translation.vector - b.view.pose.translation.vector).norm();
+    assert!(
+        off < 1e-3,
+        "the camera is {off} m from where it is in process"
+    );
+    assert!(a.view.pose.rotation.angle_to(&b.view.pose.rotation) < 1e-3);
+    assert!((a.view.horizontal_fov - b.view.horizontal_fov).abs() < 1e-9);
+    assert!((a.view.max_range - b.view.max_range).abs() < 1e-9);
+    // Nearly equidistant things may come in either order: compared as sets.
+    let labels = |o: &skillhost_robot::Observation| -> Vec<_> {
+        let mut l: Vec<_> = o
+            .detections
+            .iter()
+            .map(|d| (d.kind.clone(), d.label.clone()))
+            .collect();
+        l.sort();
+        l
+    };
+    assert!(!b.detections.is_empty());
+    assert_eq!(labels(&a), labels(&b));
+    for x in &a.detections {
+        let d = b
+            .detections
+            .iter()
+            .filter(|y| y.label == x.label && y.size == x.size)
+            .map(|y| (x.pose.translation.vector - y.pose.translation.vector).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            d < 0.05,
+            "{} is {d} m from where it is seen in process",
+            x.kind
+        );
+    }
+    let count = |o: &skillhost_robot::Observation, v| o.probes.iter().filter(|p| **p == v).count();
+    assert!(count(&b, Visibility::Occluded) >= 10 && count(&b, Visibility::Visible) >= 10);
+    let agree = a
+        .probes
+        .iter()
+        .zip(&b.probes)
+        .filter(|(x, y)| x == y)
+        .count();
+    eprintln!("{agree} of {} probes' visibility agree", probes.len());
+    assert!(
+        agree * 100 >= probes.len() * 95,
+        "{agree} of {} probes agree: over ROS 2 {} visible, {} occluded; in process {} visible, {} occluded",
+        probes.len(),
+        count(&a, Visibility::Visible),
+        count(&a, Visibility::Occluded),
+        count(&b, Visibility::Visible),
+        count(&b, Visibility::Occluded),
+    );
+    // A region's coverage, and its detections only.
+    let first = b.detections[0].pose;
+    let region = Region {
+        center: first,
+        size: Vector::new(0.4, 0.4, 0.4),
+    };
+    let a = ros.observe(Some(&region), &[]).unwrap();
+    let b = sim.observe(Some(&region), &[]).unwrap();
+    assert!(
+        (a.coverage - b.coverage).abs() <= 0.08,
+        "coverage {} vs {}",
+        a.coverage,
+        b.coverage
+    );
+    assert_eq!(labels(&a), labels(&b));
+    assert!(
+        a.detections.len() < 2,
+        "a 0.4 m region holds one box: {:?}",
+        labels(&a)
+    );
+}
+
 #[test]
 fn the_ros2_backend_drives_the_simulated_robot_over_dds_and_a_vanished_robot_is_an_error() {
     use skillhost_robot::{Arm as _, Base as _, BaseVelocity, Capability, GripState, Gripper as _};
@@ -141,14 +232,25 @@ fn the_ros2_backend_drives_the_simulated_robot_over_dds_and_a_vanished_robot_is_
     let mut robot =
         skillhost_ros2::Ros2Robot::connect(profile, skillhost_ros2::Timeouts::default()).unwrap();
 
-    // What is driven over ROS 2 is offered; what is not yet (planning, perception) is not.
+    // What is driven over ROS 2 is offered; what is not yet (planned, guarded motion) is not.
     let caps = robot.info().capabilities;
-    for c in [Capability::Arm, Capability::Gripper, Capability::MobileBase] {
+    for c in [
+        Capability::Arm,
+        Capability::Gripper,
+        Capability::MobileBase,
+        Capability::ObjectDetection,
+    ] {
         assert!(caps.contains(&c), "{caps:?}");
     }
-    for c in [Capability::PlannedMotion, Capability::ObjectDetection] {
+    for c in [Capability::PlannedMotion, Capability::GuardedMotion] {
         assert!(!caps.contains(&c), "{caps:?}");
     }
+
+    // Perception over ROS 2 sees what the simulator sees in process from the same start.
+    let same = skillhost_sim::Profile::load(&path).unwrap();
+    let scenario = skillhost_sim::Scenario::shipped("logistics").unwrap();
+    let mut in_process = skillhost_sim::SimRobot::new(std::sync::Arc::new(same), &scenario, 1);
+    looks_agree(&mut robot, &mut in_process);
 
     // The gripper closes on nothing, then opens to a width.
     let closed = robot.close(40.0).unwrap();

@@ -335,6 +335,20 @@ pub struct Observation {
     pub probes: Vec<Visibility>,
 }
 
+/// A probe counts as visible only when everything this close to it is in view [m]: the
+/// place a robot asks about is where it believes something is, off by its localisation
+/// error, and an item at the edge of the view may be just outside it. Every
+/// [`Perception`] implementation applies it, so that robots agree on what "visible" means.
+pub const PROBE_MARGIN: Real = 0.1;
+
+/// A solid this close in front of a point seen does not hide it: the surface an item
+/// stands on, the panel a marker is printed on [m].
+pub const OCCLUSION_MARGIN: Real = 0.03;
+
+/// Where a camera looks when no region is given: the work surface in front of the
+/// robot, in the base frame [m].
+pub const DEFAULT_LOOK_AT: [Real; 3] = [0.9, 0.0, 0.85];
+
 /// Most probe points one observation answers for (bounded work per call).
 pub const MAX_PROBES: usize = 256;
 

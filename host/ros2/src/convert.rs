@@ -189,6 +189,16 @@ impl From<std::time::Duration> for Duration {
     }
 }
 
+/// The pose of a camera's optical frame (z forward, x right, y down) in its body frame
+/// (x forward, y left, z up), as REP 103 relates them: `T_body_optical`.
+pub fn optical_in_body() -> Isometry {
+    let m = nalgebra::Matrix3::new(0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0);
+    Isometry::from_parts(
+        nalgebra::Translation3::identity(),
+        Rotation::from_matrix(&m),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -248,5 +258,16 @@ mod tests {
                 nanosec: 250_000_000
             }
         );
+    }
+
+    #[test]
+    fn optical_axes_follow_rep_103() {
+        let t = super::optical_in_body();
+        let z = t * Vector::z();
+        let x = t * Vector::x();
+        let y = t * Vector::y();
+        assert!((z - Vector::x()).norm() < 1e-12, "optical z is forward");
+        assert!((x + Vector::y()).norm() < 1e-12, "optical x is right");
+        assert!((y + Vector::z()).norm() < 1e-12, "optical y is down");
     }
 }

@@ -37,8 +37,17 @@ pub struct Frames {
     pub base: String,
     /// The tool (the gripper's centre point).
     pub tool: String,
-    /// The camera's optical frame's parent, looking along +x.
+    /// The camera, looking along +x (its optical frame, z forward, is the depth image's
+    /// `frame_id`).
     pub camera: String,
+}
+
+impl Frames {
+    /// The camera's optical frame (z forward, x right, y down; REP 103): the camera's
+    /// name with `_optical`.
+    pub fn camera_optical(&self) -> String {
+        format!("{}_optical", self.camera)
+    }
 }
 
 impl Default for Frames {
@@ -76,6 +85,17 @@ pub struct Interfaces {
     pub odometry: String,
     /// `geometry_msgs/msg/Twist`: velocity commands for the base (follow-me).
     pub cmd_vel: String,
+    /// `control_msgs/action/PointHead`: turns the camera towards what is to be seen.
+    pub point_head: String,
+    /// `vision_msgs/msg/Detection3DArray`: the detector's output (class id = the kind,
+    /// detection id = the label: a code's payload or a model's name).
+    pub detections: String,
+    /// `sensor_msgs/msg/CameraInfo`: the depth camera's image geometry (the field of
+    /// view).
+    pub camera_info: String,
+    /// `sensor_msgs/msg/Image`, encoding `32FC1`: the depth camera's image, which says
+    /// what a look could not see (occlusion).
+    pub depth_image: String,
     /// The frames.
     pub frames: Frames,
 }
@@ -93,6 +113,10 @@ impl Default for Interfaces {
             navigate_to_pose: "/navigate_to_pose".into(),
             odometry: "/odom".into(),
             cmd_vel: "/cmd_vel".into(),
+            point_head: "/head_controller/point_head".into(),
+            detections: "/detections".into(),
+            camera_info: "/camera/depth/camera_info".into(),
+            depth_image: "/camera/depth/image_raw".into(),
             frames: Frames::default(),
         }
     }
@@ -112,7 +136,7 @@ pub struct InterfaceError {
 
 impl Interfaces {
     /// Every topic and action name with its field, for checks and messages.
-    pub fn names(&self) -> [(&'static str, &str); 8] {
+    pub fn names(&self) -> [(&'static str, &str); 12] {
         [
             ("joint-states", &self.joint_states),
             ("tf", &self.tf),
@@ -122,6 +146,10 @@ impl Interfaces {
             ("navigate-to-pose", &self.navigate_to_pose),
             ("odometry", &self.odometry),
             ("cmd-vel", &self.cmd_vel),
+            ("point-head", &self.point_head),
+            ("detections", &self.detections),
+            ("camera-info", &self.camera_info),
+            ("depth-image", &self.depth_image),
         ]
     }
 

@@ -1,8 +1,8 @@
 //! A robot profile as the ROS 2 backend reads it: the same file as the simulator's
 //! profiles (sim/profiles/*.toml), of which it takes what a real robot's profile says —
 //! its name, capabilities, the arm's URDF chain, the gripper's stroke, whether it has a
-//! rack — and its `[ros2]` table ([`Interfaces`]). The simulator's own fields (noise,
-//! speeds, the sensor's model) are not read.
+//! rack, the range its detector works in — and its `[ros2]` table ([`Interfaces`]). The
+//! simulator's own fields (noise, speeds, the sensor's model) are not read.
 
 use crate::Interfaces;
 use serde::Deserialize;
@@ -39,6 +39,12 @@ struct GripperPart {
 }
 
 #[derive(Deserialize)]
+struct SensorPart {
+    min_range: f64,
+    max_range: f64,
+}
+
+#[derive(Deserialize)]
 struct ArmPart {
     #[serde(default)]
     home: Vec<f64>,
@@ -60,6 +66,8 @@ struct ProfileFile {
     #[serde(default)]
     rack: Option<toml::Value>,
     #[serde(default)]
+    sensor: Option<SensorPart>,
+    #[serde(default)]
     ros2: Interfaces,
 }
 
@@ -80,6 +88,9 @@ pub struct Ros2Profile {
     pub rack: bool,
     /// The arm's rest configuration, if given.
     pub home: Vec<f64>,
+    /// The distances the detector works within [m], nearest and farthest (`[sensor]`
+    /// `min_range`, `max_range`): what a camera's calibration does not say.
+    pub sensor_range: Option<(f64, f64)>,
     /// Which topics, actions and frames it uses.
     pub interfaces: Interfaces,
 }
@@ -103,6 +114,31 @@ impl Ros2Profile {
             path: urdf_path.display().to_string(),
             reason: e.to_string(),
         })?;
+        let sensor_range = match file.sensor {
+            Some(SensorPart {
+                min_range,
+                max_range,
+            }) if min_range.is_finite() && min_range >= 0.0 && max_range > min_range => {
+                Some((min_range, max_range))
+            }
+            Some(s) => {
+                return Err(invalid(format!(
+                    "[sensor] min_range {} and max_range {}: need 0 <= min_range < max_range",
+                    s.min_range, s.max_range
+                )));
+            }
+            None => None,
+        };
+        let detects = file
+            .capabilities
+            .iter()
+            .any(|c| matches!(c, Capability::ObjectDetection | Capability::CodeDetection));
+        if detects && sensor_range.is_none() {
+            return Err(invalid(
+                "a robot that detects needs its detector's range: [sensor] min_range, max_range"
+                    .into(),
+            ));
+        }
         let chain = Chain::from_urdf(&urdf, &file.base_link, &file.tool_link, &file.fixed_joints)
             .map_err(|e| invalid(format!("the arm's chain: {e}")))?;
         Ok(Ros2Profile {
@@ -113,6 +149,7 @@ impl Ros2Profile {
             gripper_max_width: file.gripper.max_width,
             rack: file.rack.is_some(),
             home: file.arm.map(|a| a.home).unwrap_or_default(),
+            sensor_range,
             interfaces: file.ros2,
         })
     }

@@ -528,6 +528,68 @@ fn every_message_round_trips() {
 }
 
 #[test]
+fn point_head_and_depth_image_layouts() {
+    let goal = PointHeadGoal {
+        target: PointStamped {
+            header: header(1, 2, "map"),
+            point: geo::Point {
+                x: 1.0,
+                y: 2.0,
+                z: 3.0,
+            },
+        },
+        pointing_axis: Vector3 {
+            x: 1.0,
+            y: 0.0,
+            z: 0.0,
+        },
+        pointing_frame: "cam".into(),
+        min_duration: Duration { sec: 0, nanosec: 5 },
+        max_velocity: 0.5,
+    };
+    let expected = bytes(&[
+        &cdr(&header(1, 2, "map")), // 16 bytes: the point's doubles are aligned
+        &f64_le(1.0),
+        &f64_le(2.0),
+        &f64_le(3.0),
+        &f64_le(1.0),
+        &f64_le(0.0),
+        &f64_le(0.0),
+        &[4, 0, 0, 0, b'c', b'a', b'm', 0], // pointing_frame at 64
+        &[0, 0, 0, 0, 5, 0, 0, 0],          // min_duration at 72
+        &f64_le(0.5),                       // max_velocity at 80
+    ]);
+    assert_eq!(cdr(&goal), expected);
+    round_trip(&goal);
+    // The empty result is one placeholder byte, as rosidl generates it.
+    assert_eq!(cdr(&PointHeadResult::default()), [0]);
+    round_trip(&PointHeadFeedback {
+        pointing_angle_error: 0.1,
+    });
+
+    let image = Image::depth(header(1, 2, "cam_optical"), 2, 1, &[1.5, f32::NAN]);
+    let mut expected = cdr(&header(1, 2, "cam_optical")); // 24 bytes
+    expected.extend(1u32.to_le_bytes()); // height
+    expected.extend(2u32.to_le_bytes()); // width
+    expected.extend([6, 0, 0, 0, b'3', b'2', b'F', b'C', b'1', 0]); // encoding
+    expected.push(0); // is_bigendian
+    expected.push(0); // padding to 4 for step
+    expected.extend(8u32.to_le_bytes()); // step
+    expected.extend(8u32.to_le_bytes()); // data's length
+    expected.extend(1.5f32.to_le_bytes());
+    expected.extend(f32::NAN.to_le_bytes());
+    assert_eq!(cdr(&image), expected);
+    assert_eq!(image.depth_at(0, 0), Some(1.5));
+    assert!(image.depth_at(1, 0).is_some_and(f32::is_nan));
+    assert_eq!(image.depth_at(2, 0), None);
+    assert_eq!(image.depth_at(0, 1), None);
+    let bytes_back: (Image, usize) =
+        deserialize_from_cdr_with_rep_id(&cdr(&image), RepresentationIdentifier::CDR_LE)
+            .expect("deserializes");
+    assert_eq!(bytes_back.0.depth_at(0, 0), Some(1.5));
+}
+
+#[test]
 fn types_carry_their_ros_names() {
     assert_eq!(
         JointState::message_type_name().dds_msg_type(),
@@ -551,6 +613,15 @@ fn types_carry_their_ros_names() {
     );
     let action = GripperCommandAction::action_type_name();
     assert_eq!(action.type_name(), "GripperCommand");
+    let action = PointHeadAction::action_type_name();
+    assert_eq!(
+        (action.package_name(), action.type_name()),
+        ("control_msgs", "PointHead")
+    );
+    assert_eq!(
+        Image::message_type_name().dds_msg_type(),
+        "sensor_msgs::msg::dds_::Image_"
+    );
     let action = NavigateToPoseAction::action_type_name();
     assert_eq!(
         (action.package_name(), action.type_name()),

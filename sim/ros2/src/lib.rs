@@ -11,6 +11,12 @@
 //! | `/gripper_controller/gripper_cmd` | `control_msgs/action/GripperCommand` | opens to the position, or closes with the effort when the position is narrower than the fingers are |
 //! | `/navigate_to_pose` | `nav2_msgs/action/NavigateToPose` | plans and drives to the pose, as the simulator's base does |
 //! | `/cmd_vel` | `geometry_msgs/msg/Twist` | velocity control, held for 0.5 s after each command (a base controller's watchdog) |
+//! | `/head_controller/point_head` | `control_msgs/action/PointHead` | turns the camera towards the point (in `map` or `base_link`), looks once, and publishes the three readings below before the goal succeeds |
+//! | `/detections` | `vision_msgs/msg/Detection3DArray` | what the look detected, in `camera_link`: class id = kind, id = label (a code's payload, a model's name) |
+//! | `/camera/depth/image_raw` | `sensor_msgs/msg/Image` | the look's depth image, `32FC1`, 160 × 120, in `camera_link_optical`: the fixtures (which hide what lies behind them) |
+//! | `/camera/depth/camera_info` | `sensor_msgs/msg/CameraInfo` | the depth image's pinhole geometry: the camera's fields of view |
+//! | `/tf` (more) | | `base_link → camera_link`, where the head last pointed the camera |
+//! | `/tf_static` | `tf2_msgs/msg/TFMessage` | `camera_link → camera_link_optical` (REP 103), latched |
 //!
 //! The names and frames are the [`Interfaces`] defaults, or a profile's `[ros2]` table.
 //! Actions are not cancellable (the simulator's motions are atomic): a cancel request
@@ -22,6 +28,7 @@ mod actions;
 mod arm;
 mod base;
 mod gripper;
+mod head;
 mod state;
 
 use parking_lot::Mutex;
@@ -64,7 +71,9 @@ impl SimServer {
             .build()?;
         let mut node = node::node(interfaces.domain_id, "skillhost_sim")?;
         let _enter = runtime.enter();
-        state::start(&mut node, &robot, &interfaces)?;
+        let camera = Arc::new(Mutex::new(head::initial_camera(&robot.lock())));
+        state::start(&mut node, &robot, &interfaces, &camera)?;
+        head::start(&mut node, &robot, &interfaces, &camera)?;
         arm::start(&mut node, &robot, &interfaces)?;
         gripper::start(&mut node, &robot, &interfaces)?;
         base::start(&mut node, &robot, &interfaces)?;

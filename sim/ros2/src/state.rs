@@ -1,5 +1,6 @@
 //! What the robot reports continuously: joint states, the moving frames on `/tf` and
-//! the base's odometry, 50 times a second.
+//! the base's odometry, 50 times a second; and its fixed frame on `/tf_static` (the
+//! camera's optical frame), once, latched.
 
 use crate::create_error;
 use parking_lot::Mutex;
@@ -15,7 +16,7 @@ use skillhost_ros2::msgs::nav_msgs::Odometry;
 use skillhost_ros2::msgs::sensor_msgs::JointState;
 use skillhost_ros2::msgs::std_msgs::Header;
 use skillhost_ros2::msgs::tf2_msgs::TFMessage;
-use skillhost_ros2::node::{NodeError, reliable, topic_name};
+use skillhost_ros2::node::{NodeError, latched, reliable, topic_name};
 use skillhost_sim::SimRobot;
 use std::sync::Arc;
 use std::time::Duration;
@@ -63,16 +64,46 @@ fn sample(robot: &SimRobot) -> Sample {
     }
 }
 
-/// Starts publishing the state of `robot` on `node`.
+/// Publishes the fixed frames once, latched: a late subscriber still gets them.
+fn publish_static(node: &mut Node, interfaces: &Interfaces) -> Result<(), NodeError> {
+    let name = &interfaces.tf_static;
+    let qos = latched();
+    let topic = node
+        .create_topic(&topic_name(name)?, TFMessage::message_type_name(), &qos)
+        .map_err(|e| create_error(&format!("topic {name}"), e))?;
+    let static_tf = node
+        .create_publisher::<TFMessage>(&topic, Some(qos))
+        .map_err(|e| create_error(&format!("publisher on {name}"), e))?;
+    let f = &interfaces.frames;
+    let optical = TFMessage {
+        transforms: vec![TransformStamped {
+            header: header(&f.camera),
+            child_frame_id: f.camera_optical(),
+            transform: skillhost_ros2::convert::optical_in_body().into(),
+        }],
+    };
+    tokio::spawn(async move {
+        let _ = static_tf.async_publish(optical).await;
+        // The publisher keeps the sample for late subscribers while it lives.
+        std::future::pending::<()>().await;
+        drop(static_tf);
+    });
+    Ok(())
+}
+
+/// Starts publishing the state of `robot` on `node`; `camera` is the camera's pose in
+/// the base frame, which the head moves.
 pub(crate) fn start(
     node: &mut Node,
     robot: &Arc<Mutex<SimRobot>>,
     interfaces: &Interfaces,
+    camera: &crate::head::CameraPose,
 ) -> Result<(), NodeError> {
+    publish_static(node, interfaces)?;
     let joints = publisher::<JointState>(node, &interfaces.joint_states, 10)?;
     let tf = publisher::<TFMessage>(node, &interfaces.tf, 100)?;
     let odom = publisher::<Odometry>(node, &interfaces.odometry, 10)?;
-    let (robot, frames) = (robot.clone(), interfaces.frames.clone());
+    let (robot, frames, camera) = (robot.clone(), interfaces.frames.clone(), camera.clone());
     tokio::spawn(async move {
         let mut tick = tokio::time::interval(PERIOD);
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -84,6 +115,7 @@ pub(crate) fn start(
                 continue;
             };
             let now = Time::now();
+            let camera_pose = *camera.lock();
             let _ = joints
                 .async_publish(JointState {
                     header: header(""),
@@ -106,6 +138,7 @@ pub(crate) fn start(
                     transforms: vec![
                         frame(&frames.map, &frames.base, s.base),
                         frame(&frames.base, &frames.tool, s.tool),
+                        frame(&frames.base, &frames.camera, camera_pose),
                     ],
                 })
                 .await;

@@ -3,38 +3,72 @@
 
 use super::*;
 
-/// Where the camera looks when no region is given: the work surface in front of the
-/// robot, in the base frame [m].
-const LOOK_AT: Point = Point::new(0.9, 0.0, 0.85);
-/// A probe counts as visible only when everything this close to it is in view [m]: the
-/// place the robot asks about is where it believes something is, off by its
-/// localisation error, and an item at the edge of the view may be just outside it.
-const PROBE_MARGIN: Real = 0.1;
 /// Height above a feeder's surface at which its fill level is seen [m].
 const FILL_HEIGHT: Real = 0.05;
-/// A solid this close to a point seen does not hide it: the surface an item stands on,
-/// the panel a marker is printed on [m].
-const OCCLUSION_MARGIN: Real = 0.03;
-
 impl Perception for SimRobot {
     fn observe(&mut self, region: Option<&Region>, probes: &[Point]) -> Result<Observation> {
-        self.look(region, probes, true)
+        self.look(region, probes, true, None)
     }
 
     fn detect(&mut self, region: Option<&Region>) -> Result<Vec<Detection>> {
-        self.look(region, &[], false).map(|o| o.detections)
+        self.look(region, &[], false, None).map(|o| o.detections)
+    }
+}
+
+impl SimRobot {
+    /// One look of the camera turned towards `target` (a point in the believed frame;
+    /// none: the work surface in front of the robot), over no region: every detection
+    /// in view. What a ROS 2 robot's detector publishes once its head has been pointed.
+    pub fn look_towards(&mut self, target: Option<&Point>) -> Result<Observation> {
+        let aim = target.map(|t| self.err() * t);
+        self.look(None, &[], false, aim)
+    }
+
+    /// The depth image a camera at `view` (believed frame, looking along +x; a pinhole
+    /// with the view's fields of view) takes of the fixtures: `width` × `height`
+    /// z-depths [m], row by row from the top left, in the optical convention (x right,
+    /// y down, z forward); NaN where no fixture is within `view.max_range`. Items are
+    /// not drawn: in this simulator they hide nothing.
+    pub fn depth_image(&self, view: &SensorView, width: usize, height: usize) -> Vec<f32> {
+        let pose = self.err() * view.pose;
+        let fx = width as Real / 2.0 / (view.horizontal_fov / 2.0).tan();
+        let fy = height as Real / 2.0 / (view.vertical_fov / 2.0).tan();
+        let origin = Point::from(pose.translation.vector);
+        let mut out = Vec::with_capacity(width * height);
+        for v in 0..height {
+            for u in 0..width {
+                let x = (u as Real + 0.5 - width as Real / 2.0) / fx;
+                let y = (v as Real + 0.5 - height as Real / 2.0) / fy;
+                // Forward 1, so a ray's time of impact is the hit's z-depth.
+                let dir = pose.rotation * Vector::new(1.0, -x, -y);
+                let ray = parry3d_f64::query::Ray::new(origin, dir);
+                let depth = self
+                    .fixtures
+                    .iter()
+                    .filter_map(|o| o.shape.cast_ray(&o.pose, &ray, view.max_range, true))
+                    .fold(Real::INFINITY, Real::min);
+                out.push(if depth.is_finite() {
+                    depth as f32
+                } else {
+                    f32::NAN
+                });
+            }
+        }
+        out
     }
 }
 
 impl SimRobot {
     /// One look: detections, the view, the probes' visibility, and the coverage of
     /// `region` only when `coverage` (else 1: sampling it costs a ray cast per sample
-    /// and fixture).
+    /// and fixture). The camera turns towards the region, else towards `aim` (true
+    /// frame), else at the work surface in front.
     pub(super) fn look(
         &mut self,
         region: Option<&Region>,
         probes: &[Point],
         coverage: bool,
+        aim: Option<Point>,
     ) -> Result<Observation> {
         check_probes(probes)?;
         self.advance(0.0);
@@ -46,10 +80,14 @@ impl SimRobot {
             size: r.size,
         });
         // The camera pans and tilts towards the region, or at the work surface in front.
-        let aim = match &region_true {
-            Some(r) => (Point::from(r.center.translation.vector) - camera).normalize(),
-            None => (self.base_true * LOOK_AT - camera).normalize(),
+        let toward = match (&region_true, aim) {
+            (Some(r), _) => Point::from(r.center.translation.vector),
+            (None, Some(p)) => p,
+            (None, None) => self.base_true * Point::from(DEFAULT_LOOK_AT),
         };
+        let aim = (toward - camera).try_normalize(1e-9).ok_or_else(|| {
+            PrimitiveError::InvalidArgument("the camera cannot look at itself".into())
+        })?;
         let yaw = aim.y.atan2(aim.x);
         let pitch = aim.z.asin();
         let view_true = SensorView {

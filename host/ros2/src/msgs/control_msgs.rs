@@ -1,15 +1,17 @@
 //! `control_msgs`: the `FollowJointTrajectory` and `GripperCommand` actions of
-//! ros2_control's joint-trajectory and gripper controllers.
+//! ros2_control's joint-trajectory and gripper controllers, and `PointHead` (a pan-tilt
+//! head's controller).
 //!
 //! Follows ros-controls/control_msgs, branch `jazzy` (5.x, unchanged since 2021 there):
 //! `control_msgs/msg/JointTolerance.msg`, `control_msgs/msg/JointComponentTolerance.msg`,
 //! `control_msgs/msg/GripperCommand.msg`, `control_msgs/action/FollowJointTrajectory.action`,
-//! `control_msgs/action/GripperCommand.action`. (Newer branches add `index` and
+//! `control_msgs/action/GripperCommand.action`, `control_msgs/action/PointHead.action`. (Newer branches add `index` and
 //! `multi_dof_index` to the FollowJointTrajectory feedback; Jazzy's has neither.)
 
 use serde::{Deserialize, Serialize};
 
 use super::builtin::Duration;
+use super::geometry_msgs::{PointStamped, Vector3};
 use super::std_msgs::Header;
 use super::trajectory_msgs::{
     JointTrajectory, JointTrajectoryPoint, MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint,
@@ -194,6 +196,52 @@ pub struct GripperCommandFeedback {
     pub reached_goal: bool,
 }
 
+/// `control_msgs/action/PointHead`: turn a head so that an axis of one of its frames
+/// points at a target.
+#[derive(Debug, Clone, Copy)]
+pub enum PointHeadAction {}
+
+impl RosAction for PointHeadAction {
+    const PACKAGE: &'static str = "control_msgs";
+    const NAME: &'static str = "PointHead";
+    type Goal = PointHeadGoal;
+    type Result = PointHeadResult;
+    type Feedback = PointHeadFeedback;
+}
+
+/// The goal of `control_msgs/action/PointHead`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointHeadGoal {
+    /// The point to look at, in its frame.
+    pub target: PointStamped,
+    /// The axis of `pointing_frame` that is to point at the target.
+    pub pointing_axis: Vector3,
+    /// The frame whose axis points (e.g. the camera's).
+    pub pointing_frame: String,
+    /// The least time the motion takes.
+    pub min_duration: Duration,
+    /// The fastest the head turns [rad/s]; 0: the controller's own limit.
+    pub max_velocity: f64,
+}
+
+/// The result of `control_msgs/action/PointHead`: empty in the `.action` file, so one
+/// placeholder byte on the wire, as `rosidl` generates for every empty message.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointHeadResult {
+    /// Always 0.
+    pub structure_needs_at_least_one_member: u8,
+}
+
+/// The feedback of `control_msgs/action/PointHead`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointHeadFeedback {
+    /// The angle between the pointing axis and the target now [rad].
+    pub pointing_angle_error: f64,
+}
+
+impl ros2_client::Message for PointHeadGoal {}
+impl ros2_client::Message for PointHeadResult {}
+impl ros2_client::Message for PointHeadFeedback {}
 impl ros2_client::Message for FollowJointTrajectoryGoal {}
 impl ros2_client::Message for FollowJointTrajectoryResult {}
 impl ros2_client::Message for FollowJointTrajectoryFeedback {}

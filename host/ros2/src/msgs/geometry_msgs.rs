@@ -1,7 +1,7 @@
 //! `geometry_msgs`: points, vectors, rotations, poses, transforms, twists and wrenches.
 //!
 //! Follows ros2/common_interfaces, branch `jazzy` (5.3.x): `geometry_msgs/msg/{Vector3,
-//! Point, Quaternion, Pose, PoseStamped, Transform, TransformStamped, Twist,
+//! Point, PointStamped, Quaternion, Pose, PoseStamped, Transform, TransformStamped, Twist,
 //! PoseWithCovariance, TwistWithCovariance, Wrench, WrenchStamped}.msg`.
 
 use serde::{Deserialize, Serialize};
@@ -29,6 +29,15 @@ pub struct Point {
     pub y: f64,
     /// z coordinate [m].
     pub z: f64,
+}
+
+/// `geometry_msgs/msg/PointStamped`: a position in a frame at a time.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PointStamped {
+    /// Stamp and frame.
+    pub header: Header,
+    /// The position.
+    pub point: Point,
 }
 
 /// `geometry_msgs/msg/Quaternion`: an orientation as `x, y, z, w` (in that order on the
@@ -166,6 +175,6 @@ pub struct WrenchStamped {
 }
 
 ros_type!("geometry_msgs";
-    Vector3, Point, Quaternion, Pose, PoseStamped, Transform, TransformStamped, Twist,
+    Vector3, Point, PointStamped, Quaternion, Pose, PoseStamped, Transform, TransformStamped, Twist,
     PoseWithCovariance, TwistWithCovariance, Wrench, WrenchStamped,
 );

@@ -4,7 +4,9 @@
 
 use crate::Interfaces;
 use crate::msgs::RosAction;
-use crate::msgs::control_msgs::{FollowJointTrajectoryAction, GripperCommandAction};
+use crate::msgs::control_msgs::{
+    FollowJointTrajectoryAction, GripperCommandAction, PointHeadAction,
+};
 use crate::msgs::nav2_msgs::NavigateToPoseAction;
 use crate::node::{NodeError, action_client_qos, topic_name};
 use ros2_client::Node;
@@ -24,6 +26,7 @@ pub(crate) struct Clients {
     pub(crate) arm: Client<FollowJointTrajectoryAction>,
     pub(crate) gripper: Client<GripperCommandAction>,
     pub(crate) navigation: Client<NavigateToPoseAction>,
+    pub(crate) head: Client<PointHeadAction>,
 }
 
 fn client<A: RosAction>(
@@ -48,6 +51,7 @@ impl Clients {
             arm: client::<FollowJointTrajectoryAction>(node, &i.follow_joint_trajectory, i)?,
             gripper: client::<GripperCommandAction>(node, &i.gripper_command, i)?,
             navigation: client::<NavigateToPoseAction>(node, &i.navigate_to_pose, i)?,
+            head: client::<PointHeadAction>(node, &i.point_head, i)?,
         })
     }
 }

@@ -5,32 +5,37 @@
 //! answer within a budget and says what it waited for when the budget runs out.
 //!
 //! Offered now: arm (joint-interpolated motion to a pose: the blind strategy), gripper,
-//! mobile base (navigation and velocity control). Not yet over ROS 2 (so not offered,
-//! whatever the profile says): planned and guarded motion, perception.
+//! mobile base (navigation and velocity control), perception (a pointed camera's
+//! detections, with coverage from its depth image). Not yet over ROS 2 (so not offered,
+//! whatever the profile says): planned and guarded motion.
 
 mod action;
 mod arm;
 mod base;
 mod gripper;
+mod perception;
 mod state;
+mod tf;
 
 use crate::node::{self, NodeError};
 use crate::profile::Ros2Profile;
 use skillhost_robot::{
-    Capability, GripState, GripperStatus, Perception, PrimitiveError, Real, Region, Robot,
-    RobotHooks, RobotInfo,
+    Capability, GripState, GripperStatus, PrimitiveError, Real, Robot, RobotHooks, RobotInfo,
 };
 use std::time::Duration;
 
 pub use state::Latest;
+pub use tf::{TfBuffer, TfError};
 
 /// What the backend implements over ROS 2 today: a profile's other capabilities are not
 /// offered.
-pub const OFFERED: [Capability; 4] = [
+pub const OFFERED: [Capability; 6] = [
     Capability::Arm,
     Capability::Gripper,
     Capability::MobileBase,
     Capability::HolonomicBase,
+    Capability::ObjectDetection,
+    Capability::CodeDetection,
 ];
 
 /// How long the robot has to answer, beyond what a motion itself takes.
@@ -170,27 +175,6 @@ impl Ros2Robot {
         self.latest
             .joints_in(&self.profile.joints)
             .ok_or_else(|| PrimitiveError::Failed("no joint states from the robot".into()))
-    }
-}
-
-impl Perception for Ros2Robot {
-    fn observe(
-        &mut self,
-        _region: Option<&Region>,
-        _probes: &[skillhost_robot::Point],
-    ) -> skillhost_robot::Result<skillhost_robot::Observation> {
-        Err(PrimitiveError::Unsupported(
-            "object-detection: perception is not yet driven over ROS 2".into(),
-        ))
-    }
-
-    fn detect(
-        &mut self,
-        _region: Option<&Region>,
-    ) -> skillhost_robot::Result<Vec<skillhost_robot::Detection>> {
-        Err(PrimitiveError::Unsupported(
-            "object-detection: perception is not yet driven over ROS 2".into(),
-        ))
     }
 }
 

@@ -1,22 +1,41 @@
 //! What the robot reports continuously, kept as the newest sample of each: its joint
-//! states and its base's odometry.
+//! states, its base's odometry, its frames (tf) and its camera's readings.
 
 use crate::Interfaces;
 use crate::msgs::RosType;
 use crate::msgs::geometry_msgs::Twist;
 use crate::msgs::nav_msgs::Odometry;
-use crate::msgs::sensor_msgs::JointState;
-use crate::node::{NodeError, reliable, topic_name};
+use crate::msgs::sensor_msgs::{CameraInfo, Image, JointState};
+use crate::msgs::tf2_msgs::TFMessage;
+use crate::msgs::vision_msgs::Detection3DArray;
+use crate::node::{NodeError, latched, reliable, topic_name};
 use parking_lot::Mutex;
 use ros2_client::Node;
+use ros2_client::QosProfile;
 use skillhost_robot::{Isometry, Real};
 use std::sync::Arc;
 
-/// The newest joint states and base pose; shared with the subscriptions' tasks.
+/// The newest sample of one topic.
+type Slot<T> = Arc<Mutex<Option<T>>>;
+
+/// The newest joint states, base pose, frames and camera readings; shared with the
+/// subscriptions' tasks.
 #[derive(Clone, Default)]
 pub struct Latest {
-    joints: Arc<Mutex<Option<JointState>>>,
-    base: Arc<Mutex<Option<Isometry>>>,
+    joints: Slot<JointState>,
+    base: Slot<Isometry>,
+    /// Every frame from `/tf` and `/tf_static`.
+    pub tf: super::tf::TfBuffer,
+    detections: Slot<Detection3DArray>,
+    depth: Slot<Image>,
+    camera_info: Slot<CameraInfo>,
+}
+
+/// The camera's newest readings, each stamped at or after the time asked.
+pub(crate) struct Readings {
+    pub(crate) detections: Detection3DArray,
+    pub(crate) depth: Image,
+    pub(crate) camera_info: CameraInfo,
 }
 
 impl Latest {
@@ -47,13 +66,34 @@ impl Latest {
     pub fn base(&self) -> Option<Isometry> {
         *self.base.lock()
     }
+
+    /// The camera's readings if each of the newest is stamped at or after `since` [s].
+    pub(crate) fn readings(&self, since: f64) -> Option<Readings> {
+        let fresh = |h: &crate::msgs::std_msgs::Header| h.stamp.as_secs_f64() >= since;
+        let detections = self
+            .detections
+            .lock()
+            .clone()
+            .filter(|d| fresh(&d.header))?;
+        let depth = self.depth.lock().clone().filter(|d| fresh(&d.header))?;
+        let camera_info = self
+            .camera_info
+            .lock()
+            .clone()
+            .filter(|c| fresh(&c.header))?;
+        Some(Readings {
+            detections,
+            depth,
+            camera_info,
+        })
+    }
 }
 
 fn subscription<T: RosType + serde::de::DeserializeOwned + 'static>(
     node: &mut Node,
     name: &str,
+    qos: QosProfile,
 ) -> Result<ros2_client::Subscription<T>, NodeError> {
-    let qos = reliable(10);
     let topic = node
         .create_topic(&topic_name(name)?, T::message_type_name(), &qos)
         .map_err(|e| create(&format!("topic {name}"), e))?;
@@ -81,38 +121,72 @@ pub(crate) fn create(what: &str, e: impl std::fmt::Debug) -> NodeError {
     }
 }
 
-/// Subscribes to the joint states and odometry of `interfaces`; must run inside the
-/// backend's runtime.
+/// Subscribes to `name` and hands every sample that deserializes to `take`, on a task
+/// of the runtime (a sample of the wrong type is dropped there, as DDS drops it).
+fn follow<T, F>(node: &mut Node, name: &str, qos: QosProfile, mut take: F) -> Result<(), NodeError>
+where
+    T: RosType + serde::de::DeserializeOwned + Send + Sync + 'static,
+    F: FnMut(T) + Send + 'static,
+{
+    let sub = subscription::<T>(node, name, qos)?;
+    tokio::spawn(async move {
+        use futures_util::StreamExt as _;
+        let stream = sub.async_stream();
+        futures_util::pin_mut!(stream);
+        while let Some(m) = stream.next().await {
+            if let Ok((sample, _)) = m {
+                take(sample);
+            }
+        }
+    });
+    Ok(())
+}
+
+/// A closure that keeps the newest sample in `slot`.
+fn keep<T: Send + 'static>(slot: &Slot<T>) -> impl FnMut(T) + Send + 'static {
+    let slot = slot.clone();
+    move |sample| *slot.lock() = Some(sample)
+}
+
+/// Subscribes to the joint states, odometry, frames and camera readings of
+/// `interfaces`; must run inside the backend's runtime.
 pub(crate) fn subscribe(node: &mut Node, interfaces: &Interfaces) -> Result<Latest, NodeError> {
     let latest = Latest::default();
-    let joints = subscription::<JointState>(node, &interfaces.joint_states)?;
-    let odom = subscription::<Odometry>(node, &interfaces.odometry)?;
-    let store = latest.joints.clone();
-    tokio::spawn(async move {
-        use futures_util::StreamExt as _;
-        let stream = joints.async_stream();
-        futures_util::pin_mut!(stream);
-        while let Some(m) = stream.next().await {
-            if let Ok((j, _)) = m {
-                *store.lock() = Some(j);
-            }
+    let i = interfaces;
+    follow(node, &i.joint_states, reliable(10), keep(&latest.joints))?;
+    let base = latest.base.clone();
+    follow(node, &i.odometry, reliable(10), move |o: Odometry| {
+        // A pose that is not one (a zero quaternion) is ignored, not believed.
+        if let Ok(pose) = Isometry::try_from(o.pose.pose) {
+            *base.lock() = Some(pose);
         }
-    });
-    let store = latest.base.clone();
-    tokio::spawn(async move {
-        use futures_util::StreamExt as _;
-        let stream = odom.async_stream();
-        futures_util::pin_mut!(stream);
-        while let Some(m) = stream.next().await {
-            // A pose that is not one (a zero quaternion) is ignored, not believed.
-            if let Ok((o, _)) = m
-                && let Ok(pose) = Isometry::try_from(o.pose.pose)
-            {
-                *store.lock() = Some(pose);
-            }
-        }
-    });
+    })?;
+    let tf = latest.tf.clone();
+    follow(node, &i.tf, reliable(100), move |m: TFMessage| {
+        tf.insert(&m, false)
+    })?;
+    let tf = latest.tf.clone();
+    follow(
+        node,
+        &i.tf_static,
+        latched_subscriber(),
+        move |m: TFMessage| tf.insert(&m, true),
+    )?;
+    follow(node, &i.detections, reliable(10), keep(&latest.detections))?;
+    follow(node, &i.depth_image, reliable(2), keep(&latest.depth))?;
+    follow(
+        node,
+        &i.camera_info,
+        reliable(10),
+        keep(&latest.camera_info),
+    )?;
     Ok(latest)
+}
+
+/// `/tf_static` as tf2 subscribes to it: transient local, keeping every fixed frame
+/// the publishers hold.
+fn latched_subscriber() -> QosProfile {
+    latched().history(ros2_client::qos::History::KeepLast { depth: 100 })
 }
 
 /// A velocity command.
