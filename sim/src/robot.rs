@@ -35,14 +35,6 @@ mod snapshot;
 
 pub use snapshot::{FixtureState, ItemState, SimSnapshot};
 
-/// A tool motion with a load up to this long [m] and [`SHORT_TURN`] that turns it and
-/// cannot be linear is refused: a step this small is part of a turn the skill chose,
-/// not a swing (a larger turn in one motion, such as tipping a box out, is a joint
-/// motion of the wrist).
-const SHORT_LINE: Real = 0.1;
-/// See [`SHORT_LINE`] [rad].
-const SHORT_TURN: Real = 0.6;
-
 /// Height of a machine's status light above its button [m].
 pub const LAMP_HEIGHT: Real = 0.12;
 

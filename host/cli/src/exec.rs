@@ -23,7 +23,9 @@ pub struct Args {
     /// logistics, rotor-caps) instead of the test cell.
     #[arg(long)]
     world: Option<String>,
-    /// The simulated robot's profile (pr2, little-helper, or a profile file).
+    /// The robot: a simulated profile (pr2, little-helper, or a profile file), or
+    /// `ros2:PROFILE` for a robot driven over ROS 2 on the profile's `[ros2]`
+    /// interfaces (the DDS domain from ROS_DOMAIN_ID when set; docs/ros2.md).
     #[arg(long, default_value = "pr2", requires = "world")]
     robot: String,
     /// Seed of the simulator's noise and sampling.
@@ -66,7 +68,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .collect::<anyhow::Result<Vec<_>>>()?;
     let (ctx, cell, place) = match &args.world {
         Some(w) => {
-            let cell = crate::sim::Cell::new(w, &args.robot, args.seed)?;
+            let cell = crate::cell::Cell::new(w, &args.robot, args.seed)?;
             let place = cell.place.clone();
             (cell.ctx.clone(), Some(cell), place)
         }
@@ -85,8 +87,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         crate::replay::write_trace(path, trace)?;
     }
     if let (Some(path), Some(cell)) = (&args.events, &cell) {
-        std::fs::write(path, cell.event_log())
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        let Some(log) = cell.event_log() else {
+            anyhow::bail!("--events: a ROS 2 robot keeps its own log");
+        };
+        std::fs::write(path, log).with_context(|| format!("cannot write {}", path.display()))?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&run)?);

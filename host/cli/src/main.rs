@@ -1,6 +1,7 @@
 //! `skillhost`: inspect skill components, run them, plan with them, and serve and
 //! operate a running host.
 
+mod cell;
 mod client;
 mod conformance;
 mod exec;

@@ -1,8 +1,8 @@
 //! `skillhost pddl ...`: the planning domain and problem as PDDL files, and our planner
 //! and validator on any PDDL domain and problem in the supported fragment.
 
+use crate::cell::Cell;
 use crate::library::LibraryArgs;
-use crate::sim::Cell;
 use anyhow::Context as _;
 use skillhost_planning::{
     Domain, Goal, Metric, Options, PddlTask, Problem, domain_pddl, plan, problem_pddl, read_pddl,

@@ -1,8 +1,8 @@
 //! `skillhost plan`: plan a goal from the world model, and with `--execute` reach it on
 //! a simulated robot under the execution monitor.
 
+use crate::cell::Cell;
 use crate::library::LibraryArgs;
-use crate::sim::Cell;
 use anyhow::Context as _;
 use skillhost_planning::{Domain, Goal, Options, Problem, plan, read_plan, validate};
 use skillhost_runtime::Runtime;
@@ -17,7 +17,9 @@ pub struct GoalArgs {
     /// The scenario: a file, or a shipped name (logistics, rotor-caps).
     #[arg(long)]
     pub world: String,
-    /// The robot profile: pr2, little-helper, or a profile file.
+    /// The robot: a simulated profile (pr2, little-helper, or a profile file), or
+    /// `ros2:PROFILE` for a robot driven over ROS 2 on the profile's `[ros2]`
+    /// interfaces (the DDS domain from ROS_DOMAIN_ID when set; docs/ros2.md).
     #[arg(long, default_value = "pr2")]
     pub robot: String,
     /// The goal, in the descriptor language (docs/planning.md), e.g.
@@ -42,7 +44,7 @@ impl GoalArgs {
 pub struct Args {
     #[command(flatten)]
     problem: GoalArgs,
-    /// Execute the plan on the simulated robot, replanning when the world disagrees.
+    /// Execute the plan on the robot, replanning when the world disagrees.
     #[arg(long)]
     execute: bool,
     /// Scripted disturbances for the simulator (TOML, docs/simulator.md); with --execute.
@@ -222,16 +224,23 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             print_decision(d);
         }
     })?;
-    if let Some(path) = &args.events
-        && let Err(e) = std::fs::write(path, cell.event_log())
-    {
-        eprintln!("warning: cannot write {}: {e}", path.display());
+    match (&args.events, cell.event_log()) {
+        (Some(path), Some(log)) => {
+            if let Err(e) = std::fs::write(path, log) {
+                eprintln!("warning: cannot write {}: {e}", path.display());
+            }
+        }
+        (Some(path), None) => eprintln!(
+            "warning: {} not written: a ROS 2 robot keeps its own log",
+            path.display()
+        ),
+        (None, _) => {}
     }
     if json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!(
-            "{}: {} skills executed, {} replans, {:.1} s simulated, cost {}",
+            "{}: {} skills executed, {} replans, {:.1} s {}, cost {}",
             if report.succeeded {
                 "succeeded"
             } else if !report.unconfirmed.is_empty() {
@@ -242,6 +251,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             report.skills_executed,
             report.replans,
             report.sim_time,
+            cell.clock_word(),
             report.cost
         );
     }

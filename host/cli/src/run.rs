@@ -1,7 +1,7 @@
-//! `skillhost run`: a programmed task on a simulated robot.
+//! `skillhost run`: a programmed task on a simulated robot, or one driven over ROS 2.
 
+use crate::cell::Cell;
 use crate::library::LibraryArgs;
-use crate::sim::Cell;
 use skillhost_runtime::Runtime;
 use skillhost_tasks::{Progress, Task, TaskReport};
 use std::io::Write as _;
@@ -14,7 +14,9 @@ pub struct Args {
     /// The task file (TOML, see docs/tasks.md), or a shipped task's name (kanban,
     /// clear-workstation, rotor-caps-little-helper, rotor-caps-pr2).
     task: String,
-    /// The robot profile: pr2, little-helper, or a profile file.
+    /// The robot: a simulated profile (pr2, little-helper, or a profile file), or
+    /// `ros2:PROFILE` for a robot driven over ROS 2 on the profile's `[ros2]`
+    /// interfaces (the DDS domain from ROS_DOMAIN_ID when set; docs/ros2.md).
     #[arg(long, default_value = "pr2")]
     robot: String,
     /// The scenario: a file, or a shipped name (logistics, rotor-caps). Default: the
@@ -75,7 +77,8 @@ pub fn task(name: &str) -> anyhow::Result<Task> {
     )
 }
 
-fn print_report(report: &TaskReport) {
+/// Prints the report; `clock` names the robot's time ("simulated", or "on the robot").
+fn print_report(report: &TaskReport, clock: &str) {
     println!("report:");
     for r in &report.steps {
         println!(
@@ -102,7 +105,7 @@ fn print_report(report: &TaskReport) {
         }
         println!("      {}", r.summary());
         println!(
-            "      {:.1} s simulated, {} primitive calls, {} world-model changes",
+            "      {:.1} s {clock}, {} primitive calls, {} world-model changes",
             r.sim_time,
             r.primitive_calls,
             r.changes.len()
@@ -123,9 +126,9 @@ fn print_report(report: &TaskReport) {
         None => format!("{ran} skill calls"),
     };
     match &report.failure {
-        None => println!("succeeded: {of}, {:.1} s simulated", report.sim_time),
+        None => println!("succeeded: {of}, {:.1} s {clock}", report.sim_time),
         Some(f) => println!(
-            "FAILED at {f}\n{of} succeeded, {:.1} s simulated",
+            "FAILED at {f}\n{of} succeeded, {:.1} s {clock}",
             report.sim_time
         ),
     }
@@ -211,10 +214,15 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        print_report(&report);
+        print_report(&report, cell.clock_word());
     }
     // The task has run: a file that cannot be written is a warning, not a failure.
-    let log = cell.event_log();
+    let Some(log) = cell.event_log() else {
+        if args.svg.is_some() || args.events.is_some() {
+            eprintln!("warning: no event log or picture: a ROS 2 robot keeps its own log");
+        }
+        return Ok(exit_code(&report));
+    };
     match std::fs::write(&events, &log) {
         Ok(()) if !args.json => println!("event log: {}", events.display()),
         Ok(()) => {}
@@ -230,9 +238,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             Err(e) => eprintln!("warning: event log unreadable for the picture: {e}"),
         }
     }
-    Ok(if report.succeeded {
+    Ok(exit_code(&report))
+}
+
+fn exit_code(report: &TaskReport) -> ExitCode {
+    if report.succeeded {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
-    })
+    }
 }

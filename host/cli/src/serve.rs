@@ -1,7 +1,7 @@
 //! `skillhost serve`: the long-running host with its HTTP/JSON API (docs/service.md).
 
+use crate::cell::Cell;
 use crate::library::LibraryArgs;
-use crate::sim::Cell;
 use anyhow::Context as _;
 use skillhost_runtime::{CompileCache, Runtime};
 use skillhost_service::{Gate, Host, HostOptions, ServeOptions, router};
@@ -17,7 +17,9 @@ pub struct Args {
     /// The scenario: a file, or a shipped name (logistics, rotor-caps).
     #[arg(long)]
     world: String,
-    /// The robot profile: pr2, little-helper, or a profile file.
+    /// The robot: a simulated profile (pr2, little-helper, or a profile file), or
+    /// `ros2:PROFILE` for a robot driven over ROS 2 on the profile's `[ros2]`
+    /// interfaces (the DDS domain from ROS_DOMAIN_ID when set; docs/ros2.md).
     #[arg(long, default_value = "pr2")]
     robot: String,
     /// Simulated seconds per wall-clock second: 1 runs the robot in real time, 10
@@ -255,7 +257,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     })?);
     let cell = Cell::new(&args.world, &args.robot, args.seed)?;
     if let Some(speed) = args.pace {
-        cell.robot.lock().set_pace(speed);
+        let Some(sim) = &cell.sim else {
+            anyhow::bail!("--pace sets the simulator's pace; a ROS 2 robot keeps its own");
+        };
+        sim.lock().set_pace(speed);
     }
     let cache = if args.no_cache {
         None
@@ -298,13 +303,19 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     } else {
         None
     };
-    // Teaching by gestures: the simulator's scripted instructor in front of this robot.
-    let sim = cell.robot.clone();
+    // Teaching by gestures: the simulator's scripted instructor in front of this robot
+    // (a ROS 2 robot has no skeleton stream yet: no teaching).
+    let teaching_rig = cell
+        .sim
+        .clone()
+        .map(|sim| -> skillhost_service::RigFactory {
+            Arc::new(move |at| {
+                Box::new(skillhost_sim::SimRig::facing(sim.clone(), at))
+                    as Box<dyn skillhost_robot::rig::Rig>
+            })
+        });
     let options = HostOptions {
-        teaching_rig: Some(Arc::new(move |at| {
-            Box::new(skillhost_sim::SimRig::facing(sim.clone(), at))
-                as Box<dyn skillhost_robot::rig::Rig>
-        })),
+        teaching_rig,
         trusted,
         cache,
         gate,

@@ -5,6 +5,7 @@
 
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
+use std::time::Duration;
 
 /// The simulator's process (and its standard output, kept open); killed when dropped.
 struct Sim(
@@ -306,4 +307,102 @@ fn the_ros2_backend_drives_the_simulated_robot_over_dds_and_a_vanished_robot_is_
     let e = robot.close(40.0).unwrap_err();
     assert!(e.to_string().contains("no answer to the goal"), "{e}");
     assert!(started.elapsed() < std::time::Duration::from_secs(15));
+}
+
+/// Where each box of the simulator's truth `snapshot` rests (fixture id), and what the
+/// gripper holds: the truth restored into an in-process simulator of the same scenario.
+fn truth_of(
+    snapshot: &skillhost_sim::robot::SimSnapshot,
+    profile: &str,
+) -> (Vec<(String, String)>, Option<String>) {
+    let profile = std::sync::Arc::new(skillhost_sim::Profile::shipped(profile).unwrap());
+    let scenario = skillhost_sim::Scenario::shipped("logistics").unwrap();
+    let mut sim = skillhost_sim::SimRobot::new(profile, &scenario, 1);
+    sim.restore(snapshot).expect("the truth restores");
+    let world = sim.world();
+    let rests = (0..world.items.len())
+        .filter_map(|i| {
+            let on = world.resting_on(i)?;
+            Some((world.items[i].id.clone(), on.id.clone()))
+        })
+        .collect();
+    (rests, snapshot.held.as_ref().map(|(id, _)| id.clone()))
+}
+
+/// Runs `skillhost ARGS --robot ros2:PROFILE` with ROS_DOMAIN_ID=`d`; panics unless it
+/// exits `expected`, and returns its standard output.
+fn over_ros2(args: &[&str], profile: &str, d: u16) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(args)
+        .args(["--robot", &format!("ros2:{profile}")])
+        .env("ROS_DOMAIN_ID", d.to_string())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "{args:?} on {profile}: {stdout}\n{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!("on the ROS 2 robot {profile} (DDS domain {d})")),
+        "{stderr}"
+    );
+    stdout
+}
+
+#[test]
+fn kanban_and_a_planned_goal_run_over_ros2_on_both_profiles_and_the_simulators_truth_agrees() {
+    let first = domain(200, 15);
+    for (profile, d) in [("pr2", first), ("little-helper", first + 15)] {
+        // The shipped profile by name; the domain from ROS_DOMAIN_ID, as ROS 2 tools take it.
+        let sim_kanban = sim(&["--robot", profile, "--domain-id", &d.to_string()]);
+        let stdout = over_ros2(&["run", "kanban", "--json"], profile, d);
+        let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        assert_eq!(report["succeeded"], true, "{stdout}");
+        assert_eq!(report["steps"].as_array().unwrap().len(), 7);
+        // The simulator's truth, read over DDS: the full box is on the shelf, the empty
+        // one on the workstation, the gripper empty.
+        let truth = skillhost_sim_ros2::fetch_truth(d, Duration::from_secs(10)).unwrap();
+        let (rests, held) = truth_of(&truth, profile);
+        let on = |item: &str| {
+            rests
+                .iter()
+                .find(|(i, _)| i == item)
+                .map(|(_, f)| f.clone())
+        };
+        assert_eq!(
+            on("BOX-3").as_deref(),
+            Some("SHELF-2"),
+            "{profile}: {rests:?}"
+        );
+        assert_eq!(
+            on("BOX-1").as_deref(),
+            Some("WORKSTATION"),
+            "{profile}: {rests:?}"
+        );
+        assert_eq!(held, None, "{profile}");
+        drop(sim_kanban);
+
+        // A goal planned and executed under the monitor, on a fresh robot.
+        let _sim = sim(&["--robot", profile, "--domain-id", &d.to_string()]);
+        let goal = "(and (at BOX-3 SHELF-1) (hand-empty))";
+        let args = ["plan", "--world", "logistics", "--goal", goal, "--execute"];
+        let stdout = over_ros2(&args, profile, d);
+        assert!(stdout.contains("goal reached"), "{stdout}");
+        let truth = skillhost_sim_ros2::fetch_truth(d, Duration::from_secs(10)).unwrap();
+        let (rests, held) = truth_of(&truth, profile);
+        let on = |item: &str| {
+            rests
+                .iter()
+                .find(|(i, _)| i == item)
+                .map(|(_, f)| f.clone())
+        };
+        assert_eq!(
+            on("BOX-3").as_deref(),
+            Some("SHELF-1"),
+            "{profile}: {rests:?}"
+        );
+        assert_eq!(held, None, "{profile}");
+    }
 }

@@ -17,6 +17,7 @@
 //! | `/camera/depth/camera_info` | `sensor_msgs/msg/CameraInfo` | the depth image's pinhole geometry: the camera's fields of view |
 //! | `/tf` (more) | | `base_link → camera_link`, where the head last pointed the camera |
 //! | `/tf_static` | `tf2_msgs/msg/TFMessage` | `camera_link → camera_link_optical` (REP 103), latched |
+//! | `/skillhost_sim/truth` | `std_msgs/msg/String` | the simulator's ground truth as JSON, latched, on every change ([`fetch_truth`]): what no real robot can say, so that runs over DDS are judged by it |
 //!
 //! The names and frames are the [`Interfaces`] defaults, or a profile's `[ros2]` table.
 //! Actions are not cancellable (the simulator's motions are atomic): a cancel request
@@ -30,12 +31,15 @@ mod base;
 mod gripper;
 mod head;
 mod state;
+mod truth;
 
 use parking_lot::Mutex;
 use skillhost_ros2::Interfaces;
 use skillhost_ros2::node::{self, NodeError};
 use skillhost_sim::SimRobot;
 use std::sync::Arc;
+
+pub use truth::{TRUTH_TOPIC, TruthError, fetch_truth};
 
 /// The simulator served on ROS 2; stops when dropped.
 pub struct SimServer {
@@ -74,6 +78,7 @@ impl SimServer {
         let camera = Arc::new(Mutex::new(head::initial_camera(&robot.lock())));
         state::start(&mut node, &robot, &interfaces, &camera)?;
         head::start(&mut node, &robot, &interfaces, &camera)?;
+        truth::start(&mut node, &robot)?;
         arm::start(&mut node, &robot, &interfaces)?;
         gripper::start(&mut node, &robot, &interfaces)?;
         base::start(&mut node, &robot, &interfaces)?;

@@ -2,48 +2,14 @@
 //! motion must pass before the simulated arm moves.
 
 use super::*;
+use skillhost_kinematics::controller::{
+    self, LINE_STEP, LINE_TURN, SHORT_LINE, SHORT_TURN, largest_change, local_rng,
+};
 
 /// Contact stiffness used when a guarded motion pushes on until a force limit [N/m]. G.
 const CONTACT_STIFFNESS: Real = 2000.0;
-/// Cartesian sampling step when following a straight line [m].
-const LINE_STEP: Real = 0.01;
-/// Largest tool rotation between two samples of a straight-line motion [rad].
-const LINE_TURN: Real = 0.05;
-/// Largest joint change between two samples of a straight-line motion before it counts
-/// as a change of the arm's configuration [rad].
-const LINE_JUMP: Real = 0.5;
-/// Random seeds whose solutions a blind arm's joint motion chooses from, besides those
-/// near the current joints.
-const JOINT_CANDIDATES: usize = 48;
-/// A blind arm's joint motion takes, of the solutions it reaches within this factor of
-/// the quickest one's time, the one that keeps the tool closest to the straight line.
-const JOINT_SLACK: Real = 1.5;
-/// Samples along a joint motion at which the tool's distance from the straight line is
-/// measured.
-const SWEEP_SAMPLES: usize = 10;
 /// IK solutions tried for a planned motion's goal before it counts as in collision.
 const GOAL_ATTEMPTS: usize = 12;
-/// Inverse-kinematics seeds tried near the current joints before random ones.
-const NEAR_SEEDS: usize = 6;
-/// Spread of those seeds around the current joints [rad].
-const NEAR_SPREAD: Real = 0.3;
-
-/// A seed for inverse kinematics near `q`: each joint moved by up to [`NEAR_SPREAD`],
-/// within its limits.
-fn near_seed(chain: &crate::kinematics::Chain, q: &[Real], rng: &mut impl Rng) -> Vec<Real> {
-    q.iter()
-        .zip(chain.joints())
-        .map(|(v, j)| j.clamp(v + rng.random_range(-NEAR_SPREAD..NEAR_SPREAD)))
-        .collect()
-}
-
-/// The largest change of one joint between `a` and `b`.
-fn largest_change(a: &[Real], b: &[Real]) -> Real {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, Real::max)
-}
 
 /// The joint values along the straight joint-space segment `a`→`b`, every
 /// [`planner::CHECK_STEP`] of the largest joint change, each with its fraction of the
@@ -59,16 +25,6 @@ pub(super) fn joint_samples<'p>(
     })
 }
 
-/// A deterministic generator for a query that must not disturb the main stream (IK
-/// inside `&self` methods): seeded from the robot's seed and the query's numbers.
-fn local_rng(seed: u64, values: &[Real]) -> ChaCha8Rng {
-    let mut h = seed ^ 0x9e37_79b9_7f4a_7c15;
-    for v in values {
-        h = (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
-    }
-    ChaCha8Rng::seed_from_u64(h)
-}
-
 impl SimRobot {
     /// IK for a true-frame tool pose. Attempt 0 starts from the current joints (the
     /// nearest solution); later attempts start from random configurations, to find
@@ -80,32 +36,14 @@ impl SimRobot {
         attempt: usize,
     ) -> Option<Vec<Real>> {
         let local = self.base_true.inverse() * target_true;
-        let t = local.translation.vector;
-        let mut rng = local_rng(
+        controller::solve(
+            &self.profile.chain,
+            &self.q,
+            &local,
+            restarts,
+            attempt,
             self.seed,
-            &[t.x, t.y, t.z, local.rotation.w, attempt as Real],
-        );
-        let chain = &self.profile.chain;
-        if attempt == 0 {
-            // Like an industrial controller: a solution in the arm's current
-            // configuration if there is one (from the current joints, then from seeds
-            // near them), before solutions that swing the arm into another one.
-            if let Some(q) = chain.inverse(&local, &self.q, 0, &mut rng) {
-                return Some(q);
-            }
-            for _ in 0..NEAR_SEEDS {
-                let near = near_seed(chain, &self.q, &mut rng);
-                if let Some(q) = chain.inverse(&local, &near, 0, &mut rng) {
-                    return Some(q);
-                }
-            }
-        }
-        let seed: Vec<Real> = if attempt == 0 {
-            self.q.clone()
-        } else {
-            chain.random(&mut rng)
-        };
-        chain.inverse(&local, &seed, restarts, &mut rng)
+        )
     }
 
     /// The joint values a blind arm's joint motion to `target` (true frame) ends at: of
@@ -115,52 +53,9 @@ impl SimRobot {
     /// a controller that knows nothing of obstacles but keeps its motions predictable.
     pub(super) fn joint_goal(&self, target_true: &Isometry) -> Option<Vec<Real>> {
         let local = self.base_true.inverse() * target_true;
-        let t = local.translation.vector;
-        let mut rng = local_rng(self.seed, &[t.x, t.y, t.z, local.rotation.w]);
-        let chain = &self.profile.chain;
-        // The solution from the current joints, where its motion stays close to the
-        // line: the arm keeps the configuration it is in.
-        let mut seeds = vec![self.q.clone()];
-        for _ in 0..NEAR_SEEDS {
-            seeds.push(near_seed(chain, &self.q, &mut rng));
-        }
-        for _ in 0..JOINT_CANDIDATES {
-            seeds.push(chain.random(&mut rng));
-        }
-        let found: Vec<Vec<Real>> = seeds
-            .iter()
-            .filter_map(|seed| chain.inverse(&local, seed, 0, &mut rng))
-            .collect();
-        let quickest = found
-            .iter()
-            .map(|q| self.joint_time(&self.q, q))
-            .fold(Real::INFINITY, Real::min);
-        found
-            .into_iter()
-            .filter(|q| self.joint_time(&self.q, q) <= quickest * JOINT_SLACK + 1e-9)
-            .min_by(|a, b| self.sweep(a).total_cmp(&self.sweep(b)))
-    }
-
-    /// How far the tool strays from the straight line between the ends of a joint
-    /// motion from the current joints to `goal` [m].
-    pub(super) fn sweep(&self, goal: &[Real]) -> Real {
-        let chain = &self.profile.chain;
-        let (a, b) = (
-            chain.tool(&self.q).translation.vector,
-            chain.tool(goal).translation.vector,
-        );
-        (1..SWEEP_SAMPLES)
-            .map(|k| {
-                let s = k as Real / SWEEP_SAMPLES as Real;
-                let q: Vec<Real> = self
-                    .q
-                    .iter()
-                    .zip(goal)
-                    .map(|(x, y)| x + (y - x) * s)
-                    .collect();
-                (chain.tool(&q).translation.vector - a.lerp(&b, s)).norm()
-            })
-            .fold(0.0, Real::max)
+        controller::joint_goal(&self.profile.chain, &self.q, &local, self.seed, |a, b| {
+            self.joint_time(a, b)
+        })
     }
 
     /// The joint path of a straight-line tool motion to `target` (true frame) in the
@@ -170,29 +65,14 @@ impl SimRobot {
     /// the arm to change its configuration on the way (a joint jumping more than
     /// [`LINE_JUMP`] between two samples).
     pub(super) fn line_path(&self, target: &Isometry) -> Option<Vec<Vec<Real>>> {
-        let start = self.true_tool();
-        let span = (target.translation.vector - start.translation.vector).norm();
-        let angle = start.rotation.angle_to(&target.rotation);
-        let n = (span / LINE_STEP).max(angle / LINE_TURN).ceil().max(1.0) as usize;
-        let mut rng = local_rng(self.seed, &[span, angle]);
-        let chain = &self.profile.chain;
-        let mut path = vec![self.q.clone()];
-        for k in 1..=n {
-            let via = start.lerp_slerp(target, k as Real / n as Real);
-            let local = self.base_true.inverse() * via;
-            let last = path.last().expect("the start");
-            let q = chain.inverse(&local, last, 0, &mut rng).or_else(|| {
-                (0..NEAR_SEEDS).find_map(|_| {
-                    let near = near_seed(chain, last, &mut rng);
-                    chain.inverse(&local, &near, 0, &mut rng)
-                })
-            })?;
-            if largest_change(&q, last) > LINE_JUMP {
-                return None;
-            }
-            path.push(q);
-        }
-        Some(path)
+        controller::line_path(
+            &self.profile.chain,
+            &self.q,
+            &self.base_true,
+            &self.true_tool(),
+            target,
+            self.seed,
+        )
     }
 
     /// Moves the arm along the joint `path` (its first entry is where the arm is),

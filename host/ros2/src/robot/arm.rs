@@ -1,7 +1,10 @@
-//! The arm: a pose is turned into joint values by the profile's chain (from where the
-//! arm is, so it keeps its configuration) and sent to the trajectory controller as one
-//! point reached in joint space — the blind strategy; the controller reports a
-//! collision as a path tolerance violation.
+//! The arm: a pose is turned into a joint trajectory here, as a blind arm's controller
+//! would ([`skillhost_kinematics::controller`]: the same decisions as the simulator's
+//! blind arm) — with a load, a linear motion along the line where the arm can keep its
+//! configuration; otherwise a joint motion to the solution that keeps the
+//! configuration (with a load: the one whose tool path stays closest to the line). The
+//! trajectory controller follows the waypoints and reports a collision as a path
+//! tolerance violation.
 
 use super::Ros2Robot;
 use super::action::Ended;
@@ -10,29 +13,22 @@ use crate::msgs::control_msgs::{
     FollowJointTrajectoryAction, FollowJointTrajectoryGoal, FollowJointTrajectoryResult,
 };
 use crate::msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
-use rand::SeedableRng as _;
+use skillhost_kinematics::controller::{self, LINE_TURN, SHORT_LINE, SHORT_TURN};
 use skillhost_robot::{
-    Arm, Guard, GuardedReport, Isometry, MotionReport, MotionStrategy, PrimitiveError, Real,
-    Result, Vector,
+    Arm, GripState, Guard, GuardedReport, Isometry, MotionReport, MotionStrategy, PrimitiveError,
+    Real, Result, Vector,
 };
 
 /// Random restarts of inverse kinematics before a pose counts as out of reach.
 const IK_RESTARTS: usize = 12;
+/// The seed of the controller's choices: one robot, one stream of answers.
+const SEED: u64 = 0;
 
 impl Ros2Robot {
     /// Joint values that put the tool at `target` (map frame), starting from `q`.
     fn solve(&self, target: &Isometry, q: &[Real]) -> Option<Vec<Real>> {
-        let base = self.latest.base()?;
-        let local = base.inverse() * target;
-        let t = local.translation.vector;
-        // Seeded by the target: the same question always gets the same answer.
-        let seed = [t.x, t.y, t.z, local.rotation.w]
-            .iter()
-            .fold(0x5eed_u64, |h, v| {
-                (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3)
-            });
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        self.profile.chain.inverse(&local, q, IK_RESTARTS, &mut rng)
+        let local = self.latest.base()?.inverse() * target;
+        controller::solve(&self.profile.chain, q, &local, IK_RESTARTS, 0, SEED)
     }
 
     /// The motion's time at the joints' velocity limits.
@@ -45,27 +41,68 @@ impl Ros2Robot {
             .map(|(j, (x, y))| (x - y).abs() / j.velocity.max(1e-3))
             .fold(0.0, Real::max)
     }
+
+    /// The joint path from `q` to `target` (map frame) that the controller takes; its
+    /// first entry is `q`.
+    fn path_to(&self, target: &Isometry, q: &[Real]) -> Result<Vec<Vec<Real>>> {
+        let t = target.translation.vector;
+        let unreachable = || {
+            PrimitiveError::Unreachable(format!(
+                "tool pose ({:.3}, {:.3}, {:.3}): no inverse-kinematics solution within the \
+                 joint limits",
+                t.x, t.y, t.z
+            ))
+        };
+        let chain = &self.profile.chain;
+        let base = self
+            .latest
+            .base()
+            .ok_or_else(|| PrimitiveError::Failed("no odometry from the robot".into()))?;
+        if self.gripper.state != GripState::Holding {
+            let goal = self.solve(target, q).ok_or_else(unreachable)?;
+            return Ok(vec![q.to_vec(), goal]);
+        }
+        // With a load, the load travels the path the skill chose where it can.
+        let tool = base * chain.tool(q);
+        if let Some(path) = controller::line_path(chain, q, &base, &tool, target, SEED) {
+            return Ok(path);
+        }
+        let span = (t - tool.translation.vector).norm();
+        let turn = tool.rotation.angle_to(&target.rotation);
+        if span <= SHORT_LINE && turn > LINE_TURN && turn <= SHORT_TURN {
+            return Err(PrimitiveError::Unreachable(format!(
+                "tool pose ({:.3}, {:.3}, {:.3}): the held load cannot turn there the short \
+                 way ({turn:.2} rad) without a joint passing its limit",
+                t.x, t.y, t.z
+            )));
+        }
+        let local = base.inverse() * target;
+        let goal = controller::joint_goal(chain, q, &local, SEED, |a, b| self.motion_time(a, b))
+            .ok_or_else(unreachable)?;
+        Ok(vec![q.to_vec(), goal])
+    }
 }
 
 impl Arm for Ros2Robot {
     fn move_to(&mut self, target: &Isometry) -> Result<MotionReport> {
         let q = self.joints()?;
-        let t = target.translation.vector;
-        let Some(goal) = self.solve(target, &q) else {
-            return Err(PrimitiveError::Unreachable(format!(
-                "tool pose ({:.3}, {:.3}, {:.3}): no inverse-kinematics solution within the joint limits",
-                t.x, t.y, t.z
-            )));
-        };
-        let duration = self.motion_time(&q, &goal);
+        let path = self.path_to(target, &q)?;
+        let mut duration = 0.0;
+        let points = path
+            .windows(2)
+            .map(|w| {
+                duration += self.motion_time(&w[0], &w[1]);
+                JointTrajectoryPoint {
+                    positions: w[1].clone(),
+                    time_from_start: RosDuration::from_secs_f64(duration),
+                    ..Default::default()
+                }
+            })
+            .collect();
         let trajectory = FollowJointTrajectoryGoal {
             trajectory: JointTrajectory {
                 joint_names: self.profile.joints.clone(),
-                points: vec![JointTrajectoryPoint {
-                    positions: goal,
-                    time_from_start: RosDuration::from_secs_f64(duration),
-                    ..Default::default()
-                }],
+                points,
                 ..Default::default()
             },
             ..Default::default()

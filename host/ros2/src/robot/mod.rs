@@ -152,8 +152,10 @@ impl Ros2Robot {
     }
 
     /// Calls action `A` through the client `pick` chooses, on the backend's runtime,
-    /// within the budgets `accept` and `finish` ([`action::call`]), and charges the
-    /// robot's clock with the time it took. Returns how the goal ended and that time [s].
+    /// within the budgets `accept` and `finish` ([`action::call`]), then waits for the
+    /// joint states and odometry stamped after the goal ended (so that what the robot
+    /// reports next is the state after the motion), and charges the robot's clock with
+    /// the time it all took. Returns how the goal ended and that time [s].
     fn timed_call<A: crate::RosAction>(
         &mut self,
         pick: impl Fn(&action::Clients) -> &action::Client<A>,
@@ -165,9 +167,31 @@ impl Ros2Robot {
         let ended =
             self.runtime
                 .block_on(action::call::<A>(pick(&self.clients), goal, accept, finish));
+        let ended = ended.and_then(|e| {
+            self.await_state(crate::msgs::builtin::Time::now().as_secs_f64())?;
+            Ok(e)
+        });
         let took = started.elapsed().as_secs_f64();
         self.clock += took;
         Ok((ended?, took))
+    }
+
+    /// Waits, within the answer budget, for joint states and odometry stamped at or
+    /// after `since` [s].
+    fn await_state(&self, since: f64) -> Result<(), PrimitiveError> {
+        let start = std::time::Instant::now();
+        while !self.latest.fresh_since(since) {
+            if start.elapsed() > self.timeouts.answer {
+                let i = &self.profile.interfaces;
+                return Err(PrimitiveError::Failed(format!(
+                    "no {} and {} after the motion within {:?} (has the robot stopped \
+                     publishing?)",
+                    i.joint_states, i.odometry, self.timeouts.answer
+                )));
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        Ok(())
     }
 
     /// The arm's joints now, in the chain's order.

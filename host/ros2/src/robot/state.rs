@@ -23,7 +23,8 @@ type Slot<T> = Arc<Mutex<Option<T>>>;
 #[derive(Clone, Default)]
 pub struct Latest {
     joints: Slot<JointState>,
-    base: Slot<Isometry>,
+    /// The pose and its stamp [s].
+    base: Slot<(Isometry, f64)>,
     /// Every frame from `/tf` and `/tf_static`.
     pub tf: super::tf::TfBuffer,
     detections: Slot<Detection3DArray>,
@@ -64,7 +65,18 @@ impl Latest {
 
     /// The base's newest pose in the map frame.
     pub fn base(&self) -> Option<Isometry> {
-        *self.base.lock()
+        self.base.lock().map(|(pose, _)| pose)
+    }
+
+    /// Whether both the joint states and the odometry have a sample stamped at or
+    /// after `since` [s]: the state after a motion, not before it.
+    pub fn fresh_since(&self, since: f64) -> bool {
+        let joints = self
+            .joints
+            .lock()
+            .as_ref()
+            .is_some_and(|j| j.header.stamp.as_secs_f64() >= since);
+        joints && self.base.lock().is_some_and(|(_, at)| at >= since)
     }
 
     /// The camera's readings if each of the newest is stamped at or after `since` [s].
@@ -158,7 +170,7 @@ pub(crate) fn subscribe(node: &mut Node, interfaces: &Interfaces) -> Result<Late
     follow(node, &i.odometry, reliable(10), move |o: Odometry| {
         // A pose that is not one (a zero quaternion) is ignored, not believed.
         if let Ok(pose) = Isometry::try_from(o.pose.pose) {
-            *base.lock() = Some(pose);
+            *base.lock() = Some((pose, o.header.stamp.as_secs_f64()));
         }
     })?;
     let tf = latest.tf.clone();
