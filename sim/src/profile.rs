@@ -320,12 +320,23 @@ impl Profile {
     /// A profile file (a name with an extension, or an existing path), else a shipped
     /// profile by name.
     pub fn named(name: &str) -> Result<Profile> {
+        Profile::load(&Profile::path_of(name)?)
+    }
+
+    /// The file [`Profile::named`] reads for `name`.
+    pub fn path_of(name: &str) -> Result<PathBuf> {
         let path = Path::new(name);
         if path.extension().is_some() || path.exists() {
-            Profile::load(path)
-        } else {
-            Profile::shipped(name)
+            return Ok(path.to_path_buf());
         }
+        let shipped = shipped_dir().join(format!("{name}.toml"));
+        if !shipped.exists() {
+            return Err(Error::UnknownProfile {
+                name: name.into(),
+                known: "pr2, little-helper".into(),
+            });
+        }
+        Ok(shipped)
     }
 
     /// Loads `<name>.toml` (and the URDF it names) from the shipped profiles.

@@ -5,7 +5,7 @@ use crate::sim::scenario;
 use anyhow::{Context as _, bail};
 use parking_lot::{Mutex, RwLock};
 use skillhost_sim::{Profile, Scenario, events};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 /// What `--robot ros2:...` starts with.
@@ -87,7 +87,7 @@ impl Cell {
     /// profile's `[ros2]` interfaces (the domain from `ROS_DOMAIN_ID` when set), with the
     /// world model of scenario `world`.
     fn ros2(world: &str, name: &str) -> anyhow::Result<Cell> {
-        let path = profile_path(name)?;
+        let path = Profile::path_of(name)?;
         let scenario = scenario(world)?;
         let profile = Arc::new(Profile::load(&path)?);
         let mut ros = skillhost_ros2::Ros2Profile::load(&path)?;
@@ -135,17 +135,4 @@ impl Cell {
             .as_ref()
             .map(|s| events::to_json_lines(s.lock().events()))
     }
-}
-
-/// The file of profile `name`: a path, or a shipped profile's.
-fn profile_path(name: &str) -> anyhow::Result<PathBuf> {
-    let path = Path::new(name);
-    if path.extension().is_some() || path.exists() {
-        return Ok(path.to_path_buf());
-    }
-    let shipped = skillhost_sim::profile::shipped_dir().join(format!("{name}.toml"));
-    if !shipped.exists() {
-        bail!("`{name}` is neither a profile file nor a shipped profile (pr2, little-helper)");
-    }
-    Ok(shipped)
 }

@@ -17,7 +17,9 @@ pub struct Args {
     /// `conformance.toml` beside them), conformance files, or plugin directories holding
     /// a conformance.toml. Default: every plugin in this checkout's plugins/.
     targets: Vec<PathBuf>,
-    /// Robot profiles to run on (shipped names or profile files), comma-separated.
+    /// Robot profiles to run on (shipped names or profile files), comma-separated;
+    /// `ros2:PROFILE` runs the cases with the simulated robot served on ROS 2 and
+    /// driven over DDS (on the profile's domain, or ROS_DOMAIN_ID).
     #[arg(long, value_delimiter = ',', default_value = "pr2,little-helper")]
     robots: Vec<String>,
     /// Print the results as JSON on stdout.
@@ -156,7 +158,14 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
         for c in &s.cases {
             for r in &args.robots {
-                if c.robots.as_ref().is_none_or(|rs| rs.contains(r)) {
+                // A case for `pr2` is also one for `ros2:pr2`.
+                let profile = r
+                    .strip_prefix(skillhost_conformance::ROS2_PREFIX)
+                    .unwrap_or(r);
+                if c.robots
+                    .as_ref()
+                    .is_none_or(|rs| rs.iter().any(|x| x == profile))
+                {
                     jobs.push((s, c, r.as_str()));
                 }
             }

@@ -12,4 +12,4 @@ mod run;
 
 pub use error::ConformanceError;
 pub use file::{Case, Check, Expect, Suite};
-pub use run::{CaseResult, Verdict, run_case};
+pub use run::{CaseResult, ROS2_PREFIX, Verdict, run_case};

@@ -1,15 +1,50 @@
 //! Running one case on one robot profile: a fresh simulated robot in the case's
-//! scenario, the set-up steps, the call, the comparison.
+//! scenario, the set-up steps, the call, the comparison. With `ros2:PROFILE` the fresh
+//! simulated robot is served on ROS 2 and driven over DDS ([`OverDds`]), under a
+//! namespace of the case's own on the profile's DDS domain (`ROS_DOMAIN_ID` when set).
 
 use crate::file::{Case, Check, Expect, Suite};
 use parking_lot::{Mutex, RwLock};
 use serde::Serialize;
 use skillhost_runtime::{Context, Outcome, Runtime};
 use skillhost_sim::{Profile, Scenario, SimRobot};
+use skillhost_sim_ros2::OverDds;
 use skillhost_tasks::{Library, StepResult, Task};
 use skillhost_world::{HOLDING, Query, View};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
+
+/// What a robot over ROS 2 is named with: `ros2:pr2`.
+pub const ROS2_PREFIX: &str = "ros2:";
+
+/// Cases over ROS 2 started by this process, for namespaces of their own.
+static SERVED: AtomicUsize = AtomicUsize::new(0);
+
+/// The robot a case drives: the simulated one itself, or the same over DDS.
+fn robot_of(
+    sim: &Arc<Mutex<SimRobot>>,
+    over_ros2: Option<&str>,
+) -> Result<skillhost_runtime::SharedRobot, String> {
+    let Some(name) = over_ros2 else {
+        return Ok(sim.clone());
+    };
+    let path = Profile::path_of(name).map_err(|e| e.to_string())?;
+    let mut profile = skillhost_ros2::Ros2Profile::load(&path).map_err(|e| e.to_string())?;
+    if let Some(d) = std::env::var("ROS_DOMAIN_ID")
+        .ok()
+        .and_then(|d| d.trim().parse().ok())
+    {
+        profile.interfaces.domain_id = d;
+    }
+    let namespace = format!(
+        "/skillhost_conformance_{}_{}",
+        std::process::id(),
+        SERVED.fetch_add(1, Ordering::Relaxed)
+    );
+    let robot = OverDds::start(sim.clone(), profile, &namespace).map_err(|e| e.to_string())?;
+    Ok(Arc::new(Mutex::new(robot)))
+}
 
 /// Whether a case held.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -163,8 +198,8 @@ fn failed_checks(
     out
 }
 
-/// Runs `case` of `suite` on the profile `robot` (a shipped name or a profile file),
-/// with the skills of `library` (which must hold the skill under test and every set-up
+/// Runs `case` of `suite` on the profile `robot` (a shipped name or a profile file;
+/// `ros2:` before it: over ROS 2), with the skills of `library` (which must hold the skill under test and every set-up
 /// skill).
 pub fn run_case(
     rt: &Runtime,
@@ -200,7 +235,9 @@ fn run_into(
 ) -> Verdict {
     let scenario =
         Scenario::named(&case.scenario).map_err(|e| format!("scenario `{}`: {e}", case.scenario));
-    let (scenario, profile) = match (scenario, Profile::named(robot).map_err(|e| e.to_string())) {
+    let over_ros2 = robot.strip_prefix(ROS2_PREFIX);
+    let name = over_ros2.unwrap_or(robot);
+    let (scenario, profile) = match (scenario, Profile::named(name).map_err(|e| e.to_string())) {
         (Ok(s), Ok(p)) => (s, Arc::new(p)),
         (Err(e), _) | (_, Err(e)) => return Verdict::Error(e),
     };
@@ -208,9 +245,13 @@ fn run_into(
         SimRobot::new(profile.clone(), &scenario, case.seed)
             .with_disturbances(case.disturbances.clone()),
     ));
+    let robot = match robot_of(&sim, over_ros2) {
+        Ok(r) => r,
+        Err(e) => return Verdict::Error(format!("{robot}: {e}")),
+    };
     let ctx = Context {
         world: Arc::new(RwLock::new(scenario.world_model(&profile))),
-        robot: sim.clone(),
+        robot,
         cancel: Default::default(),
     };
     let task = |steps: Vec<skillhost_tasks::Step>| Task {

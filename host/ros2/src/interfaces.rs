@@ -153,6 +153,29 @@ impl Interfaces {
         ]
     }
 
+    /// The same interfaces under the namespace `ns` (absolute, e.g. `/cell_1`): every
+    /// topic and action name prefixed with it, the frames unchanged — so that several
+    /// robots share one DDS domain.
+    pub fn namespaced(&self, ns: &str) -> Interfaces {
+        let ns = ns.trim_end_matches('/');
+        let put = |name: &str| format!("{ns}{name}");
+        Interfaces {
+            joint_states: put(&self.joint_states),
+            tf: put(&self.tf),
+            tf_static: put(&self.tf_static),
+            follow_joint_trajectory: put(&self.follow_joint_trajectory),
+            gripper_command: put(&self.gripper_command),
+            navigate_to_pose: put(&self.navigate_to_pose),
+            odometry: put(&self.odometry),
+            cmd_vel: put(&self.cmd_vel),
+            point_head: put(&self.point_head),
+            detections: put(&self.detections),
+            camera_info: put(&self.camera_info),
+            depth_image: put(&self.depth_image),
+            ..self.clone()
+        }
+    }
+
     /// Checks every name (absolute, ROS 2 name rules) and the domain id.
     pub fn check(&self) -> Result<(), InterfaceError> {
         if self.domain_id > 232 {

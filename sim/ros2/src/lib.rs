@@ -30,6 +30,7 @@ mod arm;
 mod base;
 mod gripper;
 mod head;
+mod over_dds;
 mod state;
 mod truth;
 
@@ -39,6 +40,7 @@ use skillhost_ros2::node::{self, NodeError};
 use skillhost_sim::SimRobot;
 use std::sync::Arc;
 
+pub use over_dds::{OverDds, OverDdsError};
 pub use truth::{TRUTH_TOPIC, TruthError, fetch_truth};
 
 /// The simulator served on ROS 2; stops when dropped.
@@ -66,8 +68,19 @@ pub enum ServeError {
 impl SimServer {
     /// Serves `robot` behind `interfaces` on a node named `skillhost_sim`.
     pub fn start(robot: SimRobot, interfaces: Interfaces) -> Result<SimServer, ServeError> {
+        SimServer::serve(Arc::new(Mutex::new(robot)), interfaces, "")
+    }
+
+    /// Serves the shared `robot` behind `interfaces` under the namespace `namespace`
+    /// (`""`: none; else absolute, e.g. `/case_7`: every name of the interfaces and the
+    /// truth topic prefixed with it, so that several simulators share a DDS domain).
+    pub fn serve(
+        robot: Arc<Mutex<SimRobot>>,
+        interfaces: Interfaces,
+        namespace: &str,
+    ) -> Result<SimServer, ServeError> {
+        let interfaces = interfaces.namespaced(namespace);
         interfaces.check()?;
-        let robot = Arc::new(Mutex::new(robot));
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(2)
             .thread_name("sim-ros2")
@@ -78,7 +91,7 @@ impl SimServer {
         let camera = Arc::new(Mutex::new(head::initial_camera(&robot.lock())));
         state::start(&mut node, &robot, &interfaces, &camera)?;
         head::start(&mut node, &robot, &interfaces, &camera)?;
-        truth::start(&mut node, &robot)?;
+        truth::start(&mut node, &robot, namespace)?;
         arm::start(&mut node, &robot, &interfaces)?;
         gripper::start(&mut node, &robot, &interfaces)?;
         base::start(&mut node, &robot, &interfaces)?;

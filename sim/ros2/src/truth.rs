@@ -52,15 +52,20 @@ pub enum TruthError {
     Invalid(String),
 }
 
-/// Publishes the truth of `robot` on `node` whenever it changes.
-pub(crate) fn start(node: &mut Node, robot: &Arc<Mutex<SimRobot>>) -> Result<(), NodeError> {
+/// Publishes the truth of `robot` on `node` whenever it changes, under `namespace`.
+pub(crate) fn start(
+    node: &mut Node,
+    robot: &Arc<Mutex<SimRobot>>,
+    namespace: &str,
+) -> Result<(), NodeError> {
+    let name = format!("{}{TRUTH_TOPIC}", namespace.trim_end_matches('/'));
     let qos = latched();
     let topic = node
-        .create_topic(&topic_name(TRUTH_TOPIC)?, Text::message_type_name(), &qos)
-        .map_err(|e| create_error(&format!("topic {TRUTH_TOPIC}"), e))?;
+        .create_topic(&topic_name(&name)?, Text::message_type_name(), &qos)
+        .map_err(|e| create_error(&format!("topic {name}"), e))?;
     let out = node
         .create_publisher::<Text>(&topic, Some(qos))
-        .map_err(|e| create_error(&format!("publisher on {TRUTH_TOPIC}"), e))?;
+        .map_err(|e| create_error(&format!("publisher on {name}"), e))?;
     let robot = robot.clone();
     tokio::spawn(async move {
         let mut tick = tokio::time::interval(PERIOD);
