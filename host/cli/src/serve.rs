@@ -374,6 +374,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
+    eprintln!("the robot: {}", cell.place);
     tokio.block_on(async {
         let listener = tokio::net::TcpListener::bind(args.listen)
             .await

@@ -3,6 +3,8 @@
 //! into target/python), with the standard message types written in its IDL, talking to
 //! the simulator as an rmw_cyclonedds node would (tests/ros2/cyclone_probe.py).
 
+mod support;
+
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
@@ -81,11 +83,12 @@ fn a_cyclone_dds_peer_reads_the_state_drives_the_base_and_calls_the_trajectory_a
     );
     let seen: serde_json::Value = serde_json::from_str(text.trim()).expect("one JSON line");
     eprintln!("{seen}");
-    // The PR2-like arm's seven joints, in its chain's order.
+    // The PR2-like arm's seven joints, in its chain's order, then the gripper's.
     let names = seen["joint_names"].as_array().expect("joint states");
-    assert_eq!(names.len(), 7, "{seen}");
+    assert_eq!(names.len(), 8, "{seen}");
     assert_eq!(names[0], "r_shoulder_pan_joint");
-    assert_eq!(seen["joint_positions"].as_array().unwrap().len(), 7);
+    assert_eq!(names[7], "gripper_finger_joint");
+    assert_eq!(seen["joint_positions"].as_array().unwrap().len(), 8);
     let tf = seen["tf"].to_string();
     assert!(
         tf.contains(r#"["map","base_link"]"#) && tf.contains(r#"["base_link","tool0"]"#),
@@ -405,4 +408,77 @@ fn kanban_and_a_planned_goal_run_over_ros2_on_both_profiles_and_the_simulators_t
         );
         assert_eq!(held, None, "{profile}");
     }
+}
+
+/// `skillhost conformance --json` with `args`; its results and pass count.
+fn conformance(args: &[&str], d: u16) -> (Vec<serde_json::Value>, u64) {
+    let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["conformance", "--json"])
+        .args(args)
+        .env("ROS_DOMAIN_ID", d.to_string())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let v: serde_json::Value = serde_json::from_str(&stdout)
+        .unwrap_or_else(|e| panic!("{e}: {stdout}\n{}", String::from_utf8_lossy(&out.stderr)));
+    (
+        v["results"].as_array().unwrap().clone(),
+        v["passed"].as_u64().unwrap(),
+    )
+}
+
+#[test]
+fn every_conformance_case_that_passes_in_process_passes_over_ros2_on_the_little_helper() {
+    let d = domain(90, 10);
+    let (local, local_passed) = conformance(&["--robots", "little-helper"], d);
+    let (ros, ros_passed) = conformance(&["--robots", "ros2:little-helper"], d);
+    assert!(local.len() > 40, "{} cases", local.len());
+    assert_eq!(ros.len(), local.len(), "the same cases over ROS 2");
+    assert_eq!(local_passed as usize, local.len());
+    let failed: Vec<_> = ros
+        .iter()
+        .filter(|r| r["verdict"]["verdict"] != "pass")
+        .map(|r| format!("{} · {}: {}", r["skill"], r["case"], r["verdict"]))
+        .collect();
+    assert_eq!(ros_passed as usize, ros.len(), "over ROS 2: {failed:#?}");
+    assert!(ros.iter().all(|r| r["robot"] == "ros2:little-helper"));
+}
+
+#[test]
+fn a_host_serving_a_ros2_robot_runs_a_submitted_task_and_the_simulators_truth_agrees() {
+    let d = domain(230, 3);
+    let _sim = sim(&["--robot", "little-helper", "--domain-id", &d.to_string()]);
+    let host = support::serve_bin_env(
+        env!("CARGO_BIN_EXE_skillhost").as_ref(),
+        "ros2:little-helper",
+        &["--no-cache"],
+        Stdio::null(),
+        &[("ROS_DOMAIN_ID", &d.to_string())],
+    );
+    let kanban = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/tasks/kanban.toml"
+    );
+    let (code, out, err) = support::client(&host, &["task", "submit", kanban]);
+    assert_eq!(code, 0, "{out}{err}");
+    let id = serde_json::from_str::<serde_json::Value>(&out).unwrap()["id"]
+        .as_u64()
+        .unwrap();
+    let run = support::wait_run(&host, id);
+    assert_eq!(run["state"], "succeeded", "{run}");
+    assert_eq!(run["report"]["steps"].as_array().unwrap().len(), 7);
+    // A robot that is not simulated in the host has no truth to show there.
+    let (status, _) = support::call(support::agent().get(format!("{}/truth", host.url)).call());
+    assert_eq!(status, 404);
+    let truth = skillhost_sim_ros2::fetch_truth(d, Duration::from_secs(10)).unwrap();
+    let (rests, held) = truth_of(&truth, "little-helper");
+    let on = |item: &str| {
+        rests
+            .iter()
+            .find(|(i, _)| i == item)
+            .map(|(_, f)| f.clone())
+    };
+    assert_eq!(on("BOX-3").as_deref(), Some("SHELF-2"), "{rests:?}");
+    assert_eq!(on("BOX-1").as_deref(), Some("WORKSTATION"), "{rests:?}");
+    assert_eq!(held, None);
 }

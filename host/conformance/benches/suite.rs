@@ -1,6 +1,8 @@
 //! Benchmark: the whole conformance suite (every shipped plugin × both robot profiles)
 //! wall time, sequential and on all cores, and the simulated time of each plugin's cases;
-//! then the shipped tasks over seeds 1–20: success count and simulated time. (The
+//! then the same suite over ROS 2 (`ros2:PROFILE`: each case's simulated robot served on
+//! ROS 2 and driven over DDS) against in process, interleaved; then the shipped tasks
+//! over seeds 1–20: success count and simulated time, and kanban over ROS 2. (The
 //! planner has its own bench: `host/tasks/benches/planner.rs`.)
 //!
 //! Needs the skill library: run through `cargo xtask bench` (it builds the plugins).
@@ -42,6 +44,17 @@ fn run_all(
     suites: &[Suite],
     threads: usize,
 ) -> (Vec<CaseResult>, f64) {
+    run_on(rt, lib, suites, threads, "")
+}
+
+/// [`run_all`] with `prefix` before each profile's name (`ros2:`: over ROS 2).
+fn run_on(
+    rt: &Runtime,
+    lib: &Library,
+    suites: &[Suite],
+    threads: usize,
+    prefix: &str,
+) -> (Vec<CaseResult>, f64) {
     let jobs: Vec<_> = suites
         .iter()
         .flat_map(|s| s.cases.iter().map(move |c| (s, c)))
@@ -53,7 +66,7 @@ fn run_all(
                         .as_ref()
                         .is_none_or(|rs| rs.iter().any(|x| x == *r))
                 })
-                .map(move |r| (s, c, *r))
+                .map(move |r| (s, c, format!("{prefix}{r}")))
         })
         .collect();
     let next = AtomicUsize::new(0);
@@ -140,6 +153,8 @@ fn main() {
         );
     }
 
+    over_ros2(&rt, &lib, &suites, cores);
+
     println!("\n## Shipped tasks over seeds 1–20\n");
     println!(
         "| task | robot | succeeded | simulated time min / median / max | wall per run |\n|---|---|---|---|---|"
@@ -183,5 +198,90 @@ fn main() {
                 wall * 1e3
             );
         }
+    }
+}
+
+/// The suite over ROS 2 against in process, 3 runs each, interleaved so that the
+/// machine's load falls on both alike (the first run over ROS 2 includes DDS discovery:
+/// each worker serves one simulator per profile and resets it between cases); then
+/// kanban over ROS 2 on both profiles, 5 seeds drawn afresh.
+fn over_ros2(rt: &Runtime, lib: &Library, suites: &[Suite], cores: usize) {
+    let (mut local, mut dds) = (Vec::new(), Vec::new());
+    let mut passed = BTreeMap::new();
+    for _ in 0..3 {
+        local.push(run_on(rt, lib, suites, cores, "").1);
+        let (results, wall) = run_on(rt, lib, suites, cores, "ros2:");
+        dds.push(wall);
+        for r in &results {
+            let e = passed.entry(r.robot.clone()).or_insert((0, 0));
+            e.0 += usize::from(r.passed());
+            e.1 += 1;
+        }
+    }
+    println!("\n## Conformance suite over ROS 2\n");
+    println!("| where | wall time, median of 3 (min–max) |\n|---|---|");
+    for (what, v) in [
+        ("in process", &local),
+        ("over ROS 2 (DDS on loopback)", &dds),
+    ] {
+        let (lo, hi) = (
+            v.iter().cloned().fold(f64::INFINITY, f64::min),
+            v.iter().cloned().fold(0.0, f64::max),
+        );
+        println!("| {what} | {:.3} s ({lo:.3}–{hi:.3}) |", median(v.to_vec()));
+    }
+    println!(
+        "\nRatio over ROS 2 / in process: {:.1}×. Cases passed over ROS 2 (3 runs):",
+        median(dds.clone()) / median(local.clone())
+    );
+    for (robot, (ok, of)) in &passed {
+        println!("- {robot}: {ok} of {of}");
+    }
+
+    let seed0: u64 = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .expect("after 1970")
+        .subsec_nanos()
+        .into();
+    println!("\n## kanban over ROS 2 (seeds {seed0}..{})\n", seed0 + 5);
+    println!(
+        "| robot | succeeded | wall per run, median | time in primitives, median | simulated time, median |\n|---|---|---|---|---|"
+    );
+    let t = Task::load(&root().join("examples/tasks/kanban.toml")).expect("task");
+    let scenario = Scenario::shipped("logistics").expect("scenario");
+    for robot in ROBOTS {
+        let path = Profile::path_of(robot).expect("profile");
+        let profile = Arc::new(Profile::load(&path).expect("profile"));
+        let ros = skillhost_ros2::Ros2Profile::load(&path).expect("profile");
+        let sim = Arc::new(Mutex::new(SimRobot::new(profile.clone(), &scenario, seed0)));
+        let served = skillhost_sim_ros2::OverDds::start(sim.clone(), ros, "/bench_kanban")
+            .expect("serves and connects");
+        let served = Arc::new(Mutex::new(served));
+        let (mut ok, mut walls, mut robot_times, mut sim_times) = (0, vec![], vec![], vec![]);
+        for seed in seed0..seed0 + 5 {
+            served
+                .lock()
+                .reset(SimRobot::new(profile.clone(), &scenario, seed))
+                .expect("resets");
+            let ctx = skillhost_runtime::Context {
+                world: Arc::new(RwLock::new(scenario.world_model(&profile))),
+                robot: served.clone(),
+                cancel: Default::default(),
+            };
+            let started = Instant::now();
+            let report = skillhost_tasks::run(rt, lib, &ctx, &t, &mut |_| {});
+            walls.push(started.elapsed().as_secs_f64());
+            if report.succeeded {
+                ok += 1;
+            }
+            robot_times.push(report.sim_time);
+            sim_times.push(skillhost_robot::Robot::clock(&*sim.lock()));
+        }
+        println!(
+            "| {robot} | {ok}/5 | {:.0} ms | {:.0} ms | {:.1} s |",
+            median(walls) * 1e3,
+            median(robot_times) * 1e3,
+            median(sim_times)
+        );
     }
 }

@@ -18,17 +18,62 @@ use std::time::Instant;
 /// What a robot over ROS 2 is named with: `ros2:pr2`.
 pub const ROS2_PREFIX: &str = "ros2:";
 
-/// Cases over ROS 2 started by this process, for namespaces of their own.
+/// Simulators served over ROS 2 by this process, for namespaces of their own.
 static SERVED: AtomicUsize = AtomicUsize::new(0);
 
-/// The robot a case drives: the simulated one itself, or the same over DDS.
+/// A simulator served over ROS 2 and its backend, kept for the next case.
+struct Served {
+    robot: Arc<Mutex<OverDds>>,
+    sim: Arc<Mutex<SimRobot>>,
+}
+
+thread_local! {
+    /// This thread's served simulators, by profile name: each case resets one instead of
+    /// starting another (discovery takes longer than a case).
+    static POOL: std::cell::RefCell<std::collections::HashMap<String, Served>> =
+        Default::default();
+}
+
+/// The robot a case drives and the simulator behind it: `fresh` itself, or `fresh`
+/// served over DDS (the profile `over_ros2`).
 fn robot_of(
-    sim: &Arc<Mutex<SimRobot>>,
+    fresh: SimRobot,
     over_ros2: Option<&str>,
-) -> Result<skillhost_runtime::SharedRobot, String> {
+) -> Result<(skillhost_runtime::SharedRobot, Arc<Mutex<SimRobot>>), String> {
     let Some(name) = over_ros2 else {
-        return Ok(sim.clone());
+        let sim = Arc::new(Mutex::new(fresh));
+        return Ok((sim.clone(), sim));
     };
+    POOL.with_borrow_mut(|pool| {
+        if let Some(s) = pool.get(name) {
+            let reset = s.robot.lock().reset(fresh);
+            return match reset {
+                Ok(()) => Ok((
+                    s.robot.clone() as skillhost_runtime::SharedRobot,
+                    s.sim.clone(),
+                )),
+                Err(e) => {
+                    pool.remove(name);
+                    Err(format!("resetting the simulator served on ROS 2: {e}"))
+                }
+            };
+        }
+        let sim = Arc::new(Mutex::new(fresh));
+        let robot = Arc::new(Mutex::new(serve(&sim, name)?));
+        pool.insert(
+            name.to_string(),
+            Served {
+                robot: robot.clone(),
+                sim: sim.clone(),
+            },
+        );
+        Ok((robot as skillhost_runtime::SharedRobot, sim))
+    })
+}
+
+/// Serves `sim` on the interfaces of profile `name` under a namespace of its own, and
+/// connects the backend.
+fn serve(sim: &Arc<Mutex<SimRobot>>, name: &str) -> Result<OverDds, String> {
     let path = Profile::path_of(name).map_err(|e| e.to_string())?;
     let mut profile = skillhost_ros2::Ros2Profile::load(&path).map_err(|e| e.to_string())?;
     if let Some(d) = std::env::var("ROS_DOMAIN_ID")
@@ -42,8 +87,7 @@ fn robot_of(
         std::process::id(),
         SERVED.fetch_add(1, Ordering::Relaxed)
     );
-    let robot = OverDds::start(sim.clone(), profile, &namespace).map_err(|e| e.to_string())?;
-    Ok(Arc::new(Mutex::new(robot)))
+    OverDds::start(sim.clone(), profile, &namespace).map_err(|e| e.to_string())
 }
 
 /// Whether a case held.
@@ -241,11 +285,9 @@ fn run_into(
         (Ok(s), Ok(p)) => (s, Arc::new(p)),
         (Err(e), _) | (_, Err(e)) => return Verdict::Error(e),
     };
-    let sim = Arc::new(Mutex::new(
-        SimRobot::new(profile.clone(), &scenario, case.seed)
-            .with_disturbances(case.disturbances.clone()),
-    ));
-    let robot = match robot_of(&sim, over_ros2) {
+    let fresh = SimRobot::new(profile.clone(), &scenario, case.seed)
+        .with_disturbances(case.disturbances.clone());
+    let (robot, sim) = match robot_of(fresh, over_ros2) {
         Ok(r) => r,
         Err(e) => return Verdict::Error(format!("{robot}: {e}")),
     };

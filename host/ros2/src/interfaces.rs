@@ -69,8 +69,12 @@ pub struct Interfaces {
     pub domain_id: u16,
     /// How service and action requests are matched to replies.
     pub service_mapping: ServiceMapping,
-    /// `sensor_msgs/msg/JointState`: the arm's joints.
+    /// `sensor_msgs/msg/JointState`: the arm's joints, and the gripper's.
     pub joint_states: String,
+    /// The gripper's joint in the joint states: its position is the gap between the
+    /// fingers [m]. A gripper that closes further while it should be holding has lost
+    /// its part.
+    pub gripper_joint: String,
     /// `tf2_msgs/msg/TFMessage`: moving frames.
     pub tf: String,
     /// `tf2_msgs/msg/TFMessage`: fixed frames (transient local).
@@ -106,6 +110,7 @@ impl Default for Interfaces {
             domain_id: 0,
             service_mapping: ServiceMapping::default(),
             joint_states: "/joint_states".into(),
+            gripper_joint: "gripper_finger_joint".into(),
             tf: "/tf".into(),
             tf_static: "/tf_static".into(),
             follow_joint_trajectory: "/arm_controller/follow_joint_trajectory".into(),

@@ -23,11 +23,13 @@ pub(crate) trait Handler<G, R>: Send + Sync + 'static {
 }
 
 /// Serves action `A` on `node` under the absolute `name` with `handler`, until the
-/// runtime stops.
+/// runtime stops; after each result, the robot's state is published at once
+/// (`published`), so that a client waiting for the state after the motion has it.
 pub(crate) fn serve<A, H>(
     node: &mut Node,
     name: &str,
     interfaces: &Interfaces,
+    published: &crate::state::PublishNow,
     handler: H,
 ) -> Result<(), NodeError>
 where
@@ -45,13 +47,16 @@ where
             action_server_qos(),
         )
         .map_err(|e| create_error(&format!("action server {name}"), e))?;
-    spawn(AsyncActionServer::new(server), handler);
+    spawn(AsyncActionServer::new(server), handler, published.clone());
     Ok(())
 }
 
 /// Serves `server` with `handler` until the runtime stops.
-fn spawn<G, R, F, H>(server: AsyncActionServer<G, R, F>, handler: H)
-where
+fn spawn<G, R, F, H>(
+    server: AsyncActionServer<G, R, F>,
+    handler: H,
+    published: crate::state::PublishNow,
+) where
     G: Message + Clone + Send + Sync + 'static,
     R: Message + Clone + Send + Sync + 'static,
     F: Message + Send + Sync + 'static,
@@ -94,6 +99,7 @@ where
                 Err(_) => continue,
             };
             let server = server.clone();
+            let published = published.clone();
             // The result waits for the client's request without holding up the next goal.
             tokio::spawn(async move {
                 let _ = tokio::time::timeout(
@@ -101,6 +107,7 @@ where
                     server.send_result_response(executing, status, result),
                 )
                 .await;
+                published.now();
             });
         }
     });

@@ -111,6 +111,7 @@ pub(crate) fn start(
     node: &mut Node,
     robot: &Arc<Mutex<SimRobot>>,
     interfaces: &Interfaces,
+    published: &crate::state::PublishNow,
 ) -> Result<(), NodeError> {
     let name = &interfaces.follow_joint_trajectory;
     let joints = robot.lock().joint_names();
@@ -118,6 +119,7 @@ pub(crate) fn start(
         node,
         name,
         interfaces,
+        published,
         Arm {
             robot: robot.clone(),
             joints,

@@ -82,12 +82,14 @@ pub(crate) fn start(
     node: &mut Node,
     robot: &Arc<Mutex<SimRobot>>,
     interfaces: &Interfaces,
+    published: &crate::state::PublishNow,
 ) -> Result<(), NodeError> {
     let name = &interfaces.navigate_to_pose;
     actions::serve::<Nav, _>(
         node,
         name,
         interfaces,
+        published,
         Navigator {
             robot: robot.clone(),
             map: interfaces.frames.map.clone(),

@@ -72,12 +72,14 @@ pub(crate) fn start(
     node: &mut Node,
     robot: &Arc<Mutex<SimRobot>>,
     interfaces: &Interfaces,
+    published: &crate::state::PublishNow,
 ) -> Result<(), NodeError> {
     let name = &interfaces.gripper_command;
     actions::serve::<Cmd, _>(
         node,
         name,
         interfaces,
+        published,
         Gripper {
             robot: robot.clone(),
         },

@@ -28,9 +28,9 @@ use std::sync::Arc;
 
 /// The depth image's size [px]: a depth stream's QQVGA mode, fine enough for what a
 /// look's coverage samples.
-pub(crate) const DEPTH_WIDTH: u32 = 160;
+pub(crate) const DEPTH_WIDTH: u32 = 80;
 /// See [`DEPTH_WIDTH`].
-pub(crate) const DEPTH_HEIGHT: u32 = 120;
+pub(crate) const DEPTH_HEIGHT: u32 = 60;
 
 /// Where the camera is, in the base frame: shared with the `/tf` loop.
 pub(crate) type CameraPose = Arc<Mutex<Isometry>>;
@@ -169,6 +169,7 @@ pub(crate) fn start(
     robot: &Arc<Mutex<SimRobot>>,
     interfaces: &Interfaces,
     camera: &CameraPose,
+    published: &crate::state::PublishNow,
 ) -> Result<(), NodeError> {
     let head = Head {
         robot: robot.clone(),
@@ -179,5 +180,5 @@ pub(crate) fn start(
         depth: publisher(node, &interfaces.depth_image, 2)?,
         info: publisher(node, &interfaces.camera_info, 10)?,
     };
-    actions::serve::<PointHeadAction, _>(node, &interfaces.point_head, interfaces, head)
+    actions::serve::<PointHeadAction, _>(node, &interfaces.point_head, interfaces, published, head)
 }

@@ -4,7 +4,7 @@
 //!
 //! | interface | type | what the simulator does |
 //! |---|---|---|
-//! | `/joint_states` | `sensor_msgs/msg/JointState` | the arm's joints, 50 Hz |
+//! | `/joint_states` | `sensor_msgs/msg/JointState` | the arm's joints and the gripper's gap (`gripper_finger_joint`), 50 Hz and at once after each result |
 //! | `/tf` | `tf2_msgs/msg/TFMessage` | `map → base_link` (where the robot believes it is) and `base_link → tool0`, 50 Hz |
 //! | `/odom` | `nav_msgs/msg/Odometry` | the base's believed pose in `map` and its velocity, 50 Hz |
 //! | `/arm_controller/follow_joint_trajectory` | `control_msgs/action/FollowJointTrajectory` | moves the arm through the waypoints in joint space, stopping at the first collision ([`SimRobot::follow_joint_trajectory`]) |
@@ -89,12 +89,13 @@ impl SimServer {
         let mut node = node::node(interfaces.domain_id, "skillhost_sim")?;
         let _enter = runtime.enter();
         let camera = Arc::new(Mutex::new(head::initial_camera(&robot.lock())));
-        state::start(&mut node, &robot, &interfaces, &camera)?;
-        head::start(&mut node, &robot, &interfaces, &camera)?;
+        let published = state::PublishNow::default();
+        state::start(&mut node, &robot, &interfaces, &camera, &published)?;
+        head::start(&mut node, &robot, &interfaces, &camera, &published)?;
         truth::start(&mut node, &robot, namespace)?;
-        arm::start(&mut node, &robot, &interfaces)?;
-        gripper::start(&mut node, &robot, &interfaces)?;
-        base::start(&mut node, &robot, &interfaces)?;
+        arm::start(&mut node, &robot, &interfaces, &published)?;
+        gripper::start(&mut node, &robot, &interfaces, &published)?;
+        base::start(&mut node, &robot, &interfaces, &published)?;
         let spinner = node.spinner().map_err(|e| NodeError::Create {
             what: "the node's spinner".into(),
             reason: format!("{e:?}"),

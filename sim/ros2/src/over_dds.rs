@@ -59,6 +59,14 @@ impl OverDds {
     pub fn sim(&self) -> &Arc<Mutex<SimRobot>> {
         &self.sim
     }
+
+    /// Puts `fresh` in the simulator's place, behind the same interfaces, and resyncs
+    /// the backend: a new case on the same connection (starting a server and a
+    /// backend costs DDS discovery, a reset costs one state sample).
+    pub fn reset(&mut self, fresh: SimRobot) -> Result<(), skillhost_robot::PrimitiveError> {
+        *self.sim.lock() = fresh;
+        self.ros.resync()
+    }
 }
 
 impl Arm for OverDds {

@@ -24,6 +24,17 @@ use std::time::Duration;
 /// How often the state is published.
 pub(crate) const PERIOD: Duration = Duration::from_millis(20);
 
+/// Asks the state loop to publish at once, beside its period (after a motion's result).
+#[derive(Clone, Default)]
+pub(crate) struct PublishNow(Arc<tokio::sync::Notify>);
+
+impl PublishNow {
+    /// Publishes the state as soon as the loop can.
+    pub(crate) fn now(&self) {
+        self.0.notify_one();
+    }
+}
+
 /// A header stamped now in `frame`.
 pub(crate) fn header(frame: &str) -> Header {
     Header {
@@ -54,11 +65,17 @@ struct Sample {
     tool: Isometry,
 }
 
-fn sample(robot: &SimRobot) -> Sample {
-    let joints = robot.joints().to_vec();
+/// The state now; the gripper's gap is the joint `gripper_joint`.
+fn sample(robot: &SimRobot, gripper_joint: &str) -> Sample {
+    let arm = robot.joints().to_vec();
+    let tool = robot.profile().chain.tool(&arm);
+    let mut names = robot.joint_names();
+    names.push(gripper_joint.to_string());
+    let mut joints = arm;
+    joints.push(skillhost_robot::Gripper::gripper_status(robot).width);
     Sample {
-        names: robot.joint_names(),
-        tool: robot.profile().chain.tool(&joints),
+        names,
+        tool,
         joints,
         base: robot.base_pose(),
     }
@@ -98,20 +115,26 @@ pub(crate) fn start(
     robot: &Arc<Mutex<SimRobot>>,
     interfaces: &Interfaces,
     camera: &crate::head::CameraPose,
+    published: &PublishNow,
 ) -> Result<(), NodeError> {
     publish_static(node, interfaces)?;
     let joints = publisher::<JointState>(node, &interfaces.joint_states, 10)?;
     let tf = publisher::<TFMessage>(node, &interfaces.tf, 100)?;
     let odom = publisher::<Odometry>(node, &interfaces.odometry, 10)?;
     let (robot, frames, camera) = (robot.clone(), interfaces.frames.clone(), camera.clone());
+    let gripper_joint = interfaces.gripper_joint.clone();
+    let asked = published.clone();
     tokio::spawn(async move {
         let mut tick = tokio::time::interval(PERIOD);
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
         let mut last: Option<(Isometry, f64)> = None;
         loop {
-            tick.tick().await;
+            tokio::select! {
+                _ = tick.tick() => {}
+                _ = asked.0.notified() => {}
+            }
             // Never wait on a robot busy in a motion: publish again at the next tick.
-            let Some(s) = robot.try_lock().map(|r| sample(&r)) else {
+            let Some(s) = robot.try_lock().map(|r| sample(&r, &gripper_joint)) else {
                 continue;
             };
             let now = Time::now();

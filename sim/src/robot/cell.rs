@@ -98,8 +98,10 @@ impl SimRobot {
                 };
                 self.carried.retain(|(j, _)| *j != i);
                 if self.held.is_some_and(|(j, _)| j == i) {
+                    // The fingers, still closing, meet.
                     self.held = None;
                     self.grip = GripState::NoPart;
+                    self.width = 0.0;
                 }
                 let it = &mut self.world.items[i];
                 let bottom = f.surface() * Point::new(at[0], at[1], 0.0);

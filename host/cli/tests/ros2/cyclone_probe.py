@@ -308,11 +308,13 @@ def main():
     # FollowJointTrajectory: move the first joint by 0.1 rad through send_goal, then
     # get_result.
     if js:
-        target = list(js.position)
+        # The arm controller's joints: the joint states also carry the gripper's.
+        arm = [(n, p) for n, p in zip(js.name, js.position) if n != "gripper_finger_joint"]
+        target = [p for _, p in arm]
         target[0] += 0.1
         goal = FollowJointTrajectoryGoal(
             trajectory=JointTrajectory(
-                joint_names=list(js.name),
+                joint_names=[n for n, _ in arm],
                 points=[JointTrajectoryPoint(positions=target, time_from_start=Duration(sec=1))],
             )
         )

@@ -81,7 +81,19 @@ pub fn release_bin() -> Option<std::path::PathBuf> {
 /// `skillhost serve` from the binary `bin` with robot `profile` in the logistics
 /// scenario on a free port, standard error to `stderr`; returns when it listens.
 pub fn serve_bin(bin: &std::path::Path, profile: &str, extra: &[&str], stderr: Stdio) -> Server {
+    serve_bin_env(bin, profile, extra, stderr, &[])
+}
+
+/// [`serve_bin`] with the environment variables `envs` set for the server.
+pub fn serve_bin_env(
+    bin: &std::path::Path,
+    profile: &str,
+    extra: &[&str],
+    stderr: Stdio,
+    envs: &[(&str, &str)],
+) -> Server {
     let mut child = Command::new(bin)
+        .envs(envs.iter().copied())
         .args([
             "serve",
             "--world",

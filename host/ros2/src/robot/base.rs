@@ -31,8 +31,7 @@ impl Base for Ros2Robot {
             self.timed_call::<NavigateToPoseAction>(|c| &c.navigation, request, accept, finish)?;
         match ended {
             Ended::Succeeded(_) => {
-                // Odometry catches up with the arrival within a cycle or two.
-                std::thread::sleep(std::time::Duration::from_millis(60));
+                // The odometry after the arrival ([`Ros2Robot::timed_call`] waited for it).
                 let pose = self.base_pose();
                 Ok(NavigationReport {
                     distance: (pose.translation.vector - from.translation.vector).norm(),

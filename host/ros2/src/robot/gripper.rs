@@ -1,10 +1,15 @@
 //! The gripper: `GripperCommand` to a position (open) or to zero with an effort
-//! (close); a gripper that stalls on the way closed is holding something.
+//! (close); a gripper that stalls on the way closed is holding something, and one whose
+//! fingers (the gripper joint in the joint states) close further since has lost it.
 
 use super::Ros2Robot;
 use super::action::Ended;
 use crate::msgs::control_msgs::{GripperCommand, GripperCommandAction, GripperCommandGoal};
 use skillhost_robot::{GripState, Gripper, GripperStatus, PrimitiveError, Real, Result};
+
+/// Fingers this much narrower than where they stopped on a part have lost it [m]: more
+/// than a grasp's compliance.
+const LOST_PART: Real = 0.005;
 
 impl Ros2Robot {
     fn command(
@@ -63,6 +68,13 @@ impl Gripper for Ros2Robot {
     }
 
     fn gripper_status(&self) -> GripperStatus {
-        self.gripper.clone()
+        let mut status = self.gripper.clone();
+        if let Some(width) = self.latest.joint(&self.profile.interfaces.gripper_joint) {
+            status.width = width;
+            if status.state == GripState::Holding && width < self.gripper.width - LOST_PART {
+                status.state = GripState::NoPart;
+            }
+        }
+        status
     }
 }

@@ -168,7 +168,7 @@ impl Ros2Robot {
             self.runtime
                 .block_on(action::call::<A>(pick(&self.clients), goal, accept, finish));
         let ended = ended.and_then(|e| {
-            self.await_state(crate::msgs::builtin::Time::now().as_secs_f64())?;
+            self.await_state(std::time::Instant::now())?;
             Ok(e)
         });
         let took = started.elapsed().as_secs_f64();
@@ -176,21 +176,40 @@ impl Ros2Robot {
         Ok((ended?, took))
     }
 
-    /// Waits, within the answer budget, for joint states and odometry stamped at or
-    /// after `since` [s].
-    fn await_state(&self, since: f64) -> Result<(), PrimitiveError> {
-        let start = std::time::Instant::now();
-        while !self.latest.fresh_since(since) {
-            if start.elapsed() > self.timeouts.answer {
-                let i = &self.profile.interfaces;
-                return Err(PrimitiveError::Failed(format!(
-                    "no {} and {} after the motion within {:?} (has the robot stopped \
-                     publishing?)",
-                    i.joint_states, i.odometry, self.timeouts.answer
-                )));
-            }
-            std::thread::sleep(Duration::from_millis(2));
+    /// Waits, within the answer budget, for joint states and odometry that arrive after
+    /// `since`.
+    fn await_state(&self, since: std::time::Instant) -> Result<(), PrimitiveError> {
+        if self
+            .latest
+            .wait(self.timeouts.answer, |l| l.fresh_since(since))
+        {
+            return Ok(());
         }
+        let i = &self.profile.interfaces;
+        Err(PrimitiveError::Failed(format!(
+            "no {} and {} after the motion within {:?} (has the robot stopped publishing?)",
+            i.joint_states, i.odometry, self.timeouts.answer
+        )))
+    }
+
+    /// Forgets what the backend remembers of the robot and waits for its state anew:
+    /// for a robot reset under the backend (a simulator's next case). The gripper then
+    /// counts as open at the width its joint reports (closed on nothing at 0).
+    pub fn resync(&mut self) -> Result<(), PrimitiveError> {
+        self.await_state(std::time::Instant::now())?;
+        let width = self
+            .latest
+            .joint(&self.profile.interfaces.gripper_joint)
+            .unwrap_or(self.profile.gripper_max_width);
+        self.gripper = GripperStatus {
+            width,
+            state: if width > 1e-3 {
+                GripState::Open
+            } else {
+                GripState::NoPart
+            },
+        };
+        self.clock = 0.0;
         Ok(())
     }
 

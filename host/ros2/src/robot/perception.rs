@@ -18,7 +18,7 @@ use skillhost_robot::{
     Perception, Point, PrimitiveError, Real, Region, Result, SensorView, Visibility, check_probes,
     coverage_samples,
 };
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// What the depth image says about the points of one look.
 struct Depth<'a> {
@@ -91,20 +91,17 @@ impl Ros2Robot {
         }
         let start = Instant::now();
         let since = since.as_secs_f64();
-        loop {
-            if let Some(r) = self.latest.readings(since) {
-                self.clock += start.elapsed().as_secs_f64();
-                return Ok(r);
-            }
-            if start.elapsed() > t {
-                self.clock += start.elapsed().as_secs_f64();
+        let ready = self.latest.wait(t, |l| l.readings(since).is_some());
+        self.clock += start.elapsed().as_secs_f64();
+        match self.latest.readings(since) {
+            Some(r) if ready => Ok(r),
+            _ => {
                 let i = &self.profile.interfaces;
-                return Err(PrimitiveError::Failed(format!(
+                Err(PrimitiveError::Failed(format!(
                     "no readings on {}, {} and {} stamped after the head pointed, within {t:?}",
                     i.detections, i.depth_image, i.camera_info
-                )));
+                )))
             }
-            std::thread::sleep(Duration::from_millis(2));
         }
     }
 

@@ -14,22 +14,37 @@ use ros2_client::Node;
 use ros2_client::QosProfile;
 use skillhost_robot::{Isometry, Real};
 use std::sync::Arc;
+use std::time::Instant;
 
 /// The newest sample of one topic.
 type Slot<T> = Arc<Mutex<Option<T>>>;
+
+/// Rung on every sample that arrives, for waiters ([`Latest::wait`]).
+#[derive(Clone, Default)]
+struct Signal(Arc<(Mutex<u64>, parking_lot::Condvar)>);
+
+impl Signal {
+    fn ring(&self) {
+        *self.0.0.lock() += 1;
+        self.0.1.notify_all();
+    }
+}
 
 /// The newest joint states, base pose, frames and camera readings; shared with the
 /// subscriptions' tasks.
 #[derive(Clone, Default)]
 pub struct Latest {
     joints: Slot<JointState>,
-    /// The pose and its stamp [s].
-    base: Slot<(Isometry, f64)>,
+    /// When the newest joint states arrived.
+    joints_at: Slot<Instant>,
+    /// The pose, and when it arrived.
+    base: Slot<(Isometry, Instant)>,
     /// Every frame from `/tf` and `/tf_static`.
     pub tf: super::tf::TfBuffer,
     detections: Slot<Detection3DArray>,
     depth: Slot<Image>,
     camera_info: Slot<CameraInfo>,
+    arrived: Signal,
 }
 
 /// The camera's newest readings, each stamped at or after the time asked.
@@ -40,6 +55,24 @@ pub(crate) struct Readings {
 }
 
 impl Latest {
+    /// Waits up to `budget` until `ready` holds, checking it as samples arrive;
+    /// whether it held.
+    pub fn wait(&self, budget: std::time::Duration, ready: impl Fn(&Latest) -> bool) -> bool {
+        let deadline = Instant::now() + budget;
+        let (count, arrived) = &*self.arrived.0;
+        let mut n = count.lock();
+        loop {
+            // Checked with the count held: a sample arriving now rings after the check.
+            if ready(self) {
+                return true;
+            }
+            if arrived.wait_until(&mut n, deadline).timed_out() {
+                drop(n);
+                return ready(self);
+            }
+        }
+    }
+
     /// The newest joint states.
     pub fn joints(&self) -> Option<JointState> {
         self.joints.lock().clone()
@@ -48,6 +81,14 @@ impl Latest {
     /// The names in the newest joint states.
     pub fn joint_names(&self) -> Vec<String> {
         self.joints().map(|j| j.name).unwrap_or_default()
+    }
+
+    /// The newest position of the joint `name`, if the joint states have it.
+    pub fn joint(&self, name: &str) -> Option<Real> {
+        let j = self.joints.lock();
+        let j = j.as_ref()?;
+        let i = j.name.iter().position(|n| n == name)?;
+        j.position.get(i).copied()
     }
 
     /// The positions of `names`, in that order, if the newest joint states have them all.
@@ -68,15 +109,13 @@ impl Latest {
         self.base.lock().map(|(pose, _)| pose)
     }
 
-    /// Whether both the joint states and the odometry have a sample stamped at or
-    /// after `since` [s]: the state after a motion, not before it.
-    pub fn fresh_since(&self, since: f64) -> bool {
-        let joints = self
-            .joints
-            .lock()
-            .as_ref()
-            .is_some_and(|j| j.header.stamp.as_secs_f64() >= since);
-        joints && self.base.lock().is_some_and(|(_, at)| at >= since)
+    /// Whether both the joint states and the odometry have a sample that arrived after
+    /// `since`: after a motion's result, the state after the motion (the controller
+    /// finished before it answered). Arrival, not the stamp: the robot's clock may
+    /// differ from ours.
+    pub fn fresh_since(&self, since: Instant) -> bool {
+        self.joints_at.lock().is_some_and(|at| at > since)
+            && self.base.lock().is_some_and(|(_, at)| at > since)
     }
 
     /// The camera's readings if each of the newest is stamped at or after `since` [s].
@@ -135,12 +174,19 @@ pub(crate) fn create(what: &str, e: impl std::fmt::Debug) -> NodeError {
 
 /// Subscribes to `name` and hands every sample that deserializes to `take`, on a task
 /// of the runtime (a sample of the wrong type is dropped there, as DDS drops it).
-fn follow<T, F>(node: &mut Node, name: &str, qos: QosProfile, mut take: F) -> Result<(), NodeError>
+fn follow<T, F>(
+    node: &mut Node,
+    name: &str,
+    qos: QosProfile,
+    arrived: &Signal,
+    mut take: F,
+) -> Result<(), NodeError>
 where
     T: RosType + serde::de::DeserializeOwned + Send + Sync + 'static,
     F: FnMut(T) + Send + 'static,
 {
     let sub = subscription::<T>(node, name, qos)?;
+    let arrived = arrived.clone();
     tokio::spawn(async move {
         use futures_util::StreamExt as _;
         let stream = sub.async_stream();
@@ -148,6 +194,7 @@ where
         while let Some(m) = stream.next().await {
             if let Ok((sample, _)) = m {
                 take(sample);
+                arrived.ring();
             }
         }
     });
@@ -165,31 +212,65 @@ fn keep<T: Send + 'static>(slot: &Slot<T>) -> impl FnMut(T) + Send + 'static {
 pub(crate) fn subscribe(node: &mut Node, interfaces: &Interfaces) -> Result<Latest, NodeError> {
     let latest = Latest::default();
     let i = interfaces;
-    follow(node, &i.joint_states, reliable(10), keep(&latest.joints))?;
+    let (joints, joints_at) = (latest.joints.clone(), latest.joints_at.clone());
+    follow(
+        node,
+        &i.joint_states,
+        reliable(10),
+        &latest.arrived,
+        move |j: JointState| {
+            *joints.lock() = Some(j);
+            *joints_at.lock() = Some(Instant::now());
+        },
+    )?;
     let base = latest.base.clone();
-    follow(node, &i.odometry, reliable(10), move |o: Odometry| {
-        // A pose that is not one (a zero quaternion) is ignored, not believed.
-        if let Ok(pose) = Isometry::try_from(o.pose.pose) {
-            *base.lock() = Some((pose, o.header.stamp.as_secs_f64()));
-        }
-    })?;
+    follow(
+        node,
+        &i.odometry,
+        reliable(10),
+        &latest.arrived,
+        move |o: Odometry| {
+            // A pose that is not one (a zero quaternion) is ignored, not believed.
+            if let Ok(pose) = Isometry::try_from(o.pose.pose) {
+                *base.lock() = Some((pose, Instant::now()));
+            }
+        },
+    )?;
     let tf = latest.tf.clone();
-    follow(node, &i.tf, reliable(100), move |m: TFMessage| {
-        tf.insert(&m, false)
-    })?;
+    follow(
+        node,
+        &i.tf,
+        reliable(100),
+        &latest.arrived,
+        move |m: TFMessage| tf.insert(&m, false),
+    )?;
     let tf = latest.tf.clone();
     follow(
         node,
         &i.tf_static,
         latched_subscriber(),
+        &latest.arrived,
         move |m: TFMessage| tf.insert(&m, true),
     )?;
-    follow(node, &i.detections, reliable(10), keep(&latest.detections))?;
-    follow(node, &i.depth_image, reliable(2), keep(&latest.depth))?;
+    follow(
+        node,
+        &i.detections,
+        reliable(10),
+        &latest.arrived,
+        keep(&latest.detections),
+    )?;
+    follow(
+        node,
+        &i.depth_image,
+        reliable(2),
+        &latest.arrived,
+        keep(&latest.depth),
+    )?;
     follow(
         node,
         &i.camera_info,
         reliable(10),
+        &latest.arrived,
         keep(&latest.camera_info),
     )?;
     Ok(latest)
