@@ -48,6 +48,7 @@ pub struct SimServer {
     robot: Arc<Mutex<SimRobot>>,
     runtime: Option<tokio::runtime::Runtime>,
     interfaces: Interfaces,
+    published: state::PublishNow,
 }
 
 /// Why the simulator could not be served.
@@ -110,12 +111,19 @@ impl SimServer {
             robot,
             runtime: Some(runtime),
             interfaces,
+            published,
         })
     }
 
     /// The simulated robot (its truth, for tests and `GET /truth`).
     pub fn robot(&self) -> Arc<Mutex<SimRobot>> {
         self.robot.clone()
+    }
+
+    /// Publishes the robot's state at once, besides the 50 Hz (after the robot was
+    /// changed under the server).
+    pub fn publish_state_now(&self) {
+        self.published.now();
     }
 
     /// The interfaces served.

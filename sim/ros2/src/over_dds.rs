@@ -34,7 +34,7 @@ pub struct OverDds {
     // Dropped in this order: the backend, then the server.
     ros: Ros2Robot,
     sim: Arc<Mutex<SimRobot>>,
-    _server: SimServer,
+    server: SimServer,
 }
 
 impl OverDds {
@@ -48,11 +48,7 @@ impl OverDds {
         let server = SimServer::serve(sim.clone(), profile.interfaces.clone(), namespace)?;
         profile.interfaces = server.interfaces().clone();
         let ros = Ros2Robot::connect(profile, Timeouts::default())?;
-        Ok(OverDds {
-            ros,
-            sim,
-            _server: server,
-        })
+        Ok(OverDds { ros, sim, server })
     }
 
     /// The simulated robot (its truth).
@@ -65,7 +61,7 @@ impl OverDds {
     /// backend costs DDS discovery, a reset costs one state sample).
     pub fn reset(&mut self, fresh: SimRobot) -> Result<(), skillhost_robot::PrimitiveError> {
         *self.sim.lock() = fresh;
-        self.ros.resync()
+        self.ros.resync(|| self.server.publish_state_now())
     }
 }
 

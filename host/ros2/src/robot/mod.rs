@@ -70,10 +70,15 @@ pub enum ConnectError {
     #[error("starting the runtime: {0}")]
     Runtime(#[from] std::io::Error),
     /// The robot did not answer.
-    #[error("no {what} from the robot within {waited:?} (is it running, on DDS domain {domain}?)")]
+    #[error(
+        "no {what} from the robot within {waited:?} (is it running, on DDS domain {domain}, \
+         publishing `{type_name}` there? A topic of another type is not seen)"
+    )]
     Silent {
         /// What did not arrive, e.g. `/joint_states`.
         what: String,
+        /// The type expected there, e.g. `sensor_msgs/msg/JointState`.
+        type_name: &'static str,
         /// How long we waited.
         waited: Duration,
         /// The domain we listened on.
@@ -115,22 +120,23 @@ impl Ros2Robot {
         let clients = action::Clients::new(&mut node, &i)?;
         let cmd_vel = state::publisher(&mut node, &i.cmd_vel)?;
         drop(_enter);
-        let wait = |what: &str, ready: &dyn Fn() -> bool| -> Result<(), ConnectError> {
-            let start = std::time::Instant::now();
-            while !ready() {
-                if start.elapsed() > timeouts.connect {
-                    return Err(ConnectError::Silent {
-                        what: what.into(),
-                        waited: timeouts.connect,
-                        domain: i.domain_id,
-                    });
-                }
-                std::thread::sleep(Duration::from_millis(10));
+        let wait = |what: &str, type_name, ready: &dyn Fn(&Latest) -> bool| {
+            if latest.wait(timeouts.connect, ready) {
+                return Ok(());
             }
-            Ok(())
+            Err(ConnectError::Silent {
+                what: what.into(),
+                type_name,
+                waited: timeouts.connect,
+                domain: i.domain_id,
+            })
         };
-        wait(&i.joint_states, &|| latest.joints().is_some())?;
-        wait(&i.odometry, &|| latest.base().is_some())?;
+        wait(&i.joint_states, "sensor_msgs/msg/JointState", &|l| {
+            l.joints().is_some()
+        })?;
+        wait(&i.odometry, "nav_msgs/msg/Odometry", &|l| {
+            l.base().is_some()
+        })?;
         let names = latest.joint_names();
         if let Some(j) = profile.joints.iter().find(|j| !names.contains(j)) {
             return Err(ConnectError::Joints(j.clone()));
@@ -193,10 +199,13 @@ impl Ros2Robot {
     }
 
     /// Forgets what the backend remembers of the robot and waits for its state anew:
-    /// for a robot reset under the backend (a simulator's next case). The gripper then
-    /// counts as open at the width its joint reports (closed on nothing at 0).
-    pub fn resync(&mut self) -> Result<(), PrimitiveError> {
-        self.await_state(std::time::Instant::now())?;
+    /// for a robot reset under the backend (a simulator's next case), after `ask` (which
+    /// may ask the robot to publish its state at once). The gripper then counts as open
+    /// at the width its joint reports (closed on nothing at 0).
+    pub fn resync(&mut self, ask: impl FnOnce()) -> Result<(), PrimitiveError> {
+        let since = std::time::Instant::now();
+        ask();
+        self.await_state(since)?;
         let width = self
             .latest
             .joint(&self.profile.interfaces.gripper_joint)

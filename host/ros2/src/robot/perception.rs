@@ -64,8 +64,9 @@ impl Depth<'_> {
 
 impl Ros2Robot {
     /// Points the head at `target` (map frame) and waits for the readings stamped
-    /// after it.
-    fn point_and_read(&mut self, target: &Point) -> Result<Readings> {
+    /// after it, and for the camera's frame on tf after it: the readings and the
+    /// optical frame's pose in the map.
+    fn point_and_read(&mut self, target: &Point) -> Result<(Readings, Isometry)> {
         let i = &self.profile.interfaces;
         let since = Time::now();
         let goal = PointHeadGoal {
@@ -91,10 +92,20 @@ impl Ros2Robot {
         }
         let start = Instant::now();
         let since = since.as_secs_f64();
-        let ready = self.latest.wait(t, |l| l.readings(since).is_some());
+        let map = self.profile.interfaces.frames.map.clone();
+        // The camera's pose as tf has it since the pointing: a stale transform (a robot
+        // that stopped publishing it) is not where the camera looked from.
+        let camera = |l: &super::Latest| {
+            let r = l.readings(since)?;
+            Some(l.tf.lookup(&map, &r.depth.header.frame_id, Some(since)))
+        };
+        self.latest.wait(t, |l| matches!(camera(l), Some(Ok(_))));
         self.clock += start.elapsed().as_secs_f64();
-        match self.latest.readings(since) {
-            Some(r) if ready => Ok(r),
+        match (self.latest.readings(since), camera(&self.latest)) {
+            (Some(r), Some(Ok(optical))) => Ok((r, optical)),
+            (Some(_), Some(Err(e))) => Err(PrimitiveError::Failed(format!(
+                "the camera's frame, within {t:?} after the head pointed: {e}"
+            ))),
             _ => {
                 let i = &self.profile.interfaces;
                 Err(PrimitiveError::Failed(format!(
@@ -122,15 +133,8 @@ impl Ros2Robot {
             Some(r) => Point::from(r.center.translation.vector),
             None => self.base_pose() * Point::from(DEFAULT_LOOK_AT),
         };
-        let r = self.point_and_read(&target)?;
+        let (r, optical) = self.point_and_read(&target)?;
         let map = self.profile.interfaces.frames.map.clone();
-        let tf_error =
-            |e: super::tf::TfError| PrimitiveError::Failed(format!("the camera's frame: {e}"));
-        let optical = self
-            .latest
-            .tf
-            .lookup(&map, &r.depth.header.frame_id, None)
-            .map_err(tf_error)?;
         let (horizontal_fov, vertical_fov) = r.camera_info.fields_of_view().ok_or_else(|| {
             PrimitiveError::Failed(format!(
                 "{}: the camera is not calibrated (a focal length of 0)",
