@@ -3,12 +3,13 @@
 //! driving the simulator served as a ROS 2 robot (`skillhost_sim_ros2::SimServer`) in
 //! the same process but over DDS only, against the same primitive called on the
 //! simulator directly. Each primitive is a goal (`send_goal`), its result
-//! (`get_result`) and the simulator's work; the arm's also inverse kinematics here.
+//! (`get_result`), the state after it and the simulator's work; the arm's also inverse
+//! kinematics here, a look also the detections, the depth image and the coverage here.
 //!
 //! The order of the calls is interleaved (DDS, direct, DDS, ...), so that the machine's
 //! load falls on both alike; the seed of the simulator is drawn afresh and printed.
 
-use skillhost_robot::{Arm as _, Gripper as _, Isometry, Vector};
+use skillhost_robot::{Arm as _, Gripper as _, Isometry, Perception as _, Vector};
 use skillhost_ros2::{Interfaces, Ros2Profile, Ros2Robot, Timeouts};
 use skillhost_sim::{Profile, Scenario, SimRobot};
 use skillhost_sim_ros2::SimServer;
@@ -50,6 +51,7 @@ fn main() {
 
     let (mut grip_dds, mut grip_direct, mut arm_dds, mut arm_direct) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut look_dds, mut look_direct) = (Vec::new(), Vec::new());
     let start = ros.tool_pose();
     for k in 0..ROUNDS {
         let width = if k % 2 == 0 { 0.08 } else { 0.06 };
@@ -71,6 +73,13 @@ fn main() {
         let t = Instant::now();
         let _ = direct.move_to(&target);
         arm_direct.push(t.elapsed());
+        // A look at the work surface in front (no region).
+        let t = Instant::now();
+        ros.observe(None, &[]).unwrap();
+        look_dds.push(t.elapsed());
+        let t = Instant::now();
+        direct.observe(None, &[]).unwrap();
+        look_direct.push(t.elapsed());
     }
     drop(server);
     println!("| primitive ({ROUNDS} each) | over DDS, median | p90 | direct, median | p90 |");
@@ -85,6 +94,11 @@ fn main() {
             "arm 2 cm (IK + FollowJointTrajectory)",
             &mut arm_dds,
             &mut arm_direct,
+        ),
+        (
+            "look (PointHead + detections, depth image, calibration)",
+            &mut look_dds,
+            &mut look_direct,
         ),
     ] {
         println!(
