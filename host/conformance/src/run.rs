@@ -1,7 +1,8 @@
 //! Running one case on one robot profile: a fresh simulated robot in the case's
 //! scenario, the set-up steps, the call, the comparison. With `ros2:PROFILE` the fresh
-//! simulated robot is served on ROS 2 and driven over DDS ([`OverDds`]), under a
-//! namespace of the case's own on the profile's DDS domain (`ROS_DOMAIN_ID` when set).
+//! simulated robot is served on ROS 2 and driven over DDS ([`OverDds`]): each worker
+//! thread serves one simulator per profile, under a namespace of its own on the
+//! profile's DDS domain (`ROS_DOMAIN_ID` when set), and resets it between cases.
 
 use crate::file::{Case, Check, Expect, Suite};
 use parking_lot::{Mutex, RwLock};
@@ -243,8 +244,8 @@ fn failed_checks(
 }
 
 /// Runs `case` of `suite` on the profile `robot` (a shipped name or a profile file;
-/// `ros2:` before it: over ROS 2), with the skills of `library` (which must hold the skill under test and every set-up
-/// skill).
+/// `ros2:` before it: over ROS 2), with the skills of `library` (which must hold the
+/// skill under test and every set-up skill).
 pub fn run_case(
     rt: &Runtime,
     library: &Library,
