@@ -1,7 +1,8 @@
 //! `skillhost sim ros2` as a ROS 2 robot, checked by an implementation that is not ours:
 //! Eclipse Cyclone DDS (the `cyclonedds` Python package that `cargo xtask test` installs
 //! into target/python), with the standard message types written in its IDL, talking to
-//! the simulator as an rmw_cyclonedds node would (tests/ros2/cyclone_probe.py).
+//! the simulator as an rmw_cyclonedds node would (tests/ros2/cyclone_probe.py) — state,
+//! velocity control, the trajectory and head actions, detections and the depth image.
 
 mod support;
 
@@ -111,6 +112,26 @@ fn a_cyclone_dds_peer_reads_the_state_drives_the_base_and_calls_the_trajectory_a
     assert!((after - target).abs() < 1e-9, "{after} vs {target}");
     // A goal for a joint the arm does not have is rejected.
     assert_eq!(seen["bad_accepted"], false, "{seen}");
+    // The head points, and the look's detections and depth image come in the standard
+    // vision_msgs and sensor_msgs types: the two boxes on the workstation in front.
+    assert_eq!(seen["head_accepted"], true, "{seen}");
+    assert_eq!(seen["head_status"], 4, "SUCCEEDED: {seen}");
+    let detections = seen["detections"].as_array().expect("detections");
+    let boxes: Vec<_> = detections.iter().filter(|d| d["class"] == "box").collect();
+    assert_eq!(boxes.len(), 2, "{seen}");
+    assert!(
+        boxes
+            .iter()
+            .all(|d| d["frame"] == "camera_link" && d["id"] == "KLT3147"),
+        "{seen}"
+    );
+    assert_eq!(seen["depth"]["encoding"], "32FC1");
+    assert_eq!(seen["depth"]["frame"], "camera_link_optical");
+    let (w, h) = (
+        seen["depth"]["width"].as_u64().unwrap(),
+        seen["depth"]["height"].as_u64().unwrap(),
+    );
+    assert_eq!(seen["depth"]["bytes"].as_u64().unwrap(), w * h * 4);
 }
 
 /// The backend (skillhost_ros2::Ros2Robot) driving `skillhost sim ros2` over DDS only.

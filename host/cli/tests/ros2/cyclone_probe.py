@@ -4,9 +4,11 @@ IDL structs under their ROS 2 DDS names, talking to the simulator as an
 rmw_cyclonedds node would.
 
 It reads /joint_states and /tf, sends cmd_vel and reads /odom to see the base move,
-and calls the FollowJointTrajectory action's send_goal and get_result services (with
-rmw_cyclonedds's request header: the client's GUID and a sequence number). It prints
-one JSON object with what it saw; the Rust test judges it.
+calls the FollowJointTrajectory action's send_goal and get_result services (with
+rmw_cyclonedds's request header: the client's GUID and a sequence number), and points
+the head with the PointHead action and reads the detections (vision_msgs) and the depth
+image the look publishes. It prints one JSON object with what it saw; the Rust test
+judges it.
 
     python3 cyclone_probe.py DOMAIN_ID
 """
@@ -202,6 +204,100 @@ class UUID(IdlStruct, typename=ros("unique_identifier_msgs", "msg", "UUID")):
     uuid: array[uint8, 16] = field(default_factory=lambda: [0] * 16)
 
 
+@dataclass
+class PointStamped(IdlStruct, typename=ros("geometry_msgs", "msg", "PointStamped")):
+    header: Header = field(default_factory=Header)
+    point: Point = field(default_factory=Point)
+
+
+@dataclass
+class PointHeadGoal(IdlStruct, typename=ros("control_msgs", "action", "PointHead_Goal")):
+    target: PointStamped = field(default_factory=PointStamped)
+    pointing_axis: Vector3 = field(default_factory=Vector3)
+    pointing_frame: str = ""
+    min_duration: Duration = field(default_factory=Duration)
+    max_velocity: float64 = 0.0
+
+
+@dataclass
+class PointHeadResult(IdlStruct, typename=ros("control_msgs", "action", "PointHead_Result")):
+    structure_needs_at_least_one_member: uint8 = 0
+
+
+@dataclass
+class ObjectHypothesis(IdlStruct, typename=ros("vision_msgs", "msg", "ObjectHypothesis")):
+    class_id: str = ""
+    score: float64 = 0.0
+
+
+@dataclass
+class ObjectHypothesisWithPose(IdlStruct, typename=ros("vision_msgs", "msg", "ObjectHypothesisWithPose")):
+    hypothesis: ObjectHypothesis = field(default_factory=ObjectHypothesis)
+    pose: PoseWithCovariance = field(default_factory=PoseWithCovariance)
+
+
+@dataclass
+class BoundingBox3D(IdlStruct, typename=ros("vision_msgs", "msg", "BoundingBox3D")):
+    center: Pose = field(default_factory=Pose)
+    size: Vector3 = field(default_factory=Vector3)
+
+
+@dataclass
+class Detection3D(IdlStruct, typename=ros("vision_msgs", "msg", "Detection3D")):
+    header: Header = field(default_factory=Header)
+    results: sequence[ObjectHypothesisWithPose] = field(default_factory=list)
+    bbox: BoundingBox3D = field(default_factory=BoundingBox3D)
+    id: str = ""
+
+
+@dataclass
+class Detection3DArray(IdlStruct, typename=ros("vision_msgs", "msg", "Detection3DArray")):
+    header: Header = field(default_factory=Header)
+    detections: sequence[Detection3D] = field(default_factory=list)
+
+
+@dataclass
+class Image(IdlStruct, typename=ros("sensor_msgs", "msg", "Image")):
+    header: Header = field(default_factory=Header)
+    height: uint32 = 0
+    width: uint32 = 0
+    encoding: str = ""
+    is_bigendian: uint8 = 0
+    step: uint32 = 0
+    data: sequence[uint8] = field(default_factory=list)
+
+
+@dataclass
+class PointHeadSendGoalRequest(IdlStruct, typename=ros("control_msgs", "action", "PointHead_SendGoal_Request")):
+    client_guid: uint64 = 0
+    sequence_number: int64 = 0
+    goal_id: UUID = field(default_factory=UUID)
+    goal: PointHeadGoal = field(default_factory=PointHeadGoal)
+
+
+@dataclass
+class PointHeadSendGoalResponse(IdlStruct, typename=ros("control_msgs", "action", "PointHead_SendGoal_Response")):
+    client_guid: uint64 = 0
+    sequence_number: int64 = 0
+    accepted: bool = False
+    stamp: Time = field(default_factory=Time)
+
+
+@dataclass
+class PointHeadGetResultRequest(IdlStruct, typename=ros("control_msgs", "action", "PointHead_GetResult_Request")):
+    client_guid: uint64 = 0
+    sequence_number: int64 = 0
+    goal_id: UUID = field(default_factory=UUID)
+
+
+@dataclass
+class PointHeadGetResultResponse(IdlStruct, typename=ros("control_msgs", "action", "PointHead_GetResult_Response")):
+    client_guid: uint64 = 0
+    sequence_number: int64 = 0
+    status: int8 = 0
+    result: PointHeadResult = field(default_factory=PointHeadResult)
+
+
 # rmw_cyclonedds puts a request header (the client's GUID, a sequence number) before
 # every request and reply: ServiceMapping::Cyclone on the simulator's side.
 @dataclass
@@ -341,6 +437,32 @@ def main():
                           SendGoalRequest(client_guid=guid, sequence_number=3,
                                           goal_id=UUID(uuid=list(os.urandom(16))), goal=bad), 20)
         out["bad_accepted"] = reply.accepted if reply else err
+
+    # PointHead at the work surface in front of the robot, then the look's readings.
+    detections = DataReader(dp, Topic(dp, "rt/detections", Detection3DArray, qos=RELIABLE), qos=RELIABLE)
+    depth = DataReader(dp, Topic(dp, "rt/camera/depth/image_raw", Image, qos=RELIABLE), qos=RELIABLE)
+    deadline = time.time() + 10
+    while time.time() < deadline and not (detections.get_matched_publications() and depth.get_matched_publications()):
+        time.sleep(0.05)
+    head = "head_controller/point_head/_action/"
+    target = PointStamped(header=Header(frame_id="base_link"), point=Point(x=0.9, y=0.0, z=0.85))
+    goal_id = UUID(uuid=list(os.urandom(16)))
+    reply, err = call(dp, head + "send_goal", PointHeadSendGoalRequest, PointHeadSendGoalResponse,
+                      PointHeadSendGoalRequest(client_guid=guid, sequence_number=4, goal_id=goal_id,
+                                               goal=PointHeadGoal(target=target, pointing_axis=Vector3(x=1.0),
+                                                                  pointing_frame="camera_link")), 20)
+    out["head_accepted"] = reply.accepted if reply else err
+    if reply and reply.accepted:
+        result, err = call(dp, head + "get_result", PointHeadGetResultRequest, PointHeadGetResultResponse,
+                           PointHeadGetResultRequest(client_guid=guid, sequence_number=5, goal_id=goal_id), 20)
+        out["head_status"] = result.status if result else err
+        seen = take_one(detections, 5)
+        out["detections"] = [{"frame": d.header.frame_id, "class": d.results[0].hypothesis.class_id if d.results else None,
+                              "id": d.id, "size": [d.bbox.size.x, d.bbox.size.y, d.bbox.size.z]}
+                             for d in seen.detections] if seen else None
+        image = take_one(depth, 5)
+        out["depth"] = {"frame": image.header.frame_id, "encoding": image.encoding, "width": image.width,
+                        "height": image.height, "bytes": len(image.data)} if image else None
     print(json.dumps(out))
 
 
