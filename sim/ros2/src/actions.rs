@@ -11,6 +11,9 @@ use skillhost_ros2::{Interfaces, RosAction};
 use std::sync::Arc;
 use std::time::Duration;
 
+/// How long after a result the state is published at once.
+const AFTER_RESULT: Duration = Duration::from_millis(2);
+
 /// How long a finished goal's result waits for the client to ask for it.
 const RESULT_WAIT: Duration = Duration::from_secs(30);
 
@@ -107,6 +110,9 @@ fn spawn<G, R, F, H>(
                     server.send_result_response(executing, status, result),
                 )
                 .await;
+                // The state after the motion, stamped after the client has the result
+                // (a client waits for a sample stamped after it).
+                tokio::time::sleep(AFTER_RESULT).await;
                 published.now();
             });
         }

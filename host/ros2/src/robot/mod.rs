@@ -174,7 +174,7 @@ impl Ros2Robot {
             self.runtime
                 .block_on(action::call::<A>(pick(&self.clients), goal, accept, finish));
         let ended = ended.and_then(|e| {
-            self.await_state(std::time::Instant::now())?;
+            self.await_state(crate::msgs::builtin::Time::now().as_secs_f64())?;
             Ok(e)
         });
         let took = started.elapsed().as_secs_f64();
@@ -182,9 +182,9 @@ impl Ros2Robot {
         Ok((ended?, took))
     }
 
-    /// Waits, within the answer budget, for joint states and odometry that arrive after
-    /// `since`.
-    fn await_state(&self, since: std::time::Instant) -> Result<(), PrimitiveError> {
+    /// Waits, within the answer budget, for joint states and odometry stamped at or
+    /// after `since` [s].
+    fn await_state(&self, since: f64) -> Result<(), PrimitiveError> {
         if self
             .latest
             .wait(self.timeouts.answer, |l| l.fresh_since(since))
@@ -203,7 +203,7 @@ impl Ros2Robot {
     /// may ask the robot to publish its state at once). The gripper then counts as open
     /// at the width its joint reports (closed on nothing at 0).
     pub fn resync(&mut self, ask: impl FnOnce()) -> Result<(), PrimitiveError> {
-        let since = std::time::Instant::now();
+        let since = crate::msgs::builtin::Time::now().as_secs_f64();
         ask();
         self.await_state(since)?;
         let width = self

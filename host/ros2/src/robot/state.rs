@@ -35,10 +35,8 @@ impl Signal {
 #[derive(Clone, Default)]
 pub struct Latest {
     joints: Slot<JointState>,
-    /// When the newest joint states arrived.
-    joints_at: Slot<Instant>,
-    /// The pose, and when it arrived.
-    base: Slot<(Isometry, Instant)>,
+    /// The newest pose and its stamp [s].
+    base: Slot<(Isometry, f64)>,
     /// Every frame from `/tf` and `/tf_static`.
     pub tf: super::tf::TfBuffer,
     detections: Slot<Detection3DArray>,
@@ -109,13 +107,18 @@ impl Latest {
         self.base.lock().map(|(pose, _)| pose)
     }
 
-    /// Whether both the joint states and the odometry have a sample that arrived after
-    /// `since`: after a motion's result, the state after the motion (the controller
-    /// finished before it answered). Arrival, not the stamp: the robot's clock may
-    /// differ from ours.
-    pub fn fresh_since(&self, since: Instant) -> bool {
-        self.joints_at.lock().is_some_and(|at| at > since)
-            && self.base.lock().is_some_and(|(_, at)| at > since)
+    /// Whether both the joint states and the odometry have a sample stamped at or after
+    /// `since` [s]: with `since` the time a motion's result came, the state after the
+    /// motion, as MoveIt's current-state monitor waits for it. (Arrival is no proof: a
+    /// sample taken before the motion may be handled after the result.) The robot's
+    /// clock and ours must agree, as ROS 2 systems keep them.
+    pub fn fresh_since(&self, since: f64) -> bool {
+        let joints = self
+            .joints
+            .lock()
+            .as_ref()
+            .is_some_and(|j| j.header.stamp.as_secs_f64() >= since);
+        joints && self.base.lock().is_some_and(|(_, at)| at >= since)
     }
 
     /// The camera's readings if each of the newest is stamped at or after `since` [s].
@@ -212,16 +215,12 @@ fn keep<T: Send + 'static>(slot: &Slot<T>) -> impl FnMut(T) + Send + 'static {
 pub(crate) fn subscribe(node: &mut Node, interfaces: &Interfaces) -> Result<Latest, NodeError> {
     let latest = Latest::default();
     let i = interfaces;
-    let (joints, joints_at) = (latest.joints.clone(), latest.joints_at.clone());
     follow(
         node,
         &i.joint_states,
         reliable(10),
         &latest.arrived,
-        move |j: JointState| {
-            *joints.lock() = Some(j);
-            *joints_at.lock() = Some(Instant::now());
-        },
+        keep(&latest.joints),
     )?;
     let base = latest.base.clone();
     follow(
@@ -232,7 +231,7 @@ pub(crate) fn subscribe(node: &mut Node, interfaces: &Interfaces) -> Result<Late
         move |o: Odometry| {
             // A pose that is not one (a zero quaternion) is ignored, not believed.
             if let Ok(pose) = Isometry::try_from(o.pose.pose) {
-                *base.lock() = Some((pose, Instant::now()));
+                *base.lock() = Some((pose, o.header.stamp.as_secs_f64()));
             }
         },
     )?;
