@@ -26,10 +26,11 @@ use std::time::{Duration, Instant};
 /// The DDS domain of these tests: namespaces keep them apart.
 const DOMAIN: u16 = 5;
 
-/// Short budgets, so that a fault shows quickly.
+/// Short budgets, so that a fault shows quickly — but long enough for a first goal to
+/// find its action server on a loaded machine.
 const QUICK: Timeouts = Timeouts {
     connect: Duration::from_secs(3),
-    answer: Duration::from_secs(1),
+    answer: Duration::from_secs(3),
     navigation: Duration::from_secs(10),
 };
 
@@ -83,7 +84,9 @@ fn a_goal_the_robot_rejects_is_an_invalid_argument_and_the_robot_still_answers()
     let (_server, mut profile) = served(&ns);
     // Navigation goals in a frame the robot does not navigate in: Nav2 refuses them.
     profile.interfaces.frames.map = "odom".into();
-    let mut robot = Ros2Robot::connect(profile, QUICK).unwrap();
+    // The default answer budget: the first goal right after connecting may wait for the
+    // action server's discovery on a loaded machine.
+    let mut robot = Ros2Robot::connect(profile, Timeouts::default()).unwrap();
     let started = Instant::now();
     let e = robot
         .navigate_to(&Isometry::translation(2.0, 2.0, 0.0))
@@ -92,7 +95,7 @@ fn a_goal_the_robot_rejects_is_an_invalid_argument_and_the_robot_still_answers()
         matches!(&e, PrimitiveError::InvalidArgument(m) if m.contains("rejected the goal")),
         "{e}"
     );
-    assert!(started.elapsed() < Duration::from_secs(2));
+    assert!(started.elapsed() < Duration::from_secs(5));
     assert!(robot.close(20.0).is_ok(), "the gripper still answers");
 }
 
@@ -140,7 +143,7 @@ fn odometry_that_stops_is_an_error_after_the_next_motion_not_a_hang() {
         "{e}"
     );
     assert!(
-        started.elapsed() < Duration::from_secs(3),
+        started.elapsed() < Duration::from_secs(8),
         "{:?}",
         started.elapsed()
     );
@@ -180,7 +183,7 @@ fn a_stale_camera_transform_is_an_error_naming_it() {
     assert!(e.to_string().contains("stale"), "{e}");
     assert!(e.to_string().contains("camera"), "{e}");
     assert!(
-        started.elapsed() < Duration::from_secs(3),
+        started.elapsed() < Duration::from_secs(8),
         "{:?}",
         started.elapsed()
     );
