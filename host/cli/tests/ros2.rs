@@ -375,6 +375,21 @@ fn over_ros2(args: &[&str], profile: &str, d: u16) -> String {
     stdout
 }
 
+/// The simulator's truth on DDS domain `d`, read over DDS: where each box rests and what
+/// the gripper holds ([`truth_of`]).
+fn truth_over_dds(d: u16, profile: &str) -> (Vec<(String, String)>, Option<String>) {
+    let truth = skillhost_sim_ros2::fetch_truth(d, Duration::from_secs(10)).unwrap();
+    truth_of(&truth, profile)
+}
+
+/// The fixture `item` rests on in `rests`.
+fn resting_on<'r>(rests: &'r [(String, String)], item: &str) -> Option<&'r str> {
+    rests
+        .iter()
+        .find(|(i, _)| i == item)
+        .map(|(_, f)| f.as_str())
+}
+
 #[test]
 fn kanban_and_a_planned_goal_run_over_ros2_on_both_profiles_and_the_simulators_truth_agrees() {
     let first = domain(200, 15);
@@ -387,24 +402,10 @@ fn kanban_and_a_planned_goal_run_over_ros2_on_both_profiles_and_the_simulators_t
         assert_eq!(report["steps"].as_array().unwrap().len(), 7);
         // The simulator's truth, read over DDS: the full box is on the shelf, the empty
         // one on the workstation, the gripper empty.
-        let truth = skillhost_sim_ros2::fetch_truth(d, Duration::from_secs(10)).unwrap();
-        let (rests, held) = truth_of(&truth, profile);
-        let on = |item: &str| {
-            rests
-                .iter()
-                .find(|(i, _)| i == item)
-                .map(|(_, f)| f.clone())
-        };
-        assert_eq!(
-            on("BOX-3").as_deref(),
-            Some("SHELF-2"),
-            "{profile}: {rests:?}"
-        );
-        assert_eq!(
-            on("BOX-1").as_deref(),
-            Some("WORKSTATION"),
-            "{profile}: {rests:?}"
-        );
+        let (rests, held) = truth_over_dds(d, profile);
+        let on = |item: &str| resting_on(&rests, item);
+        assert_eq!(on("BOX-3"), Some("SHELF-2"), "{profile}: {rests:?}");
+        assert_eq!(on("BOX-1"), Some("WORKSTATION"), "{profile}: {rests:?}");
         assert_eq!(held, None, "{profile}");
         drop(sim_kanban);
 
@@ -414,19 +415,9 @@ fn kanban_and_a_planned_goal_run_over_ros2_on_both_profiles_and_the_simulators_t
         let args = ["plan", "--world", "logistics", "--goal", goal, "--execute"];
         let stdout = over_ros2(&args, profile, d);
         assert!(stdout.contains("goal reached"), "{stdout}");
-        let truth = skillhost_sim_ros2::fetch_truth(d, Duration::from_secs(10)).unwrap();
-        let (rests, held) = truth_of(&truth, profile);
-        let on = |item: &str| {
-            rests
-                .iter()
-                .find(|(i, _)| i == item)
-                .map(|(_, f)| f.clone())
-        };
-        assert_eq!(
-            on("BOX-3").as_deref(),
-            Some("SHELF-1"),
-            "{profile}: {rests:?}"
-        );
+        let (rests, held) = truth_over_dds(d, profile);
+        let on = |item: &str| resting_on(&rests, item);
+        assert_eq!(on("BOX-3"), Some("SHELF-1"), "{profile}: {rests:?}");
         assert_eq!(held, None, "{profile}");
     }
 }
@@ -491,15 +482,9 @@ fn a_host_serving_a_ros2_robot_runs_a_submitted_task_and_the_simulators_truth_ag
     // A robot that is not simulated in the host has no truth to show there.
     let (status, _) = support::call(support::agent().get(format!("{}/truth", host.url)).call());
     assert_eq!(status, 404);
-    let truth = skillhost_sim_ros2::fetch_truth(d, Duration::from_secs(10)).unwrap();
-    let (rests, held) = truth_of(&truth, "little-helper");
-    let on = |item: &str| {
-        rests
-            .iter()
-            .find(|(i, _)| i == item)
-            .map(|(_, f)| f.clone())
-    };
-    assert_eq!(on("BOX-3").as_deref(), Some("SHELF-2"), "{rests:?}");
-    assert_eq!(on("BOX-1").as_deref(), Some("WORKSTATION"), "{rests:?}");
+    let (rests, held) = truth_over_dds(d, "little-helper");
+    let on = |item: &str| resting_on(&rests, item);
+    assert_eq!(on("BOX-3"), Some("SHELF-2"), "{rests:?}");
+    assert_eq!(on("BOX-1"), Some("WORKSTATION"), "{rests:?}");
     assert_eq!(held, None);
 }

@@ -61,6 +61,15 @@ fn served(ns: &str) -> (SimServer, Ros2Profile) {
     (server, backend)
 }
 
+/// A runtime for the test's own node and publishers.
+fn runtime() -> tokio::runtime::Runtime {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .unwrap()
+}
+
 /// A node of the test's own and a publisher of `T` on `name`.
 fn publisher<T: RosType + serde::Serialize>(node: &mut Node, name: &str) -> Publisher<T> {
     let qos = reliable(10);
@@ -105,11 +114,7 @@ fn odometry_that_stops_is_an_error_after_the_next_motion_not_a_hang() {
     let (server, mut profile) = served(&ns);
     let rogue = format!("{ns}/odom_rogue");
     profile.interfaces.odometry = rogue.clone();
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .unwrap();
+    let rt = runtime();
     let _enter = rt.enter();
     let mut own = node(DOMAIN, "faults_odom").unwrap();
     let odom = publisher::<Odometry>(&mut own, &rogue);
@@ -155,11 +160,7 @@ fn a_stale_camera_transform_is_an_error_naming_it() {
     let (server, mut profile) = served(&ns);
     let rogue = format!("{ns}/tf_rogue");
     profile.interfaces.tf = rogue.clone();
-    let rt = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(1)
-        .enable_all()
-        .build()
-        .unwrap();
+    let rt = runtime();
     let _enter = rt.enter();
     let mut own = node(DOMAIN, "faults_tf").unwrap();
     let tf = publisher::<TFMessage>(&mut own, &rogue);
