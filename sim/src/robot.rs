@@ -266,6 +266,14 @@ impl Robot for SimRobot {
 /// The simulator's hooks: its event log, its ground truth as state, scripted
 /// disturbances after skills.
 impl RobotHooks for SimRobot {
+    fn joint_state(&self) -> Option<skillhost_robot::JointReading> {
+        let mut names = self.joint_names();
+        names.push(skillhost_robot::GRIPPER_JOINT.into());
+        let mut positions = self.joints().to_vec();
+        positions.push(skillhost_robot::Gripper::gripper_status(self).width);
+        Some(skillhost_robot::JointReading { names, positions })
+    }
+
     fn record(&mut self, source: &str, message: &str) {
         self.events.push(Event::Host {
             t: r(self.clock()),

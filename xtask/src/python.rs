@@ -52,8 +52,14 @@ pub fn componentize_py(root: &Path) -> Result<PathBuf> {
 }
 
 /// Python packages the test suite uses as independent implementations of what we
-/// implement: Eclipse Cyclone DDS, a ROS 2 peer that is not ours (host/cli/tests/ros2.rs).
-pub const TEST_PACKAGES: [&str; 1] = ["cyclonedds==11.0.1"];
+/// implement, each with the module it is imported as: Eclipse Cyclone DDS, a ROS 2 peer
+/// that is not ours (host/cli/tests/ros2.rs), and Foxglove's MCAP reader with its ROS 2
+/// CDR decoder, which reads our recordings back (host/cli/tests/record.rs).
+pub const TEST_PACKAGES: [(&str, &str); 3] = [
+    ("cyclonedds==11.0.1", "cyclonedds"),
+    ("mcap==1.6.0", "mcap"),
+    ("mcap-ros2-support==0.6.0", "mcap_ros2"),
+];
 
 /// Installs [`TEST_PACKAGES`] into the virtual environment (made by
 /// [`componentize_py`]) where an import fails.
@@ -64,13 +70,13 @@ pub fn ensure_test_packages(root: &Path) -> Result<()> {
     let python = venv.join("bin/python3");
     let missing: Vec<&str> = TEST_PACKAGES
         .into_iter()
-        .filter(|p| {
-            let module = p.split("==").next().unwrap_or(p);
+        .filter(|(_, module)| {
             !Command::new(&python)
                 .args(["-c", &format!("import {module}")])
                 .output()
                 .is_ok_and(|o| o.status.success())
         })
+        .map(|(requirement, _)| requirement)
         .collect();
     if missing.is_empty() {
         return Ok(());

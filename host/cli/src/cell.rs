@@ -24,6 +24,8 @@ pub struct Cell {
     pub profile: Arc<Profile>,
     /// "on the simulated ... in `...` (seed N)", or "on the ROS 2 robot ...".
     pub place: String,
+    /// The robot's frames, as a recording names them (a ROS 2 robot's own).
+    pub frames: skillhost_ros2::Frames,
 }
 
 impl Cell {
@@ -80,6 +82,7 @@ impl Cell {
             scenario,
             profile,
             place,
+            frames: skillhost_ros2::Frames::default(),
         })
     }
 
@@ -100,6 +103,7 @@ impl Cell {
                 .with_context(|| format!("ROS_DOMAIN_ID={d}: a DDS domain id is 0 to 232"))?;
         }
         let domain = ros.interfaces.domain_id;
+        let frames = ros.interfaces.frames.clone();
         let robot = skillhost_ros2::Ros2Robot::connect(ros, skillhost_ros2::Timeouts::default())
             .with_context(|| format!("connecting to the ROS 2 robot `{name}`"))?;
         let place = format!(
@@ -116,6 +120,7 @@ impl Cell {
             scenario,
             profile,
             place,
+            frames,
         })
     }
 
@@ -127,6 +132,29 @@ impl Cell {
         } else {
             "on the robot"
         }
+    }
+
+    /// Records the robot's commands into the MCAP file `path` from now on (the robot
+    /// executions use is replaced by a recorded one). The world model's commits are
+    /// recorded once [`skillhost_record::record_commits`] is called too ([`Cell::record`]
+    /// does both).
+    pub fn record_robot(&mut self, path: &Path) -> anyhow::Result<skillhost_record::Recorder> {
+        let time = if self.sim.is_some() {
+            skillhost_record::TimeBase::simulated_from_now()
+        } else {
+            skillhost_record::TimeBase::Wall
+        };
+        let recorder = skillhost_record::Recorder::create(path, self.frames.clone(), time)?;
+        let recorded = skillhost_record::Recorded::new(self.ctx.robot.clone(), recorder.clone());
+        self.ctx.robot = Arc::new(Mutex::new(recorded));
+        Ok(recorder)
+    }
+
+    /// Records the robot's commands and the world model's commits into `path`.
+    pub fn record(&mut self, path: &Path) -> anyhow::Result<skillhost_record::Recorder> {
+        let recorder = self.record_robot(path)?;
+        skillhost_record::record_commits(&mut self.ctx.world.write(), recorder.clone());
+        Ok(recorder)
     }
 
     /// The simulated robot's event log as JSON lines; `None` for a ROS 2 robot.

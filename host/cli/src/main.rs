@@ -11,6 +11,7 @@ mod library;
 mod new;
 mod pddl;
 mod plan;
+mod record;
 mod replay;
 mod run;
 mod serve;

@@ -72,6 +72,10 @@ pub struct Args {
     /// With --execute: write the simulator's event log here (JSON lines).
     #[arg(long, requires = "execute")]
     events: Option<PathBuf>,
+    /// With --execute: record the run as MCAP to this file (joint states, tf, base pose,
+    /// detections, world-model changes, the monitor's decisions; docs/ros2.md).
+    #[arg(long, requires = "execute", value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
     #[command(flatten)]
     library: LibraryArgs,
 }
@@ -130,7 +134,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     }
     let rt = Runtime::new(Default::default())?;
     let library = args.library.load(&rt)?;
-    let cell = Cell::disturbed(
+    let mut cell = Cell::disturbed(
         &args.problem.world,
         &args.problem.robot,
         args.seed,
@@ -213,6 +217,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         };
     }
     eprintln!("{}", cell.place);
+    let recorder = args.record.as_deref().map(|p| cell.record(p)).transpose()?;
     let opts = MonitorOptions {
         planner,
         initial_plan: imported.map(|(steps, _)| steps),
@@ -220,10 +225,18 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     };
     let json = args.json;
     let report = run_goal(&rt, &library, &cell.ctx, &goal, &opts, &mut |d| {
+        if let Some(r) = &recorder {
+            crate::record::event(r, "decision", d);
+        }
         if !json {
             print_decision(d);
         }
-    })?;
+    });
+    if let (Some(r), Ok(report)) = (&recorder, &report) {
+        crate::record::event(r, "goal-finished", report);
+    }
+    crate::record::finish(recorder);
+    let report = report?;
     match (&args.events, cell.event_log()) {
         (Some(path), Some(log)) => {
             if let Err(e) = std::fs::write(path, log) {

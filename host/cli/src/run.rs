@@ -40,6 +40,11 @@ pub struct Args {
     /// Also render the run as an SVG picture to this file.
     #[arg(long)]
     svg: Option<PathBuf>,
+    /// Record the run as MCAP to this file: joint states, tf, base pose, detections,
+    /// world-model changes and events, with ROS 2 message schemas (opens in Foxglove
+    /// and the ros2 bag tools; docs/ros2.md).
+    #[arg(long, value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
     #[command(flatten)]
     library: LibraryArgs,
 }
@@ -150,7 +155,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         ..Default::default()
     })?;
     let library = args.library.load(&rt)?;
-    let cell = Cell::new(&world, &args.robot, args.seed)?;
+    let mut cell = Cell::new(&world, &args.robot, args.seed)?;
+    let recorder = args.record.as_deref().map(|p| cell.record(p)).transpose()?;
     {
         let model = cell.ctx.world.read();
         task.check(&library, &*model)?;
@@ -162,38 +168,16 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         "with control flow".to_string()
     };
     let _ = writeln!(err, "{}: {shape} {}", task.name, cell.place);
-    let report = skillhost_tasks::run(&rt, &library, &cell.ctx, &task, &mut |p| match p {
-        Progress::Starting {
-            step,
-            total: Some(total),
-            skill,
-            ..
-        } => {
-            let _ = write!(err, "[{step}/{total}] {skill} ... ");
-            let _ = err.flush();
+    let report = skillhost_tasks::run(&rt, &library, &cell.ctx, &task, &mut |p| {
+        if let Some(r) = &recorder {
+            crate::record::progress(r, &p);
         }
-        Progress::Starting {
-            step,
-            total: None,
-            number,
-            skill,
-        } => {
-            let _ = write!(err, "[{step}] step {number}: {skill} ... ");
-            let _ = err.flush();
-        }
-        Progress::Flow(text) => {
-            let _ = writeln!(err, "{text}");
-        }
-        Progress::Finished(r) => {
-            let _ = writeln!(
-                err,
-                "{} ({:.1} s) {}",
-                if r.succeeded() { "ok" } else { "FAILED" },
-                r.sim_time,
-                r.arguments_text()
-            );
-        }
+        report_progress(&mut err, p)
     });
+    if let Some(r) = &recorder {
+        crate::record::event(r, "run-finished", &report);
+    }
+    crate::record::finish(recorder);
     let events = args.events.clone().unwrap_or_else(|| {
         PathBuf::from(format!(
             "{}-{}-{}.events.jsonl",
@@ -239,6 +223,42 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(exit_code(&report))
+}
+
+/// A task's progress on stderr, one line a step.
+fn report_progress(err: &mut std::io::Stderr, p: Progress<'_>) {
+    match p {
+        Progress::Starting {
+            step,
+            total: Some(total),
+            skill,
+            ..
+        } => {
+            let _ = write!(err, "[{step}/{total}] {skill} ... ");
+            let _ = err.flush();
+        }
+        Progress::Starting {
+            step,
+            total: None,
+            number,
+            skill,
+        } => {
+            let _ = write!(err, "[{step}] step {number}: {skill} ... ");
+            let _ = err.flush();
+        }
+        Progress::Flow(text) => {
+            let _ = writeln!(err, "{text}");
+        }
+        Progress::Finished(r) => {
+            let _ = writeln!(
+                err,
+                "{} ({:.1} s) {}",
+                if r.succeeded() { "ok" } else { "FAILED" },
+                r.sim_time,
+                r.arguments_text()
+            );
+        }
+    }
 }
 
 fn exit_code(report: &TaskReport) -> ExitCode {

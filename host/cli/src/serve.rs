@@ -27,6 +27,11 @@ pub struct Args {
     /// takes a second). For watching runs in the console.
     #[arg(long, value_name = "SPEED", value_parser = positive)]
     pace: Option<f64>,
+    /// Record everything the robot does as MCAP to this file (joint states, tf, base
+    /// pose, detections, world-model changes and the host's events, with ROS 2 message
+    /// schemas; docs/ros2.md), finished when the host stops on Ctrl-C or SIGTERM.
+    #[arg(long, value_name = "FILE.mcap")]
+    record: Option<PathBuf>,
     /// Address to listen on (loopback by default). Any other address needs
     /// --token-file: the host refuses to start on one without.
     #[arg(long, default_value = "127.0.0.1:7878")]
@@ -255,7 +260,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         record_traces: true,
         ..Default::default()
     })?);
-    let cell = Cell::new(&args.world, &args.robot, args.seed)?;
+    let mut cell = Cell::new(&args.world, &args.robot, args.seed)?;
+    // The robot executions use is the recorded one: wrapped before the host takes it.
+    let recorder = args
+        .record
+        .as_deref()
+        .map(|p| cell.record_robot(p))
+        .transpose()?;
     if let Some(speed) = args.pace {
         let Some(sim) = &cell.sim else {
             anyhow::bail!("--pace sets the simulator's pace; a ROS 2 robot keeps its own");
@@ -353,6 +364,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     for line in &restored {
         eprintln!("restored: {line}");
     }
+    // Commits, once the host has set the world up (restored it, given it its journal).
+    if let Some(r) = &recorder {
+        skillhost_record::record_commits(&mut cell.ctx.world.write(), r.clone());
+    }
     if !args.empty && !host.registry_was_stored() {
         let mut components = Vec::new();
         for f in args.library.files()? {
@@ -375,7 +390,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .build()
         .context("cannot start the async runtime")?;
     eprintln!("the robot: {}", cell.place);
-    tokio.block_on(async {
+    let served = tokio.block_on(async {
         let listener = tokio::net::TcpListener::bind(args.listen)
             .await
             .with_context(|| format!("cannot listen on {}", args.listen))?;
@@ -397,6 +412,21 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         if let Some(dir) = &args.watch {
             skillhost_service::watch(host.clone(), dir.clone(), |line| println!("{line}"));
         }
+        if let Some(r) = recorder.clone() {
+            let mut events = host.events().subscribe();
+            tokio::spawn(async move {
+                use tokio::sync::broadcast::error::RecvError;
+                loop {
+                    match events.recv().await {
+                        Ok(e) => crate::record::event(&r, "host", &e),
+                        Err(RecvError::Lagged(n)) => r.event(&serde_json::json!({
+                            "type": "lost", "events": n,
+                        })),
+                        Err(RecvError::Closed) => break,
+                    }
+                }
+            });
+        }
         let options = ServeOptions {
             header_timeout: Duration::from_secs(args.header_timeout.max(1)),
             max_connections: args.max_connections,
@@ -404,12 +434,25 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             tls,
         };
         let stop = async {
-            let _ = tokio::signal::ctrl_c().await;
+            // Ctrl-C, or the SIGTERM a service manager stops a host with.
+            match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+                Ok(mut term) => {
+                    tokio::select! {
+                        _ = tokio::signal::ctrl_c() => {}
+                        _ = term.recv() => {}
+                    }
+                }
+                Err(_) => {
+                    let _ = tokio::signal::ctrl_c().await;
+                }
+            }
         };
         skillhost_service::serve(listener, router(host.clone()), options, stop)
             .await
             .context("the server stopped")
-    })?;
+    });
+    crate::record::finish(recorder);
+    served?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -29,19 +29,9 @@ fn domain(first: u16, span: u32) -> u16 {
     first + (std::process::id() % span) as u16
 }
 
-/// The virtual environment's Python with Cyclone DDS, or a panic that says how to get it.
+/// The virtual environment's Python with Cyclone DDS.
 fn python() -> PathBuf {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/python/bin/python3");
-    let ok = Command::new(&p)
-        .args(["-c", "import cyclonedds"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    assert!(
-        ok,
-        "{} cannot import cyclonedds: run `cargo xtask test`, which installs it",
-        p.display()
-    );
-    p
+    support::python("cyclonedds")
 }
 
 /// Starts `skillhost sim ros2` with `args` and waits for its first line.
@@ -354,8 +344,8 @@ fn truth_of(
 }
 
 /// Runs `skillhost ARGS --robot ros2:PROFILE` with ROS_DOMAIN_ID=`d`; panics unless it
-/// exits `expected`, and returns its standard output.
-fn over_ros2(args: &[&str], profile: &str, d: u16) -> String {
+/// succeeds, and returns its standard output and standard error.
+fn over_ros2(args: &[&str], profile: &str, d: u16) -> (String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_skillhost"))
         .args(args)
         .args(["--robot", &format!("ros2:{profile}")])
@@ -363,7 +353,7 @@ fn over_ros2(args: &[&str], profile: &str, d: u16) -> String {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(
         out.status.success(),
         "{args:?} on {profile}: {stdout}\n{stderr}"
@@ -372,7 +362,7 @@ fn over_ros2(args: &[&str], profile: &str, d: u16) -> String {
         stderr.contains(&format!("on the ROS 2 robot {profile} (DDS domain {d})")),
         "{stderr}"
     );
-    stdout
+    (stdout, stderr)
 }
 
 /// The simulator's truth on DDS domain `d`, read over DDS: where each box rests and what
@@ -396,10 +386,21 @@ fn kanban_and_a_planned_goal_run_over_ros2_on_both_profiles_and_the_simulators_t
     for (profile, d) in [("pr2", first), ("little-helper", first + 15)] {
         // The shipped profile by name; the domain from ROS_DOMAIN_ID, as ROS 2 tools take it.
         let sim_kanban = sim(&["--robot", profile, "--domain-id", &d.to_string()]);
-        let stdout = over_ros2(&["run", "kanban", "--json"], profile, d);
+        // Recorded as MCAP, read back by an independent reader (tests/record.rs).
+        let file = std::env::temp_dir().join(format!("skillhost-ros2-kanban-{profile}-{d}.mcap"));
+        let record = file.to_string_lossy().into_owned();
+        let args = ["run", "kanban", "--json", "--record", &record];
+        let (stdout, stderr) = over_ros2(&args, profile, d);
         let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
         assert_eq!(report["succeeded"], true, "{stdout}");
         assert_eq!(report["steps"].as_array().unwrap().len(), 7);
+        let rec = support::check_recording(&file, &stderr);
+        // The joints as the robot's /joint_states name them, its gripper's among them.
+        let names = rec["joint_names"].as_array().unwrap();
+        assert!(names.iter().any(|n| n == "gripper_finger_joint"), "{rec}");
+        assert_eq!(rec["events"]["step-finished"], 7, "{rec}");
+        assert!(rec["detections"].as_u64().unwrap() > 0, "{rec}");
+        let _ = std::fs::remove_file(&file);
         // The simulator's truth, read over DDS: the full box is on the shelf, the empty
         // one on the workstation, the gripper empty.
         let (rests, held) = truth_over_dds(d, profile);
@@ -412,9 +413,25 @@ fn kanban_and_a_planned_goal_run_over_ros2_on_both_profiles_and_the_simulators_t
         // A goal planned and executed under the monitor, on a fresh robot.
         let _sim = sim(&["--robot", profile, "--domain-id", &d.to_string()]);
         let goal = "(and (at BOX-3 SHELF-1) (hand-empty))";
-        let args = ["plan", "--world", "logistics", "--goal", goal, "--execute"];
-        let stdout = over_ros2(&args, profile, d);
+        let file = std::env::temp_dir().join(format!("skillhost-ros2-plan-{profile}-{d}.mcap"));
+        let record = file.to_string_lossy().into_owned();
+        let args = [
+            "plan",
+            "--world",
+            "logistics",
+            "--goal",
+            goal,
+            "--execute",
+            "--record",
+            &record,
+        ];
+        let (stdout, stderr) = over_ros2(&args, profile, d);
         assert!(stdout.contains("goal reached"), "{stdout}");
+        // The monitor's decisions are in the recording, and how the goal ended.
+        let rec = support::check_recording(&file, &stderr);
+        assert!(rec["events"]["decision"].as_u64().unwrap() > 0, "{rec}");
+        assert_eq!(rec["events"]["goal-finished"], 1, "{rec}");
+        let _ = std::fs::remove_file(&file);
         let (rests, held) = truth_over_dds(d, profile);
         let on = |item: &str| resting_on(&rests, item);
         assert_eq!(on("BOX-3"), Some("SHELF-1"), "{profile}: {rests:?}");

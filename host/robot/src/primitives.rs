@@ -445,4 +445,23 @@ pub trait RobotHooks {
     fn record(&mut self, source: &str, message: &str) {
         let _ = (source, message);
     }
+
+    /// The robot's joints now, as its joint states name them (arm and gripper), for a
+    /// recording of the run; `None` for a robot that does not say.
+    fn joint_state(&self) -> Option<JointReading> {
+        None
+    }
 }
+
+/// Joint positions, parallel to their names.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct JointReading {
+    /// Joint names.
+    pub names: Vec<String>,
+    /// Positions [rad or m], one per name.
+    pub positions: Vec<Real>,
+}
+
+/// The name a robot gives its gripper's opening in its joint states unless configured
+/// otherwise: the gap between the fingers [m].
+pub const GRIPPER_JOINT: &str = "gripper_finger_joint";

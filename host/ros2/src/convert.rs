@@ -199,6 +199,38 @@ pub fn optical_in_body() -> Isometry {
     )
 }
 
+/// A detection as `vision_msgs` has it: one hypothesis (the kind as class id, score 1),
+/// the label as detection id, the pose given in `header.frame_id` (`pose`) as both the
+/// hypothesis' pose and the box's centre.
+pub fn detection_msg(
+    d: &skillhost_robot::Detection,
+    pose: Isometry,
+    header: crate::msgs::std_msgs::Header,
+) -> crate::msgs::vision_msgs::Detection3D {
+    use crate::msgs::vision_msgs::{
+        BoundingBox3D, Detection3D, ObjectHypothesis, ObjectHypothesisWithPose,
+    };
+    let pose: Pose = pose.into();
+    Detection3D {
+        header,
+        results: vec![ObjectHypothesisWithPose {
+            hypothesis: ObjectHypothesis {
+                class_id: d.kind.clone(),
+                score: 1.0,
+            },
+            pose: geo::PoseWithCovariance {
+                pose,
+                ..Default::default()
+            },
+        }],
+        bbox: BoundingBox3D {
+            center: pose,
+            size: d.size.into(),
+        },
+        id: d.label.clone().unwrap_or_default(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -110,7 +110,7 @@ impl Default for Interfaces {
             domain_id: 0,
             service_mapping: ServiceMapping::default(),
             joint_states: "/joint_states".into(),
-            gripper_joint: "gripper_finger_joint".into(),
+            gripper_joint: skillhost_robot::GRIPPER_JOINT.into(),
             tf: "/tf".into(),
             tf_static: "/tf_static".into(),
             follow_joint_trajectory: "/arm_controller/follow_joint_trajectory".into(),

@@ -161,6 +161,11 @@ impl WorldModel {
         self.journal = Some(journal);
     }
 
+    /// The journal commits are made durable in, if any (to chain another after it).
+    pub fn journal(&self) -> Option<Arc<dyn Journal>> {
+        self.journal.clone()
+    }
+
     /// Adds an entity outside any skill (scenario set-up).
     pub fn insert(&mut self, entity: Entity) -> Result<()> {
         self.apply(Change::AddEntity { entity }).map(|_| ())

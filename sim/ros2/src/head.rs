@@ -14,14 +14,13 @@ use ros2_client::action::GoalEndStatus;
 use ros2_client::{Node, Publisher};
 use skillhost_robot::{Base as _, Isometry, Point, Rotation, SensorView};
 use skillhost_ros2::Interfaces;
+use skillhost_ros2::convert::detection_msg;
 use skillhost_ros2::msgs::control_msgs::{PointHeadAction, PointHeadGoal, PointHeadResult};
-use skillhost_ros2::msgs::geometry_msgs::{PoseWithCovariance, TransformStamped};
+use skillhost_ros2::msgs::geometry_msgs::TransformStamped;
 use skillhost_ros2::msgs::sensor_msgs::{CameraInfo, Image};
 use skillhost_ros2::msgs::std_msgs::Header;
 use skillhost_ros2::msgs::tf2_msgs::TFMessage;
-use skillhost_ros2::msgs::vision_msgs::{
-    BoundingBox3D, Detection3D, Detection3DArray, ObjectHypothesis, ObjectHypothesisWithPose,
-};
+use skillhost_ros2::msgs::vision_msgs::Detection3DArray;
 use skillhost_ros2::node::NodeError;
 use skillhost_sim::SimRobot;
 use std::sync::Arc;
@@ -83,27 +82,7 @@ impl Head {
         let now = header(&f.camera);
         let detections = seen
             .iter()
-            .map(|d| {
-                let pose = (in_camera * d.pose).into();
-                Detection3D {
-                    header: now.clone(),
-                    results: vec![ObjectHypothesisWithPose {
-                        hypothesis: ObjectHypothesis {
-                            class_id: d.kind.clone(),
-                            score: 1.0,
-                        },
-                        pose: PoseWithCovariance {
-                            pose,
-                            ..Default::default()
-                        },
-                    }],
-                    bbox: BoundingBox3D {
-                        center: pose,
-                        size: d.size.into(),
-                    },
-                    id: d.label.clone().unwrap_or_default(),
-                }
-            })
+            .map(|d| detection_msg(d, in_camera * d.pose, now.clone()))
             .collect();
         let optical = Header {
             frame_id: f.camera_optical(),

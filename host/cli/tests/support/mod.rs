@@ -8,6 +8,23 @@ pub mod nats;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// The virtual environment's Python (target/python), able to import `module`, or a panic
+/// that says how to get it.
+pub fn python(module: &str) -> std::path::PathBuf {
+    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../target/python/bin/python3");
+    let ok = Command::new(&p)
+        .args(["-c", &format!("import {module}")])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        ok,
+        "{} cannot import {module}: run `cargo xtask test`, which installs it",
+        p.display()
+    );
+    p
+}
+
 /// A running `skillhost serve`; killed when dropped.
 pub struct Server {
     /// The process.
@@ -175,4 +192,66 @@ pub fn wait_run(s: &Server, id: u64) -> serde_json::Value {
         assert!(Instant::now() < deadline, "run {id} did not end: {run}");
         std::thread::sleep(Duration::from_millis(50));
     }
+}
+
+/// A recording read back by Foxglove's MCAP reader and ROS 2 decoder
+/// (tests/record/read_mcap.py): what it holds, as JSON.
+pub fn read_recording(file: &std::path::Path) -> serde_json::Value {
+    let script =
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/record/read_mcap.py");
+    let out = Command::new(python("mcap_ros2"))
+        .arg(&script)
+        .arg(file)
+        .output()
+        .expect("python runs");
+    assert!(
+        out.status.success(),
+        "{} could not read {}: {}",
+        script.display(),
+        file.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("the reader prints JSON")
+}
+
+/// What every recording must be, read back ([`read_recording`]): the six channels with
+/// their ROS 2 schemas and CDR, every message decoded (as many as the file's statistics
+/// count, as many as the command said it `recorded` on stderr), stamps that never go
+/// back, and a joint-state sample before and after every primitive (and one at the
+/// start). Returns the recording.
+pub fn check_recording(file: &std::path::Path, stderr: &str) -> serde_json::Value {
+    let rec = read_recording(file);
+    assert_eq!(rec["profile"], "ros2", "{rec}");
+    let expected = [
+        ("/joint_states", "sensor_msgs/msg/JointState"),
+        ("/tf", "tf2_msgs/msg/TFMessage"),
+        ("/base_pose", "geometry_msgs/msg/PoseStamped"),
+        ("/detections", "vision_msgs/msg/Detection3DArray"),
+        ("/skillhost/world_changes", "std_msgs/msg/String"),
+        ("/skillhost/events", "std_msgs/msg/String"),
+    ];
+    let channels = rec["channels"].as_object().unwrap();
+    assert_eq!(channels.len(), expected.len(), "{rec}");
+    for (topic, schema) in expected {
+        let c = &channels[topic];
+        assert_eq!(c["schema"], schema, "{topic}: {c}");
+        assert_eq!(c["schema_encoding"], "ros2msg", "{topic}: {c}");
+        assert_eq!(c["message_encoding"], "cdr", "{topic}: {c}");
+        let decoded = rec["counts"][topic].as_u64().unwrap_or(0);
+        assert_eq!(rec["statistics"][topic], decoded, "{topic}: {rec}");
+        assert!(
+            stderr.contains(&format!("{topic} {decoded}")),
+            "{topic}: {decoded} decoded, the command said otherwise:\n{stderr}"
+        );
+    }
+    assert_eq!(rec["monotonic"], true, "{rec}");
+    let primitives = rec["events"]["primitive"].as_u64().unwrap();
+    assert!(primitives > 0, "{rec}");
+    assert_eq!(rec["joint_samples"], 1 + 2 * primitives, "{rec}");
+    assert_eq!(rec["counts"]["/base_pose"], 1 + 2 * primitives, "{rec}");
+    let edges = rec["tf_edges"].as_array().unwrap();
+    for edge in ["map>base_link", "base_link>tool0"] {
+        assert!(edges.iter().any(|e| e == edge), "{edge}: {rec}");
+    }
+    rec
 }

@@ -230,7 +230,14 @@ impl Ros2Robot {
     }
 }
 
-impl RobotHooks for Ros2Robot {}
+impl RobotHooks for Ros2Robot {
+    fn joint_state(&self) -> Option<skillhost_robot::JointReading> {
+        self.latest.joints().map(|j| skillhost_robot::JointReading {
+            names: j.name,
+            positions: j.position,
+        })
+    }
+}
 
 impl Robot for Ros2Robot {
     fn info(&self) -> RobotInfo {
