@@ -220,8 +220,8 @@ fn looks_agree(ros: &mut skillhost_ros2::Ros2Robot, sim: &mut skillhost_sim::Sim
 fn the_ros2_backend_drives_the_simulated_robot_over_dds_and_a_vanished_robot_is_an_error() {
     use skillhost_robot::{Arm as _, Base as _, BaseVelocity, Capability, GripState, Gripper as _};
     use skillhost_robot::{Isometry, PrimitiveError, Robot as _};
-    // Another domain than the Cyclone test's (100 to 199): the two run at once.
-    let d = domain(10, 90);
+    // Another domain than the other tests' (they run at once): 10 to 49.
+    let d = domain(10, 40);
     let mut sim = sim(&["--robot", "pr2", "--domain-id", &d.to_string()]);
     // The shipped profile with a `[ros2]` table: the simulator and the backend both
     // read the file; a name ROS 2 would not take is refused, naming the field.
@@ -504,4 +504,76 @@ fn a_host_serving_a_ros2_robot_runs_a_submitted_task_and_the_simulators_truth_ag
     assert_eq!(on("BOX-3"), Some("SHELF-2"), "{rests:?}");
     assert_eq!(on("BOX-1"), Some("WORKSTATION"), "{rests:?}");
     assert_eq!(held, None);
+}
+
+#[test]
+fn a_robot_that_vanishes_mid_task_fails_the_step_in_time_and_moves_nothing_in_the_world_model() {
+    use std::io::BufRead as _;
+    let d = domain(50, 40);
+    let mut sim = sim(&["--robot", "little-helper", "--domain-id", &d.to_string()]);
+    let mut run = Command::new(env!("CARGO_BIN_EXE_skillhost"))
+        .args(["run", "kanban", "--json", "--robot", "ros2:little-helper"])
+        .env("ROS_DOMAIN_ID", d.to_string())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stdout = run.stdout.take().unwrap();
+    let reading = std::thread::spawn(move || std::io::read_to_string(stdout).unwrap());
+    // The robot goes away once the third step (picking up the full box) has begun.
+    let mut err = std::io::BufReader::new(run.stderr.take().unwrap());
+    let mut seen = String::new();
+    let mut buf = Vec::new();
+    while !seen.contains("[3/7]") {
+        buf.clear();
+        let n = err.read_until(b' ', &mut buf).unwrap();
+        assert!(n > 0, "the run ended before step 3: {seen}");
+        seen.push_str(&String::from_utf8_lossy(&buf));
+    }
+    let _ = sim.0.kill();
+    let _ = sim.0.wait();
+    let killed = std::time::Instant::now();
+    let status = run.wait().unwrap();
+    let waited = killed.elapsed();
+    let rest = std::io::read_to_string(err).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&reading.join().unwrap()).unwrap();
+    assert!(!status.success(), "{seen}{rest}");
+    // Within the budgets (an answer: 5 s; the state after a motion: 5 s), not a hang.
+    assert!(waited < Duration::from_secs(20), "{waited:?}");
+    // The step that met the vanished robot failed with a primitive error that says what
+    // was not answered; the steps before it had succeeded.
+    let steps = report["steps"].as_array().unwrap();
+    let (failed, before) = steps.split_last().unwrap();
+    assert!(before.len() >= 2, "{report}");
+    assert!(
+        before
+            .iter()
+            .all(|s| s["result"]["outcome"]["result"] == "succeeded"),
+        "{report}"
+    );
+    assert_ne!(
+        failed["result"]["outcome"]["result"], "succeeded",
+        "{report}"
+    );
+    // Nothing moved in the world model: what the failed skill committed (a skill's
+    // failure path may say where its load is) is what the model already held.
+    let earlier: Vec<&str> = before
+        .iter()
+        .flat_map(|s| s["changes"].as_array().unwrap())
+        .filter_map(|c| c.as_str())
+        .collect();
+    for c in failed["changes"].as_array().unwrap() {
+        let c = c.as_str().unwrap();
+        let (what, _) = c.split_once(" = ").unwrap_or((c, ""));
+        let last = earlier
+            .iter()
+            .rev()
+            .find(|e| e.starts_with(&format!("{what} = ")));
+        assert_eq!(last, Some(&c), "the failed step changed {what}: {report}");
+    }
+    let why = failed.to_string();
+    assert!(
+        why.contains("no answer to the goal") || why.contains("after the motion within"),
+        "{why}"
+    );
 }
