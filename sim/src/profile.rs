@@ -189,6 +189,9 @@ pub struct Profile {
     pub rack: Option<RackSpec>,
     /// Where the arm reaches, seen from above ([`arm_reach`]), computed at load.
     pub reach: skillhost_robot::ArmReach,
+    /// The robot's URDF as its file has it (what a ROS 2 robot publishes on
+    /// `/robot_description`).
+    pub urdf_text: String,
 }
 
 /// Directory of the profiles shipped with the simulator.
@@ -356,7 +359,9 @@ impl Profile {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         let file: ProfileFile = toml::from_str(&text).map_err(|e| Error::toml(path, e))?;
         let urdf_path = path.parent().unwrap_or(Path::new(".")).join(&file.urdf);
-        let urdf = urdf_rs::read_file(&urdf_path).map_err(|e| Error::Urdf {
+        let urdf_text =
+            std::fs::read_to_string(&urdf_path).map_err(|e| Error::io(&urdf_path, e))?;
+        let urdf = urdf_rs::read_from_string(&urdf_text).map_err(|e| Error::Urdf {
             path: urdf_path.clone(),
             message: e.to_string(),
         })?;
@@ -422,6 +427,7 @@ impl Profile {
             base: file.base,
             sensor: file.sensor,
             rack: file.rack,
+            urdf_text,
         })
     }
 

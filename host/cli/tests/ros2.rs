@@ -247,6 +247,40 @@ fn the_ros2_backend_drives_the_simulated_robot_over_dds_and_a_vanished_robot_is_
     let mut robot =
         skillhost_ros2::Ros2Robot::connect(profile, skillhost_ros2::Timeouts::default()).unwrap();
 
+    // The URDF from the robot's /robot_description instead of the profile's file: a
+    // stale file (the upper arm 5 cm longer) is overruled by what the robot publishes.
+    let urdf = std::fs::read_to_string(dir.join("pr2.urdf")).unwrap();
+    let stale = urdf.replacen(r#"<origin xyz="0.4 0 0""#, r#"<origin xyz="0.45 0 0""#, 1);
+    assert_ne!(stale, urdf);
+    std::fs::write(dir.join("pr2-stale.urdf"), stale).unwrap();
+    let profile_text = format!("{text}\n[ros2]\ndomain-id = {d}\n");
+    let stale_profile = dir.join("pr2-stale.toml");
+    std::fs::write(
+        &stale_profile,
+        profile_text.replace(r#"urdf = "pr2.urdf""#, r#"urdf = "pr2-stale.urdf""#),
+    )
+    .unwrap();
+    let from_file = skillhost_ros2::Ros2Profile::load(&stale_profile).unwrap();
+    let mut from_topic = from_file.clone();
+    from_topic.interfaces.urdf_source = skillhost_ros2::UrdfSource::Topic;
+    let described =
+        skillhost_ros2::Ros2Robot::connect(from_topic, skillhost_ros2::Timeouts::default())
+            .unwrap();
+    let stale_robot =
+        skillhost_ros2::Ros2Robot::connect(from_file, skillhost_ros2::Timeouts::default()).unwrap();
+    let truth = robot.tool_pose().translation.vector;
+    let told = (described.tool_pose().translation.vector - truth).norm();
+    let stale_off = (stale_robot.tool_pose().translation.vector - truth).norm();
+    assert!(
+        told < 1e-6,
+        "the described chain puts the tool {told} m off"
+    );
+    assert!(
+        stale_off > 0.01,
+        "the stale file's chain is only {stale_off} m off"
+    );
+    drop((described, stale_robot));
+
     // What is driven over ROS 2 is offered; what is not yet (planned, guarded motion) is not.
     let caps = robot.info().capabilities;
     for c in [

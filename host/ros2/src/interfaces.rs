@@ -27,6 +27,19 @@ impl From<ServiceMapping> for ros2_client::ServiceMapping {
     }
 }
 
+/// Where the backend takes the robot's URDF from (the arm's kinematic chain).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum UrdfSource {
+    /// The profile's `urdf` file.
+    #[default]
+    File,
+    /// The robot's own description on [`Interfaces::robot_description`], as
+    /// `robot_state_publisher` publishes it: what the robot says it is wins over a
+    /// file that may be out of date.
+    Topic,
+}
+
 /// The coordinate frames (tf2 names).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default, rename_all = "kebab-case")]
@@ -100,6 +113,12 @@ pub struct Interfaces {
     /// `sensor_msgs/msg/Image`, encoding `32FC1`: the depth camera's image, which says
     /// what a look could not see (occlusion).
     pub depth_image: String,
+    /// `std_msgs/msg/String` (transient local): the robot's URDF, as
+    /// `robot_state_publisher` publishes it.
+    pub robot_description: String,
+    /// Whether the arm's chain comes from the profile's file or from
+    /// [`Interfaces::robot_description`].
+    pub urdf_source: UrdfSource,
     /// The frames.
     pub frames: Frames,
 }
@@ -122,6 +141,8 @@ impl Default for Interfaces {
             detections: "/detections".into(),
             camera_info: "/camera/depth/camera_info".into(),
             depth_image: "/camera/depth/image_raw".into(),
+            robot_description: "/robot_description".into(),
+            urdf_source: UrdfSource::File,
             frames: Frames::default(),
         }
     }
@@ -141,7 +162,7 @@ pub struct InterfaceError {
 
 impl Interfaces {
     /// Every topic and action name with its field, for checks and messages.
-    pub fn names(&self) -> [(&'static str, &str); 12] {
+    pub fn names(&self) -> [(&'static str, &str); 13] {
         [
             ("joint-states", &self.joint_states),
             ("tf", &self.tf),
@@ -155,6 +176,7 @@ impl Interfaces {
             ("detections", &self.detections),
             ("camera-info", &self.camera_info),
             ("depth-image", &self.depth_image),
+            ("robot-description", &self.robot_description),
         ]
     }
 
@@ -177,6 +199,7 @@ impl Interfaces {
             detections: put(&self.detections),
             camera_info: put(&self.camera_info),
             depth_image: put(&self.depth_image),
+            robot_description: put(&self.robot_description),
             ..self.clone()
         }
     }

@@ -36,7 +36,7 @@ pub mod profile;
 pub mod robot;
 
 pub use convert::ConvertError;
-pub use interfaces::{Frames, InterfaceError, Interfaces, ServiceMapping};
+pub use interfaces::{Frames, InterfaceError, Interfaces, ServiceMapping, UrdfSource};
 pub use msgs::{RosAction, RosType};
 pub use node::NodeError;
 pub use profile::{ProfileError, Ros2Profile};

@@ -93,6 +93,17 @@ pub struct Ros2Profile {
     pub sensor_range: Option<(f64, f64)>,
     /// Which topics, actions and frames it uses.
     pub interfaces: Interfaces,
+    /// The links and fixed joints the chain is cut from, for a URDF the robot gives.
+    links: ChainLinks,
+}
+
+/// What of a URDF makes the arm's chain: its base and tool links, and the joints held
+/// fixed.
+#[derive(Debug, Clone)]
+struct ChainLinks {
+    base: String,
+    tool: String,
+    fixed: BTreeMap<String, f64>,
 }
 
 impl Ros2Profile {
@@ -141,6 +152,11 @@ impl Ros2Profile {
         }
         let chain = Chain::from_urdf(&urdf, &file.base_link, &file.tool_link, &file.fixed_joints)
             .map_err(|e| invalid(format!("the arm's chain: {e}")))?;
+        let links = ChainLinks {
+            base: file.base_link,
+            tool: file.tool_link,
+            fixed: file.fixed_joints,
+        };
         Ok(Ros2Profile {
             name: file.name,
             capabilities: file.capabilities,
@@ -151,6 +167,19 @@ impl Ros2Profile {
             home: file.arm.map(|a| a.home).unwrap_or_default(),
             sensor_range,
             interfaces: file.ros2,
+            links,
         })
+    }
+
+    /// Takes the arm's chain from the URDF `text` (what the robot publishes on
+    /// `/robot_description`) instead of the file's, cut at the same links. On error
+    /// the profile is unchanged.
+    pub fn use_urdf(&mut self, text: &str) -> Result<(), String> {
+        let urdf = urdf_rs::read_from_string(text).map_err(|e| e.to_string())?;
+        let l = &self.links;
+        let chain = Chain::from_urdf(&urdf, &l.base, &l.tool, &l.fixed)?;
+        self.joints = chain.joints().iter().map(|j| j.name.clone()).collect();
+        self.chain = chain;
+        Ok(())
     }
 }

@@ -81,16 +81,31 @@ fn sample(robot: &SimRobot, gripper_joint: &str) -> Sample {
     }
 }
 
-/// Publishes the fixed frames once, latched: a late subscriber still gets them.
-fn publish_static(node: &mut Node, interfaces: &Interfaces) -> Result<(), NodeError> {
-    let name = &interfaces.tf_static;
+/// Publishes `value` on `name` once, latched: a late subscriber still gets it.
+fn latch<T: RosType + serde::Serialize + Send + Sync + 'static>(
+    node: &mut Node,
+    name: &str,
+    value: T,
+) -> Result<(), NodeError> {
     let qos = latched();
     let topic = node
-        .create_topic(&topic_name(name)?, TFMessage::message_type_name(), &qos)
+        .create_topic(&topic_name(name)?, T::message_type_name(), &qos)
         .map_err(|e| create_error(&format!("topic {name}"), e))?;
-    let static_tf = node
-        .create_publisher::<TFMessage>(&topic, Some(qos))
+    let out = node
+        .create_publisher::<T>(&topic, Some(qos))
         .map_err(|e| create_error(&format!("publisher on {name}"), e))?;
+    tokio::spawn(async move {
+        let _ = out.async_publish(value).await;
+        // The publisher keeps the sample for late subscribers while it lives.
+        std::future::pending::<()>().await;
+        drop(out);
+    });
+    Ok(())
+}
+
+/// Publishes what does not change, latched: the fixed frames (the camera's optical
+/// frame) and the robot's URDF, as `robot_state_publisher` does.
+fn publish_static(node: &mut Node, interfaces: &Interfaces, urdf: &str) -> Result<(), NodeError> {
     let f = &interfaces.frames;
     let optical = TFMessage {
         transforms: vec![TransformStamped {
@@ -99,13 +114,11 @@ fn publish_static(node: &mut Node, interfaces: &Interfaces) -> Result<(), NodeEr
             transform: skillhost_ros2::convert::optical_in_body().into(),
         }],
     };
-    tokio::spawn(async move {
-        let _ = static_tf.async_publish(optical).await;
-        // The publisher keeps the sample for late subscribers while it lives.
-        std::future::pending::<()>().await;
-        drop(static_tf);
-    });
-    Ok(())
+    latch(node, &interfaces.tf_static, optical)?;
+    let description = skillhost_ros2::msgs::std_msgs::String {
+        data: urdf.to_string(),
+    };
+    latch(node, &interfaces.robot_description, description)
 }
 
 /// Starts publishing the state of `robot` on `node`; `camera` is the camera's pose in
@@ -117,7 +130,8 @@ pub(crate) fn start(
     camera: &crate::head::CameraPose,
     published: &PublishNow,
 ) -> Result<(), NodeError> {
-    publish_static(node, interfaces)?;
+    let urdf = robot.lock().profile().urdf_text.clone();
+    publish_static(node, interfaces, &urdf)?;
     let joints = publisher::<JointState>(node, &interfaces.joint_states, 10)?;
     let tf = publisher::<TFMessage>(node, &interfaces.tf, 100)?;
     let odom = publisher::<Odometry>(node, &interfaces.odometry, 10)?;

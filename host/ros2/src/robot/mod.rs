@@ -1,7 +1,8 @@
 //! [`Ros2Robot`]: skillhost's primitives over the standard ROS 2 interfaces of a real
 //! robot — the arm's trajectory controller, the gripper's controller, Nav2 and
 //! `cmd_vel`, joint states and odometry. Inverse kinematics stay in skillhost (the
-//! profile's URDF chain): the robot is sent joint trajectories. Every call waits for its
+//! URDF chain: the profile's file, or what the robot publishes on `/robot_description`):
+//! the robot is sent joint trajectories. Every call waits for its
 //! answer within a budget and says what it waited for when the budget runs out.
 //!
 //! Offered now: arm (joint-interpolated motion to a pose: the blind strategy), gripper,
@@ -12,6 +13,7 @@
 mod action;
 mod arm;
 mod base;
+mod description;
 mod gripper;
 mod perception;
 mod state;
@@ -84,6 +86,15 @@ pub enum ConnectError {
         /// The domain we listened on.
         domain: u16,
     },
+    /// The robot's URDF (`[ros2] urdf-source = "topic"`) gives no arm chain at the
+    /// profile's links.
+    #[error("the URDF on {topic} does not give the profile's arm: {reason}")]
+    Description {
+        /// The topic it came from.
+        topic: String,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The robot's joint states do not name the profile's arm joints.
     #[error("/joint_states names no joint `{0}` of the profile's arm")]
     Joints(String),
@@ -107,7 +118,10 @@ pub struct Ros2Robot {
 impl Ros2Robot {
     /// Connects to the robot `profile` describes, on its interfaces; returns once its
     /// joint states and odometry arrive.
-    pub fn connect(profile: Ros2Profile, timeouts: Timeouts) -> Result<Ros2Robot, ConnectError> {
+    pub fn connect(
+        mut profile: Ros2Profile,
+        timeouts: Timeouts,
+    ) -> Result<Ros2Robot, ConnectError> {
         let i = profile.interfaces.clone();
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(1)
@@ -120,6 +134,19 @@ impl Ros2Robot {
         let clients = action::Clients::new(&mut node, &i)?;
         let cmd_vel = state::publisher(&mut node, &i.cmd_vel)?;
         drop(_enter);
+        if i.urdf_source == crate::UrdfSource::Topic {
+            let topic = i.robot_description.clone();
+            let text = description::fetch(&runtime, &mut node, &topic, timeouts.connect)?
+                .ok_or_else(|| ConnectError::Silent {
+                    what: topic.clone(),
+                    type_name: "std_msgs/msg/String",
+                    waited: timeouts.connect,
+                    domain: i.domain_id,
+                })?;
+            profile
+                .use_urdf(&text)
+                .map_err(|reason| ConnectError::Description { topic, reason })?;
+        }
         let wait = |what: &str, type_name, ready: &dyn Fn(&Latest) -> bool| {
             if latest.wait(timeouts.connect, ready) {
                 return Ok(());

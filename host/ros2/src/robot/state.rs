@@ -143,7 +143,8 @@ impl Latest {
     }
 }
 
-fn subscription<T: RosType + serde::de::DeserializeOwned + 'static>(
+/// A subscription of `T` to `name`.
+pub(crate) fn subscription<T: RosType + serde::de::DeserializeOwned + 'static>(
     node: &mut Node,
     name: &str,
     qos: QosProfile,
