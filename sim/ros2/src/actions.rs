@@ -11,8 +11,11 @@ use skillhost_ros2::{Interfaces, RosAction};
 use std::sync::Arc;
 use std::time::Duration;
 
-/// How long after a result the state is published at once.
-const AFTER_RESULT: Duration = Duration::from_millis(2);
+/// When after a result the state is published at once: soon after (on loopback the
+/// result has arrived by then), and again later for a client that got it later (a
+/// loaded machine). The first is below tokio's timer resolution of 1 ms: slept on a
+/// blocking thread.
+const AFTER_RESULT: [Duration; 2] = [Duration::from_micros(400), Duration::from_millis(3)];
 
 /// How long a finished goal's result waits for the client to ask for it.
 const RESULT_WAIT: Duration = Duration::from_secs(30);
@@ -112,7 +115,9 @@ fn spawn<G, R, F, H>(
                 .await;
                 // The state after the motion, stamped after the client has the result
                 // (a client waits for a sample stamped after it).
-                tokio::time::sleep(AFTER_RESULT).await;
+                let _ = tokio::task::spawn_blocking(|| std::thread::sleep(AFTER_RESULT[0])).await;
+                published.now();
+                tokio::time::sleep(AFTER_RESULT[1] - AFTER_RESULT[0]).await;
                 published.now();
             });
         }
