@@ -105,17 +105,7 @@ fn a_host_stopped_by_sigterm_finishes_its_recording_with_the_hosts_events() {
     let log = dir.join("serve.log");
     let record = file.to_string_lossy().into_owned();
     let mut host = support::serve_logged("pr2", &["--no-cache", "--record", &record], &log);
-    let kanban = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../examples/tasks/kanban.toml"
-    );
-    let (code, out, err) = support::client(&host, &["task", "submit", kanban]);
-    assert_eq!(code, 0, "{out}{err}");
-    let id = serde_json::from_str::<serde_json::Value>(&out).unwrap()["id"]
-        .as_u64()
-        .unwrap();
-    let run = support::wait_run(&host, id);
-    assert_eq!(run["state"], "succeeded", "{run}");
+    support::run_kanban(&host);
     // Stopped as a service manager stops it.
     let pid = host.child.id().to_string();
     let term = Command::new("kill")

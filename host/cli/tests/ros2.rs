@@ -518,17 +518,7 @@ fn a_host_serving_a_ros2_robot_runs_a_submitted_task_and_the_simulators_truth_ag
         Stdio::null(),
         &[("ROS_DOMAIN_ID", &d.to_string())],
     );
-    let kanban = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../examples/tasks/kanban.toml"
-    );
-    let (code, out, err) = support::client(&host, &["task", "submit", kanban]);
-    assert_eq!(code, 0, "{out}{err}");
-    let id = serde_json::from_str::<serde_json::Value>(&out).unwrap()["id"]
-        .as_u64()
-        .unwrap();
-    let run = support::wait_run(&host, id);
-    assert_eq!(run["state"], "succeeded", "{run}");
+    let run = support::run_kanban(&host);
     assert_eq!(run["report"]["steps"].as_array().unwrap().len(), 7);
     // A robot that is not simulated in the host has no truth to show there.
     let (status, _) = support::call(support::agent().get(format!("{}/truth", host.url)).call());

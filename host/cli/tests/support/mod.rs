@@ -194,6 +194,22 @@ pub fn wait_run(s: &Server, id: u64) -> serde_json::Value {
     }
 }
 
+/// Submits the shipped kanban task to `host` and waits for its run to succeed; the run.
+pub fn run_kanban(host: &Server) -> serde_json::Value {
+    let kanban = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/tasks/kanban.toml"
+    );
+    let (code, out, err) = client(host, &["task", "submit", kanban]);
+    assert_eq!(code, 0, "{out}{err}");
+    let id = serde_json::from_str::<serde_json::Value>(&out).unwrap()["id"]
+        .as_u64()
+        .unwrap();
+    let run = wait_run(host, id);
+    assert_eq!(run["state"], "succeeded", "{run}");
+    run
+}
+
 /// A recording read back by Foxglove's MCAP reader and ROS 2 decoder
 /// (tests/record/read_mcap.py): what it holds, as JSON.
 pub fn read_recording(file: &std::path::Path) -> serde_json::Value {
