@@ -18,10 +18,7 @@ use support::{Server, active, agent, call, serve_logged, wait_run};
 
 /// A scratch directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("skillhost-fleet-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    support::scratch("fleet", name)
 }
 
 /// The hosts' logs in `dir` (`ID.log`), for a failure's message.

@@ -18,11 +18,9 @@ const READ: &str = "rrrrrrrrrrrrrrrrrrrrrrrr";
 const OPERATOR: &str = "oooooooooooooooooooooooo";
 const ADMIN: &str = "aaaaaaaaaaaaaaaaaaaaaaaa";
 
+/// A scratch directory for one test.
 fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("skillhost-hardening-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    support::scratch("hardening", name)
 }
 
 /// Writes `text` to `f`, readable by its owner only (as token files must be).

@@ -10,10 +10,7 @@ use std::process::{Command, Stdio};
 
 /// A scratch directory of this test's own.
 fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("skillhost-record-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    support::scratch("record", name)
 }
 
 #[test]

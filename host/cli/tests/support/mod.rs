@@ -25,6 +25,15 @@ pub fn python(module: &str) -> std::path::PathBuf {
     p
 }
 
+/// An empty scratch directory of this test process's own: `skillhost-SUITE-NAME-PID` in
+/// the temporary directory, emptied first.
+pub fn scratch(suite: &str, name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("skillhost-{suite}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
 /// A running `skillhost serve`; killed when dropped.
 pub struct Server {
     /// The process.
